@@ -73,7 +73,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const Context& ctx, VkRenderP
   if (!f) return f.take_error();
   r->field_ = *f;
   const VkBufferUsageFlags su = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-  for (Buffer* b : {&r->shell_quality_, &r->glyphs_, &r->edge_nodes_, &r->feature_edges_, &r->selected_}) {
+  for (Buffer* b : {&r->shell_quality_, &r->glyphs_, &r->edge_nodes_, &r->feature_edges_, &r->selected_, &r->dummy_}) {
     Result<Buffer> d = create_buffer(ctx, 16, su);
     if (!d) return d.take_error();
     *b = *d;
@@ -109,11 +109,13 @@ Status Renderer::build_pipelines(VkRenderPass pass) {
   pl.pushConstantRangeCount = 1;
   pl.pPushConstantRanges = &pcr;
   MW_VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &layout_));
-  const VkDescriptorPoolSize ps[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, MW_BINDING_COUNT - 1},
-                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1}};
+  // The main set, one per level of detail and one for draw_exact.
+  constexpr std::uint32_t kSets = 2 + kMaxLodSets;
+  const VkDescriptorPoolSize ps[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (MW_BINDING_COUNT - 1) * kSets},
+                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kSets}};
   VkDescriptorPoolCreateInfo dp{};
   dp.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
-  dp.maxSets = 1;
+  dp.maxSets = kSets;
   dp.poolSizeCount = 2;
   dp.pPoolSizes = ps;
   MW_VK_CHECK(vkCreateDescriptorPool(dev, &dp, nullptr, &desc_pool_));
@@ -123,6 +125,11 @@ Status Renderer::build_pipelines(VkRenderPass pass) {
   da.descriptorSetCount = 1;
   da.pSetLayouts = &set_layout_;
   MW_VK_CHECK(vkAllocateDescriptorSets(dev, &da, &set_));
+  lod_sets_.assign(kMaxLodSets + 1, VK_NULL_HANDLE);  // the last one is draw_exact's
+  const std::vector<VkDescriptorSetLayout> layouts(lod_sets_.size(), set_layout_);
+  da.descriptorSetCount = std::uint32_t(layouts.size());
+  da.pSetLayouts = layouts.data();
+  MW_VK_CHECK(vkAllocateDescriptorSets(dev, &da, lod_sets_.data()));
 
   Result<VkShaderModule> vs = make_module(dev, kShellVert, sizeof(kShellVert));
   Result<VkShaderModule> fs = make_module(dev, kShellFrag, sizeof(kShellFrag));
@@ -237,8 +244,10 @@ Renderer::~Renderer() {
   const VkDevice dev = ctx_.device();
   vkDeviceWaitIdle(dev);
   for (Buffer* b : {&positions_, &tri_index_, &edge_nodes_, &feature_edges_, &shell_part_, &part_color_, &field_,
-                    &shell_quality_, &glyphs_, &glyph_draw_, &selected_})
+                    &shell_quality_, &glyphs_, &glyph_draw_, &selected_, &dummy_, &exact_index_, &exact_tri_shell_})
     destroy_buffer(ctx_, *b);
+  for (LodBuffers& l : lod_gpu_)
+    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers}) destroy_buffer(ctx_, *b);
   if (glyph_) vkDestroyPipeline(dev, glyph_, nullptr);
   if (nodes_hidden_) vkDestroyPipeline(dev, nodes_hidden_, nullptr);
   if (nodes_visible_) vkDestroyPipeline(dev, nodes_visible_, nullptr);
@@ -341,43 +350,124 @@ void Renderer::upload_positions(const Model& model) {
     p[3 * i + 1] = static_cast<float>(model.nodes.y[i]);
     p[3 * i + 2] = static_cast<float>(model.nodes.z[i]);
   }
+  const BoundingBox box = model.bounding_box();
+  box_lo_ = box.empty ? glm::dvec3(0) : glm::dvec3(box.min[0], box.min[1], box.min[2]);
+  box_hi_ = box.empty ? glm::dvec3(0) : glm::dvec3(box.max[0], box.max[1], box.max[2]);
 }
 
 void Renderer::write_descriptors() {
-  static_assert(MW_BINDING_COLORMAP == 6 && MW_BINDING_COUNT == 12, "binding table below");
-  const Buffer* bufs[MW_BINDING_COUNT] = {&positions_, &tri_index_,   &edge_nodes_,    &shell_part_,
-                                          &part_color_, &field_,      nullptr,         &shell_quality_,
-                                          &glyphs_,     &glyph_draw_, &feature_edges_, &selected_};
-  VkDescriptorBufferInfo info[MW_BINDING_COUNT];
-  VkWriteDescriptorSet w[MW_BINDING_COUNT]{};
-  for (std::uint32_t i = 0; i < MW_BINDING_COUNT; ++i) {
-    w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-    w[i].dstSet = set_;
-    w[i].dstBinding = i;
-    w[i].descriptorCount = 1;
-    w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    if (bufs[i] != nullptr) {
-      info[i] = {bufs[i]->buffer, 0, VK_WHOLE_SIZE};
-      w[i].pBufferInfo = &info[i];
+  static_assert(MW_BINDING_COLORMAP == 6 && MW_BINDING_COUNT == 14, "binding table below");
+  // `level`: 0 the main set, k a level of detail, kMaxLodSets + 1 draw_exact's set.
+  auto write = [&](VkDescriptorSet set, std::uint32_t level) {
+    const LodBuffers* l = level >= 1 && level <= lod_gpu_.size() ? &lod_gpu_[level - 1] : nullptr;
+    const bool exact = level == kMaxLodSets + 1;
+    const Buffer* bufs[MW_BINDING_COUNT] = {
+        l ? &l->positions : &positions_, l ? &l->index : &tri_index_, &edge_nodes_, &shell_part_, &part_color_,
+        &field_, nullptr, &shell_quality_, l ? &l->markers : &glyphs_, &glyph_draw_,
+        l ? &l->features : &feature_edges_, &selected_,
+        l ? &l->tri_shell : exact && exact_tri_shell_.buffer ? &exact_tri_shell_ : &dummy_,
+        l ? &l->field : exact ? &field_ : &dummy_};
+    VkDescriptorBufferInfo info[MW_BINDING_COUNT];
+    VkWriteDescriptorSet w[MW_BINDING_COUNT]{};
+    for (std::uint32_t i = 0; i < MW_BINDING_COUNT; ++i) {
+      w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+      w[i].dstSet = set;
+      w[i].dstBinding = i;
+      w[i].descriptorCount = 1;
+      w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      if (bufs[i] != nullptr) {
+        info[i] = {bufs[i]->buffer, 0, VK_WHOLE_SIZE};
+        w[i].pBufferInfo = &info[i];
+      }
     }
+    const VkDescriptorImageInfo img{cmap_sampler_, cmap_view_, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    w[MW_BINDING_COLORMAP].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w[MW_BINDING_COLORMAP].pImageInfo = &img;
+    vkUpdateDescriptorSets(ctx_.device(), MW_BINDING_COUNT, w, 0, nullptr);
+  };
+  if (positions_.buffer == VK_NULL_HANDLE) return;  // nothing uploaded yet
+  write(set_, 0);
+  for (std::uint32_t k = 1; k <= lod_gpu_.size(); ++k) write(lod_sets_[k - 1], k);
+  write(lod_sets_[kMaxLodSets], kMaxLodSets + 1);
+}
+
+namespace {
+constexpr std::size_t kLodMinShells = 32768;  // below this a frame is cheap: no level of detail
+}
+
+Status Renderer::upload_lod() {
+  for (LodBuffers& l : lod_gpu_)
+    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers}) destroy_buffer(ctx_, *b);
+  lod_gpu_.clear();
+  lod_ = ShellLod{};
+  if (shell_count_ < kLodMinShells) return ok_status();
+  const std::size_t nn = positions_.size / (3 * sizeof(float));
+  lod_ = ShellLod::build({static_cast<const float*>(positions_.mapped), nn * 3},
+                         {static_cast<const std::uint32_t*>(tri_index_.mapped), std::size_t(shell_count_) * 6},
+                         {static_cast<const std::uint32_t*>(feature_edges_.mapped), std::size_t(feature_edge_count_) * 4});
+  const VkBufferUsageFlags u = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  auto mk = [&](Buffer& b, std::size_t bytes, VkBufferUsageFlags extra = 0) -> Status {
+    Result<Buffer> r = create_buffer(ctx_, std::max<std::size_t>(bytes, 16), u | extra);
+    if (!r) return r.take_error();
+    b = *r;
+    return ok_status();
+  };
+  const std::size_t levels = std::min<std::size_t>(lod_.levels().size(), kMaxLodSets);
+  lod_gpu_.resize(levels);
+  for (std::size_t k = 0; k < levels; ++k) {
+    const LodLevel& l = lod_.levels()[k];
+    LodBuffers& g = lod_gpu_[k];
+    if (Status s = mk(g.positions, std::size_t(l.clusters()) * 3 * sizeof(float)); !s) return s;
+    if (Status s = mk(g.index, l.tris.size() * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT); !s) return s;
+    if (Status s = mk(g.tri_shell, l.tri_shell.size() * sizeof(std::uint32_t)); !s) return s;
+    if (Status s = mk(g.features, l.features.size() * sizeof(std::uint32_t)); !s) return s;
+    if (Status s = mk(g.field, std::size_t(l.clusters()) * sizeof(float)); !s) return s;
+    if (Status s = mk(g.markers, std::size_t(l.clusters()) * 2 * sizeof(std::uint32_t)); !s) return s;
+    std::memcpy(g.index.mapped, l.tris.data(), l.tris.size() * sizeof(std::uint32_t));
+    std::memcpy(g.tri_shell.mapped, l.tri_shell.data(), l.tri_shell.size() * sizeof(std::uint32_t));
+    if (!l.features.empty()) std::memcpy(g.features.mapped, l.features.data(), l.features.size() * sizeof(std::uint32_t));
+    std::memset(g.field.mapped, 0, g.field.size);
   }
-  const VkDescriptorImageInfo img{cmap_sampler_, cmap_view_, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  w[MW_BINDING_COLORMAP].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[MW_BINDING_COLORMAP].pImageInfo = &img;
-  vkUpdateDescriptorSets(ctx_.device(), MW_BINDING_COUNT, w, 0, nullptr);
+  write_lod_positions();
+  return ok_status();
+}
+
+void Renderer::write_lod_positions() {
+  for (std::size_t k = 0; k < lod_gpu_.size(); ++k) {
+    auto* p = static_cast<float*>(lod_gpu_[k].positions.mapped);
+    const std::uint32_t n = lod_.levels()[k].clusters();
+    for (std::uint32_t c = 0; c < n; ++c) lod_.mean(int(k) + 1, c, p + 3 * c);
+  }
+}
+
+int Renderer::lod_level(const Camera& camera, std::uint32_t width, std::uint32_t height, const DrawOptions& opt) const {
+  if (lod_gpu_.empty() || !(opt.lod_pixels > 0)) return 0;
+  const int k = lod_.choose_level(camera, int(width), int(height), box_lo_, box_hi_, opt.lod_pixels);
+  return std::min(k, int(lod_gpu_.size()));
 }
 
 Status Renderer::update(const Model& model, const Topology& topology, std::span<const std::uint8_t> edge_bits) {
   const Versions& v = model.versions();
+  bool new_topology = false;
   if (model_ != &model || v.topology != uploaded_.topology) {
     if (Status s = upload_topology(model, topology, edge_bits); !s) return s;
     uploaded_.positions = 0;
+    new_topology = true;
   }
   last_upload_bytes_ = 0;
   if (v.positions != uploaded_.positions) {
     vkDeviceWaitIdle(ctx_.device());  // buffers are host-mapped: no frame may still read them
     upload_positions(model);
     last_upload_bytes_ = model.nodes.size() * 3 * sizeof(float);
+    if (new_topology) {
+      // Levels of detail are clustered from the positions of the first upload; later moves
+      // only move the cluster means.
+      if (Status s = upload_lod(); !s) return s;
+      write_descriptors();
+    } else if (!lod_gpu_.empty()) {
+      lod_.compute_positions({static_cast<const float*>(positions_.mapped), model.nodes.size() * 3});
+      write_lod_positions();
+    }
   }
   model_ = &model;
   uploaded_ = v;
@@ -396,15 +486,54 @@ Result<std::size_t> Renderer::update_moved(const Model& model, const Topology& t
   vkDeviceWaitIdle(ctx_.device());
   auto* p = static_cast<float*>(positions_.mapped);
   const std::size_t nn = model.nodes.size();
+  std::vector<std::uint32_t> lod_nodes;
+  std::vector<float> old_xyz, new_xyz;
+  const bool lod = !lod_gpu_.empty();
   for (std::uint32_t i : moved_nodes) {
     if (i >= nn) continue;
-    p[3 * i] = static_cast<float>(model.nodes.x[i]);
-    p[3 * i + 1] = static_cast<float>(model.nodes.y[i]);
-    p[3 * i + 2] = static_cast<float>(model.nodes.z[i]);
+    const float q[3] = {static_cast<float>(model.nodes.x[i]), static_cast<float>(model.nodes.y[i]),
+                        static_cast<float>(model.nodes.z[i])};
+    if (lod) {
+      lod_nodes.push_back(i);
+      old_xyz.insert(old_xyz.end(), p + 3 * i, p + 3 * i + 3);
+      new_xyz.insert(new_xyz.end(), q, q + 3);
+    }
+    std::memcpy(p + 3 * i, q, sizeof(q));
+    for (int a = 0; a < 3; ++a) {
+      box_lo_[a] = std::min(box_lo_[a], double(q[a]));
+      box_hi_[a] = std::max(box_hi_[a], double(q[a]));
+    }
+  }
+  if (lod) {  // move the means of the clusters the nodes belong to, on every level
+    std::vector<std::vector<std::uint32_t>> touched;
+    lod_.move_nodes(lod_nodes, old_xyz, new_xyz, touched);
+    for (std::size_t k = 0; k < lod_gpu_.size(); ++k) {
+      auto* lp = static_cast<float*>(lod_gpu_[k].positions.mapped);
+      for (std::uint32_t c : touched[k]) lod_.mean(int(k) + 1, c, lp + 3 * c);
+    }
   }
   last_upload_bytes_ = moved_nodes.size() * 3 * sizeof(float);
   uploaded_ = v;
   return last_upload_bytes_;
+}
+
+void Renderer::fill_push(DrawPush& pc, const TargetView& t, const Camera& camera, const DrawOptions& opt) const {
+  pc.view_proj = glm::mat4(camera.view_projection(double(t.width) / double(t.height)));
+  // Headlight from above the viewer's shoulder, fixed to the camera.
+  const glm::dvec3 right = glm::normalize(glm::cross(camera.forward, camera.up));
+  const glm::dvec3 light = glm::normalize(-camera.forward + 0.4 * camera.up + 0.3 * right);
+  pc.light_dir = glm::vec4(glm::vec3(light), opt.field.range_min);
+  pc.eye = glm::vec4(glm::vec3(camera.eye()), camera.perspective ? 1.0f : 0.0f);
+  pc.view_dir = glm::vec4(glm::vec3(camera.forward), opt.field.range_max);
+  pc.field_kind = opt.field.location == FieldLocation::kNode    ? MW_FIELD_NODE
+                  : opt.field.location == FieldLocation::kShell ? MW_FIELD_SHELL
+                                                                : MW_FIELD_NONE;
+  if (opt.field.hide_below) pc.field_kind |= MW_FIELD_HIDE_BELOW;
+  pc.threshold = opt.field.threshold;
+  std::uint32_t rgba = 0;
+  for (int i = 0; i < 4; ++i)
+    rgba |= std::uint32_t(std::lround(std::clamp(opt.edge_color[i], 0.0f, 1.0f) * 255.0f)) << (8 * i);
+  pc.edge_rgba = rgba;
 }
 
 void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& camera,
@@ -423,7 +552,13 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
   vkCmdResetQueryPool(cmd, queries_, 0, kQueries);
   vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_, 0);
   const bool glyphs = opt.glyphs && has_flags_ && shell_count_ > 0;
-  if (glyphs) {
+  // A level of detail replaces the fill, the sub-pixel wireframe and the per-shell glyphs.
+  const int level = lod_level(camera, t.width, t.height, opt);
+  const LodBuffers* lod = level > 0 ? &lod_gpu_[std::size_t(level - 1)] : nullptr;
+  const VkDescriptorSet lod_set = lod ? lod_sets_[std::size_t(level - 1)] : VK_NULL_HANDLE;
+  last_level_ = level;
+  last_markers_ = lod && glyphs ? lod->marker_count : 0;
+  if (glyphs && !lod) {
     // Reset the indirect command {vertexCount 0, instanceCount 1}, then let glyphs.comp fill it.
     const std::uint32_t init[4] = {0, 1, 0, 0};
     vkCmdUpdateBuffer(cmd, glyph_draw_.buffer, 0, sizeof(init), init);
@@ -458,23 +593,18 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
     vkCmdSetViewport(cmd, 0, 1, &vp);
     vkCmdSetScissor(cmd, 0, 1, &sc);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
-    pc.view_proj = glm::mat4(camera.view_projection(double(t.width) / double(t.height)));
-    // Headlight from above the viewer's shoulder, fixed to the camera.
-    const glm::dvec3 right = glm::normalize(glm::cross(camera.forward, camera.up));
-    const glm::dvec3 light = glm::normalize(-camera.forward + 0.4 * camera.up + 0.3 * right);
-    pc.light_dir = glm::vec4(glm::vec3(light), opt.field.range_min);
-    pc.eye = glm::vec4(glm::vec3(camera.eye()), camera.perspective ? 1.0f : 0.0f);
-    pc.view_dir = glm::vec4(glm::vec3(camera.forward), opt.field.range_max);
-    pc.field_kind = opt.field.location == FieldLocation::kNode    ? MW_FIELD_NODE
-                    : opt.field.location == FieldLocation::kShell ? MW_FIELD_SHELL
-                                                                  : MW_FIELD_NONE;
-    if (opt.field.hide_below) pc.field_kind |= MW_FIELD_HIDE_BELOW;
-    pc.threshold = opt.field.threshold;
-    std::uint32_t rgba = 0;
-    for (int i = 0; i < 4; ++i)
-      rgba |= std::uint32_t(std::lround(std::clamp(opt.edge_color[i], 0.0f, 1.0f) * 255.0f)) << (8 * i);
-    pc.edge_rgba = rgba;
-    if (opt.shaded) {
+    fill_push(pc, t, camera, opt);
+    if (opt.shaded && lod) {
+      DrawPush lp = pc;
+      lp.mode = MW_MODE_FILL;
+      lp.field_kind |= MW_FIELD_LOD;
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &lod_set, 0, nullptr);
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_);
+      vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(lp), &lp);
+      vkCmdBindIndexBuffer(cmd, lod->index.buffer, 0, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cmd, std::uint32_t(lod_.levels()[std::size_t(level - 1)].tris.size()), 1, 0, 0, 0);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+    } else if (opt.shaded) {
       pc.mode = MW_MODE_FILL;
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_);
       vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
@@ -486,21 +616,36 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
   if (draw_any) {
     // The edge, feature and glyph modes read the screen from light_dir (shaders/shared.h).
     pc.light_dir = glm::vec4(float(t.width), float(t.height), opt.line_width_pixels, opt.edge_min_pixels);
-    if (opt.edges && interior_edges_ > 0) {
+    if (opt.edges && interior_edges_ > 0 && !lod) {
       pc.mode = MW_MODE_EDGE;
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, edge_);
       vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
       vkCmdDraw(cmd, interior_edges_ * MW_VERTS_PER_EDGE, 1, 0, 0);
     }
-    if (opt.features && feature_edge_count_ > 0) {
+    const std::uint32_t features =
+        lod ? std::uint32_t(lod_.levels()[std::size_t(level - 1)].features.size() / 4) : feature_edge_count_;
+    if (opt.features && features > 0) {
       pc.mode = MW_MODE_FEATURE;
+      if (lod) vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &lod_set, 0, nullptr);
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, feature_);
       vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
-      vkCmdDraw(cmd, feature_edge_count_ * MW_VERTS_PER_FEATURE_EDGE, 1, 0, 0);
+      vkCmdDraw(cmd, features * MW_VERTS_PER_FEATURE_EDGE, 1, 0, 0);
+      if (lod) vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
     }
   }
   vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 3);
-  if (draw_any && glyphs) {
+  if (draw_any && glyphs && lod) {
+    if (lod->marker_count > 0) {
+      DrawPush mp = pc;
+      mp.mode = MW_MODE_GLYPH_LOD;
+      mp.light_dir.z = opt.marker_radius_pixels;
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &lod_set, 0, nullptr);
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, glyph_);
+      vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(mp), &mp);
+      vkCmdDraw(cmd, lod->marker_count * MW_VERTS_PER_GLYPH, 1, 0, 0);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+    }
+  } else if (draw_any && glyphs) {
     pc.mode = MW_MODE_GLYPH;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, glyph_);
     vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
@@ -666,6 +811,47 @@ Status Renderer::set_quality(std::span<const std::uint32_t> failed, std::span<co
     if (!g) return g.take_error();
     glyphs_ = *g;
   }
+
+  // Per cluster: shells (counted at their first node), flagged shells, and whether one fails.
+  struct Tally {
+    std::uint32_t shells = 0, flagged = 0;
+    bool fails = false;
+  };
+  std::vector<Tally> tally, below;
+  for (std::size_t k = 0; k < lod_gpu_.size(); ++k) {
+    LodBuffers& g = lod_gpu_[k];
+    const LodLevel& l = lod_.levels()[k];
+    const std::uint32_t clusters = l.clusters();
+    tally.assign(clusters, Tally{});
+    if (k == 0) {
+      const auto* tri = static_cast<const std::uint32_t*>(tri_index_.mapped);
+      for (std::size_t e = 0; e < ns; ++e) {
+        Tally& t = tally[l.from_below[tri[6 * e]]];
+        ++t.shells;
+        t.flagged += (failed[e] | warned[e]) != 0;
+        t.fails |= failed[e] != 0;
+      }
+    } else {
+      for (std::size_t c = 0; c < below.size(); ++c) {
+        Tally& t = tally[l.from_below[c]];
+        t.shells += below[c].shells;
+        t.flagged += below[c].flagged;
+        t.fails |= below[c].fails;
+      }
+    }
+    auto* m = static_cast<std::uint32_t*>(g.markers.mapped);
+    std::uint32_t n = 0;
+    for (std::uint32_t c = 0; c < clusters; ++c) {
+      const Tally& t = tally[c];
+      if (t.flagged == 0) continue;
+      const std::uint32_t share = std::uint32_t(std::lround(255.0 * t.flagged / std::max<std::uint32_t>(t.shells, 1)));
+      m[2 * n] = c;
+      m[2 * n + 1] = (t.fails ? 1u : 0u) | std::min<std::uint32_t>(share, 255) << 8;
+      ++n;
+    }
+    g.marker_count = n;
+    below.swap(tally);
+  }
   has_flags_ = true;
   write_descriptors();
   return ok_status();
@@ -691,6 +877,7 @@ Status Renderer::set_selected_nodes(std::span<const std::uint32_t> nodes) {
 }
 
 std::uint32_t Renderer::last_glyph_count() const {
+  if (last_level_ > 0) return last_markers_;
   return static_cast<const std::uint32_t*>(glyph_draw_.mapped)[0] / MW_VERTS_PER_GLYPH;
 }
 
@@ -705,12 +892,115 @@ Status Renderer::set_field(std::span<const float> values) {
     field_ = *f;
   }
   std::memcpy(field_.mapped, values.data(), values.size_bytes());
+  if (values.size() == model_->nodes.size()) {
+    // Levels of detail show a node field by each cluster's largest value: a far-away view must
+    // not average a bad node away.
+    std::span<const float> below = values;
+    for (std::size_t k = 0; k < lod_gpu_.size(); ++k) {
+      auto* f = static_cast<float*>(lod_gpu_[k].field.mapped);
+      const LodLevel& l = lod_.levels()[k];
+      std::fill(f, f + l.clusters(), -std::numeric_limits<float>::infinity());
+      for (std::size_t i = 0; i < below.size() && i < l.from_below.size(); ++i) {
+        const std::uint32_t c = l.from_below[i];
+        if (below[i] > f[c]) f[c] = below[i];
+      }
+      below = {f, l.clusters()};
+    }
+  }
   write_descriptors();
   return ok_status();
 }
 
 Status Renderer::draw(const TargetView& t, const Camera& camera, const DrawOptions& opt) const {
   return ctx_.submit_and_wait([&](VkCommandBuffer cmd) { record(cmd, t, camera, opt); });
+}
+
+Status Renderer::draw_exact(const TargetView& t, const Camera& camera, const DrawOptions& opt, std::uint32_t x,
+                            std::uint32_t y, std::uint32_t w, std::uint32_t h) {
+  if (x >= t.width || y >= t.height || w == 0 || h == 0) return ok_status();
+  w = std::min(w, t.width - x);
+  h = std::min(h, t.height - y);
+  // Cull on the CPU: the shells whose projected nodes' box touches the rectangle (a shell with a
+  // node behind the eye is kept; the clipper deals with it).
+  const glm::mat4 vp(camera.view_projection(double(t.width) / double(t.height)));
+  const auto* p = static_cast<const float*>(positions_.mapped);
+  const std::size_t nn = positions_.size / (3 * sizeof(float));
+  std::vector<glm::vec3> screen(nn);  // pixel x, pixel y, 1 if in front of the eye
+  for (std::size_t i = 0; i < nn; ++i) {
+    const glm::vec4 c = vp * glm::vec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0f);
+    screen[i] = c.w > 0 ? glm::vec3((c.x / c.w * 0.5f + 0.5f) * float(t.width), (c.y / c.w * 0.5f + 0.5f) * float(t.height), 1)
+                        : glm::vec3(0, 0, 0);
+  }
+  const float x0 = float(x) - 1, y0 = float(y) - 1, x1 = float(x + w) + 1, y1 = float(y + h) + 1;
+  const auto* tri = static_cast<const std::uint32_t*>(tri_index_.mapped);
+  std::vector<std::uint32_t> index, tri_shell;
+  for (std::uint32_t e = 0; e < shell_count_; ++e) {
+    const std::uint32_t* n = tri + 6 * e;
+    const std::uint32_t corner[4] = {n[0], n[1], n[2], n[5]};
+    float lx = 1e30f, ly = 1e30f, hx = -1e30f, hy = -1e30f;
+    bool behind = false;
+    for (std::uint32_t c : corner) {
+      const glm::vec3& q = screen[c];
+      behind |= q.z == 0;
+      lx = std::min(lx, q.x), hx = std::max(hx, q.x), ly = std::min(ly, q.y), hy = std::max(hy, q.y);
+    }
+    if (!behind && (hx < x0 || lx > x1 || hy < y0 || ly > y1)) continue;
+    for (int half = 0; half < 2; ++half) {
+      const std::uint32_t* v = n + 3 * half;
+      if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;
+      index.insert(index.end(), v, v + 3);
+      tri_shell.push_back(e);
+    }
+  }
+  vkDeviceWaitIdle(ctx_.device());
+  const std::size_t ib = std::max<std::size_t>(index.size() * 4, 16), sb = std::max<std::size_t>(tri_shell.size() * 4, 16);
+  bool rebind = false;
+  if (exact_index_.size < ib) {
+    destroy_buffer(ctx_, exact_index_);
+    Result<Buffer> b = create_buffer(ctx_, ib, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    if (!b) return b.take_error();
+    exact_index_ = *b;
+  }
+  if (exact_tri_shell_.size < sb) {
+    destroy_buffer(ctx_, exact_tri_shell_);
+    Result<Buffer> b = create_buffer(ctx_, sb, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    if (!b) return b.take_error();
+    exact_tri_shell_ = *b;
+    rebind = true;
+  }
+  if (!index.empty()) std::memcpy(exact_index_.mapped, index.data(), index.size() * 4);
+  if (!tri_shell.empty()) std::memcpy(exact_tri_shell_.mapped, tri_shell.data(), tri_shell.size() * 4);
+  if (rebind) write_descriptors();
+  const VkDescriptorSet set = lod_sets_[kMaxLodSets];
+  return ctx_.submit_and_wait([&](VkCommandBuffer cmd) {
+    VkClearValue clear[3]{};
+    std::memcpy(clear[0].color.float32, opt.background.data(), sizeof(float) * 4);
+    clear[2].depthStencil = {1.0f, 0};
+    VkRenderPassBeginInfo rb{};
+    rb.sType = VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO;
+    rb.renderPass = pass_;
+    rb.framebuffer = t.framebuffer;
+    rb.renderArea = {{0, 0}, {t.width, t.height}};
+    rb.clearValueCount = 3;
+    rb.pClearValues = clear;
+    vkCmdBeginRenderPass(cmd, &rb, VK_SUBPASS_CONTENTS_INLINE);
+    if (!index.empty()) {
+      const VkViewport viewport{0, 0, float(t.width), float(t.height), 0, 1};
+      const VkRect2D sc{{std::int32_t(x), std::int32_t(y)}, {w, h}};
+      vkCmdSetViewport(cmd, 0, 1, &viewport);
+      vkCmdSetScissor(cmd, 0, 1, &sc);
+      DrawPush pc{};
+      fill_push(pc, t, camera, opt);
+      pc.mode = MW_MODE_FILL;
+      pc.field_kind |= MW_FIELD_LOD;  // the fill names each triangle's shell from the set
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set, 0, nullptr);
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_);
+      vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
+      vkCmdBindIndexBuffer(cmd, exact_index_.buffer, 0, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cmd, std::uint32_t(index.size()), 1, 0, 0, 0);
+    }
+    vkCmdEndRenderPass(cmd);
+  });
 }
 
 }  // namespace mw::engine

@@ -21,9 +21,14 @@
 #include "core/camera/camera.h"
 #include "engine/colormap.h"
 #include "engine/context.h"
+#include "engine/lod.h"
 #include "engine/target.h"
 
 namespace mw::engine {
+
+namespace gpu {
+struct DrawPush;  // shaders/shared.h
+}
 
 enum class FieldLocation { kNone, kNode, kShell };
 
@@ -48,6 +53,13 @@ struct DrawOptions {
   // Below a few pixels the wireframe only greys the surface (and costs most of a large frame).
   float edge_min_pixels = 2.0f;
   float line_width_pixels = 2.0f;  // width of emphasised edges and glyph lines
+  // Level of detail (engine/lod.h): where the shells are smaller than this on screen, a vertex
+  // clustering whose cells are at most this many pixels is drawn instead, with one marker per
+  // cluster holding flagged shells in place of their glyphs (0: always draw the shells). The
+  // interior wireframe would be under edge_min_pixels there and is not drawn. The ID image then
+  // names, per pixel, a shell of the cluster triangle under it; draw_exact() gives exact IDs.
+  float lod_pixels = 4.0f;
+  float marker_radius_pixels = 2.5f;
   bool selection = true;            // the selected nodes (set_selected_nodes) as white octahedra
   float node_radius_pixels = 4.0f;
   std::array<float, 4> background{1.0f, 1.0f, 1.0f, 1.0f};
@@ -88,6 +100,16 @@ class Renderer {
 
   std::uint32_t shell_count() const { return shell_count_; }
 
+  // The level of detail record() draws for this view (0: the shells themselves).
+  int lod_level(const Camera& camera, std::uint32_t width, std::uint32_t height, const DrawOptions& opt) const;
+  const ShellLod& lod() const { return lod_; }
+  // Exact picking under a level of detail: draws, at full resolution and into the rectangle
+  // (pixels, x right, y down) only, the shells whose projection touches it, then waits; the
+  // target's ID image is exact there (the rest of the image is cleared). Read it with
+  // OffscreenTarget::read_ids; the next frame draws the whole view again.
+  Status draw_exact(const TargetView& t, const Camera& camera, const DrawOptions& opt, std::uint32_t x,
+                    std::uint32_t y, std::uint32_t w, std::uint32_t h);
+
   // Uploads a scalar field: one value per node (kNode) or per shell (kShell) of the model last
   // given to update(). Precondition: update() was called and values.size() matches.
   Status set_field(std::span<const float> values);
@@ -103,7 +125,8 @@ class Renderer {
   // The selected nodes (indices into the model of update()), drawn as small white octahedra;
   // those hidden behind the surface are drawn see-through, so the whole selection is seen.
   Status set_selected_nodes(std::span<const std::uint32_t> nodes);
-  // Glyphs drawn by the last frame (read from the indirect draw count the compute pass wrote).
+  // Glyphs drawn by the last frame (read from the indirect draw count the compute pass wrote);
+  // under a level of detail, the markers drawn.
   std::uint32_t last_glyph_count() const;
   // Replaces the 1D colour-map texture.
   Status set_color_map(ColorMap map);
@@ -122,7 +145,19 @@ class Renderer {
   void upload_positions(const Model& model);
   void write_descriptors();
   Status create_color_map_image();
+  Status upload_lod();
+  void write_lod_positions();
+  void write_lod_descriptors();
+  void fill_push(gpu::DrawPush& pc, const TargetView& t, const Camera& camera, const DrawOptions& opt) const;
 
+  // One level of detail on the GPU (engine/lod.h): cluster positions, triangle index buffer,
+  // the shell of each triangle, emphasised edges between clusters, per-cluster node field
+  // maxima and the quality markers, bound through its own descriptor set.
+  struct LodBuffers {
+    Buffer positions, index, tri_shell, features, field, markers;
+    std::uint32_t marker_count = 0;
+  };
+  static constexpr std::uint32_t kMaxLodSets = ShellLod::kMaxLevels;
   const Context& ctx_;
   VkRenderPass pass_ = VK_NULL_HANDLE;  // not owned
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
@@ -150,6 +185,14 @@ class Renderer {
   VkSampler cmap_sampler_ = VK_NULL_HANDLE;
   std::uint32_t shell_count_ = 0;
   const Model* model_ = nullptr;
+  ShellLod lod_;
+  std::vector<LodBuffers> lod_gpu_;
+  std::vector<VkDescriptorSet> lod_sets_;  // kMaxLodSets, allocated with the pool
+  Buffer dummy_;                           // bound where a set has nothing to bind
+  Buffer exact_index_, exact_tri_shell_;   // draw_exact's culled shells
+  mutable int last_level_ = 0;             // level of detail of the last record()
+  mutable std::uint32_t last_markers_ = 0;
+  glm::dvec3 box_lo_{0}, box_hi_{0};       // of the uploaded positions (level choice)
   Versions uploaded_{0, 0, 0};
   std::size_t last_upload_bytes_ = 0;
 };

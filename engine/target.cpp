@@ -3,6 +3,7 @@
 #include <array>
 #include <cassert>
 #include <cstring>
+#include <string>
 
 #include "engine/vk_check.h"
 
@@ -127,7 +128,11 @@ OffscreenTarget::~OffscreenTarget() {
 
 Result<std::vector<std::uint8_t>> OffscreenTarget::read_image(VkImage image, std::uint32_t x, std::uint32_t y,
                                                               std::uint32_t w, std::uint32_t h) const {
-  assert(x + w <= width_ && y + h <= height_ && w > 0 && h > 0);
+  if (w == 0 || h == 0 || x >= width_ || y >= height_ || w > width_ - x || h > height_ - y)
+    return make_error(ErrorCode::kInvalidArgument,
+                      "read-back rectangle " + std::to_string(x) + "," + std::to_string(y) + " " + std::to_string(w) +
+                          "x" + std::to_string(h) + " is not inside the " + std::to_string(width_) + "x" +
+                          std::to_string(height_) + " image");
   const VkDeviceSize bytes = VkDeviceSize(w) * h * 4;  // both formats are 4 bytes a texel
   Result<Buffer> buf = create_buffer(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
   if (!buf) return buf.take_error();

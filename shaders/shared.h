@@ -26,7 +26,9 @@ using uint = unsigned int;
 #define MW_BINDING_GLYPH_DRAW 9     // VkDrawIndirectCommand written by glyphs.comp
 #define MW_BINDING_FEATURE_EDGES 10 // uvec4 per emphasised edge: node a, node b, MW_EDGE_*, 0
 #define MW_BINDING_SELECTED_NODES 11 // uint node index per selected node (octahedron glyphs)
-#define MW_BINDING_COUNT 12
+#define MW_BINDING_LOD_TRI_SHELL 12 // level-of-detail sets: the shell each LOD triangle stands for
+#define MW_BINDING_LOD_FIELD 13     // level-of-detail sets: per cluster, the largest node field value
+#define MW_BINDING_COUNT 14
 
 // Classes of emphasised edges (the interior wireframe is drawn apart, thinner and faded).
 #define MW_EDGE_FEATURE 1      // crease or part border
@@ -44,6 +46,7 @@ using uint = unsigned int;
 #define MW_MODE_GLYPH 2
 #define MW_MODE_FEATURE 3
 #define MW_MODE_NODES 4          // selected nodes: octahedra, light_dir.z = radius in pixels
+#define MW_MODE_GLYPH_LOD 5      // level of detail: one marker per cluster holding flagged shells
 #define MW_VERTS_PER_OCTAHEDRON 24  // 8 triangles
 #define MW_SHAPE_WARP_DIAGONAL_13 1u  // shape bit: the quad bends most about corners 1-3
 
@@ -54,6 +57,7 @@ using uint = unsigned int;
 #define MW_FIELD_NODE 1  // one value per node, interpolated
 #define MW_FIELD_SHELL 2 // one value per shell, flat
 #define MW_FIELD_HIDE_BELOW 0x100u  // flag or-ed into field_kind: below the threshold is not drawn
+#define MW_FIELD_LOD 0x200u         // flag or-ed into field_kind: the fill draws a level of detail
 
 // Vertices each shell contributes to the fill draw (indexed); each interior edge to the edge draw.
 #define MW_VERTS_PER_SHELL_FILL 6

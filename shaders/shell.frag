@@ -5,6 +5,7 @@
 layout(std430, set = 0, binding = MW_BINDING_SHELL_PART) readonly buffer ShellPart { uint shell_part[]; };
 layout(std430, set = 0, binding = MW_BINDING_PART_COLOR) readonly buffer PartColor { vec4 part_color[]; };
 layout(std430, set = 0, binding = MW_BINDING_FIELD) readonly buffer Field { float field[]; };
+layout(std430, set = 0, binding = MW_BINDING_LOD_TRI_SHELL) readonly buffer LodTriShell { uint lod_tri_shell[]; };
 layout(set = 0, binding = MW_BINDING_COLORMAP) uniform sampler1D colormap;
 layout(push_constant) uniform Push { DrawPush pc; };
 
@@ -14,7 +15,8 @@ layout(location = 0) out vec4 out_color;
 layout(location = 1) out uint out_id;
 
 void main() {
-  uint in_shell = uint(gl_PrimitiveID) >> 1;  // MW_VERTS_PER_SHELL_FILL: two triangles a shell
+  // MW_VERTS_PER_SHELL_FILL: two triangles a shell; a level of detail names each triangle's shell.
+  uint in_shell = (pc.field_kind & MW_FIELD_LOD) != 0u ? lod_tri_shell[gl_PrimitiveID] : uint(gl_PrimitiveID) >> 1;
   // Facet normal from screen-space derivatives: shells are flat per triangle, and this needs no
   // normal buffer. Two-sided: the normal is turned towards the viewer.
   vec3 n = normalize(cross(dFdx(in_world), dFdy(in_world)));
@@ -22,7 +24,7 @@ void main() {
   if (dot(n, to_eye) < 0.0) n = -n;
   float diffuse = max(dot(n, pc.light_dir.xyz), 0.0);
   vec3 base;
-  if (pc.field_kind == MW_FIELD_NONE) {
+  if ((pc.field_kind & 0xFFu) == MW_FIELD_NONE) {
     base = part_color[shell_part[in_shell]].rgb;
   } else {
     // Colour through the 1D colour-map texture (paper, section 4.2): range -> [0, 1], texel

@@ -2,8 +2,11 @@
 // generated assemblies, with quality glyphs from the crash criteria (noisy mesh, so glyphs are
 // there), plus glyph generation time, pick read-back latency and the upload after a partial
 // edit (1 % of the nodes moved). Prints the median of several frames; --json for machines.
-// Usage: bench_render [--elements N ...] [--size WxH] [--frames K] [--no-glyphs] [--noise F] [--json]
-// (--noise: tangential noise of the generated parts, fraction of the edge length, default 0.15)
+// Usage: bench_render [--elements N ...] [--size WxH] [--frames K] [--no-glyphs] [--noise F]
+//                     [--lod-pixels P] [--json]
+// (--noise: tangential noise of the generated parts, fraction of the edge length, default 0.15;
+// --lod-pixels: DrawOptions::lod_pixels, 0 draws every shell; the exact pick is draw_exact over
+// the pick rectangle followed by the read-back)
 #include <tbb/info.h>
 
 #include <algorithm>
@@ -42,15 +45,18 @@ int main(int argc, char** argv) {
   unsigned w = 1024, h = 768, frames = 5;
   bool json = false, glyphs = true;
   double noise = 0.15;
+  float lod_pixels = engine::DrawOptions{}.lod_pixels;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--elements") && i + 1 < argc) sizes.push_back(std::size_t(std::atof(argv[++i])));
     else if (!std::strcmp(argv[i], "--size") && i + 1 < argc) std::sscanf(argv[++i], "%ux%u", &w, &h);
     else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = unsigned(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--no-glyphs")) glyphs = false;
     else if (!std::strcmp(argv[i], "--noise") && i + 1 < argc) noise = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--lod-pixels") && i + 1 < argc) lod_pixels = float(std::atof(argv[++i]));
     else if (!std::strcmp(argv[i], "--json")) json = true;
     else {
-      std::fprintf(stderr, "usage: bench_render [--elements N ...] [--size WxH] [--frames K] [--no-glyphs] [--noise F] [--json]\n");
+      std::fprintf(stderr, "usage: bench_render [--elements N ...] [--size WxH] [--frames K] [--no-glyphs] [--noise F] "
+                           "[--lod-pixels P] [--json]\n");
       return 2;
     }
   }
@@ -85,10 +91,14 @@ int main(int argc, char** argv) {
       for (std::size_t e = 0; e < m.shells.size(); ++e) flagged += q.failed()[e] != 0 || q.warned()[e] != 0;
     }
     const Camera cam = fit_camera(m.bounding_box(), ViewPreset::kIso, double(w) / h, true);
+    engine::DrawOptions opt;
+    opt.lod_pixels = lod_pixels;
+    const int level = (*r)->lod_level(cam, w, h, opt);
+    const std::size_t lod_tris = level > 0 ? (*r)->lod().levels()[std::size_t(level - 1)].triangles() : 2 * m.shells.size();
     std::vector<double> comp, fill, edge, gl, total, wall;
     for (unsigned f = 0; f < frames + 1; ++f) {
       const auto a = std::chrono::steady_clock::now();
-      if (!(*r)->draw((*t)->view(), cam)) { rc = 2; break; }
+      if (!(*r)->draw((*t)->view(), cam, opt)) { rc = 2; break; }
       const double ms = ms_since(a);
       auto p = (*r)->last_pass_times();
       if (!p) { rc = 2; break; }
@@ -102,14 +112,27 @@ int main(int argc, char** argv) {
     }
     if (rc) break;
     // Pick read-back: one pixel and a 64x64 rectangle of the ID image.
-    std::vector<double> pick1, pick_rect;
+    std::vector<double> pick1, pick_rect, exact1, exact_rect;
+    const std::uint32_t rw = std::min(64u, w), rh = std::min(64u, h), rx = (w - rw) / 2, ry = (h - rh) / 2;
     for (unsigned f = 0; f < frames; ++f) {
       auto a = std::chrono::steady_clock::now();
       auto one = (*t)->read_ids(w / 2, h / 2, 1, 1);
       pick1.push_back(ms_since(a));
       a = std::chrono::steady_clock::now();
-      auto rect = (*t)->read_ids(w / 2 - 32, h / 2 - 32, 64, 64);
+      auto rect = (*t)->read_ids(rx, ry, rw, rh);
       pick_rect.push_back(ms_since(a));
+      if (!one || !rect) { rc = 2; break; }
+    }
+    // Exact pick under the level of detail: the culled full-resolution draw plus the read-back.
+    for (unsigned f = 0; f < frames && level > 0; ++f) {
+      auto a = std::chrono::steady_clock::now();
+      if (!(*r)->draw_exact((*t)->view(), cam, opt, w / 2, h / 2, 1, 1)) { rc = 2; break; }
+      auto one = (*t)->read_ids(w / 2, h / 2, 1, 1);
+      exact1.push_back(ms_since(a));
+      a = std::chrono::steady_clock::now();
+      if (!(*r)->draw_exact((*t)->view(), cam, opt, rx, ry, rw, rh)) { rc = 2; break; }
+      auto rect = (*t)->read_ids(rx, ry, rw, rh);
+      exact_rect.push_back(ms_since(a));
       if (!one || !rect) { rc = 2; break; }
     }
     // Partial edit: 1 % of the nodes move (a contiguous block, as a dragged region of one part).
@@ -132,17 +155,20 @@ int main(int argc, char** argv) {
                   "\"glyph_compute_ms\": %.3f, \"fill_ms\": %.3f, \"edge_ms\": %.3f, \"glyph_ms\": %.3f, "
                   "\"frame_gpu_ms\": %.3f, \"frame_wall_ms\": %.3f, \"first_upload_ms\": %.3f, "
                   "\"pick_pixel_ms\": %.3f, \"pick_rect_ms\": %.3f, \"partial_upload_ms\": %.3f, "
-                  "\"partial_upload_bytes\": %zu, \"full_position_upload_ms\": %.3f}%s\n",
+                  "\"partial_upload_bytes\": %zu, \"full_position_upload_ms\": %.3f, \"lod_level\": %d, "
+                  "\"triangles\": %zu, \"exact_pick_pixel_ms\": %.3f, \"exact_pick_rect_ms\": %.3f}%s\n",
                   n, w, h, (*ctx)->device_name().c_str(), (*r)->last_glyph_count(), median(comp), median(fill),
                   median(edge), median(gl), median(total), median(wall), upload_ms, median(pick1), median(pick_rect),
-                  partial_ms, *bytes, full_pos_ms, k + 1 < sizes.size() ? "," : "");
+                  partial_ms, *bytes, full_pos_ms, level, lod_tris, median(exact1), median(exact_rect),
+                  k + 1 < sizes.size() ? "," : "");
     else
       std::printf("%9zu shells (%zu flagged, %u glyphs): frame %.1f ms GPU (%.1f wall) = glyph compute %.2f + "
                   "fill %.1f + edges %.1f + glyphs %.2f; first upload %.1f ms; pick pixel %.2f ms, 64x64 %.2f ms; "
-                  "1%% nodes moved: %.2f ms (%zu B) vs all positions %.1f ms (median of %u frames)\n",
+                  "1%% nodes moved: %.2f ms (%zu B) vs all positions %.1f ms (median of %u frames)\n"
+                  "          level of detail %d (%zu triangles); exact pick pixel %.1f ms, 64x64 %.1f ms\n",
                   n, flagged, (*r)->last_glyph_count(), median(total), median(wall), median(comp), median(fill),
                   median(edge), median(gl), upload_ms, median(pick1), median(pick_rect), partial_ms, *bytes,
-                  full_pos_ms, frames);
+                  full_pos_ms, frames, level, lod_tris, median(exact1), median(exact_rect));
   }
   if (json) std::printf("]\n");
   vkDestroyRenderPass((*ctx)->device(), *pass, nullptr);

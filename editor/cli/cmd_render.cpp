@@ -45,6 +45,7 @@ struct RenderArgs {
   double threshold = std::numeric_limits<double>::quiet_NaN();
   double target_size = 0.0, crease = 15.0;
   bool ortho = false, no_edges = false, glyphs = false, no_legend = false;
+  float lod_pixels = engine::DrawOptions{}.lod_pixels;
 };
 
 bool parse_size(const std::string& s, std::uint32_t& w, std::uint32_t& h) {
@@ -237,6 +238,7 @@ int run_render(const RenderArgs& a) {
     const Camera cam = fit_camera(model.bounding_box(), *view, double(w) / h, !a.ortho);
     engine::DrawOptions opt;
     opt.edges = !a.no_edges;
+    opt.lod_pixels = a.lod_pixels;
     opt.glyphs = a.glyphs;
     opt.field = {f.location, f.lo, f.hi, f.threshold};
     if (s) s = (*renderer)->draw((*target)->view(), cam, opt);
@@ -248,6 +250,13 @@ int run_render(const RenderArgs& a) {
         if (f.location != engine::FieldLocation::kNone && !a.no_legend)
           engine::draw_legend(*rgba, w, h, {f.title, f.lo, f.hi, f.map, f.threshold, f.map == engine::ColorMap::kTraffic ? 3 : 5});
         if (!write_png_atomic(a.out, w, h, *rgba)) rc = kExitBadInput;
+      }
+    }
+    if (rc == kExitOk && !a.ids.empty() && (*renderer)->lod_level(cam, w, h, opt) > 0) {
+      // The level of detail's IDs are approximate: redraw the shells themselves for the ID image.
+      if (Status e = (*renderer)->draw_exact((*target)->view(), cam, opt, 0, 0, w, h); !e) {
+        print_error(e.error());
+        rc = kExitBadInput;
       }
     }
     if (rc == kExitOk && !a.ids.empty()) {
@@ -300,6 +309,10 @@ Command add_render_command(CLI::App& root) {
   c.app->add_flag("--ortho", args->ortho, "Orthographic projection (default perspective)");
   c.app->add_flag("--no-edges", args->no_edges, "No element-edge wireframe");
   c.app->add_flag("--no-legend", args->no_legend, "No colour legend on field images");
+  c.app->add_option("--lod-pixels", args->lod_pixels,
+                    "Level of detail: where shells are smaller on screen, draw cell clusters of at most this many "
+                    "pixels (0: every shell; default 4)")
+      ->check(CLI::Range(0.0f, 64.0f));
   c.app->add_option("-o,--output", args->out, "Output PNG")->required();
   c.run = [args] { return run_render(*args); };
   return c;
