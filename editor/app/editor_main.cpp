@@ -78,6 +78,7 @@ struct UiState {
   float range[2] = {0, 1};
   bool auto_range = true;
   bool glyphs = true, edges = true, features = true, dual = false, perspective = true;
+  bool lod = true;  // level of detail where shells are a few pixels (engine/lod.h)
   std::string pick_text = "click an element to pick it";
   std::string status;
 };
@@ -110,6 +111,7 @@ class Editor {
   void draw_panel();
   void handle_input();
   void pick(double px, double py);
+  engine::DrawOptions draw_options() const;
   void relax_once();
 
   GLFWwindow* window_ = nullptr;
@@ -193,11 +195,35 @@ Status Editor::upload(View& v) {
   return ok_status();
 }
 
+engine::DrawOptions Editor::draw_options() const {
+  engine::DrawOptions opt;
+  opt.glyphs = ui_.glyphs;
+  opt.edges = ui_.edges;
+  opt.features = ui_.features;
+  if (!ui_.lod) opt.lod_pixels = 0;
+  opt.background = {0.93f, 0.94f, 0.96f, 1.0f};
+  if (ui_.field != FieldChoice::kPart) {
+    opt.field.location = engine::FieldLocation::kShell;
+    if (ui_.field == FieldChoice::kDisplacement) opt.field.location = engine::FieldLocation::kNode;
+    opt.field.range_min = ui_.range[0];
+    opt.field.range_max = ui_.range[1];
+  }
+  return opt;
+}
+
 void Editor::pick(double px, double py) {
   for (View& v : views_) {
     if (!v.target) continue;
     const double lx = px - v.x;
     if (lx < 0 || lx >= v.target->width() || py < 0 || py >= v.target->height()) continue;
+    const engine::DrawOptions opt = draw_options();
+    if (v.renderer->lod_level(camera_, v.target->width(), v.target->height(), opt) > 0) {
+      // The level of detail's IDs are approximate: draw the shells under the cursor exactly.
+      if (Status s = v.renderer->draw_exact(v.target->view(), camera_, opt, std::uint32_t(lx), std::uint32_t(py), 1, 1); !s) {
+        ui_.pick_text = s.error().to_string();
+        return;
+      }
+    }
     auto id = v.target->read_ids(std::uint32_t(lx), std::uint32_t(py), 1, 1);
     if (!id) { ui_.pick_text = id.error().to_string(); return; }
     const std::uint32_t e = engine::element_from_id((*id)[0]);
@@ -261,6 +287,7 @@ void Editor::draw_panel() {
   ImGui::Checkbox("quality glyphs (G)", &ui_.glyphs);
   ImGui::Checkbox("element edges (E)", &ui_.edges);
   ImGui::Checkbox("feature lines, free edges", &ui_.features);
+  ImGui::Checkbox("level of detail in far views", &ui_.lod);
   if (ref_ && ImGui::Checkbox("two views: reference | edited", &ui_.dual)) dirty_field_ = true;
   if (ImGui::Checkbox("perspective (P)", &ui_.perspective)) camera_.perspective = ui_.perspective;
   if (ImGui::Button("iso")) camera_ = fit_camera(m.bounding_box(), ViewPreset::kIso, 1.3, ui_.perspective);
@@ -412,17 +439,7 @@ int Editor::run(const std::string& deck, const std::string& reference, const std
       dirty_field_ = false;
     }
     fit_depth(camera_, doc_->deck.model.bounding_box());
-    engine::DrawOptions opt;
-    opt.glyphs = ui_.glyphs;
-    opt.edges = ui_.edges;
-    opt.features = ui_.features;
-    opt.background = {0.93f, 0.94f, 0.96f, 1.0f};
-    if (ui_.field != FieldChoice::kPart) {
-      opt.field.location = engine::FieldLocation::kShell;
-      if (ui_.field == FieldChoice::kDisplacement) opt.field.location = engine::FieldLocation::kNode;
-      opt.field.range_min = ui_.range[0];
-      opt.field.range_max = ui_.range[1];
-    }
+    const engine::DrawOptions opt = draw_options();
     const bool shoot = !screenshot.empty() && frame + 1 >= frames;
     std::vector<std::uint8_t> shot;
     auto ok = swapchain_->frame(

@@ -1,0 +1,297 @@
+// Level of detail for large models (engine/lod.h): the clustering itself, the picture it gives
+// against drawing every shell, exact picking through draw_exact, quality markers, and cluster
+// means that follow partial uploads.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/camera/camera.h"
+#include "core/generate/generate.h"
+#include "core/quality/criteria.h"
+#include "core/quality/evaluator.h"
+#include "engine/context.h"
+#include "engine/lod.h"
+#include "engine/renderer.h"
+#include "engine/target.h"
+
+namespace mw::engine {
+namespace {
+
+constexpr std::uint32_t kW = 320, kH = 240;
+
+Model assembly(double noise) {
+  generate::Options o;
+  o.preset = generate::Preset::kAssembly;
+  o.target_elements = 100'000;
+  o.noise = noise;
+  auto g = generate::generate(o);
+  REQUIRE(g.ok());
+  return std::move(g->model);
+}
+
+std::vector<float> float_positions(const Model& m) {
+  std::vector<float> p(m.nodes.size() * 3);
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    p[3 * i] = float(m.nodes.x[i]);
+    p[3 * i + 1] = float(m.nodes.y[i]);
+    p[3 * i + 2] = float(m.nodes.z[i]);
+  }
+  return p;
+}
+
+std::vector<std::uint32_t> fill_index(const Model& m) {
+  std::vector<std::uint32_t> f;
+  for (const auto& n : m.shells.nodes) {
+    const std::uint32_t t[6] = {n[0], n[1], n[2], n[0], n[2], n[3]};
+    f.insert(f.end(), t, t + 6);
+  }
+  return f;
+}
+
+struct Scene {
+  std::unique_ptr<Context> ctx;
+  VkRenderPass pass = VK_NULL_HANDLE;
+  std::unique_ptr<OffscreenTarget> target;
+  std::unique_ptr<Renderer> renderer;
+  ~Scene() {
+    target.reset();
+    renderer.reset();
+    if (ctx && pass) vkDestroyRenderPass(ctx->device(), pass, nullptr);
+  }
+};
+
+void make_scene(Scene& s) {
+  auto ctx = Context::create({.prefer_software = true});
+  REQUIRE_MESSAGE(ctx.ok(), (ctx.ok() ? "" : ctx.error().to_string()));
+  s.ctx = std::move(*ctx);
+  auto pass = create_scene_render_pass(*s.ctx);
+  REQUIRE(pass.ok());
+  s.pass = *pass;
+  auto t = OffscreenTarget::create(*s.ctx, s.pass, kW, kH);
+  REQUIRE(t.ok());
+  s.target = std::move(*t);
+  auto r = Renderer::create(*s.ctx, s.pass);
+  REQUIRE(r.ok());
+  s.renderer = std::move(*r);
+}
+
+// Pixels that are not the white background.
+std::vector<bool> covered(const std::vector<std::uint8_t>& rgba) {
+  std::vector<bool> c(rgba.size() / 4);
+  for (std::size_t i = 0; i < c.size(); ++i)
+    c[i] = !(rgba[4 * i] == 255 && rgba[4 * i + 1] == 255 && rgba[4 * i + 2] == 255);
+  return c;
+}
+
+TEST_CASE("lod: nested levels, fewer triangles each, every triangle names a real shell") {
+  const Model m = assembly(0.0);
+  const std::vector<float> p = float_positions(m);
+  const std::vector<std::uint32_t> f = fill_index(m);
+  const ShellLod lod = ShellLod::build(p, f, {});
+  REQUIRE(lod.levels().size() >= 4);
+  CHECK(lod.base_edge() > 0);
+  std::size_t below_tris = 2 * m.shells.size(), below_clusters = m.nodes.size();
+  for (std::size_t k = 0; k < lod.levels().size(); ++k) {
+    const LodLevel& l = lod.levels()[k];
+    CAPTURE(k);
+    CHECK(l.from_below.size() == below_clusters);
+    CHECK(l.clusters() < below_clusters);
+    CHECK(l.triangles() < below_tris);
+    CHECK(l.tris.size() == 3 * std::size_t(l.triangles()));
+    CHECK(std::all_of(l.tris.begin(), l.tris.end(), [&](std::uint32_t c) { return c < l.clusters(); }));
+    CHECK(std::all_of(l.tri_shell.begin(), l.tri_shell.end(), [&](std::uint32_t e) { return e < m.shells.size(); }));
+    std::size_t members = 0;
+    for (std::uint32_t c : l.count) members += c;
+    CHECK(members == m.nodes.size());
+    if (k > 0) CHECK(l.cell_size > lod.levels()[k - 1].cell_size);
+    below_tris = l.triangles();
+    below_clusters = l.clusters();
+  }
+  // A cluster's mean lies within a few cells of each of its nodes (nested cells, sqrt(2) apart).
+  const int top = int(lod.levels().size());
+  for (std::uint32_t n = 0; n < m.nodes.size(); n += 97) {
+    for (int k = 1; k <= top; ++k) {
+      float c[3];
+      lod.mean(k, lod.cluster_of(n, k), c);
+      const double d = std::hypot(c[0] - p[3 * n], c[1] - p[3 * n + 1], c[2] - p[3 * n + 2]);
+      CHECK(d <= 4 * lod.levels()[std::size_t(k - 1)].cell_size);
+    }
+  }
+}
+
+TEST_CASE("lod: moving nodes moves the cluster means as a fresh computation does") {
+  const Model m = assembly(0.0);
+  std::vector<float> p = float_positions(m);
+  ShellLod lod = ShellLod::build(p, fill_index(m), {});
+  REQUIRE(!lod.levels().empty());
+  std::vector<std::uint32_t> moved;
+  std::vector<float> old_xyz, new_xyz;
+  for (std::uint32_t n = 1000; n < 6000; ++n) {
+    moved.push_back(n);
+    old_xyz.insert(old_xyz.end(), p.begin() + 3 * n, p.begin() + 3 * n + 3);
+    p[3 * n + 2] += 25.0f;
+    new_xyz.insert(new_xyz.end(), p.begin() + 3 * n, p.begin() + 3 * n + 3);
+  }
+  std::vector<std::vector<std::uint32_t>> touched;
+  lod.move_nodes(moved, old_xyz, new_xyz, touched);
+  REQUIRE(touched.size() == lod.levels().size());
+  ShellLod fresh = lod;
+  fresh.compute_positions(p);
+  for (std::size_t k = 0; k < lod.levels().size(); ++k) {
+    CHECK(!touched[k].empty());
+    for (std::uint32_t c = 0; c < lod.levels()[k].clusters(); c += 7) {
+      float a[3], b[3];
+      lod.mean(int(k) + 1, c, a);
+      fresh.mean(int(k) + 1, c, b);
+      CHECK(std::abs(a[2] - b[2]) < 1e-3f);
+    }
+  }
+}
+
+TEST_CASE("lod: a far view draws a level of detail that looks like every shell drawn") {
+  Scene s;
+  make_scene(s);
+  const Model m = assembly(0.0);
+  const Topology topo = build_topology(m);
+  REQUIRE(s.renderer->update(m, topo).ok());
+  const Camera cam = fit_camera(m.bounding_box(), ViewPreset::kIso, double(kW) / kH, true);
+  DrawOptions full;
+  full.lod_pixels = 0;
+  DrawOptions lod;
+  const int level = s.renderer->lod_level(cam, kW, kH, lod);
+  REQUIRE(level > 0);
+  CHECK(s.renderer->lod_level(cam, kW, kH, full) == 0);
+  REQUIRE(s.renderer->draw(s.target->view(), cam, full).ok());
+  auto a = s.target->read_color();
+  auto ids_full = s.target->read_ids();
+  REQUIRE(s.renderer->draw(s.target->view(), cam, lod).ok());
+  auto b = s.target->read_color();
+  REQUIRE((a.ok() && b.ok() && ids_full.ok()));
+  const std::vector<bool> ca = covered(*a), cb = covered(*b);
+  std::size_t on = 0, differ = 0, colour_far = 0;
+  for (std::size_t i = 0; i < ca.size(); ++i) {
+    on += ca[i];
+    differ += ca[i] != cb[i];
+    if (ca[i] && cb[i]) {
+      int d = 0;
+      for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int((*a)[4 * i + c]) - int((*b)[4 * i + c])));
+      colour_far += d > 48;
+    }
+  }
+  REQUIRE(on > 2000);
+  // The silhouette agrees but for the outline pixels, and the colours (part, shading) match.
+  CHECK(double(differ) / double(on) < 0.05);
+  CHECK(double(colour_far) / double(on) < 0.12);
+
+  SUBCASE("draw_exact gives the IDs of drawing every shell inside the pick rectangle") {
+    const std::uint32_t x = kW / 2 - 20, y = kH / 2 - 16, w = 40, h = 32;
+    REQUIRE(s.renderer->draw_exact(s.target->view(), cam, lod, x, y, w, h).ok());
+    auto exact = s.target->read_ids(x, y, w, h);
+    REQUIRE(exact.ok());
+    std::size_t same = 0, hit = 0;
+    for (std::uint32_t j = 0; j < h; ++j)
+      for (std::uint32_t i = 0; i < w; ++i) {
+        const std::uint32_t want = (*ids_full)[(y + j) * kW + (x + i)];
+        same += (*exact)[j * w + i] == want;
+        hit += want != 0;
+      }
+    CHECK(hit > 0);
+    CHECK(same == w * h);
+  }
+  SUBCASE("the ID image of a level of detail names shells of the part drawn there") {
+    auto ids = s.target->read_ids();
+    REQUIRE(ids.ok());
+    std::size_t both = 0, same_part = 0;
+    for (std::size_t i = 0; i < ids->size(); ++i) {
+      const std::uint32_t u = (*ids)[i], v = (*ids_full)[i];
+      if (u == 0 || v == 0) continue;
+      ++both;
+      same_part += m.shells.part[u - 1] == m.shells.part[v - 1];
+    }
+    REQUIRE(both > 1000);
+    CHECK(double(same_part) / double(both) > 0.9);
+  }
+}
+
+TEST_CASE("lod: flagged shells show as red and yellow markers; none once cleared") {
+  Scene s;
+  make_scene(s);
+  const Model m = assembly(0.3);
+  const Topology topo = build_topology(m);
+  REQUIRE(s.renderer->update(m, topo).ok());
+  quality::QualityEvaluator q;
+  q.evaluate(m, topo, quality::crash_preset());
+  std::size_t flagged = 0;
+  for (std::size_t e = 0; e < m.shells.size(); ++e) flagged += (q.failed()[e] | q.warned()[e]) != 0;
+  REQUIRE(flagged > 100);
+  REQUIRE(s.renderer->set_quality(q.failed(), q.warned(), q.metrics().shape).ok());
+  const Camera cam = fit_camera(m.bounding_box(), ViewPreset::kIso, double(kW) / kH, true);
+  DrawOptions opt;
+  REQUIRE(s.renderer->lod_level(cam, kW, kH, opt) > 0);
+  auto count_red = [&]() {
+    auto rgba = s.target->read_color();
+    REQUIRE(rgba.ok());
+    std::size_t red = 0;
+    for (std::size_t i = 0; i < rgba->size(); i += 4) red += (*rgba)[i] > 200 && (*rgba)[i + 1] < 40 && (*rgba)[i + 2] < 40;
+    return red;
+  };
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  const std::uint32_t markers = s.renderer->last_glyph_count();
+  CHECK(markers > 0);
+  CHECK(markers <= flagged);
+  CHECK(count_red() > 20);
+  s.renderer->clear_quality();
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  CHECK(s.renderer->last_glyph_count() == 0);
+  CHECK(count_red() == 0);
+}
+
+TEST_CASE("lod: a partial upload moves the level of detail like a full one") {
+  Scene s;
+  make_scene(s);
+  Model m = assembly(0.0);
+  const Topology topo = build_topology(m);
+  REQUIRE(s.renderer->update(m, topo).ok());
+  const Camera cam = fit_camera(m.bounding_box(), ViewPreset::kIso, double(kW) / kH, true);
+  DrawOptions opt;
+  REQUIRE(s.renderer->lod_level(cam, kW, kH, opt) > 0);
+  // Lift part 0's nodes by 40 mm (a drag), uploaded as moved nodes.
+  std::vector<std::uint32_t> moved;
+  std::vector<bool> seen(m.nodes.size(), false);
+  for (std::size_t e = 0; e < m.shells.size(); ++e)
+    if (m.shells.part[e] == 0)
+      for (std::uint32_t n : m.shells.nodes[e])
+        if (!seen[n]) {
+          seen[n] = true;
+          moved.push_back(n);
+        }
+  REQUIRE(!moved.empty());
+  for (std::uint32_t n : moved) m.nodes.z[n] += 40.0;
+  m.touch_positions();
+  REQUIRE(s.renderer->update_moved(m, topo, moved).ok());
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  auto partial = s.target->read_color();
+  Scene fresh;
+  make_scene(fresh);
+  REQUIRE(fresh.renderer->update(m, topo).ok());
+  REQUIRE(fresh.renderer->draw(fresh.target->view(), cam, opt).ok());
+  auto full = fresh.target->read_color();
+  REQUIRE((partial.ok() && full.ok()));
+  // The clusters were made from the first positions, so the two can differ where a cluster
+  // held nodes of the lifted part and of another: only along that part's border.
+  const std::vector<bool> a = covered(*partial), b = covered(*full);
+  std::size_t on = 0, differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    on += b[i];
+    differ += a[i] != b[i];
+  }
+  REQUIRE(on > 2000);
+  CHECK(double(differ) / double(on) < 0.03);
+}
+
+}  // namespace
+}  // namespace mw::engine
