@@ -199,7 +199,7 @@ ShellLod ShellLod::build(std::span<const float> positions, std::span<const std::
     feats = level.features;
     lod.levels_.push_back(std::move(level));
     // Counts and sums for the next level's clustering (mean positions).
-    lod.compute_positions(positions);
+    lod.accumulate_level(lod.levels_.size() - 1, positions);
     const LodLevel& top = lod.levels_.back();
     below.assign(std::size_t(top.clusters()) * 3, 0.0f);
     for (std::uint32_t c = 0; c < top.clusters(); ++c) lod.mean(k, c, &below[3 * c]);
@@ -215,37 +215,39 @@ std::uint32_t ShellLod::cluster_of(std::uint32_t n, int k) const {
   return c;
 }
 
-void ShellLod::compute_positions(std::span<const float> positions) {
-  const std::size_t nn = positions.size() / 3;
+void ShellLod::accumulate_level(std::size_t k, std::span<const float> positions) {
   sums_.resize(levels_.size());
   weights_.resize(levels_.size());
-  for (std::size_t k = 0; k < levels_.size(); ++k) {
-    LodLevel& l = levels_[k];
-    std::uint32_t clusters = 0;
-    for (std::uint32_t c : l.from_below) clusters = std::max(clusters, c + 1);
-    l.count.assign(clusters, 0);
-    std::vector<double>& sum = sums_[k];
-    std::vector<double>& wsum = weights_[k];
-    sum.assign(std::size_t(clusters) * 3, 0.0);
-    wsum.assign(clusters, 0.0);
-    if (k == 0) {  // level 1 from the nodes
-      for (std::size_t n = 0; n < nn && n < l.from_below.size(); ++n) {
-        const std::uint32_t c = l.from_below[n];
-        const double w = n < weight_.size() ? weight_[n] : 1.0;
-        ++l.count[c];
-        wsum[c] += w;
-        for (int a = 0; a < 3; ++a) sum[3 * c + a] += w * positions[3 * n + a];
-      }
-      continue;
+  LodLevel& l = levels_[k];
+  std::uint32_t clusters = 0;
+  for (std::uint32_t c : l.from_below) clusters = std::max(clusters, c + 1);
+  l.count.assign(clusters, 0);
+  std::vector<double>& sum = sums_[k];
+  std::vector<double>& wsum = weights_[k];
+  sum.assign(std::size_t(clusters) * 3, 0.0);
+  wsum.assign(clusters, 0.0);
+  if (k == 0) {  // level 1 from the nodes
+    const std::size_t nn = std::min(positions.size() / 3, l.from_below.size());
+    for (std::size_t n = 0; n < nn; ++n) {
+      const std::uint32_t c = l.from_below[n];
+      const double w = n < weight_.size() ? weight_[n] : 1.0;
+      ++l.count[c];
+      wsum[c] += w;
+      for (int a = 0; a < 3; ++a) sum[3 * c + a] += w * positions[3 * n + a];
     }
-    const LodLevel& lower = levels_[k - 1];  // level k+1 from the clusters of level k
-    for (std::size_t c = 0; c < l.from_below.size(); ++c) {
-      const std::uint32_t p = l.from_below[c];
-      l.count[p] += lower.count[c];
-      wsum[p] += weights_[k - 1][c];
-      for (int a = 0; a < 3; ++a) sum[3 * p + a] += sums_[k - 1][3 * c + a];
-    }
+    return;
   }
+  const LodLevel& lower = levels_[k - 1];  // level k+1 from the clusters of level k
+  for (std::size_t c = 0; c < l.from_below.size(); ++c) {
+    const std::uint32_t p = l.from_below[c];
+    l.count[p] += lower.count[c];
+    wsum[p] += weights_[k - 1][c];
+    for (int a = 0; a < 3; ++a) sum[3 * p + a] += sums_[k - 1][3 * c + a];
+  }
+}
+
+void ShellLod::compute_positions(std::span<const float> positions) {
+  for (std::size_t k = 0; k < levels_.size(); ++k) accumulate_level(k, positions);
 }
 
 void ShellLod::move_nodes(std::span<const std::uint32_t> nodes, std::span<const float> old_xyz,

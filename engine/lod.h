@@ -62,6 +62,9 @@ class ShellLod {
   void mean(int k, std::uint32_t c, float* out) const;
 
  private:
+  // Counts, weights and sums of level k (0-based) from the level below (the nodes for k = 0).
+  void accumulate_level(std::size_t k, std::span<const float> positions);
+
   double base_edge_ = 0;
   std::vector<LodLevel> levels_;
   std::vector<float> weight_;                 // per node: 1, more on emphasised edges

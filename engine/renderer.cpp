@@ -8,6 +8,8 @@
 #include <cstring>
 #include <vector>
 
+#include <tbb/parallel_for.h>
+
 #include "engine/vk_check.h"
 #include "shaders/shared.h"
 // SPIR-V generated at build time (engine/CMakeLists.txt), one array per shader stage.
@@ -921,37 +923,44 @@ Status Renderer::draw_exact(const TargetView& t, const Camera& camera, const Dra
   w = std::min(w, t.width - x);
   h = std::min(h, t.height - y);
   // Cull on the CPU: the shells whose projected nodes' box touches the rectangle (a shell with a
-  // node behind the eye is kept; the clipper deals with it).
+  // node behind the eye is kept; the clipper deals with it). Chunks in parallel, joined in shell
+  // order so depth ties resolve as in the full draw.
   const glm::mat4 vp(camera.view_projection(double(t.width) / double(t.height)));
   const auto* p = static_cast<const float*>(positions_.mapped);
-  const std::size_t nn = positions_.size / (3 * sizeof(float));
-  std::vector<glm::vec3> screen(nn);  // pixel x, pixel y, 1 if in front of the eye
-  for (std::size_t i = 0; i < nn; ++i) {
-    const glm::vec4 c = vp * glm::vec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0f);
-    screen[i] = c.w > 0 ? glm::vec3((c.x / c.w * 0.5f + 0.5f) * float(t.width), (c.y / c.w * 0.5f + 0.5f) * float(t.height), 1)
-                        : glm::vec3(0, 0, 0);
-  }
   const float x0 = float(x) - 1, y0 = float(y) - 1, x1 = float(x + w) + 1, y1 = float(y + h) + 1;
+  const float fw = float(t.width), fh = float(t.height);
   const auto* tri = static_cast<const std::uint32_t*>(tri_index_.mapped);
+  constexpr std::uint32_t kChunk = 16384;
+  const std::uint32_t chunks = (shell_count_ + kChunk - 1) / kChunk;
+  std::vector<std::vector<std::uint32_t>> chunk_shells(chunks);
+  tbb::parallel_for(std::uint32_t(0), chunks, [&](std::uint32_t ci) {
+    std::vector<std::uint32_t>& out = chunk_shells[ci];
+    const std::uint32_t end = std::min(shell_count_, (ci + 1) * kChunk);
+    for (std::uint32_t e = ci * kChunk; e < end; ++e) {
+      const std::uint32_t* n = tri + 6 * e;
+      float lx = 1e30f, ly = 1e30f, hx = -1e30f, hy = -1e30f;
+      bool behind = false;
+      for (std::uint32_t c : {n[0], n[1], n[2], n[5]}) {
+        const glm::vec4 q = vp * glm::vec4(p[3 * c], p[3 * c + 1], p[3 * c + 2], 1.0f);
+        if (!(q.w > 0)) {
+          behind = true;
+          break;
+        }
+        const float sx = (q.x / q.w * 0.5f + 0.5f) * fw, sy = (q.y / q.w * 0.5f + 0.5f) * fh;
+        lx = std::min(lx, sx), hx = std::max(hx, sx), ly = std::min(ly, sy), hy = std::max(hy, sy);
+      }
+      if (behind || !(hx < x0 || lx > x1 || hy < y0 || ly > y1)) out.push_back(e);
+    }
+  });
   std::vector<std::uint32_t> index, tri_shell;
-  for (std::uint32_t e = 0; e < shell_count_; ++e) {
-    const std::uint32_t* n = tri + 6 * e;
-    const std::uint32_t corner[4] = {n[0], n[1], n[2], n[5]};
-    float lx = 1e30f, ly = 1e30f, hx = -1e30f, hy = -1e30f;
-    bool behind = false;
-    for (std::uint32_t c : corner) {
-      const glm::vec3& q = screen[c];
-      behind |= q.z == 0;
-      lx = std::min(lx, q.x), hx = std::max(hx, q.x), ly = std::min(ly, q.y), hy = std::max(hy, q.y);
-    }
-    if (!behind && (hx < x0 || lx > x1 || hy < y0 || ly > y1)) continue;
-    for (int half = 0; half < 2; ++half) {
-      const std::uint32_t* v = n + 3 * half;
-      if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;
-      index.insert(index.end(), v, v + 3);
-      tri_shell.push_back(e);
-    }
-  }
+  for (const std::vector<std::uint32_t>& shells : chunk_shells)
+    for (std::uint32_t e : shells)
+      for (int half = 0; half < 2; ++half) {
+        const std::uint32_t* v = tri + 6 * e + 3 * half;
+        if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;
+        index.insert(index.end(), v, v + 3);
+        tri_shell.push_back(e);
+      }
   vkDeviceWaitIdle(ctx_.device());
   const std::size_t ib = std::max<std::size_t>(index.size() * 4, 16), sb = std::max<std::size_t>(tri_shell.size() * 4, 16);
   bool rebind = false;
