@@ -249,7 +249,7 @@ Renderer::~Renderer() {
                     &shell_quality_, &glyphs_, &glyph_draw_, &selected_, &dummy_, &exact_index_, &exact_tri_shell_})
     destroy_buffer(ctx_, *b);
   for (LodBuffers& l : lod_gpu_)
-    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers}) destroy_buffer(ctx_, *b);
+    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers, &l.tally}) destroy_buffer(ctx_, *b);
   if (glyph_) vkDestroyPipeline(dev, glyph_, nullptr);
   if (nodes_hidden_) vkDestroyPipeline(dev, nodes_hidden_, nullptr);
   if (nodes_visible_) vkDestroyPipeline(dev, nodes_visible_, nullptr);
@@ -365,7 +365,7 @@ void Renderer::write_descriptors() {
     const bool exact = level == kMaxLodSets + 1;
     const Buffer* bufs[MW_BINDING_COUNT] = {
         l ? &l->positions : &positions_, l ? &l->index : &tri_index_, &edge_nodes_, &shell_part_, &part_color_,
-        &field_, nullptr, &shell_quality_, l ? &l->markers : &glyphs_, &glyph_draw_,
+        &field_, nullptr, l ? &l->tally : &shell_quality_, l ? &l->markers : &glyphs_, &glyph_draw_,
         l ? &l->features : &feature_edges_, &selected_,
         l ? &l->tri_shell : exact && exact_tri_shell_.buffer ? &exact_tri_shell_ : &dummy_,
         l ? &l->field : exact ? &field_ : &dummy_};
@@ -399,7 +399,7 @@ constexpr std::size_t kLodMinShells = 32768;  // below this a frame is cheap: no
 
 Status Renderer::upload_lod() {
   for (LodBuffers& l : lod_gpu_)
-    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers}) destroy_buffer(ctx_, *b);
+    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers, &l.tally}) destroy_buffer(ctx_, *b);
   lod_gpu_.clear();
   lod_ = ShellLod{};
   if (shell_count_ < kLodMinShells) return ok_status();
@@ -425,6 +425,8 @@ Status Renderer::upload_lod() {
     if (Status s = mk(g.features, l.features.size() * sizeof(std::uint32_t)); !s) return s;
     if (Status s = mk(g.field, std::size_t(l.clusters()) * sizeof(float)); !s) return s;
     if (Status s = mk(g.markers, std::size_t(l.clusters()) * 2 * sizeof(std::uint32_t)); !s) return s;
+    if (Status s = mk(g.tally, std::size_t(l.clusters()) * 4 * sizeof(std::uint32_t)); !s) return s;
+    std::memset(g.tally.mapped, 0, g.tally.size);
     std::memcpy(g.index.mapped, l.tris.data(), l.tris.size() * sizeof(std::uint32_t));
     std::memcpy(g.tri_shell.mapped, l.tri_shell.data(), l.tri_shell.size() * sizeof(std::uint32_t));
     if (!l.features.empty()) std::memcpy(g.features.mapped, l.features.data(), l.features.size() * sizeof(std::uint32_t));
@@ -559,8 +561,8 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
   const LodBuffers* lod = level > 0 ? &lod_gpu_[std::size_t(level - 1)] : nullptr;
   const VkDescriptorSet lod_set = lod ? lod_sets_[std::size_t(level - 1)] : VK_NULL_HANDLE;
   last_level_ = level;
-  last_markers_ = lod && glyphs ? lod->marker_count : 0;
-  if (glyphs && !lod) {
+  last_glyphs_ = glyphs;
+  if (glyphs) {
     // Reset the indirect command {vertexCount 0, instanceCount 1}, then let glyphs.comp fill it.
     const std::uint32_t init[4] = {0, 1, 0, 0};
     vkCmdUpdateBuffer(cmd, glyph_draw_.buffer, 0, sizeof(init), init);
@@ -571,12 +573,14 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &mb, 0,
                          nullptr, 0, nullptr);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, glyph_comp_);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, lod ? &lod_set : &set_, 0, nullptr);
     DrawPush cp{};
-    cp.mode = MW_MODE_GLYPH;
-    cp.edge_rgba = shell_count_;  // the dispatch reads the shell count from here
+    // Under a level of detail one invocation per cluster writes its marker.
+    const std::uint32_t items = lod ? lod_.levels()[std::size_t(level - 1)].clusters() : shell_count_;
+    cp.mode = lod ? MW_MODE_GLYPH_LOD : MW_MODE_GLYPH;
+    cp.edge_rgba = items;  // the dispatch reads the item count from here
     vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(cp), &cp);
-    const std::uint32_t groups = (shell_count_ + MW_GLYPH_WORKGROUP - 1) / MW_GLYPH_WORKGROUP;
+    const std::uint32_t groups = (items + MW_GLYPH_WORKGROUP - 1) / MW_GLYPH_WORKGROUP;
     const std::uint32_t gx = std::min<std::uint32_t>(groups, 65535);
     vkCmdDispatch(cmd, gx, (groups + gx - 1) / gx, 1);
     mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
@@ -637,16 +641,14 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
   }
   vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 3);
   if (draw_any && glyphs && lod) {
-    if (lod->marker_count > 0) {
-      DrawPush mp = pc;
-      mp.mode = MW_MODE_GLYPH_LOD;
-      mp.light_dir.z = opt.marker_radius_pixels;
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &lod_set, 0, nullptr);
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, glyph_);
-      vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(mp), &mp);
-      vkCmdDraw(cmd, lod->marker_count * MW_VERTS_PER_GLYPH, 1, 0, 0);
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
-    }
+    DrawPush mp = pc;
+    mp.mode = MW_MODE_GLYPH_LOD;
+    mp.light_dir.z = opt.marker_radius_pixels;
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &lod_set, 0, nullptr);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, glyph_);
+    vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(mp), &mp);
+    vkCmdDrawIndirect(cmd, glyph_draw_.buffer, 0, 1, sizeof(VkDrawIndirectCommand));
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
   } else if (draw_any && glyphs) {
     pc.mode = MW_MODE_GLYPH;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, glyph_);
@@ -841,17 +843,14 @@ Status Renderer::set_quality(std::span<const std::uint32_t> failed, std::span<co
         t.fails |= below[c].fails;
       }
     }
-    auto* m = static_cast<std::uint32_t*>(g.markers.mapped);
-    std::uint32_t n = 0;
+    // glyphs.comp (MW_MODE_GLYPH_LOD) turns each flagged cluster into its marker.
+    auto* t4 = static_cast<std::uint32_t*>(g.tally.mapped);
     for (std::uint32_t c = 0; c < clusters; ++c) {
-      const Tally& t = tally[c];
-      if (t.flagged == 0) continue;
-      const std::uint32_t share = std::uint32_t(std::lround(255.0 * t.flagged / std::max<std::uint32_t>(t.shells, 1)));
-      m[2 * n] = c;
-      m[2 * n + 1] = (t.fails ? 1u : 0u) | std::min<std::uint32_t>(share, 255) << 8;
-      ++n;
+      t4[4 * c] = tally[c].flagged;
+      t4[4 * c + 1] = tally[c].shells;
+      t4[4 * c + 2] = tally[c].fails ? 1u : 0u;
+      t4[4 * c + 3] = 0;
     }
-    g.marker_count = n;
     below.swap(tally);
   }
   has_flags_ = true;
@@ -879,7 +878,7 @@ Status Renderer::set_selected_nodes(std::span<const std::uint32_t> nodes) {
 }
 
 std::uint32_t Renderer::last_glyph_count() const {
-  if (last_level_ > 0) return last_markers_;
+  if (!last_glyphs_) return 0;
   return static_cast<const std::uint32_t*>(glyph_draw_.mapped)[0] / MW_VERTS_PER_GLYPH;
 }
 

@@ -126,7 +126,7 @@ class Renderer {
   // those hidden behind the surface are drawn see-through, so the whole selection is seen.
   Status set_selected_nodes(std::span<const std::uint32_t> nodes);
   // Glyphs drawn by the last frame (read from the indirect draw count the compute pass wrote);
-  // under a level of detail, the markers drawn.
+  // under a level of detail, the cluster markers the compute pass wrote.
   std::uint32_t last_glyph_count() const;
   // Replaces the 1D colour-map texture.
   Status set_color_map(ColorMap map);
@@ -154,8 +154,7 @@ class Renderer {
   // the shell of each triangle, emphasised edges between clusters, per-cluster node field
   // maxima and the quality markers, bound through its own descriptor set.
   struct LodBuffers {
-    Buffer positions, index, tri_shell, features, field, markers;
-    std::uint32_t marker_count = 0;
+    Buffer positions, index, tri_shell, features, field, markers, tally;
   };
   static constexpr std::uint32_t kMaxLodSets = ShellLod::kMaxLevels;
   const Context& ctx_;
@@ -191,7 +190,7 @@ class Renderer {
   Buffer dummy_;                           // bound where a set has nothing to bind
   Buffer exact_index_, exact_tri_shell_;   // draw_exact's culled shells
   mutable int last_level_ = 0;             // level of detail of the last record()
-  mutable std::uint32_t last_markers_ = 0;
+  mutable bool last_glyphs_ = false;       // whether the last record() drew glyphs
   glm::dvec3 box_lo_{0}, box_hi_{0};       // of the uploaded positions (level choice)
   Versions uploaded_{0, 0, 0};
   std::size_t last_upload_bytes_ = 0;

@@ -217,7 +217,7 @@ TEST_CASE("lod: a far view draws a level of detail that looks like every shell d
   }
 }
 
-TEST_CASE("lod: flagged shells show as red and yellow markers; none once cleared") {
+TEST_CASE("lod: flagged shells show as compute-shader markers, one per flagged cluster; none once cleared") {
   Scene s;
   make_scene(s);
   const Model m = assembly(0.3);
@@ -239,8 +239,15 @@ TEST_CASE("lod: flagged shells show as red and yellow markers; none once cleared
     for (std::size_t i = 0; i < rgba->size(); i += 4) red += (*rgba)[i] > 200 && (*rgba)[i + 1] < 40 && (*rgba)[i + 2] < 40;
     return red;
   };
+  const int level = s.renderer->lod_level(cam, kW, kH, opt);
   REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  // The compute pass wrote one marker per cluster that holds a flagged shell (a shell belongs
+  // to the cluster of its first node), counted here on the CPU.
+  std::vector<bool> marked(s.renderer->lod().levels()[std::size_t(level - 1)].clusters(), false);
+  for (std::size_t e = 0; e < m.shells.size(); ++e)
+    if ((q.failed()[e] | q.warned()[e]) != 0) marked[s.renderer->lod().cluster_of(m.shells.nodes[e][0], level)] = true;
   const std::uint32_t markers = s.renderer->last_glyph_count();
+  CHECK(markers == std::size_t(std::count(marked.begin(), marked.end(), true)));
   CHECK(markers > 0);
   CHECK(markers <= flagged);
   CHECK(count_red() > 20);
