@@ -879,7 +879,8 @@ Status Renderer::set_selected_nodes(std::span<const std::uint32_t> nodes) {
 
 std::uint32_t Renderer::last_glyph_count() const {
   if (!last_glyphs_) return 0;
-  return static_cast<const std::uint32_t*>(glyph_draw_.mapped)[0] / MW_VERTS_PER_GLYPH;
+  return static_cast<const std::uint32_t*>(glyph_draw_.mapped)[0] /
+         (last_level_ > 0 ? MW_VERTS_PER_MARKER : MW_VERTS_PER_GLYPH);
 }
 
 Status Renderer::set_field(std::span<const float> values) {

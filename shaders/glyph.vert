@@ -45,24 +45,26 @@ float corner_angle(vec3 c[4], uint m, uint i) {
 // shrunken triangle itself for a triangle cluster; a diamond at the centre for the rest
 // (Jacobian, taper, orientation, degenerate).
 void main() {
-  uvec2 g = glyphs[uint(gl_VertexIndex) / MW_VERTS_PER_GLYPH];
-  uint k = uint(gl_VertexIndex) % MW_VERTS_PER_GLYPH;
   if (pc.mode == MW_MODE_GLYPH_LOD) {
-    // A level of detail: g = (cluster, failure | share << 8); a screen-space diamond at the
-    // cluster, which stands for shells of a few pixels or less. Its radius (up to light_dir.z
-    // pixels) grows with the share of the cluster's shells that are flagged, so a far view shows
-    // where the bad elements gather rather than one blot.
+    // A level of detail: g = (cluster, failure | share << 8); one screen-space triangle (a
+    // warning sign) centred on the cluster, which stands for shells of a few pixels or less.
+    // Its size grows with the share of the cluster's shells that are flagged (area in
+    // proportion, up to light_dir.z pixels "radius"; a failure stays at least a pixel), so a far
+    // view shows where the bad elements gather rather than one blot. One triangle, not two:
+    // on a software rasteriser a marker costs per triangle.
+    uvec2 g = glyphs[uint(gl_VertexIndex) / MW_VERTS_PER_MARKER];
+    uint k = uint(gl_VertexIndex) % MW_VERTS_PER_MARKER;
     out_fail = g.y & 1u;
     float share = float(g.y >> 8) / 255.0;
-    // (area in proportion to the share, as the per-shell glyphs would cover; a failure stays at
-    // least a pixel wide so it is never lost)
-    float radius = max(out_fail != 0u ? 1.0 : 0.5, pc.light_dir.z * sqrt(share));
+    float radius = max(out_fail != 0u ? 1.2 : 0.6, pc.light_dir.z * sqrt(share));
     vec4 c = pc.view_proj * vec4(node_pos(g.x), 1.0);
-    const vec2 corner[6] = vec2[6](vec2(1, 0), vec2(0, 1), vec2(-1, 0), vec2(1, 0), vec2(-1, 0), vec2(0, -1));
+    const vec2 corner[3] = vec2[3](vec2(0, -1.3), vec2(-1.125, 0.65), vec2(1.125, 0.65));
     c.xy += corner[k] * 2.0 * radius / pc.light_dir.xy * c.w;
     gl_Position = c;
     return;
   }
+  uvec2 g = glyphs[uint(gl_VertexIndex) / MW_VERTS_PER_GLYPH];
+  uint k = uint(gl_VertexIndex) % MW_VERTS_PER_GLYPH;
   uint b = MW_VERTS_PER_SHELL_FILL * g.x;
   uint n3 = tri_index[b + 5];
   bool tria = n3 == tri_index[b + 2];

@@ -22,7 +22,7 @@ void main() {
     uvec4 t = shell_quality[e];
     if (t.x == 0u) return;
     uint share = min(255u, uint(round(255.0 * float(t.x) / float(max(t.y, 1u)))));
-    uint slot = atomicAdd(vertex_count, MW_VERTS_PER_GLYPH) / MW_VERTS_PER_GLYPH;
+    uint slot = atomicAdd(vertex_count, MW_VERTS_PER_MARKER) / MW_VERTS_PER_MARKER;
     glyphs[slot] = uvec2(e, t.z | (share << 8));
     return;
   }

@@ -42,6 +42,7 @@ using uint = unsigned int;
 // 1e7 shells need 156k groups of 64).
 #define MW_LINEAR_ID(local) ((gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * (local) + gl_LocalInvocationID.x)
 #define MW_VERTS_PER_GLYPH 6     // every glyph is two triangles (a thick segment or a marker)
+#define MW_VERTS_PER_MARKER 3    // a level-of-detail cluster marker is one triangle
 #define MW_VERTS_PER_FEATURE_EDGE 6  // an emphasised edge is a screen-space quad (no wide lines needed)
 #define MW_MODE_GLYPH 2
 #define MW_MODE_FEATURE 3

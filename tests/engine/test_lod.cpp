@@ -165,6 +165,9 @@ TEST_CASE("lod: a far view draws a level of detail that looks like every shell d
   const int level = s.renderer->lod_level(cam, kW, kH, lod);
   REQUIRE(level > 0);
   CHECK(s.renderer->lod_level(cam, kW, kH, full) == 0);
+  Camera near = cam;  // close up the shells are large on screen: drawn themselves
+  near.distance *= 0.05;
+  CHECK(s.renderer->lod_level(near, kW, kH, lod) == 0);
   REQUIRE(s.renderer->draw(s.target->view(), cam, full).ok());
   auto a = s.target->read_color();
   auto ids_full = s.target->read_ids();
