@@ -167,6 +167,7 @@ TEST_CASE("lod: a far view draws a level of detail that looks like every shell d
   CHECK(s.renderer->lod_level(cam, kW, kH, full) == 0);
   Camera near = cam;  // close up the shells are large on screen: drawn themselves
   near.distance *= 0.05;
+  near.near_plane = near.distance * 1e-3;
   CHECK(s.renderer->lod_level(near, kW, kH, lod) == 0);
   REQUIRE(s.renderer->draw(s.target->view(), cam, full).ok());
   auto a = s.target->read_color();
