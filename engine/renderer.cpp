@@ -540,9 +540,8 @@ void Renderer::fill_push(DrawPush& pc, const TargetView& t, const Camera& camera
   pc.edge_rgba = rgba;
 }
 
-void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& camera,
-                      const DrawOptions& opt) const {
-  VkClearValue clear[3]{};
+void Renderer::begin_scene_pass(VkCommandBuffer cmd, const TargetView& t, const DrawOptions& opt) const {
+  VkClearValue clear[3]{};  // colour: the background; ID: 0 (nothing); depth: far
   std::memcpy(clear[0].color.float32, opt.background.data(), sizeof(float) * 4);
   clear[1].color.uint32[0] = 0;
   clear[2].depthStencil = {1.0f, 0};
@@ -553,6 +552,11 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
   rb.renderArea = {{0, 0}, {t.width, t.height}};
   rb.clearValueCount = 3;
   rb.pClearValues = clear;
+  vkCmdBeginRenderPass(cmd, &rb, VK_SUBPASS_CONTENTS_INLINE);
+}
+
+void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& camera,
+                      const DrawOptions& opt) const {
   vkCmdResetQueryPool(cmd, queries_, 0, kQueries);
   vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_, 0);
   const bool glyphs = opt.glyphs && has_flags_ && shell_count_ > 0;
@@ -590,7 +594,7 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
                          nullptr, 0, nullptr);
   }
   vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 1);
-  vkCmdBeginRenderPass(cmd, &rb, VK_SUBPASS_CONTENTS_INLINE);
+  begin_scene_pass(cmd, t, opt);
   const bool draw_any = shell_count_ > 0;
   DrawPush pc{};
   if (draw_any) {
@@ -982,17 +986,7 @@ Status Renderer::draw_exact(const TargetView& t, const Camera& camera, const Dra
   if (rebind) write_descriptors();
   const VkDescriptorSet set = lod_sets_[kMaxLodSets];
   return ctx_.submit_and_wait([&](VkCommandBuffer cmd) {
-    VkClearValue clear[3]{};
-    std::memcpy(clear[0].color.float32, opt.background.data(), sizeof(float) * 4);
-    clear[2].depthStencil = {1.0f, 0};
-    VkRenderPassBeginInfo rb{};
-    rb.sType = VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO;
-    rb.renderPass = pass_;
-    rb.framebuffer = t.framebuffer;
-    rb.renderArea = {{0, 0}, {t.width, t.height}};
-    rb.clearValueCount = 3;
-    rb.pClearValues = clear;
-    vkCmdBeginRenderPass(cmd, &rb, VK_SUBPASS_CONTENTS_INLINE);
+    begin_scene_pass(cmd, t, opt);
     if (!index.empty()) {
       const VkViewport viewport{0, 0, float(t.width), float(t.height), 0, 1};
       const VkRect2D sc{{std::int32_t(x), std::int32_t(y)}, {w, h}};

@@ -148,6 +148,7 @@ class Renderer {
   Status upload_lod();
   void write_lod_positions();
   void write_lod_descriptors();
+  void begin_scene_pass(VkCommandBuffer cmd, const TargetView& t, const DrawOptions& opt) const;
   void fill_push(gpu::DrawPush& pc, const TargetView& t, const Camera& camera, const DrawOptions& opt) const;
 
   // One level of detail on the GPU (engine/lod.h): cluster positions, triangle index buffer,

@@ -17,6 +17,7 @@
 #include "engine/lod.h"
 #include "engine/renderer.h"
 #include "engine/target.h"
+#include "tests/engine/scene.h"
 
 namespace mw::engine {
 namespace {
@@ -52,32 +53,9 @@ std::vector<std::uint32_t> fill_index(const Model& m) {
   return f;
 }
 
-struct Scene {
-  std::unique_ptr<Context> ctx;
-  VkRenderPass pass = VK_NULL_HANDLE;
-  std::unique_ptr<OffscreenTarget> target;
-  std::unique_ptr<Renderer> renderer;
-  ~Scene() {
-    target.reset();
-    renderer.reset();
-    if (ctx && pass) vkDestroyRenderPass(ctx->device(), pass, nullptr);
-  }
-};
+using test::Scene;
 
-void make_scene(Scene& s) {
-  auto ctx = Context::create({.prefer_software = true});
-  REQUIRE_MESSAGE(ctx.ok(), (ctx.ok() ? "" : ctx.error().to_string()));
-  s.ctx = std::move(*ctx);
-  auto pass = create_scene_render_pass(*s.ctx);
-  REQUIRE(pass.ok());
-  s.pass = *pass;
-  auto t = OffscreenTarget::create(*s.ctx, s.pass, kW, kH);
-  REQUIRE(t.ok());
-  s.target = std::move(*t);
-  auto r = Renderer::create(*s.ctx, s.pass);
-  REQUIRE(r.ok());
-  s.renderer = std::move(*r);
-}
+void make_scene(Scene& s) { test::make_scene(s, kW, kH); }
 
 // Pixels that are not the white background.
 std::vector<bool> covered(const std::vector<std::uint8_t>& rgba) {

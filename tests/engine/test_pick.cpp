@@ -9,38 +9,16 @@
 #include "engine/pick.h"
 #include "engine/renderer.h"
 #include "engine/target.h"
+#include "tests/engine/scene.h"
 
 namespace mw::engine {
 namespace {
 
 constexpr std::uint32_t kSize = 128;
 
-struct Scene {
-  std::unique_ptr<Context> ctx;
-  VkRenderPass pass = VK_NULL_HANDLE;
-  std::unique_ptr<OffscreenTarget> target;
-  std::unique_ptr<Renderer> renderer;
-  ~Scene() {
-    target.reset();
-    renderer.reset();
-    if (ctx && pass) vkDestroyRenderPass(ctx->device(), pass, nullptr);
-  }
-};
+using test::Scene;
 
-void make_scene(Scene& s) {
-  auto ctx = Context::create({.prefer_software = true});
-  REQUIRE_MESSAGE(ctx.ok(), (ctx.ok() ? "" : ctx.error().to_string()));
-  s.ctx = std::move(*ctx);
-  auto pass = create_scene_render_pass(*s.ctx);
-  REQUIRE(pass.ok());
-  s.pass = *pass;
-  auto t = OffscreenTarget::create(*s.ctx, s.pass, kSize, kSize);
-  REQUIRE(t.ok());
-  s.target = std::move(*t);
-  auto r = Renderer::create(*s.ctx, s.pass);
-  REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
-  s.renderer = std::move(*r);
-}
+void make_scene(Scene& s) { test::make_scene(s, kSize, kSize); }
 
 Model plate() {
   generate::Options o;
