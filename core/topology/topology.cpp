@@ -14,9 +14,12 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
+#include <sys/mman.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cassert>
@@ -42,6 +45,40 @@ std::size_t thread_count() {
       1,
       std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
                             tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+}
+
+// Resizes v to n items. When v must grow, its old storage is dropped and the new one asked
+// for transparent huge pages before it is first written: the arrays here are written once,
+// front to back, so 4 KiB page faults (a fifth of a fresh build on the shared VM) buy
+// nothing. Only 2 MiB ranges that lie wholly inside the array get huge pages, so the
+// resident size stays that of the array. Reused storage (rebuild_topology) keeps its pages.
+void advise_huge_pages(const void* data, std::size_t bytes) {
+  if (bytes < (std::size_t{4} << 20)) return;
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const auto lo = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const auto hi = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: errors are fine
+}
+
+template <class T>
+void resize_fresh(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+  v.resize(n);
+}
+
+// Same, filled with `value` (one pass over fresh storage).
+template <class T>
+void assign_fresh(std::vector<T>& v, std::size_t n, const T& value) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+  v.assign(n, value);
 }
 
 // Counts v[0..n) -> exclusive offsets in place; v[n] becomes the total (v has n + 1 entries).
@@ -77,7 +114,8 @@ void build_node_shells(const Shells& shells, std::size_t node_count, Csr& out,
                        std::vector<std::uint8_t>& info) {
   const std::size_t parts =
       shells.size() < kSerialShells ? 1 : std::min(thread_count(), std::max<std::size_t>(1, node_count));
-  out.begin.assign(node_count + 1, 0);
+  resize_fresh(out.begin, node_count + 1);
+  std::fill(out.begin.begin(), out.begin.end(), 0u);
   const auto for_part = [&](const auto& body) {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, parts, 1),
@@ -107,8 +145,8 @@ void build_node_shells(const Shells& shells, std::size_t node_count, Csr& out,
   Index sum = 0;
   for (std::size_t a = 0; a < node_count; ++a) out.begin[a] = sum += out.begin[a];
   out.begin[node_count] = sum;
-  out.items.resize(sum);
-  info.resize(sum);
+  resize_fresh(out.items, sum);
+  resize_fresh(info, sum);
   for_part([&](Index lo, Index hi) {
     for (std::size_t e = shells.size(); e-- > 0;) {
       if (!is_live(shells, e)) continue;
@@ -347,6 +385,40 @@ void node_pass(const Shells& shells, Topology& t, NodeCounts& counts, std::vecto
                     });
 }
 
+// Edges per task when the class lists are gathered.
+constexpr std::size_t kEdgeGrain = 1 << 16;
+
+// The boundary, non-manifold and inconsistent lists from the per-edge classes, in edge order
+// and sized exactly (so a fresh build carries no spare capacity): count per block of edges,
+// then each block fills its own stretch of every list.
+void collect_edge_classes(const std::vector<std::uint8_t>& edge_class, Topology& t) {
+  const std::size_t n = edge_class.size();
+  const std::size_t blocks = (n + kEdgeGrain - 1) / kEdgeGrain;
+  std::vector<std::array<Index, 4>> at(blocks + 1, {0, 0, 0, 0});
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      std::array<Index, 4> c = {0, 0, 0, 0};
+      for (std::size_t e = b * kEdgeGrain; e < std::min(n, (b + 1) * kEdgeGrain); ++e) ++c[edge_class[e]];
+      at[b + 1] = c;
+    }
+  });
+  for (std::size_t b = 0; b < blocks; ++b)
+    for (std::size_t c = 0; c < 4; ++c) at[b + 1][c] += at[b][c];
+  std::vector<Index>* lists[4] = {nullptr, &t.boundary_edges, &t.non_manifold_edges, &t.inconsistent_edges};
+  for (std::size_t c = 1; c < 4; ++c) {
+    if (lists[c]->capacity() != at[blocks][c]) std::vector<Index>().swap(*lists[c]);
+    lists[c]->resize(at[blocks][c]);
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      std::array<Index*, 4> out{};
+      for (std::size_t c = 1; c < 4; ++c) out[c] = lists[c]->data() + at[b][c];
+      for (std::size_t e = b * kEdgeGrain; e < std::min(n, (b + 1) * kEdgeGrain); ++e)
+        if (const std::uint8_t c = edge_class[e]; c != kInterior) *out[c]++ = static_cast<Index>(e);
+    }
+  });
+}
+
 }  // namespace
 
 std::size_t Topology::memory_bytes() const {
@@ -374,41 +446,43 @@ void rebuild_topology(const Model& model, Topology& t) {
 
   // Every array below is either assigned in full or resized and then overwritten in full, so
   // reusing t's storage needs no clearing beyond what is written here.
+  //
+  // First touch of the fresh arrays (the zero-fill of resize) is much of a fresh build and
+  // would run on one thread: arrays whose sizes are known are grown in tasks of their own,
+  // beside other work (TBB balances; the bytes written do not depend on the schedule).
   t.built_from_version = model.versions().topology;
   NodeCounts counts;
-  build_node_shells(shells, node_count, t.node_shells, counts.corner_info);
-
-  // The count pass sets entries 0..node_count-1; the last must be 0 for counts_to_offsets.
-  for (std::vector<Index>* v : {&counts.edges, &counts.edge_shell_items, &t.node_edge_neighbours.begin,
-                                &t.node_diagonal_neighbours.begin}) {
-    v->resize(node_count + 1);
-    v->back() = 0;
-  }
+  tbb::parallel_invoke(
+      [&] { build_node_shells(shells, node_count, t.node_shells, counts.corner_info); },
+      [&] {
+        // The count pass sets entries 0..node_count-1; the last must be 0 for counts_to_offsets.
+        for (std::vector<Index>* v : {&counts.edges, &counts.edge_shell_items, &t.node_edge_neighbours.begin,
+                                      &t.node_diagonal_neighbours.begin}) {
+          resize_fresh(*v, node_count + 1);
+          v->back() = 0;
+        }
+      },
+      [&] { assign_fresh(t.shell_edges, shells.size(), Corners{kNoIndex, kNoIndex, kNoIndex, kNoIndex}); });
   std::vector<std::uint8_t> edge_class;
   node_pass<false>(shells, t, counts, edge_class);
 
-  t.node_edge_neighbours.items.resize(counts_to_offsets(t.node_edge_neighbours.begin));
-  t.node_diagonal_neighbours.items.resize(counts_to_offsets(t.node_diagonal_neighbours.begin));
-  const Index edge_count = counts_to_offsets(counts.edges);
-  const Index item_count = counts_to_offsets(counts.edge_shell_items);
-  t.edge_nodes.resize(edge_count);
-  t.edge_shells.begin.resize(std::size_t{edge_count} + 1);
+  Index edge_count = 0, item_count = 0;
+  tbb::parallel_invoke(
+      [&] { resize_fresh(t.node_edge_neighbours.items, counts_to_offsets(t.node_edge_neighbours.begin)); },
+      [&] { resize_fresh(t.node_diagonal_neighbours.items, counts_to_offsets(t.node_diagonal_neighbours.begin)); },
+      [&] {
+        edge_count = counts_to_offsets(counts.edges);
+        resize_fresh(t.edge_nodes, edge_count);
+        resize_fresh(edge_class, edge_count);
+        resize_fresh(t.edge_shells.begin, std::size_t{edge_count} + 1);
+      },
+      [&] {
+        item_count = counts_to_offsets(counts.edge_shell_items);
+        resize_fresh(t.edge_shells.items, item_count);
+      });
   t.edge_shells.begin[edge_count] = item_count;
-  t.edge_shells.items.resize(item_count);
-  t.shell_edges.assign(shells.size(), {kNoIndex, kNoIndex, kNoIndex, kNoIndex});
-  edge_class.resize(edge_count);
   node_pass<true>(shells, t, counts, edge_class);
-
-  // Class lists sized exactly (count, then fill), so a fresh build carries no spare capacity.
-  std::size_t per_class[4] = {0, 0, 0, 0};
-  for (const std::uint8_t c : edge_class) ++per_class[c];
-  std::vector<Index>* lists[4] = {nullptr, &t.boundary_edges, &t.non_manifold_edges, &t.inconsistent_edges};
-  for (int c = 1; c < 4; ++c) {
-    lists[c]->clear();
-    lists[c]->reserve(per_class[c]);
-  }
-  for (Index e = 0; e < edge_count; ++e)
-    if (edge_class[e] != kInterior) lists[edge_class[e]]->push_back(e);
+  collect_edge_classes(edge_class, t);
 }
 
 std::size_t count_shell_components(const Model& model, const Topology& topo) {
