@@ -37,6 +37,8 @@ using detail::Corners;
 constexpr std::size_t kNodeGrain = 1 << 13;
 // Below this many shells one thread does the counting sort (partitioning would cost more).
 constexpr std::size_t kSerialShells = 1 << 15;
+// At most this many shell parts (each needs a count array of one entry per node).
+constexpr std::size_t kMaxShellParts = 4;
 
 bool is_live(const Shells& s, std::size_t e) { return !(s.flags[e] & kShellDeleted); }
 
@@ -107,58 +109,71 @@ inline std::uint8_t shell_kind(const Corners& c) {
   return !distinct ? kCornerDegenerate : triangle ? kCornerTriangle : 0;
 }
 
-// node -> shells by counting sort, plus the CornerInfo of each incidence. With several
-// threads, each owns a range of nodes and reads all shells (no atomics); scanning the shells
-// backwards and filling each row from its end leaves every row sorted by shell index.
+// node -> shells by counting sort, plus the CornerInfo of each incidence. The shells are cut
+// into a few parts, one per thread (no atomics): each part counts its corners into its own
+// count array, one prefix sum over (node, part) turns the counts into the end of each part's
+// stretch of each row, and each part scans its shells backwards, filling its stretches from
+// their ends. So every row is sorted by shell index whatever the number of parts, part 0's
+// counts end up as the row starts, and each thread reads only its own shells (a first
+// version gave each thread a range of nodes, and every thread read every shell twice).
 void build_node_shells(const Shells& shells, std::size_t node_count, Csr& out,
                        std::vector<std::uint8_t>& info) {
-  const std::size_t parts =
-      shells.size() < kSerialShells ? 1 : std::min(thread_count(), std::max<std::size_t>(1, node_count));
+  const std::size_t shell_count = shells.size();
+  const std::size_t parts = shell_count < kSerialShells ? 1 : std::min(thread_count(), kMaxShellParts);
   resize_fresh(out.begin, node_count + 1);
-  std::fill(out.begin.begin(), out.begin.end(), 0u);
+  std::vector<std::vector<Index>> more_counts(parts - 1);  // parts 1.. (part 0 counts into out.begin)
+  const auto counts_of = [&](std::size_t p) { return p == 0 ? out.begin.data() : more_counts[p - 1].data(); };
   const auto for_part = [&](const auto& body) {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, parts, 1),
         [&](const tbb::blocked_range<std::size_t>& r) {
           for (std::size_t p = r.begin(); p < r.end(); ++p)
-            body(static_cast<Index>(node_count * p / parts),
-                 static_cast<Index>(node_count * (p + 1) / parts));
+            body(p, shell_count * p / parts, shell_count * (p + 1) / parts);
         },
         tbb::simple_partitioner());
   };
-  for_part([&](Index lo, Index hi) {
-    for (std::size_t e = 0; e < shells.size(); ++e) {
+  for_part([&](std::size_t p, std::size_t s0, std::size_t s1) {
+    // Each part clears its own count array (first touch on its own thread).
+    if (p == 0)
+      std::fill(out.begin.begin(), out.begin.end(), 0u);
+    else
+      more_counts[p - 1].assign(node_count, 0);
+    Index* const count = counts_of(p);
+    for (std::size_t e = s0; e < s1; ++e) {
       if (!is_live(shells, e)) continue;
       const Corners& c = shells.nodes[e];
       if (shell_kind(c) == 0) {
-        for (const Index v : c)
-          if (v - lo < hi - lo) ++out.begin[v];
+        for (const Index v : c) ++count[v];
         continue;
       }
       Index d[4];
       const int n = detail::distinct_corners(c, d);
-      for (int j = 0; j < n; ++j)
-        if (d[j] - lo < hi - lo) ++out.begin[d[j]];
+      for (int j = 0; j < n; ++j) ++count[d[j]];
     }
   });
-  // Inclusive sums: begin[a] = end of row a, which the backward fill lowers to its start.
+  // Inclusive sums in (node, part) order: count[v] = end of the part's stretch of row v,
+  // which the backward fill lowers to the stretch's start.
   Index sum = 0;
-  for (std::size_t a = 0; a < node_count; ++a) out.begin[a] = sum += out.begin[a];
+  for (std::size_t a = 0; a < node_count; ++a)
+    for (std::size_t p = 0; p < parts; ++p) {
+      Index& c = counts_of(p)[a];
+      c = sum += c;
+    }
   out.begin[node_count] = sum;
   resize_fresh(out.items, sum);
   resize_fresh(info, sum);
-  for_part([&](Index lo, Index hi) {
-    for (std::size_t e = shells.size(); e-- > 0;) {
+  for_part([&](std::size_t p, std::size_t s0, std::size_t s1) {
+    Index* const cursor = counts_of(p);
+    for (std::size_t e = s1; e-- > s0;) {
       if (!is_live(shells, e)) continue;
       const Corners& c = shells.nodes[e];
       const std::uint8_t kind = shell_kind(c);
       // Corners in reverse, so a repeated node keeps its first corner.
       for (std::size_t k = 4; k-- > 0;) {
         const Index v = c[k];
-        if (v - lo >= hi - lo) continue;
         const auto before = c.begin() + static_cast<std::ptrdiff_t>(k);
         if (kind != 0 && std::find(c.begin(), before, v) != before) continue;
-        const Index pos = --out.begin[v];
+        const Index pos = --cursor[v];
         out.items[pos] = static_cast<Index>(e);
         info[pos] = static_cast<std::uint8_t>(kind | k);
       }
@@ -234,6 +249,11 @@ struct NodeCounts {
   std::vector<std::uint8_t> corner_info;  // CornerInfo per node_shells item
 };
 
+// One of 64 bits for a node (Fibonacci hashing), to rule out most membership tests before
+// a search: a quad's opposite corner is seldom also an edge neighbour, and the search reads
+// a row just written, so each of its dependent loads waits on store forwarding.
+inline std::uint64_t node_bit(Index v) { return std::uint64_t{1} << ((v * 0x9E3779B1u) >> 26); }
+
 // Corner after / before slot k, indexed by CornerInfo & 7 (triangle bit | k).
 constexpr std::size_t kNextCorner[8] = {1, 2, 3, 0, 1, 2, 0, 0};
 constexpr std::size_t kPrevCorner[8] = {3, 0, 1, 2, 2, 0, 1, 0};
@@ -247,6 +267,7 @@ bool count_regular_node(const Shells& shells, std::span<const Index> row, const 
   const std::size_t d = row.size();
   if (d > 8) return false;
   Index other[16], opposite[16];
+  std::uint64_t seen = 0;  // node_bit of every other end
   std::uint8_t kinds = 0;
   std::size_t np = 0;
   for (std::size_t i = 0; i < d; ++i) {
@@ -255,6 +276,7 @@ bool count_regular_node(const Shells& shells, std::span<const Index> row, const 
     const Corners& c = shells.nodes[row[i]];
     other[2 * i] = c[kNextCorner[f & 7]];
     other[2 * i + 1] = c[kPrevCorner[f & 7]];
+    seen |= node_bit(other[2 * i]) | node_bit(other[2 * i + 1]);
     opposite[np] = c[(f & kCornerSlotMask) ^ 2];
     np += !(f & kCornerTriangle);
   }
@@ -275,8 +297,9 @@ bool count_regular_node(const Shells& shells, std::span<const Index> row, const 
   Index diagonals = 0;
   for (std::size_t k = 0; k < np; ++k) {
     const bool repeat = k > 0 && opposite[k] == opposite[k - 1];
-    const bool is_neighbour = no <= 8 ? detail::contains_sorted<8>(other, opposite[k])
-                                      : detail::contains_sorted<16>(other, opposite[k]);
+    const bool is_neighbour = (seen & node_bit(opposite[k])) != 0 &&
+                              (no <= 8 ? detail::contains_sorted<8>(other, opposite[k])
+                                       : detail::contains_sorted<16>(other, opposite[k]));
     diagonals += !repeat && !is_neighbour;
   }
   t.node_edge_neighbours.begin[a] = neighbours;
@@ -299,6 +322,7 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
   const std::size_t ns = v.side_count;
 
   Index neighbours = 0, edges = 0, items = 0;
+  std::uint64_t seen = 0;  // node_bit of every neighbour
   Index* nb_out = kFill ? t.node_edge_neighbours.items.data() + t.node_edge_neighbours.begin[a] : nullptr;
   Index edge = kFill ? counts.edges[a] : 0;
   Index item = kFill ? counts.edge_shell_items[a] : 0;
@@ -307,6 +331,7 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
     const std::size_t group = i;
     if (kFill) nb_out[neighbours] = b;
     v.neighbours[neighbours] = b;
+    seen |= node_bit(b);
     ++neighbours;
     if (b < a) {
       while (i < ns && side_node(sides[i]) == b) ++i;
@@ -359,8 +384,9 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
   for (std::size_t k = 0; k < v.diagonal_count; ++k) {
     const Index d = v.diagonals[k];
     if (k > 0 && d == v.diagonals[k - 1]) continue;
-    const bool is_neighbour = padded == 8    ? detail::contains_sorted<8>(nb, d)
-                              : padded == 16 ? detail::contains_sorted<16>(nb, d)
+    const bool is_neighbour = (seen & node_bit(d)) == 0 ? false
+                              : padded == 8              ? detail::contains_sorted<8>(nb, d)
+                              : padded == 16             ? detail::contains_sorted<16>(nb, d)
                                              : std::binary_search(nb, nb + neighbours, d);
     if (is_neighbour) continue;
     if (kFill) diag_out[diagonals] = d;
