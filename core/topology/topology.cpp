@@ -13,6 +13,7 @@
 #include "core/topology/topology.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_for.h>
@@ -259,48 +260,40 @@ constexpr std::size_t kNextCorner[8] = {1, 2, 3, 0, 1, 2, 0, 0};
 constexpr std::size_t kPrevCorner[8] = {3, 0, 1, 2, 2, 0, 1, 0};
 
 // The count pass for a node whose shells all have distinct corners (nearly every node of a
-// real deck) and at most 8 of them. Such a shell touches a with two sides to two different
-// nodes, so the other ends alone give every count: no (node, shell, slot) keys to sort and no
-// per-edge walk. Returns false, writing nothing, when the node needs the general path.
+// real deck). Such a shell touches a with two sides to two different nodes, so the other ends
+// alone give every count: no (node, shell, slot) keys to sort and no per-edge walk. Distinct
+// nodes are found with `mark` (one entry per node, this thread's): mark[b] == a once node a
+// has seen b. That costs a load and a store per side instead of sorting the row, whose
+// network's stores the following scan and searches then wait on. Returns false when the
+// node needs the general path (its counts are then written there; marks left do no harm,
+// as no other node compares them with a).
 bool count_regular_node(const Shells& shells, std::span<const Index> row, const std::uint8_t* info, Index a,
-                        Topology& t, NodeCounts& counts) {
-  const std::size_t d = row.size();
-  if (d > 8) return false;
-  Index other[16], opposite[16];
-  std::uint64_t seen = 0;  // node_bit of every other end
+                        Topology& t, NodeCounts& counts, Index* __restrict mark) {
   std::uint8_t kinds = 0;
-  std::size_t np = 0;
-  for (std::size_t i = 0; i < d; ++i) {
+  Index neighbours = 0, edges = 0, items = 0;
+  for (std::size_t i = 0; i < row.size(); ++i) {
     const std::uint8_t f = info[i];
     kinds |= f;
     const Corners& c = shells.nodes[row[i]];
-    other[2 * i] = c[kNextCorner[f & 7]];
-    other[2 * i + 1] = c[kPrevCorner[f & 7]];
-    seen |= node_bit(other[2 * i]) | node_bit(other[2 * i + 1]);
-    opposite[np] = c[(f & kCornerSlotMask) ^ 2];
-    np += !(f & kCornerTriangle);
+    for (const Index b : {c[kNextCorner[f & 7]], c[kPrevCorner[f & 7]]}) {
+      const bool fresh = mark[b] != a;
+      const bool up = b > a;
+      mark[b] = a;
+      neighbours += fresh;
+      edges += fresh & up;
+      items += up;
+    }
   }
   if (kinds & kCornerDegenerate) return false;
-  const std::size_t no = 2 * d;
-  detail::sort_small(other, no);
-  detail::sort_small(opposite, np);
-  std::fill(other + no, other + 16, kNoIndex);
-
-  Index neighbours = 0, edges = 0, items = 0;
-  for (std::size_t i = 0; i < no; ++i) {
-    const bool fresh = i == 0 || other[i] != other[i - 1];
-    const bool up = other[i] > a;
-    neighbours += fresh;
-    edges += fresh && up;
-    items += up;
-  }
+  // Opposite corners after all other ends are marked: a repeat, or one that is also an edge
+  // neighbour, finds its mark set.
   Index diagonals = 0;
-  for (std::size_t k = 0; k < np; ++k) {
-    const bool repeat = k > 0 && opposite[k] == opposite[k - 1];
-    const bool is_neighbour = (seen & node_bit(opposite[k])) != 0 &&
-                              (no <= 8 ? detail::contains_sorted<8>(other, opposite[k])
-                                       : detail::contains_sorted<16>(other, opposite[k]));
-    diagonals += !repeat && !is_neighbour;
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    const std::uint8_t f = info[i];
+    if (f & kCornerTriangle) continue;
+    const Index o = shells.nodes[row[i]][(f & kCornerSlotMask) ^ 2];
+    diagonals += mark[o] != a;
+    mark[o] = a;
   }
   t.node_edge_neighbours.begin[a] = neighbours;
   t.node_diagonal_neighbours.begin[a] = diagonals;
@@ -314,9 +307,9 @@ bool count_regular_node(const Shells& shells, std::span<const Index> row, const 
 // entries in shell_edges (each slot has exactly one writer: the smaller end of its edge).
 template <bool kFill>
 void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCounts& counts,
-                std::vector<std::uint8_t>& edge_class) {
+                std::vector<std::uint8_t>& edge_class, Index* mark) {
   const std::uint8_t* info = counts.corner_info.data() + t.node_shells.begin[a];
-  if (!kFill && count_regular_node(shells, t.node_shells.row(a), info, a, t, counts)) return;
+  if (!kFill && count_regular_node(shells, t.node_shells.row(a), info, a, t, counts, mark)) return;
   v.gather(shells, t.node_shells.row(a), info, a);
   const std::uint64_t* sides = v.sides.data();
   const std::size_t ns = v.side_count;
@@ -403,11 +396,20 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
 
 template <bool kFill>
 void node_pass(const Shells& shells, Topology& t, NodeCounts& counts, std::vector<std::uint8_t>& edge_class) {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, t.node_shells.rows(), kNodeGrain),
+  const std::size_t node_count = t.node_shells.rows();
+  // The count pass's marks: one array per thread, for this pass only (kNoIndex: no node).
+  tbb::enumerable_thread_specific<std::vector<Index>> marks;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, node_count, kNodeGrain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       thread_local NodeView view;
+                      Index* mark = nullptr;
+                      if (!kFill) {
+                        std::vector<Index>& m = marks.local();
+                        if (m.empty()) m.assign(node_count, kNoIndex);
+                        mark = m.data();
+                      }
                       for (std::size_t a = r.begin(); a < r.end(); ++a)
-                        visit_node<kFill>(shells, static_cast<Index>(a), view, t, counts, edge_class);
+                        visit_node<kFill>(shells, static_cast<Index>(a), view, t, counts, edge_class, mark);
                     });
 }
 
