@@ -64,7 +64,10 @@ struct Topology {
 // not depend on the thread count. Precondition: every shell corner is a valid node index and
 // the shell arrays have equal sizes. Thread-safe: reads `model` only. The result takes about
 // 116 bytes per quad of a regular quad mesh (memory_bytes()); the build needs about 15 bytes
-// per shell of temporary memory besides.
+// per shell of temporary memory besides, plus 4 bytes per node for each thread that works on
+// it (at most 4 shell parts in the node -> shells sort, and marks in the count pass). Fresh
+// arrays of 4 MiB and more are asked for transparent huge pages (madvise), which only changes
+// how fast they are first written.
 Topology build_topology(const Model& model);
 
 // Same result as build_topology, written into `topo` and reusing its memory. After an edit
