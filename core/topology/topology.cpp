@@ -250,11 +250,6 @@ struct NodeCounts {
   std::vector<std::uint8_t> corner_info;  // CornerInfo per node_shells item
 };
 
-// One of 64 bits for a node (Fibonacci hashing), to rule out most membership tests before
-// a search: a quad's opposite corner is seldom also an edge neighbour, and the search reads
-// a row just written, so each of its dependent loads waits on store forwarding.
-inline std::uint64_t node_bit(Index v) { return std::uint64_t{1} << ((v * 0x9E3779B1u) >> 26); }
-
 // Corner after / before slot k, indexed by CornerInfo & 7 (triangle bit | k).
 constexpr std::size_t kNextCorner[8] = {1, 2, 3, 0, 1, 2, 0, 0};
 constexpr std::size_t kPrevCorner[8] = {3, 0, 1, 2, 2, 0, 1, 0};
@@ -315,7 +310,6 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
   const std::size_t ns = v.side_count;
 
   Index neighbours = 0, edges = 0, items = 0;
-  std::uint64_t seen = 0;  // node_bit of every neighbour
   Index* nb_out = kFill ? t.node_edge_neighbours.items.data() + t.node_edge_neighbours.begin[a] : nullptr;
   Index edge = kFill ? counts.edges[a] : 0;
   Index item = kFill ? counts.edge_shell_items[a] : 0;
@@ -324,7 +318,6 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
     const std::size_t group = i;
     if (kFill) nb_out[neighbours] = b;
     v.neighbours[neighbours] = b;
-    seen |= node_bit(b);
     ++neighbours;
     if (b < a) {
       while (i < ns && side_node(sides[i]) == b) ++i;
@@ -377,9 +370,8 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
   for (std::size_t k = 0; k < v.diagonal_count; ++k) {
     const Index d = v.diagonals[k];
     if (k > 0 && d == v.diagonals[k - 1]) continue;
-    const bool is_neighbour = (seen & node_bit(d)) == 0 ? false
-                              : padded == 8              ? detail::contains_sorted<8>(nb, d)
-                              : padded == 16             ? detail::contains_sorted<16>(nb, d)
+    const bool is_neighbour = padded == 8    ? detail::contains_sorted<8>(nb, d)
+                              : padded == 16 ? detail::contains_sorted<16>(nb, d)
                                              : std::binary_search(nb, nb + neighbours, d);
     if (is_neighbour) continue;
     if (kFill) diag_out[diagonals] = d;
