@@ -13,10 +13,14 @@
 #include "core/topology/topology.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
+#include <sys/mman.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cassert>
@@ -34,6 +38,8 @@ using detail::Corners;
 constexpr std::size_t kNodeGrain = 1 << 13;
 // Below this many shells one thread does the counting sort (partitioning would cost more).
 constexpr std::size_t kSerialShells = 1 << 15;
+// At most this many shell parts (each needs a count array of one entry per node).
+constexpr std::size_t kMaxShellParts = 4;
 
 bool is_live(const Shells& s, std::size_t e) { return !(s.flags[e] & kShellDeleted); }
 
@@ -42,6 +48,40 @@ std::size_t thread_count() {
       1,
       std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
                             tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+}
+
+// Resizes v to n items. When v must grow, its old storage is dropped and the new one asked
+// for transparent huge pages before it is first written: the arrays here are written once,
+// front to back, so 4 KiB page faults (a fifth of a fresh build on the shared VM) buy
+// nothing. Only 2 MiB ranges that lie wholly inside the array get huge pages, so the
+// resident size stays that of the array. Reused storage (rebuild_topology) keeps its pages.
+void advise_huge_pages(const void* data, std::size_t bytes) {
+  if (bytes < (std::size_t{4} << 20)) return;
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const auto lo = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const auto hi = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: errors are fine
+}
+
+template <class T>
+void resize_fresh(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+  v.resize(n);
+}
+
+// Same, filled with `value` (one pass over fresh storage).
+template <class T>
+void assign_fresh(std::vector<T>& v, std::size_t n, const T& value) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+  v.assign(n, value);
 }
 
 // Counts v[0..n) -> exclusive offsets in place; v[n] becomes the total (v has n + 1 entries).
@@ -70,57 +110,71 @@ inline std::uint8_t shell_kind(const Corners& c) {
   return !distinct ? kCornerDegenerate : triangle ? kCornerTriangle : 0;
 }
 
-// node -> shells by counting sort, plus the CornerInfo of each incidence. With several
-// threads, each owns a range of nodes and reads all shells (no atomics); scanning the shells
-// backwards and filling each row from its end leaves every row sorted by shell index.
+// node -> shells by counting sort, plus the CornerInfo of each incidence. The shells are cut
+// into a few parts, one per thread (no atomics): each part counts its corners into its own
+// count array, one prefix sum over (node, part) turns the counts into the end of each part's
+// stretch of each row, and each part scans its shells backwards, filling its stretches from
+// their ends. So every row is sorted by shell index whatever the number of parts, part 0's
+// counts end up as the row starts, and each thread reads only its own shells (a first
+// version gave each thread a range of nodes, and every thread read every shell twice).
 void build_node_shells(const Shells& shells, std::size_t node_count, Csr& out,
                        std::vector<std::uint8_t>& info) {
-  const std::size_t parts =
-      shells.size() < kSerialShells ? 1 : std::min(thread_count(), std::max<std::size_t>(1, node_count));
-  out.begin.assign(node_count + 1, 0);
+  const std::size_t shell_count = shells.size();
+  const std::size_t parts = shell_count < kSerialShells ? 1 : std::min(thread_count(), kMaxShellParts);
+  resize_fresh(out.begin, node_count + 1);
+  std::vector<std::vector<Index>> more_counts(parts - 1);  // parts 1.. (part 0 counts into out.begin)
+  const auto counts_of = [&](std::size_t p) { return p == 0 ? out.begin.data() : more_counts[p - 1].data(); };
   const auto for_part = [&](const auto& body) {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, parts, 1),
         [&](const tbb::blocked_range<std::size_t>& r) {
           for (std::size_t p = r.begin(); p < r.end(); ++p)
-            body(static_cast<Index>(node_count * p / parts),
-                 static_cast<Index>(node_count * (p + 1) / parts));
+            body(p, shell_count * p / parts, shell_count * (p + 1) / parts);
         },
         tbb::simple_partitioner());
   };
-  for_part([&](Index lo, Index hi) {
-    for (std::size_t e = 0; e < shells.size(); ++e) {
+  for_part([&](std::size_t p, std::size_t s0, std::size_t s1) {
+    // Each part clears its own count array (first touch on its own thread).
+    if (p == 0)
+      std::fill(out.begin.begin(), out.begin.end(), 0u);
+    else
+      more_counts[p - 1].assign(node_count, 0);
+    Index* const count = counts_of(p);
+    for (std::size_t e = s0; e < s1; ++e) {
       if (!is_live(shells, e)) continue;
       const Corners& c = shells.nodes[e];
       if (shell_kind(c) == 0) {
-        for (const Index v : c)
-          if (v - lo < hi - lo) ++out.begin[v];
+        for (const Index v : c) ++count[v];
         continue;
       }
       Index d[4];
       const int n = detail::distinct_corners(c, d);
-      for (int j = 0; j < n; ++j)
-        if (d[j] - lo < hi - lo) ++out.begin[d[j]];
+      for (int j = 0; j < n; ++j) ++count[d[j]];
     }
   });
-  // Inclusive sums: begin[a] = end of row a, which the backward fill lowers to its start.
+  // Inclusive sums in (node, part) order: count[v] = end of the part's stretch of row v,
+  // which the backward fill lowers to the stretch's start.
   Index sum = 0;
-  for (std::size_t a = 0; a < node_count; ++a) out.begin[a] = sum += out.begin[a];
+  for (std::size_t a = 0; a < node_count; ++a)
+    for (std::size_t p = 0; p < parts; ++p) {
+      Index& c = counts_of(p)[a];
+      c = sum += c;
+    }
   out.begin[node_count] = sum;
-  out.items.resize(sum);
-  info.resize(sum);
-  for_part([&](Index lo, Index hi) {
-    for (std::size_t e = shells.size(); e-- > 0;) {
+  resize_fresh(out.items, sum);
+  resize_fresh(info, sum);
+  for_part([&](std::size_t p, std::size_t s0, std::size_t s1) {
+    Index* const cursor = counts_of(p);
+    for (std::size_t e = s1; e-- > s0;) {
       if (!is_live(shells, e)) continue;
       const Corners& c = shells.nodes[e];
       const std::uint8_t kind = shell_kind(c);
       // Corners in reverse, so a repeated node keeps its first corner.
       for (std::size_t k = 4; k-- > 0;) {
         const Index v = c[k];
-        if (v - lo >= hi - lo) continue;
         const auto before = c.begin() + static_cast<std::ptrdiff_t>(k);
         if (kind != 0 && std::find(c.begin(), before, v) != before) continue;
-        const Index pos = --out.begin[v];
+        const Index pos = --cursor[v];
         out.items[pos] = static_cast<Index>(e);
         info[pos] = static_cast<std::uint8_t>(kind | k);
       }
@@ -201,45 +255,40 @@ constexpr std::size_t kNextCorner[8] = {1, 2, 3, 0, 1, 2, 0, 0};
 constexpr std::size_t kPrevCorner[8] = {3, 0, 1, 2, 2, 0, 1, 0};
 
 // The count pass for a node whose shells all have distinct corners (nearly every node of a
-// real deck) and at most 8 of them. Such a shell touches a with two sides to two different
-// nodes, so the other ends alone give every count: no (node, shell, slot) keys to sort and no
-// per-edge walk. Returns false, writing nothing, when the node needs the general path.
+// real deck). Such a shell touches a with two sides to two different nodes, so the other ends
+// alone give every count: no (node, shell, slot) keys to sort and no per-edge walk. Distinct
+// nodes are found with `mark` (one entry per node, this thread's): mark[b] == a once node a
+// has seen b. That costs a load and a store per side instead of sorting the row, whose
+// network's stores the following scan and searches then wait on. Returns false when the
+// node needs the general path (its counts are then written there; marks left do no harm,
+// as no other node compares them with a).
 bool count_regular_node(const Shells& shells, std::span<const Index> row, const std::uint8_t* info, Index a,
-                        Topology& t, NodeCounts& counts) {
-  const std::size_t d = row.size();
-  if (d > 8) return false;
-  Index other[16], opposite[16];
+                        Topology& t, NodeCounts& counts, Index* __restrict mark) {
   std::uint8_t kinds = 0;
-  std::size_t np = 0;
-  for (std::size_t i = 0; i < d; ++i) {
+  Index neighbours = 0, edges = 0, items = 0;
+  for (std::size_t i = 0; i < row.size(); ++i) {
     const std::uint8_t f = info[i];
     kinds |= f;
     const Corners& c = shells.nodes[row[i]];
-    other[2 * i] = c[kNextCorner[f & 7]];
-    other[2 * i + 1] = c[kPrevCorner[f & 7]];
-    opposite[np] = c[(f & kCornerSlotMask) ^ 2];
-    np += !(f & kCornerTriangle);
+    for (const Index b : {c[kNextCorner[f & 7]], c[kPrevCorner[f & 7]]}) {
+      const bool fresh = mark[b] != a;
+      const bool up = b > a;
+      mark[b] = a;
+      neighbours += fresh;
+      edges += fresh & up;
+      items += up;
+    }
   }
   if (kinds & kCornerDegenerate) return false;
-  const std::size_t no = 2 * d;
-  detail::sort_small(other, no);
-  detail::sort_small(opposite, np);
-  std::fill(other + no, other + 16, kNoIndex);
-
-  Index neighbours = 0, edges = 0, items = 0;
-  for (std::size_t i = 0; i < no; ++i) {
-    const bool fresh = i == 0 || other[i] != other[i - 1];
-    const bool up = other[i] > a;
-    neighbours += fresh;
-    edges += fresh && up;
-    items += up;
-  }
+  // Opposite corners after all other ends are marked: a repeat, or one that is also an edge
+  // neighbour, finds its mark set.
   Index diagonals = 0;
-  for (std::size_t k = 0; k < np; ++k) {
-    const bool repeat = k > 0 && opposite[k] == opposite[k - 1];
-    const bool is_neighbour = no <= 8 ? detail::contains_sorted<8>(other, opposite[k])
-                                      : detail::contains_sorted<16>(other, opposite[k]);
-    diagonals += !repeat && !is_neighbour;
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    const std::uint8_t f = info[i];
+    if (f & kCornerTriangle) continue;
+    const Index o = shells.nodes[row[i]][(f & kCornerSlotMask) ^ 2];
+    diagonals += mark[o] != a;
+    mark[o] = a;
   }
   t.node_edge_neighbours.begin[a] = neighbours;
   t.node_diagonal_neighbours.begin[a] = diagonals;
@@ -253,9 +302,9 @@ bool count_regular_node(const Shells& shells, std::span<const Index> row, const 
 // entries in shell_edges (each slot has exactly one writer: the smaller end of its edge).
 template <bool kFill>
 void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCounts& counts,
-                std::vector<std::uint8_t>& edge_class) {
+                std::vector<std::uint8_t>& edge_class, Index* mark) {
   const std::uint8_t* info = counts.corner_info.data() + t.node_shells.begin[a];
-  if (!kFill && count_regular_node(shells, t.node_shells.row(a), info, a, t, counts)) return;
+  if (!kFill && count_regular_node(shells, t.node_shells.row(a), info, a, t, counts, mark)) return;
   v.gather(shells, t.node_shells.row(a), info, a);
   const std::uint64_t* sides = v.sides.data();
   const std::size_t ns = v.side_count;
@@ -339,12 +388,55 @@ void visit_node(const Shells& shells, Index a, NodeView& v, Topology& t, NodeCou
 
 template <bool kFill>
 void node_pass(const Shells& shells, Topology& t, NodeCounts& counts, std::vector<std::uint8_t>& edge_class) {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, t.node_shells.rows(), kNodeGrain),
+  const std::size_t node_count = t.node_shells.rows();
+  // The count pass's marks: one array per thread, for this pass only (kNoIndex: no node).
+  tbb::enumerable_thread_specific<std::vector<Index>> marks;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, node_count, kNodeGrain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       thread_local NodeView view;
+                      Index* mark = nullptr;
+                      if (!kFill) {
+                        std::vector<Index>& m = marks.local();
+                        if (m.empty()) m.assign(node_count, kNoIndex);
+                        mark = m.data();
+                      }
                       for (std::size_t a = r.begin(); a < r.end(); ++a)
-                        visit_node<kFill>(shells, static_cast<Index>(a), view, t, counts, edge_class);
+                        visit_node<kFill>(shells, static_cast<Index>(a), view, t, counts, edge_class, mark);
                     });
+}
+
+// Edges per task when the class lists are gathered.
+constexpr std::size_t kEdgeGrain = 1 << 16;
+
+// The boundary, non-manifold and inconsistent lists from the per-edge classes, in edge order
+// and sized exactly (so a fresh build carries no spare capacity): count per block of edges,
+// then each block fills its own stretch of every list.
+void collect_edge_classes(const std::vector<std::uint8_t>& edge_class, Topology& t) {
+  const std::size_t n = edge_class.size();
+  const std::size_t blocks = (n + kEdgeGrain - 1) / kEdgeGrain;
+  std::vector<std::array<Index, 4>> at(blocks + 1, {0, 0, 0, 0});
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      std::array<Index, 4> c = {0, 0, 0, 0};
+      for (std::size_t e = b * kEdgeGrain; e < std::min(n, (b + 1) * kEdgeGrain); ++e) ++c[edge_class[e]];
+      at[b + 1] = c;
+    }
+  });
+  for (std::size_t b = 0; b < blocks; ++b)
+    for (std::size_t c = 0; c < 4; ++c) at[b + 1][c] += at[b][c];
+  std::vector<Index>* lists[4] = {nullptr, &t.boundary_edges, &t.non_manifold_edges, &t.inconsistent_edges};
+  for (std::size_t c = 1; c < 4; ++c) {
+    if (lists[c]->capacity() != at[blocks][c]) std::vector<Index>().swap(*lists[c]);
+    lists[c]->resize(at[blocks][c]);
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      std::array<Index*, 4> out{};
+      for (std::size_t c = 1; c < 4; ++c) out[c] = lists[c]->data() + at[b][c];
+      for (std::size_t e = b * kEdgeGrain; e < std::min(n, (b + 1) * kEdgeGrain); ++e)
+        if (const std::uint8_t c = edge_class[e]; c != kInterior) *out[c]++ = static_cast<Index>(e);
+    }
+  });
 }
 
 }  // namespace
@@ -374,41 +466,43 @@ void rebuild_topology(const Model& model, Topology& t) {
 
   // Every array below is either assigned in full or resized and then overwritten in full, so
   // reusing t's storage needs no clearing beyond what is written here.
+  //
+  // First touch of the fresh arrays (the zero-fill of resize) is much of a fresh build and
+  // would run on one thread: arrays whose sizes are known are grown in tasks of their own,
+  // beside other work (TBB balances; the bytes written do not depend on the schedule).
   t.built_from_version = model.versions().topology;
   NodeCounts counts;
-  build_node_shells(shells, node_count, t.node_shells, counts.corner_info);
-
-  // The count pass sets entries 0..node_count-1; the last must be 0 for counts_to_offsets.
-  for (std::vector<Index>* v : {&counts.edges, &counts.edge_shell_items, &t.node_edge_neighbours.begin,
-                                &t.node_diagonal_neighbours.begin}) {
-    v->resize(node_count + 1);
-    v->back() = 0;
-  }
+  tbb::parallel_invoke(
+      [&] { build_node_shells(shells, node_count, t.node_shells, counts.corner_info); },
+      [&] {
+        // The count pass sets entries 0..node_count-1; the last must be 0 for counts_to_offsets.
+        for (std::vector<Index>* v : {&counts.edges, &counts.edge_shell_items, &t.node_edge_neighbours.begin,
+                                      &t.node_diagonal_neighbours.begin}) {
+          resize_fresh(*v, node_count + 1);
+          v->back() = 0;
+        }
+      },
+      [&] { assign_fresh(t.shell_edges, shells.size(), Corners{kNoIndex, kNoIndex, kNoIndex, kNoIndex}); });
   std::vector<std::uint8_t> edge_class;
   node_pass<false>(shells, t, counts, edge_class);
 
-  t.node_edge_neighbours.items.resize(counts_to_offsets(t.node_edge_neighbours.begin));
-  t.node_diagonal_neighbours.items.resize(counts_to_offsets(t.node_diagonal_neighbours.begin));
-  const Index edge_count = counts_to_offsets(counts.edges);
-  const Index item_count = counts_to_offsets(counts.edge_shell_items);
-  t.edge_nodes.resize(edge_count);
-  t.edge_shells.begin.resize(std::size_t{edge_count} + 1);
+  Index edge_count = 0, item_count = 0;
+  tbb::parallel_invoke(
+      [&] { resize_fresh(t.node_edge_neighbours.items, counts_to_offsets(t.node_edge_neighbours.begin)); },
+      [&] { resize_fresh(t.node_diagonal_neighbours.items, counts_to_offsets(t.node_diagonal_neighbours.begin)); },
+      [&] {
+        edge_count = counts_to_offsets(counts.edges);
+        resize_fresh(t.edge_nodes, edge_count);
+        resize_fresh(edge_class, edge_count);
+        resize_fresh(t.edge_shells.begin, std::size_t{edge_count} + 1);
+      },
+      [&] {
+        item_count = counts_to_offsets(counts.edge_shell_items);
+        resize_fresh(t.edge_shells.items, item_count);
+      });
   t.edge_shells.begin[edge_count] = item_count;
-  t.edge_shells.items.resize(item_count);
-  t.shell_edges.assign(shells.size(), {kNoIndex, kNoIndex, kNoIndex, kNoIndex});
-  edge_class.resize(edge_count);
   node_pass<true>(shells, t, counts, edge_class);
-
-  // Class lists sized exactly (count, then fill), so a fresh build carries no spare capacity.
-  std::size_t per_class[4] = {0, 0, 0, 0};
-  for (const std::uint8_t c : edge_class) ++per_class[c];
-  std::vector<Index>* lists[4] = {nullptr, &t.boundary_edges, &t.non_manifold_edges, &t.inconsistent_edges};
-  for (int c = 1; c < 4; ++c) {
-    lists[c]->clear();
-    lists[c]->reserve(per_class[c]);
-  }
-  for (Index e = 0; e < edge_count; ++e)
-    if (edge_class[e] != kInterior) lists[edge_class[e]]->push_back(e);
+  collect_edge_classes(edge_class, t);
 }
 
 std::size_t count_shell_components(const Model& model, const Topology& topo) {
