@@ -88,14 +88,14 @@ class TriangleSet {
 // returns the cluster of each point; `clusters` gets the count.
 std::vector<std::uint32_t> grid_cluster(std::span<const float> xyz, std::size_t m, const std::array<double, 3>& lo,
                                         double cell, std::uint32_t& clusters) {
-  DenseIds ids(m / 2 + 16);
+  DenseIds ids(m);
   std::vector<std::uint32_t> out(m);
   constexpr std::uint64_t kAxis = (1u << 21) - 1;
   for (std::size_t i = 0; i < m; ++i) {
     std::uint64_t key = 0;
     for (int a = 0; a < 3; ++a) {
       const double q = std::floor((double(xyz[3 * i + a]) - lo[a]) / cell);
-      const std::uint64_t c = q <= 0 ? 0 : q >= double(kAxis) ? kAxis : std::uint64_t(q);
+      const std::uint64_t c = !(q > 0) ? 0 : q >= double(kAxis) ? kAxis : std::uint64_t(q);  // NaN: cell 0
       key |= c << (21 * a);
     }
     bool is_new = false;
@@ -126,7 +126,7 @@ double median_edge(std::span<const float> p, std::span<const std::uint32_t> fill
 // whose corners merged and the duplicates.
 void map_elements(const std::vector<std::uint32_t>& tris, const std::vector<std::uint32_t>& tri_shell,
                   const std::vector<std::uint32_t>& features, std::span<const std::uint32_t> map, LodLevel& level) {
-  TriangleSet set(tri_shell.size() / 2 + 16);
+  TriangleSet set(tri_shell.size());
   for (std::size_t t = 0; t < tri_shell.size(); ++t) {
     const std::array<std::uint32_t, 3> c{map[tris[3 * t]], map[tris[3 * t + 1]], map[tris[3 * t + 2]]};
     if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;
@@ -134,7 +134,7 @@ void map_elements(const std::vector<std::uint32_t>& tris, const std::vector<std:
     level.tris.insert(level.tris.end(), c.begin(), c.end());
     level.tri_shell.push_back(tri_shell[t]);
   }
-  DenseIds seen(features.size() / 8 + 16);
+  DenseIds seen(features.size() / 4);
   for (std::size_t f = 0; f + 3 < features.size(); f += 4) {
     std::uint32_t a = map[features[f]], b = map[features[f + 1]];
     if (a == b) continue;
@@ -180,10 +180,20 @@ ShellLod ShellLod::build(std::span<const float> positions, std::span<const std::
   std::size_t below_count = nn;
   // Nodes on emphasised edges (borders, creases, free edges) pull their cluster's mean: the
   // outlines stay straight where the cells are coarse.
-  lod.weight_.assign(nn, 1.0f);
+  // Nodes of no live shell (solids, beams, masses, deleted shells) and non-finite ones weigh
+  // nothing: they must not pull the surface.
+  lod.weight_.assign(nn, 0.0f);
+  for (std::size_t e = 0; e < ns; ++e)
+    for (int j = 0; j < 6; ++j) {
+      const std::uint32_t n = fill_index[6 * e + std::size_t(j)];
+      if (n < nn && fill_index[6 * e] != fill_index[6 * e + 1]) lod.weight_[n] = 1.0f;
+    }
   for (std::size_t f = 0; f + 1 < features.size(); f += 4)
     for (int j = 0; j < 2; ++j)
-      if (features[f + j] < nn) lod.weight_[features[f + j]] = kFeatureWeight;
+      if (features[f + j] < nn && lod.weight_[features[f + j]] > 0) lod.weight_[features[f + j]] = kFeatureWeight;
+  for (std::size_t n = 0; n < nn; ++n)
+    if (!(std::isfinite(positions[3 * n]) && std::isfinite(positions[3 * n + 1]) && std::isfinite(positions[3 * n + 2])))
+      lod.weight_[n] = 0.0f;
   // Cells grow by sqrt(2) a level (about half the triangles), so a level can be chosen close
   // to the wanted size on screen.
   double cell = 2 * lod.base_edge_;
@@ -232,6 +242,7 @@ void ShellLod::accumulate_level(std::size_t k, std::span<const float> positions)
       const std::uint32_t c = l.from_below[n];
       const double w = n < weight_.size() ? weight_[n] : 1.0;
       ++l.count[c];
+      if (!(w > 0)) continue;  // 0 * NaN would still poison the sum
       wsum[c] += w;
       for (int a = 0; a < 3; ++a) sum[3 * c + a] += w * positions[3 * n + a];
     }
@@ -257,6 +268,7 @@ void ShellLod::move_nodes(std::span<const std::uint32_t> nodes, std::span<const 
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     if (nodes[i] >= levels_[0].from_below.size()) continue;
     const double w = nodes[i] < weight_.size() ? weight_[nodes[i]] : 1.0;
+    if (!(w > 0)) continue;
     const double d[3] = {w * (double(new_xyz[3 * i]) - old_xyz[3 * i]), w * (double(new_xyz[3 * i + 1]) - old_xyz[3 * i + 1]),
                          w * (double(new_xyz[3 * i + 2]) - old_xyz[3 * i + 2])};
     std::uint32_t c = nodes[i];
@@ -287,6 +299,7 @@ int ShellLod::choose_level(const Camera& camera, int w, int h, const glm::dvec3&
       const glm::dvec3 q(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
       depth = std::min(depth, glm::dot(q - eye, camera.forward));
     }
+    if (!std::isfinite(depth)) return 0;
     depth = std::max(depth, camera.near_plane);
     pixels_per_unit = double(h) / (2.0 * depth * std::tan(camera.fov_y * 0.5));
   } else {

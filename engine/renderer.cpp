@@ -248,8 +248,7 @@ Renderer::~Renderer() {
   for (Buffer* b : {&positions_, &tri_index_, &edge_nodes_, &feature_edges_, &shell_part_, &part_color_, &field_,
                     &shell_quality_, &glyphs_, &glyph_draw_, &selected_, &dummy_, &exact_index_, &exact_tri_shell_})
     destroy_buffer(ctx_, *b);
-  for (LodBuffers& l : lod_gpu_)
-    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers, &l.tally}) destroy_buffer(ctx_, *b);
+  for (LodBuffers& l : lod_gpu_) destroy_lod_buffers(l);
   if (glyph_) vkDestroyPipeline(dev, glyph_, nullptr);
   if (nodes_hidden_) vkDestroyPipeline(dev, nodes_hidden_, nullptr);
   if (nodes_visible_) vkDestroyPipeline(dev, nodes_visible_, nullptr);
@@ -337,6 +336,7 @@ Status Renderer::upload_topology(const Model& model, const Topology& topology,
     std::memcpy(col + 4 * p, c.data(), sizeof(c));
   }
   shell_count_ = static_cast<std::uint32_t>(ns);
+  model_nodes_ = nn;
   has_flags_ = false;  // masks of the old topology no longer apply
   selected_count_ = 0;  // so do node indices
   write_descriptors();
@@ -358,7 +358,7 @@ void Renderer::upload_positions(const Model& model) {
 }
 
 void Renderer::write_descriptors() {
-  static_assert(MW_BINDING_COLORMAP == 6 && MW_BINDING_COUNT == 14, "binding table below");
+  static_assert(MW_BINDING_COLORMAP == 6 && MW_BINDING_COUNT == 15, "binding table below");
   // `level`: 0 the main set, k a level of detail, kMaxLodSets + 1 draw_exact's set.
   auto write = [&](VkDescriptorSet set, std::uint32_t level) {
     const LodBuffers* l = level >= 1 && level <= lod_gpu_.size() ? &lod_gpu_[level - 1] : nullptr;
@@ -368,7 +368,7 @@ void Renderer::write_descriptors() {
         &field_, nullptr, l ? &l->tally : &shell_quality_, l ? &l->markers : &glyphs_, &glyph_draw_,
         l ? &l->features : &feature_edges_, &selected_,
         l ? &l->tri_shell : exact && exact_tri_shell_.buffer ? &exact_tri_shell_ : &dummy_,
-        l ? &l->field : exact ? &field_ : &dummy_};
+        l ? &l->field : &dummy_, l ? &l->tri_field : &dummy_};
     VkDescriptorBufferInfo info[MW_BINDING_COUNT];
     VkWriteDescriptorSet w[MW_BINDING_COUNT]{};
     for (std::uint32_t i = 0; i < MW_BINDING_COUNT; ++i) {
@@ -398,15 +398,15 @@ constexpr std::size_t kLodMinShells = 32768;  // below this a frame is cheap: no
 }
 
 Status Renderer::upload_lod() {
-  for (LodBuffers& l : lod_gpu_)
-    for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.markers, &l.tally}) destroy_buffer(ctx_, *b);
+  for (LodBuffers& l : lod_gpu_) destroy_lod_buffers(l);
   lod_gpu_.clear();
   lod_ = ShellLod{};
   if (shell_count_ < kLodMinShells) return ok_status();
-  const std::size_t nn = positions_.size / (3 * sizeof(float));
-  lod_ = ShellLod::build({static_cast<const float*>(positions_.mapped), nn * 3},
-                         {static_cast<const std::uint32_t*>(tri_index_.mapped), std::size_t(shell_count_) * 6},
-                         {static_cast<const std::uint32_t*>(feature_edges_.mapped), std::size_t(feature_edge_count_) * 4});
+  const std::size_t nn = model_nodes_;
+  ShellLod lod = ShellLod::build(
+      {static_cast<const float*>(positions_.mapped), nn * 3},
+      {static_cast<const std::uint32_t*>(tri_index_.mapped), std::size_t(shell_count_) * 6},
+      {static_cast<const std::uint32_t*>(feature_edges_.mapped), std::size_t(feature_edge_count_) * 4});
   const VkBufferUsageFlags u = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   auto mk = [&](Buffer& b, std::size_t bytes, VkBufferUsageFlags extra = 0) -> Status {
     Result<Buffer> r = create_buffer(ctx_, std::max<std::size_t>(bytes, 16), u | extra);
@@ -414,26 +414,41 @@ Status Renderer::upload_lod() {
     b = *r;
     return ok_status();
   };
-  const std::size_t levels = std::min<std::size_t>(lod_.levels().size(), kMaxLodSets);
-  lod_gpu_.resize(levels);
+  const std::size_t levels = std::min<std::size_t>(lod.levels().size(), kMaxLodSets);
+  std::vector<LodBuffers> gpu(levels);
   for (std::size_t k = 0; k < levels; ++k) {
-    const LodLevel& l = lod_.levels()[k];
-    LodBuffers& g = lod_gpu_[k];
-    if (Status s = mk(g.positions, std::size_t(l.clusters()) * 3 * sizeof(float)); !s) return s;
-    if (Status s = mk(g.index, l.tris.size() * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT); !s) return s;
-    if (Status s = mk(g.tri_shell, l.tri_shell.size() * sizeof(std::uint32_t)); !s) return s;
-    if (Status s = mk(g.features, l.features.size() * sizeof(std::uint32_t)); !s) return s;
-    if (Status s = mk(g.field, std::size_t(l.clusters()) * sizeof(float)); !s) return s;
-    if (Status s = mk(g.markers, std::size_t(l.clusters()) * 2 * sizeof(std::uint32_t)); !s) return s;
-    if (Status s = mk(g.tally, std::size_t(l.clusters()) * 4 * sizeof(std::uint32_t)); !s) return s;
+    const LodLevel& l = lod.levels()[k];
+    LodBuffers& g = gpu[k];
+    const std::size_t c = l.clusters(), t = l.triangles();
+    Status s = mk(g.positions, c * 3 * sizeof(float));
+    if (s) s = mk(g.index, l.tris.size() * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    if (s) s = mk(g.tri_shell, t * sizeof(std::uint32_t));
+    if (s) s = mk(g.features, l.features.size() * sizeof(std::uint32_t));
+    if (s) s = mk(g.field, c * 2 * sizeof(float));
+    if (s) s = mk(g.tri_field, t * 2 * sizeof(float));
+    if (s) s = mk(g.markers, c * 2 * sizeof(std::uint32_t));
+    if (s) s = mk(g.tally, c * 4 * sizeof(std::uint32_t));
+    if (!s) {
+      // No level of detail then (out of memory): the model is still drawn, shell by shell.
+      for (LodBuffers& b : gpu) destroy_lod_buffers(b);
+      return ok_status();
+    }
     std::memset(g.tally.mapped, 0, g.tally.size);
-    std::memcpy(g.index.mapped, l.tris.data(), l.tris.size() * sizeof(std::uint32_t));
-    std::memcpy(g.tri_shell.mapped, l.tri_shell.data(), l.tri_shell.size() * sizeof(std::uint32_t));
-    if (!l.features.empty()) std::memcpy(g.features.mapped, l.features.data(), l.features.size() * sizeof(std::uint32_t));
     std::memset(g.field.mapped, 0, g.field.size);
+    std::memset(g.tri_field.mapped, 0, g.tri_field.size);
+    std::memcpy(g.index.mapped, l.tris.data(), l.tris.size() * sizeof(std::uint32_t));
+    std::memcpy(g.tri_shell.mapped, l.tri_shell.data(), t * sizeof(std::uint32_t));
+    if (!l.features.empty()) std::memcpy(g.features.mapped, l.features.data(), l.features.size() * sizeof(std::uint32_t));
   }
+  lod_ = std::move(lod);
+  lod_gpu_ = std::move(gpu);
   write_lod_positions();
   return ok_status();
+}
+
+void Renderer::destroy_lod_buffers(LodBuffers& l) {
+  for (Buffer* b : {&l.positions, &l.index, &l.tri_shell, &l.features, &l.field, &l.tri_field, &l.markers, &l.tally})
+    destroy_buffer(ctx_, *b);
 }
 
 void Renderer::write_lod_positions() {
@@ -533,6 +548,7 @@ void Renderer::fill_push(DrawPush& pc, const TargetView& t, const Camera& camera
                   : opt.field.location == FieldLocation::kShell ? MW_FIELD_SHELL
                                                                 : MW_FIELD_NONE;
   if (opt.field.hide_below) pc.field_kind |= MW_FIELD_HIDE_BELOW;
+  if (opt.field.low_is_worse) pc.field_kind |= MW_FIELD_LOW_WORSE;
   pc.threshold = opt.field.threshold;
   std::uint32_t rgba = 0;
   for (int i = 0; i < 4; ++i)
@@ -898,20 +914,43 @@ Status Renderer::set_field(std::span<const float> values) {
     field_ = *f;
   }
   std::memcpy(field_.mapped, values.data(), values.size_bytes());
-  if (values.size() == model_->nodes.size()) {
-    // Levels of detail show a node field by each cluster's largest value: a far-away view must
-    // not average a bad node away.
-    std::span<const float> below = values;
-    for (std::size_t k = 0; k < lod_gpu_.size(); ++k) {
-      auto* f = static_cast<float*>(lod_gpu_[k].field.mapped);
-      const LodLevel& l = lod_.levels()[k];
-      std::fill(f, f + l.clusters(), -std::numeric_limits<float>::infinity());
-      for (std::size_t i = 0; i < below.size() && i < l.from_below.size(); ++i) {
-        const std::uint32_t c = l.from_below[i];
-        if (below[i] > f[c]) f[c] = below[i];
-      }
-      below = {f, l.clusters()};
+  // Levels of detail show a field by its worst values (largest and smallest kept; the draw's
+  // FieldDisplay::low_is_worse picks): a far view must not average a bad node or shell away.
+  // Node field: per cluster. Shell field: per cluster of each shell's first node, then per
+  // triangle over its three clusters.
+  const bool node_field = values.size() == model_->nodes.size();
+  const bool shell_field = values.size() == model_->shells.size();
+  std::vector<float> below_hi, below_lo, hi, lo;
+  const auto* tri = static_cast<const std::uint32_t*>(tri_index_.mapped);
+  for (std::size_t k = 0; k < lod_gpu_.size(); ++k) {
+    const LodLevel& l = lod_.levels()[k];
+    const std::size_t clusters = l.clusters();
+    hi.assign(clusters, -std::numeric_limits<float>::infinity());
+    lo.assign(clusters, std::numeric_limits<float>::infinity());
+    auto take = [&](std::uint32_t c, float vhi, float vlo) {
+      if (vhi > hi[c]) hi[c] = vhi;  // NaN never wins
+      if (vlo < lo[c]) lo[c] = vlo;
+    };
+    if (k > 0) {
+      for (std::size_t i = 0; i < below_hi.size(); ++i) take(l.from_below[i], below_hi[i], below_lo[i]);
+    } else if (node_field) {
+      for (std::size_t n = 0; n < values.size() && n < l.from_below.size(); ++n) take(l.from_below[n], values[n], values[n]);
+    } else if (shell_field) {
+      for (std::size_t e = 0; e < values.size(); ++e) take(l.from_below[tri[6 * e]], values[e], values[e]);
     }
+    if (node_field) {
+      auto* f = static_cast<float*>(lod_gpu_[k].field.mapped);
+      for (std::size_t c = 0; c < clusters; ++c) f[2 * c] = hi[c], f[2 * c + 1] = lo[c];
+    } else if (shell_field) {
+      auto* f = static_cast<float*>(lod_gpu_[k].tri_field.mapped);
+      for (std::uint32_t t = 0; t < l.triangles(); ++t) {
+        const std::uint32_t* c = l.tris.data() + 3 * t;
+        f[2 * t] = std::max({hi[c[0]], hi[c[1]], hi[c[2]]});
+        f[2 * t + 1] = std::min({lo[c[0]], lo[c[1]], lo[c[2]]});
+      }
+    }
+    below_hi.swap(hi);
+    below_lo.swap(lo);
   }
   write_descriptors();
   return ok_status();
@@ -995,7 +1034,7 @@ Status Renderer::draw_exact(const TargetView& t, const Camera& camera, const Dra
       DrawPush pc{};
       fill_push(pc, t, camera, opt);
       pc.mode = MW_MODE_FILL;
-      pc.field_kind |= MW_FIELD_LOD;  // the fill names each triangle's shell from the set
+      pc.field_kind |= MW_FIELD_NAMED_TRIS;  // the fill names each triangle's shell from the set
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set, 0, nullptr);
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_);
       vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);

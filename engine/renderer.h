@@ -41,6 +41,9 @@ struct FieldDisplay {
   // shell is not drawn at all (no colour, no ID: what lies behind shows).
   float threshold = -std::numeric_limits<float>::infinity();
   bool hide_below = false;
+  // Whether smaller values are worse (minimum angle, Jacobian, time step): a level of detail
+  // then shows each cluster's smallest value instead of its largest.
+  bool low_is_worse = false;
 };
 
 struct DrawOptions {
@@ -147,16 +150,17 @@ class Renderer {
   Status create_color_map_image();
   Status upload_lod();
   void write_lod_positions();
-  void write_lod_descriptors();
   void begin_scene_pass(VkCommandBuffer cmd, const TargetView& t, const DrawOptions& opt) const;
   void fill_push(gpu::DrawPush& pc, const TargetView& t, const Camera& camera, const DrawOptions& opt) const;
 
   // One level of detail on the GPU (engine/lod.h): cluster positions, triangle index buffer,
-  // the shell of each triangle, emphasised edges between clusters, per-cluster node field
-  // maxima and the quality markers, bound through its own descriptor set.
+  // the shell of each triangle, emphasised edges between clusters, the worst node field
+  // values per cluster and shell field values per triangle, the quality tally and markers,
+  // bound through its own descriptor set.
   struct LodBuffers {
-    Buffer positions, index, tri_shell, features, field, markers, tally;
+    Buffer positions, index, tri_shell, features, field, tri_field, markers, tally;
   };
+  void destroy_lod_buffers(LodBuffers& l);
   static constexpr std::uint32_t kMaxLodSets = ShellLod::kMaxLevels;
   const Context& ctx_;
   VkRenderPass pass_ = VK_NULL_HANDLE;  // not owned
@@ -184,6 +188,7 @@ class Renderer {
   VkImageView cmap_view_ = VK_NULL_HANDLE;
   VkSampler cmap_sampler_ = VK_NULL_HANDLE;
   std::uint32_t shell_count_ = 0;
+  std::size_t model_nodes_ = 0;
   const Model* model_ = nullptr;
   ShellLod lod_;
   std::vector<LodBuffers> lod_gpu_;

@@ -27,8 +27,10 @@ using uint = unsigned int;
 #define MW_BINDING_FEATURE_EDGES 10 // uvec4 per emphasised edge: node a, node b, MW_EDGE_*, 0
 #define MW_BINDING_SELECTED_NODES 11 // uint node index per selected node (octahedron glyphs)
 #define MW_BINDING_LOD_TRI_SHELL 12 // level-of-detail sets: the shell each LOD triangle stands for
-#define MW_BINDING_LOD_FIELD 13     // level-of-detail sets: per cluster, the largest node field value
-#define MW_BINDING_COUNT 14
+#define MW_BINDING_LOD_FIELD 13     // level-of-detail sets: per cluster, the largest and smallest node field value
+#define MW_BINDING_LOD_TRI_FIELD 14 // level-of-detail sets: per triangle, the largest and smallest shell field
+                                    // value around its corners
+#define MW_BINDING_COUNT 15
 
 // Classes of emphasised edges (the interior wireframe is drawn apart, thinner and faded).
 #define MW_EDGE_FEATURE 1      // crease or part border
@@ -59,6 +61,9 @@ using uint = unsigned int;
 #define MW_FIELD_SHELL 2 // one value per shell, flat
 #define MW_FIELD_HIDE_BELOW 0x100u  // flag or-ed into field_kind: below the threshold is not drawn
 #define MW_FIELD_LOD 0x200u         // flag or-ed into field_kind: the fill draws a level of detail
+#define MW_FIELD_LOW_WORSE 0x400u   // flag: a level of detail shows its clusters' smallest values, not largest
+#define MW_FIELD_NAMED_TRIS 0x800u  // flag: the fill's triangles name their shell (lod_tri_shell), over the
+                                    // nodes themselves (Renderer::draw_exact)
 
 // Vertices each shell contributes to the fill draw (indexed); each interior edge to the edge draw.
 #define MW_VERTS_PER_SHELL_FILL 6

@@ -6,6 +6,7 @@ layout(std430, set = 0, binding = MW_BINDING_SHELL_PART) readonly buffer ShellPa
 layout(std430, set = 0, binding = MW_BINDING_PART_COLOR) readonly buffer PartColor { vec4 part_color[]; };
 layout(std430, set = 0, binding = MW_BINDING_FIELD) readonly buffer Field { float field[]; };
 layout(std430, set = 0, binding = MW_BINDING_LOD_TRI_SHELL) readonly buffer LodTriShell { uint lod_tri_shell[]; };
+layout(std430, set = 0, binding = MW_BINDING_LOD_TRI_FIELD) readonly buffer LodTriField { float lod_tri_field[]; };
 layout(set = 0, binding = MW_BINDING_COLORMAP) uniform sampler1D colormap;
 layout(push_constant) uniform Push { DrawPush pc; };
 
@@ -16,7 +17,9 @@ layout(location = 1) out uint out_id;
 
 void main() {
   // MW_VERTS_PER_SHELL_FILL: two triangles a shell; a level of detail names each triangle's shell.
-  uint in_shell = (pc.field_kind & MW_FIELD_LOD) != 0u ? lod_tri_shell[gl_PrimitiveID] : uint(gl_PrimitiveID) >> 1;
+  bool lod = (pc.field_kind & MW_FIELD_LOD) != 0u;
+  bool named = (pc.field_kind & (MW_FIELD_LOD | MW_FIELD_NAMED_TRIS)) != 0u;
+  uint in_shell = named ? lod_tri_shell[gl_PrimitiveID] : uint(gl_PrimitiveID) >> 1;
   // Facet normal from screen-space derivatives: shells are flat per triangle, and this needs no
   // normal buffer. Two-sided: the normal is turned towards the viewer.
   vec3 n = normalize(cross(dFdx(in_world), dFdy(in_world)));
@@ -29,7 +32,11 @@ void main() {
   } else {
     // Colour through the 1D colour-map texture (paper, section 4.2): range -> [0, 1], texel
     // centres at the ends so the first and last texels are reached exactly.
-    float v = (pc.field_kind & 0xFFu) == MW_FIELD_SHELL ? field[in_shell] : in_value;
+    // A level of detail shows a shell field by the worst value of the shells around the
+    // triangle's clusters, so a far view never hides a bad shell behind a good neighbour.
+    uint worst = (pc.field_kind & MW_FIELD_LOW_WORSE) != 0u ? 1u : 0u;
+    float shell_value = lod ? lod_tri_field[2u * uint(gl_PrimitiveID) + worst] : field[in_shell];
+    float v = (pc.field_kind & 0xFFu) == MW_FIELD_SHELL ? shell_value : in_value;
     if (v < pc.threshold) {
       if ((pc.field_kind & MW_FIELD_HIDE_BELOW) != 0u) discard;
       base = vec3(0.82, 0.82, 0.84);  // transparent colour map: the plain surface

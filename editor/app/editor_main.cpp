@@ -207,6 +207,8 @@ engine::DrawOptions Editor::draw_options() const {
     if (ui_.field == FieldChoice::kDisplacement) opt.field.location = engine::FieldLocation::kNode;
     opt.field.range_min = ui_.range[0];
     opt.field.range_max = ui_.range[1];
+    if (ui_.field == FieldChoice::kMetric)
+      opt.field.low_is_worse = !quality::metric_info(quality::Metric(ui_.metric)).higher_is_worse;
   }
   return opt;
 }

@@ -66,6 +66,7 @@ struct Field {
   engine::ColorMap map = engine::ColorMap::kRainbow;
   float lo = 0, hi = 1, threshold = -std::numeric_limits<float>::infinity();
   bool range_given = false;  // the field's own default range (else min..max of the values)
+  bool low_is_worse = false;  // a far view (level of detail) shows the smallest values
 };
 
 std::string unit_label(const char* unit) {
@@ -199,6 +200,7 @@ int run_render(const RenderArgs& a) {
     if (metric) {
       const auto& info = quality::metric_info(*metric);
       f.title = std::string(info.key) + unit_label(info.unit);
+      f.low_is_worse = !info.higher_is_worse;
     } else if (a.field == "quality") {
       f.title = "quality: 0 ok, 1 warning, 2 failure (" + criteria->name + ")";
       f.map = engine::ColorMap::kTraffic;
@@ -241,6 +243,7 @@ int run_render(const RenderArgs& a) {
     opt.lod_pixels = a.lod_pixels;
     opt.glyphs = a.glyphs;
     opt.field = {f.location, f.lo, f.hi, f.threshold};
+    opt.field.low_is_worse = f.low_is_worse;
     if (s) s = (*renderer)->draw((*target)->view(), cam, opt);
     if (!s) { print_error(s.error()); rc = kExitBadInput; }
     if (rc == kExitOk) {

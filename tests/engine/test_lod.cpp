@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -44,6 +45,17 @@ std::vector<float> float_positions(const Model& m) {
   return p;
 }
 
+// The free edges as emphasised edges (node a, node b, class, 0), so feature weights are used.
+std::vector<std::uint32_t> free_edges(const Model& m) {
+  const Topology topo = build_topology(m);
+  std::vector<std::uint32_t> f;
+  for (std::uint32_t e : topo.boundary_edges) {
+    const std::uint32_t v[4] = {topo.edge_nodes[e][0], topo.edge_nodes[e][1], 2, 0};
+    f.insert(f.end(), v, v + 4);
+  }
+  return f;
+}
+
 std::vector<std::uint32_t> fill_index(const Model& m) {
   std::vector<std::uint32_t> f;
   for (const auto& n : m.shells.nodes) {
@@ -69,7 +81,9 @@ TEST_CASE("lod: nested levels, fewer triangles each, every triangle names a real
   const Model m = assembly(0.0);
   const std::vector<float> p = float_positions(m);
   const std::vector<std::uint32_t> f = fill_index(m);
-  const ShellLod lod = ShellLod::build(p, f, {});
+  const std::vector<std::uint32_t> features = free_edges(m);
+  REQUIRE(!features.empty());
+  const ShellLod lod = ShellLod::build(p, f, features);
   REQUIRE(lod.levels().size() >= 4);
   CHECK(lod.base_edge() > 0);
   std::size_t below_tris = 2 * m.shells.size(), below_clusters = m.nodes.size();
@@ -86,6 +100,8 @@ TEST_CASE("lod: nested levels, fewer triangles each, every triangle names a real
     for (std::uint32_t c : l.count) members += c;
     CHECK(members == m.nodes.size());
     if (k > 0) CHECK(l.cell_size > lod.levels()[k - 1].cell_size);
+    CHECK(l.features.size() % 4 == 0);
+    CHECK(std::all_of(l.features.begin(), l.features.end(), [&](std::uint32_t c) { return c < std::max(l.clusters(), 3u); }));
     below_tris = l.triangles();
     below_clusters = l.clusters();
   }
@@ -104,7 +120,7 @@ TEST_CASE("lod: nested levels, fewer triangles each, every triangle names a real
 TEST_CASE("lod: moving nodes moves the cluster means as a fresh computation does") {
   const Model m = assembly(0.0);
   std::vector<float> p = float_positions(m);
-  ShellLod lod = ShellLod::build(p, fill_index(m), {});
+  ShellLod lod = ShellLod::build(p, fill_index(m), free_edges(m));
   REQUIRE(!lod.levels().empty());
   std::vector<std::uint32_t> moved;
   std::vector<float> old_xyz, new_xyz;
@@ -115,18 +131,22 @@ TEST_CASE("lod: moving nodes moves the cluster means as a fresh computation does
     new_xyz.insert(new_xyz.end(), p.begin() + 3 * n, p.begin() + 3 * n + 3);
   }
   std::vector<std::vector<std::uint32_t>> touched;
+  const ShellLod unmoved = lod;
   lod.move_nodes(moved, old_xyz, new_xyz, touched);
   REQUIRE(touched.size() == lod.levels().size());
   ShellLod fresh = lod;
   fresh.compute_positions(p);
   for (std::size_t k = 0; k < lod.levels().size(); ++k) {
-    CHECK(!touched[k].empty());
+    std::size_t lifted = 0;
     for (std::uint32_t c = 0; c < lod.levels()[k].clusters(); c += 7) {
-      float a[3], b[3];
+      float a[3], b[3], before[3];
       lod.mean(int(k) + 1, c, a);
       fresh.mean(int(k) + 1, c, b);
-      CHECK(std::abs(a[2] - b[2]) < 1e-3f);
+      for (int i = 0; i < 3; ++i) CHECK(std::abs(a[i] - b[i]) < 1e-3f);
+      unmoved.mean(int(k) + 1, c, before);
+      lifted += a[2] > before[2] + 1e-3f;
     }
+    CHECK(lifted > 0);  // the means did move
   }
 }
 
@@ -143,10 +163,14 @@ TEST_CASE("lod: a far view draws a level of detail that looks like every shell d
   const int level = s.renderer->lod_level(cam, kW, kH, lod);
   REQUIRE(level > 0);
   CHECK(s.renderer->lod_level(cam, kW, kH, full) == 0);
-  Camera near = cam;  // close up the shells are large on screen: drawn themselves
-  near.distance *= 0.05;
-  near.near_plane = near.distance * 1e-3;
-  CHECK(s.renderer->lod_level(near, kW, kH, lod) == 0);
+  // Orthographic, both sides of the switch: shells of 5 pixels are drawn themselves, shells of
+  // 0.45 pixels as the level whose cells are at most lod_pixels (4): 2^((k-1)/2) * 0.9 px <= 4.
+  const double edge = s.renderer->lod().base_edge();
+  Camera ortho = fit_camera(m.bounding_box(), ViewPreset::kIso, double(kW) / kH, false);
+  ortho.ortho_height = kH * edge / 5.0;
+  CHECK(s.renderer->lod_level(ortho, kW, kH, lod) == 0);
+  ortho.ortho_height = kH * edge / 0.45;
+  CHECK(s.renderer->lod_level(ortho, kW, kH, lod) == 5);
   REQUIRE(s.renderer->draw(s.target->view(), cam, full).ok());
   auto a = s.target->read_color();
   auto ids_full = s.target->read_ids();
@@ -239,6 +263,48 @@ TEST_CASE("lod: flagged shells show as compute-shader markers, one per flagged c
   CHECK(count_red() == 0);
 }
 
+TEST_CASE("lod: a far view shows a shell field by the worst shells, either way round") {
+  Scene s;
+  make_scene(s);
+  const Model m = assembly(0.0);
+  const Topology topo = build_topology(m);
+  REQUIRE(s.renderer->update(m, topo).ok());
+  const Camera cam = fit_camera(m.bounding_box(), ViewPreset::kIso, double(kW) / kH, true);
+  DrawOptions opt;
+  REQUIRE(s.renderer->lod_level(cam, kW, kH, opt) > 0);
+  opt.field = {FieldLocation::kShell, 0.0f, 1.0f, 0.5f};
+  // Every 500th shell is bad (1), the rest good (0, drawn plain grey below the threshold).
+  std::vector<float> v(m.shells.size(), 0.0f);
+  for (std::size_t e = 0; e < v.size(); e += 500) v[e] = 1.0f;
+  auto coloured = [&]() {
+    auto rgba = s.target->read_color();
+    REQUIRE(rgba.ok());
+    std::size_t n = 0;  // pixels not grey-shaded and not background: the colour map's top (red)
+    for (std::size_t i = 0; i < rgba->size(); i += 4)
+      n += (*rgba)[i] > (*rgba)[i + 2] + 40 && (*rgba)[i] > (*rgba)[i + 1] + 40;
+    return n;
+  };
+  REQUIRE(s.renderer->set_field(v).ok());
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  const std::size_t high_worst = coloured();
+  CHECK(high_worst > 100);
+  // The same field read as "low is worse": the bad shells are the good ones now, no red.
+  opt.field.low_is_worse = true;
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  CHECK(coloured() * 10 < high_worst);
+  // Inverted values with low_is_worse: every 500th shell low (0) again shows.
+  for (float& x : v) x = 1.0f - x;
+  opt.field = {FieldLocation::kShell, 0.0f, 1.0f, -std::numeric_limits<float>::infinity()};
+  opt.field.low_is_worse = true;
+  REQUIRE(s.renderer->set_field(v).ok());
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  auto rgba = s.target->read_color();
+  REQUIRE(rgba.ok());
+  std::size_t blue = 0;  // the colour map's bottom
+  for (std::size_t i = 0; i < rgba->size(); i += 4) blue += (*rgba)[i + 2] > (*rgba)[i] + 60 && (*rgba)[i + 2] > (*rgba)[i + 1] + 60;
+  CHECK(blue > 100);
+}
+
 TEST_CASE("lod: a partial upload moves the level of detail like a full one") {
   Scene s;
   make_scene(s);
@@ -261,25 +327,28 @@ TEST_CASE("lod: a partial upload moves the level of detail like a full one") {
   REQUIRE(!moved.empty());
   for (std::uint32_t n : moved) m.nodes.z[n] += 40.0;
   m.touch_positions();
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  auto before = s.target->read_color();
   REQUIRE(s.renderer->update_moved(m, topo, moved).ok());
   REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
   auto partial = s.target->read_color();
-  Scene fresh;
-  make_scene(fresh);
-  REQUIRE(fresh.renderer->update(m, topo).ok());
-  REQUIRE(fresh.renderer->draw(fresh.target->view(), cam, opt).ok());
-  auto full = fresh.target->read_color();
-  REQUIRE((partial.ok() && full.ok()));
-  // The clusters were made from the first positions, so the two can differ where a cluster
-  // held nodes of the lifted part and of another: only along that part's border.
-  const std::vector<bool> a = covered(*partial), b = covered(*full);
-  std::size_t on = 0, differ = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    on += b[i];
-    differ += a[i] != b[i];
+  m.touch_positions();  // the same positions, uploaded whole: the cluster means from scratch
+  REQUIRE(s.renderer->update(m, topo).ok());
+  REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
+  auto full = s.target->read_color();
+  REQUIRE((before.ok() && partial.ok() && full.ok()));
+  std::size_t differ = 0, moved_pixels = 0;
+  for (std::size_t i = 0; i < full->size(); i += 4) {
+    bool d = false, b = false;
+    for (int c = 0; c < 3; ++c) {
+      d |= std::abs(int((*partial)[i + c]) - int((*full)[i + c])) > 8;
+      b |= (*before)[i + c] != (*full)[i + c];
+    }
+    differ += d;
+    moved_pixels += b;
   }
-  REQUIRE(on > 2000);
-  CHECK(double(differ) / double(on) < 0.03);
+  CHECK(moved_pixels > 200);  // the lift shows
+  CHECK(differ <= 2);         // and the partial upload drew it as a full one does
 }
 
 }  // namespace
