@@ -21,6 +21,15 @@ namespace mw::test {
 // exact arithmetic (skew of a rectangle) and angles whose cosine is within rounding of +-1.
 inline constexpr double kTwinRelTol = 1e-12;
 inline constexpr double kTwinAbsTol = 1e-9;
+// Float results (FloatMetricArrays) against the double results: common quads are computed in
+// float arithmetic from edges rounded once to float (metric_kernel.cpp, float lanes), the other
+// shells in double and rounded once. Measured worst on the twin tests' random shells and an
+// offset grid: lengths, areas and time steps 3.5e-7 relative; angles (degrees) and dimensionless
+// values (ratios, cosines) 3.7e-6 absolute (float rounding of the edges alone turns a normal by
+// about 1e-7 rad, so a warpage or skew of a few degrees is only good to about 3e-6 relative).
+// Either limit passes a value; they leave a factor of about 5 over the measured worst.
+inline constexpr double kFloatRelTol = 2e-6;
+inline constexpr double kFloatAbsTol = 2e-5;  // of 1 degree for angles, of 1 for dimensionless values
 // Agreement with VTK's vtkMeshQuality (Verdict) where the definitions coincide (the issue's
 // requirement): 1e-9 of the larger value, or of the metric's natural scale (1 for ratios and
 // cosines, 1 degree for angles) when both are smaller. Values near 0 come from cancellation (the

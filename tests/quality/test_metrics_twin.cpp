@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <random>
 
 #include <tbb/global_control.h>
@@ -143,24 +144,73 @@ TEST_CASE("fast acos and asin agree with libm to a few ulp") {
   CHECK(mw::test::close(detail::angle_from_cos_sin(std::cos(tiny), std::sin(tiny)), tiny, 1e-14, 0));
 }
 
-TEST_CASE("float results are the double results rounded once, for the full pass and a shell list") {
+namespace {
+
+// Worst error of float results against the double ones, per metric: relative where the metric
+// has a unit (lengths, areas, the time step: no cancellation), relative or against the metric's
+// scale (1 degree, 1) for angles, ratios and cosines.
+void check_float_results(const Model& m, const MetricOptions& o) {
+  const MetricArrays exact = run_batch(m, o, 2);
+  FloatMetricArrays stored;
+  stored.resize(m.shells.size());
+  compute_metrics(shell_geometry(m), o, stored.spans());
+  std::size_t failures = 0;
+  double worst_rel = 0, worst_abs = 0, worst_dim = 0;
+  std::string worst_rel_key = "-";
+  for (int k = 0; k < kGeometricMetricCount; ++k) {
+    const Metric metric = static_cast<Metric>(k);
+    const bool dimensional = metric == Metric::kArea || metric == Metric::kMinEdgeLength ||
+                             metric == Metric::kCharacteristicLength || metric == Metric::kTimeStep;
+    for (std::size_t e = 0; e < m.shells.size(); ++e) {
+      const double a = stored.values[k][e], b = exact.values[k][e];
+      const double scale = std::max(std::fabs(a), std::fabs(b));
+      const double diff = std::fabs(a - b);
+      const bool ok = diff <= mw::test::kFloatRelTol * scale || (!dimensional && diff <= mw::test::kFloatAbsTol);
+      const double rel = scale > 0 && (dimensional || scale >= 1) ? diff / scale : 0.0;
+      if (rel > worst_rel) worst_rel = rel, worst_rel_key = metric_info(metric).key;
+      if (dimensional && rel > worst_dim) worst_dim = rel;
+      if (!dimensional && scale < 1) worst_abs = std::max(worst_abs, diff);
+      if (!ok && failures++ < 10)
+        FAIL_CHECK("shell " << e << " " << std::string(metric_info(metric).key) << ": float " << a << ", double " << b);
+    }
+  }
+  MESSAGE("float results: worst relative difference " << worst_rel << " (" << worst_rel_key
+                                                     << "), worst absolute below scale 1: " << worst_abs
+                                                     << ", worst relative of lengths, areas, time steps: " << worst_dim);
+  CHECK(failures == 0);
+  // Shape bits agree; the warpage diagonal may differ only where both splits bend equally.
+  std::size_t shape_diffs = 0;
+  for (std::size_t e = 0; e < m.shells.size(); ++e)
+    if (((stored.shape[e] ^ exact.shape[e]) & ~kShapeWarpDiagonal13) != 0) ++shape_diffs;
+  CHECK(shape_diffs == 0);
+}
+
+}  // namespace
+
+TEST_CASE("float results are within the float tolerance of the double results") {
+  check_float_results(random_model(20000, 13), MetricOptions{});
+  MetricOptions o;
+  o.jacobian_sampling = JacobianSampling::kGaussPoints;
+  o.time_step_length = TimeStepLength::kLongestDiagonal;
+  check_float_results(random_model(5000, 17), o);
+  // A crash-like grid far from the origin (metres of coordinates in mm, 5 mm shells).
+  Model grid = mw::test::grid_model(120, 80, 5.0, 2, 0, 23, 0.12, 20.0);
+  for (double& x : grid.nodes.x) x += 2500.0;
+  for (double& y : grid.nodes.y) y -= 1200.0;
+  check_float_results(grid, MetricOptions{});
+}
+
+TEST_CASE("float results of a shell list equal those of the full pass") {
   const Model m = random_model(4000, 13);
-  const MetricArrays exact = run_batch(m, MetricOptions{}, 2);
   FloatMetricArrays stored;
   stored.resize(m.shells.size());
   compute_metrics(shell_geometry(m), MetricOptions{}, stored.spans());
-  std::size_t mismatches = 0;
-  for (std::size_t e = 0; e < m.shells.size(); ++e)
-    for (int k = 0; k < kGeometricMetricCount; ++k)
-      if (stored.values[k][e] != static_cast<float>(exact.values[k][e])) ++mismatches;
-  CHECK(mismatches == 0);
-  CHECK(stored.shape == exact.shape);
   FloatMetricArrays listed;
   listed.resize(m.shells.size());
   std::vector<std::uint32_t> list;
   for (std::uint32_t e = 0; e < m.shells.size(); e += 3) list.push_back(e);
   compute_metrics(shell_geometry(m), list, MetricOptions{}, listed.spans());
-  mismatches = 0;
+  std::size_t mismatches = 0;
   for (std::uint32_t e : list)
     for (int k = 0; k < kGeometricMetricCount; ++k)
       if (listed.values[k][e] != stored.values[k][e]) ++mismatches;
