@@ -875,39 +875,41 @@ void process_block_float(const Context& c, const Output<float>& dst, int count, 
   scale_edges(in, edges);
   run_float_quads(c, edges, out);
   fix_angles_float(count, out);
-  BlockInput sub_in;
-  BlockOutput sub_out;
-  int sub_lane[kLanes];
-  int n = 0;
-  for (int i = 0; i < count; ++i)
-    if (out.fix[i] >= kFixGeneral && !tri[i]) {
-      copy_lane(in, i, 4, sub_in, n);
-      sub_lane[n++] = i;
-    }
-  if (n > 0) {
-    run_quads(c, sub_in, n, sub_out);
-    fix_angles(n, sub_in, c.options, sub_out);
-    take_lanes(sub_out, sub_lane, n, out);
+  // The lanes for the double kernels, listed without a branch per lane (most blocks have none).
+  int quad_lane[kLanes], tri_lane[kLanes];
+  int nq = 0, nt = 0;
+  for (int i = 0; i < count; ++i) {
+    quad_lane[nq] = i;
+    tri_lane[nt] = i;
+    nq += (out.fix[i] >= float{kFixGeneral}) & !tri[i];
+    nt += tri[i];
   }
-  n = 0;
-  for (int i = 0; i < count; ++i)
-    if (tri[i]) {
-      copy_lane(in, i, 3, sub_in, n);
-      sub_lane[n++] = i;
+  if (nq + nt > 0) {
+    BlockInput sub_in;
+    BlockOutput sub_out;
+    if (nq > 0) {
+      for (int k = 0; k < nq; ++k) copy_lane(in, quad_lane[k], 4, sub_in, k);
+      run_quads(c, sub_in, nq, sub_out);
+      fix_angles(nq, sub_in, c.options, sub_out);
+      take_lanes(sub_out, quad_lane, nq, out);
     }
-  if (n > 0) {
-    tria_lanes(sub_in, n, sub_out);
-    take_lanes(sub_out, sub_lane, n, out);
+    if (nt > 0) {
+      for (int k = 0; k < nt; ++k) copy_lane(in, tri_lane[k], 3, sub_in, k);
+      tria_lanes(sub_in, nt, sub_out);
+      take_lanes(sub_out, tri_lane, nt, out);
+    }
   }
   if (first >= 0) {
     for (int m = 0; m < kM; ++m) store_block(out.v[m], count, stream, dst.values[m] + first);
+    std::uint8_t* shape = dst.shape + first;
+    for (int i = 0; i < count; ++i) shape[i] = static_cast<std::uint8_t>(out.shape[i]);
   } else {
     for (int m = 0; m < kM; ++m) {
       float* to = dst.values[m];
       for (int i = 0; i < count; ++i) to[shell_of(i)] = out.v[m][i];
     }
+    for (int i = 0; i < count; ++i) dst.shape[shell_of(i)] = static_cast<std::uint8_t>(out.shape[i]);
   }
-  for (int i = 0; i < count; ++i) dst.shape[shell_of(i)] = static_cast<std::uint8_t>(out.shape[i]);
 }
 
 template <class T, class ShellOf>
