@@ -60,6 +60,17 @@ float block_min(const float* v, std::uint32_t n) {
   return m[0];
 }
 
+// The first k < n with v[k] == w (n - 1 when none): a minimum over the whole block instead of a
+// loop that stops at the match, so the compiler vectorises it and no branch mispredicts at the end.
+std::uint32_t first_index_of(const float* v, std::uint32_t n, float w) {
+  std::uint32_t k = n;
+  for (std::uint32_t j = 0; j < n; ++j) {
+    const std::uint32_t c = v[j] == w ? j : n;
+    k = c < k ? c : k;
+  }
+  return k < n ? k : n - 1;
+}
+
 // Lists below this length are evaluated on the calling thread (an interactive drag).
 constexpr std::size_t kParallelShells = 4096;
 
@@ -267,13 +278,26 @@ void QualityEvaluator::evaluate_shells(const Model& model, std::span<const std::
     f[k] = (metrics_.shape[shells[k]] & kShapeDegenerate) ? degenerate : 0u;
     w[k] = 0;
   }
+  // Runs of consecutive shells (a sorted drag list is mostly runs): each test reads a run's values
+  // contiguously, a loop the compiler vectorises.
+  std::uint32_t run_begin[kMax + 1];
+  std::size_t runs = 0;
+  for (std::size_t k = 0; k < n; ++k)
+    if (k == 0 || shells[k] != shells[k - 1] + 1) run_begin[runs++] = static_cast<std::uint32_t>(k);
+  run_begin[runs] = static_cast<std::uint32_t>(n);
   for (std::uint32_t i = tests_begin_[key]; i < tests_begin_[key + 1]; ++i) {
     const ShellTest t = tests_[i];
-    for (std::size_t k = 0; k < n; ++k) {
-      const double v = t.sign * static_cast<double>(t.values[shells[k]]);
-      const bool fails = v > t.failure;
-      f[k] |= fails ? t.bit : 0u;
-      w[k] |= (!fails && v > t.warning) ? t.bit : 0u;
+    for (std::size_t r = 0; r < runs; ++r) {
+      const std::uint32_t k0 = run_begin[r], len = run_begin[r + 1] - k0;
+      const float* values = t.values + shells[k0];
+      std::uint32_t* fr = f + k0;
+      std::uint32_t* wr = w + k0;
+      for (std::uint32_t j = 0; j < len; ++j) {
+        const double v = t.sign * static_cast<double>(values[j]);
+        const bool fails = v > t.failure;
+        fr[j] |= fails ? t.bit : 0u;
+        wr[j] |= (!fails && v > t.warning) ? t.bit : 0u;
+      }
     }
   }
   for (std::size_t k = 0; k < n; ++k) {
@@ -317,8 +341,7 @@ void QualityEvaluator::refresh_block(std::uint32_t block) {
       if (!(a.types & uniform_type)) continue;  // worst stays NaN / kNoIndex
       const float* v = a.values + e0;
       const float w = a.higher ? block_max(v, n) : block_min(v, n);
-      std::uint32_t k = 0;
-      while (k + 1 < n && v[k] != w) ++k;
+      const std::uint32_t k = first_index_of(v, n, w);
       out.worst = w;
       out.worst_shell = e0 + k;
       continue;
