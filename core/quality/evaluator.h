@@ -70,7 +70,7 @@ class QualityEvaluator {
   // Same for an explicit list of shells (indices < shell count; duplicates allowed).
   UpdateStats update_shells(const Model& model, std::span<const std::uint32_t> shells);
 
-  // Per-shell metrics as stored: float, rounded once from the double computation (metrics.h,
+  // Per-shell metrics as stored: float, within the float tolerance of the double values (metrics.h,
   // FloatMetricArrays). Criteria test these values, so a status always matches the value shown.
   const FloatMetricArrays& metrics() const { return metrics_; }
   // The options the metrics were computed with (for full-precision recomputation, e.g. the CSV).

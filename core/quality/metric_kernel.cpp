@@ -448,9 +448,9 @@ void fix_angles(int count, const BlockInput& in, const MetricOptions& options, B
 // (docs/quality-metrics.md, "Stored precision"; tests/quality/test_metrics_twin.cpp measures it):
 // the edges are formed in double from the double coordinates (no cancellation of large
 // coordinates in float) and scaled by a power of two to lengths near 1 (exact), then rounded once
-// to float; every metric of such a lane is then within kFloatLaneRelTol of the double value, or
-// kFloatLaneAbsTol of the metric's scale (1 degree, 1) for values that come from cancellation
-// (the warpage of a nearly flat quad, the skew of a near-rectangle). Lanes the float path cannot
+// to float; every metric of such a lane is then within 2e-6 of the double value relatively, or
+// 2e-5 of the metric's scale (1 degree, 1) for angles and dimensionless values (kFloatRelTol and
+// kFloatAbsTol in tests/quality/quality_test_support.h). Lanes the float path cannot
 // take within that bound (degenerate or near-degenerate shapes, aspect ratio above 2^10, areas
 // below 2^-10 of the longest edge squared, reflex corners, strongly warped quads, sizes beyond
 // 2^+-40) go to the double kernel as before.
@@ -505,7 +505,8 @@ MW_QUALITY_CLONES void scale_edges(const BlockInput& in, BlockEdgesF& out) {
     const std::int64_t ex = static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(a) >> 52) - 1023;
     const bool ok = (ex >= -40) & (ex <= 40);
     const std::int64_t k = ok ? ex : 0;
-    const double s = std::bit_cast<double>(static_cast<std::uint64_t>(1023 - k) << 52);  // 2^-k
+    // 2^-k; 0 for lanes out of range (the double kernel takes them), so every edge fits a float.
+    const double s = ok ? std::bit_cast<double>(static_cast<std::uint64_t>(1023 - k) << 52) : 0.0;
     out.e[0][0][i] = static_cast<float>(e0x * s), out.e[0][1][i] = static_cast<float>(e0y * s);
     out.e[0][2][i] = static_cast<float>(e0z * s), out.e[1][0][i] = static_cast<float>(e1x * s);
     out.e[1][1][i] = static_cast<float>(e1y * s), out.e[1][2][i] = static_cast<float>(e1z * s);
@@ -513,7 +514,7 @@ MW_QUALITY_CLONES void scale_edges(const BlockInput& in, BlockEdgesF& out) {
     out.e[2][2][i] = static_cast<float>(e2z * s), out.e[3][0][i] = static_cast<float>(e3x * s);
     out.e[3][1][i] = static_cast<float>(e3y * s), out.e[3][2][i] = static_cast<float>(e3z * s);
     out.unscale[i] = std::bit_cast<float>(static_cast<std::uint32_t>(127 + k) << 23);  // 2^k
-    out.inv_speed[i] = static_cast<float>(in.inv_speed[i]);
+    out.inv_speed[i] = static_cast<float>(min2(in.inv_speed[i], 1e38));  // within the float range
     out.in_range[i] = ok ? 1.0f : 0.0f;
   }
 }
@@ -746,7 +747,7 @@ struct Context {
   std::span<const double> part_inv_speed;  // 1 / options.part_wave_speed
 };
 
-// The caller's arrays, double or float (rounded once from the double result).
+// The caller's arrays, double or float.
 template <class T>
 struct Output {
   std::array<T*, kM> values;
@@ -790,23 +791,10 @@ inline void take_lanes(const BlockOutput& from, const int* lane, int n, BlockOut
   }
 }
 
-// Copies `count` results to `to`: non-temporal stores where aligned (see stream_copy), doubles
-// rounded to float for float outputs.
+// Copies `count` results to `to`: non-temporal stores where aligned (see stream_copy).
 inline void store_block(const double* from, int count, bool stream, double* to) {
   if (stream) stream_copy(from, count, to);
   else std::copy(from, from + count, to);
-}
-inline void store_block(const double* from, int count, bool stream, float* to) {
-#if defined(__SSE2__)
-  if (stream && (reinterpret_cast<std::uintptr_t>(to) & 15) == 0) {
-    int i = 0;
-    for (; i + 4 <= count; i += 4)
-      _mm_stream_ps(to + i, _mm_movelh_ps(_mm_cvtpd_ps(_mm_load_pd(from + i)), _mm_cvtpd_ps(_mm_load_pd(from + i + 2))));
-    for (; i < count; ++i) to[i] = static_cast<float>(from[i]);
-    return;
-  }
-#endif
-  for (int i = 0; i < count; ++i) to[i] = static_cast<float>(from[i]);
 }
 
 // Computes shells shell_of(0 .. count-1) (count <= kLanes) and writes their entries. `first`:

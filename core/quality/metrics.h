@@ -119,11 +119,13 @@ struct MetricArrays {
   double value(Metric m, std::size_t shell) const { return values[static_cast<int>(m)][shell]; }
 };
 
-// The same metrics stored as float: what QualityEvaluator keeps per shell. Every value is
-// computed in double exactly as for MetricSpans and rounded once on the store (relative error at
-// most 2^-24 = 6e-8), which halves the memory a full pass writes (the bound on its speed, see
-// docs/quality-metrics.md). Full-precision values (the VTK cross-checks, the metrics CSV) come
-// from the double overloads.
+// The same metrics stored as float: what QualityEvaluator keeps per shell, half the memory a full
+// pass writes (the bound on its speed, see docs/quality-metrics.md). Common quads are computed in
+// float arithmetic from edges formed in double and rounded once (metric_kernel.cpp, float lanes):
+// within 2e-6 relative, or 2e-5 absolute for angles (degrees) and dimensionless values, of the
+// double result (tests/quality/test_metrics_twin.cpp; measured worst 3.5e-7 / 3.7e-6); every other
+// shell is computed in double and rounded once. Full-precision values (the VTK cross-checks, the
+// metrics CSV) come from the double overloads.
 struct FloatMetricSpans {
   std::array<std::span<float>, kMetricCount> values;
   std::span<std::uint8_t> shape;  // kShape* bits
@@ -162,7 +164,7 @@ void compute_metrics(const ShellGeometry& geometry, const MetricOptions& options
 void compute_metrics(const ShellGeometry& geometry, std::span<const std::uint32_t> shells,
                      const MetricOptions& options, const MetricSpans& out);
 
-// Float storage variants of the two above: the same double computation, rounded on the store.
+// Float storage variants of the two above (float lanes for common quads, see FloatMetricArrays).
 void compute_metrics(const ShellGeometry& geometry, const MetricOptions& options, const FloatMetricSpans& out);
 void compute_metrics(const ShellGeometry& geometry, std::span<const std::uint32_t> shells, const MetricOptions& options,
                      const FloatMetricSpans& out);

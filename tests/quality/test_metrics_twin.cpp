@@ -198,6 +198,14 @@ TEST_CASE("float results are within the float tolerance of the double results") 
   for (double& x : grid.nodes.x) x += 2500.0;
   for (double& y : grid.nodes.y) y -= 1200.0;
   check_float_results(grid, MetricOptions{});
+  // Shells beyond the float lanes' size range (2^+-40 length units) take the double kernel.
+  for (const double f : {1e14, 1e-14}) {
+    Model scaled = random_model(2000, 29);
+    for (double& x : scaled.nodes.x) x *= f;
+    for (double& y : scaled.nodes.y) y *= f;
+    for (double& z : scaled.nodes.z) z *= f;
+    check_float_results(scaled, MetricOptions{});
+  }
 }
 
 TEST_CASE("float results of a shell list equal those of the full pass") {
