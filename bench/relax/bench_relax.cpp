@@ -6,7 +6,8 @@
 // Also the hierarchical method against the full one on a local edit (issue #4).
 //
 //   bench_relax [--sizes 10000,100000,1000000] [--runs 3] [--threads N] [--noise 0.3]
-//               [--tol 0.001] [--max-iter 1000] [--rest 0] [--deck FILE]... [--diagnose] [--peers DIR] [--no-peers] [--no-local] [--json]
+//               [--tol 0.001] [--max-iter 1000] [--rest 0] [--rest-length average|directional] [--anchor F]
+//               [--cap F] [--no-guard] [--deck FILE]... [--diagnose] [--peers DIR] [--no-peers] [--no-local] [--json]
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
@@ -42,6 +43,9 @@ struct Options {
   int threads = 0;  // 0 = all
   double noise = 0.3, tol = 1e-3;
   double rest = relax::RelaxParams{}.rest_fraction;  // --rest F: resting nodes (0 = off)
+  // --rest-length average|directional, --anchor F, --cap F, --no-guard: the relaxation's
+  // rest-length model and safeguards (defaults: RelaxParams's).
+  relax::RelaxParams relax_params{};
   int max_iter = 1000;
   fs::path peers;
   std::vector<fs::path> decks;  // --deck FILE (repeatable): real decks, perturbed like the generated parts
@@ -182,7 +186,11 @@ nlohmann::json local_edit(const Options& o) {
   nlohmann::json j;
   j["region_shells"] = std::count(region.begin(), region.end(), 1);
   for (relax::Method method : {relax::Method::kFull, relax::Method::kHierarchical}) {
-    auto r = relax::relax(m, t, {.method = method, .max_iterations = o.max_iter, .tolerance = o.tol});
+    relax::RelaxParams p = o.relax_params;
+    p.method = method;
+    p.max_iterations = o.max_iter;
+    p.tolerance = o.tol;
+    auto r = relax::relax(m, t, p);
     if (!r) continue;
     Model after = m;
     relax::apply(after, *r);
@@ -228,9 +236,19 @@ int main(int argc, char** argv) {
     else if (a == "--diagnose") o.diagnose = true;
     else if (a == "--rest") o.rest = std::atof(next().c_str());
     else if (a == "--deck") o.decks.emplace_back(next());
+    else if (a == "--rest-length") o.relax_params.rest_length = next() == "average" ? relax::RestLength::kAverage : relax::RestLength::kDirectional;
+    else if (a == "--anchor") o.relax_params.rest_anchor = std::atof(next().c_str());
+    else if (a == "--uniform") {
+      o.relax_params.uniform_ratio[0] = std::atof(next().c_str());
+      o.relax_params.uniform_ratio[1] = std::atof(next().c_str());
+    }
+    else if (a == "--anchor-after") o.relax_params.anchor_after = std::atoi(next().c_str());
+    else if (a == "--cap") o.relax_params.move_cap = std::atof(next().c_str());
+    else if (a == "--no-guard") o.relax_params.guard = false;
     else {
       std::cerr << "usage: bench_relax [--sizes N,N] [--runs N] [--threads N] [--noise F] [--tol MM] [--max-iter N]"
-                   " [--rest F] [--deck FILE] [--diagnose] [--peers DIR] [--no-peers] [--no-local] [--json]\n";
+                   " [--rest F] [--rest-length average|directional] [--anchor F] [--cap F] [--no-guard]"
+                   " [--deck FILE] [--diagnose] [--peers DIR] [--no-peers] [--no-local] [--json]\n";
       return 2;
     }
   }
@@ -291,7 +309,11 @@ int main(int argc, char** argv) {
     Result<relax::RelaxResult> last = make_error(ErrorCode::kInternal, "not run");
     const int runs = input.shells.size() >= 1000000 ? std::min(o.runs, 2) : o.runs;
     for (int k = 0; k < runs; ++k) {
-      last = relax::relax(input, topo, {.max_iterations = o.max_iter, .tolerance = o.tol, .rest_fraction = o.rest});
+      relax::RelaxParams p = o.relax_params;
+      p.max_iterations = o.max_iter;
+      p.tolerance = o.tol;
+      p.rest_fraction = o.rest;
+      last = relax::relax(input, topo, p);
       if (!last) {
         std::cerr << last.error().to_string() << "\n";
         return false;
@@ -315,6 +337,8 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(st.node_updates), st.iterations,
                   100.0 * static_cast<double>(st.node_updates) / std::max(1.0, static_cast<double>(st.movable_nodes) * st.iterations),
                   static_cast<unsigned long long>(st.inversions_prevented));
+      std::printf("  polish moved %zu nodes, the guard pulled back %zu (%zu shells left failing that passed)\n", st.polished_nodes,
+                  st.guard_pulled_back, st.guard_failures_left);
       // New failures by criterion, and the nodes farthest from the original surface.
       quality::QualityEvaluator q;
       q.evaluate(relaxed, topo, crash);
@@ -328,6 +352,36 @@ int main(int argc, char** argv) {
         if (by[static_cast<std::size_t>(c)])
           std::printf("  new failures, %s: %zu\n", quality::criterion_info(static_cast<quality::Criterion>(c)).label,
                       by[static_cast<std::size_t>(c)]);
+      {
+        // A few new failures: the failing metrics before the noise, with the noise and after.
+        quality::QualityEvaluator qc, qn;
+        qc.evaluate(clean_model, topo, crash);
+        qn.evaluate(input, topo, crash);
+        int shown = 0;
+        for (std::size_t s = 0; s < f.size() && shown < 6; ++s) {
+          if (!f[s] || failing_clean[s]) continue;
+          ++shown;
+          std::printf("  shell %zu:", s);
+          for (int c = 0; c < quality::kCriterionCount; ++c) {
+            if (!(q.failed()[s] & (1u << c))) continue;
+            const quality::Metric mt = quality::criterion_info(static_cast<quality::Criterion>(c)).metric;
+            if (mt == quality::Metric::kCount) continue;
+            std::printf(" %s %.3f (clean) %.3f (noisy) %.3f (relaxed);", quality::criterion_info(static_cast<quality::Criterion>(c)).label,
+                        static_cast<double>(qc.metrics().value(mt, s)), static_cast<double>(qn.metrics().value(mt, s)),
+                        static_cast<double>(q.metrics().value(mt, s)));
+          }
+          const auto& qn4 = input.shells.nodes[s];
+          std::printf("  corners");
+          for (std::size_t c = 0; c < 4; ++c) {
+            const std::uint32_t a = qn4[c], bn = qn4[(c + 1) % 4];
+            auto len = [&](const Model& mm) {
+              return relax::norm(relax::Vec3{mm.nodes.x[bn] - mm.nodes.x[a], mm.nodes.y[bn] - mm.nodes.y[a], mm.nodes.z[bn] - mm.nodes.z[a]});
+            };
+            std::printf(" %c edge %.2f/%.2f/%.2f", "usLc"[static_cast<int>(feats.kind[a])], len(clean_model), len(input), len(relaxed));
+          }
+          std::printf("\n");
+        }
+      }
       const std::size_t n = input.nodes.size();
       std::vector<relax::Vec3> p(n);
       std::vector<double> r(n), d(n);

@@ -5,6 +5,7 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/springs.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/step_kernel.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/hierarchical.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/acceptance.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/relax.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distance.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/report.cpp

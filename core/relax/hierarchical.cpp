@@ -83,7 +83,9 @@ std::uint32_t worst_element_seed(const Model& model, const Topology& topo, const
 
 void run_hierarchical(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const RelaxParams& params,
                       std::uint32_t seed, const RelaxControl& control, RelaxStats& stats) {
-  const StepParams sp{.dynamic = false,
+  const StepParams sp{.rest_length = params.rest_length,
+                      .anchor = params.rest_anchor,
+                      .dynamic = false,
                       .omega = params.hierarchical_step,
                       .min_corner_sine = params.min_corner_sine,
                       .project = params.project,

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/relax/acceptance.h"
 #include "core/relax/features.h"
 #include "core/relax/hierarchical.h"
 #include "core/relax/springs.h"
@@ -29,6 +30,8 @@ Status validate(const Model& model, const Topology& topo, const RelaxParams& p) 
   if (!(p.rest_fraction >= 0 && p.rest_fraction <= 1)) return bad("the rest fraction must lie in [0, 1]");
   if (p.max_iterations < 0) return bad("the iteration limit must not be negative");
   if (!(p.min_corner_sine >= 0 && p.min_corner_sine < 1)) return bad("minimum corner sine must lie in [0, 1)");
+  if (!(p.move_cap >= 0)) return bad("the move cap must not be negative");
+  if (!(p.rest_anchor >= 0 && p.rest_anchor <= 1)) return bad("the rest-length anchor must lie in [0, 1]");
   if (!p.movable.empty() && p.movable.size() != model.nodes.size())
     return bad("the movable set has " + std::to_string(p.movable.size()) + " entries, the model " +
                std::to_string(model.nodes.size()) + " nodes");
@@ -51,6 +54,51 @@ std::vector<std::uint8_t> movable_nodes(const Model& model, const Features& f, c
     for (std::uint32_t i : model.others.nodes)
       if (i < count) m[i] = 0;
   return m;
+}
+
+// Move cap per active node: move_cap times its mean input edge.
+std::vector<float> move_caps(const SpringSystem& sys, const OriginalSurface& os, const Topology& topo, double move_cap) {
+  std::vector<float> cap(sys.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::uint32_t i = sys.node[k];
+      double sum = 0;
+      const auto row = topo.node_edge_neighbours.row(i);
+      for (std::uint32_t j : row) sum += norm(os.origin(j) - os.origin(i));
+      cap[k] = row.empty() ? 0.0f : static_cast<float>(move_cap * sum / static_cast<double>(row.size()));
+    }
+  });
+  return cap;
+}
+
+// Per active node: how far the input around it is from a uniform mesh, from its quads' mean
+// sides a and b (the mean of opposite sides, which halves the noise of single edges): the
+// largest of a / b, b / a (anisotropy) and the size ratio sqrt(ab) between its quads
+// (grading). The paper's weight is 1 up to `lo`, 0 from `hi`, linear between (docs/relaxation.md,
+// "Rest lengths"). Nodes without quads keep the paper's rest length.
+std::vector<float> uniform_weights(const Model& model, const SpringSystem& sys, double lo, double hi) {
+  std::vector<float> w(sys.size(), 1.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::uint32_t i = sys.node[k], r0 = sys.row_begin[k];
+      auto at = [&](std::uint32_t q) { return Vec3{model.nodes.x[q], model.nodes.y[q], model.nodes.z[q]}; };
+      const Vec3 o = at(i);
+      double ratio = 1.0, smallest = INFINITY, largest = 0.0;
+      for (std::uint32_t f = sys.fan_begin[k]; f < sys.fan_begin[k + 1]; ++f) {
+        const Fan& fan = sys.fan[f];
+        if (fan.opp == kNoSlot) continue;
+        const Vec3 nx = at(sys.nbr[r0 + fan.next]), pv = at(sys.nbr[r0 + fan.prev]), op = at(sys.nbr[r0 + fan.opp]);
+        const double a = 0.5 * (norm(nx - o) + norm(op - pv)), b = 0.5 * (norm(pv - o) + norm(op - nx));
+        if (!(a > 0 && b > 0)) continue;
+        ratio = std::max({ratio, a / b, b / a});
+        smallest = std::min(smallest, std::sqrt(a * b));
+        largest = std::max(largest, std::sqrt(a * b));
+      }
+      if (largest > 0) ratio = std::max(ratio, largest / smallest);
+      w[k] = static_cast<float>(std::clamp((hi - ratio) / std::max(hi - lo, 1e-9), 0.0, 1.0));
+    }
+  });
+  return w;
 }
 
 }  // namespace
@@ -76,6 +124,12 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     if (active[i] && features.kind[i] == NodeKind::kSurface && !surface.has_patch(static_cast<std::uint32_t>(i))) active[i] = 0;
   const SpringSystem sys = build_spring_system(model, topo, features.kind, active);
   Buffers buffers = make_buffers(model, sys);
+  if (params.move_cap > 0) buffers.cap = move_caps(sys, surface, topo, params.move_cap);
+  const bool anchored = params.rest_length == RestLength::kDirectional && params.rest_anchor > 0;
+  if (params.rest_length == RestLength::kDirectional && params.uniform_ratio[1] > 1.0)
+    buffers.paper_weight = uniform_weights(model, sys, params.uniform_ratio[0], params.uniform_ratio[1]);
+  if (anchored && params.anchor_after == 0)
+    buffers.rest0 = directional_rest_lengths(sys, model.nodes.x, model.nodes.y, model.nodes.z);
 
   stats.movable_nodes = sys.size();
   for (NodeKind k : sys.kind) (k == NodeKind::kLine ? stats.line_nodes : stats.surface_nodes) += 1;
@@ -90,7 +144,9 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     stats.seed = sys.node[seed];
     run_hierarchical(sys, surface, buffers, params, seed, control, stats);
   } else if (sys.size() > 0) {
-    StepParams sp{.dynamic = true,
+    StepParams sp{.rest_length = params.rest_length,
+                  .anchor = params.rest_anchor,
+                  .dynamic = true,
                         .time_step = params.time_step,
                         .damping = params.damping,
                         .min_corner_sine = params.min_corner_sine,
@@ -102,6 +158,8 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     const double rest_tolerance = params.rest_fraction * params.tolerance;
     const Clock::time_point loop = Clock::now();
     for (int it = 1; it <= params.max_iterations; ++it) {
+      if (anchored && it == params.anchor_after + 1 && params.anchor_after > 0)
+        buffers.rest0 = directional_rest_lengths(sys, buffers.x, buffers.y, buffers.z);
       const StepTotals t = spring_step(sys, surface, buffers, sp);
       commit(sys, buffers);
       const std::size_t moving = update_rest(sys, buffers, rest_tolerance);
@@ -124,6 +182,12 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     stats.converged = true;  // nothing may move
   }
 
+  if ((params.guard || params.polish) && sys.size() > 0 && !stats.cancelled) {
+    const AcceptanceStats a = accept(model, topo, sys, surface, buffers, {.polish = params.polish, .guard = params.guard});
+    stats.polished_nodes = a.polished_nodes;
+    stats.guard_pulled_back = a.pulled_back;
+    stats.guard_failures_left = a.failures_left;
+  }
   for (std::size_t k = 0; k < sys.size(); ++k) {
     if (sys.kind[k] != NodeKind::kLine) continue;
     const std::uint32_t i = sys.node[k];

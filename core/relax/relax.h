@@ -4,7 +4,9 @@
 // corners fixed, and every other node kept on a smooth interpolation of the original surface.
 // Hierarchical relaxation (rings around a seed node) and restriction to a node set as in the
 // paper. docs/relaxation.md states the model, the corrections to the printed formula, the
-// integration scheme and the defaults.
+// integration scheme and the defaults, and where we deviate from the paper: per-spring rest
+// lengths that keep a graded mesh graded, a move cap, a quality polish and an acceptance guard
+// (a relaxation never fails a shell that passed the `crash` preset in the input).
 //
 // The editor and batch scripts call the same function: relax() reads the model and returns
 // new positions; apply() writes them (one undoable command in the editor).
@@ -45,9 +47,38 @@ enum class Method : std::uint8_t {
   kHierarchical,  // rings around a seed node (paper, section 4.2, "hierarchically")
 };
 
+// Rest lengths of the springs (docs/relaxation.md, "Rest lengths").
+enum class RestLength : std::uint8_t {
+  // Per spring, from its own direction: an edge rests at the mean length of its parallel edges
+  // (the opposite sides of the quads along it), a quad diagonal at the diagonal of the
+  // rectangle with the quad's mean sides; triangle edges at the paper's average. Regular,
+  // graded and anisotropic quad grids (and isosceles trapezoid rings around holes) are
+  // equilibria, so a good mesh stays where it is while noise is still pulled out.
+  kDirectional,
+  // The paper's (4.2): every spring at a node rests at the average length of the node's
+  // springs (diagonals sqrt2 times it). Evens out element sizes, and with them any grading.
+  kAverage,
+};
+
 struct RelaxParams {
   FeatureParams features = {};
   Method method = Method::kFull;
+  RestLength rest_length = RestLength::kDirectional;
+  // kDirectional: weight of each spring's rest length in the input mesh, blended into the
+  // current one. Parallel edges alone leave the spacing along a row of quads free (any
+  // re-spacing of a tensor grid is an equilibrium), so a row would drift under any stray force;
+  // the anchor holds it at the input's spacing while the current part still evens out noise.
+  double rest_anchor = 0.5;
+  // Full method: the anchor's rest lengths are taken after this many unanchored steps (0: from
+  // the input). Noise is the fastest mode and is mostly gone by then, the drift of whole rows
+  // the slowest, so the anchor holds the input's spacing without holding its noise.
+  int anchor_after = 0;
+  // kDirectional: where the input is nearly uniform, the paper's average is the better rest
+  // length (it evens out noise completely). A node whose quads in the input are at most the
+  // first ratio anisotropic (mean side over mean side) and graded (size over size) uses the
+  // paper's, from the second ratio on the directional ones, a blend in between. {0, 0}:
+  // directional everywhere.
+  double uniform_ratio[2] = {2.0, 3.0};
   // Hierarchical seed (node index); kNoIndex = a node of the worst element among the movable
   // ones (by the quality module's crash preset: status, then failed criteria, then shape).
   std::uint32_t seed = kNoIndex;
@@ -74,6 +105,21 @@ struct RelaxParams {
   // Fold safety: a step is not taken for a node when it would leave a corner of one of its
   // shells with sin(angle) below this (or lower it further when it is already below).
   double min_corner_sine = 0.02;
+  // Move cap: no node ends further from its input position than this fraction of its mean
+  // input edge (0 = no cap). The noise is 0.3 of the shortest edge; a clean mesh
+  // should hardly move at all. Raise it (or 0) to relax large edits.
+  double move_cap = 0.5;
+  // Acceptance guard: after the run, the nodes of shells that fail the `crash` preset but
+  // passed it in the input (criteria that most of a part's shells fail in the input, e.g. the
+  // 3 mm minimum edge on a finer mesh, do not count), or that folded, are pulled back toward
+  // their input positions (half the way per round, after four halvings all the way) until no
+  // shell that passed fails.
+  bool guard = true;
+  // Quality polish, before the guard: each node of a shell failing the `crash` preset is moved
+  // (on its surface or curve, within the move cap) to the nearby position that most raises the
+  // worst criterion margin of its shells, never making a passing one fail.
+  // Marginal elements (a Jacobian of 0.605 against 0.6) cannot be told from noise by springs.
+  bool polish = true;
   // One byte per model node, non-zero = may move; empty = every node. Locked nodes never move.
   std::span<const std::uint8_t> movable = {};
   bool project = true;  // project onto the original surface and feature curves (off: plain springs)
@@ -92,6 +138,9 @@ struct RelaxStats {
   double last_max_move = 0.0;            // largest node move of the last step
   std::uint64_t node_updates = 0;        // node visits summed over all steps (hierarchical cost)
   std::uint64_t inversions_prevented = 0;  // node steps not taken because a shell would fold
+  std::size_t polished_nodes = 0;          // nodes the quality polish moved (RelaxParams::polish)
+  std::size_t guard_pulled_back = 0;       // nodes the acceptance guard pulled back (RelaxParams::guard)
+  std::size_t guard_failures_left = 0;     // shells failing that passed in the input (0 unless the guard gave up)
   std::uint32_t seed = kNoIndex;         // hierarchical: the seed used
   std::size_t movable_nodes = 0;         // nodes relaxed (movable, not locked, not corners)
   std::size_t surface_nodes = 0;         // of those, projected onto the surface

@@ -64,6 +64,13 @@ struct Buffers {
   std::vector<float> node_step;     // per model node: the same (0 for nodes that never move)
   std::vector<Guard> guard;         // per active node
   std::vector<std::uint8_t> check;  // per active node: scratch of the fold check (0 between steps)
+  std::vector<float> cap;           // per active node: largest distance from its original position (empty: none)
+  // Per row slot (parallel to SpringSystem::nbr): the directional rest length at the input
+  // positions, which StepParams::anchor blends in (empty: no anchor).
+  std::vector<float> rest0;
+  // Per active node: weight of the paper's average rest length blended into the directional
+  // one (RelaxParams::uniform_ratio; empty: 0).
+  std::vector<float> paper_weight;
   // Resting nodes (full method only; empty = every node moves every step). Per active node a
   // RestState (or kMoving + quiet steps), and a scratch byte set for nodes a moving node wakes (0 between steps).
   std::vector<std::uint8_t> rest;
@@ -84,10 +91,17 @@ enum RestState : std::uint8_t {
 };
 inline constexpr std::uint8_t kQuietSteps = 1;
 
+// The directional rest length of every spring (per row slot, parallel to sys.nbr) at the
+// positions x, y, z (all nodes): RestLength::kDirectional's rule at those positions.
+std::vector<float> directional_rest_lengths(const SpringSystem& sys, std::span<const double> x, std::span<const double> y,
+                                            std::span<const double> z);
+
 // Fresh buffers: positions from the model (both buffers: zero velocity), every node its own host.
 Buffers make_buffers(const Model& model, const SpringSystem& sys);
 
 struct StepParams {
+  RestLength rest_length = RestLength::kDirectional;
+  double anchor = 0.0;       // kDirectional with Buffers::rest0: weight of the input's rest lengths
   bool dynamic = true;       // true: damped ODE step; false: move `omega` of the way to equilibrium
   double time_step = 1.3;    // dynamic
   double damping = 0.2;      // dynamic: gamma

@@ -5,7 +5,10 @@
 //   l0 = (sum |e - n| + sum |d - n| / sqrt2) / (#e + #d)
 //   F  = sum (e - n)(|e - n| - l0) / |e - n| + sum (d - n)(|d - n| - sqrt2 l0) / |d - n|
 // (the paper prints l0 / sqrt2 as the diagonal rest length; its own text and the l0 average
-// say the diagonal of a square is sqrt2 times the edge, so sqrt2 l0 is used).
+// say the diagonal of a square is sqrt2 times the edge, so sqrt2 l0 is used). That is
+// RestLength::kAverage; the default kDirectional replaces l0 per spring by the mean length of
+// its parallel edges, anchored to the input and blended with l0 where the input is uniform
+// (rest_lengths() below; docs/relaxation.md, "Rest lengths", says why).
 //
 // Spring arithmetic runs in float on neighbour offsets (a few mm, so ~1e-6 mm absolute),
 // four neighbours per SSE operation; positions, steps and projections stay double. The scalar
@@ -41,6 +44,7 @@ struct Local {
   alignas(16) float fy[kMaxRow + kLanes];
   alignas(16) float fz[kMaxRow + kLanes];
   alignas(16) float len[kMaxRow + kLanes];
+  alignas(16) float rest[kMaxRow + kLanes];
 };
 
 struct Force {
@@ -48,10 +52,56 @@ struct Force {
   float min_len;  // shortest spring
 };
 
+// Rest lengths of one node's springs (docs/relaxation.md, "Rest lengths"). kAverage: the paper's
+// l0 at every spring (diagonals sqrt2 l0). kDirectional: an edge's rest length is the mean current
+// length of its parallel edges, the opposite sides of the quads along it; a quad diagonal's is the
+// diagonal of the rectangle with the quad's mean side lengths, sqrt(a^2 + b^2). Springs with
+// no quad (triangle edges) keep the paper's l0. Shared by both twins (plain scalar code), so
+// both round alike. `rest` gets cnt entries and zeros up to the next whole group.
+void rest_lengths(const Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, float l0, RestLength model,
+                  const float* anchor, float anchor_weight, float paper_weight, float* rest) {
+  if (model == RestLength::kAverage) {
+    for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = (j < ne ? 1.0f : kSqrt2f) * l0;
+  } else {
+    float sum[kMaxRow];
+    std::uint8_t num[kMaxRow];
+    for (std::uint32_t j = 0; j < cnt; ++j) {
+      sum[j] = 0.0f;
+      num[j] = 0;
+    }
+    auto side = [&](std::uint8_t a, std::uint8_t b) {
+      const float dx = l.fx[a] - l.fx[b], dy = l.fy[a] - l.fy[b], dz = l.fz[a] - l.fz[b];
+      return std::sqrt((dx * dx + dy * dy) + dz * dz);
+    };
+    for (const Fan& f : fans) {
+      if (f.opp == kNoSlot) continue;  // a triangle (or an incomplete fan): no parallel sides
+      const float far_next = side(f.opp, f.next), far_prev = side(f.opp, f.prev);
+      // Edge node-next is parallel to prev-opp, edge node-prev to next-opp.
+      sum[f.next] += far_prev;
+      ++num[f.next];
+      sum[f.prev] += far_next;
+      ++num[f.prev];
+      if (f.opp >= ne) {
+        const float a = 0.5f * (l.len[f.next] + far_prev), b = 0.5f * (l.len[f.prev] + far_next);
+        sum[f.opp] += std::sqrt(a * a + b * b);
+        ++num[f.opp];
+      }
+    }
+    for (std::uint32_t j = 0; j < cnt; ++j)
+      rest[j] = num[j] > 0 ? sum[j] / static_cast<float>(num[j]) : (j < ne ? 1.0f : kSqrt2f) * l0;
+    if (anchor != nullptr)
+      for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + anchor_weight * (anchor[j] - rest[j]);
+    if (paper_weight > 0.0f)
+      for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + paper_weight * ((j < ne ? 1.0f : kSqrt2f) * l0 - rest[j]);
+  }
+  for (std::uint32_t j = cnt; j % kLanes != 0; ++j) rest[j] = 0.0f;
+}
+
 // Spring force of the paper's model on the offsets in `l` (cnt springs, the first ne along
 // edges). Plain scalar reference: lane l of group g is spring 4g + l; lane sums are combined
 // as (s0 + s2) + (s1 + s3), the order of the SSE horizontal sum.
-Force spring_force_scalar(Local& l, std::uint32_t cnt, std::uint32_t ne) {
+Force spring_force_scalar(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
+                          const float* anchor, float anchor_weight, float paper_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
   float sum[kLanes] = {0, 0, 0, 0};
   float min_len = INFINITY;
@@ -66,12 +116,12 @@ Force spring_force_scalar(Local& l, std::uint32_t cnt, std::uint32_t ne) {
   // Rest length at n (paper, 4.2): the average adjacent spring length, diagonals scaled to
   // edge length by 1/sqrt2.
   const float l0 = ((sum[0] + sum[2]) + (sum[1] + sum[3])) / static_cast<float>(cnt);
+  rest_lengths(l, fans, cnt, ne, l0, model, anchor, anchor_weight, paper_weight, l.rest);
   float fx[kLanes] = {0, 0, 0, 0}, fy[kLanes] = {0, 0, 0, 0}, fz[kLanes] = {0, 0, 0, 0};
   for (std::uint32_t g = 0; g < groups; ++g)
     for (std::uint32_t lane = 0; lane < kLanes; ++lane) {
       const std::uint32_t j = g * kLanes + lane;
-      const float rest = (j < ne ? 1.0f : kSqrt2f) * l0;
-      const float coef = l.len[j] > 0 ? 1.0f - rest / l.len[j] : 0.0f;  // coincident nodes pull nowhere
+      const float coef = l.len[j] > 0 ? 1.0f - l.rest[j] / l.len[j] : 0.0f;  // coincident nodes pull nowhere
       fx[lane] += l.fx[j] * coef;
       fy[lane] += l.fy[j] * coef;
       fz[lane] += l.fz[j] * coef;
@@ -91,30 +141,14 @@ float hmin(__m128 a) {
 }
 __m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
 
-// A node inside a quad mesh (4 edges, 4 diagonals, the common case): one group of edges and
-// one of diagonals, no lane masks. The operations are those of the general loop below with its
-// selects resolved (x * 1 and 0 + x are exact), so the bits are the same.
-Force spring_force_quad(const Local& l) {
-  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
-  const __m128 ex = _mm_load_ps(l.fx), ey = _mm_load_ps(l.fy), ez = _mm_load_ps(l.fz);
-  const __m128 dx = _mm_load_ps(l.fx + 4), dy = _mm_load_ps(l.fy + 4), dz = _mm_load_ps(l.fz + 4);
-  const __m128 le = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, ex), _mm_mul_ps(ey, ey)), _mm_mul_ps(ez, ez)));
-  const __m128 ld = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
-  const float l0 = hsum(_mm_add_ps(le, _mm_mul_ps(ld, _mm_set1_ps(kInvSqrt2f)))) / 8.0f;
-  const __m128 vl0 = _mm_set1_ps(l0);
-  const __m128 ce = _mm_and_ps(_mm_cmpgt_ps(le, zero), _mm_sub_ps(one, _mm_div_ps(vl0, le)));
-  const __m128 cd = _mm_and_ps(_mm_cmpgt_ps(ld, zero), _mm_sub_ps(one, _mm_div_ps(_mm_mul_ps(_mm_set1_ps(kSqrt2f), vl0), ld)));
-  return {hsum(_mm_add_ps(_mm_mul_ps(ex, ce), _mm_mul_ps(dx, cd))), hsum(_mm_add_ps(_mm_mul_ps(ey, ce), _mm_mul_ps(dy, cd))),
-          hsum(_mm_add_ps(_mm_mul_ps(ez, ce), _mm_mul_ps(dz, cd))), hmin(_mm_min_ps(le, ld))};
-}
-
-// The same arithmetic, four springs per operation.
-Force spring_force_simd(Local& l, std::uint32_t cnt, std::uint32_t ne) {
-  if (cnt == 8 && ne == 4) return spring_force_quad(l);
+// The same arithmetic, four springs per operation (the padding lanes have zero offsets, so
+// zero lengths and no force).
+Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
+                        const float* anchor, float anchor_weight, float paper_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
   const __m128i lane_index = _mm_set_epi32(3, 2, 1, 0);
   const __m128i vne = _mm_set1_epi32(static_cast<int>(ne)), vcnt = _mm_set1_epi32(static_cast<int>(cnt));
-  const __m128 one = _mm_set1_ps(1.0f), inv_sqrt2 = _mm_set1_ps(kInvSqrt2f), sqrt2 = _mm_set1_ps(kSqrt2f);
+  const __m128 one = _mm_set1_ps(1.0f), inv_sqrt2 = _mm_set1_ps(kInvSqrt2f);
   const __m128 inf = _mm_set1_ps(INFINITY);
   __m128 sum = _mm_setzero_ps(), vmin = inf;
   for (std::uint32_t g = 0; g < groups; ++g) {
@@ -129,15 +163,13 @@ Force spring_force_simd(Local& l, std::uint32_t cnt, std::uint32_t ne) {
     vmin = _mm_min_ps(vmin, select(valid, len, inf));
   }
   const float l0 = hsum(sum) / static_cast<float>(cnt);
-  const __m128 vl0 = _mm_set1_ps(l0), zero = _mm_setzero_ps();
+  rest_lengths(l, fans, cnt, ne, l0, model, anchor, anchor_weight, paper_weight, l.rest);
+  const __m128 zero = _mm_setzero_ps();
   __m128 fx = zero, fy = zero, fz = zero;
   for (std::uint32_t g = 0; g < groups; ++g) {
     const std::uint32_t j = g * kLanes;
-    const __m128i idx = _mm_add_epi32(lane_index, _mm_set1_epi32(static_cast<int>(j)));
-    const __m128 is_edge = _mm_castsi128_ps(_mm_cmplt_epi32(idx, vne));
     const __m128 len = _mm_load_ps(l.len + j);
-    const __m128 rest = _mm_mul_ps(select(is_edge, one, sqrt2), vl0);
-    const __m128 coef = _mm_and_ps(_mm_cmpgt_ps(len, zero), _mm_sub_ps(one, _mm_div_ps(rest, len)));
+    const __m128 coef = _mm_and_ps(_mm_cmpgt_ps(len, zero), _mm_sub_ps(one, _mm_div_ps(_mm_load_ps(l.rest + j), len)));
     fx = _mm_add_ps(fx, _mm_mul_ps(_mm_load_ps(l.fx + j), coef));
     fy = _mm_add_ps(fy, _mm_mul_ps(_mm_load_ps(l.fy + j), coef));
     fz = _mm_add_ps(fz, _mm_mul_ps(_mm_load_ps(l.fz + j), coef));
@@ -225,10 +257,15 @@ NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers
     l.fz[j] = static_cast<float>(b.z[q] - pos.z);
   }
   for (std::uint32_t j = cnt; j % kLanes != 0; ++j) l.fx[j] = l.fy[j] = l.fz[j] = 0.0f;
+  const std::span<const Fan> fans(sys.fan.data() + sys.fan_begin[k], sys.fan_begin[k + 1] - sys.fan_begin[k]);
+  const float* anchor = b.rest0.empty() ? nullptr : b.rest0.data() + r0;
+  const auto aw = static_cast<float>(p.anchor);
+  const float pw = b.paper_weight.empty() ? 0.0f : b.paper_weight[k];
 #if defined(__SSE2__)
-  const Force f = kSimd ? spring_force_simd(l, cnt, ne) : spring_force_scalar(l, cnt, ne);
+  const Force f = kSimd ? spring_force_simd(l, fans, cnt, ne, p.rest_length, anchor, aw, pw)
+                        : spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw);
 #else
-  const Force f = spring_force_scalar(l, cnt, ne);
+  const Force f = spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw);
 #endif
   // Unit spring constant; each node's mass is its spring count (mass scaling: the stable step
   // does not depend on the valence, docs/relaxation.md).
@@ -245,8 +282,21 @@ NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers
     target = pos + accel * p.omega;
   }
   std::uint32_t host = b.host[k];
-  if (p.project)
-    target = sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, target) : project_to_surface(os, host, target);
+  auto project = [&](const Vec3& t) {
+    return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, t) : project_to_surface(os, host, t);
+  };
+  if (p.project) target = project(target);
+  if (!b.cap.empty()) {
+    // Move cap (RelaxParams::move_cap): back onto the sphere of the cap around the original
+    // position, then onto the surface again (which moves it by far less than the cap).
+    const Vec3 o = os.origin(i);
+    const Vec3 d = target - o;
+    const double d2 = norm2(d), cap = b.cap[k];
+    if (d2 > cap * cap) {
+      target = o + d * (cap / std::sqrt(d2));
+      if (p.project) target = project(target);
+    }
+  }
   Vec3 delta = target - pos;
   // Fold safety is checked once every node has moved (verify_folds); here the step is only
   // recorded, with the shortest spring for the guard's bound.
@@ -441,6 +491,29 @@ double max_step(const Buffers& b, std::span<const std::uint32_t> list, std::size
 }
 
 }  // namespace
+
+std::vector<float> directional_rest_lengths(const SpringSystem& sys, std::span<const double> x, std::span<const double> y,
+                                            std::span<const double> z) {
+  std::vector<float> out(sys.nbr.size(), 0.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::uint32_t i = sys.node[k];
+      const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
+      Local l;
+      for (std::uint32_t j = 0; j < cnt; ++j) {
+        const std::uint32_t q = sys.nbr[r0 + j];
+        l.fx[j] = static_cast<float>(x[q] - x[i]);
+        l.fy[j] = static_cast<float>(y[q] - y[i]);
+        l.fz[j] = static_cast<float>(z[q] - z[i]);
+      }
+      for (std::uint32_t j = cnt; j % kLanes != 0; ++j) l.fx[j] = l.fy[j] = l.fz[j] = 0.0f;
+      const std::span<const Fan> fans(sys.fan.data() + sys.fan_begin[k], sys.fan_begin[k + 1] - sys.fan_begin[k]);
+      spring_force_scalar(l, fans, cnt, sys.edge_count[k], RestLength::kDirectional, nullptr, 0.0f, 0.0f);
+      std::copy(l.rest, l.rest + cnt, out.begin() + r0);
+    }
+  });
+  return out;
+}
 
 StepTotals spring_step(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                        std::span<const std::uint32_t> list) {

@@ -107,7 +107,7 @@ TEST_CASE("relax: steps that would fold an element are refused and counted") {
     return bad;
   };
   REQUIRE(inverted(m) == 0);
-  const RelaxParams params{.max_iterations = 60, .time_step = 1.9, .damping = 0.0};
+  const RelaxParams params{.max_iterations = 60, .time_step = 1.9, .damping = 0.0, .move_cap = 0};  // no cap: let it overshoot
   auto r = relax(m, t, params);
   REQUIRE(r.ok());
   CHECK(r->stats.inversions_prevented > 0);

@@ -3,16 +3,20 @@
 // landed yet are skipped with a message.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/io/deck_io.h"
+#include "core/quality/criteria.h"
+#include "core/quality/evaluator.h"
 #include "core/relax/relax.h"
 #include "core/relax/vec3.h"
 #include "core/select/selection.h"
 #include "core/topology/topology.h"
+#include "tests/relax/relax_tolerances.h"
 #include "tests/support/test_paths.h"
 
 namespace {
@@ -112,4 +116,75 @@ TEST_CASE("relax decks: meshwright relax writes the deck losslessly and a JSON r
                    : 0;
   CHECK(changed <= j["nodes"]["moved"].get<std::size_t>());
   CHECK(changed > 0);
+}
+
+namespace {
+
+// Shells failing the crash preset at the model's positions.
+std::vector<std::uint8_t> crash_failures(const mw::Model& m, const mw::Topology& topo) {
+  mw::quality::QualityEvaluator q;
+  q.evaluate(m, topo, mw::quality::crash_preset());
+  std::vector<std::uint8_t> f(m.shells.size());
+  for (std::size_t s = 0; s < f.size(); ++s) f[s] = q.status()[s] == mw::quality::ElementStatus::kFailure ? 1 : 0;
+  return f;
+}
+
+// Largest node move of `after` against `before`, over the node's mean edge in `before`.
+double max_relative_move(const mw::Model& before, const mw::Model& after, const mw::Topology& topo) {
+  auto at = [](const mw::Model& mm, std::uint32_t i) { return Vec3{mm.nodes.x[i], mm.nodes.y[i], mm.nodes.z[i]}; };
+  double worst = 0;
+  for (std::uint32_t i = 0; i < before.nodes.size(); ++i) {
+    const double move = norm(at(after, i) - at(before, i));
+    if (move == 0) continue;
+    double sum = 0;
+    const auto row = topo.node_edge_neighbours.row(i);
+    for (std::uint32_t j : row) sum += norm(at(before, j) - at(before, i));
+    worst = std::max(worst, move * static_cast<double>(row.size()) / sum);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("relax decks: relaxing a good real mesh without noise adds no crash failure and hardly moves a node") {
+  // car6_crash.k: a coarse, strongly graded full car (tens of mm, rows of long thin quads),
+  // where the paper's average rest length moved nodes 30-40 mm and failed ~200 more shells.
+  for (const char* rel : {"lsdyna/car6_crash.k", "radioss/Bumper_Beam_AP_meshed_0000.rad"}) {
+    const std::string name = rel;
+    INFO(name);
+    std::optional<mw::io::Deck> deck = load(rel);
+    if (!deck || deck->model.shells.size() == 0) continue;
+    const mw::Model& m = deck->model;
+    const mw::Topology topo = mw::build_topology(m);
+    const std::vector<std::uint8_t> before = crash_failures(m, topo);
+    // The spring model alone (no cap, polish or guard), then the product's defaults.
+    for (const bool safeguards : {false, true}) {
+      const std::string mode = safeguards ? "defaults" : "springs only";
+      INFO(mode);
+      mw::relax::RelaxParams p{};
+      if (!safeguards) {
+        p.guard = false;
+        p.polish = false;
+        p.move_cap = 0;
+      }
+      auto r = mw::relax::relax(m, topo, p);
+      REQUIRE(r.ok());
+      mw::Model after = m;
+      mw::relax::apply(after, *r);
+      const std::vector<std::uint8_t> now = crash_failures(after, topo);
+      std::size_t added = 0;
+      for (std::size_t s = 0; s < now.size(); ++s) added += now[s] && !before[s] ? 1 : 0;
+      const double move = max_relative_move(m, after, topo);
+      MESSAGE(name << " (" << mode << "): " << r->stats.iterations << " iterations, "
+                  << added << " new failures, largest move " << move << " of the mean edge, " << r->stats.guard_pulled_back
+                  << " nodes pulled back");
+      if (safeguards) {
+        CHECK(added == 0);
+        CHECK(r->stats.guard_failures_left == 0);
+        CHECK(move <= mw::test::kCleanMoveFraction);
+      } else {
+        CHECK(added <= mw::test::kCleanNewFailuresSpringsOnly);
+      }
+    }
+  }
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "core/relax/relax.h"
 #include "tests/relax/relax_tolerances.h"
@@ -114,7 +115,16 @@ TEST_CASE("relax: a hat section keeps its creases and corners exactly") {
     }
   const mw::Model perturbed = m;
   const mw::Topology topo = mw::build_topology(m);
-  auto r = mw::relax::relax(m, topo, {.max_iterations = 3000, .tolerance = 1e-5});
+  // The paper's rest length restores the regular grid; the default directional one holds part
+  // of the noise along the creases (their parallel rows are noisy too, and the anchor keeps some
+  // of the input), but must still remove most of it.
+  for (const bool paper : {true, false}) {
+  const std::string label = paper ? "paper's rest length" : "directional rest lengths";
+  INFO(label);
+  m = perturbed;
+  mw::relax::RelaxParams params{.max_iterations = 3000, .tolerance = 1e-5};
+  if (paper) params.rest_length = mw::relax::RestLength::kAverage;
+  auto r = mw::relax::relax(m, topo, params);
   REQUIRE(r.ok());
   CHECK(r->stats.converged);
   // Corners: where the 4 creases and 2 flange borders meet the two end sections, plus the 4
@@ -144,5 +154,6 @@ TEST_CASE("relax: a hat section keeps its creases and corners exactly") {
                                                << ", largest x distance from the regular grid " << grid_err);
   CHECK(crease_off < 1e-9);
   CHECK(surface_off < 1e-6);
-  CHECK(grid_err < 1e-3);
+  CHECK(grid_err < (paper ? 1e-3 : mw::test::kHatDirectionalGridTol * kH));
+  }
 }

@@ -1,0 +1,312 @@
+// The quality polish and the acceptance guard that follow the spring relaxation. The springs
+// know shapes, not the criteria: they cannot tell a marginal element of a good mesh (a Jacobian
+// of 0.605 against the 0.6 limit) from noise, so these two steps judge every result by the
+// criteria themselves, but only where a shell fails, which keeps them cheap.
+#include "core/relax/acceptance.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "core/quality/criteria.h"
+#include "core/quality/evaluator.h"
+#include "core/quality/metrics.h"
+
+namespace mw::relax {
+
+namespace {
+
+// The failure test of the crash preset on one shell in double precision, and its margin: the
+// smallest distance of any metric to its failure threshold, relative to the threshold (> 0
+// passes, < 0 fails by that fraction).
+struct ShellScore {
+  std::uint32_t failed = 0;
+  double margin = INFINITY;
+};
+
+constexpr std::uint32_t kFoldBit = 1u << 31;  // no criterion's bit (kCriterionCount <= 31)
+constexpr double kFoldMargin = 1e3;
+
+class ShellJudge {
+ public:
+  // `base`: the input's failure bits per shell (the evaluator's). A criterion that most shells
+  // of a part fail in the input says something about the mesh size (unit-edge test meshes,
+  // fine meshes against a 3 mm minimum edge), not about where the nodes are: the judge
+  // ignores it for that part.
+  ShellJudge(const Model& model, const quality::Criteria& criteria, std::span<const std::uint32_t> base)
+      : model_(model), resolved_(quality::resolve_criteria(criteria, model, nullptr)) {
+    options_.time_step_length = criteria.time_step_length;
+    options_.jacobian_sampling = criteria.jacobian_sampling;
+    const std::size_t buckets = model.parts.size() + 1;
+    std::vector<std::uint32_t> shells(buckets, 0);
+    std::vector<std::array<std::uint32_t, quality::kCriterionCount>> fails(buckets);
+    for (std::size_t s = 0; s < base.size(); ++s) {
+      if (model.shells.flags[s] & kShellDeleted) continue;
+      const std::size_t b = bucket(static_cast<std::uint32_t>(s));
+      ++shells[b];
+      for (int c = 0; c < quality::kCriterionCount; ++c) fails[b][static_cast<std::size_t>(c)] += (base[s] >> c) & 1u;
+    }
+    ignored_.assign(buckets, 0);
+    for (std::size_t b = 0; b < buckets; ++b)
+      for (int c = 0; c < quality::kCriterionCount; ++c)
+        if (2 * fails[b][static_cast<std::size_t>(c)] > shells[b]) ignored_[b] |= 1u << c;
+  }
+
+  // The input's failure bits that count (those of ignored criteria cleared).
+  std::uint32_t counted(std::uint32_t s, std::uint32_t bits) const { return bits & ~ignored_[bucket(s)]; }
+
+  // True when a corner of shell s at the positions x, y, z turns against the shell's normal in
+  // the input (the criteria alone miss a flipped triangle: its metrics are those of its mirror).
+  bool folded(std::uint32_t s, std::span<const double> x, std::span<const double> y, std::span<const double> z) const {
+    const auto& q = model_.shells.nodes[s];
+    const int n = model_.shells.is_triangle(s) ? 3 : 4;
+    auto at = [&](std::span<const double> px, std::span<const double> py, std::span<const double> pz, int c) {
+      const std::uint32_t i = q[static_cast<std::size_t>(c)];
+      return Vec3{px[i], py[i], pz[i]};
+    };
+    const std::span<const double> ox = model_.nodes.x, oy = model_.nodes.y, oz = model_.nodes.z;
+    const Vec3 ref = n == 3 ? cross(at(ox, oy, oz, 1) - at(ox, oy, oz, 0), at(ox, oy, oz, 2) - at(ox, oy, oz, 0))
+                            : cross(at(ox, oy, oz, 2) - at(ox, oy, oz, 0), at(ox, oy, oz, 3) - at(ox, oy, oz, 1));
+    for (int c = 0; c < n; ++c) {
+      const Vec3 p = at(x, y, z, c);
+      if (dot(cross(at(x, y, z, (c + 1) % n) - p, at(x, y, z, (c + n - 1) % n) - p), ref) <= 0) return true;
+    }
+    return false;
+  }
+
+  // Shell s with its corners read from x, y, z (all nodes). A fold counts as the worst failure.
+  ShellScore score(std::uint32_t s, const Buffers& b) const {
+    const auto& q = model_.shells.nodes[s];
+    std::array<std::array<double, 3>, 4> p{};
+    for (std::size_t c = 0; c < 4; ++c) p[c] = {b.x[q[c]], b.y[q[c]], b.z[q[c]]};
+    const bool triangle = model_.shells.is_triangle(s);
+    if (folded(s, b.x, b.y, b.z)) return {kFoldBit, -kFoldMargin};
+    const std::size_t bk = bucket(s);
+    const quality::ResolvedCriteria& rc = resolved_[bk];
+    const quality::ElementMetrics em = quality::compute_element_metrics(p, triangle, options_, rc.wave_speed);
+    ShellScore out;
+    for (int c = 0; c < quality::kCriterionCount; ++c) {
+      const quality::ResolvedThreshold& t = rc.thresholds[static_cast<std::size_t>(c)];
+      if (!t.enabled || !(triangle ? t.trias : t.quads) || (ignored_[bk] >> c) & 1u) continue;
+      const auto bit = quality::criterion_bit(static_cast<quality::Criterion>(c));
+      if (static_cast<quality::Criterion>(c) == quality::Criterion::kDegenerate) {
+        if (em.shape & quality::kShapeDegenerate) {
+          out.failed |= bit;
+          out.margin = -1.0;
+        }
+        continue;
+      }
+      if (static_cast<int>(t.metric) >= quality::kGeometricMetricCount || std::isnan(t.failure)) continue;
+      const double v = em[t.metric];
+      const double scale = std::max(std::abs(t.failure), 1e-30);
+      const double m = (t.higher_is_worse ? t.failure - v : v - t.failure) / scale;
+      if (m < 0) out.failed |= bit;
+      out.margin = std::min(out.margin, m);
+    }
+    return out;
+  }
+
+ private:
+  std::size_t bucket(std::uint32_t s) const {
+    const std::uint32_t part = model_.shells.part[s];
+    return part < model_.parts.size() ? part : model_.parts.size();
+  }
+
+  const Model& model_;
+  std::vector<quality::ResolvedCriteria> resolved_;
+  quality::MetricOptions options_;
+  std::vector<std::uint32_t> ignored_;  // per part bucket: criteria bits the judge ignores
+};
+
+void place(Buffers& b, Model& cur, std::uint32_t i, const Vec3& p) {
+  b.x[i] = b.nx[i] = cur.nodes.x[i] = p.x;
+  b.y[i] = b.ny[i] = cur.nodes.y[i] = p.y;
+  b.z[i] = b.nz[i] = cur.nodes.z[i] = p.z;
+}
+
+Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint32_t k, std::uint32_t& host, const Vec3& p) {
+  return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, p) : project_to_surface(os, host, p);
+}
+
+// Quality polish: Gauss-Seidel sweeps over the nodes of failing shells. Each node tries steps of
+// 1/5, 1/10 and 1/20 of its shortest edge in eight tangent directions (two along a feature
+// curve), each put back onto its surface or curve and inside the move cap, and takes the one
+// that most raises the smallest margin of its shells, provided none of its passing shells then
+// fails. Returns the model nodes moved.
+std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
+                                  Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing) {
+  constexpr int kSweeps = 8;
+  constexpr double kTargetMargin = 0.0;  // a node stops once its shells pass
+  constexpr double kSteps[] = {0.2, 0.1, 0.05};
+  // The nodes of failing shells. (Adding the ring of shells around them, so that a row can give
+  // way to a short edge, fixed 3 more of 82 new failures at 1e5 and moved twice the nodes.)
+  std::vector<std::uint32_t> nodes;
+  for (std::uint32_t s : failing)
+    for (std::uint32_t i : model.shells.nodes[s])
+      if (sys.active_of[i] != kNoIndex) nodes.push_back(sys.active_of[i]);
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  std::vector<std::uint8_t> moved(sys.size(), 0);
+  std::vector<ShellScore> now;
+  std::vector<std::uint32_t> out;
+  for (int sweep = 0; sweep < kSweeps; ++sweep) {
+    bool any = false;
+    for (std::uint32_t k : nodes) {
+      const std::uint32_t i = sys.node[k];
+      const auto shells = topo.node_shells.row(i);
+      now.clear();
+      double worst = INFINITY;
+      for (std::uint32_t s : shells) {
+        now.push_back(judge.score(s, b));
+        worst = std::min(worst, now.back().margin);
+      }
+      if (worst >= kTargetMargin) continue;  // its shells pass
+      const Vec3 pos{b.x[i], b.y[i], b.z[i]};
+      double shortest = INFINITY;
+      for (std::uint32_t j : topo.node_edge_neighbours.row(i)) shortest = std::min(shortest, norm(Vec3{b.x[j], b.y[j], b.z[j]} - pos));
+      if (!std::isfinite(shortest)) continue;
+      // Tangent directions: along the curve, or around the patch normal.
+      std::array<Vec3, 8> dirs{};
+      int dir_count = 0;
+      const std::uint32_t host0 = b.host[k];
+      if (sys.kind[k] == NodeKind::kLine) {
+        const float* t = os.curve[host0].tangent;
+        dirs[0] = normalized(Vec3{t[0], t[1], t[2]});
+        dirs[1] = dirs[0] * -1.0;
+        dir_count = 2;
+      } else {
+        const float* nf = os.frame[host0].n;
+        const Vec3 n = normalized(Vec3{nf[0], nf[1], nf[2]});
+        const Vec3 t1 = normalized(std::abs(n.x) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0}));
+        const Vec3 t2 = cross(n, t1);
+        for (int a = 0; a < 8; ++a) {
+          const double phi = a * std::numbers::pi / 4;
+          dirs[static_cast<std::size_t>(a)] = t1 * std::cos(phi) + t2 * std::sin(phi);
+        }
+        dir_count = 8;
+      }
+      const Vec3 origin = os.origin(i);
+      const double cap = b.cap.empty() ? INFINITY : b.cap[k];
+      Vec3 best = pos;
+      std::uint32_t best_host = host0;
+      double best_worst = worst;
+      for (double step : kSteps)
+        for (int a = 0; a < dir_count; ++a) {
+          std::uint32_t host = host0;
+          const Vec3 cand = project_node(sys, os, k, host, pos + dirs[static_cast<std::size_t>(a)] * (step * shortest));
+          if (norm2(cand - origin) > cap * cap) continue;
+          b.x[i] = cand.x;
+          b.y[i] = cand.y;
+          b.z[i] = cand.z;
+          double w = INFINITY;
+          bool ok = true;
+          for (std::size_t t = 0; t < shells.size() && ok; ++t) {
+            const ShellScore sc = judge.score(shells[t], b);
+            ok = now[t].failed != 0 || sc.failed == 0;  // a passing shell keeps passing
+            w = std::min(w, sc.margin);
+          }
+          if (ok && w > best_worst + 1e-9 && best_worst < kTargetMargin) {
+            best = cand;
+            best_host = host;
+            best_worst = w;
+          }
+        }
+      b.x[i] = pos.x;
+      b.y[i] = pos.y;
+      b.z[i] = pos.z;
+      if (best_worst > worst) {
+        place(b, cur, i, best);
+        b.host[k] = best_host;
+        if (!moved[k]) out.push_back(i);
+        moved[k] = 1;
+        any = true;
+      }
+    }
+    if (!any) break;
+  }
+  return out;
+}
+
+}  // namespace
+
+AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
+                       const AcceptanceParams& p) {
+  AcceptanceStats stats;
+  const quality::Criteria criteria = quality::crash_preset();
+  quality::QualityEvaluator q;
+  q.evaluate(model, topo, criteria);
+  const std::vector<std::uint32_t> base(q.failed().begin(), q.failed().end());
+  Model cur = model;
+  cur.nodes.x = b.x;
+  cur.nodes.y = b.y;
+  cur.nodes.z = b.z;
+  q.evaluate(cur, topo, criteria);
+  const ShellJudge judge(model, criteria, base);
+  auto fails = [&](std::uint32_t s, std::uint32_t bits) { return judge.counted(s, bits) != 0; };
+  if (p.polish) {
+    std::vector<std::uint32_t> failing;
+    for (std::uint32_t s = 0; s < base.size(); ++s)
+      if (fails(s, q.failed()[s])) failing.push_back(s);
+    const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing);
+    stats.polished_nodes = changed.size();
+    if (!changed.empty()) q.update(cur, topo, changed);
+  }
+  if (!p.guard) return stats;
+  // Acceptance guard: shells that fail now and passed in the input have their moved
+  // nodes pulled back toward their input positions, half the way per round (back onto the
+  // surface or curve), all the way after kHalvings rounds, until no shell fails that passed.
+  // Only the pulled nodes' shells are evaluated again. Terminates: a node only ever comes
+  // closer to its input position, and a shell whose nodes are all back has its input metrics
+  // bit for bit.
+  constexpr int kHalvings = 4;
+  constexpr int kMaxRounds = 200;
+  std::vector<std::uint32_t> bad;
+  for (std::uint32_t s = 0; s < base.size(); ++s)
+    if (fails(s, q.failed()[s]) && !fails(s, base[s])) bad.push_back(s);
+  std::vector<std::uint8_t> level(sys.size(), 0), pulled(sys.size(), 0);
+  std::vector<std::uint32_t> pull, changed;
+  for (int round = 0; round < kMaxRounds && !bad.empty(); ++round) {
+    pull.clear();
+    for (std::uint32_t s : bad)
+      for (std::uint32_t i : model.shells.nodes[s]) {
+        const std::uint32_t k = sys.active_of[i];
+        if (k != kNoIndex && level[k] <= kHalvings) pull.push_back(k);
+      }
+    std::sort(pull.begin(), pull.end());
+    pull.erase(std::unique(pull.begin(), pull.end()), pull.end());
+    if (pull.empty()) break;
+    changed.clear();
+    for (std::uint32_t k : pull) {
+      const std::uint32_t i = sys.node[k];
+      const Vec3 o = os.origin(i);
+      Vec3 pos{b.x[i], b.y[i], b.z[i]};
+      if (++level[k] > kHalvings) {
+        pos = o;
+        b.host[k] = i;
+      } else {
+        std::uint32_t host = b.host[k];
+        pos = project_node(sys, os, k, host, o + (pos - o) * 0.5);
+        b.host[k] = host;
+      }
+      place(b, cur, i, pos);
+      stats.pulled_back += pulled[k] ? 0 : 1;
+      pulled[k] = 1;
+      changed.push_back(i);
+    }
+    q.update(cur, topo, changed);
+    bad.clear();
+    for (std::uint32_t i : changed)
+      for (std::uint32_t s : topo.node_shells.row(i))
+        if ((fails(s, q.failed()[s]) && !fails(s, base[s])) ||
+            (judge.folded(s, b.x, b.y, b.z) && !judge.folded(s, model.nodes.x, model.nodes.y, model.nodes.z)))
+          bad.push_back(s);
+    std::sort(bad.begin(), bad.end());
+    bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+  }
+  stats.failures_left = bad.size();
+  return stats;
+}
+
+}  // namespace mw::relax

@@ -1,0 +1,32 @@
+// After the springs: the quality polish and the acceptance guard (docs/relaxation.md,
+// "Quality polish" and "Acceptance guard"), both judged by the quality module's `crash` preset.
+// Internal to core/relax (relax.cpp calls it once per run).
+#pragma once
+
+#include <cstddef>
+
+#include "core/model/model.h"
+#include "core/relax/springs.h"
+#include "core/relax/surface.h"
+#include "core/topology/topology.h"
+
+namespace mw::relax {
+
+struct AcceptanceParams {
+  bool polish = true;
+  bool guard = true;
+};
+
+struct AcceptanceStats {
+  std::size_t polished_nodes = 0;  // nodes the polish moved
+  std::size_t pulled_back = 0;     // nodes the guard pulled back toward their input position
+  std::size_t failures_left = 0;   // shells failing that passed in the input (0 unless the guard gave up)
+};
+
+// Reads the input positions from `model` and the relaxed ones from b.x/y/z, and writes the
+// accepted positions back into both buffers (and the hosts). Serial over a few nodes, besides
+// two evaluations of every shell (TBB inside the evaluator); deterministic.
+AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
+                       const AcceptanceParams& p);
+
+}  // namespace mw::relax
