@@ -126,7 +126,9 @@ void place(Buffers& b, Model& cur, std::uint32_t i, const Vec3& p) {
   b.z[i] = b.nz[i] = cur.nodes.z[i] = p.z;
 }
 
-Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint32_t k, std::uint32_t& host, const Vec3& p) {
+Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint32_t k, std::uint32_t& host, const Vec3& p,
+                  bool project) {
+  if (!project) return p;
   return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, p) : project_to_surface(os, host, p);
 }
 
@@ -136,7 +138,8 @@ Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint3
 // that most raises the smallest margin of its shells, provided none of its passing shells then
 // fails. Returns the model nodes moved.
 std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
-                                  Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing) {
+                                  Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing,
+                                  bool project) {
   constexpr int kSweeps = 8;
   constexpr double kTargetMargin = 0.0;  // a node stops once its shells pass
   constexpr double kSteps[] = {0.2, 0.1, 0.05};
@@ -195,7 +198,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
       for (double step : kSteps)
         for (int a = 0; a < dir_count; ++a) {
           std::uint32_t host = host0;
-          const Vec3 cand = project_node(sys, os, k, host, pos + dirs[static_cast<std::size_t>(a)] * (step * shortest));
+          const Vec3 cand = project_node(sys, os, k, host, pos + dirs[static_cast<std::size_t>(a)] * (step * shortest), project);
           if (norm2(cand - origin) > cap * cap) continue;
           b.x[i] = cand.x;
           b.y[i] = cand.y;
@@ -249,7 +252,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     std::vector<std::uint32_t> failing;
     for (std::uint32_t s = 0; s < base.size(); ++s)
       if (fails(s, q.failed()[s])) failing.push_back(s);
-    const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing);
+    const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing, p.project);
     stats.polished_nodes = changed.size();
     if (!changed.empty()) q.update(cur, topo, changed);
   }
@@ -287,7 +290,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
         b.host[k] = i;
       } else {
         std::uint32_t host = b.host[k];
-        pos = project_node(sys, os, k, host, o + (pos - o) * 0.5);
+        pos = project_node(sys, os, k, host, o + (pos - o) * 0.5, p.project);
         b.host[k] = host;
       }
       place(b, cur, i, pos);

@@ -15,6 +15,7 @@ namespace mw::relax {
 struct AcceptanceParams {
   bool polish = true;
   bool guard = true;
+  bool project = true;  // RelaxParams::project: moved nodes go back onto the surface or curve
 };
 
 struct AcceptanceStats {

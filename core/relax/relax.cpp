@@ -183,7 +183,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   }
 
   if ((params.guard || params.polish) && sys.size() > 0 && !stats.cancelled) {
-    const AcceptanceStats a = accept(model, topo, sys, surface, buffers, {.polish = params.polish, .guard = params.guard});
+    const AcceptanceStats a = accept(model, topo, sys, surface, buffers, {.polish = params.polish, .guard = params.guard, .project = params.project});
     stats.polished_nodes = a.polished_nodes;
     stats.guard_pulled_back = a.pulled_back;
     stats.guard_failures_left = a.failures_left;
