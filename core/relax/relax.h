@@ -70,8 +70,9 @@ struct RelaxParams {
   // the anchor holds it at the input's spacing while the current part still evens out noise.
   double rest_anchor = 0.5;
   // Full method: the anchor's rest lengths are taken after this many unanchored steps (0: from
-  // the input). Noise is the fastest mode and is mostly gone by then, the drift of whole rows
-  // the slowest, so the anchor holds the input's spacing without holding its noise.
+  // the input), when most noise (the fastest mode) is gone but rows have hardly drifted (the
+  // slowest). Measured: 10-40 steps gave noisy parts a better mean minimum angle but failed
+  // 44-72 more shells of car6_crash.k, so the default anchors to the input.
   int anchor_after = 0;
   // kDirectional: where the input is nearly uniform, the paper's average is the better rest
   // length (it evens out noise completely). A node whose quads in the input are at most the
