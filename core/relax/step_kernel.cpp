@@ -60,7 +60,9 @@ struct Force {
 // both round alike. `rest` gets cnt entries and zeros up to the next whole group.
 void rest_lengths(const Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, float l0, RestLength model,
                   const float* anchor, float anchor_weight, float paper_weight, float* rest) {
-  if (model == RestLength::kAverage) {
+  // A node of a uniform region (paper_weight 1, most nodes of a generated part) needs no
+  // directional lengths: the blend would replace them anyway.
+  if (model == RestLength::kAverage || paper_weight >= 1.0f) {
     for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = (j < ne ? 1.0f : kSqrt2f) * l0;
   } else {
     float sum[kMaxRow];
