@@ -146,9 +146,10 @@ double max_relative_move(const mw::Model& before, const mw::Model& after, const 
 
 }  // namespace
 
-TEST_CASE("relax decks: relaxing a good real mesh without noise adds no crash failure and hardly moves a node") {
-  // car6_crash.k: a coarse, strongly graded full car (tens of mm, rows of long thin quads),
-  // where the paper's average rest length moved nodes 30-40 mm and failed ~200 more shells.
+TEST_CASE("relax decks: relaxing a good real mesh without noise fails no new shell and moves no node by half an edge") {
+  // car6_crash.k: a coarse, strongly graded full car (quads of 100-420 mm, rows of long thin
+  // ones), where the paper's average rest length failed 184 more shells and moved nodes by up
+  // to ten times their shortest edge (docs/relaxation.md, "Rest lengths").
   for (const char* rel : {"lsdyna/car6_crash.k", "radioss/Bumper_Beam_AP_meshed_0000.rad"}) {
     const std::string name = rel;
     INFO(name);
@@ -184,6 +185,17 @@ TEST_CASE("relax decks: relaxing a good real mesh without noise adds no crash fa
         CHECK(move <= mw::test::kCleanMoveFraction);
       } else {
         CHECK(added <= mw::test::kCleanNewFailuresSpringsOnly);
+        // The defect this guards against: the paper's rest length on the same mesh.
+        p.rest_length = mw::relax::RestLength::kAverage;
+        auto paper = mw::relax::relax(m, topo, p);
+        REQUIRE(paper.ok());
+        mw::Model paper_after = m;
+        mw::relax::apply(paper_after, *paper);
+        const std::vector<std::uint8_t> paper_now = crash_failures(paper_after, topo);
+        std::size_t paper_added = 0;
+        for (std::size_t s = 0; s < now.size(); ++s) paper_added += paper_now[s] && !before[s] ? 1 : 0;
+        MESSAGE(name << " (paper's rest length, springs only): " << paper_added << " new failures");
+        CHECK(added <= paper_added);
       }
     }
   }
