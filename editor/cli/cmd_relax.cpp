@@ -1,5 +1,5 @@
 // `meshwright relax DECK [--select EXPR] [--crease DEG] [--hierarchical [SEED]] [--max-iter N]
-// [--tol MM] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
+// [--tol MM] [--move-cap F] [--paper-rest-length] [--no-polish] [--no-guard] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
 // deck losslessly: only the moved nodes' cards change. The same mw::relax::relax() call the
 // editor makes, with the same parameters. Exit 1 when more shells fail the criteria after.
 #include <chrono>
@@ -27,6 +27,8 @@ struct RelaxArgs {
   double tol = relax::RelaxParams{}.tolerance;
   bool no_part_borders = false;
   bool per_node = true;
+  double move_cap = relax::RelaxParams{}.move_cap;
+  bool paper_rest_length = false, no_polish = false, no_guard = false;
 };
 
 int fail(const Error& e) {
@@ -51,6 +53,10 @@ int run_relax(const RelaxArgs& a) {
   params.method = a.hierarchical ? relax::Method::kHierarchical : relax::Method::kFull;
   params.max_iterations = a.max_iter;
   params.tolerance = a.tol;
+  params.move_cap = a.move_cap;
+  if (a.paper_rest_length) params.rest_length = relax::RestLength::kAverage;
+  params.polish = !a.no_polish;
+  params.guard = !a.no_guard;
   std::vector<std::uint8_t> movable;
   if (!a.select.empty()) {
     Result<std::vector<std::uint8_t>> sel = select::select_nodes(a.select, model);
@@ -102,6 +108,7 @@ int run_relax(const RelaxArgs& a) {
             << ", max distance to the original surface " << dev.max_distance << " (mean " << dev.mean_distance
             << "), max feature drift " << s.max_feature_drift << ", inversions prevented " << s.inversions_prevented
             << "\n"
+            << "  polish moved " << s.polished_nodes << " nodes, the guard pulled back " << s.guard_pulled_back << "\n"
             << "  criteria " << a.preset << ": failed shells " << quality_before.failures << " -> "
             << quality_after.failures << ", warned " << quality_before.warnings << " -> " << quality_after.warnings
             << "\n";
@@ -142,6 +149,11 @@ Command add_relax_command(CLI::App& root) {
   c.app->add_option("--report", args->report, "Write a JSON report (statistics, deviation, per-node fields)");
   c.app->add_option("--preset", args->preset, "Criteria preset counted before and after (crash, crash-openradioss)");
   c.app->add_flag("--no-part-borders", args->no_part_borders, "Let nodes cross part borders (not feature lines)");
+  c.app->add_option("--move-cap", args->move_cap, "Largest move of a node, in its mean edge lengths (default 0.5; 0 = none, for large edits)")
+      ->check(CLI::NonNegativeNumber);
+  c.app->add_flag("--paper-rest-length", args->paper_rest_length, "The paper's average rest length (evens out grading)");
+  c.app->add_flag("--no-polish", args->no_polish, "Skip the quality polish of failing shells");
+  c.app->add_flag("--no-guard", args->no_guard, "Skip the guard that pulls back nodes of newly failing shells");
   c.run = [args, app = c.app] {
     if (app->count("--hierarchical") > 0) args->hierarchical = true;
     // "--hierarchical DECK -o OUT": the optional seed swallowed the deck; a seed is a number.
