@@ -26,7 +26,8 @@ struct ShellScore {
   double margin = INFINITY;
 };
 
-constexpr std::uint32_t kFoldBit = 1u << 31;  // no criterion's bit (kCriterionCount <= 31)
+constexpr std::uint32_t kFoldBit = 1u << 31;  // no criterion's bit
+static_assert(quality::kCriterionCount <= 31, "the fold bit must not be a criterion's");
 constexpr double kFoldMargin = 1e3;
 
 class ShellJudge {
@@ -43,7 +44,7 @@ class ShellJudge {
     std::vector<std::uint32_t> shells(buckets, 0);
     std::vector<std::array<std::uint32_t, quality::kCriterionCount>> fails(buckets);
     for (std::size_t s = 0; s < base.size(); ++s) {
-      if (model.shells.flags[s] & kShellDeleted) continue;
+      if (!model.shells.flags.empty() && (model.shells.flags[s] & kShellDeleted)) continue;
       const std::size_t b = bucket(static_cast<std::uint32_t>(s));
       ++shells[b];
       for (int c = 0; c < quality::kCriterionCount; ++c) fails[b][static_cast<std::size_t>(c)] += (base[s] >> c) & 1u;
@@ -102,8 +103,8 @@ class ShellJudge {
       const double v = em[t.metric];
       const double scale = std::max(std::abs(t.failure), 1e-30);
       const double m = (t.higher_is_worse ? t.failure - v : v - t.failure) / scale;
-      if (m < 0) out.failed |= bit;
-      out.margin = std::min(out.margin, m);
+      if (!(m >= 0)) out.failed |= bit;  // NaN fails
+      out.margin = std::isnan(m) ? std::min(out.margin, -1.0) : std::min(out.margin, m);
     }
     return out;
   }
@@ -237,7 +238,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
 AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
                        const AcceptanceParams& p) {
   AcceptanceStats stats;
-  const quality::Criteria criteria = quality::crash_preset();
+  const quality::Criteria criteria = p.criteria ? *p.criteria : quality::crash_preset();
   quality::QualityEvaluator q;
   q.evaluate(model, topo, criteria);
   const std::vector<std::uint32_t> base(q.failed().begin(), q.failed().end());
@@ -248,26 +249,37 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
   q.evaluate(cur, topo, criteria);
   const ShellJudge judge(model, criteria, base);
   auto fails = [&](std::uint32_t s, std::uint32_t bits) { return judge.counted(s, bits) != 0; };
+  // Shells with a node the relaxation moved: a local (hierarchical or selected) relaxation
+  // must not polish the rest of the model.
+  auto touched = [&](std::uint32_t s) {
+    for (std::uint32_t i : model.shells.nodes[s])
+      if (b.x[i] != model.nodes.x[i] || b.y[i] != model.nodes.y[i] || b.z[i] != model.nodes.z[i]) return true;
+    return false;
+  };
+  auto folded_now = [&](std::uint32_t s) {
+    return judge.folded(s, b.x, b.y, b.z) && !judge.folded(s, model.nodes.x, model.nodes.y, model.nodes.z);
+  };
   if (p.polish) {
     std::vector<std::uint32_t> failing;
     for (std::uint32_t s = 0; s < base.size(); ++s)
-      if (fails(s, q.failed()[s])) failing.push_back(s);
+      if (fails(s, q.failed()[s]) && touched(s)) failing.push_back(s);
     const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing, p.project);
     stats.polished_nodes = changed.size();
     if (!changed.empty()) q.update(cur, topo, changed);
   }
   if (!p.guard) return stats;
-  // Acceptance guard: shells that fail now and passed in the input have their moved
-  // nodes pulled back toward their input positions, half the way per round (back onto the
-  // surface or curve), all the way after kHalvings rounds, until no shell fails that passed.
-  // Only the pulled nodes' shells are evaluated again. Terminates: a node only ever comes
-  // closer to its input position, and a shell whose nodes are all back has its input metrics
-  // bit for bit.
+  // Acceptance guard: shells that fail now and passed in the input, or that folded, have their
+  // moved nodes pulled back toward their input positions, half the way per round (back onto
+  // the surface or curve), all the way after kHalvings rounds, until no such shell is left.
+  // Only the pulled nodes' shells are evaluated again. Bounded: a node is pulled at most
+  // kHalvings + 1 times, after which it sits at its input position, and a shell whose nodes are
+  // all back has its input metrics bit for bit; kMaxRounds caps the rounds as well
+  // (failures_left then says what is left).
   constexpr int kHalvings = 4;
   constexpr int kMaxRounds = 200;
   std::vector<std::uint32_t> bad;
   for (std::uint32_t s = 0; s < base.size(); ++s)
-    if (fails(s, q.failed()[s]) && !fails(s, base[s])) bad.push_back(s);
+    if ((fails(s, q.failed()[s]) && !fails(s, base[s])) || (touched(s) && folded_now(s))) bad.push_back(s);
   std::vector<std::uint8_t> level(sys.size(), 0), pulled(sys.size(), 0);
   std::vector<std::uint32_t> pull, changed;
   for (int round = 0; round < kMaxRounds && !bad.empty(); ++round) {
@@ -302,9 +314,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     bad.clear();
     for (std::uint32_t i : changed)
       for (std::uint32_t s : topo.node_shells.row(i))
-        if ((fails(s, q.failed()[s]) && !fails(s, base[s])) ||
-            (judge.folded(s, b.x, b.y, b.z) && !judge.folded(s, model.nodes.x, model.nodes.y, model.nodes.z)))
-          bad.push_back(s);
+        if ((fails(s, q.failed()[s]) && !fails(s, base[s])) || folded_now(s)) bad.push_back(s);
     std::sort(bad.begin(), bad.end());
     bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
   }

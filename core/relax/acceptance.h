@@ -8,6 +8,7 @@
 #include "core/model/model.h"
 #include "core/relax/springs.h"
 #include "core/relax/surface.h"
+#include "core/quality/criteria.h"
 #include "core/topology/topology.h"
 
 namespace mw::relax {
@@ -16,6 +17,7 @@ struct AcceptanceParams {
   bool polish = true;
   bool guard = true;
   bool project = true;  // RelaxParams::project: moved nodes go back onto the surface or curve
+  const quality::Criteria* criteria = nullptr;  // null: the `crash` preset
 };
 
 struct AcceptanceStats {
@@ -25,8 +27,10 @@ struct AcceptanceStats {
 };
 
 // Reads the input positions from `model` and the relaxed ones from b.x/y/z, and writes the
-// accepted positions back into both buffers (and the hosts). Serial over a few nodes, besides
-// two evaluations of every shell (TBB inside the evaluator); deterministic.
+// accepted positions back into both buffers (and the hosts). The polish works only on shells
+// with a node the relaxation moved (a local edit stays local). Cost: two evaluations of every
+// shell (TBB inside the evaluator, O(N) per call), then serial work on the few nodes
+// concerned; deterministic.
 AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
                        const AcceptanceParams& p);
 

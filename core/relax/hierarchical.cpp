@@ -49,11 +49,11 @@ double shell_score(const Model& model, const Buffers& b, std::size_t s, int& wor
 }  // namespace
 
 std::uint32_t worst_element_seed(const Model& model, const Topology& topo, const SpringSystem& sys,
-                                 const Buffers& b) {
+                                 const Buffers& b, const quality::Criteria* criteria) {
   // "Worst" as the engineer sees it: the quality module's status under the crash preset
   // (failure over warning over ok), then the number of failed criteria, then the shape score.
   quality::QualityEvaluator quality;
-  quality.evaluate(model, topo, quality::crash_preset());
+  quality.evaluate(model, topo, criteria ? *criteria : quality::crash_preset());
   const std::span<const quality::ElementStatus> status = quality.status();
   const std::span<const std::uint32_t> failed = quality.failed();
   struct Rank {

@@ -4,6 +4,8 @@
 // neighbours moved. Internal to core/relax.
 #pragma once
 
+#include "core/quality/criteria.h"
+
 #include <cstdint>
 
 #include "core/relax/relax.h"
@@ -15,7 +17,8 @@ namespace mw::relax {
 // the quality module's crash-preset status, then failed criteria, then the smaller of corner
 // sine and edge ratio; the node at its worst corner. kNoIndex when nothing is active.
 std::uint32_t worst_element_seed(const Model& model, const Topology& topo, const SpringSystem& sys,
-                                 const Buffers& b);
+                                 const Buffers& b,
+                                 const quality::Criteria* criteria = nullptr);
 
 // Runs the ring iterations from active node `seed`; fills iterations, node_updates,
 // inversions_prevented, converged, cancelled and last_max_move of `stats`.

@@ -137,7 +137,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   stats.feature_edges = features.feature_edges;
 
   if (params.method == Method::kHierarchical && sys.size() > 0) {
-    std::uint32_t seed = params.seed != kNoIndex ? sys.active_of[params.seed] : worst_element_seed(model, topo, sys, buffers);
+    std::uint32_t seed = params.seed != kNoIndex ? sys.active_of[params.seed] : worst_element_seed(model, topo, sys, buffers, params.criteria);
     if (seed == kNoIndex)
       return make_error(ErrorCode::kInvalidArgument, "the hierarchical seed node is not movable (fixed, locked, a corner or unselected)",
                         {}, 0, 0, "relax");
@@ -182,8 +182,12 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     stats.converged = true;  // nothing may move
   }
 
-  if ((params.guard || params.polish) && sys.size() > 0 && !stats.cancelled) {
-    const AcceptanceStats a = accept(model, topo, sys, surface, buffers, {.polish = params.polish, .guard = params.guard, .project = params.project});
+  // Also after a cancelled run: the partial positions it returns must not fail a passing shell.
+  if ((params.guard || params.polish) && sys.size() > 0) {
+    const AcceptanceStats a =
+        accept(model, topo, sys, surface, buffers,
+               {.polish = params.polish && !stats.cancelled, .guard = params.guard, .project = params.project,
+                .criteria = params.criteria});
     stats.polished_nodes = a.polished_nodes;
     stats.guard_pulled_back = a.pulled_back;
     stats.guard_failures_left = a.failures_left;

@@ -22,6 +22,10 @@
 #include "core/model/model.h"
 #include "core/topology/topology.h"
 
+namespace mw::quality {
+struct Criteria;  // core/quality/criteria.h
+}
+
 namespace mw::relax {
 
 // How feature lines and corners are found (paper, section 4.2: crease angle with the "in line"
@@ -121,6 +125,9 @@ struct RelaxParams {
   // worst criterion margin of its shells, never making a passing one fail.
   // Marginal elements (a Jacobian of 0.605 against 0.6) cannot be told from noise by springs.
   bool polish = true;
+  // The criteria the polish and the guard judge by (and the hierarchical seed's worst element
+  // is found by); null = the `crash` preset. Must outlive the call.
+  const quality::Criteria* criteria = nullptr;
   // One byte per model node, non-zero = may move; empty = every node. Locked nodes never move.
   std::span<const std::uint8_t> movable = {};
   bool project = true;  // project onto the original surface and feature curves (off: plain springs)

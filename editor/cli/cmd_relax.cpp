@@ -76,6 +76,7 @@ int run_relax(const RelaxArgs& a) {
     return fail(make_error(ErrorCode::kInvalidArgument, "unknown criteria preset '" + a.preset + "' (crash, crash-openradioss)"));
   const relax::CriteriaCounts quality_before = relax::criteria_counts(model, topo, *criteria);
 
+  params.criteria = &*criteria;  // the guard and the polish judge by the preset asked for
   Result<relax::RelaxResult> result = relax::relax(model, topo, params);
   if (!result) return fail(result.error());
 

@@ -94,3 +94,40 @@ TEST_CASE("relax: a hierarchical seed must be movable") {
   REQUIRE(good.ok());
   CHECK(good->stats.seed == 30u * 61 + 30);
 }
+
+TEST_CASE("relax: the quality polish of a local relaxation stays where the relaxation moved nodes") {
+  // A 5 mm plate (passes the crash preset's minimum edge), noisy around its centre, with a few
+  // badly skewed shells in a far corner that fail in the input. Relaxing from the centre must
+  // not touch the far corner: the polish works only on shells with a node the springs moved.
+  constexpr int n = 60;
+  constexpr double h = 5.0;
+  mw::Model m = mw::test::make_plane(n, n, h);
+  std::vector<std::uint8_t> disc(m.nodes.size(), 0), corner(m.nodes.size(), 0);
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    disc[i] = std::hypot(m.nodes.x[i] - n * h / 2, m.nodes.y[i] - n * h / 2) < 6 * h ? 1 : 0;
+    corner[i] = m.nodes.x[i] > (n - 4) * h && m.nodes.x[i] < n * h && m.nodes.y[i] > (n - 4) * h && m.nodes.y[i] < n * h;
+  }
+  mw::test::jitter(m, disc, 0.3, {true, true, false});
+  std::size_t shifted = 0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    if (corner[i] && (std::lround(m.nodes.x[i] / h) + std::lround(m.nodes.y[i] / h)) % 3 == 0) {
+      m.nodes.x[i] += 0.4 * h;  // in-plane: corner angles far below the minimum, fixable in-plane
+      m.nodes.y[i] += 0.4 * h;
+      ++shifted;
+    }
+  REQUIRE(shifted > 2);
+  const mw::Topology topo = mw::build_topology(m);
+  const std::uint32_t seed = std::uint32_t((n / 2) * (n + 1) + n / 2);
+  auto r = mw::relax::relax(m, topo, {.method = mw::relax::Method::kHierarchical, .seed = seed, .tolerance = 1e-4});
+  REQUIRE(r.ok());
+  CHECK(!r->nodes.empty());
+  std::size_t far_moved = 0;
+  for (std::uint32_t i : r->nodes) far_moved += corner[i];
+  CHECK(far_moved == 0);
+  // The full relaxation, for contrast, does reach and polish the corner.
+  auto full = mw::relax::relax(m, topo, {});
+  REQUIRE(full.ok());
+  std::size_t full_far = 0;
+  for (std::uint32_t i : full->nodes) full_far += corner[i];
+  CHECK(full_far > 0);
+}
