@@ -266,6 +266,13 @@ Renderer::~Renderer() {
   if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
 }
 
+Status Renderer::make_storage(Buffer& b, std::size_t bytes, VkBufferUsageFlags extra_usage) {
+  Result<Buffer> r = create_buffer(ctx_, std::max<std::size_t>(bytes, 16), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | extra_usage);
+  if (!r) return r.take_error();
+  b = *r;
+  return ok_status();
+}
+
 Status Renderer::upload_topology(const Model& model, const Topology& topology,
                                  std::span<const std::uint8_t> edge_bits) {
   vkDeviceWaitIdle(ctx_.device());
@@ -286,13 +293,7 @@ Status Renderer::upload_topology(const Model& model, const Topology& topology,
   }
   std::size_t nf = 0;
   for (std::uint8_t c : cls) nf += c != 0;
-  const VkBufferUsageFlags u = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-  auto mk = [&](Buffer& b, std::size_t bytes, VkBufferUsageFlags extra = 0) -> Status {
-    Result<Buffer> r = create_buffer(ctx_, std::max<std::size_t>(bytes, 16), u | extra);
-    if (!r) return r.take_error();
-    b = *r;
-    return ok_status();
-  };
+  auto mk = [&](Buffer& b, std::size_t bytes, VkBufferUsageFlags extra = 0) { return make_storage(b, bytes, extra); };
   if (Status s = mk(positions_, nn * 3 * sizeof(float)); !s) return s;
   if (Status s = mk(tri_index_, ns * MW_VERTS_PER_SHELL_FILL * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT); !s)
     return s;
@@ -407,13 +408,7 @@ Status Renderer::upload_lod() {
       {static_cast<const float*>(positions_.mapped), nn * 3},
       {static_cast<const std::uint32_t*>(tri_index_.mapped), std::size_t(shell_count_) * 6},
       {static_cast<const std::uint32_t*>(feature_edges_.mapped), std::size_t(feature_edge_count_) * 4});
-  const VkBufferUsageFlags u = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-  auto mk = [&](Buffer& b, std::size_t bytes, VkBufferUsageFlags extra = 0) -> Status {
-    Result<Buffer> r = create_buffer(ctx_, std::max<std::size_t>(bytes, 16), u | extra);
-    if (!r) return r.take_error();
-    b = *r;
-    return ok_status();
-  };
+  auto mk = [&](Buffer& b, std::size_t bytes, VkBufferUsageFlags extra = 0) { return make_storage(b, bytes, extra); };
   const std::size_t levels = std::min<std::size_t>(lod.levels().size(), kMaxLodSets);
   std::vector<LodBuffers> gpu(levels);
   for (std::size_t k = 0; k < levels; ++k) {

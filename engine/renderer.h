@@ -149,6 +149,8 @@ class Renderer {
   void write_descriptors();
   Status create_color_map_image();
   Status upload_lod();
+  // A host-visible storage buffer of at least 16 bytes (plus `extra_usage`) into `b`.
+  Status make_storage(Buffer& b, std::size_t bytes, VkBufferUsageFlags extra_usage = 0);
   void write_lod_positions();
   void begin_scene_pass(VkCommandBuffer cmd, const TargetView& t, const DrawOptions& opt) const;
   void fill_push(gpu::DrawPush& pc, const TargetView& t, const Camera& camera, const DrawOptions& opt) const;

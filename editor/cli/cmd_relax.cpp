@@ -148,7 +148,7 @@ Command add_relax_command(CLI::App& root) {
   c.app->add_option("--tol", args->tol, "Converged when no node moves further in a step (model unit, default 0.001)")
       ->check(CLI::PositiveNumber);
   c.app->add_option("--report", args->report, "Write a JSON report (statistics, deviation, per-node fields)");
-  c.app->add_option("--preset", args->preset, "Criteria preset counted before and after (crash, crash-openradioss)");
+  c.app->add_option("--preset", args->preset, "Criteria preset counted before and after, and judged by the polish and the guard (crash, crash-openradioss)");
   c.app->add_flag("--no-part-borders", args->no_part_borders, "Let nodes cross part borders (not feature lines)");
   c.app->add_option("--move-cap", args->move_cap, "Largest move of a node, in its mean edge lengths (default 0.5; 0 = none, for large edits)")
       ->check(CLI::NonNegativeNumber);
