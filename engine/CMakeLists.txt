@@ -35,6 +35,7 @@ add_library(mw_engine
   context.cpp
   target.cpp
   renderer.cpp
+  renderer_lod.cpp
   lod.cpp
   legend.cpp
   swapchain.cpp

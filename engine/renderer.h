@@ -149,6 +149,10 @@ class Renderer {
   void write_descriptors();
   Status create_color_map_image();
   Status upload_lod();
+  // After set_quality: per cluster of every level, the flagged shells and failures the marker
+  // pass reads. After set_field: the worst values per cluster (node field) or triangle (shell).
+  void tally_lod_quality(std::span<const std::uint32_t> failed, std::span<const std::uint32_t> warned);
+  void update_lod_field(std::span<const float> values);
   // A host-visible storage buffer of at least 16 bytes (plus `extra_usage`) into `b`.
   Status make_storage(Buffer& b, std::size_t bytes, VkBufferUsageFlags extra_usage = 0);
   void write_lod_positions();
@@ -164,6 +168,8 @@ class Renderer {
   };
   void destroy_lod_buffers(LodBuffers& l);
   static constexpr std::uint32_t kMaxLodSets = ShellLod::kMaxLevels;
+  static constexpr VkShaderStageFlags kPushStages =
+      VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
   const Context& ctx_;
   VkRenderPass pass_ = VK_NULL_HANDLE;  // not owned
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
