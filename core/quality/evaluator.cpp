@@ -33,6 +33,20 @@ const std::array<bool, kCriterionCount>& higher_table() {
   return table;
 }
 
+// Adds the failure and warning counts and the worst shells of `from` (a block or group Level, or
+// a PartSummary) into `into`.
+template <class Into, class From>
+void add_counts(Into& into, const From& from) {
+  const auto& higher = higher_table();
+  into.failed += from.failed;
+  into.warned += from.warned;
+  for (int k = 0; k < kCriterionCount; ++k) {
+    into.criteria[k].failures += from.criteria[k].failures;
+    into.criteria[k].warnings += from.criteria[k].warnings;
+    merge_worst(into.criteria[k], from.criteria[k], higher[k]);
+  }
+}
+
 constexpr bool is_topology_criterion(int k) {
   return k == static_cast<int>(Criterion::kTriangleCluster) || k == static_cast<int>(Criterion::kOrientation);
 }
@@ -366,50 +380,23 @@ void QualityEvaluator::refresh_block(std::uint32_t block) {
 }
 
 void QualityEvaluator::refresh_group(std::uint32_t group) {
-  const auto& higher = higher_table();
   Level level;
-  for (std::uint32_t b = group_begin_[group]; b < group_begin_[group + 1]; ++b) {
-    const Level& from = blocks_[b];
-    level.failed += from.failed;
-    level.warned += from.warned;
-    for (int k = 0; k < kCriterionCount; ++k) {
-      level.criteria[k].failures += from.criteria[k].failures;
-      level.criteria[k].warnings += from.criteria[k].warnings;
-      merge_worst(level.criteria[k], from.criteria[k], higher[k]);
-    }
-  }
+  for (std::uint32_t b = group_begin_[group]; b < group_begin_[group + 1]; ++b) add_counts(level, blocks_[b]);
   groups_[group] = level;
 }
 
 void QualityEvaluator::refresh_part(std::uint32_t bucket) {
-  const auto& higher = higher_table();
   PartSummary& p = part_summary_[bucket];
   p.failed = p.warned = 0;
   p.criteria = {};
-  for (std::uint32_t g = bucket_group_begin_[bucket]; g < bucket_group_begin_[bucket + 1]; ++g) {
-    const Level& from = groups_[g];
-    p.failed += from.failed;
-    p.warned += from.warned;
-    for (int k = 0; k < kCriterionCount; ++k) {
-      p.criteria[k].failures += from.criteria[k].failures;
-      p.criteria[k].warnings += from.criteria[k].warnings;
-      merge_worst(p.criteria[k], from.criteria[k], higher[k]);
-    }
-  }
+  for (std::uint32_t g = bucket_group_begin_[bucket]; g < bucket_group_begin_[bucket + 1]; ++g) add_counts(p, groups_[g]);
 }
 
 void accumulate(PartSummary& into, const PartSummary& from) {
-  const auto& higher = higher_table();
   into.shells += from.shells;
   into.quads += from.quads;
   into.trias += from.trias;
-  into.failed += from.failed;
-  into.warned += from.warned;
-  for (int k = 0; k < kCriterionCount; ++k) {
-    into.criteria[k].failures += from.criteria[k].failures;
-    into.criteria[k].warnings += from.criteria[k].warnings;
-    merge_worst(into.criteria[k], from.criteria[k], higher[k]);
-  }
+  add_counts(into, from);
   into.share_status = std::max(into.share_status, from.share_status);
 }
 
