@@ -58,8 +58,12 @@ inline bool fast_id(std::string_view line, std::size_t at, std::size_t w, std::i
 inline bool fast_node_card(std::string_view line, CardFormat format, std::int64_t& label, double xyz[3]) {
   const std::size_t wi = id_columns(format), wr = real_columns(format), used = wi + 3 * wr;
   if (line.size() < used || has_comma(line.substr(used))) return false;
-  return fast_id(line, 0, wi, label) && fast_real(line.substr(wi, wr), xyz[0]) &&
-         fast_real(line.substr(wi + wr, wr), xyz[1]) && fast_real(line.substr(wi + 2 * wr, wr), xyz[2]);
+  if (!fast_id(line, 0, wi, label)) return false;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t at = wi + k * wr;
+    if (!(wr == 16 && fast_real16(line.data() + at, xyz[k])) && !fast_real(line.substr(at, wr), xyz[k])) return false;
+  }
+  return true;
 }
 
 // EID, PID, N1-N8 of a shell card (N1-N4 present and plain, N5-N8 plain or blank = 0).

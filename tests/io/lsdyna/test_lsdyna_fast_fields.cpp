@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <string>
@@ -98,4 +99,71 @@ TEST_CASE("fast_real reads every field exactly as its digit-by-digit twin") {
   }
   CHECK(mismatches == 0);
   CHECK(accepted > 50000);
+}
+
+TEST_CASE("fast_real16 takes the common 16-column coordinate and agrees with fast_real bit for bit") {
+  std::mt19937_64 rng(11);
+  const std::string_view alphabet = "0123456789012345678901234567890123456789.-- ";
+  std::uniform_real_distribution<double> coordinate(-3000.0, 3000.0);
+  char buf[64];
+  std::size_t mismatches = 0, taken = 0, plain = 0;
+  for (int i = 0; i < 300000; ++i) {
+    std::string f;
+    bool common = false;  // right-aligned, no exponent: fast_real16 must take it
+    switch (i % 3) {
+      case 0:  // any 16 bytes of the alphabet
+        for (int k = 0; k < 16; ++k) f += alphabet[rng() % alphabet.size()];
+        break;
+      case 1: {  // the writers' shape: fixed decimals, right-aligned in 16 columns
+        const auto r = std::to_chars(buf, buf + sizeof buf, coordinate(rng), std::chars_format::fixed,
+                                     static_cast<int>(rng() % 14));
+        f.assign(buf, r.ptr);
+        if (f.find('.') != std::string::npos && rng() % 4 == 0)
+          f.erase(f.find_last_not_of('0') + 1);  // trailing zeros dropped: "5." style
+        common = f.size() <= 16;
+        break;
+      }
+      default: {  // digit runs around the 2^53 limit with the point anywhere
+        const std::size_t n = 1 + rng() % 16;
+        for (std::size_t k = 0; k < n; ++k) f += static_cast<char>('0' + rng() % 10);
+        if (n < 16 && rng() % 2) f.insert(rng() % (n + 1), ".");
+        if (f.size() < 16 && rng() % 3 == 0) f.insert(0, "-");
+        break;
+      }
+    }
+    if (f.size() > 16) continue;
+    f.insert(0, 16 - f.size(), ' ');
+    double want = -1, got = -1;
+    const bool want_ok = fast_real(f, want), got_ok = fast_real16(f.data(), got);
+    taken += got_ok;
+    if (common) {
+      ++plain;
+      if (!got_ok && ++mismatches <= 10) MESSAGE("common field '" << f << "' not taken");
+    }
+    if (got_ok && (!want_ok || std::memcmp(&want, &got, sizeof want) != 0)) {
+      if (++mismatches <= 10)
+        MESSAGE("field '" << f << "': fast_real " << want_ok << " " << want << ", fast_real16 " << got);
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(plain > 50000);
+  CHECK(taken > plain);
+
+  double v = 0;
+  CHECK(fast_real16("              0.", v));
+  CHECK(v == 0.0);
+  CHECK(fast_real16("             -0.", v));
+  CHECK(std::signbit(v));
+  CHECK(fast_real16("-58.432450082143", v));
+  CHECK(v == -58.432450082143);
+  CHECK(fast_real16("               5", v));
+  CHECK(v == 5.0);
+  CHECK_FALSE(fast_real16("          1.5e+2", v));  // exponent: fast_real's
+  CHECK_FALSE(fast_real16("1.5             ", v));  // trailing blanks: fast_real's
+  CHECK_FALSE(fast_real16("            -1-5", v));
+  CHECK_FALSE(fast_real16("            1..5", v));
+  CHECK_FALSE(fast_real16("                ", v));
+  CHECK_FALSE(fast_real16("               -", v));
+  CHECK_FALSE(fast_real16("               .", v));
+  CHECK_FALSE(fast_real16("9999999999999999", v));  // past 2^53
 }
