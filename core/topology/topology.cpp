@@ -18,13 +18,12 @@
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
-#include <sys/mman.h>
 #include <tbb/task_arena.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cassert>
 
+#include "core/base/fresh_storage.h"
 #include "core/topology/topology_detail.h"
 
 namespace mw {
@@ -48,40 +47,6 @@ std::size_t thread_count() {
       1,
       std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
                             tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
-}
-
-// Resizes v to n items. When v must grow, its old storage is dropped and the new one asked
-// for transparent huge pages before it is first written: the arrays here are written once,
-// front to back, so 4 KiB page faults (a fifth of a fresh build on the shared VM) buy
-// nothing. Only 2 MiB ranges that lie wholly inside the array get huge pages, so the
-// resident size stays that of the array. Reused storage (rebuild_topology) keeps its pages.
-void advise_huge_pages(const void* data, std::size_t bytes) {
-  if (bytes < (std::size_t{4} << 20)) return;
-  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-  const auto lo = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
-  const auto hi = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
-  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: errors are fine
-}
-
-template <class T>
-void resize_fresh(std::vector<T>& v, std::size_t n) {
-  if (v.capacity() < n) {
-    std::vector<T>().swap(v);
-    v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
-  }
-  v.resize(n);
-}
-
-// Same, filled with `value` (one pass over fresh storage).
-template <class T>
-void assign_fresh(std::vector<T>& v, std::size_t n, const T& value) {
-  if (v.capacity() < n) {
-    std::vector<T>().swap(v);
-    v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
-  }
-  v.assign(n, value);
 }
 
 // Counts v[0..n) -> exclusive offsets in place; v[n] becomes the total (v has n + 1 entries).

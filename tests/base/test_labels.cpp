@@ -23,3 +23,42 @@ TEST_CASE("LabelMap finds dense and sparse labels and reports duplicates") {
     CHECK(m.max_label() == 9 * scale);
   }
 }
+
+TEST_CASE("LabelMap: large rising label runs (the parallel path) map like the general one") {
+  // Rising labels with gaps: dense (gaps of 1-3) and sparse (gaps of 1000); then the same
+  // labels with one pair swapped, which takes the general path, and one duplicate.
+  for (Label gap : {Label{3}, Label{1000}}) {
+    std::vector<Label> labels;
+    for (Label l = 7; labels.size() < 200000; l += 1 + static_cast<Label>(labels.size() % 7 == 0) * (gap - 1))
+      labels.push_back(l);
+    LabelMap rising;
+    rising.build(labels);
+    CHECK(rising.duplicates().empty());
+    CHECK(rising.max_label() == labels.back());
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      wrong += rising.find(labels[i]) != i;
+      wrong += rising.find(labels[i] + 1) != (i + 1 < labels.size() && labels[i + 1] == labels[i] + 1 ? i + 1 : kNoIndex);
+    }
+    CHECK(wrong == 0);
+    CHECK(rising.find(6) == kNoIndex);
+    CHECK(rising.find(labels.back() + 1) == kNoIndex);
+
+    std::vector<Label> swapped = labels;
+    std::swap(swapped[1000], swapped[1001]);
+    LabelMap general;
+    general.build(swapped);
+    CHECK(general.duplicates().empty());
+    CHECK(general.find(labels[1000]) == 1001);
+    CHECK(general.find(labels[1001]) == 1000);
+    CHECK(general.find(labels[5000]) == 5000);
+
+    std::vector<Label> twice = labels;
+    twice[150000] = twice[149999];
+    LabelMap dup;
+    dup.build(twice);
+    REQUIRE(dup.duplicates().size() == 1);
+    CHECK(dup.duplicates()[0].second == 150000);
+    CHECK(dup.find(twice[150000]) == 149999);
+  }
+}

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/base/fresh_storage.h"
 #include "core/io/lsdyna/lsdyna_elements.h"
 #include "core/io/lsdyna/lsdyna_read.h"
 #include "core/io/text_fields.h"
@@ -356,12 +357,12 @@ Status read_node_block(ReadContext& ctx, const Block& b) {
   // Growing (and zero-filling) the arrays is a good part of the work: one array per task.
   for_each_chunk(6, ctx.parallel, [&](std::size_t k) {
     switch (k) {
-      case 0: nodes.x.resize(total); break;
-      case 1: nodes.y.resize(total); break;
-      case 2: nodes.z.resize(total); break;
-      case 3: nodes.label.resize(total); break;
-      case 4: nodes.flags.resize(total, 0); break;
-      default: ctx.deck.source.node_cards.resize(total); break;
+      case 0: grow_fresh(nodes.x, total); break;
+      case 1: grow_fresh(nodes.y, total); break;
+      case 2: grow_fresh(nodes.z, total); break;
+      case 3: grow_fresh(nodes.label, total); break;
+      case 4: grow_fresh(nodes.flags, total, std::uint8_t{0}); break;
+      default: grow_fresh(ctx.deck.source.node_cards, total); break;
     }
   });
   std::vector<ChunkResult> results(nchunks);
@@ -403,18 +404,10 @@ static Status read_plain_shells(ReadContext& ctx, const Block& b, const ShellOpt
     return make_error(ErrorCode::kUnsupported, "more than 4e9 shells", ctx.deck.source.files[b.file].path.string());
   for_each_chunk(4, ctx.parallel, [&](std::size_t k) {
     switch (k) {
-      case 0:
-        sh.label.resize(total);
-        break;
-      case 1:
-        ctx.shell_pid.resize(total);
-        break;
-      case 2:
-        ctx.shell_nodes.resize(total);
-        break;
-      default:
-        ctx.deck.source.shell_cards.resize(total);
-        break;
+      case 0: grow_fresh(sh.label, total); break;
+      case 1: grow_fresh(ctx.shell_pid, total); break;
+      case 2: grow_fresh(ctx.shell_nodes, total); break;
+      default: grow_fresh(ctx.deck.source.shell_cards, total); break;
     }
   });
   std::vector<ChunkResult> results(nchunks);

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "core/base/fresh_storage.h"
 #include "core/io/format_api.h"
 #include "core/io/lsdyna/lsdyna_read.h"
 #include "core/io/lsdyna/lsdyna_scan.h"
@@ -155,7 +156,7 @@ template <std::size_t N>
 std::size_t resolve_labels(const ReadContext& ctx, const LabelMap& map, const std::vector<std::array<Label, N>>& labels,
                            std::vector<std::array<std::uint32_t, N>>& out, bool zero_is_none, std::size_t& missing_count) {
   const std::size_t n = labels.size();
-  out.resize(n);
+  resize_fresh(out, n);
   missing_count = 0;
   if (n == 0) return 0;
   const std::size_t tasks = (n + kResolveTask - 1) / kResolveTask;
@@ -271,9 +272,9 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
       return missing_nodes_error(ctx, "shell", sh.label[bad_mid], src.shell_cards[bad_mid], ctx.shell_mid[bad_mid],
                                  node_map, missing, card_keyword(ctx, src.shell_cards[bad_mid], blocks));
   }
-  sh.type.resize(ns);
-  sh.flags.assign(ns, 0);
-  sh.part.resize(ns);
+  resize_fresh(sh.type, ns);
+  assign_fresh(sh.flags, ns, std::uint8_t{0});
+  resize_fresh(sh.part, ns);
   // Types and parts in parallel; parts named by shells but never defined get a
   // placeholder in a sequential pass (in shell order, so labels map deterministically).
   const std::size_t tasks = (ns + kResolveTask - 1) / kResolveTask;
