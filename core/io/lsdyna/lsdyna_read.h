@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -14,6 +15,7 @@
 #include "core/io/lsdyna/lsdyna_cards.h"
 #include "core/io/lsdyna/lsdyna_parallel.h"
 #include "core/io/lsdyna/lsdyna_scan.h"
+#include "core/model/labels.h"
 
 namespace mw::io::lsdyna {
 
@@ -44,9 +46,38 @@ struct ReadContext {
   Parameters params;
   std::vector<Issue> warnings;
 
-  // Shells, in card order; node and part labels until finish() resolves them.
+  // Every *NODE block is read before any other block (read_source), so shell cards resolve
+  // their node labels through this map as they are parsed: no label copy of the
+  // connectivity is kept (on a 1e6-shell deck that was 32 MB to fill and read again).
+  LabelMap node_map;
+  // Shells naming nodes that no *NODE defines: the first (lowest index) with its labels,
+  // and how many; finish() reports them, after the duplicate checks.
+  struct MissingNodes {
+    std::size_t shell = SIZE_MAX;
+    std::array<Label, 4> labels{};
+    std::size_t count = 0;
+  };
+  MissingNodes missing_nodes;
+  // Resolves one shell's node labels into `out`; false when one is not defined.
+  bool resolve_nodes(const std::array<Label, 4>& labels, std::array<std::uint32_t, 4>& out) const {
+    bool ok = true;
+    for (std::size_t k = 0; k < 4; ++k) {
+      out[k] = node_map.find(labels[k]);
+      ok = ok && out[k] != kNoIndex;
+    }
+    return ok;
+  }
+  void note_missing(std::size_t shell, const std::array<Label, 4>& labels, std::size_t count) {
+    if (count == 0) return;
+    if (shell < missing_nodes.shell) {
+      missing_nodes.shell = shell;
+      missing_nodes.labels = labels;
+    }
+    missing_nodes.count += count;
+  }
+
+  // Shells, in card order; part and mid-side node labels until finish() resolves them.
   std::vector<Label> shell_pid;
-  std::vector<std::array<Label, 4>> shell_nodes;
   std::vector<std::array<Label, 4>> shell_mid;  // empty until some shell has mid-side nodes
   std::vector<PartDef> parts;
   std::vector<SectionDef> sections;

@@ -41,6 +41,16 @@ std::vector<std::uint64_t> chunk_starts(std::string_view text, std::uint64_t beg
 // What a chunk found besides the entities it wrote in place.
 struct ChunkResult {
   std::size_t count = 0;  // entities written (plain node and shell blocks)
+  // Shells naming undefined nodes: the chunk's first (index within the chunk), its labels,
+  // and how many.
+  std::size_t missing_first = 0;
+  std::array<Label, 4> missing_labels{};
+  std::size_t missing_count = 0;
+  void note_missing(std::size_t i, const std::array<Label, 4>& labels) {
+    if (missing_count++ > 0) return;
+    missing_first = i;
+    missing_labels = labels;
+  }
   std::vector<Issue> warnings;
   std::optional<Issue> error;
   std::vector<std::pair<std::uint32_t, std::array<Label, 4>>> mid;  // shells with mid-side nodes
@@ -310,7 +320,7 @@ void append_shells(ReadContext& ctx, const Block& b, std::vector<ShellRows>& row
   const std::size_t total = at.back();
   sh.label.resize(total);
   ctx.shell_pid.resize(total);
-  ctx.shell_nodes.resize(total);
+  sh.nodes.resize(total);
   ctx.deck.source.shell_cards.resize(total);
   if (any_mid) ctx.shell_mid.resize(total, {0, 0, 0, 0});
   const std::array<double, 4> none{kNaN, kNaN, kNaN, kNaN};
@@ -322,12 +332,16 @@ void append_shells(ReadContext& ctx, const Block& b, std::vector<ShellRows>& row
     const auto o = static_cast<std::ptrdiff_t>(at[k]);
     std::copy_n(r.label.begin(), n, sh.label.begin() + o);
     std::copy_n(r.pid.begin(), n, ctx.shell_pid.begin() + o);
-    std::copy_n(r.nodes.begin(), n, ctx.shell_nodes.begin() + o);
+    ShellRows& w = rows[k];
+    for (std::size_t i = 0; i < n; ++i)
+      if (!ctx.resolve_nodes(r.nodes[i], sh.nodes[at[k] + i])) w.note_missing(i, r.nodes[i]);
     for (std::size_t i = 0; i < n; ++i) ctx.deck.source.shell_cards[at[k] + i] = CardRef::make(b.file, r.card[i]);
     for (const auto& [i, m] : r.mid) ctx.shell_mid[at[k] + i] = m;
     if (thick) std::copy_n(r.thickness.begin(), n, sh.thickness.begin() + o);
     if (off) std::copy_n(r.offset.begin(), n, sh.offset.begin() + o);
   });
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    ctx.note_missing(at[k] + rows[k].missing_first, rows[k].missing_labels, rows[k].missing_count);
 }
 
 template <class Rows>
@@ -406,7 +420,7 @@ static Status read_plain_shells(ReadContext& ctx, const Block& b, const ShellOpt
     switch (k) {
       case 0: grow_fresh(sh.label, total); break;
       case 1: grow_fresh(ctx.shell_pid, total); break;
-      case 2: grow_fresh(ctx.shell_nodes, total); break;
+      case 2: grow_fresh(sh.nodes, total); break;
       default: grow_fresh(ctx.deck.source.shell_cards, total); break;
     }
   });
@@ -423,7 +437,7 @@ static Status read_plain_shells(ReadContext& ctx, const Block& b, const ShellOpt
       if (!parse_shell(text, b, o, ctx.params, &card, 1, row, r)) return;
       sh.label[i] = row.label;
       ctx.shell_pid[i] = row.pid;
-      ctx.shell_nodes[i] = row.nodes;
+      if (!ctx.resolve_nodes(row.nodes, sh.nodes[i])) r.note_missing(i - at[k], row.nodes);
       ctx.deck.source.shell_cards[i] = CardRef::make(b.file, row.card);
       if (row.has_mid) r.mid.emplace_back(static_cast<std::uint32_t>(i - at[k]), row.mid);
       r.count = ++i - at[k];
@@ -434,14 +448,16 @@ static Status read_plain_shells(ReadContext& ctx, const Block& b, const ShellOpt
       close_gaps(at, results, [&](std::size_t from, std::size_t to, std::size_t n) {
         move_down(sh.label, from, to, n);
         move_down(ctx.shell_pid, from, to, n);
-        move_down(ctx.shell_nodes, from, to, n);
+        move_down(sh.nodes, from, to, n);
         move_down(ctx.deck.source.shell_cards, from, to, n);
       });
+  for (std::size_t k = 0; k < nchunks; ++k)
+    ctx.note_missing(base[k] + results[k].missing_first, results[k].missing_labels, results[k].missing_count);
   const std::size_t end = base.back();
   if (end != total) {
     sh.label.resize(end);
     ctx.shell_pid.resize(end);
-    ctx.shell_nodes.resize(end);
+    sh.nodes.resize(end);
     ctx.deck.source.shell_cards.resize(end);
   }
   const std::array<double, 4> none{kNaN, kNaN, kNaN, kNaN};

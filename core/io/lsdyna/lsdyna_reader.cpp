@@ -215,12 +215,10 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
   Model& m = ctx.deck.model;
   const DeckSource& src = ctx.deck.source;
 
-  // The two label maps are independent serial builds: one task each.
-  LabelMap node_map, shell_map;
-  for_each_chunk(2, ctx.parallel, [&](std::size_t k) {
-    k == 0 ? node_map.build(m.nodes.label) : shell_map.build(m.shells.label);
-  });
-  if (auto e = duplicate_error(ctx, node_map, src.node_cards, "node", "*NODE")) return std::move(*e);
+  // The node map was built (and checked) before the shells were read.
+  const LabelMap& node_map = ctx.node_map;
+  LabelMap shell_map;
+  shell_map.build(m.shells.label);
   if (auto e = duplicate_error(ctx, shell_map, src.shell_cards, "shell", "*ELEMENT_SHELL"))
     return std::move(*e);
   shell_map = LabelMap();  // only needed for the duplicate check
@@ -262,10 +260,9 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
   Shells& sh = m.shells;
   const std::size_t ns = sh.label.size();
   std::size_t missing = 0;
-  const std::size_t bad = resolve_labels(ctx, node_map, ctx.shell_nodes, sh.nodes, false, missing);
-  if (bad < ns)
-    return missing_nodes_error(ctx, "shell", sh.label[bad], src.shell_cards[bad], ctx.shell_nodes[bad], node_map,
-                               missing, card_keyword(ctx, src.shell_cards[bad], blocks));
+  if (const std::size_t bad = ctx.missing_nodes.shell; ctx.missing_nodes.count > 0)
+    return missing_nodes_error(ctx, "shell", sh.label[bad], src.shell_cards[bad], ctx.missing_nodes.labels, node_map,
+                               ctx.missing_nodes.count, card_keyword(ctx, src.shell_cards[bad], blocks));
   if (!ctx.shell_mid.empty()) {
     const std::size_t bad_mid = resolve_labels(ctx, node_map, ctx.shell_mid, sh.midside, true, missing);
     if (bad_mid < ns)
@@ -312,7 +309,6 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
       sh.part[e] = it->second;
     }
   }
-  std::vector<std::array<Label, 4>>().swap(ctx.shell_nodes);
   std::vector<std::array<Label, 4>>().swap(ctx.shell_mid);
 
   // Other elements: nodes must exist; parts are optional.
@@ -392,10 +388,18 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   // Parameters first: a field may refer to a parameter defined further down or in an include.
   collect_parameters(deck.source.files, blocks, ctx.params, ctx.warnings);
 
+  // Nodes first, wherever their blocks are, so that shells resolve their nodes as they are
+  // read. The node arrays keep the deck's order.
+  for (const Block& b : blocks)
+    if (b.kind == BlockKind::kNode)
+      if (Status st = read_node_block(ctx, b); !st) return st.take_error();
+  ctx.node_map.build(deck.model.nodes.label);
+  if (auto e = duplicate_error(ctx, ctx.node_map, deck.source.node_cards, "node", "*NODE")) return std::move(*e);
+
   for (const Block& b : blocks) {
     Status st = ok_status();
     switch (b.kind) {
-      case BlockKind::kNode: st = read_node_block(ctx, b); break;
+      case BlockKind::kNode: break;
       case BlockKind::kElementShell: st = read_shell_block(ctx, b); break;
       case BlockKind::kElementOther: st = read_other_element_block(ctx, b); break;
       case BlockKind::kPart: st = read_part_block(ctx, b); break;

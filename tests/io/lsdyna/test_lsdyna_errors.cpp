@@ -2,6 +2,7 @@
 // no input crashes or hangs it.
 #include <doctest/doctest.h>
 
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -170,4 +171,59 @@ TEST_CASE("mangled decks return an error or a deck, never crash") {
     }
   }
   CHECK(ok + failed == 400);
+}
+
+TEST_CASE("shells resolve nodes defined after them; the first shell naming a missing node is the one reported") {
+  // 20,000 shells in several parse chunks with comment lines between them (gaps the reader
+  // closes), the *NODE block after the shells, and a _THICKNESS block (the grouped path).
+  const int n = 20000;
+  const auto card = [](int eid, int a, int b, int c, int d) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%8d%8d%8d%8d%8d%8d\n", eid, 1, a, b, c, d);
+    return std::string(buf);
+  };
+  const auto deck = [&](int bad_plain, int bad_thick) {
+    std::string s = "*KEYWORD\n*ELEMENT_SHELL\n";
+    for (int e = 1; e <= n; ++e) {
+      if (e % 997 == 0) s += "$ comment\n";
+      s += card(e, e, e + 1, e + 2, e == bad_plain ? 999999 : e + 3);
+    }
+    s += "*ELEMENT_SHELL_THICKNESS\n";
+    for (int e = n + 1; e <= n + 3000; ++e)
+      s += card(e, e - n, e - n + 1, e == bad_thick ? 888888 : e - n + 2, e - n + 3) +
+           "             1.0             1.0             1.0             1.0\n";
+    s += "*NODE\n";
+    for (int i = 1; i <= n + 3; ++i) {
+      char buf[80];
+      std::snprintf(buf, sizeof buf, "%8d%16.1f%16.1f%16.1f\n", i, 1.0 * i, 0.5 * i, 0.0);
+      s += buf;
+    }
+    return s + "*END\n";
+  };
+
+  auto good = read_text("late_nodes", deck(0, 0));
+  REQUIRE(good.ok());
+  const Model& m = good->model;
+  REQUIRE(m.shells.size() == static_cast<std::size_t>(n + 3000));
+  std::size_t wrong = 0;
+  for (std::size_t e = 0; e < m.shells.size(); ++e) {
+    const Label base = e < static_cast<std::size_t>(n) ? static_cast<Label>(e + 1) : static_cast<Label>(e + 1 - n);
+    for (std::size_t k = 0; k < 4; ++k) wrong += m.nodes.label[m.shells.nodes[e][k]] != base + static_cast<Label>(k);
+  }
+  CHECK(wrong == 0);
+
+  auto bad = read_text("late_nodes_missing", deck(15000, n + 2000));
+  REQUIRE_FALSE(bad.ok());
+  const Error& e = bad.error();
+  CHECK(e.code == ErrorCode::kReference);
+  CHECK(e.message.find("shell 15000 ") != std::string::npos);
+  CHECK(e.message.find("999999") != std::string::npos);
+  CHECK(e.details.back().find("1 more shell") != std::string::npos);
+  CHECK(e.line == 2 + 15000 + 15000 / 997);
+
+  auto bad_thick = read_text("late_nodes_missing_thick", deck(0, n + 2000));
+  REQUIRE_FALSE(bad_thick.ok());
+  CHECK(bad_thick.error().message.find("shell 22000 ") != std::string::npos);
+  CHECK(bad_thick.error().message.find("888888") != std::string::npos);
+  CHECK(bad_thick.error().keyword == "*ELEMENT_SHELL_THICKNESS");
 }
