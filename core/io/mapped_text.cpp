@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -120,6 +121,28 @@ std::uint64_t block_hash(const char* p, std::size_t n, std::uint64_t seed) {
   return r;
 }
 
+// Maps the page-cache pages of [data, data + bytes) before the reader needs them, on all
+// cores: MAP_POPULATE did it on one (28 ms for a 108 MB deck on the development VM, all of
+// it before the first byte was parsed), and demand faults would land on the serial keyword
+// scan. Without MADV_POPULATE_READ (kernels before 5.14), a read of one byte per page
+// does the same. Truncation meanwhile is the SIGBUS handler's (a page of zeros, marked).
+void populate(const char* data, std::size_t bytes) {
+  constexpr std::size_t kPiece = std::size_t{4} << 20;  // a multiple of every page size
+  if (bytes <= kPiece) return;  // a small file: the demand faults are cheap
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (bytes + kPiece - 1) / kPiece, 1),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                        const std::size_t at = k * kPiece, n = std::min(kPiece, bytes - at);
+#if defined(MADV_POPULATE_READ)
+                        if (::madvise(const_cast<char*>(data + at), n, MADV_POPULATE_READ) == 0) continue;
+#endif
+                        volatile char sink = 0;
+                        for (std::size_t q = 0; q < n; q += static_cast<std::size_t>(g_page_size)) sink = data[at + q];
+                        (void)sink;
+                      }
+                    });
+}
+
 }  // namespace
 
 std::uint64_t text_hash(std::string_view text) {
@@ -156,7 +179,7 @@ Result<std::shared_ptr<MappedText>> MappedText::open(const std::filesystem::path
   }
   const std::size_t page = static_cast<std::size_t>(g_page_size);
   m->map_size_ = (m->size_ + page - 1) / page * page;
-  void* p = ::mmap(nullptr, m->map_size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, m->fd_, 0);
+  void* p = ::mmap(nullptr, m->map_size_, PROT_READ, MAP_PRIVATE, m->fd_, 0);
   if (p == MAP_FAILED) {
     m->map_size_ = 0;
     return make_error(ErrorCode::kIo, std::string("cannot map: ") + std::strerror(errno), path.string());
@@ -164,6 +187,7 @@ Result<std::shared_ptr<MappedText>> MappedText::open(const std::filesystem::path
   m->data_ = static_cast<const char*>(p);
   m->slot_ = claim_region(m->data_, m->map_size_);
   if (m->slot_ < 0) return make_error(ErrorCode::kUnsupported, "too many mapped deck files", path.string());
+  populate(m->data_, m->map_size_);
   return m;
 }
 
