@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstring>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "core/io/text_fields.h"
 
 namespace mw::io::lsdyna {
@@ -11,19 +14,37 @@ namespace {
 
 constexpr std::uint64_t kNone = ~0ull;
 
-// First keyword line at or after `pos` (a line start): a '*' in column 1. A '*' anywhere
-// else (comments, titles) is data, so one memchr per '*' finds every block boundary.
-std::uint64_t next_keyword_line(std::string_view text, std::uint64_t pos) {
+// Offsets of the keyword lines in text[begin, end): a '*' in column 1. A '*' anywhere else
+// (comments, titles) is data, so one memchr per '*' finds every block boundary.
+void keyword_lines_in(std::string_view text, std::uint64_t begin, std::uint64_t end, std::vector<std::uint64_t>& out) {
   const char* base = text.data();
-  while (pos < text.size()) {
-    const void* hit = std::memchr(base + pos, '*', text.size() - pos);
-    if (hit == nullptr) return kNone;
+  for (std::uint64_t pos = begin; pos < end;) {
+    const void* hit = std::memchr(base + pos, '*', end - pos);
+    if (hit == nullptr) return;
     const std::uint64_t q = static_cast<std::uint64_t>(static_cast<const char*>(hit) - base);
     // A UTF-8 byte-order mark may precede the first keyword.
-    if (q == 0 || base[q - 1] == '\n' || (q == 3 && text.substr(0, 3) == "\xEF\xBB\xBF")) return q;
+    if (q == 0 || base[q - 1] == '\n' || (q == 3 && text.substr(0, 3) == "\xEF\xBB\xBF")) out.push_back(q);
     pos = q + 1;
   }
-  return kNone;
+}
+
+// Every keyword line of a file, in order. The search reads the whole text, so a large file
+// is searched in pieces on all cores (it was a serial pass over the deck before any block
+// could be read).
+std::vector<std::uint64_t> keyword_lines(std::string_view text) {
+  constexpr std::uint64_t kPiece = std::uint64_t{1} << 20;
+  std::vector<std::uint64_t> out;
+  if (text.size() <= 2 * kPiece) {
+    keyword_lines_in(text, 0, text.size(), out);
+    return out;
+  }
+  std::vector<std::vector<std::uint64_t>> found((text.size() + kPiece - 1) / kPiece);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, found.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k)
+      keyword_lines_in(text, k * kPiece, std::min<std::uint64_t>(text.size(), (k + 1) * kPiece), found[k]);
+  });
+  for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
+  return out;
 }
 
 // 1-based line numbers of increasing offsets in one text, counted incrementally.
@@ -98,11 +119,12 @@ class Scanner {
   Status scan_file(std::uint32_t file, FormatState state) {
     chain_.push_back(file);
     LineCounter lines(files_, file);
-    std::uint64_t kw = next_keyword_line(files_[file].view(), 0);
-    while (kw != kNone) {
+    const std::vector<std::uint64_t> keywords = keyword_lines(files_[file].view());
+    for (std::size_t i = 0; i < keywords.size(); ++i) {
+      const std::uint64_t kw = keywords[i];
       std::string_view text = files_[file].view();
       const LineSpan ln = line_at(text, kw);
-      const std::uint64_t next = next_keyword_line(text, ln.next);
+      const std::uint64_t next = i + 1 < keywords.size() ? keywords[i + 1] : kNone;
       Block b;
       b.file = file;
       b.keyword = kw;
@@ -165,7 +187,6 @@ class Scanner {
           }
         }
       }
-      kw = next;
     }
     chain_.pop_back();
     return ok_status();
