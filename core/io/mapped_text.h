@@ -15,10 +15,21 @@
 #include <filesystem>
 #include <memory>
 #include <string_view>
+#include <vector>
 
 #include "core/base/result.h"
 
 namespace mw::io {
+
+// A byte range [begin, end) of a text and its range_hash().
+struct HashedRange {
+  std::uint64_t begin = 0;
+  std::uint64_t end = 0;
+  std::uint64_t hash = 0;
+};
+
+// Hash of text[begin, end) (not cryptographic: it tells changed bytes from those read).
+std::uint64_t range_hash(std::string_view text, std::uint64_t begin, std::uint64_t end);
 
 class MappedText {
  public:
@@ -38,7 +49,11 @@ class MappedText {
   // mapping's pages back to the page cache (they stay cached and come back on the next
   // read, but no longer count as this process's resident memory). kChangedOnDisk when the
   // file changed while it was read. Thread-safe against readers of view(); call once.
-  Status seal();
+  //
+  // `hashed`: ranges of the text the reader already hashed with range_hash() while it had
+  // them in cache (the node and shell chunks, most of a deck), disjoint, in any order; seal()
+  // hashes the rest. verify() hashes the same partition again.
+  Status seal(std::vector<HashedRange> hashed = {});
   // kChangedOnDisk (naming the file and what differs) unless the file still holds the bytes
   // seal() hashed (a new mtime alone is no change). Reads the whole text (the page cache or
   // the disk). Thread-safe.
@@ -59,11 +74,13 @@ class MappedText {
   int slot_ = -1;             // in the SIGBUS registry
   std::int64_t mtime_ns_ = 0;
   std::uint64_t hash_ = 0;
+  std::vector<std::uint64_t> partition_;  // ends of the hashed ranges, in order
   bool sealed_ = false;
 };
 
-// 64-bit hash of `text` (not cryptographic: it tells a changed file from the one read).
-// TBB-parallel over fixed blocks, so the value does not depend on the thread count.
-std::uint64_t text_hash(std::string_view text);
+// 64-bit hash of `text` over the ranges ending at `ends` (ascending, the last one the
+// text's size; empty: 1 MiB pieces). TBB-parallel over the ranges, so the value does not
+// depend on the thread count; the same bytes and partition give the same value.
+std::uint64_t text_hash(std::string_view text, const std::vector<std::uint64_t>& ends = {});
 
 }  // namespace mw::io

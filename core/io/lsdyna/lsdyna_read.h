@@ -76,6 +76,11 @@ struct ReadContext {
     missing_nodes.count += count;
   }
 
+  // Per file: the ranges the block parsers hashed while the bytes were in cache (mapped
+  // files only); seal() hashes the rest.
+  std::vector<std::vector<HashedRange>> hashed;
+  bool hashes(std::uint32_t file) const { return file < hashed.size() && deck.source.files[file].mapping; }
+
   // Shells, in card order; part and mid-side node labels until finish() resolves them.
   std::vector<Label> shell_pid;
   std::vector<std::array<Label, 4>> shell_mid;  // empty until some shell has mid-side nodes

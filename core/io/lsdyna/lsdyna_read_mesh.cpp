@@ -41,6 +41,7 @@ std::vector<std::uint64_t> chunk_starts(std::string_view text, std::uint64_t beg
 // What a chunk found besides the entities it wrote in place.
 struct ChunkResult {
   std::size_t count = 0;  // entities written (plain node and shell blocks)
+  std::uint64_t hash = 0;  // range_hash of the chunk's bytes (mapped files)
   // Shells naming undefined nodes: the chunk's first (index within the chunk), its labels,
   // and how many.
   std::size_t missing_first = 0;
@@ -344,6 +345,14 @@ void append_shells(ReadContext& ctx, const Block& b, std::vector<ShellRows>& row
     ctx.note_missing(at[k] + rows[k].missing_first, rows[k].missing_labels, rows[k].missing_count);
 }
 
+// The chunks' hashes, for seal(): each chunk was hashed right after it was parsed, while
+// its bytes were in cache (a separate pass over a 108 MB deck took 8-12 ms).
+void note_hashes(ReadContext& ctx, const Block& b, const std::vector<std::uint64_t>& starts,
+                 const std::vector<ChunkResult>& results) {
+  std::vector<HashedRange>& out = ctx.hashed[b.file];
+  for (std::size_t k = 0; k < results.size(); ++k) out.push_back({starts[k], starts[k + 1], results[k].hash});
+}
+
 template <class Rows>
 Status first_error(ReadContext& ctx, std::vector<Rows>& rows) {
   for (Rows& r : rows) ctx.add_warnings(std::move(r.warnings));
@@ -356,6 +365,7 @@ Status first_error(ReadContext& ctx, std::vector<Rows>& rows) {
 
 Status read_node_block(ReadContext& ctx, const Block& b) {
   const std::string_view text = ctx.text(b.file);
+  const bool hash = ctx.hashes(b.file);
   const std::vector<std::uint64_t> starts = chunk_starts(text, b.body, b.end);
   const std::size_t nchunks = starts.size() - 1;
   // Count each chunk's lines, parse the cards straight into place, then close the gaps
@@ -385,8 +395,10 @@ Status read_node_block(ReadContext& ctx, const Block& b) {
     const NodeSink sink{nodes.label.data() + o, nodes.x.data() + o, nodes.y.data() + o, nodes.z.data() + o,
                         ctx.deck.source.node_cards.data() + o};
     parse_nodes(text, b, ctx.params, starts[k], starts[k + 1], sink, results[k]);
+    if (hash) results[k].hash = range_hash(text, starts[k], starts[k + 1]);
   });
   if (Status st = first_error(ctx, results); !st) return st;
+  if (hash) note_hashes(ctx, b, starts, results);
   const std::size_t end = close_gaps(at, results, [&](std::size_t from, std::size_t to, std::size_t n) {
                             move_down(nodes.x, from, to, n);
                             move_down(nodes.y, from, to, n);
@@ -406,6 +418,7 @@ Status read_node_block(ReadContext& ctx, const Block& b) {
 // *ELEMENT_SHELL without options: one card per element, counted then parsed in place.
 static Status read_plain_shells(ReadContext& ctx, const Block& b, const ShellOptions& o) {
   const std::string_view text = ctx.text(b.file);
+  const bool hash = ctx.hashes(b.file);
   const std::vector<std::uint64_t> starts = chunk_starts(text, b.body, b.end);
   const std::size_t nchunks = starts.size() - 1;
   Shells& sh = ctx.deck.model.shells;
@@ -442,8 +455,10 @@ static Status read_plain_shells(ReadContext& ctx, const Block& b, const ShellOpt
       if (row.has_mid) r.mid.emplace_back(static_cast<std::uint32_t>(i - at[k]), row.mid);
       r.count = ++i - at[k];
     }
+    if (hash) r.hash = range_hash(text, starts[k], starts[k + 1]);
   });
   if (Status st = first_error(ctx, results); !st) return st;
+  if (hash) note_hashes(ctx, b, starts, results);
   const std::vector<std::size_t> base =
       close_gaps(at, results, [&](std::size_t from, std::size_t to, std::size_t n) {
         move_down(sh.label, from, to, n);

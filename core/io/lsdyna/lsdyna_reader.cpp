@@ -385,6 +385,7 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
 
   ReadContext ctx(deck);
   ctx.parallel = options.parallel;
+  ctx.hashed.resize(deck.source.files.size());
   // Parameters first: a field may refer to a parameter defined further down or in an include.
   collect_parameters(deck.source.files, blocks, ctx.params, ctx.warnings);
 
@@ -419,9 +420,9 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   deck.warnings.insert(deck.warnings.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
   // Mapped files: hash what was read and check nothing changed meanwhile; their pages go
   // back to the page cache.
-  for (SourceFile& f : deck.source.files)
-    if (f.mapping)
-      if (Status st = f.mapping->seal(); !st) return st.take_error();
+  for (std::size_t k = 0; k < deck.source.files.size(); ++k)
+    if (deck.source.files[k].mapping)
+      if (Status st = deck.source.files[k].mapping->seal(std::move(ctx.hashed[k])); !st) return st.take_error();
   return deck;
 }
 

@@ -84,20 +84,27 @@ TEST_CASE("a mapped deck whose file was truncated gives an error, not a crash") 
 }
 
 TEST_CASE("a mapped deck whose bytes changed in place gives an error, even with the old mtime") {
-  const fs::path p = fresh_deck("changed.k");
-  auto d = io::read_deck(p, {}, map_all());
-  REQUIRE(d.ok());
-  const auto mtime = fs::last_write_time(p);
-  {
-    std::fstream f(p, std::ios::in | std::ios::out | std::ios::binary);
-    const std::uint64_t at = d->source.node_cards[5].offset() + 3;
-    f.seekp(static_cast<std::streamoff>(at));
-    f.put('9');
+  // One byte changed in a node card, in a shell card (both in ranges the block parsers
+  // hashed as they read them) and in the title (hashed by seal()).
+  for (int where = 0; where < 3; ++where) {
+    CAPTURE(where);
+    const fs::path p = fresh_deck("changed.k");
+    auto d = io::read_deck(p, {}, map_all());
+    REQUIRE(d.ok());
+    const auto mtime = fs::last_write_time(p);
+    {
+      std::fstream f(p, std::ios::in | std::ios::out | std::ios::binary);
+      const std::uint64_t at = where == 0   ? d->source.node_cards[5].offset() + 3
+                               : where == 1 ? d->source.shell_cards[d->source.shell_cards.size() - 2].offset() + 2
+                                            : slurp(p).find("*TITLE") + 8;
+      f.seekp(static_cast<std::streamoff>(at));
+      f.put('9');
+    }
+    fs::last_write_time(p, mtime);
+    auto w = io::write_deck(*d, p.parent_path() / "changed_out.k");
+    REQUIRE_FALSE(w.ok());
+    CHECK(w.error().code == ErrorCode::kChangedOnDisk);
   }
-  fs::last_write_time(p, mtime);
-  auto w = io::write_deck(*d, p.parent_path() / "changed_out.k");
-  REQUIRE_FALSE(w.ok());
-  CHECK(w.error().code == ErrorCode::kChangedOnDisk);
 }
 
 TEST_CASE("a mapped deck whose file was replaced by another still writes what was read") {
