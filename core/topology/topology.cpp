@@ -118,13 +118,32 @@ void build_node_shells(const Shells& shells, std::size_t node_count, Csr& out,
     }
   });
   // Inclusive sums in (node, part) order: count[v] = end of the part's stretch of row v,
-  // which the backward fill lowers to the stretch's start.
-  Index sum = 0;
-  for (std::size_t a = 0; a < node_count; ++a)
-    for (std::size_t p = 0; p < parts; ++p) {
-      Index& c = counts_of(p)[a];
-      c = sum += c;
+  // which the backward fill lowers to the stretch's start. In node blocks: each block's
+  // total, the blocks' offsets, then each block's sums (a serial pass was 2-4 ms at 1e6).
+  const std::size_t blocks = (node_count + kNodeGrain - 1) / kNodeGrain;
+  std::vector<Index> block_sum(blocks + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      Index t = 0;
+      for (std::size_t p = 0; p < parts; ++p) {
+        const Index* c = counts_of(p);
+        for (std::size_t a = b * kNodeGrain, a1 = std::min(node_count, a + kNodeGrain); a < a1; ++a) t += c[a];
+      }
+      block_sum[b + 1] = t;
     }
+  });
+  for (std::size_t b = 0; b < blocks; ++b) block_sum[b + 1] += block_sum[b];
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      Index sum = block_sum[b];
+      for (std::size_t a = b * kNodeGrain, a1 = std::min(node_count, a + kNodeGrain); a < a1; ++a)
+        for (std::size_t p = 0; p < parts; ++p) {
+          Index& c = counts_of(p)[a];
+          c = sum += c;
+        }
+    }
+  });
+  const Index sum = block_sum[blocks];
   out.begin[node_count] = sum;
   resize_fresh(out.items, sum);
   resize_fresh(info, sum);
