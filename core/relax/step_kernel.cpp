@@ -52,50 +52,51 @@ struct Force {
   float min_len;  // shortest spring
 };
 
-// Rest lengths of one node's springs (docs/relaxation.md, "Rest lengths"). kAverage: the paper's
-// l0 at every spring (diagonals sqrt2 l0). kDirectional: an edge's rest length is the mean current
-// length of its parallel edges, the opposite sides of the quads along it; a quad diagonal's is the
-// diagonal of the rectangle with the quad's mean side lengths, sqrt(a^2 + b^2). Springs with
-// no quad (triangle edges) keep the paper's l0. Shared by both twins (plain scalar code), so
-// both round alike. `rest` gets cnt entries and zeros up to the next whole group.
-void rest_lengths(const Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, float l0, RestLength model,
+// True where every spring rests at the paper's l0 (diagonals sqrt2 l0): kAverage, and nodes of
+// uniform regions (paper_weight 1, most nodes of a generated part), whose directional lengths
+// the blend would replace anyway. The force loops then form l0 per lane and skip rest_lengths().
+bool paper_rest_only(RestLength model, float paper_weight) {
+  return model == RestLength::kAverage || paper_weight >= 1.0f;
+}
+
+// kDirectional's rest lengths of one node's springs (docs/relaxation.md, "Rest lengths"): an
+// edge's rest length is the mean current length of its parallel edges, the opposite sides of
+// the quads along it; a quad diagonal's is the diagonal of the rectangle with the quad's mean
+// side lengths, sqrt(a^2 + b^2). Springs with no quad (triangle edges) keep the paper's l0.
+// Shared by both twins (plain scalar code), so both round alike. `rest` gets cnt entries and
+// zeros up to the next whole group.
+void rest_lengths(const Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, float l0,
                   const float* anchor, float anchor_weight, float paper_weight, float* rest) {
-  // A node of a uniform region (paper_weight 1, most nodes of a generated part) needs no
-  // directional lengths: the blend would replace them anyway.
-  if (model == RestLength::kAverage || paper_weight >= 1.0f) {
-    for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = (j < ne ? 1.0f : kSqrt2f) * l0;
-  } else {
-    float sum[kMaxRow];
-    std::uint8_t num[kMaxRow];
-    for (std::uint32_t j = 0; j < cnt; ++j) {
-      sum[j] = 0.0f;
-      num[j] = 0;
-    }
-    auto side = [&](std::uint8_t a, std::uint8_t b) {
-      const float dx = l.fx[a] - l.fx[b], dy = l.fy[a] - l.fy[b], dz = l.fz[a] - l.fz[b];
-      return std::sqrt((dx * dx + dy * dy) + dz * dz);
-    };
-    for (const Fan& f : fans) {
-      if (f.opp == kNoSlot) continue;  // a triangle (or an incomplete fan): no parallel sides
-      const float far_next = side(f.opp, f.next), far_prev = side(f.opp, f.prev);
-      // Edge node-next is parallel to prev-opp, edge node-prev to next-opp.
-      sum[f.next] += far_prev;
-      ++num[f.next];
-      sum[f.prev] += far_next;
-      ++num[f.prev];
-      if (f.opp >= ne) {
-        const float a = 0.5f * (l.len[f.next] + far_prev), b = 0.5f * (l.len[f.prev] + far_next);
-        sum[f.opp] += std::sqrt(a * a + b * b);
-        ++num[f.opp];
-      }
-    }
-    for (std::uint32_t j = 0; j < cnt; ++j)
-      rest[j] = num[j] > 0 ? sum[j] / static_cast<float>(num[j]) : (j < ne ? 1.0f : kSqrt2f) * l0;
-    if (anchor != nullptr)
-      for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + anchor_weight * (anchor[j] - rest[j]);
-    if (paper_weight > 0.0f)
-      for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + paper_weight * ((j < ne ? 1.0f : kSqrt2f) * l0 - rest[j]);
+  float sum[kMaxRow];
+  std::uint8_t num[kMaxRow];
+  for (std::uint32_t j = 0; j < cnt; ++j) {
+    sum[j] = 0.0f;
+    num[j] = 0;
   }
+  auto side = [&](std::uint8_t a, std::uint8_t b) {
+    const float dx = l.fx[a] - l.fx[b], dy = l.fy[a] - l.fy[b], dz = l.fz[a] - l.fz[b];
+    return std::sqrt((dx * dx + dy * dy) + dz * dz);
+  };
+  for (const Fan& f : fans) {
+    if (f.opp == kNoSlot) continue;  // a triangle (or an incomplete fan): no parallel sides
+    const float far_next = side(f.opp, f.next), far_prev = side(f.opp, f.prev);
+    // Edge node-next is parallel to prev-opp, edge node-prev to next-opp.
+    sum[f.next] += far_prev;
+    ++num[f.next];
+    sum[f.prev] += far_next;
+    ++num[f.prev];
+    if (f.opp >= ne) {
+      const float a = 0.5f * (l.len[f.next] + far_prev), b = 0.5f * (l.len[f.prev] + far_next);
+      sum[f.opp] += std::sqrt(a * a + b * b);
+      ++num[f.opp];
+    }
+  }
+  for (std::uint32_t j = 0; j < cnt; ++j)
+    rest[j] = num[j] > 0 ? sum[j] / static_cast<float>(num[j]) : (j < ne ? 1.0f : kSqrt2f) * l0;
+  if (anchor != nullptr)
+    for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + anchor_weight * (anchor[j] - rest[j]);
+  if (paper_weight > 0.0f)
+    for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + paper_weight * ((j < ne ? 1.0f : kSqrt2f) * l0 - rest[j]);
   for (std::uint32_t j = cnt; j % kLanes != 0; ++j) rest[j] = 0.0f;
 }
 
@@ -118,12 +119,14 @@ Force spring_force_scalar(Local& l, std::span<const Fan> fans, std::uint32_t cnt
   // Rest length at n (paper, 4.2): the average adjacent spring length, diagonals scaled to
   // edge length by 1/sqrt2.
   const float l0 = ((sum[0] + sum[2]) + (sum[1] + sum[3])) / static_cast<float>(cnt);
-  rest_lengths(l, fans, cnt, ne, l0, model, anchor, anchor_weight, paper_weight, l.rest);
+  const bool uniform = paper_rest_only(model, paper_weight);
+  if (!uniform) rest_lengths(l, fans, cnt, ne, l0, anchor, anchor_weight, paper_weight, l.rest);
   float fx[kLanes] = {0, 0, 0, 0}, fy[kLanes] = {0, 0, 0, 0}, fz[kLanes] = {0, 0, 0, 0};
   for (std::uint32_t g = 0; g < groups; ++g)
     for (std::uint32_t lane = 0; lane < kLanes; ++lane) {
       const std::uint32_t j = g * kLanes + lane;
-      const float coef = l.len[j] > 0 ? 1.0f - l.rest[j] / l.len[j] : 0.0f;  // coincident nodes pull nowhere
+      const float rest = uniform ? (j < ne ? 1.0f : kSqrt2f) * l0 : l.rest[j];
+      const float coef = l.len[j] > 0 ? 1.0f - rest / l.len[j] : 0.0f;  // coincident nodes pull nowhere
       fx[lane] += l.fx[j] * coef;
       fy[lane] += l.fy[j] * coef;
       fz[lane] += l.fz[j] * coef;
@@ -143,14 +146,32 @@ float hmin(__m128 a) {
 }
 __m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
 
+// Per-lane constants of the group at slot j as one unaligned load instead of lane compares and
+// selects: read from kMaxRow - ne + j, the scales are 1 for edges (slots below ne) and 1/sqrt2
+// or sqrt2 for diagonals; read from kMaxRow - cnt + j, `valid` is all ones for slots below cnt.
+struct LaneTables {
+  alignas(16) float inv_scale[2 * kMaxRow + kLanes];  // 1, then 1/sqrt2 (l0's weights)
+  alignas(16) float rest_scale[2 * kMaxRow + kLanes];  // 1, then sqrt2 (the paper's rest lengths)
+  alignas(16) std::uint32_t valid[2 * kMaxRow + kLanes];
+  constexpr LaneTables() : inv_scale(), rest_scale(), valid() {
+    for (std::uint32_t t = 0; t < 2 * kMaxRow + kLanes; ++t) {
+      inv_scale[t] = t < kMaxRow ? 1.0f : kInvSqrt2f;
+      rest_scale[t] = t < kMaxRow ? 1.0f : kSqrt2f;
+      valid[t] = t < kMaxRow ? ~0u : 0u;
+    }
+  }
+};
+constexpr LaneTables kLaneTables;
+
 // The same arithmetic, four springs per operation (the padding lanes have zero offsets, so
 // zero lengths and no force).
 Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
                         const float* anchor, float anchor_weight, float paper_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
-  const __m128i lane_index = _mm_set_epi32(3, 2, 1, 0);
-  const __m128i vne = _mm_set1_epi32(static_cast<int>(ne)), vcnt = _mm_set1_epi32(static_cast<int>(cnt));
-  const __m128 one = _mm_set1_ps(1.0f), inv_sqrt2 = _mm_set1_ps(kInvSqrt2f);
+  const float* edge_weight = kLaneTables.inv_scale + (kMaxRow - ne);
+  const float* rest_scale = kLaneTables.rest_scale + (kMaxRow - ne);
+  const auto* valid_mask = reinterpret_cast<const float*>(kLaneTables.valid + (kMaxRow - cnt));
+  const __m128 one = _mm_set1_ps(1.0f);
   const __m128 inf = _mm_set1_ps(INFINITY);
   __m128 sum = _mm_setzero_ps(), vmin = inf;
   for (std::uint32_t g = 0; g < groups; ++g) {
@@ -158,20 +179,19 @@ Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, 
     const __m128 x = _mm_load_ps(l.fx + j), y = _mm_load_ps(l.fy + j), z = _mm_load_ps(l.fz + j);
     const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
     _mm_store_ps(l.len + j, len);
-    const __m128i idx = _mm_add_epi32(lane_index, _mm_set1_epi32(static_cast<int>(j)));
-    const __m128 is_edge = _mm_castsi128_ps(_mm_cmplt_epi32(idx, vne));
-    const __m128 valid = _mm_castsi128_ps(_mm_cmplt_epi32(idx, vcnt));
-    sum = _mm_add_ps(sum, _mm_mul_ps(len, select(is_edge, one, inv_sqrt2)));
-    vmin = _mm_min_ps(vmin, select(valid, len, inf));
+    sum = _mm_add_ps(sum, _mm_mul_ps(len, _mm_loadu_ps(edge_weight + j)));
+    vmin = _mm_min_ps(vmin, select(_mm_loadu_ps(valid_mask + j), len, inf));
   }
   const float l0 = hsum(sum) / static_cast<float>(cnt);
-  rest_lengths(l, fans, cnt, ne, l0, model, anchor, anchor_weight, paper_weight, l.rest);
-  const __m128 zero = _mm_setzero_ps();
+  const bool uniform = paper_rest_only(model, paper_weight);
+  if (!uniform) rest_lengths(l, fans, cnt, ne, l0, anchor, anchor_weight, paper_weight, l.rest);
+  const __m128 zero = _mm_setzero_ps(), vl0 = _mm_set1_ps(l0);
   __m128 fx = zero, fy = zero, fz = zero;
   for (std::uint32_t g = 0; g < groups; ++g) {
     const std::uint32_t j = g * kLanes;
     const __m128 len = _mm_load_ps(l.len + j);
-    const __m128 coef = _mm_and_ps(_mm_cmpgt_ps(len, zero), _mm_sub_ps(one, _mm_div_ps(_mm_load_ps(l.rest + j), len)));
+    const __m128 rest = uniform ? _mm_mul_ps(_mm_loadu_ps(rest_scale + j), vl0) : _mm_load_ps(l.rest + j);
+    const __m128 coef = _mm_and_ps(_mm_cmpgt_ps(len, zero), _mm_sub_ps(one, _mm_div_ps(rest, len)));
     fx = _mm_add_ps(fx, _mm_mul_ps(_mm_load_ps(l.fx + j), coef));
     fy = _mm_add_ps(fy, _mm_mul_ps(_mm_load_ps(l.fy + j), coef));
     fz = _mm_add_ps(fz, _mm_mul_ps(_mm_load_ps(l.fz + j), coef));
@@ -379,6 +399,7 @@ struct Acc {
   }
   void join(const Acc& o) {
     max_move2 = std::max(max_move2, o.max_move2);  // max and integer sums: order-independent
+
     prevented += o.prevented;
     updates += o.updates;
   }
