@@ -200,11 +200,12 @@ Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, 
 }
 #endif
 
-// One corner of a shell: edge vectors a, b from the corner about the reference normal r. Its
-// signed squared sine sign(A) A^2 / (|a|^2 |b|^2 |r|^2), A = (a x b) . r, needs no roots.
-double signed_sine2(const Vec3& a, const Vec3& b, const Vec3& r, double r2) {
+// One corner of a shell: edge vectors a, b (squared lengths a2, b2) from the corner about the
+// reference normal r. Its signed squared sine sign(A) A^2 / (|a|^2 |b|^2 |r|^2),
+// A = (a x b) . r, needs no roots.
+double signed_sine2(const Vec3& a, const Vec3& b, double a2, double b2, const Vec3& r, double r2) {
   const double area = dot(cross(a, b), r);
-  const double l2 = norm2(a) * norm2(b) * r2;
+  const double l2 = a2 * b2 * r2;
   if (!(l2 > 0)) return -1.0;  // a zero-length edge: as bad as it gets
   return (area >= 0 ? area * area : -area * area) / l2;
 }
@@ -232,10 +233,12 @@ FoldCheck check_fold(std::span<const Fan> fans, const Offsets& now, const Offset
   FoldCheck out;
   auto visit = [&](const Vec3& a_new, const Vec3& b_new, const Vec3& a_old, const Vec3& b_old, const Vec3& r,
                    double r2) {
-    const double s_new = signed_sine2(a_new, b_new, r, r2);
+    // The squared lengths serve the sine and the guard's shortest edge.
+    const double a2 = norm2(a_new), b2 = norm2(b_new);
+    const double s_new = signed_sine2(a_new, b_new, a2, b2, r, r2);
     out.min_sine2 = std::min(out.min_sine2, s_new);
-    out.min_edge2 = std::min({out.min_edge2, norm2(a_new), norm2(b_new)});
-    if (s_new < min_sine2 && s_new < signed_sine2(a_old, b_old, r, r2)) out.ok = false;
+    out.min_edge2 = std::min({out.min_edge2, a2, b2});
+    if (s_new < min_sine2 && s_new < signed_sine2(a_old, b_old, norm2(a_old), norm2(b_old), r, r2)) out.ok = false;
   };
   const Vec3 zero{};
   for (const Fan& f : fans) {
