@@ -267,6 +267,28 @@ struct NodeStep {
   double move2 = 0;
 };
 
+#if defined(__SSE2__)
+// Float offsets of the row's neighbours four at a time: two neighbours per double pair (the
+// same subtraction and rounding as the scalar loop, so the same bits), with the indices read
+// as scalars (the compiler's own vectorisation extracts them from a vector, which costs more).
+// Returns the first slot it did not fill.
+std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Buffers& b, const Vec3& pos, Local& l) {
+  const __m128d px = _mm_set1_pd(pos.x), py = _mm_set1_pd(pos.y), pz = _mm_set1_pd(pos.z);
+  const double *x = b.x.data(), *y = b.y.data(), *z = b.z.data();
+  auto pair = [](const double* a, std::uint32_t q0, std::uint32_t q1, __m128d p) {
+    return _mm_cvtpd_ps(_mm_sub_pd(_mm_loadh_pd(_mm_load_sd(a + q0), a + q1), p));
+  };
+  std::uint32_t j = 0;
+  for (; j + kLanes <= cnt; j += kLanes) {
+    const std::uint32_t q0 = row[j], q1 = row[j + 1], q2 = row[j + 2], q3 = row[j + 3];
+    _mm_store_ps(l.fx + j, _mm_movelh_ps(pair(x, q0, q1, px), pair(x, q2, q3, px)));
+    _mm_store_ps(l.fy + j, _mm_movelh_ps(pair(y, q0, q1, py), pair(y, q2, q3, py)));
+    _mm_store_ps(l.fz + j, _mm_movelh_ps(pair(z, q0, q1, pz), pair(z, q2, q3, pz)));
+  }
+  return j;
+}
+#endif
+
 template <bool kSimd>
 NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                      std::uint32_t k) {
@@ -275,13 +297,17 @@ NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers
   const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
   const std::uint32_t ne = sys.edge_count[k];
   Local l;  // deliberately uninitialised: the first cnt entries (and the padding) are written
-  for (std::uint32_t j = 0; j < cnt; ++j) {
+  std::uint32_t j = 0;
+#if defined(__SSE2__)
+  if constexpr (kSimd) j = gather_pairs(sys.nbr.data() + r0, cnt, b, pos, l);
+#endif
+  for (; j < cnt; ++j) {
     const std::uint32_t q = sys.nbr[r0 + j];
     l.fx[j] = static_cast<float>(b.x[q] - pos.x);
     l.fy[j] = static_cast<float>(b.y[q] - pos.y);
     l.fz[j] = static_cast<float>(b.z[q] - pos.z);
   }
-  for (std::uint32_t j = cnt; j % kLanes != 0; ++j) l.fx[j] = l.fy[j] = l.fz[j] = 0.0f;
+  for (j = cnt; j % kLanes != 0; ++j) l.fx[j] = l.fy[j] = l.fz[j] = 0.0f;
   const std::span<const Fan> fans(sys.fan.data() + sys.fan_begin[k], sys.fan_begin[k + 1] - sys.fan_begin[k]);
   const float* anchor = b.rest0.empty() ? nullptr : b.rest0.data() + r0;
   const auto aw = static_cast<float>(p.anchor);
