@@ -447,6 +447,20 @@ void for_each_index(std::size_t n, Fn&& fn) {
   }
 }
 
+// Largest step of node k's row neighbours (maxima: order-free, so four at a time, which
+// halves the loop's instructions on the usual eight-slot row).
+float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
+  const std::uint32_t* row = sys.nbr.data() + sys.row_begin[k];
+  const std::uint32_t cnt = sys.row_begin[k + 1] - sys.row_begin[k];
+  const float* step = b.node_step.data();
+  float m = 0;
+  std::uint32_t j = 0;
+  for (; j + 4 <= cnt; j += 4)
+    m = std::max(m, std::max(std::max(step[row[j]], step[row[j + 1]]), std::max(step[row[j + 2]], step[row[j + 3]])));
+  for (; j < cnt; ++j) m = std::max(m, step[row[j]]);
+  return m;
+}
+
 // Fold safety over a whole step (part 2): full checks where part 1 asked for one or where the
 // guard does not cover the neighbours' actual moves, then steps taken back until no check
 // fails (taking a step back changes its neighbours' shells, so they are checked again).
@@ -473,8 +487,7 @@ std::uint64_t verify_folds(const SpringSystem& sys, Buffers& b, const StepParams
       const std::uint32_t k = node_at(t);
       if (!is_moving(b, k)) continue;  // took no step
       Guard& g = b.guard[k];
-      float m_nb = 0;
-      for (std::uint32_t r = sys.row_begin[k]; r < sys.row_begin[k + 1]; ++r) m_nb = std::max(m_nb, b.node_step[sys.nbr[r]]);
+      const float m_nb = row_max_step(sys, b, k);
       const double lower = g.sine - (2.0 * b.step[k] + 4.0 * m_nb) / std::max(static_cast<double>(g.edge), 1e-300);
       if (p.use_guard && lower >= p.min_corner_sine) {
         g.sine = static_cast<float>(lower);
