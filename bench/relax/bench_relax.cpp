@@ -338,8 +338,8 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(st.node_updates), st.iterations,
                   100.0 * static_cast<double>(st.node_updates) / std::max(1.0, static_cast<double>(st.movable_nodes) * st.iterations),
                   static_cast<unsigned long long>(st.inversions_prevented));
-      std::printf("  polish moved %zu nodes, the guard pulled back %zu (%zu shells left failing that passed)\n", st.polished_nodes,
-                  st.guard_pulled_back, st.guard_failures_left);
+      std::printf("  polish moved %zu nodes, the guard pulled back %zu (%zu shells left failing that passed); polish %.3f s\n",
+                  st.polished_nodes, st.guard_pulled_back, st.guard_failures_left, st.polish_seconds);
       // New failures by criterion, and the nodes farthest from the original surface.
       quality::QualityEvaluator q;
       q.evaluate(relaxed, topo, crash);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -133,40 +134,62 @@ Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint3
   return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, p) : project_to_surface(os, host, p);
 }
 
-// Quality polish: Gauss-Seidel sweeps over the nodes of failing shells. Each node tries steps of
-// 1/5, 1/10 and 1/20 of its shortest edge in eight tangent directions (two along a feature
-// curve), each put back onto its surface or curve and inside the move cap, and takes the one
-// that most raises the smallest margin of its shells, provided none of its passing shells then
-// fails. Returns the model nodes moved.
+// Penalty of a shell for the polish: how far its margin lies below kTargetMargin, squared.
+// Shells that pass by less than the target count too, so a node next to a failing shell can
+// first give its marginal shells slack, and the failing shell's own nodes can then use it.
+constexpr double kTargetMargin = 0.03;
+double penalty(double margin) {
+  const double d = kTargetMargin - margin;
+  return d > 0 ? d * d : 0.0;
+}
+
+// Quality polish: Gauss-Seidel coordinate descent on the summed penalty of the shells around
+// the failing ones. The patch is every node that shares a shell with a node of a failing
+// shell (two rings of shells), provided all its shells have a node the relaxation moved
+// (`touched`), so the polish changes no shell the relaxation left alone. Each node of the patch
+// whose shells carry a penalty tries steps of 1/5 to 1/40 of its shortest edge in eight
+// tangent directions (two along a feature curve), each put back onto its surface or curve and
+// inside the move cap, and takes the one that most lowers its shells' penalty, provided none of
+// its passing shells then fails (folds count as failures). A node that moved queues the patch
+// nodes of its shells for the next sweep. Returns the model nodes moved.
 std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
                                   Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing,
-                                  bool project) {
-  constexpr int kSweeps = 8;
-  constexpr double kTargetMargin = 0.0;  // a node stops once its shells pass
-  constexpr double kSteps[] = {0.2, 0.1, 0.05};
-  // The nodes of failing shells. (Adding the ring of shells around them, so that a row can give
-  // way to a short edge, fixed 3 more of 82 new failures at 1e5 and moved twice the nodes.)
-  std::vector<std::uint32_t> nodes;
+                                  std::span<const std::uint8_t> touched, bool project) {
+  constexpr int kSweeps = 30;
+  constexpr double kSteps[] = {0.2, 0.1, 0.05, 0.025};
+  auto may_move = [&](std::uint32_t i) {
+    if (sys.active_of[i] == kNoIndex) return false;
+    for (std::uint32_t s : topo.node_shells.row(i))
+      if (!touched[s]) return false;
+    return true;
+  };
+  std::vector<std::uint8_t> in_patch(sys.size(), 0), queued(sys.size(), 0), moved(sys.size(), 0);
+  std::vector<std::uint32_t> list, next;
   for (std::uint32_t s : failing)
     for (std::uint32_t i : model.shells.nodes[s])
-      if (sys.active_of[i] != kNoIndex) nodes.push_back(sys.active_of[i]);
-  std::sort(nodes.begin(), nodes.end());
-  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-  std::vector<std::uint8_t> moved(sys.size(), 0);
+      for (std::uint32_t s2 : topo.node_shells.row(i))
+        for (std::uint32_t j : model.shells.nodes[s2]) {
+          if (!may_move(j) || in_patch[sys.active_of[j]]) continue;
+          in_patch[sys.active_of[j]] = 1;
+          list.push_back(sys.active_of[j]);
+        }
+  std::sort(list.begin(), list.end());
+  for (std::uint32_t k : list) queued[k] = 1;
   std::vector<ShellScore> now;
   std::vector<std::uint32_t> out;
-  for (int sweep = 0; sweep < kSweeps; ++sweep) {
-    bool any = false;
-    for (std::uint32_t k : nodes) {
+  for (int sweep = 0; sweep < kSweeps && !list.empty(); ++sweep) {
+    next.clear();
+    for (std::uint32_t k : list) {
+      queued[k] = 0;
       const std::uint32_t i = sys.node[k];
       const auto shells = topo.node_shells.row(i);
       now.clear();
-      double worst = INFINITY;
+      double energy = 0;
       for (std::uint32_t s : shells) {
         now.push_back(judge.score(s, b));
-        worst = std::min(worst, now.back().margin);
+        energy += penalty(now.back().margin);
       }
-      if (worst >= kTargetMargin) continue;  // its shells pass
+      if (energy == 0) continue;  // its shells pass with the target margin
       const Vec3 pos{b.x[i], b.y[i], b.z[i]};
       double shortest = INFINITY;
       for (std::uint32_t j : topo.node_edge_neighbours.row(i)) shortest = std::min(shortest, norm(Vec3{b.x[j], b.y[j], b.z[j]} - pos));
@@ -195,7 +218,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
       const double cap = b.cap.empty() ? INFINITY : b.cap[k];
       Vec3 best = pos;
       std::uint32_t best_host = host0;
-      double best_worst = worst;
+      double best_energy = energy;
       for (double step : kSteps)
         for (int a = 0; a < dir_count; ++a) {
           std::uint32_t host = host0;
@@ -204,31 +227,40 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
           b.x[i] = cand.x;
           b.y[i] = cand.y;
           b.z[i] = cand.z;
-          double w = INFINITY;
+          // Relative decrease: tiny gains would only keep the sweeps going. Penalties are not
+          // negative, so a candidate is dropped as soon as its partial sum reaches the bar.
+          const double bar = best_energy - 1e-6 * energy;
+          double e = 0;
           bool ok = true;
           for (std::size_t t = 0; t < shells.size() && ok; ++t) {
             const ShellScore sc = judge.score(shells[t], b);
-            ok = now[t].failed != 0 || sc.failed == 0;  // a passing shell keeps passing
-            w = std::min(w, sc.margin);
+            e += penalty(sc.margin);
+            ok = (now[t].failed != 0 || sc.failed == 0) && e < bar;  // a passing shell keeps passing
           }
-          if (ok && w > best_worst + 1e-9 && best_worst < kTargetMargin) {
+          if (ok) {
             best = cand;
             best_host = host;
-            best_worst = w;
+            best_energy = e;
           }
         }
       b.x[i] = pos.x;
       b.y[i] = pos.y;
       b.z[i] = pos.z;
-      if (best_worst > worst) {
-        place(b, cur, i, best);
-        b.host[k] = best_host;
-        if (!moved[k]) out.push_back(i);
-        moved[k] = 1;
-        any = true;
-      }
+      if (best_energy == energy) continue;
+      place(b, cur, i, best);
+      b.host[k] = best_host;
+      if (!moved[k]) out.push_back(i);
+      moved[k] = 1;
+      for (std::uint32_t s : shells)
+        for (std::uint32_t j : model.shells.nodes[s]) {
+          const std::uint32_t kj = sys.active_of[j];
+          if (kj == kNoIndex || !in_patch[kj] || queued[kj]) continue;
+          queued[kj] = 1;
+          next.push_back(kj);
+        }
     }
-    if (!any) break;
+    std::sort(next.begin(), next.end());
+    list.swap(next);
   }
   return out;
 }
@@ -260,11 +292,16 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     return judge.folded(s, b.x, b.y, b.z) && !judge.folded(s, model.nodes.x, model.nodes.y, model.nodes.z);
   };
   if (p.polish) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::uint8_t> touched_shell(base.size(), 0);
     std::vector<std::uint32_t> failing;
-    for (std::uint32_t s = 0; s < base.size(); ++s)
-      if (fails(s, q.failed()[s]) && touched(s)) failing.push_back(s);
-    const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing, p.project);
+    for (std::uint32_t s = 0; s < base.size(); ++s) {
+      touched_shell[s] = touched(s) ? 1 : 0;
+      if (fails(s, q.failed()[s]) && touched_shell[s]) failing.push_back(s);
+    }
+    const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, p.project);
     stats.polished_nodes = changed.size();
+    stats.polish_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!changed.empty()) q.update(cur, topo, changed);
   }
   if (!p.guard) return stats;

@@ -24,6 +24,7 @@ struct AcceptanceStats {
   std::size_t polished_nodes = 0;  // nodes the polish moved
   std::size_t pulled_back = 0;     // nodes the guard pulled back toward their input position
   std::size_t failures_left = 0;   // shells failing that passed in the input (0 unless the guard gave up)
+  double polish_seconds = 0;       // wall time of the polish (without the evaluations around it)
 };
 
 // Reads the input positions from `model` and the relaxed ones from b.x/y/z, and writes the

@@ -191,6 +191,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     stats.polished_nodes = a.polished_nodes;
     stats.guard_pulled_back = a.pulled_back;
     stats.guard_failures_left = a.failures_left;
+    stats.polish_seconds = a.polish_seconds;
   }
   for (std::size_t k = 0; k < sys.size(); ++k) {
     if (sys.kind[k] != NodeKind::kLine) continue;

@@ -149,6 +149,7 @@ struct RelaxStats {
   std::size_t polished_nodes = 0;          // nodes the quality polish moved (RelaxParams::polish)
   std::size_t guard_pulled_back = 0;       // nodes the acceptance guard pulled back (RelaxParams::guard)
   std::size_t guard_failures_left = 0;     // shells failing that passed in the input (0 unless the guard gave up)
+  double polish_seconds = 0.0;             // wall time of the quality polish
   std::uint32_t seed = kNoIndex;         // hierarchical: the seed used
   std::size_t movable_nodes = 0;         // nodes relaxed (movable, not locked, not corners)
   std::size_t surface_nodes = 0;         // of those, projected onto the surface
