@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -268,7 +269,10 @@ int main(int argc, char** argv) {
                 "ms/iter", "best", "iters", "s total", "failed", "new", "invert", "minang", "max dist", "to clean", "max drift", "to chord");
   }
   // One case: the clean model, its perturbed copy (the input every method relaxes) and a name.
-  auto run_case = [&](const std::string& name, const Model& clean_model, const Model& input) -> bool {
+  // `fine`: the same parts meshed finer without noise (generated cases under --diagnose), whose
+  // facets stand in for the exact surface: the distance to it tells a node off the part's
+  // surface from one on it but away from the coarse facets' chords.
+  auto run_case = [&](const std::string& name, const Model& clean_model, const Model& input, const Model* fine) -> bool {
     if (!o.json) std::printf("%s\n", name.c_str());
     const Topology topo = topology(input);
     const relax::Features feats = relax::detect_features(input, topo, {});
@@ -396,6 +400,44 @@ int main(int argc, char** argv) {
       std::vector<double> dc(n), rc(r);
       for (double& v : rc) v += 5.0;
       clean_facets->distances(p, rc, dc);
+      if (fine) {
+        auto fine_facets = relax::SurfaceDistance::build(*fine);
+        if (fine_facets) {
+          // Clean nodes lie on the exact surface: their distance is the reference's own error.
+          std::vector<relax::Vec3> pc(n);
+          for (std::size_t i = 0; i < n; ++i) pc[i] = {clean_model.nodes.x[i], clean_model.nodes.y[i], clean_model.nodes.z[i]};
+          std::vector<double> df(n), dfc(n), rf(n, 5.0);
+          fine_facets->distances(p, rc, df);
+          fine_facets->distances(pc, rf, dfc);
+          // Where the finer mesh has other geometry (rings around holes are sized by the
+          // element), its facets are no reference: nodes whose clean position is off them are left out.
+          constexpr double kReferenceTol = 0.005;
+          double worst = 0, worst_clean = 0;
+          std::size_t left_out = 0;
+          for (std::size_t i = 0; i < n; ++i) {
+            if (dfc[i] > kReferenceTol) {
+              ++left_out;
+              continue;
+            }
+            worst = std::max(worst, df[i]);
+            worst_clean = std::max(worst_clean, dfc[i]);
+          }
+          // How far the noisy input's own facets lie from the exact surface: their centres.
+          std::vector<relax::Vec3> centres;
+          for (std::size_t sh = 0; sh < input.shells.size(); ++sh) {
+            const auto& corners = input.shells.nodes[sh];
+            if (std::any_of(corners.begin(), corners.end(), [&](std::uint32_t i) { return dfc[i] > kReferenceTol; })) continue;
+            relax::Vec3 c{};
+            for (std::uint32_t i : corners) c += relax::Vec3{input.nodes.x[i], input.nodes.y[i], input.nodes.z[i]};
+            centres.push_back(c * 0.25);
+          }
+          std::vector<double> rcen(centres.size(), 5.0), dcen(centres.size());
+          fine_facets->distances(centres, rcen, dcen);
+          std::printf("  to the same parts meshed 4x finer (the exact surface within 1/16 of the sag): relaxed nodes max %.4f mm,"
+                      " noisy input's facet centres max %.4f mm (clean nodes %.4f; %zu nodes where the finer mesh differs left out)\n",
+                      worst, dcen.empty() ? 0.0 : *std::max_element(dcen.begin(), dcen.end()), worst_clean, left_out);
+        }
+      }
       std::vector<std::size_t> idx(n);
       for (std::size_t i = 0; i < n; ++i) idx[i] = i;
       std::partial_sort(idx.begin(), idx.begin() + std::min<std::size_t>(8, n), idx.end(),
@@ -477,8 +519,16 @@ int main(int argc, char** argv) {
       std::cerr << (clean ? noisy.error() : clean.error()).to_string() << "\n";
       return 1;
     }
+    // Four times finer, so a sixteenth of the facet sag (only where it stays small).
+    std::optional<generate::Generated> fine;
+    if (o.diagnose && size <= 100000) {
+      generate::Options g = parts(0, 0.0);
+      g.element_size = clean->element_size / 4;
+      g.copies = clean->copies;
+      if (Result<generate::Generated> f = generate::generate(g)) fine = std::move(*f);
+    }
     if (!run_case("generated assembly, " + std::to_string(size) + " elements (" + std::to_string(clean->element_size) + " mm)",
-                  clean->model, noisy->model))
+                  clean->model, noisy->model, fine ? &fine->model : nullptr))
       return 1;
   }
   for (const fs::path& deck : o.decks) {
@@ -488,7 +538,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     const Model perturbed = bench::perturb_deck(d->model, o.noise, 1);
-    if (!run_case(deck.filename().string() + " (perturbed)", d->model, perturbed)) return 1;
+    if (!run_case(deck.filename().string() + " (perturbed)", d->model, perturbed, nullptr)) return 1;
   }
   if (o.local) {
     const nlohmann::json l = local_edit(o);
