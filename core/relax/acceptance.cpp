@@ -4,6 +4,9 @@
 // criteria themselves, but only where a shell fails, which keeps them cheap.
 #include "core/relax/acceptance.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -164,7 +167,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
     return true;
   };
   std::vector<std::uint8_t> in_patch(sys.size(), 0), queued(sys.size(), 0), moved(sys.size(), 0);
-  std::vector<std::uint32_t> list, next;
+  std::vector<std::uint32_t> list;
   for (std::uint32_t s : failing)
     for (std::uint32_t i : model.shells.nodes[s])
       for (std::uint32_t s2 : topo.node_shells.row(i))
@@ -175,93 +178,137 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
         }
   std::sort(list.begin(), list.end());
   for (std::uint32_t k : list) queued[k] = 1;
-  std::vector<ShellScore> now;
-  std::vector<std::uint32_t> out;
-  for (int sweep = 0; sweep < kSweeps && !list.empty(); ++sweep) {
-    next.clear();
+  // Patch nodes that share a shell depend on each other, others never: the connected
+  // components are polished in parallel, each in index order, which gives the serial result.
+  std::vector<std::uint32_t> root(sys.size());
+  auto find = [&](std::uint32_t k) {
+    while (root[k] != k) k = root[k] = root[root[k]];
+    return k;
+  };
+  for (std::uint32_t k : list) root[k] = k;
+  for (std::uint32_t k : list)
+    for (std::uint32_t s : topo.node_shells.row(sys.node[k]))
+      for (std::uint32_t j : model.shells.nodes[s]) {
+        const std::uint32_t kj = sys.active_of[j];
+        if (kj == kNoIndex || !in_patch[kj]) continue;
+        const std::uint32_t a = find(k), c = find(kj);
+        if (a != c) root[std::max(a, c)] = std::min(a, c);  // the smallest member is the root
+      }
+  std::vector<std::uint32_t> comp_begin, comp_nodes(list.size());
+  {
+    // Counting sort by root; roots ascend with their smallest member, members stay sorted.
+    std::vector<std::uint32_t> slot(sys.size(), kNoIndex), count;
     for (std::uint32_t k : list) {
-      queued[k] = 0;
-      const std::uint32_t i = sys.node[k];
-      const auto shells = topo.node_shells.row(i);
-      now.clear();
-      double energy = 0;
-      for (std::uint32_t s : shells) {
-        now.push_back(judge.score(s, b));
-        energy += penalty(now.back().margin);
+      const std::uint32_t r = find(k);
+      if (slot[r] == kNoIndex) {
+        slot[r] = static_cast<std::uint32_t>(count.size());
+        count.push_back(0);
       }
-      if (energy == 0) continue;  // its shells pass with the target margin
-      const Vec3 pos{b.x[i], b.y[i], b.z[i]};
-      double shortest = INFINITY;
-      for (std::uint32_t j : topo.node_edge_neighbours.row(i)) shortest = std::min(shortest, norm(Vec3{b.x[j], b.y[j], b.z[j]} - pos));
-      if (!std::isfinite(shortest)) continue;
-      // Tangent directions: along the curve, or around the patch normal.
-      std::array<Vec3, 8> dirs{};
-      int dir_count = 0;
-      const std::uint32_t host0 = b.host[k];
-      if (sys.kind[k] == NodeKind::kLine) {
-        const float* t = os.curve[host0].tangent;
-        dirs[0] = normalized(Vec3{t[0], t[1], t[2]});
-        dirs[1] = dirs[0] * -1.0;
-        dir_count = 2;
-      } else {
-        const float* nf = os.frame[host0].n;
-        const Vec3 n = normalized(Vec3{nf[0], nf[1], nf[2]});
-        const Vec3 t1 = normalized(std::abs(n.x) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0}));
-        const Vec3 t2 = cross(n, t1);
-        for (int a = 0; a < 8; ++a) {
-          const double phi = a * std::numbers::pi / 4;
-          dirs[static_cast<std::size_t>(a)] = t1 * std::cos(phi) + t2 * std::sin(phi);
-        }
-        dir_count = 8;
-      }
-      const Vec3 origin = os.origin(i);
-      const double cap = b.cap.empty() ? INFINITY : b.cap[k];
-      Vec3 best = pos;
-      std::uint32_t best_host = host0;
-      double best_energy = energy;
-      for (double step : kSteps)
-        for (int a = 0; a < dir_count; ++a) {
-          std::uint32_t host = host0;
-          const Vec3 cand = project_node(sys, os, k, host, pos + dirs[static_cast<std::size_t>(a)] * (step * shortest), project);
-          if (norm2(cand - origin) > cap * cap) continue;
-          b.x[i] = cand.x;
-          b.y[i] = cand.y;
-          b.z[i] = cand.z;
-          // Relative decrease: tiny gains would only keep the sweeps going. Penalties are not
-          // negative, so a candidate is dropped as soon as its partial sum reaches the bar.
-          const double bar = best_energy - 1e-6 * energy;
-          double e = 0;
-          bool ok = true;
-          for (std::size_t t = 0; t < shells.size() && ok; ++t) {
-            const ShellScore sc = judge.score(shells[t], b);
-            e += penalty(sc.margin);
-            ok = (now[t].failed != 0 || sc.failed == 0) && e < bar;  // a passing shell keeps passing
-          }
-          if (ok) {
-            best = cand;
-            best_host = host;
-            best_energy = e;
-          }
-        }
-      b.x[i] = pos.x;
-      b.y[i] = pos.y;
-      b.z[i] = pos.z;
-      if (best_energy == energy) continue;
-      place(b, cur, i, best);
-      b.host[k] = best_host;
-      if (!moved[k]) out.push_back(i);
-      moved[k] = 1;
-      for (std::uint32_t s : shells)
-        for (std::uint32_t j : model.shells.nodes[s]) {
-          const std::uint32_t kj = sys.active_of[j];
-          if (kj == kNoIndex || !in_patch[kj] || queued[kj]) continue;
-          queued[kj] = 1;
-          next.push_back(kj);
-        }
+      ++count[slot[r]];
     }
-    std::sort(next.begin(), next.end());
-    list.swap(next);
+    comp_begin.assign(count.size() + 1, 0);
+    for (std::size_t c = 0; c < count.size(); ++c) comp_begin[c + 1] = comp_begin[c] + count[c];
+    std::vector<std::uint32_t> fill(comp_begin.begin(), comp_begin.end() - 1);
+    for (std::uint32_t k : list) comp_nodes[fill[slot[find(k)]]++] = k;
   }
+  const std::size_t comps = comp_begin.size() - 1;
+  std::vector<std::vector<std::uint32_t>> moved_in(comps);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, comps), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<ShellScore> now;
+    std::vector<std::uint32_t> work, next;
+    for (std::size_t c = range.begin(); c != range.end(); ++c) {
+      std::vector<std::uint32_t>& out = moved_in[c];
+      work.assign(comp_nodes.begin() + comp_begin[c], comp_nodes.begin() + comp_begin[c + 1]);
+      for (int sweep = 0; sweep < kSweeps && !work.empty(); ++sweep) {
+        next.clear();
+        for (std::uint32_t k : work) {
+          queued[k] = 0;
+          const std::uint32_t i = sys.node[k];
+          const auto shells = topo.node_shells.row(i);
+          now.clear();
+          double energy = 0;
+          for (std::uint32_t s : shells) {
+            now.push_back(judge.score(s, b));
+            energy += penalty(now.back().margin);
+          }
+          if (energy == 0) continue;  // its shells pass with the target margin
+          const Vec3 pos{b.x[i], b.y[i], b.z[i]};
+          double shortest = INFINITY;
+          for (std::uint32_t j : topo.node_edge_neighbours.row(i)) shortest = std::min(shortest, norm(Vec3{b.x[j], b.y[j], b.z[j]} - pos));
+          if (!std::isfinite(shortest)) continue;
+          // Tangent directions: along the curve, or around the patch normal.
+          std::array<Vec3, 8> dirs{};
+          int dir_count = 0;
+          const std::uint32_t host0 = b.host[k];
+          if (sys.kind[k] == NodeKind::kLine) {
+            const float* t = os.curve[host0].tangent;
+            dirs[0] = normalized(Vec3{t[0], t[1], t[2]});
+            dirs[1] = dirs[0] * -1.0;
+            dir_count = 2;
+          } else {
+            const float* nf = os.frame[host0].n;
+            const Vec3 n = normalized(Vec3{nf[0], nf[1], nf[2]});
+            const Vec3 t1 = normalized(std::abs(n.x) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0}));
+            const Vec3 t2 = cross(n, t1);
+            for (int a = 0; a < 8; ++a) {
+              const double phi = a * std::numbers::pi / 4;
+              dirs[static_cast<std::size_t>(a)] = t1 * std::cos(phi) + t2 * std::sin(phi);
+            }
+            dir_count = 8;
+          }
+          const Vec3 origin = os.origin(i);
+          const double cap = b.cap.empty() ? INFINITY : b.cap[k];
+          Vec3 best = pos;
+          std::uint32_t best_host = host0;
+          double best_energy = energy;
+          for (double step : kSteps)
+            for (int a = 0; a < dir_count; ++a) {
+              std::uint32_t host = host0;
+              const Vec3 cand = project_node(sys, os, k, host, pos + dirs[static_cast<std::size_t>(a)] * (step * shortest), project);
+              if (norm2(cand - origin) > cap * cap) continue;
+              b.x[i] = cand.x;
+              b.y[i] = cand.y;
+              b.z[i] = cand.z;
+              // Relative decrease: tiny gains would only keep the sweeps going. Penalties are not
+              // negative, so a candidate is dropped as soon as its partial sum reaches the bar.
+              const double bar = best_energy - 1e-6 * energy;
+              double e = 0;
+              bool ok = true;
+              for (std::size_t t = 0; t < shells.size() && ok; ++t) {
+                const ShellScore sc = judge.score(shells[t], b);
+                e += penalty(sc.margin);
+                ok = (now[t].failed != 0 || sc.failed == 0) && e < bar;  // a passing shell keeps passing
+              }
+              if (ok) {
+                best = cand;
+                best_host = host;
+                best_energy = e;
+              }
+            }
+          b.x[i] = pos.x;
+          b.y[i] = pos.y;
+          b.z[i] = pos.z;
+          if (best_energy == energy) continue;
+          place(b, cur, i, best);
+          b.host[k] = best_host;
+          if (!moved[k]) out.push_back(i);
+          moved[k] = 1;
+          for (std::uint32_t s : shells)
+            for (std::uint32_t j : model.shells.nodes[s]) {
+              const std::uint32_t kj = sys.active_of[j];
+              if (kj == kNoIndex || !in_patch[kj] || queued[kj]) continue;
+              queued[kj] = 1;
+              next.push_back(kj);
+            }
+        }
+        std::sort(next.begin(), next.end());
+        work.swap(next);
+      }
+    }
+  });
+  std::vector<std::uint32_t> out;
+  for (const auto& m : moved_in) out.insert(out.end(), m.begin(), m.end());
+  std::sort(out.begin(), out.end());
   return out;
 }
 

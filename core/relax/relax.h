@@ -120,9 +120,10 @@ struct RelaxParams {
   // their input positions (half the way per round, after four halvings all the way) until no
   // shell that passed fails.
   bool guard = true;
-  // Quality polish, before the guard: each node of a shell failing the `crash` preset is moved
-  // (on its surface or curve, within the move cap) to the nearby position that most raises the
-  // worst criterion margin of its shells, never making a passing one fail.
+  // Quality polish, before the guard: the nodes around shells failing the `crash` preset (two
+  // rings of shells) are moved one at a time (on their surface or curve, within the move cap) to
+  // nearby positions that lower a penalty of their shells' criteria margins below a small
+  // target, never making a passing shell fail (docs/relaxation.md).
   // Marginal elements (a Jacobian of 0.605 against 0.6) cannot be told from noise by springs.
   bool polish = true;
   // The criteria the polish and the guard judge by (and the hierarchical seed's worst element
