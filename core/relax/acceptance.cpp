@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 #include <vector>
 
@@ -154,14 +155,15 @@ double penalty(double margin) {
 // tangent directions (two along a feature curve), each put back onto its surface or curve and
 // inside the move cap, and takes the one that most lowers its shells' penalty, provided none of
 // its passing shells then fails (folds count as failures). A node that moved queues the patch
-// nodes of its shells for the next sweep. Returns the model nodes moved.
+// nodes of its shells for the next sweep. Nodes whose `frozen` byte is set (per active node;
+// empty: none) stay. Returns the model nodes moved, ascending.
 std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
                                   Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing,
-                                  std::span<const std::uint8_t> touched, bool project) {
+                                  std::span<const std::uint8_t> touched, std::span<const std::uint8_t> frozen, bool project) {
   constexpr int kSweeps = 30;
   constexpr double kSteps[] = {0.2, 0.1, 0.05, 0.025};
   auto may_move = [&](std::uint32_t i) {
-    if (sys.active_of[i] == kNoIndex) return false;
+    if (sys.active_of[i] == kNoIndex || (!frozen.empty() && frozen[sys.active_of[i]])) return false;
     for (std::uint32_t s : topo.node_shells.row(i))
       if (!touched[s]) return false;
     return true;
@@ -338,18 +340,23 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
   auto folded_now = [&](std::uint32_t s) {
     return judge.folded(s, b.x, b.y, b.z) && !judge.folded(s, model.nodes.x, model.nodes.y, model.nodes.z);
   };
+  auto seconds_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  std::vector<std::uint8_t> touched_shell;
+  std::vector<std::uint32_t> polished;
   if (p.polish) {
     const auto start = std::chrono::steady_clock::now();
-    std::vector<std::uint8_t> touched_shell(base.size(), 0);
+    touched_shell.assign(base.size(), 0);
     std::vector<std::uint32_t> failing;
     for (std::uint32_t s = 0; s < base.size(); ++s) {
       touched_shell[s] = touched(s) ? 1 : 0;
       if (fails(s, q.failed()[s]) && touched_shell[s]) failing.push_back(s);
     }
-    const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, p.project);
-    stats.polished_nodes = changed.size();
-    stats.polish_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (!changed.empty()) q.update(cur, topo, changed);
+    polished = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, {}, p.project);
+    stats.polished_nodes = polished.size();
+    stats.polish_seconds = seconds_since(start);
+    if (!polished.empty()) q.update(cur, topo, polished);
   }
   if (!p.guard) return stats;
   // Acceptance guard: shells that fail now and passed in the input, or that folded, have their
@@ -403,6 +410,28 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
   }
   stats.failures_left = bad.size();
+  // A pull can fail a shell that failed in the input as well, which the guard does not watch
+  // (at 1e5 on the benchmark: 1 shell that passed before the noise). The failing shells within
+  // two rings of the pulled nodes are polished once more, the pulled nodes held where the
+  // guard left them; the polish fails no passing shell, so the guard has nothing new to do.
+  if (p.polish && stats.pulled_back > 0) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::uint32_t> failing;
+    for (std::uint32_t k = 0; k < sys.size(); ++k) {
+      if (!pulled[k]) continue;
+      for (std::uint32_t s : topo.node_shells.row(sys.node[k]))
+        for (std::uint32_t j : model.shells.nodes[s])
+          for (std::uint32_t s2 : topo.node_shells.row(j))
+            if (touched_shell[s2] && fails(s2, q.failed()[s2])) failing.push_back(s2);
+    }
+    std::sort(failing.begin(), failing.end());
+    failing.erase(std::unique(failing.begin(), failing.end()), failing.end());
+    const std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p.project);
+    std::vector<std::uint32_t> fresh;
+    std::set_difference(again.begin(), again.end(), polished.begin(), polished.end(), std::back_inserter(fresh));
+    stats.polished_nodes += fresh.size();
+    stats.polish_seconds += seconds_since(start);
+  }
   return stats;
 }
 
