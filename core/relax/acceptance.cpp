@@ -4,9 +4,14 @@
 // criteria themselves, but only where a shell fails, which keeps them cheap.
 #include "core/relax/acceptance.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 #include <vector>
 
@@ -133,103 +138,179 @@ Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint3
   return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, p) : project_to_surface(os, host, p);
 }
 
-// Quality polish: Gauss-Seidel sweeps over the nodes of failing shells. Each node tries steps of
-// 1/5, 1/10 and 1/20 of its shortest edge in eight tangent directions (two along a feature
-// curve), each put back onto its surface or curve and inside the move cap, and takes the one
-// that most raises the smallest margin of its shells, provided none of its passing shells then
-// fails. Returns the model nodes moved.
+// Penalty of a shell for the polish: how far its margin lies below kTargetMargin, squared.
+// Shells that pass by less than the target count too, so a node next to a failing shell can
+// first give its marginal shells slack, and the failing shell's own nodes can then use it.
+constexpr double kTargetMargin = 0.03;
+double penalty(double margin) {
+  const double d = kTargetMargin - margin;
+  return d > 0 ? d * d : 0.0;
+}
+
+// Quality polish: Gauss-Seidel coordinate descent on the summed penalty of the shells around
+// the failing ones. The patch is every node that shares a shell with a node of a failing
+// shell (two rings of shells), provided all its shells have a node the relaxation moved
+// (`touched`), so the polish changes no shell the relaxation left alone. Each node of the patch
+// whose shells carry a penalty tries steps of 1/5 to 1/40 of its shortest edge in eight
+// tangent directions (two along a feature curve), each put back onto its surface or curve and
+// inside the move cap, and takes the one that most lowers its shells' penalty, provided none of
+// its passing shells then fails (folds count as failures). A node that moved queues the patch
+// nodes of its shells for the next sweep. Nodes whose `frozen` byte is set (per active node;
+// empty: none) stay. Returns the model nodes moved, ascending.
 std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
                                   Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing,
-                                  bool project) {
-  constexpr int kSweeps = 8;
-  constexpr double kTargetMargin = 0.0;  // a node stops once its shells pass
-  constexpr double kSteps[] = {0.2, 0.1, 0.05};
-  // The nodes of failing shells. (Adding the ring of shells around them, so that a row can give
-  // way to a short edge, fixed 3 more of 82 new failures at 1e5 and moved twice the nodes.)
-  std::vector<std::uint32_t> nodes;
+                                  std::span<const std::uint8_t> touched, std::span<const std::uint8_t> frozen, bool project) {
+  constexpr int kSweeps = 30;
+  constexpr double kSteps[] = {0.2, 0.1, 0.05, 0.025};
+  auto may_move = [&](std::uint32_t i) {
+    if (sys.active_of[i] == kNoIndex || (!frozen.empty() && frozen[sys.active_of[i]])) return false;
+    for (std::uint32_t s : topo.node_shells.row(i))
+      if (!touched[s]) return false;
+    return true;
+  };
+  std::vector<std::uint8_t> in_patch(sys.size(), 0), queued(sys.size(), 0), moved(sys.size(), 0);
+  std::vector<std::uint32_t> list;
   for (std::uint32_t s : failing)
     for (std::uint32_t i : model.shells.nodes[s])
-      if (sys.active_of[i] != kNoIndex) nodes.push_back(sys.active_of[i]);
-  std::sort(nodes.begin(), nodes.end());
-  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-  std::vector<std::uint8_t> moved(sys.size(), 0);
-  std::vector<ShellScore> now;
-  std::vector<std::uint32_t> out;
-  for (int sweep = 0; sweep < kSweeps; ++sweep) {
-    bool any = false;
-    for (std::uint32_t k : nodes) {
-      const std::uint32_t i = sys.node[k];
-      const auto shells = topo.node_shells.row(i);
-      now.clear();
-      double worst = INFINITY;
-      for (std::uint32_t s : shells) {
-        now.push_back(judge.score(s, b));
-        worst = std::min(worst, now.back().margin);
-      }
-      if (worst >= kTargetMargin) continue;  // its shells pass
-      const Vec3 pos{b.x[i], b.y[i], b.z[i]};
-      double shortest = INFINITY;
-      for (std::uint32_t j : topo.node_edge_neighbours.row(i)) shortest = std::min(shortest, norm(Vec3{b.x[j], b.y[j], b.z[j]} - pos));
-      if (!std::isfinite(shortest)) continue;
-      // Tangent directions: along the curve, or around the patch normal.
-      std::array<Vec3, 8> dirs{};
-      int dir_count = 0;
-      const std::uint32_t host0 = b.host[k];
-      if (sys.kind[k] == NodeKind::kLine) {
-        const float* t = os.curve[host0].tangent;
-        dirs[0] = normalized(Vec3{t[0], t[1], t[2]});
-        dirs[1] = dirs[0] * -1.0;
-        dir_count = 2;
-      } else {
-        const float* nf = os.frame[host0].n;
-        const Vec3 n = normalized(Vec3{nf[0], nf[1], nf[2]});
-        const Vec3 t1 = normalized(std::abs(n.x) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0}));
-        const Vec3 t2 = cross(n, t1);
-        for (int a = 0; a < 8; ++a) {
-          const double phi = a * std::numbers::pi / 4;
-          dirs[static_cast<std::size_t>(a)] = t1 * std::cos(phi) + t2 * std::sin(phi);
+      for (std::uint32_t s2 : topo.node_shells.row(i))
+        for (std::uint32_t j : model.shells.nodes[s2]) {
+          if (!may_move(j) || in_patch[sys.active_of[j]]) continue;
+          in_patch[sys.active_of[j]] = 1;
+          list.push_back(sys.active_of[j]);
         }
-        dir_count = 8;
+  std::sort(list.begin(), list.end());
+  for (std::uint32_t k : list) queued[k] = 1;
+  // Patch nodes that share a shell depend on each other, others never: the connected
+  // components are polished in parallel, each in index order, which gives the serial result.
+  std::vector<std::uint32_t> root(sys.size());
+  auto find = [&](std::uint32_t k) {
+    while (root[k] != k) k = root[k] = root[root[k]];
+    return k;
+  };
+  for (std::uint32_t k : list) root[k] = k;
+  for (std::uint32_t k : list)
+    for (std::uint32_t s : topo.node_shells.row(sys.node[k]))
+      for (std::uint32_t j : model.shells.nodes[s]) {
+        const std::uint32_t kj = sys.active_of[j];
+        if (kj == kNoIndex || !in_patch[kj]) continue;
+        const std::uint32_t a = find(k), c = find(kj);
+        if (a != c) root[std::max(a, c)] = std::min(a, c);  // the smallest member is the root
       }
-      const Vec3 origin = os.origin(i);
-      const double cap = b.cap.empty() ? INFINITY : b.cap[k];
-      Vec3 best = pos;
-      std::uint32_t best_host = host0;
-      double best_worst = worst;
-      for (double step : kSteps)
-        for (int a = 0; a < dir_count; ++a) {
-          std::uint32_t host = host0;
-          const Vec3 cand = project_node(sys, os, k, host, pos + dirs[static_cast<std::size_t>(a)] * (step * shortest), project);
-          if (norm2(cand - origin) > cap * cap) continue;
-          b.x[i] = cand.x;
-          b.y[i] = cand.y;
-          b.z[i] = cand.z;
-          double w = INFINITY;
-          bool ok = true;
-          for (std::size_t t = 0; t < shells.size() && ok; ++t) {
-            const ShellScore sc = judge.score(shells[t], b);
-            ok = now[t].failed != 0 || sc.failed == 0;  // a passing shell keeps passing
-            w = std::min(w, sc.margin);
+  std::vector<std::uint32_t> comp_begin, comp_nodes(list.size());
+  {
+    // Counting sort by root; roots ascend with their smallest member, members stay sorted.
+    std::vector<std::uint32_t> slot(sys.size(), kNoIndex), count;
+    for (std::uint32_t k : list) {
+      const std::uint32_t r = find(k);
+      if (slot[r] == kNoIndex) {
+        slot[r] = static_cast<std::uint32_t>(count.size());
+        count.push_back(0);
+      }
+      ++count[slot[r]];
+    }
+    comp_begin.assign(count.size() + 1, 0);
+    for (std::size_t c = 0; c < count.size(); ++c) comp_begin[c + 1] = comp_begin[c] + count[c];
+    std::vector<std::uint32_t> fill(comp_begin.begin(), comp_begin.end() - 1);
+    for (std::uint32_t k : list) comp_nodes[fill[slot[find(k)]]++] = k;
+  }
+  const std::size_t comps = comp_begin.size() - 1;
+  std::vector<std::vector<std::uint32_t>> moved_in(comps);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, comps), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<ShellScore> now;
+    std::vector<std::uint32_t> work, next;
+    for (std::size_t c = range.begin(); c != range.end(); ++c) {
+      std::vector<std::uint32_t>& out = moved_in[c];
+      work.assign(comp_nodes.begin() + comp_begin[c], comp_nodes.begin() + comp_begin[c + 1]);
+      for (int sweep = 0; sweep < kSweeps && !work.empty(); ++sweep) {
+        next.clear();
+        for (std::uint32_t k : work) {
+          queued[k] = 0;
+          const std::uint32_t i = sys.node[k];
+          const auto shells = topo.node_shells.row(i);
+          now.clear();
+          double energy = 0;
+          for (std::uint32_t s : shells) {
+            now.push_back(judge.score(s, b));
+            energy += penalty(now.back().margin);
           }
-          if (ok && w > best_worst + 1e-9 && best_worst < kTargetMargin) {
-            best = cand;
-            best_host = host;
-            best_worst = w;
+          if (energy == 0) continue;  // its shells pass with the target margin
+          const Vec3 pos{b.x[i], b.y[i], b.z[i]};
+          double shortest = INFINITY;
+          for (std::uint32_t j : topo.node_edge_neighbours.row(i)) shortest = std::min(shortest, norm(Vec3{b.x[j], b.y[j], b.z[j]} - pos));
+          if (!std::isfinite(shortest)) continue;
+          // Tangent directions: along the curve, or around the patch normal.
+          std::array<Vec3, 8> dirs{};
+          int dir_count = 0;
+          const std::uint32_t host0 = b.host[k];
+          if (sys.kind[k] == NodeKind::kLine) {
+            const float* t = os.curve[host0].tangent;
+            dirs[0] = normalized(Vec3{t[0], t[1], t[2]});
+            dirs[1] = dirs[0] * -1.0;
+            dir_count = 2;
+          } else {
+            const float* nf = os.frame[host0].n;
+            const Vec3 n = normalized(Vec3{nf[0], nf[1], nf[2]});
+            const Vec3 t1 = normalized(std::abs(n.x) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0}));
+            const Vec3 t2 = cross(n, t1);
+            for (int a = 0; a < 8; ++a) {
+              const double phi = a * std::numbers::pi / 4;
+              dirs[static_cast<std::size_t>(a)] = t1 * std::cos(phi) + t2 * std::sin(phi);
+            }
+            dir_count = 8;
           }
+          const Vec3 origin = os.origin(i);
+          const double cap = b.cap.empty() ? INFINITY : b.cap[k];
+          Vec3 best = pos;
+          std::uint32_t best_host = host0;
+          double best_energy = energy;
+          for (double step : kSteps)
+            for (int a = 0; a < dir_count; ++a) {
+              std::uint32_t host = host0;
+              const Vec3 cand = project_node(sys, os, k, host, pos + dirs[static_cast<std::size_t>(a)] * (step * shortest), project);
+              if (norm2(cand - origin) > cap * cap) continue;
+              b.x[i] = cand.x;
+              b.y[i] = cand.y;
+              b.z[i] = cand.z;
+              // Relative decrease: tiny gains would only keep the sweeps going. Penalties are not
+              // negative, so a candidate is dropped as soon as its partial sum reaches the bar.
+              const double bar = best_energy - 1e-6 * energy;
+              double e = 0;
+              bool ok = true;
+              for (std::size_t t = 0; t < shells.size() && ok; ++t) {
+                const ShellScore sc = judge.score(shells[t], b);
+                e += penalty(sc.margin);
+                ok = (now[t].failed != 0 || sc.failed == 0) && e < bar;  // a passing shell keeps passing
+              }
+              if (ok) {
+                best = cand;
+                best_host = host;
+                best_energy = e;
+              }
+            }
+          b.x[i] = pos.x;
+          b.y[i] = pos.y;
+          b.z[i] = pos.z;
+          if (best_energy == energy) continue;
+          place(b, cur, i, best);
+          b.host[k] = best_host;
+          if (!moved[k]) out.push_back(i);
+          moved[k] = 1;
+          for (std::uint32_t s : shells)
+            for (std::uint32_t j : model.shells.nodes[s]) {
+              const std::uint32_t kj = sys.active_of[j];
+              if (kj == kNoIndex || !in_patch[kj] || queued[kj]) continue;
+              queued[kj] = 1;
+              next.push_back(kj);
+            }
         }
-      b.x[i] = pos.x;
-      b.y[i] = pos.y;
-      b.z[i] = pos.z;
-      if (best_worst > worst) {
-        place(b, cur, i, best);
-        b.host[k] = best_host;
-        if (!moved[k]) out.push_back(i);
-        moved[k] = 1;
-        any = true;
+        std::sort(next.begin(), next.end());
+        work.swap(next);
       }
     }
-    if (!any) break;
-  }
+  });
+  std::vector<std::uint32_t> out;
+  for (const auto& m : moved_in) out.insert(out.end(), m.begin(), m.end());
+  std::sort(out.begin(), out.end());
   return out;
 }
 
@@ -259,13 +340,23 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
   auto folded_now = [&](std::uint32_t s) {
     return judge.folded(s, b.x, b.y, b.z) && !judge.folded(s, model.nodes.x, model.nodes.y, model.nodes.z);
   };
+  auto seconds_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  std::vector<std::uint8_t> touched_shell;
+  std::vector<std::uint32_t> polished;
   if (p.polish) {
+    const auto start = std::chrono::steady_clock::now();
+    touched_shell.assign(base.size(), 0);
     std::vector<std::uint32_t> failing;
-    for (std::uint32_t s = 0; s < base.size(); ++s)
-      if (fails(s, q.failed()[s]) && touched(s)) failing.push_back(s);
-    const std::vector<std::uint32_t> changed = polish(model, topo, sys, os, b, cur, judge, failing, p.project);
-    stats.polished_nodes = changed.size();
-    if (!changed.empty()) q.update(cur, topo, changed);
+    for (std::uint32_t s = 0; s < base.size(); ++s) {
+      touched_shell[s] = touched(s) ? 1 : 0;
+      if (fails(s, q.failed()[s]) && touched_shell[s]) failing.push_back(s);
+    }
+    polished = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, {}, p.project);
+    stats.polished_nodes = polished.size();
+    stats.polish_seconds = seconds_since(start);
+    if (!polished.empty()) q.update(cur, topo, polished);
   }
   if (!p.guard) return stats;
   // Acceptance guard: shells that fail now and passed in the input, or that folded, have their
@@ -319,6 +410,28 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
   }
   stats.failures_left = bad.size();
+  // A pull can fail a shell that failed in the input as well, which the guard does not watch
+  // (at 1e5 on the benchmark: 1 shell that passed before the noise). The failing shells within
+  // two rings of the pulled nodes are polished once more, the pulled nodes held where the
+  // guard left them; the polish fails no passing shell, so the guard has nothing new to do.
+  if (p.polish && stats.pulled_back > 0) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::uint32_t> failing;
+    for (std::uint32_t k = 0; k < sys.size(); ++k) {
+      if (!pulled[k]) continue;
+      for (std::uint32_t s : topo.node_shells.row(sys.node[k]))
+        for (std::uint32_t j : model.shells.nodes[s])
+          for (std::uint32_t s2 : topo.node_shells.row(j))
+            if (touched_shell[s2] && fails(s2, q.failed()[s2])) failing.push_back(s2);
+    }
+    std::sort(failing.begin(), failing.end());
+    failing.erase(std::unique(failing.begin(), failing.end()), failing.end());
+    const std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p.project);
+    std::vector<std::uint32_t> fresh;
+    std::set_difference(again.begin(), again.end(), polished.begin(), polished.end(), std::back_inserter(fresh));
+    stats.polished_nodes += fresh.size();
+    stats.polish_seconds += seconds_since(start);
+  }
   return stats;
 }
 
