@@ -279,7 +279,10 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
               for (std::size_t t = 0; t < shells.size() && ok; ++t) {
                 const ShellScore sc = judge.score(shells[t], b);
                 e += penalty(sc.margin);
-                ok = (now[t].failed != 0 || sc.failed == 0) && e < bar;  // a passing shell keeps passing
+                // A passing shell keeps passing; a failing one may not fold (a move that unfolds
+                // one shell must not fold another).
+                ok = (now[t].failed != 0 || sc.failed == 0) && !((sc.failed & kFoldBit) && !(now[t].failed & kFoldBit)) &&
+                     e < bar;
               }
               if (ok) {
                 best = cand;
@@ -413,7 +416,9 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
   // A pull can fail a shell that failed in the input as well, which the guard does not watch
   // (at 1e5 on the benchmark: 1 shell that passed before the noise). The failing shells within
   // two rings of the pulled nodes are polished once more, the pulled nodes held where the
-  // guard left them; the polish fails no passing shell, so the guard has nothing new to do.
+  // guard left them. The polish judges in double, the guard by the evaluator's stored floats:
+  // near a threshold they can disagree, so the evaluator checks the result, and should any
+  // shell then newly fail or fold, this second polish is undone as a whole.
   if (p.polish && stats.pulled_back > 0) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::uint32_t> failing;
@@ -426,7 +431,24 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     }
     std::sort(failing.begin(), failing.end());
     failing.erase(std::unique(failing.begin(), failing.end()), failing.end());
-    const std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p.project);
+    std::vector<Vec3> before(model.nodes.size());
+    for (std::uint32_t k = 0; k < sys.size(); ++k) before[sys.node[k]] = {b.x[sys.node[k]], b.y[sys.node[k]], b.z[sys.node[k]]};
+    std::vector<std::uint32_t> host_before(b.host.begin(), b.host.end());
+    std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p.project);
+    if (!again.empty()) {
+      q.update(cur, topo, again);
+      bool worse = false;
+      for (std::uint32_t i : again)
+        for (std::uint32_t s : topo.node_shells.row(i))
+          worse = worse || (fails(s, q.failed()[s]) && !fails(s, base[s])) || folded_now(s);
+      if (worse) {
+        for (std::uint32_t i : again) place(b, cur, i, before[i]);
+        std::copy(host_before.begin(), host_before.end(), b.host.begin());
+        q.update(cur, topo, again);
+        again.clear();
+        stats.second_polish_undone = true;
+      }
+    }
     std::vector<std::uint32_t> fresh;
     std::set_difference(again.begin(), again.end(), polished.begin(), polished.end(), std::back_inserter(fresh));
     stats.polished_nodes += fresh.size();

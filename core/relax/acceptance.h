@@ -24,14 +24,15 @@ struct AcceptanceStats {
   std::size_t polished_nodes = 0;  // nodes the polish moved
   std::size_t pulled_back = 0;     // nodes the guard pulled back toward their input position
   std::size_t failures_left = 0;   // shells failing that passed in the input (0 unless the guard gave up)
-  double polish_seconds = 0;       // wall time of the polish (without the evaluations around it)
+  double polish_seconds = 0;       // wall time of the polishes (with the scans that pick their shells)
+  bool second_polish_undone = false;  // the polish after the guard was taken back (the evaluator saw a new failure)
 };
 
 // Reads the input positions from `model` and the relaxed ones from b.x/y/z, and writes the
 // accepted positions back into both buffers (and the hosts). The polish works only on shells
 // with a node the relaxation moved (a local edit stays local). Cost: two evaluations of every
-// shell (TBB inside the evaluator, O(N) per call), then serial work on the few nodes
-// concerned; deterministic.
+// shell (TBB inside the evaluator, O(N) per call), then the polish on the few nodes
+// concerned (its separate patches in parallel); deterministic.
 AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
                        const AcceptanceParams& p);
 
