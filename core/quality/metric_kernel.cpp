@@ -5,9 +5,9 @@
 // quad_lanes(), the general kernel with selects for every special case, and triangles are packed
 // the same way for tria_lanes(). Both quad loops share the sub-expressions (edges, corner
 // normals, signed corner areas) and the compiler turns them into SIMD code. The definitions are
-// those of metrics_reference.cpp (the scalar twin); tests compare the two.
+// those of metrics_reference.cpp (the scalar twin); tests compare the two. For float results the
+// float lanes (metric_kernel_float.cpp) take the place of quad_fast_lanes().
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
@@ -21,38 +21,14 @@
 #include <tbb/parallel_for.h>
 
 #include "core/quality/fast_angles.h"
+#include "core/quality/metric_kernel_lanes.h"
 #include "core/quality/metrics.h"
 
 namespace mw::quality {
 namespace {
 
 using detail::kDegPerRad;
-
-// x86-64: an AVX2 + FMA clone of the lane loops beside the baseline one, chosen at load time (the
-// baseline SSE2 build cannot vectorise the quad loop's selects).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define MW_QUALITY_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define MW_QUALITY_CLONES
-#endif
-// The lane loops carry no dependences between lanes. (clang: no pragma; its vectorize(enable)
-// turns into an error where the loop cannot vectorise, as under the sanitizers.)
-#if defined(__GNUC__) && !defined(__clang__)
-#define MW_IVDEP _Pragma("GCC ivdep")
-#else
-#define MW_IVDEP
-#endif
-
-constexpr int kLanes = 64;
-constexpr int kM = kGeometricMetricCount;
-constexpr int idx(Metric m) { return static_cast<int>(m); }
-
-struct BlockInput {
-  alignas(64) double x[4][kLanes];
-  alignas(64) double y[4][kLanes];
-  alignas(64) double z[4][kLanes];
-  alignas(64) double inv_speed[kLanes];
-};
+using namespace kernel;
 
 // What the lane loops write, lane by lane (then copied or scattered to the caller's arrays).
 // Writing through pointers straight into the caller's arrays defeats GCC 12's vectoriser.
@@ -290,8 +266,6 @@ MW_QUALITY_CLONES void quad_lanes(const BlockInput& in, int n, BlockOutput& out)
 // recomputed by quad_lanes() in process_block(); the angle bits (1, 2, 4) are finished by
 // fix_angles() as for quad_lanes(). Divisions and square roots are as few as in quad_lanes(): on
 // the reference machine each costs as much as about ten other vector instructions.
-constexpr int kFixGeneral = 16;
-
 template <bool kGauss, bool kDiagonal>
 MW_QUALITY_CLONES void quad_fast_lanes(const BlockInput& in, BlockOutput& out) {
   constexpr double tol = kDegenerateRelTol;
@@ -441,240 +415,6 @@ void fix_angles(int count, const BlockInput& in, const MetricOptions& options, B
   }
 }
 
-// ---- Float lanes: the fast quad path in single precision, for float results ----------------
-//
-// Float storage keeps 24 bits, so the common quad can be computed in float arithmetic: twice the
-// lanes per vector instruction and cheaper square roots and divisions than in double. Accuracy
-// (docs/quality-metrics.md, "Stored precision"; tests/quality/test_metrics_twin.cpp measures it):
-// the edges are formed in double from the double coordinates (no cancellation of large
-// coordinates in float) and scaled by a power of two to lengths near 1 (exact), then rounded once
-// to float; every metric of such a lane is then within 2e-6 of the double value relatively, or
-// 2e-5 of the metric's scale (1 degree, 1) for angles and dimensionless values (kFloatRelTol and
-// kFloatAbsTol in tests/quality/quality_test_support.h). Lanes the float path cannot
-// take within that bound (degenerate or near-degenerate shapes, aspect ratio above 2^10, areas
-// below 2^-10 of the longest edge squared, reflex corners, strongly warped quads, sizes beyond
-// 2^+-40) go to the double kernel as before.
-
-struct BlockEdgesF {
-  alignas(64) float e[4][3][kLanes];  // edge k = p_{k+1} - p_k, component x/y/z, times 2^-scale
-  alignas(64) float unscale[kLanes];  // 2^scale: lengths times it are in the model's unit
-  alignas(64) float inv_speed[kLanes];
-  alignas(64) float in_range[kLanes];  // 1 where the scale is within 2^+-40, else 0
-};
-
-struct BlockOutputF {
-  alignas(64) float v[kM][kLanes];
-  alignas(64) float shape[kLanes];
-  alignas(64) float fix[kLanes];  // as BlockOutput::fix
-  alignas(64) float arg_min[kLanes];
-  alignas(64) float arg_max[kLanes];
-  alignas(64) float sin2_min[kLanes];  // squared sines of the corners of arg_min and arg_max
-  alignas(64) float sin2_max[kLanes];
-  alignas(64) float arg_skew[kLanes];
-};
-
-inline float min2f(float a, float b) { return a < b ? a : b; }
-inline float max2f(float a, float b) { return a > b ? a : b; }
-inline float clamp_halff(float v) { return v > 0.5f ? 0.5f : (v < -0.5f ? -0.5f : v); }
-
-// asin(x) for |x| <= 1/2 in float: x + x t P(t), t = x^2, P of degree 4 (Chebyshev interpolant
-// as in fit_asin_polynomial.py, rounded to float; worst relative error 8e-8 in float arithmetic).
-inline float asin_core_f(float x) {
-  const float t = x * x;
-  float p = 0.038085025f;
-  p = p * t + 0.026554542f;
-  p = p * t + 0.04500138f;
-  p = p * t + 0.07498855f;
-  p = p * t + 0.16666673f;
-  return x + x * t * p;
-}
-
-// Edges in double, a power-of-two scale that brings the sum of their absolute components into
-// [1, 2), and the scaled edges rounded once to float.
-MW_QUALITY_CLONES void scale_edges(const BlockInput& in, BlockEdgesF& out) {
-  MW_IVDEP
-  for (int i = 0; i < kLanes; ++i) {
-    const double e0x = in.x[1][i] - in.x[0][i], e0y = in.y[1][i] - in.y[0][i], e0z = in.z[1][i] - in.z[0][i];
-    const double e1x = in.x[2][i] - in.x[1][i], e1y = in.y[2][i] - in.y[1][i], e1z = in.z[2][i] - in.z[1][i];
-    const double e2x = in.x[3][i] - in.x[2][i], e2y = in.y[3][i] - in.y[2][i], e2z = in.z[3][i] - in.z[2][i];
-    const double e3x = in.x[0][i] - in.x[3][i], e3y = in.y[0][i] - in.y[3][i], e3z = in.z[0][i] - in.z[3][i];
-    const double a = ((std::fabs(e0x) + std::fabs(e0y)) + (std::fabs(e0z) + std::fabs(e1x))) +
-                     ((std::fabs(e1y) + std::fabs(e1z)) + (std::fabs(e2x) + std::fabs(e2y))) +
-                     ((std::fabs(e2z) + std::fabs(e3x)) + (std::fabs(e3y) + std::fabs(e3z)));
-    // a >= 0: its biased exponent; NaN and infinity give 2047, zero and subnormals <= 0.
-    const std::int64_t ex = static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(a) >> 52) - 1023;
-    const bool ok = (ex >= -40) & (ex <= 40);
-    const std::int64_t k = ok ? ex : 0;
-    // 2^-k; 0 for lanes out of range (the double kernel takes them), so every edge fits a float.
-    const double s = ok ? std::bit_cast<double>(static_cast<std::uint64_t>(1023 - k) << 52) : 0.0;
-    out.e[0][0][i] = static_cast<float>(e0x * s), out.e[0][1][i] = static_cast<float>(e0y * s);
-    out.e[0][2][i] = static_cast<float>(e0z * s), out.e[1][0][i] = static_cast<float>(e1x * s);
-    out.e[1][1][i] = static_cast<float>(e1y * s), out.e[1][2][i] = static_cast<float>(e1z * s);
-    out.e[2][0][i] = static_cast<float>(e2x * s), out.e[2][1][i] = static_cast<float>(e2y * s);
-    out.e[2][2][i] = static_cast<float>(e2z * s), out.e[3][0][i] = static_cast<float>(e3x * s);
-    out.e[3][1][i] = static_cast<float>(e3y * s), out.e[3][2][i] = static_cast<float>(e3z * s);
-    out.unscale[i] = std::bit_cast<float>(static_cast<std::uint32_t>(127 + k) << 23);  // 2^k
-    out.inv_speed[i] = static_cast<float>(min2(in.inv_speed[i], 1e38));  // within the float range
-    out.in_range[i] = ok ? 1.0f : 0.0f;
-  }
-}
-
-// quad_fast_lanes() in float on scaled edges, with the stricter shape conditions above.
-template <bool kGauss, bool kDiagonal>
-MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out) {
-  constexpr float kMinRatio = 1.0f / 1024.0f;  // lmin / lmax and area / lmax^2 at least this
-  MW_IVDEP
-  for (int i = 0; i < kLanes; ++i) {
-    const float e0x = in.e[0][0][i], e0y = in.e[0][1][i], e0z = in.e[0][2][i];
-    const float e1x = in.e[1][0][i], e1y = in.e[1][1][i], e1z = in.e[1][2][i];
-    const float e2x = in.e[2][0][i], e2y = in.e[2][1][i], e2z = in.e[2][2][i];
-    const float e3x = in.e[3][0][i], e3y = in.e[3][1][i], e3z = in.e[3][2][i];
-    const float l0 = std::sqrt(e0x * e0x + e0y * e0y + e0z * e0z);
-    const float l1 = std::sqrt(e1x * e1x + e1y * e1y + e1z * e1z);
-    const float l2 = std::sqrt(e2x * e2x + e2y * e2y + e2z * e2z);
-    const float l3 = std::sqrt(e3x * e3x + e3y * e3y + e3z * e3z);
-    const float lmin = min2f(min2f(l0, l1), min2f(l2, l3));
-    const float lmax = max2f(max2f(l0, l1), max2f(l2, l3));
-    const float p01 = l0 * l1, p23 = l2 * l3;
-    const float inv_p = 1.0f / (p01 * p23);
-    const float il0 = l1 * p23 * inv_p, il1 = l0 * p23 * inv_p, il2 = l3 * p01 * inv_p, il3 = l2 * p01 * inv_p;
-    const float c0x = e3y * e0z - e3z * e0y, c0y = e3z * e0x - e3x * e0z, c0z = e3x * e0y - e3y * e0x;
-    const float c1x = e0y * e1z - e0z * e1y, c1y = e0z * e1x - e0x * e1z, c1z = e0x * e1y - e0y * e1x;
-    const float c2x = e1y * e2z - e1z * e2y, c2y = e1z * e2x - e1x * e2z, c2z = e1x * e2y - e1y * e2x;
-    const float c3x = e2y * e3z - e2z * e3y, c3y = e2z * e3x - e2x * e3z, c3z = e2x * e3y - e2y * e3x;
-    const float nx = (c0x + c1x) + (c2x + c3x), ny = (c0y + c1y) + (c2y + c3y), nz = (c0z + c1z) + (c2z + c3z);
-    const float nlen = std::sqrt(nx * nx + ny * ny + nz * nz);
-    const float b0 = nx * c0x + ny * c0y + nz * c0z, b1 = nx * c1x + ny * c1y + nz * c1z;
-    const float b2 = nx * c2x + ny * c2y + nz * c2z, b3 = nx * c3x + ny * c3y + nz * c3z;
-    const float area = 0.25f * nlen;
-
-    const float x1x = e0x - e2x, x1y = e0y - e2y, x1z = e0z - e2z;
-    const float x2x = e1x - e3x, x2y = e1y - e3y, x2z = e1z - e3z;
-    const float q1 = x1x * x1x + x1y * x1y + x1z * x1z, q2 = x2x * x2x + x2y * x2y + x2z * x2z;
-    const float qq = std::sqrt(q1 * q2);
-    const float qmin = min2f(q1, q2);
-
-    float d0 = b0, d1 = b1, d2 = b2, d3 = b3;
-    if constexpr (kGauss) {
-      constexpr float g = 0.57735026918962576451f;
-      constexpr float wn = (1 + g) * (1 + g) / 4, ws = (1 - g * g) / 4, wf = (1 - g) * (1 - g) / 4;
-      d0 = wn * b0 + ws * (b1 + b3) + wf * b2;
-      d1 = wn * b1 + ws * (b2 + b0) + wf * b3;
-      d2 = wn * b2 + ws * (b3 + b1) + wf * b0;
-      d3 = wn * b3 + ws * (b0 + b2) + wf * b1;
-    }
-    const float dmin = min2f(min2f(d0, d1), min2f(d2, d3));
-    const float dmax = max2f(max2f(d0, d1), max2f(d2, d3));
-
-    const float g0 = c0x * c0x + c0y * c0y + c0z * c0z, g1 = c1x * c1x + c1y * c1y + c1z * c1z;
-    const float g2 = c2x * c2x + c2y * c2y + c2z * c2z, g3 = c3x * c3x + c3y * c3y + c3z * c3z;
-    const float dot02 = c1x * c3x + c1y * c3y + c1z * c3z, dot13 = c0x * c2x + c0y * c2y + c0z * c2z;
-    const float rr02 = g1 * g3, rr13 = g0 * g2;
-    const float s02x = c1y * c3z - c1z * c3y, s02y = c1z * c3x - c1x * c3z, s02z = c1x * c3y - c1y * c3x;
-    const float s13x = c0y * c2z - c0z * c2y, s13y = c0z * c2x - c0x * c2z, s13z = c0x * c2y - c0y * c2x;
-    const float ss02 = s02x * s02x + s02y * s02y + s02z * s02z, ss13 = s13x * s13x + s13y * s13y + s13z * s13z;
-    const bool use13 = ss13 * rr02 > ss02 * rr13;
-    const float wdot = use13 ? dot13 : dot02;
-    const float len_c1 = std::sqrt(g1), len_c3 = std::sqrt(g3);
-    const float wr = use13 ? std::sqrt(rr13) : len_c1 * len_c3;
-    const float s2 = use13 ? ss13 : ss02;
-    const float half_den = 2.0f * wr * (wr + wdot);
-
-    // Shape conditions (see above); with lmax in [1/8, 2] after scaling they also keep every
-    // product below in the float range.
-    const float lmax2 = lmax * lmax;
-    const float gmin = min2f(min2f(g0, g1), min2f(g2, g3));
-    const float bmin = min2f(min2f(b0, b1), min2f(b2, b3)), dot_min = min2f(dot02, dot13);
-    const bool sized = (in.in_range[i] > 0.0f) & (lmin > kMinRatio * lmax) & (area > kMinRatio * lmax2);
-    const bool shaped = (gmin > kMinRatio * kMinRatio * lmax2 * lmax2) & (bmin > 0.0f) & (dot_min >= 0.0f) &
-                        (wdot >= 0.5f * wr);
-    const bool fast = sized & shaped;
-
-    const float pab = nlen * qq, pcd = qmin * dmax;
-    const float inv_ab = 1.0f / pab, inv_cd = 1.0f / pcd;
-    const float inv_n = qq * inv_ab, inv_qq = nlen * inv_ab;
-    const float inv_qmin = dmax * inv_cd, inv_dmax = qmin * inv_cd;
-    const float inv2 = 1.0f / (wr * half_den);
-    const float inv_wr = half_den * inv2, inv_half = wr * inv2;
-
-    const float u = in.unscale[i];
-    out.v[idx(Metric::kArea)][i] = area * (u * u);
-    out.v[idx(Metric::kMinEdgeLength)][i] = lmin * u;
-    out.v[idx(Metric::kAspectRatio)][i] = lmax / lmin;
-    out.v[idx(Metric::kVerdictAspectRatio)][i] = 0.5f * lmax * ((l0 + l1) + (l2 + l3)) / (len_c1 + len_c3);
-
-    const float cos0 = -(e3x * e0x + e3y * e0y + e3z * e0z) * il3 * il0;
-    const float cos1 = -(e0x * e1x + e0y * e1y + e0z * e1z) * il0 * il1;
-    const float cos2 = -(e1x * e2x + e1y * e2y + e1z * e2z) * il1 * il2;
-    const float cos3 = -(e2x * e3x + e2y * e3y + e2z * e3z) * il2 * il3;
-    const float arg_min = max2f(max2f(cos0, cos1), max2f(cos2, cos3));
-    const float arg_max = min2f(min2f(cos0, cos1), min2f(cos2, cos3));
-    // The squared sines of those corners, |c_k|^2 / (l_{k-1} l_k)^2: beyond |cos| = 1/2 the angle
-    // is finished from the sine (fix_angles_float), which float rounding leaves accurate there.
-    const float r0 = il3 * il0, r1 = il0 * il1, r2 = il1 * il2, r3 = il2 * il3;
-    const float sq0 = g0 * r0 * r0, sq1 = g1 * r1 * r1, sq2 = g2 * r2 * r2, sq3 = g3 * r3 * r3;
-    const float hi01 = cos0 >= cos1 ? sq0 : sq1, hi23 = cos2 >= cos3 ? sq2 : sq3;
-    const float lo01 = cos0 <= cos1 ? sq0 : sq1, lo23 = cos2 <= cos3 ? sq2 : sq3;
-    const float sin2_min = max2f(cos0, cos1) >= max2f(cos2, cos3) ? hi01 : hi23;
-    const float sin2_max = min2f(cos0, cos1) <= min2f(cos2, cos3) ? lo01 : lo23;
-    constexpr float kHalfPiF = static_cast<float>(detail::kHalfPi), kDegF = static_cast<float>(kDegPerRad);
-    out.v[idx(Metric::kMinAngle)][i] = (kHalfPiF - asin_core_f(clamp_halff(arg_min))) * kDegF;
-    out.v[idx(Metric::kMaxAngle)][i] = (kHalfPiF - asin_core_f(clamp_halff(arg_max))) * kDegF;
-
-    const float warp_cos = wdot * inv_wr;
-    const float warp = 2.0f * asin_core_f(std::sqrt(s2 * inv_half)) * kDegF;
-    out.v[idx(Metric::kWarpage)][i] = warp;
-    out.v[idx(Metric::kVerdictWarpage)][i] = warp_cos * warp_cos * warp_cos;
-
-    const float skew_cos = min2f(1.0f, std::fabs(x1x * x2x + x1y * x2y + x1z * x2z) * inv_qq);
-    out.v[idx(Metric::kVerdictSkew)][i] = skew_cos;
-    out.v[idx(Metric::kSkew)][i] = asin_core_f(min2f(skew_cos, 0.5f)) * kDegF;
-    const float hx = e0x + e2x, hy = e0y + e2y, hz = e0z + e2z;
-    out.v[idx(Metric::kTaper)][i] = std::sqrt((hx * hx + hy * hy + hz * hz) * inv_qmin);
-
-    out.v[idx(Metric::kJacobian)][i] = dmin * inv_dmax;
-    const float sj = min2f(min2f(min2f(1.0f, b0 * il0 * il3 * inv_n), b1 * il1 * il0 * inv_n),
-                           min2f(b2 * il2 * il1 * inv_n, b3 * il3 * il2 * inv_n));
-    out.v[idx(Metric::kScaledJacobian)][i] = sj;
-
-    float inv_lden = min2f(min2f(il0, il1), min2f(il2, il3));  // 1 / lmax
-    if constexpr (kDiagonal) {
-      const float d02x = e0x + e1x, d02y = e0y + e1y, d02z = e0z + e1z;
-      const float d13x = e1x + e2x, d13y = e1y + e2y, d13z = e1z + e2z;
-      inv_lden = 1.0f / std::sqrt(max2f(d02x * d02x + d02y * d02y + d02z * d02z, d13x * d13x + d13y * d13y + d13z * d13z));
-    }
-    const float lchar = area * inv_lden * u;
-    out.v[idx(Metric::kCharacteristicLength)][i] = lchar;
-    out.v[idx(Metric::kTimeStep)][i] = lchar * in.inv_speed[i];
-
-    out.shape[i] = (use13 & (warp > 0.0f)) ? float{kShapeWarpDiagonal13} : 0.0f;
-    out.arg_min[i] = arg_min;
-    out.arg_max[i] = arg_max;
-    out.sin2_min[i] = sin2_min;
-    out.sin2_max[i] = sin2_max;
-    out.arg_skew[i] = skew_cos;
-    out.fix[i] = !fast ? float{kFixGeneral}
-                       : (std::fabs(arg_min) > 0.5f ? 1.0f : 0.0f) + (std::fabs(arg_max) > 0.5f ? 2.0f : 0.0f) +
-                             (skew_cos > 0.5f ? 4.0f : 0.0f);
-  }
-}
-
-// fix_angles() for the float lanes, in double (only bits 1, 2 and 4 occur): the extreme angles
-// from cosine and sine (the half-angle form of angle_from_cos_sin), the skew from its cosine.
-void fix_angles_float(int count, BlockOutputF& out) {
-  for (int i = 0; i < count; ++i) {
-    const int f = static_cast<int>(out.fix[i]);
-    if (f == 0 || f >= kFixGeneral) continue;
-    if (f & 1)
-      out.v[idx(Metric::kMinAngle)][i] =
-          static_cast<float>(detail::angle_from_cos_sin(out.arg_min[i], std::sqrt(double{out.sin2_min[i]})) * kDegPerRad);
-    if (f & 2)
-      out.v[idx(Metric::kMaxAngle)][i] =
-          static_cast<float>(detail::angle_from_cos_sin(out.arg_max[i], std::sqrt(double{out.sin2_max[i]})) * kDegPerRad);
-    if (f & 4) out.v[idx(Metric::kSkew)][i] = static_cast<float>(detail::fast_asin_positive(out.arg_skew[i]) * kDegPerRad);
-  }
-}
-
 // Triangle metrics of the first `n` lanes (corners 0..2).
 MW_QUALITY_CLONES void tria_lanes(const BlockInput& in, int n, BlockOutput& out) {
   constexpr double tol = kDegenerateRelTol;
@@ -797,11 +537,6 @@ inline void store_block(const double* from, int count, bool stream, double* to) 
   else std::copy(from, from + count, to);
 }
 
-// Computes shells shell_of(0 .. count-1) (count <= kLanes) and writes their entries. `first`:
-// the index of shell_of(0) when the shells are consecutive (block copies, non-temporal when
-// `stream`: the full pass), else -1 (scatter). Every quad lane takes quad_fast_lanes(); the lanes
-// it leaves (out.fix) and the triangles are packed into a second block for quad_lanes() and
-// tria_lanes().
 // Corner coordinates and inverse wave speeds of shells shell_of(0 .. count-1) into `in`; unused
 // lanes repeat the last shell so the lane loops always run kLanes wide.
 template <class ShellOf>
@@ -817,16 +552,6 @@ void gather(const Context& c, int count, ShellOf shell_of, BlockInput& in, bool*
     }
     in.inv_speed[i] = (parts != 0 && c.g.part[e] < parts) ? c.part_inv_speed[c.g.part[e]] : c.default_inv_speed;
     tri[i] = n[3] == n[2];
-  }
-}
-
-void run_float_quads(const Context& c, const BlockEdgesF& in, BlockOutputF& out) {
-  const bool gauss = c.options.jacobian_sampling == JacobianSampling::kGaussPoints;
-  const bool diag = c.options.time_step_length == TimeStepLength::kLongestDiagonal;
-  if (gauss) {
-    diag ? quad_float_lanes<true, true>(in, out) : quad_float_lanes<true, false>(in, out);
-  } else {
-    diag ? quad_float_lanes<false, true>(in, out) : quad_float_lanes<false, false>(in, out);
   }
 }
 
@@ -850,19 +575,16 @@ inline void store_block(const float* from, int count, bool stream, float* to) {
   std::copy(from, from + count, to);
 }
 
-// The block for float results: quads on the float lanes (quad_float_lanes), the lanes they leave
-// and the triangles in double as in process_block(), rounded once.
+// The block for float results: quads on the float lanes (metric_kernel_float.cpp), the lanes they
+// leave and the triangles in double as in process_block_double(), rounded once.
 template <class ShellOf>
 void process_block_float(const Context& c, const Output<float>& dst, int count, std::int64_t first, bool stream,
                          ShellOf shell_of) {
   BlockInput in;
   bool tri[kLanes];
   gather(c, count, shell_of, in, tri);
-  BlockEdgesF edges;
   BlockOutputF out;
-  scale_edges(in, edges);
-  run_float_quads(c, edges, out);
-  fix_angles_float(count, out);
+  float_quad_lanes(in, count, c.options, out);
   // The lanes for the double kernels, listed without a branch per lane (most blocks have none).
   int quad_lane[kLanes], tri_lane[kLanes];
   int nq = 0, nt = 0;
@@ -900,6 +622,11 @@ void process_block_float(const Context& c, const Output<float>& dst, int count, 
   }
 }
 
+// Computes shells shell_of(0 .. count-1) (count <= kLanes) and writes their entries. `first`:
+// the index of shell_of(0) when the shells are consecutive (block copies, non-temporal when
+// `stream`: the full pass), else -1 (scatter). Every quad lane takes quad_fast_lanes(); the lanes
+// it leaves (out.fix) and the triangles are packed into a second block for quad_lanes() and
+// tria_lanes().
 template <class T, class ShellOf>
 void process_block_double(const Context& c, const Output<T>& dst, int count, std::int64_t first, bool stream, ShellOf shell_of) {
   BlockInput in;

@@ -38,6 +38,7 @@ target_compile_definitions(test_quality_vtk PRIVATE
 # The batch kernel's lane loops must stay vectorised (GCC on x86-64; see check_vectorised.cmake).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_test(NAME quality_kernel_vectorises COMMAND ${CMAKE_COMMAND}
-    -DCXX=${CMAKE_CXX_COMPILER} -DSRC=${PROJECT_SOURCE_DIR}/core/quality/metric_kernel.cpp -DINC=${PROJECT_SOURCE_DIR}
+    -DCXX=${CMAKE_CXX_COMPILER} -DSRC=${PROJECT_SOURCE_DIR}/core/quality/metric_kernel.cpp,${PROJECT_SOURCE_DIR}/core/quality/metric_kernel_float.cpp
+    -DINC=${PROJECT_SOURCE_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.cmake)
 endif()
