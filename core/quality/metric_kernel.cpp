@@ -537,22 +537,45 @@ inline void store_block(const double* from, int count, bool stream, double* to) 
   else std::copy(from, from + count, to);
 }
 
+// Loads from[a] and from[b] into to[0], to[1]. The gather is bound by stores (one per cycle on
+// the reference machine): paired lanes halve them.
+inline void load_pair(const double* from, std::uint32_t a, std::uint32_t b, double* to) {
+#if defined(__SSE2__)
+  _mm_store_pd(to, _mm_loadh_pd(_mm_load_sd(from + a), from + b));
+#else
+  to[0] = from[a];
+  to[1] = from[b];
+#endif
+}
+
 // Corner coordinates and inverse wave speeds of shells shell_of(0 .. count-1) into `in`; unused
-// lanes repeat the last shell so the lane loops always run kLanes wide.
+// lanes repeat the last shell so the lane loops always run kLanes wide. Returns the triangles
+// among the `count` shells, bit i for shell_of(i).
 template <class ShellOf>
-void gather(const Context& c, int count, ShellOf shell_of, BlockInput& in, bool* tri) {
+std::uint64_t gather(const Context& c, int count, ShellOf shell_of, BlockInput& in) {
+  static_assert(kLanes % 2 == 0 && kLanes <= 64);
   const std::size_t parts = c.part_inv_speed.size();
-  for (int i = 0; i < kLanes; ++i) {
-    const std::uint32_t e = shell_of(i < count ? i : count - 1);
-    const auto& n = c.g.nodes[e];
+  const double* x = c.g.x.data();
+  const double* y = c.g.y.data();
+  const double* z = c.g.z.data();
+  std::uint64_t tri = 0;
+  for (int i = 0; i < kLanes; i += 2) {
+    const std::uint32_t ea = shell_of(i < count ? i : count - 1), eb = shell_of(i + 1 < count ? i + 1 : count - 1);
+    // Copies: the vector stores below may alias anything, so references would be read again.
+    const std::array<std::uint32_t, 4> na = c.g.nodes[ea], nb = c.g.nodes[eb];
     for (int k = 0; k < 4; ++k) {
-      in.x[k][i] = c.g.x[n[k]];
-      in.y[k][i] = c.g.y[n[k]];
-      in.z[k][i] = c.g.z[n[k]];
+      load_pair(x, na[k], nb[k], &in.x[k][i]);
+      load_pair(y, na[k], nb[k], &in.y[k][i]);
+      load_pair(z, na[k], nb[k], &in.z[k][i]);
     }
-    in.inv_speed[i] = (parts != 0 && c.g.part[e] < parts) ? c.part_inv_speed[c.g.part[e]] : c.default_inv_speed;
-    tri[i] = n[3] == n[2];
+    for (int j = 0; j < 2; ++j) {
+      const std::uint32_t e = j ? eb : ea;
+      in.inv_speed[i + j] = (parts != 0 && c.g.part[e] < parts) ? c.part_inv_speed[c.g.part[e]] : c.default_inv_speed;
+    }
+    tri |= static_cast<std::uint64_t>((na[3] == na[2]) && i < count) << i;
+    tri |= static_cast<std::uint64_t>((nb[3] == nb[2]) && i + 1 < count) << (i + 1);
   }
+  return tri;
 }
 
 inline void take_lanes(const BlockOutput& from, const int* lane, int n, BlockOutputF& to) {
@@ -575,26 +598,50 @@ inline void store_block(const float* from, int count, bool stream, float* to) {
   std::copy(from, from + count, to);
 }
 
+// Writes a block's results (kind V, the caller's arrays' kind) with one copy per run of
+// consecutive shells: the whole block when `first` >= 0 (the full pass, non-temporal when
+// `stream`), else the runs of the list (a sorted list's blocks hold a few, e.g. two rows of a
+// drag), so no metric is scattered value by value.
+template <class V, class ShellOf>
+void store_runs(const V (&v)[kM][kLanes], const V* shape, const Output<V>& dst, int count, std::int64_t first, bool stream,
+                ShellOf shell_of) {
+  int begin[kLanes + 1];
+  int runs = 0;
+  if (first >= 0) {
+    begin[runs++] = 0;
+  } else {
+    for (int i = 0; i < count; ++i)
+      if (i == 0 || shell_of(i) != shell_of(i - 1) + 1) begin[runs++] = i;
+  }
+  begin[runs] = count;
+  for (int r = 0; r < runs; ++r) {
+    const int s = begin[r], len = begin[r + 1] - s;
+    const std::size_t to = first >= 0 ? static_cast<std::size_t>(first) : shell_of(s);
+    for (int m = 0; m < kM; ++m) store_block(v[m] + s, len, stream && first >= 0, dst.values[m] + to);
+    for (int i = 0; i < len; ++i) dst.shape[to + i] = static_cast<std::uint8_t>(shape[s + i]);
+  }
+}
+
 // The block for float results: quads on the float lanes (metric_kernel_float.cpp), the lanes they
 // leave and the triangles in double as in process_block_double(), rounded once.
 template <class ShellOf>
 void process_block_float(const Context& c, const Output<float>& dst, int count, std::int64_t first, bool stream,
                          ShellOf shell_of) {
   BlockInput in;
-  bool tri[kLanes];
-  gather(c, count, shell_of, in, tri);
+  const std::uint64_t tri = gather(c, count, shell_of, in);
   BlockOutputF out;
-  float_quad_lanes(in, count, c.options, out);
-  // The lanes for the double kernels, listed without a branch per lane (most blocks have none).
-  int quad_lane[kLanes], tri_lane[kLanes];
-  int nq = 0, nt = 0;
-  for (int i = 0; i < count; ++i) {
-    quad_lane[nq] = i;
-    tri_lane[nt] = i;
-    nq += (out.fix[i] >= float{kFixGeneral}) & !tri[i];
-    nt += tri[i];
-  }
-  if (nq + nt > 0) {
+  // Most blocks have no lane for the double kernels: then no lane list is made.
+  if (float_quad_lanes(in, count, c.options, out) > 0 || tri != 0) {
+    // The lanes for the double kernels, listed without a branch per lane.
+    int quad_lane[kLanes], tri_lane[kLanes];
+    int nq = 0, nt = 0;
+    for (int i = 0; i < count; ++i) {
+      const bool t = (tri >> i) & 1;
+      quad_lane[nq] = i;
+      tri_lane[nt] = i;
+      nq += (out.fix[i] >= float{kFixGeneral}) & !t;
+      nt += t;
+    }
     BlockInput sub_in;
     BlockOutput sub_out;
     if (nq > 0) {
@@ -609,38 +656,27 @@ void process_block_float(const Context& c, const Output<float>& dst, int count, 
       take_lanes(sub_out, tri_lane, nt, out);
     }
   }
-  if (first >= 0) {
-    for (int m = 0; m < kM; ++m) store_block(out.v[m], count, stream, dst.values[m] + first);
-    std::uint8_t* shape = dst.shape + first;
-    for (int i = 0; i < count; ++i) shape[i] = static_cast<std::uint8_t>(out.shape[i]);
-  } else {
-    for (int m = 0; m < kM; ++m) {
-      float* to = dst.values[m];
-      for (int i = 0; i < count; ++i) to[shell_of(i)] = out.v[m][i];
-    }
-    for (int i = 0; i < count; ++i) dst.shape[shell_of(i)] = static_cast<std::uint8_t>(out.shape[i]);
-  }
+  store_runs(out.v, out.shape, dst, count, first, stream, shell_of);
 }
 
 // Computes shells shell_of(0 .. count-1) (count <= kLanes) and writes their entries. `first`:
-// the index of shell_of(0) when the shells are consecutive (block copies, non-temporal when
-// `stream`: the full pass), else -1 (scatter). Every quad lane takes quad_fast_lanes(); the lanes
+// the index of shell_of(0) when the shells are known to be consecutive (the full pass), else -1
+// (a list: see store_runs). Every quad lane takes quad_fast_lanes(); the lanes
 // it leaves (out.fix) and the triangles are packed into a second block for quad_lanes() and
 // tria_lanes().
-template <class T, class ShellOf>
-void process_block_double(const Context& c, const Output<T>& dst, int count, std::int64_t first, bool stream, ShellOf shell_of) {
+template <class ShellOf>
+void process_block_double(const Context& c, const Output<double>& dst, int count, std::int64_t first, bool stream, ShellOf shell_of) {
   BlockInput in;
   BlockOutput out;
   BlockInput sub_in;
   BlockOutput sub_out;
   int sub_lane[kLanes];
-  bool tri[kLanes];
-  gather(c, count, shell_of, in, tri);
+  const std::uint64_t tri = gather(c, count, shell_of, in);
   run_fast_quads(c, in, out);
   fix_angles(count, in, c.options, out);
   int n = 0;
   for (int i = 0; i < count; ++i)
-    if (out.fix[i] >= kFixGeneral && !tri[i]) {
+    if (out.fix[i] >= kFixGeneral && !((tri >> i) & 1)) {
       copy_lane(in, i, 4, sub_in, n);
       sub_lane[n++] = i;
     }
@@ -651,7 +687,7 @@ void process_block_double(const Context& c, const Output<T>& dst, int count, std
   }
   n = 0;
   for (int i = 0; i < count; ++i)
-    if (tri[i]) {
+    if ((tri >> i) & 1) {
       copy_lane(in, i, 3, sub_in, n);
       sub_lane[n++] = i;
     }
@@ -659,15 +695,7 @@ void process_block_double(const Context& c, const Output<T>& dst, int count, std
     tria_lanes(sub_in, n, sub_out);
     take_lanes(sub_out, sub_lane, n, out);
   }
-  if (first >= 0) {
-    for (int m = 0; m < kM; ++m) store_block(out.v[m], count, stream, dst.values[m] + first);
-  } else {
-    for (int m = 0; m < kM; ++m) {
-      T* to = dst.values[m];
-      for (int i = 0; i < count; ++i) to[shell_of(i)] = static_cast<T>(out.v[m][i]);
-    }
-  }
-  for (int i = 0; i < count; ++i) dst.shape[shell_of(i)] = static_cast<std::uint8_t>(out.shape[i]);
+  store_runs(out.v, out.shape, dst, count, first, stream, shell_of);
 }
 
 template <class T, class ShellOf>
@@ -725,12 +753,7 @@ void compute_list(const ShellGeometry& g, std::span<const std::uint32_t> shells,
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
       const std::size_t first = b * kLanes;
       const int count = static_cast<int>(std::min<std::size_t>(kLanes, n - first));
-      // A run of consecutive shells (sorted lists from the evaluator have many) is a plain block.
-      const std::uint32_t a = list[first];
-      bool run = true;
-      for (int i = 1; i < count && run; ++i) run = list[first + i] == a + static_cast<std::uint32_t>(i);
-      process_block(c, out, count, run ? static_cast<std::int64_t>(a) : -1, false,
-                    [list, first](int i) { return list[first + i]; });
+      process_block(c, out, count, -1, false, [list, first](int i) { return list[first + i]; });
     }
   };
   // Short lists (an interactive drag) are cheaper on the calling thread than handed to TBB.

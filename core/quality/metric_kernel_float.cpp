@@ -222,9 +222,12 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
 
 // fix_angles() for the float lanes, in double (only bits 1, 2 and 4 occur): the extreme angles
 // from cosine and sine (the half-angle form of angle_from_cos_sin), the skew from its cosine.
-void fix_angles_float(int count, BlockOutputF& out) {
+// Returns how many of the lanes are marked kFixGeneral.
+int fix_angles_float(int count, BlockOutputF& out) {
+  int general = 0;
   for (int i = 0; i < count; ++i) {
     const int f = static_cast<int>(out.fix[i]);
+    general += f >= kFixGeneral;
     if (f == 0 || f >= kFixGeneral) continue;
     if (f & 1)
       out.v[idx(Metric::kMinAngle)][i] =
@@ -234,11 +237,12 @@ void fix_angles_float(int count, BlockOutputF& out) {
           static_cast<float>(detail::angle_from_cos_sin(out.arg_max[i], std::sqrt(double{out.sin2_max[i]})) * kDegPerRad);
     if (f & 4) out.v[idx(Metric::kSkew)][i] = static_cast<float>(detail::fast_asin_positive(out.arg_skew[i]) * kDegPerRad);
   }
+  return general;
 }
 
 }  // namespace
 
-void float_quad_lanes(const BlockInput& in, int count, const MetricOptions& options, BlockOutputF& out) {
+int float_quad_lanes(const BlockInput& in, int count, const MetricOptions& options, BlockOutputF& out) {
   BlockEdgesF edges;
   scale_edges(in, edges);
   const bool gauss = options.jacobian_sampling == JacobianSampling::kGaussPoints;
@@ -248,7 +252,7 @@ void float_quad_lanes(const BlockInput& in, int count, const MetricOptions& opti
   } else {
     diag ? quad_float_lanes<false, true>(edges, out) : quad_float_lanes<false, false>(edges, out);
   }
-  fix_angles_float(count, out);
+  return fix_angles_float(count, out);
 }
 
 }  // namespace mw::quality::kernel

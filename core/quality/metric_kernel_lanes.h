@@ -51,7 +51,8 @@ struct BlockOutputF {
 
 // The float lanes (metric_kernel_float.cpp) on every lane of `in`: common quads in float arithmetic,
 // each other lane marked kFixGeneral in out.fix; the angles beyond |cos| = 1/2 of the first
-// `count` lanes are finished in double. Thread-safe.
-void float_quad_lanes(const BlockInput& in, int count, const MetricOptions& options, BlockOutputF& out);
+// `count` lanes are finished in double. Returns how many of those lanes are marked kFixGeneral.
+// Thread-safe.
+int float_quad_lanes(const BlockInput& in, int count, const MetricOptions& options, BlockOutputF& out);
 
 }  // namespace mw::quality::kernel

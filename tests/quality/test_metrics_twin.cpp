@@ -218,9 +218,19 @@ TEST_CASE("float results of a shell list equal those of the full pass") {
   std::vector<std::uint32_t> list;
   for (std::uint32_t e = 0; e < m.shells.size(); e += 3) list.push_back(e);
   compute_metrics(shell_geometry(m), list, MetricOptions{}, listed.spans());
+  // Rows of 101 shells 250 apart, as a drag lists them (blocks of 64 holding parts of two rows),
+  // and one more shell (a last block of 7 lanes).
+  std::vector<std::uint32_t> rows;
+  for (std::uint32_t row = 1; row < 15; ++row)
+    for (std::uint32_t e = row * 250 + 1; e < row * 250 + 102; ++e) rows.push_back(e);
+  rows.push_back(3998);
+  compute_metrics(shell_geometry(m), rows, MetricOptions{}, listed.spans());
+  list.insert(list.end(), rows.begin(), rows.end());
   std::size_t mismatches = 0;
-  for (std::uint32_t e : list)
+  for (std::uint32_t e : list) {
     for (int k = 0; k < kGeometricMetricCount; ++k)
       if (listed.values[k][e] != stored.values[k][e]) ++mismatches;
+    if (listed.shape[e] != stored.shape[e]) ++mismatches;
+  }
   CHECK(mismatches == 0);
 }
