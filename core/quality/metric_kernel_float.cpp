@@ -7,8 +7,8 @@
 // lanes per vector instruction and cheaper square roots and divisions than in double. Accuracy
 // (docs/quality-metrics.md, "Stored precision"; tests/quality/test_metrics_twin.cpp measures it):
 // the edges are formed in double from the double coordinates (no cancellation of large
-// coordinates in float) and scaled by a power of two to lengths near 1 (exact), then rounded once
-// to float; every metric of such a lane is then within 2e-6 of the double value relatively, or
+// coordinates in float), rounded once to float and scaled by a power of two to lengths near 1
+// (exact); every metric of such a lane is then within 2e-6 of the double value relatively, or
 // 2e-5 of the metric's scale (1 degree, 1) for angles and dimensionless values (kFloatRelTol and
 // kFloatAbsTol in tests/quality/quality_test_support.h). Lanes the float path cannot
 // take within that bound (degenerate or near-degenerate shapes, aspect ratio above 2^10, areas
@@ -50,30 +50,34 @@ inline float asin_core_f(float x) {
   return x + x * t * p;
 }
 
-// Edges in double, a power-of-two scale that brings the sum of their absolute components into
-// [1, 2), and the scaled edges rounded once to float.
+// Edges in double, rounded to float, and scaled by a power of two that brings the sum of their
+// absolute components into [1, 2]. Rounding first and scaling after gives the same floats as
+// scaling in double (a power of two is exact in both) except for components below 2^-126 (float
+// subnormals: an error below 2^-109 of the shell's size), and the sum, the exponent and the scale
+// run on eight float lanes per instruction instead of four double ones.
 MW_QUALITY_CLONES void scale_edges(const BlockInput& in, BlockEdgesF& out) {
   MW_IVDEP
   for (int i = 0; i < kLanes; ++i) {
-    const double e0x = in.x[1][i] - in.x[0][i], e0y = in.y[1][i] - in.y[0][i], e0z = in.z[1][i] - in.z[0][i];
-    const double e1x = in.x[2][i] - in.x[1][i], e1y = in.y[2][i] - in.y[1][i], e1z = in.z[2][i] - in.z[1][i];
-    const double e2x = in.x[3][i] - in.x[2][i], e2y = in.y[3][i] - in.y[2][i], e2z = in.z[3][i] - in.z[2][i];
-    const double e3x = in.x[0][i] - in.x[3][i], e3y = in.y[0][i] - in.y[3][i], e3z = in.z[0][i] - in.z[3][i];
-    const double a = ((std::fabs(e0x) + std::fabs(e0y)) + (std::fabs(e0z) + std::fabs(e1x))) +
-                     ((std::fabs(e1y) + std::fabs(e1z)) + (std::fabs(e2x) + std::fabs(e2y))) +
-                     ((std::fabs(e2z) + std::fabs(e3x)) + (std::fabs(e3y) + std::fabs(e3z)));
-    // a >= 0: its biased exponent; NaN and infinity give 2047, zero and subnormals <= 0.
-    const std::int64_t ex = static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(a) >> 52) - 1023;
+    const float e0x = static_cast<float>(in.x[1][i] - in.x[0][i]), e0y = static_cast<float>(in.y[1][i] - in.y[0][i]);
+    const float e0z = static_cast<float>(in.z[1][i] - in.z[0][i]), e1x = static_cast<float>(in.x[2][i] - in.x[1][i]);
+    const float e1y = static_cast<float>(in.y[2][i] - in.y[1][i]), e1z = static_cast<float>(in.z[2][i] - in.z[1][i]);
+    const float e2x = static_cast<float>(in.x[3][i] - in.x[2][i]), e2y = static_cast<float>(in.y[3][i] - in.y[2][i]);
+    const float e2z = static_cast<float>(in.z[3][i] - in.z[2][i]), e3x = static_cast<float>(in.x[0][i] - in.x[3][i]);
+    const float e3y = static_cast<float>(in.y[0][i] - in.y[3][i]), e3z = static_cast<float>(in.z[0][i] - in.z[3][i]);
+    const float a = ((std::fabs(e0x) + std::fabs(e0y)) + (std::fabs(e0z) + std::fabs(e1x))) +
+                    ((std::fabs(e1y) + std::fabs(e1z)) + (std::fabs(e2x) + std::fabs(e2y))) +
+                    ((std::fabs(e2z) + std::fabs(e3x)) + (std::fabs(e3y) + std::fabs(e3z)));
+    // a >= 0: its biased exponent; NaN and infinity (edges beyond the float range) give 255, zero
+    // and subnormals <= 0.
+    const std::int32_t ex = static_cast<std::int32_t>(std::bit_cast<std::uint32_t>(a) >> 23) - 127;
     const bool ok = (ex >= -40) & (ex <= 40);
-    const std::int64_t k = ok ? ex : 0;
-    // 2^-k; 0 for lanes out of range (the double kernel takes them), so every edge fits a float.
-    const double s = ok ? std::bit_cast<double>(static_cast<std::uint64_t>(1023 - k) << 52) : 0.0;
-    out.e[0][0][i] = static_cast<float>(e0x * s), out.e[0][1][i] = static_cast<float>(e0y * s);
-    out.e[0][2][i] = static_cast<float>(e0z * s), out.e[1][0][i] = static_cast<float>(e1x * s);
-    out.e[1][1][i] = static_cast<float>(e1y * s), out.e[1][2][i] = static_cast<float>(e1z * s);
-    out.e[2][0][i] = static_cast<float>(e2x * s), out.e[2][1][i] = static_cast<float>(e2y * s);
-    out.e[2][2][i] = static_cast<float>(e2z * s), out.e[3][0][i] = static_cast<float>(e3x * s);
-    out.e[3][1][i] = static_cast<float>(e3y * s), out.e[3][2][i] = static_cast<float>(e3z * s);
+    const std::int32_t k = ok ? ex : 0;
+    // 2^-k; 0 for lanes out of range (the double kernel takes them), so every edge stays finite.
+    const float s = ok ? std::bit_cast<float>(static_cast<std::uint32_t>(127 - k) << 23) : 0.0f;
+    out.e[0][0][i] = e0x * s, out.e[0][1][i] = e0y * s, out.e[0][2][i] = e0z * s;
+    out.e[1][0][i] = e1x * s, out.e[1][1][i] = e1y * s, out.e[1][2][i] = e1z * s;
+    out.e[2][0][i] = e2x * s, out.e[2][1][i] = e2y * s, out.e[2][2][i] = e2z * s;
+    out.e[3][0][i] = e3x * s, out.e[3][1][i] = e3y * s, out.e[3][2][i] = e3z * s;
     out.unscale[i] = std::bit_cast<float>(static_cast<std::uint32_t>(127 + k) << 23);  // 2^k
     out.inv_speed[i] = static_cast<float>(in.inv_speed[i] < 1e38 ? in.inv_speed[i] : 1e38);  // within the float range
     out.in_range[i] = ok ? 1.0f : 0.0f;
