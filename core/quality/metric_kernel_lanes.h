@@ -6,7 +6,6 @@
 
 namespace mw::quality::kernel {
 
-
 // x86-64: an AVX2 + FMA clone of the lane loops beside the baseline one, chosen at load time (the
 // baseline SSE2 build cannot vectorise the quad loop's selects).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)

@@ -121,7 +121,7 @@ struct MetricArrays {
 
 // The same metrics stored as float: what QualityEvaluator keeps per shell, half the memory a full
 // pass writes (the bound on its speed, see docs/quality-metrics.md). Common quads are computed in
-// float arithmetic from edges formed in double and rounded once (metric_kernel.cpp, float lanes):
+// float arithmetic from edges formed in double and rounded once (metric_kernel_float.cpp):
 // within 2e-6 relative, or 2e-5 absolute for angles (degrees) and dimensionless values, of the
 // double result (tests/quality/test_metrics_twin.cpp; measured worst 3.5e-7 / 3.7e-6); every other
 // shell is computed in double and rounded once. Full-precision values (the VTK cross-checks, the
