@@ -85,6 +85,39 @@ std::uint32_t first_index_of(const float* v, std::uint32_t n, float w) {
   return k < n ? k : n - 1;
 }
 
+// The worst of v[0 .. n-1] (n >= 1) and the first index holding it.
+struct Worst {
+  float value;
+  std::uint32_t index;
+};
+Worst worst_of(const float* v, std::uint32_t n, bool higher) {
+  const float w = higher ? block_max(v, n) : block_min(v, n);
+  return Worst{w, first_index_of(v, n, w)};
+}
+
+// Whether some v[0 .. n-1] is worse than w, or equal to it when `or_equal` (no branch per value:
+// the compiler vectorises both loops).
+bool any_beats(const float* v, std::uint32_t n, float w, bool higher, bool or_equal) {
+  const float sign = higher ? 1.0f : -1.0f, sw = sign * w;
+  int any = 0;
+  if (or_equal) {
+    for (std::uint32_t j = 0; j < n; ++j) any |= sign * v[j] >= sw;
+  } else {
+    for (std::uint32_t j = 0; j < n; ++j) any |= sign * v[j] > sw;
+  }
+  return any != 0;
+}
+
+// Adds one shell's failure and warning masks to the counts of a Level (one = 1) or takes them
+// away (one = ~0u: unsigned arithmetic wraps to the difference).
+template <class L>
+void count_shell(L& level, std::uint32_t f, std::uint32_t w, std::uint32_t one) {
+  level.failed += f ? one : 0u;
+  level.warned += (!f && w) ? one : 0u;
+  for (std::uint32_t m = f; m; m &= m - 1) level.criteria[std::countr_zero(m)].failures += one;
+  for (std::uint32_t m = w & ~f; m; m &= m - 1) level.criteria[std::countr_zero(m)].warnings += one;
+}
+
 // Lists below this length are evaluated on the calling thread (an interactive drag).
 constexpr std::size_t kParallelShells = 4096;
 
@@ -176,6 +209,18 @@ void QualityEvaluator::build_order(const Model& model) {
   groups_.assign(group_bucket_.size(), Level{});
   block_dirty_.assign(blocks_.size(), 0);
   group_dirty_.assign(groups_.size(), 0);
+  group_worst_.assign(groups_.size(), 0);
+  block_uniform_.assign(blocks_.size(), 0);
+  for (std::uint32_t b = 0; b < blocks_.size(); ++b) {
+    const std::uint32_t first = block_begin_[b], len = block_begin_[b + 1] - first, e0 = order_[first];
+    if (order_[first + len - 1] != e0 + len - 1) continue;
+    bool live = true, same = true;
+    for (std::uint32_t e = e0; e < e0 + len; ++e) {
+      live = live && counted_[e];
+      same = same && shape_triangle_[e] == shape_triangle_[e0];
+    }
+    if (live && same) block_uniform_[b] = shape_triangle_[e0] ? 2 : 1;
+  }
   bucket_dirty_.assign(buckets, 0);
 
   // Shell counts and triangle shares per part do not change with node positions.
@@ -336,28 +381,21 @@ void QualityEvaluator::refresh_block(std::uint32_t block) {
     if (!counted_[e]) continue;
     const int t = shape_triangle_[e];
     shells[t][count[t]++] = e;
-    const std::uint32_t f = failed_[e], w = warned_[e];
-    if (f) ++level.failed;
-    else if (w) ++level.warned;
-    for (std::uint32_t m = f; m; m &= m - 1) ++level.criteria[std::countr_zero(m)].failures;
-    for (std::uint32_t m = w & ~f; m; m &= m - 1) ++level.criteria[std::countr_zero(m)].warnings;
+    count_shell(level, failed_[e], warned_[e], 1u);
   }
   // Worst values, criterion by criterion (the part is the same for the whole block). Ties keep
   // the lower shell index, so the result does not depend on the order of the two type lists.
   // The common block (consecutive live shells of one type) scans a contiguous run of values.
   const std::uint32_t e0 = order_[first], n = last - first;
-  const int uniform_type = (count[0] == n && order_[last - 1] == e0 + n - 1) ? 1 : (count[1] == n && order_[last - 1] == e0 + n - 1) ? 2 : 0;
+  const int uniform_type = block_uniform_[block];
   for (std::uint32_t i = active_begin_[bucket]; i < active_begin_[bucket + 1]; ++i) {
     const ActiveCriterion& a = active_[i];
     if (a.degenerate) continue;
-    if (uniform_type != 0 && n > 0) {
-      CriterionSummary& out = level.criteria[a.index];
+    if (uniform_type != 0) {
       if (!(a.types & uniform_type)) continue;  // worst stays NaN / kNoIndex
-      const float* v = a.values + e0;
-      const float w = a.higher ? block_max(v, n) : block_min(v, n);
-      const std::uint32_t k = first_index_of(v, n, w);
-      out.worst = w;
-      out.worst_shell = e0 + k;
+      const Worst w = worst_of(a.values + e0, n, a.higher);
+      level.criteria[a.index].worst = w.value;
+      level.criteria[a.index].worst_shell = e0 + w.index;
       continue;
     }
     double worst = 0.0;
@@ -379,10 +417,69 @@ void QualityEvaluator::refresh_block(std::uint32_t block) {
   blocks_[block] = level;
 }
 
+std::uint32_t QualityEvaluator::update_block_worst(std::uint32_t block, std::span<const std::uint32_t> listed) {
+  const int type = block_uniform_[block];
+  if (type == 0 || listed.back() - listed.front() + 1 != listed.size()) {
+    const Level before = blocks_[block];
+    refresh_block(block);
+    std::uint32_t changed = 0;
+    for (int k = 0; k < kCriterionCount; ++k) {
+      const CriterionSummary &b = before.criteria[k], &a = blocks_[block].criteria[k];
+      if (a.worst_shell != b.worst_shell || !(a.worst == b.worst || (std::isnan(a.worst) && std::isnan(b.worst))))
+        changed |= 1u << k;
+    }
+    return changed;
+  }
+  // The listed shells are the run a0 .. a0 + len - 1 of the block's consecutive shells e0 .. e0 + n - 1.
+  const std::uint32_t first = block_begin_[block], n = block_begin_[block + 1] - first, e0 = order_[first];
+  const std::uint32_t a0 = listed.front(), len = static_cast<std::uint32_t>(listed.size());
+  const std::uint32_t bucket = group_bucket_[block_group_[block]];
+  std::uint32_t changed = 0;
+  for (std::uint32_t i = active_begin_[bucket]; i < active_begin_[bucket + 1]; ++i) {
+    const ActiveCriterion& a = active_[i];
+    if (a.degenerate || !(a.types & type)) continue;
+    CriterionSummary& c = blocks_[block].criteria[a.index];
+    const std::uint32_t s = c.worst_shell;
+    Worst w;
+    if (s - a0 >= len) {
+      // The worst shell is outside the run and unchanged: only a run shell that beats it (ties
+      // go to the lower index) takes its place.
+      if (!any_beats(a.values + a0, len, static_cast<float>(c.worst), a.higher, s > a0)) continue;
+      w = worst_of(a.values + a0, len, a.higher);
+      w.index += a0;
+    } else if (worse(c.worst, a.values[s], a.higher)) {
+      // The worst shell got better: any shell of the block may be the worst now.
+      w = worst_of(a.values + e0, n, a.higher);
+      w.index += e0;
+    } else {
+      // The run holds the worst: the shells outside it are no worse than the old worst value,
+      // which the run's worst shell reaches or beats (outside shells with a tying value come
+      // after the old worst shell, so after the run's first worst one).
+      w = worst_of(a.values + a0, len, a.higher);
+      w.index += a0;
+    }
+    if (w.value != c.worst || w.index != s) changed |= a.bit;
+    c.worst = w.value;
+    c.worst_shell = w.index;
+  }
+  return changed;
+}
+
 void QualityEvaluator::refresh_group(std::uint32_t group) {
   Level level;
   for (std::uint32_t b = group_begin_[group]; b < group_begin_[group + 1]; ++b) add_counts(level, blocks_[b]);
   groups_[group] = level;
+}
+
+void QualityEvaluator::refresh_group_worst(std::uint32_t group, std::uint32_t criteria) {
+  const auto& higher = higher_table();
+  for (std::uint32_t m = criteria; m; m &= m - 1) {
+    const int k = std::countr_zero(m);
+    CriterionSummary worst;
+    for (std::uint32_t b = group_begin_[group]; b < group_begin_[group + 1]; ++b) merge_worst(worst, blocks_[b].criteria[k], higher[k]);
+    groups_[group].criteria[k].worst = worst.worst;
+    groups_[group].criteria[k].worst_shell = worst.worst_shell;
+  }
 }
 
 void QualityEvaluator::refresh_part(std::uint32_t bucket) {
@@ -500,8 +597,14 @@ UpdateStats QualityEvaluator::update_list(const Model& model, std::span<const st
   // Metrics and criteria chunk by chunk, while a chunk's values are still in cache.
   const ShellGeometry geometry = shell_geometry(model);
   const FloatMetricSpans spans = metrics_.spans();
+  old_failed_.resize(shells.size());
+  old_warned_.resize(shells.size());
   auto chunk = [&](std::size_t begin, std::size_t end) {
     const std::span<const std::uint32_t> part = shells.subspan(begin, end - begin);
+    for (std::size_t k = begin; k < end; ++k) {
+      old_failed_[k] = failed_[shells[k]];
+      old_warned_[k] = warned_[shells[k]];
+    }
     compute_metrics(geometry, part, metric_options_, spans);
     evaluate_shells(model, part);
   };
@@ -512,26 +615,48 @@ UpdateStats QualityEvaluator::update_list(const Model& model, std::span<const st
                       [&](const tbb::blocked_range<std::size_t>& r) { chunk(r.begin(), r.end()); });
   }
 
+  // Block and group counts by difference: only the shells whose masks changed (few, in a drag)
+  // touch them. Each block's listed shells are noted (where they are a run of the list) for its
+  // worst values.
   dirty_blocks_.clear();
-  for (std::uint32_t s : shells) {
-    const std::uint32_t b = block_of_shell_[s];
+  dirty_first_.clear();
+  dirty_count_.clear();
+  for (std::size_t k = 0; k < shells.size(); ++k) {
+    const std::uint32_t s = shells[k], b = block_of_shell_[s];
     if (!block_dirty_[b]) {
-      block_dirty_[b] = 1;
       dirty_blocks_.push_back(b);
+      dirty_first_.push_back(static_cast<std::uint32_t>(k));
+      dirty_count_.push_back(0);
+      block_dirty_[b] = static_cast<std::uint32_t>(dirty_blocks_.size());
     }
+    ++dirty_count_[block_dirty_[b] - 1];
+    const std::uint32_t f0 = old_failed_[k], w0 = old_warned_[k], f1 = failed_[s], w1 = warned_[s];
+    if (f0 == f1 && w0 == w1) continue;
+    Level& group = groups_[block_group_[b]];
+    count_shell(blocks_[b], f0, w0, ~0u);
+    count_shell(blocks_[b], f1, w1, 1u);
+    count_shell(group, f0, w0, ~0u);
+    count_shell(group, f1, w1, 1u);
   }
-  for_each_index(dirty_blocks_.size(), dirty_blocks_.size() * kBlockShells >= kParallelShells,
-                 [&](std::size_t i) { refresh_block(dirty_blocks_[i]); });
+  dirty_worst_.resize(dirty_blocks_.size());
+  for_each_index(dirty_blocks_.size(), dirty_blocks_.size() * kBlockShells >= kParallelShells, [&](std::size_t i) {
+    dirty_worst_[i] = update_block_worst(dirty_blocks_[i], shells.subspan(dirty_first_[i], dirty_count_[i]));
+  });
   dirty_groups_.clear();
-  for (std::uint32_t b : dirty_blocks_) {
+  for (std::size_t i = 0; i < dirty_blocks_.size(); ++i) {
+    const std::uint32_t b = dirty_blocks_[i];
     block_dirty_[b] = 0;
     const std::uint32_t g = block_group_[b];
     if (!group_dirty_[g]) {
       group_dirty_[g] = 1;
       dirty_groups_.push_back(g);
     }
+    group_worst_[g] |= dirty_worst_[i];
   }
-  for (std::uint32_t g : dirty_groups_) refresh_group(g);
+  for (std::uint32_t g : dirty_groups_) {
+    refresh_group_worst(g, group_worst_[g]);
+    group_worst_[g] = 0;
+  }
   dirty_buckets_.clear();
   for (std::uint32_t g : dirty_groups_) {
     group_dirty_[g] = 0;

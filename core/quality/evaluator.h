@@ -119,7 +119,13 @@ class QualityEvaluator {
   void evaluate_shell(const Model& model, std::uint32_t shell);
   void evaluate_shells(const Model& model, std::span<const std::uint32_t> shells);
   void refresh_block(std::uint32_t block);
+  // After re-evaluating `listed` (the block's shells in the update list, increasing), brings the
+  // block's worst values up to date, reading only those shells where the block's shells are
+  // consecutive, of one type, and its worst shell did not get better; else as refresh_block().
+  // Counts are not touched. Returns the bits of the criteria whose worst changed.
+  std::uint32_t update_block_worst(std::uint32_t block, std::span<const std::uint32_t> listed);
   void refresh_group(std::uint32_t group);
+  void refresh_group_worst(std::uint32_t group, std::uint32_t criteria);  // worst values of those criterion bits
   void refresh_part(std::uint32_t bucket);
   void refresh_total();
   void refresh_all(const Model& model);
@@ -145,6 +151,7 @@ class QualityEvaluator {
   std::vector<std::uint32_t> block_of_shell_; // shell -> block
   std::vector<std::uint32_t> block_begin_;    // block -> first position (blocks + 1 entries)
   std::vector<std::uint32_t> block_group_;    // block -> group
+  std::vector<std::uint8_t> block_uniform_;   // block -> 1 (2) when its shells are consecutive live quads (triangles), else 0
   std::vector<std::uint32_t> group_begin_;    // group -> first block (groups + 1 entries)
   std::vector<std::uint32_t> group_bucket_;   // group -> part bucket
   std::vector<std::uint32_t> bucket_group_begin_;  // bucket -> first group (buckets + 1 entries)
@@ -157,7 +164,11 @@ class QualityEvaluator {
   std::vector<std::uint64_t> marked_;  // one bit per shell: to be re-evaluated
   std::uint32_t marked_min_ = 0, marked_max_ = 0;  // range of words with bits set
   std::vector<std::uint32_t> scratch_shells_, dirty_blocks_, dirty_groups_, dirty_buckets_;
-  std::vector<std::uint8_t> block_dirty_, group_dirty_, bucket_dirty_;
+  std::vector<std::uint32_t> old_failed_, old_warned_;  // per update-list position: the masks before it
+  std::vector<std::uint32_t> dirty_first_, dirty_count_, dirty_worst_;  // per dirty block: its list run, criteria whose worst changed
+  std::vector<std::uint32_t> block_dirty_;  // block -> 1 + its index in dirty_blocks_, 0 when clean
+  std::vector<std::uint32_t> group_worst_;  // group -> criterion bits whose worst is to be refreshed
+  std::vector<std::uint8_t> group_dirty_, bucket_dirty_;
   std::uint64_t topology_version_ = 0;
   std::uint64_t positions_version_ = 0;
   bool topology_checked_ = false;

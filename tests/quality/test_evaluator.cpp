@@ -177,6 +177,47 @@ TEST_CASE("incremental updates after random node moves equal a full evaluation")
   }
 }
 
+TEST_CASE("summaries kept by difference equal a full evaluation after small drags, ties included") {
+  // Small moves about the starting shape make the worst shells of blocks get better as often as
+  // worse. 12,000 shells: in 2 parts, several summary groups per part; in 30 parts (two rows of
+  // the grid each) a part's worst is that of a few blocks, so a block's stale worst shows. The
+  // flat grid of squares has equal values everywhere (ties; a patch moved back to it ties again);
+  // triangles give blocks of mixed types.
+  for (const int config : {0, 1, 2}) {
+    const int tri_every = config == 2 ? 7 : 0, parts = config == 1 ? 2 : 30;
+    const double noise = config == 0 ? 0.0 : 0.1, wave = config == 0 ? 0.0 : 2.0;
+    Model m = mw::test::grid_model(200, 60, 5.0, parts, tri_every, 31, noise, wave);
+    const std::vector<double> z0 = m.nodes.z;
+    const Topology topo = mw::test::local_topology(m);
+    const Criteria c = crash_preset();
+    QualityEvaluator inc;
+    inc.evaluate(m, topo, c);
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> corner(0, 150);
+    std::uniform_real_distribution<double> move(-0.4, 0.4);
+    for (int round = 0; round < 15; ++round) {
+      INFO("configuration " << config << ", round " << round);
+      // A patch of up to 50 x 50 nodes moved off its starting height (back to it every third round).
+      // The first three rounds shrink a patch at the first node: the third brings a run of shells
+      // before the block's worst shell back to a value it ties with.
+      std::vector<std::uint32_t> changed;
+      const int i0 = round < 3 ? 0 : corner(rng), j0 = round < 3 ? 0 : corner(rng) % 30;
+      const int side = round < 3 ? 20 - 5 * round : 10 + round * 3;
+      for (int j = j0; j < std::min(j0 + side, 61); ++j)
+        for (int i = i0; i < std::min(i0 + side, 201); ++i) {
+          const auto node = static_cast<std::uint32_t>(j * 201 + i);
+          m.nodes.z[node] = z0[node] + (round % 3 == 2 ? 0.0 : move(rng));
+          changed.push_back(node);
+        }
+      m.touch_positions();
+      CHECK_FALSE(inc.update(m, topo, changed).full);
+      QualityEvaluator full;
+      full.evaluate(m, topo, c);
+      check_same(inc, full);
+    }
+  }
+}
+
 TEST_CASE("updating an explicit shell list and the fallback without adjacency stay exact") {
   Model m = mw::test::grid_model(20, 20, 5.0, 2, 7, 8, 0.1, 2.0);
   QualityEvaluator ev;
