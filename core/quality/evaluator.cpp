@@ -95,6 +95,13 @@ Worst worst_of(const float* v, std::uint32_t n, bool higher) {
   return Worst{w, first_index_of(v, n, w)};
 }
 
+// The largest float <= v (NaN stays NaN): for every float x, x > v exactly when x > float_below(v),
+// so the criteria compare stored floats in float (eight per AVX instruction, no conversion).
+float float_below(double v) {
+  const float f = static_cast<float>(v);
+  return static_cast<double>(f) > v ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
+
 // Whether some v[0 .. n-1] is worse than w, or equal to it when `or_equal` (no branch per value:
 // the compiler vectorises both loops).
 bool any_beats(const float* v, std::uint32_t n, float w, bool higher, bool or_equal) {
@@ -286,7 +293,8 @@ void QualityEvaluator::build_active() {
       }
       const double sign = a.higher ? 1.0 : -1.0;
       // A missing threshold is NaN: every comparison with it is false.
-      tests_.push_back(ShellTest{a.values, sign, sign * a.failure, sign * a.warning, a.bit});
+      tests_.push_back(ShellTest{a.values, static_cast<float>(sign), float_below(sign * a.failure),
+                                 float_below(sign * a.warning), a.bit});
     }
   }
   tests_begin_[2 * buckets] = static_cast<std::uint32_t>(tests_.size());
@@ -302,7 +310,7 @@ void QualityEvaluator::evaluate_shell(const Model& model, std::uint32_t e) {
   std::uint32_t f = (metrics_.shape[e] & kShapeDegenerate) ? degenerate_bit_[key] : 0, w = 0;
   for (std::uint32_t i = tests_begin_[key]; i < tests_begin_[key + 1]; ++i) {
     const ShellTest& t = tests_[i];
-    const double v = t.sign * static_cast<double>(t.values[e]);  // the stored float, exactly
+    const float v = t.sign * t.values[e];
     const bool fails = v > t.failure;
     f |= fails ? t.bit : 0u;
     w |= (!fails && v > t.warning) ? t.bit : 0u;
@@ -351,11 +359,11 @@ void QualityEvaluator::evaluate_shells(const Model& model, std::span<const std::
       const float* values = t.values + shells[k0];
       std::uint32_t* fr = f + k0;
       std::uint32_t* wr = w + k0;
-      for (std::uint32_t j = 0; j < len; ++j) {
-        const double v = t.sign * static_cast<double>(values[j]);
-        const bool fails = v > t.failure;
-        fr[j] |= fails ? t.bit : 0u;
-        wr[j] |= (!fails && v > t.warning) ? t.bit : 0u;
+      for (std::uint32_t j = 0; j < len; ++j) {  // no && (a branch): the compiler vectorises it
+        const float v = t.sign * values[j];
+        const std::uint32_t fails = v > t.failure ? t.bit : 0u, warns = v > t.warning ? t.bit : 0u;
+        fr[j] |= fails;
+        wr[j] |= warns & ~fails;
       }
     }
   }

@@ -106,11 +106,13 @@ class QualityEvaluator {
     double warning = 0.0, failure = 0.0;
   };
 
-  // One per-shell test of an ActiveCriterion with a metric, thresholds multiplied by `sign`.
+  // One per-shell test of an ActiveCriterion with a metric: "sign v > threshold" on the stored
+  // float v, with the thresholds multiplied by `sign` and rounded down to float (the same verdict
+  // as the comparison with the double threshold).
   struct ShellTest {
     const float* values = nullptr;
-    double sign = 1.0;  // +1 higher is worse, -1 lower is worse
-    double failure = 0.0, warning = 0.0;
+    float sign = 1.0f;  // +1 higher is worse, -1 lower is worse
+    float failure = 0.0f, warning = 0.0f;
     std::uint32_t bit = 0;
   };
 

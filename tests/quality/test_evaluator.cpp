@@ -74,6 +74,27 @@ TEST_CASE("a value exactly at a threshold passes it") {
   CHECK((ev.warned()[0] & criterion_bit(Criterion::kAspectRatio)) != 0);
 }
 
+TEST_CASE("thresholds between two floats judge the stored float as in double") {
+  // The criteria compare in float with thresholds rounded towards the failing side; a threshold
+  // a hair (far below a float's spacing) either side of the stored value still decides.
+  Model m = mw::test::model_of({{{0, 0, 0}, {5.3, 0.2, 0}, {5.1, 4.9, 0.7}, {0.1, 4.4, 0}}});
+  QualityEvaluator ev;
+  ev.evaluate(m, Topology{}, crash_preset());
+  for (const Criterion k : {Criterion::kWarpage, Criterion::kQuadMinAngle}) {
+    const Metric metric = k == Criterion::kWarpage ? Metric::kWarpage : Metric::kMinAngle;
+    const double v = ev.metrics().value(metric, 0), hair = v * 1e-12;
+    const bool higher = k == Criterion::kWarpage;
+    for (const double offset : {-hair, hair}) {
+      Criteria c = crash_preset();
+      c.defaults[k] = Threshold{true, kQuads, kNoThreshold, v + offset, false};
+      QualityEvaluator e;
+      e.evaluate(m, Topology{}, c);
+      INFO(criterion_info(k).key << " offset " << offset);
+      CHECK(((e.failed()[0] & criterion_bit(k)) != 0) == (higher ? v > v + offset : v < v + offset));
+    }
+  }
+}
+
 TEST_CASE("degenerate shells fail and count in the summary") {
   Model m = mw::test::model_of({{{0, 0, 0}, {5, 0, 0}, {5, 0, 0}, {0, 5, 0}}, {{0, 0, 0}, {5, 0, 0}, {10, 0, 0}}});
   QualityEvaluator ev;
