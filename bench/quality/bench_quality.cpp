@@ -212,10 +212,16 @@ int main(int argc, char** argv) {
       for (int j = j0; j < j0 + side; ++j)
         for (int i = i0; i < i0 + side; ++i) patch.push_back(static_cast<std::uint32_t>(j * (g.nx + 1) + i));
       patch_nodes = patch.size();
+      // The moves are drawn before the timing (drawing 10,000 random numbers took a tenth of the
+      // update's time); applying them is timed, as the editor's drag applies its moves.
+      const int inc_runs = std::max(21, r);
       std::mt19937 rng(7);
       std::uniform_real_distribution<double> step(-0.05, 0.05);
-      incremental = time_runs(std::max(21, r), [&] {
-        for (std::uint32_t v : patch) g.model.nodes.z[v] += step(rng);
+      std::vector<double> moves(patch.size() * static_cast<std::size_t>(inc_runs));
+      for (double& d : moves) d = step(rng);
+      const double* move = moves.data();
+      incremental = time_runs(inc_runs, [&] {
+        for (std::uint32_t v : patch) g.model.nodes.z[v] += *move++;
         g.model.touch_positions();
         inc_shells = ev.update(g.model, topo, patch).shells;
       }, &inc_cpu);
