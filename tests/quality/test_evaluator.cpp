@@ -220,10 +220,12 @@ TEST_CASE("summaries kept by difference equal a full evaluation after small drag
       INFO("configuration " << config << ", round " << round);
       // A patch of up to 50 x 50 nodes moved off its starting height (back to it every third round).
       // The first three rounds shrink a patch at the first node: the third brings a run of shells
-      // before the block's worst shell back to a value it ties with.
+      // before the block's worst shell back to a value it ties with. The last moves every node
+      // (12,000 shells: the update's parallel paths).
       std::vector<std::uint32_t> changed;
-      const int i0 = round < 3 ? 0 : corner(rng), j0 = round < 3 ? 0 : corner(rng) % 30;
-      const int side = round < 3 ? 20 - 5 * round : 10 + round * 3;
+      const bool fixed = round < 3 || round == 14;
+      const int i0 = fixed ? 0 : corner(rng), j0 = fixed ? 0 : corner(rng) % 30;
+      const int side = round < 3 ? 20 - 5 * round : round == 14 ? 201 : 10 + round * 3;
       for (int j = j0; j < std::min(j0 + side, 61); ++j)
         for (int i = i0; i < std::min(i0 + side, 201); ++i) {
           const auto node = static_cast<std::uint32_t>(j * 201 + i);
