@@ -74,6 +74,27 @@ TEST_CASE("a value exactly at a threshold passes it") {
   CHECK((ev.warned()[0] & criterion_bit(Criterion::kAspectRatio)) != 0);
 }
 
+TEST_CASE("thresholds between two floats judge the stored float as in double") {
+  // The criteria compare in float with thresholds rounded towards the failing side; a threshold
+  // a hair (far below a float's spacing) either side of the stored value still decides.
+  Model m = mw::test::model_of({{{0, 0, 0}, {5.3, 0.2, 0}, {5.1, 4.9, 0.7}, {0.1, 4.4, 0}}});
+  QualityEvaluator ev;
+  ev.evaluate(m, Topology{}, crash_preset());
+  for (const Criterion k : {Criterion::kWarpage, Criterion::kQuadMinAngle}) {
+    const Metric metric = k == Criterion::kWarpage ? Metric::kWarpage : Metric::kMinAngle;
+    const double v = ev.metrics().value(metric, 0), hair = v * 1e-12;
+    const bool higher = k == Criterion::kWarpage;
+    for (const double offset : {-hair, hair}) {
+      Criteria c = crash_preset();
+      c.defaults[k] = Threshold{true, kQuads, kNoThreshold, v + offset, false};
+      QualityEvaluator e;
+      e.evaluate(m, Topology{}, c);
+      INFO(criterion_info(k).key << " offset " << offset);
+      CHECK(((e.failed()[0] & criterion_bit(k)) != 0) == (higher ? v > v + offset : v < v + offset));
+    }
+  }
+}
+
 TEST_CASE("degenerate shells fail and count in the summary") {
   Model m = mw::test::model_of({{{0, 0, 0}, {5, 0, 0}, {5, 0, 0}, {0, 5, 0}}, {{0, 0, 0}, {5, 0, 0}, {10, 0, 0}}});
   QualityEvaluator ev;
@@ -174,6 +195,49 @@ TEST_CASE("incremental updates after random node moves equal a full evaluation")
     full.evaluate(m, topo, c);
     check_same(inc, full);
     for (int k = 0; k < kMetricCount; ++k) CHECK(inc.metrics().values[k] == full.metrics().values[k]);
+  }
+}
+
+TEST_CASE("summaries kept by difference equal a full evaluation after small drags, ties included") {
+  // Small moves about the starting shape make the worst shells of blocks get better as often as
+  // worse. 12,000 shells: in 2 parts, several summary groups per part; in 30 parts (two rows of
+  // the grid each) a part's worst is that of a few blocks, so a block's stale worst shows. The
+  // flat grid of squares has equal values everywhere (ties; a patch moved back to it ties again);
+  // triangles give blocks of mixed types.
+  for (const int config : {0, 1, 2}) {
+    const int tri_every = config == 2 ? 7 : 0, parts = config == 1 ? 2 : 30;
+    const double noise = config == 0 ? 0.0 : 0.1, wave = config == 0 ? 0.0 : 2.0;
+    Model m = mw::test::grid_model(200, 60, 5.0, parts, tri_every, 31, noise, wave);
+    const std::vector<double> z0 = m.nodes.z;
+    const Topology topo = mw::test::local_topology(m);
+    const Criteria c = crash_preset();
+    QualityEvaluator inc;
+    inc.evaluate(m, topo, c);
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> corner(0, 150);
+    std::uniform_real_distribution<double> move(-0.4, 0.4);
+    for (int round = 0; round < 15; ++round) {
+      INFO("configuration " << config << ", round " << round);
+      // A patch of up to 50 x 50 nodes moved off its starting height (back to it every third round).
+      // The first three rounds shrink a patch at the first node: the third brings a run of shells
+      // before the block's worst shell back to a value it ties with. The last moves every node
+      // (12,000 shells: the update's parallel paths).
+      std::vector<std::uint32_t> changed;
+      const bool fixed = round < 3 || round == 14;
+      const int i0 = fixed ? 0 : corner(rng), j0 = fixed ? 0 : corner(rng) % 30;
+      const int side = round < 3 ? 20 - 5 * round : round == 14 ? 201 : 10 + round * 3;
+      for (int j = j0; j < std::min(j0 + side, 61); ++j)
+        for (int i = i0; i < std::min(i0 + side, 201); ++i) {
+          const auto node = static_cast<std::uint32_t>(j * 201 + i);
+          m.nodes.z[node] = z0[node] + (round % 3 == 2 ? 0.0 : move(rng));
+          changed.push_back(node);
+        }
+      m.touch_positions();
+      CHECK_FALSE(inc.update(m, topo, changed).full);
+      QualityEvaluator full;
+      full.evaluate(m, topo, c);
+      check_same(inc, full);
+    }
   }
 }
 
