@@ -143,10 +143,6 @@ void populate(const char* data, std::size_t bytes) {
                     });
 }
 
-}  // namespace
-
-namespace {
-
 // The hashes of consecutive ranges, in order, and the text size: one value.
 std::uint64_t combine_hashes(std::uint64_t size, const std::vector<std::uint64_t>& h) {
   std::uint64_t r = size;
@@ -158,19 +154,6 @@ std::uint64_t combine_hashes(std::uint64_t size, const std::vector<std::uint64_t
 
 std::uint64_t range_hash(std::string_view text, std::uint64_t begin, std::uint64_t end) {
   return block_hash(text.data() + begin, static_cast<std::size_t>(end - begin), begin);
-}
-
-std::uint64_t text_hash(std::string_view text, const std::vector<std::uint64_t>& ends) {
-  std::vector<std::uint64_t> pieces;
-  if (ends.empty())
-    for (std::uint64_t at = kHashBlock; at < text.size() + kHashBlock; at += kHashBlock)
-      pieces.push_back(std::min<std::uint64_t>(at, text.size()));
-  const std::vector<std::uint64_t>& e = ends.empty() ? pieces : ends;
-  std::vector<std::uint64_t> h(e.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, e.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t k = r.begin(); k != r.end(); ++k) h[k] = range_hash(text, k == 0 ? 0 : e[k - 1], e[k]);
-  });
-  return combine_hashes(text.size(), h);
 }
 
 Result<std::shared_ptr<MappedText>> MappedText::open(const std::filesystem::path& path) {
@@ -232,34 +215,32 @@ Status MappedText::seal(std::vector<HashedRange> hashed) {
   // The partition: the reader's ranges, and the gaps between them in pieces of at most
   // 1 MiB (hashed here, in parallel).
   std::sort(hashed.begin(), hashed.end(), [](const HashedRange& a, const HashedRange& b) { return a.begin < b.begin; });
-  std::vector<HashedRange> all;
-  all.reserve(hashed.size() * 2 + size_ / kHashBlock + 2);
-  std::uint64_t at = 0;
-  const auto gap_to = [&](std::uint64_t end) {
-    for (; at < end; at = std::min<std::uint64_t>(end, at + kHashBlock)) all.push_back({at, std::min<std::uint64_t>(end, at + kHashBlock), 0});
-  };
-  std::vector<std::size_t> gaps;
-  for (const HashedRange& r : hashed) {
-    if (r.begin < at || r.end > size_ || r.end <= r.begin) continue;  // overlapping or empty: hashed as a gap
-    const std::size_t before = all.size();
-    gap_to(r.begin);
-    for (std::size_t k = before; k < all.size(); ++k) gaps.push_back(k);
-    all.push_back(r);
-    at = r.end;
-  }
-  const std::size_t before = all.size();
-  gap_to(size_);
-  for (std::size_t k = before; k < all.size(); ++k) gaps.push_back(k);
-  const std::string_view text = view();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, gaps.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t k = r.begin(); k != r.end(); ++k) all[gaps[k]].hash = range_hash(text, all[gaps[k]].begin, all[gaps[k]].end);
-  });
   partition_.clear();
   std::vector<std::uint64_t> h;
-  for (const HashedRange& r : all) {
+  std::vector<std::size_t> gaps;  // entries of h still to hash
+  std::uint64_t at = 0;
+  const auto gap_to = [&](std::uint64_t end) {
+    for (; at < end; at = partition_.back()) {
+      gaps.push_back(h.size());
+      partition_.push_back(std::min<std::uint64_t>(end, at + kHashBlock));
+      h.push_back(0);
+    }
+  };
+  for (const HashedRange& r : hashed) {
+    if (r.begin < at || r.end > size_ || r.end <= r.begin) continue;  // overlapping or empty: hashed as a gap
+    gap_to(r.begin);
     partition_.push_back(r.end);
     h.push_back(r.hash);
+    at = r.end;
   }
+  gap_to(size_);
+  const std::string_view text = view();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, gaps.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::size_t g = gaps[k];
+      h[g] = range_hash(text, g == 0 ? 0 : partition_[g - 1], partition_[g]);
+    }
+  });
   hash_ = combine_hashes(size_, h);
   sealed_ = true;
   Status st = check_file("while it was read", true);
@@ -272,7 +253,13 @@ Status MappedText::verify() const {
   // same bytes) still holds what was read.
   if (Status st = check_file("since it was read", false); !st) return st;
   if (!sealed_) return make_error(ErrorCode::kInternal, "the mapped text was not sealed", path_.string());
-  const std::uint64_t h = partition_.empty() ? combine_hashes(size_, {}) : text_hash(view(), partition_);
+  // The same partition as seal(), hashed again in parallel.
+  const std::string_view text = view();
+  std::vector<std::uint64_t> hashes(partition_.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, partition_.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) hashes[k] = range_hash(text, k == 0 ? 0 : partition_[k - 1], partition_[k]);
+  });
+  const std::uint64_t h = combine_hashes(size_, hashes);
   if (Status st = check_file("since it was read", false); !st) return st;
   if (h != hash_)
     return make_error(ErrorCode::kChangedOnDisk,

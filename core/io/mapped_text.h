@@ -78,9 +78,4 @@ class MappedText {
   bool sealed_ = false;
 };
 
-// 64-bit hash of `text` over the ranges ending at `ends` (ascending, the last one the
-// text's size; empty: 1 MiB pieces). TBB-parallel over the ranges, so the value does not
-// depend on the thread count; the same bytes and partition give the same value.
-std::uint64_t text_hash(std::string_view text, const std::vector<std::uint64_t>& ends = {});
-
 }  // namespace mw::io

@@ -328,14 +328,13 @@ void append_shells(ReadContext& ctx, const Block& b, std::vector<ShellRows>& row
   if (thick || !sh.thickness.empty()) sh.thickness.resize(total, none);
   if (off || !sh.offset.empty()) sh.offset.resize(total, kNaN);
   for_each_chunk(rows.size(), ctx.parallel, [&](std::size_t k) {
-    const ShellRows& r = rows[k];
+    ShellRows& r = rows[k];
     const std::size_t n = r.label.size();
     const auto o = static_cast<std::ptrdiff_t>(at[k]);
     std::copy_n(r.label.begin(), n, sh.label.begin() + o);
     std::copy_n(r.pid.begin(), n, ctx.shell_pid.begin() + o);
-    ShellRows& w = rows[k];
     for (std::size_t i = 0; i < n; ++i)
-      if (!ctx.resolve_nodes(r.nodes[i], sh.nodes[at[k] + i])) w.note_missing(i, r.nodes[i]);
+      if (!ctx.resolve_nodes(r.nodes[i], sh.nodes[at[k] + i])) r.note_missing(i, r.nodes[i]);
     for (std::size_t i = 0; i < n; ++i) ctx.deck.source.shell_cards[at[k] + i] = CardRef::make(b.file, r.card[i]);
     for (const auto& [i, m] : r.mid) ctx.shell_mid[at[k] + i] = m;
     if (thick) std::copy_n(r.thickness.begin(), n, sh.thickness.begin() + o);
