@@ -21,7 +21,7 @@ function(mw_add_test name)
   set_tests_properties(${name} PROPERTIES LABELS core)
 endfunction()
 
-mw_add_test(test_base base/test_text_fields.cpp base/test_labels.cpp base/test_compare.cpp)
+mw_add_test(test_base base/test_byte_scan.cpp base/test_text_fields.cpp base/test_labels.cpp base/test_compare.cpp)
 add_subdirectory(io)
 add_subdirectory(topology)
 add_subdirectory(generate)

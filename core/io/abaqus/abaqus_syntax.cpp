@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/base/byte_scan.h"
 #include "core/io/deck.h"
 #include "core/io/text_fields.h"
 
@@ -43,14 +44,8 @@ LineSpan line_at(std::string_view text, std::uint64_t pos) {
     s.end = s.next = n;
     return s;
   }
-  const void* nl = std::memchr(base + pos, '\n', n - pos);
-  if (!nl) {
-    s.end = s.next = n;
-  } else {
-    const std::uint64_t at = static_cast<std::uint64_t>(static_cast<const char*>(nl) - base);
-    s.end = at;
-    s.next = at + 1;
-  }
+  s.end = static_cast<std::uint64_t>(find_byte(base + pos, base + n, '\n') - base);
+  s.next = s.end < n ? s.end + 1 : n;
   if (s.end > s.begin && base[s.end - 1] == '\r') --s.end;
   return s;
 }
@@ -277,12 +272,7 @@ int LineCounter::line_at(std::uint64_t offset) {
   }
   const char* p = text_.data() + pos_;
   const char* end = text_.data() + offset;
-  while (p < end) {
-    const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
-    if (!nl) break;
-    ++line_;
-    p = static_cast<const char*>(nl) + 1;
-  }
+  line_ += static_cast<int>(count_byte(p, end, '\n'));
   pos_ = offset;
   return line_;
 }

@@ -9,21 +9,6 @@
 
 namespace mw::io::lsdyna {
 
-LineSpan line_at(std::string_view text, std::uint64_t pos) {
-  LineSpan s;
-  s.begin = std::min<std::uint64_t>(pos, text.size());
-  const char* base = text.data();
-  const void* nl = std::memchr(base + s.begin, '\n', text.size() - s.begin);
-  if (nl == nullptr) {
-    s.end = s.next = text.size();
-  } else {
-    s.end = static_cast<std::uint64_t>(static_cast<const char*>(nl) - base);
-    s.next = s.end + 1;
-  }
-  if (s.end > s.begin && text[s.end - 1] == '\r') --s.end;
-  return s;
-}
-
 int field_width(const FieldSpec& f, CardFormat format) {
   switch (format) {
     case CardFormat::kStandard: return f.width;

@@ -3,6 +3,7 @@
 // references, and the number formatting the writers use. Internal to core/io/lsdyna.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <charconv>
@@ -13,6 +14,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "core/base/byte_scan.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -33,7 +36,16 @@ struct LineSpan {
   std::uint64_t next = 0;
 };
 // The line starting at `pos` (pos <= text.size()).
-LineSpan line_at(std::string_view text, std::uint64_t pos);
+inline LineSpan line_at(std::string_view text, std::uint64_t pos) {
+  LineSpan s;
+  s.begin = std::min<std::uint64_t>(pos, text.size());
+  const char* base = text.data();
+  const char* nl = find_byte(base + s.begin, base + text.size(), '\n');
+  s.end = static_cast<std::uint64_t>(nl - base);
+  s.next = s.end < text.size() ? s.end + 1 : s.end;
+  if (s.end > s.begin && text[s.end - 1] == '\r') --s.end;
+  return s;
+}
 
 inline bool is_comment_line(std::string_view line) { return !line.empty() && line[0] == '$'; }
 

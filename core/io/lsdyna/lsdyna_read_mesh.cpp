@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/base/byte_scan.h"
 #include "core/base/fresh_storage.h"
 #include "core/io/lsdyna/lsdyna_elements.h"
 #include "core/io/lsdyna/lsdyna_read.h"
@@ -73,7 +74,7 @@ std::size_t count_lines(std::string_view text, std::uint64_t begin, std::uint64_
   if (end <= begin) return 0;
   const char* b = text.data() + begin;
   const char* e = text.data() + end;
-  return static_cast<std::size_t>(std::count(b, e, '\n')) + (e[-1] != '\n' ? 1 : 0);
+  return count_byte(b, e, '\n') + (e[-1] != '\n' ? 1 : 0);
 }
 
 // The chunks parsed into slots from at[k] (at[k + 1] - at[k] = their line counts, an upper

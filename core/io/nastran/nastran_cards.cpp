@@ -3,6 +3,7 @@
 #include <bit>
 #include <cstring>
 
+#include "core/base/byte_scan.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io::nastran {
@@ -11,9 +12,8 @@ TextLine line_at(std::string_view text, std::uint64_t pos) {
   TextLine l;
   l.begin = pos;
   const char* base = text.data();
-  const void* nl = std::memchr(base + pos, '\n', text.size() - pos);
-  std::uint64_t stop = nl ? static_cast<std::uint64_t>(static_cast<const char*>(nl) - base) : text.size();
-  l.next = nl ? stop + 1 : stop;
+  std::uint64_t stop = static_cast<std::uint64_t>(find_byte(base + pos, base + text.size(), '\n') - base);
+  l.next = stop < text.size() ? stop + 1 : stop;
   if (stop > pos && base[stop - 1] == '\r') --stop;
   l.text = text.substr(pos, stop - pos);
   return l;

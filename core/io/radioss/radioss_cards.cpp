@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/base/byte_scan.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io::radioss {
@@ -13,14 +14,8 @@ namespace mw::io::radioss {
 Line line_at(std::string_view text, std::uint64_t offset) {
   Line l;
   l.begin = std::min<std::uint64_t>(offset, text.size());
-  const void* nl = std::memchr(text.data() + l.begin, '\n', text.size() - l.begin);
-  if (nl == nullptr) {
-    l.end = text.size();
-    l.next = text.size();
-  } else {
-    l.end = static_cast<std::uint64_t>(static_cast<const char*>(nl) - text.data());
-    l.next = l.end + 1;
-  }
+  l.end = static_cast<std::uint64_t>(find_byte(text.data() + l.begin, text.data() + text.size(), '\n') - text.data());
+  l.next = l.end < text.size() ? l.end + 1 : l.end;
   if (l.end > l.begin && text[l.end - 1] == '\r') --l.end;
   return l;
 }
