@@ -32,6 +32,7 @@ void LabelMap::build(std::span<const Label> labels) {
   table_.clear();
   sorted_.clear();
   duplicates_.clear();
+  consecutive_ = false;
   if (labels.empty()) {
     dense_ = true;
     min_ = max_ = 0;
@@ -46,6 +47,9 @@ void LabelMap::build(std::span<const Label> labels) {
     max_ = labels.back();
     const unsigned long long range = static_cast<unsigned long long>(max_) - static_cast<unsigned long long>(min_) + 1;
     dense_ = range != 0 && range <= 4ull * n + 1024 && range < (1ull << 32);
+    // Rising strictly and n labels in a range of n: exactly min_, min_ + 1, ...
+    consecutive_ = dense_ && range == n;
+    if (consecutive_) return;
     const auto slot = [&](std::size_t i) {
       return static_cast<std::size_t>(static_cast<unsigned long long>(labels[i]) - static_cast<unsigned long long>(min_));
     };
@@ -103,8 +107,7 @@ void LabelMap::build(std::span<const Label> labels) {
   sorted_.resize(w);
 }
 
-std::uint32_t LabelMap::find(Label label) const {
-  if (label < min_ || label > max_) return kNoIndex;
+std::uint32_t LabelMap::find_listed(Label label) const {
   if (dense_) return table_.empty() ? kNoIndex
                           : table_[static_cast<std::size_t>(static_cast<unsigned long long>(label) -
                                                             static_cast<unsigned long long>(min_))];

@@ -62,3 +62,28 @@ TEST_CASE("LabelMap: large rising label runs (the parallel path) map like the ge
     CHECK(dup.find(twice[150000]) == 149999);
   }
 }
+
+TEST_CASE("LabelMap of consecutive rising labels needs no table and finds every label") {
+  std::vector<Label> labels(100000);
+  for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = 7000 + static_cast<Label>(i);
+  LabelMap m;
+  m.build(labels);
+  CHECK(m.memory_bytes() == 0);
+  CHECK(m.find(7000) == 0);
+  CHECK(m.find(7000 + 54321) == 54321);
+  CHECK(m.find(7000 + 99999) == 99999);
+  CHECK(m.find(6999) == kNoIndex);
+  CHECK(m.find(7000 + 100000) == kNoIndex);
+  CHECK(m.duplicates().empty());
+  // One gap: a table again, and the labels after the gap still map to their indices.
+  for (std::size_t i = 60000; i < labels.size(); ++i) labels[i] += 5;
+  m.build(labels);
+  CHECK(m.memory_bytes() > 0);
+  CHECK(m.find(7000 + 60000) == kNoIndex);
+  CHECK(m.find(7000 + 60005) == 60000);
+  CHECK(m.find(7000 + 59999) == 59999);
+  // Rebuilt from a sparse list after a consecutive one: no stale fast path.
+  m.build(std::vector<Label>{1, 1000000000});
+  CHECK(m.find(2) == kNoIndex);
+  CHECK(m.find(1000000000) == 1);
+}
