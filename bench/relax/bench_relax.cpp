@@ -7,7 +7,7 @@
 //
 //   bench_relax [--sizes 10000,100000,1000000] [--runs 3] [--threads N] [--noise 0.3]
 //               [--tol 0.001] [--max-iter 1000] [--rest 0] [--rest-length average|directional] [--anchor F]
-//               [--cap F] [--no-guard] [--no-polish] [--deck FILE]... [--diagnose] [--peers DIR] [--no-peers] [--no-local] [--json]
+//               [--cap F] [--polish-cap F] [--no-guard] [--no-polish] [--deck FILE]... [--diagnose] [--peers DIR] [--no-peers] [--no-local] [--json]
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
@@ -245,11 +245,12 @@ int main(int argc, char** argv) {
     }
     else if (a == "--anchor-after") o.relax_params.anchor_after = std::atoi(next().c_str());
     else if (a == "--cap") o.relax_params.move_cap = std::atof(next().c_str());
+    else if (a == "--polish-cap") o.relax_params.polish_cap = std::atof(next().c_str());
     else if (a == "--no-guard") o.relax_params.guard = false;
     else if (a == "--no-polish") o.relax_params.polish = false;
     else {
       std::cerr << "usage: bench_relax [--sizes N,N] [--runs N] [--threads N] [--noise F] [--tol MM] [--max-iter N]"
-                   " [--rest F] [--rest-length average|directional] [--anchor F] [--cap F] [--no-guard] [--no-polish]"
+                   " [--rest F] [--rest-length average|directional] [--anchor F] [--cap F] [--polish-cap F] [--no-guard] [--no-polish]"
                    " [--deck FILE] [--diagnose] [--peers DIR] [--no-peers] [--no-local] [--json]\n";
       return 2;
     }

@@ -153,13 +153,14 @@ double penalty(double margin) {
 // (`touched`), so the polish changes no shell the relaxation left alone. Each node of the patch
 // whose shells carry a penalty tries steps of 1/5 to 1/40 of its shortest edge in eight
 // tangent directions (two along a feature curve), each put back onto its surface or curve and
-// inside the move cap, and takes the one that most lowers its shells' penalty, provided none of
+// inside the move cap times cap_factor, and takes the one that most lowers its shells' penalty, provided none of
 // its passing shells then fails (folds count as failures). A node that moved queues the patch
 // nodes of its shells for the next sweep. Nodes whose `frozen` byte is set (per active node;
 // empty: none) stay. Returns the model nodes moved, ascending.
 std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
                                   Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing,
-                                  std::span<const std::uint8_t> touched, std::span<const std::uint8_t> frozen, bool project) {
+                                  std::span<const std::uint8_t> touched, std::span<const std::uint8_t> frozen, bool project,
+                                  double cap_factor) {
   constexpr int kSweeps = 30;
   constexpr double kSteps[] = {0.2, 0.1, 0.05, 0.025};
   auto may_move = [&](std::uint32_t i) {
@@ -259,7 +260,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
             dir_count = 8;
           }
           const Vec3 origin = os.origin(i);
-          const double cap = b.cap.empty() ? INFINITY : b.cap[k];
+          const double cap = b.cap.empty() ? INFINITY : b.cap[k] * cap_factor;
           Vec3 best = pos;
           std::uint32_t best_host = host0;
           double best_energy = energy;
@@ -356,7 +357,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
       touched_shell[s] = touched(s) ? 1 : 0;
       if (fails(s, q.failed()[s]) && touched_shell[s]) failing.push_back(s);
     }
-    polished = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, {}, p.project);
+    polished = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, {}, p.project, p.polish_cap);
     stats.polished_nodes = polished.size();
     stats.polish_seconds = seconds_since(start);
     if (!polished.empty()) q.update(cur, topo, polished);
@@ -434,7 +435,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     std::vector<Vec3> before(model.nodes.size());
     for (std::uint32_t k = 0; k < sys.size(); ++k) before[sys.node[k]] = {b.x[sys.node[k]], b.y[sys.node[k]], b.z[sys.node[k]]};
     std::vector<std::uint32_t> host_before(b.host.begin(), b.host.end());
-    std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p.project);
+    std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p.project, p.polish_cap);
     if (!again.empty()) {
       q.update(cur, topo, again);
       bool worse = false;

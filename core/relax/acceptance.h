@@ -17,6 +17,7 @@ struct AcceptanceParams {
   bool polish = true;
   bool guard = true;
   bool project = true;  // RelaxParams::project: moved nodes go back onto the surface or curve
+  double polish_cap = 1.2;  // RelaxParams::polish_cap: the polish's cap, times Buffers::cap
   const quality::Criteria* criteria = nullptr;  // null: the `crash` preset
 };
 

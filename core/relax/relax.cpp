@@ -31,6 +31,7 @@ Status validate(const Model& model, const Topology& topo, const RelaxParams& p) 
   if (p.max_iterations < 0) return bad("the iteration limit must not be negative");
   if (!(p.min_corner_sine >= 0 && p.min_corner_sine < 1)) return bad("minimum corner sine must lie in [0, 1)");
   if (!(p.move_cap >= 0)) return bad("the move cap must not be negative");
+  if (!(p.polish_cap >= 1)) return bad("the polish cap must be at least 1 (times the move cap)");
   if (!(p.rest_anchor >= 0 && p.rest_anchor <= 1)) return bad("the rest-length anchor must lie in [0, 1]");
   if (!p.movable.empty() && p.movable.size() != model.nodes.size())
     return bad("the movable set has " + std::to_string(p.movable.size()) + " entries, the model " +
@@ -101,6 +102,38 @@ std::vector<float> uniform_weights(const Model& model, const SpringSystem& sys, 
   return w;
 }
 
+// Per row slot: the paper's weight of that spring, the same at both of its ends: the smaller of
+// the two nodes' weights, so a spring is directional as soon as either end sees a graded or
+// anisotropic quad (the larger weight failed 84 instead of 36 shells of car6_crash.k with the
+// springs alone). One weight per spring keeps the directional part of the rest length, and with
+// it the anchor's fixed input lengths, equal at both ends: with per-node weights the two ends
+// of a spring between a blended and a paper node rest at different lengths, the pair pushes the
+// part as a whole, and where the constraints leave a rigid motion free (a cylinder turning
+// about its axis) nothing balances that push but the damping (docs/relaxation.md, "One blend
+// weight per spring"). A neighbour that is not relaxed takes the node's own weight.
+std::vector<float> spring_weights(const SpringSystem& sys, std::span<const float> node_weight) {
+  std::vector<float> w(sys.nbr.size(), 1.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k)
+      for (std::uint32_t s = sys.row_begin[k]; s < sys.row_begin[k + 1]; ++s) {
+        const std::uint32_t q = sys.active_of[sys.nbr[s]];
+        w[s] = std::min(node_weight[k], q == kNoIndex ? node_weight[k] : node_weight[q]);
+      }
+  });
+  return w;
+}
+
+// Per active node: the smallest weight of its springs (1: every spring rests at the paper's
+// length, and the kernel skips the directional rest lengths).
+std::vector<float> smallest_spring_weights(const SpringSystem& sys, std::span<const float> spring_weight) {
+  std::vector<float> w(sys.size(), 1.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k)
+      for (std::uint32_t s = sys.row_begin[k]; s < sys.row_begin[k + 1]; ++s) w[k] = std::min(w[k], spring_weight[s]);
+  });
+  return w;
+}
+
 }  // namespace
 
 Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxParams& params,
@@ -126,8 +159,10 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   Buffers buffers = make_buffers(model, sys);
   if (params.move_cap > 0) buffers.cap = move_caps(sys, surface, topo, params.move_cap);
   const bool anchored = params.rest_length == RestLength::kDirectional && params.rest_anchor > 0;
-  if (params.rest_length == RestLength::kDirectional && params.uniform_ratio[1] > 1.0)
-    buffers.paper_weight = uniform_weights(model, sys, params.uniform_ratio[0], params.uniform_ratio[1]);
+  if (params.rest_length == RestLength::kDirectional && params.uniform_ratio[1] > 1.0) {
+    buffers.spring_weight = spring_weights(sys, uniform_weights(model, sys, params.uniform_ratio[0], params.uniform_ratio[1]));
+    buffers.paper_weight = smallest_spring_weights(sys, buffers.spring_weight);
+  }
   if (anchored && params.anchor_after == 0)
     buffers.rest0 = directional_rest_lengths(sys, model.nodes.x, model.nodes.y, model.nodes.z);
 
@@ -187,7 +222,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     const AcceptanceStats a =
         accept(model, topo, sys, surface, buffers,
                {.polish = params.polish && !stats.cancelled, .guard = params.guard, .project = params.project,
-                .criteria = params.criteria});
+                .polish_cap = params.polish_cap, .criteria = params.criteria});
     stats.polished_nodes = a.polished_nodes;
     stats.guard_pulled_back = a.pulled_back;
     stats.guard_failures_left = a.failures_left;

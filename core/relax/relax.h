@@ -114,6 +114,11 @@ struct RelaxParams {
   // input edge (0 = no cap). The noise is 0.3 of the shortest edge; a clean mesh
   // should hardly move at all. Raise it (or 0) to relax large edits.
   double move_cap = 0.5;
+  // The quality polish's move cap, times move_cap (at least 1): the polish takes only moves that
+  // lower its shells' criteria penalty without failing a passing shell or folding one, around
+  // failing shells, so it may go a little further than the springs, which know no criteria
+  // (the benchmark's last new failures at 1e6 had a corner held at 0.5; docs/relaxation.md).
+  double polish_cap = 1.2;
   // Acceptance guard: after the run, the nodes of shells that fail the `crash` preset but
   // passed it in the input (criteria that most of a part's shells fail in the input, e.g. the
   // 3 mm minimum edge on a finer mesh, do not count), or that folded, are pulled back toward

@@ -71,6 +71,9 @@ struct Buffers {
   // Per active node: weight of the paper's average rest length blended into the directional
   // one (RelaxParams::uniform_ratio; empty: 0).
   std::vector<float> paper_weight;
+  // Per row slot (parallel to SpringSystem::nbr): the same weight for that spring, equal at its
+  // two ends (empty: paper_weight for every spring of the node).
+  std::vector<float> spring_weight;
   // Resting nodes (full method only; empty = every node moves every step). Per active node a
   // RestState (or kMoving + quiet steps), and a scratch byte set for nodes a moving node wakes (0 between steps).
   std::vector<std::uint8_t> rest;

@@ -66,7 +66,8 @@ bool paper_rest_only(RestLength model, float paper_weight) {
 // Shared by both twins (plain scalar code), so both round alike. `rest` gets cnt entries and
 // zeros up to the next whole group.
 void rest_lengths(const Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, float l0,
-                  const float* anchor, float anchor_weight, float paper_weight, float* rest) {
+                  const float* anchor, float anchor_weight, float paper_weight, const float* spring_weight,
+                  float* rest) {
   float sum[kMaxRow];
   std::uint8_t num[kMaxRow];
   for (std::uint32_t j = 0; j < cnt; ++j) {
@@ -95,7 +96,10 @@ void rest_lengths(const Local& l, std::span<const Fan> fans, std::uint32_t cnt, 
     rest[j] = num[j] > 0 ? sum[j] / static_cast<float>(num[j]) : (j < ne ? 1.0f : kSqrt2f) * l0;
   if (anchor != nullptr)
     for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + anchor_weight * (anchor[j] - rest[j]);
-  if (paper_weight > 0.0f)
+  if (spring_weight != nullptr)
+    for (std::uint32_t j = 0; j < cnt; ++j)
+      rest[j] = rest[j] + spring_weight[j] * ((j < ne ? 1.0f : kSqrt2f) * l0 - rest[j]);
+  else if (paper_weight > 0.0f)
     for (std::uint32_t j = 0; j < cnt; ++j) rest[j] = rest[j] + paper_weight * ((j < ne ? 1.0f : kSqrt2f) * l0 - rest[j]);
   for (std::uint32_t j = cnt; j % kLanes != 0; ++j) rest[j] = 0.0f;
 }
@@ -104,7 +108,7 @@ void rest_lengths(const Local& l, std::span<const Fan> fans, std::uint32_t cnt, 
 // edges). Plain scalar reference: lane l of group g is spring 4g + l; lane sums are combined
 // as (s0 + s2) + (s1 + s3), the order of the SSE horizontal sum.
 Force spring_force_scalar(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
-                          const float* anchor, float anchor_weight, float paper_weight) {
+                          const float* anchor, float anchor_weight, float paper_weight, const float* spring_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
   float sum[kLanes] = {0, 0, 0, 0};
   float min_len = INFINITY;
@@ -120,7 +124,7 @@ Force spring_force_scalar(Local& l, std::span<const Fan> fans, std::uint32_t cnt
   // edge length by 1/sqrt2.
   const float l0 = ((sum[0] + sum[2]) + (sum[1] + sum[3])) / static_cast<float>(cnt);
   const bool uniform = paper_rest_only(model, paper_weight);
-  if (!uniform) rest_lengths(l, fans, cnt, ne, l0, anchor, anchor_weight, paper_weight, l.rest);
+  if (!uniform) rest_lengths(l, fans, cnt, ne, l0, anchor, anchor_weight, paper_weight, spring_weight, l.rest);
   float fx[kLanes] = {0, 0, 0, 0}, fy[kLanes] = {0, 0, 0, 0}, fz[kLanes] = {0, 0, 0, 0};
   for (std::uint32_t g = 0; g < groups; ++g)
     for (std::uint32_t lane = 0; lane < kLanes; ++lane) {
@@ -166,7 +170,7 @@ constexpr LaneTables kLaneTables;
 // The same arithmetic, four springs per operation (the padding lanes have zero offsets, so
 // zero lengths and no force).
 Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
-                        const float* anchor, float anchor_weight, float paper_weight) {
+                        const float* anchor, float anchor_weight, float paper_weight, const float* spring_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
   const float* edge_weight = kLaneTables.inv_scale + (kMaxRow - ne);
   const float* rest_scale = kLaneTables.rest_scale + (kMaxRow - ne);
@@ -184,7 +188,7 @@ Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, 
   }
   const float l0 = hsum(sum) / static_cast<float>(cnt);
   const bool uniform = paper_rest_only(model, paper_weight);
-  if (!uniform) rest_lengths(l, fans, cnt, ne, l0, anchor, anchor_weight, paper_weight, l.rest);
+  if (!uniform) rest_lengths(l, fans, cnt, ne, l0, anchor, anchor_weight, paper_weight, spring_weight, l.rest);
   const __m128 zero = _mm_setzero_ps(), vl0 = _mm_set1_ps(l0);
   __m128 fx = zero, fy = zero, fz = zero;
   for (std::uint32_t g = 0; g < groups; ++g) {
@@ -312,11 +316,12 @@ NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers
   const float* anchor = b.rest0.empty() ? nullptr : b.rest0.data() + r0;
   const auto aw = static_cast<float>(p.anchor);
   const float pw = b.paper_weight.empty() ? 0.0f : b.paper_weight[k];
+  const float* sw = b.spring_weight.empty() ? nullptr : b.spring_weight.data() + r0;
 #if defined(__SSE2__)
-  const Force f = kSimd ? spring_force_simd(l, fans, cnt, ne, p.rest_length, anchor, aw, pw)
-                        : spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw);
+  const Force f = kSimd ? spring_force_simd(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw)
+                        : spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw);
 #else
-  const Force f = spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw);
+  const Force f = spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw);
 #endif
   // Unit spring constant; each node's mass is its spring count (mass scaling: the stable step
   // does not depend on the valence, docs/relaxation.md).
@@ -573,7 +578,7 @@ std::vector<float> directional_rest_lengths(const SpringSystem& sys, std::span<c
       }
       for (std::uint32_t j = cnt; j % kLanes != 0; ++j) l.fx[j] = l.fy[j] = l.fz[j] = 0.0f;
       const std::span<const Fan> fans(sys.fan.data() + sys.fan_begin[k], sys.fan_begin[k + 1] - sys.fan_begin[k]);
-      spring_force_scalar(l, fans, cnt, sys.edge_count[k], RestLength::kDirectional, nullptr, 0.0f, 0.0f);
+      spring_force_scalar(l, fans, cnt, sys.edge_count[k], RestLength::kDirectional, nullptr, 0.0f, 0.0f, nullptr);
       std::copy(l.rest, l.rest + cnt, out.begin() + r0);
     }
   });

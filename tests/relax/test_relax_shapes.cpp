@@ -69,6 +69,34 @@ TEST_CASE("relax: a perturbed cylinder R 50 meshed at 5 mm stays within 0.01 mm 
   CHECK(worst_end <= mw::test::kCylinderPatchTol);
 }
 
+// A cylinder whose end circles are feature lines without corners may turn about its axis: no
+// constraint holds that rigid motion, so any net torque of the springs keeps it turning. With
+// per-node blend weights of the paper's rest length, the ends of a spring between a blended and
+// a paper node rested at different lengths; the cylinder turned by up to 3.5e-4 mm per step
+// and only the move cap stopped it (0.5: 1621 iterations; 0.6: 3010; no cap: never).
+TEST_CASE("relax: a perturbed cylinder comes to rest instead of turning about its axis, with or without the move cap") {
+  const int around = static_cast<int>(std::lround(2 * std::numbers::pi * kR / kH));
+  mw::Model m0 = mw::test::make_cylinder(kR, around, 20, kH);
+  perturb_on_cylinder(m0, 0.3 * kH, true);
+  const mw::Topology topo = mw::build_topology(m0);
+  for (const double cap : {0.5, 0.6, 0.0}) {
+    INFO("move cap " << cap);
+    auto r = mw::relax::relax(m0, topo, {.max_iterations = 2000, .tolerance = 1e-4, .move_cap = cap});
+    REQUIRE(r.ok());
+    CHECK(r->stats.converged);
+    CHECK(r->stats.iterations <= mw::test::kCylinderRestIterations);
+    mw::Model m = m0;
+    mw::relax::apply(m, *r);
+    double turn = 0;  // mean move along the circumference (a rigid turn moves every node alike)
+    for (std::size_t i = 0; i < m.nodes.size(); ++i)
+      turn += std::remainder(std::atan2(m.nodes.y[i], m.nodes.x[i]) - std::atan2(m0.nodes.y[i], m0.nodes.x[i]),
+                             2 * std::numbers::pi) * kR;
+    turn /= static_cast<double>(m.nodes.size());
+    MESSAGE("cap " << cap << ": " << r->stats.iterations << " iterations, mean turn " << turn << " mm");
+    CHECK(std::abs(turn) <= mw::test::kCylinderTurnTol);
+  }
+}
+
 TEST_CASE("relax: a perturbed quad sphere R 50 stays within 0.01 mm of the sphere") {
   mw::Model m = mw::test::make_sphere(kR, 16);
   std::mt19937 rng(5);
