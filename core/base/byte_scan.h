@@ -29,6 +29,7 @@ inline const char* find_byte(const char* p, const char* end, char c) {
     if (*p == c) return p;
   return end;
 #else
+  if (p == end) return end;  // memchr wants a valid pointer even for no bytes
   const void* hit = std::memchr(p, c, static_cast<std::size_t>(end - p));
   return hit ? static_cast<const char*>(hit) : end;
 #endif

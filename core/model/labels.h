@@ -1,6 +1,6 @@
 // Label -> index maps for nodes, shells and parts. Deck labels are often dense (1..N or a
 // few contiguous ranges), so the map needs nothing but the first label when the labels are
-// min, min + 1, ... in order, uses a direct table when the label range is at most a few
+// min, min + 1, ... in order (checked for maps of 65536 labels and more, where it pays), uses a direct table when the label range is at most a few
 // times the count, and a sorted (label, index) array otherwise.
 #pragma once
 

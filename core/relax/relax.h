@@ -110,9 +110,11 @@ struct RelaxParams {
   // Fold safety: a step is not taken for a node when it would leave a corner of one of its
   // shells with sin(angle) below this (or lower it further when it is already below).
   double min_corner_sine = 0.02;
-  // Move cap: no node ends further from its input position than this fraction of its mean
-  // input edge (0 = no cap). The noise is 0.3 of the shortest edge; a clean mesh
-  // should hardly move at all. Raise it (or 0) to relax large edits.
+  // Move cap of the springs: no spring step takes a node further from its input position than
+  // this fraction of its mean input edge (0 = no cap). The quality polish may go up to
+  // move_cap * polish_cap, so that product is the bound on every node's final move. The issue's
+  // noise is 0.3 of the shortest edge; a clean mesh should hardly move at all. Raise it (or 0)
+  // to relax large edits.
   double move_cap = 0.5;
   // The quality polish's move cap, times move_cap (at least 1): the polish takes only moves that
   // lower its shells' criteria penalty without failing a passing shell or folding one, around
@@ -126,9 +128,9 @@ struct RelaxParams {
   // shell that passed fails.
   bool guard = true;
   // Quality polish, before the guard: the nodes around shells failing the `crash` preset (two
-  // rings of shells) are moved one at a time (on their surface or curve, within the move cap) to
-  // nearby positions that lower a penalty of their shells' criteria margins below a small
-  // target, never making a passing shell fail (docs/relaxation.md).
+  // rings of shells) are moved one at a time (on their surface or curve, within move_cap *
+  // polish_cap) to nearby positions that lower a penalty of their shells' criteria margins
+  // below a small target, never making a passing shell fail (docs/relaxation.md).
   // Marginal elements (a Jacobian of 0.605 against 0.6) cannot be told from noise by springs.
   bool polish = true;
   // The criteria the polish and the guard judge by (and the hierarchical seed's worst element

@@ -1,5 +1,5 @@
 // `meshwright relax DECK [--select EXPR] [--crease DEG] [--hierarchical [SEED]] [--max-iter N]
-// [--tol MM] [--move-cap F] [--paper-rest-length] [--no-polish] [--no-guard] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
+// [--tol MM] [--move-cap F] [--polish-cap F] [--paper-rest-length] [--no-polish] [--no-guard] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
 // deck losslessly: only the moved nodes' cards change. The same mw::relax::relax() call the
 // editor makes, with the same parameters. Exit 1 when more shells fail the criteria after.
 #include <chrono>
@@ -28,6 +28,7 @@ struct RelaxArgs {
   bool no_part_borders = false;
   bool per_node = true;
   double move_cap = relax::RelaxParams{}.move_cap;
+  double polish_cap = relax::RelaxParams{}.polish_cap;
   bool paper_rest_length = false, no_polish = false, no_guard = false;
 };
 
@@ -54,6 +55,7 @@ int run_relax(const RelaxArgs& a) {
   params.max_iterations = a.max_iter;
   params.tolerance = a.tol;
   params.move_cap = a.move_cap;
+  params.polish_cap = a.polish_cap;
   if (a.paper_rest_length) params.rest_length = relax::RestLength::kAverage;
   params.polish = !a.no_polish;
   params.guard = !a.no_guard;
@@ -150,8 +152,14 @@ Command add_relax_command(CLI::App& root) {
   c.app->add_option("--report", args->report, "Write a JSON report (statistics, deviation, per-node fields)");
   c.app->add_option("--preset", args->preset, "Criteria preset counted before and after, and judged by the polish and the guard (crash, crash-openradioss)");
   c.app->add_flag("--no-part-borders", args->no_part_borders, "Let nodes cross part borders (not feature lines)");
-  c.app->add_option("--move-cap", args->move_cap, "Largest move of a node, in its mean edge lengths (default 0.5; 0 = none, for large edits)")
+  c.app->add_option("--move-cap", args->move_cap,
+                    "Largest move of a node by the springs, in its mean edge lengths (default 0.5; 0 = none, for large "
+                    "edits); the quality polish may go up to this times --polish-cap")
       ->check(CLI::NonNegativeNumber);
+  c.app->add_option("--polish-cap", args->polish_cap,
+                    "How much further than the move cap the quality polish may move a node (factor, default 1.2; "
+                    "1 = the move cap is a hard limit for every node)")
+      ->check(CLI::Range(1.0, 100.0));
   c.app->add_flag("--paper-rest-length", args->paper_rest_length, "The paper's average rest length (evens out grading)");
   c.app->add_flag("--no-polish", args->no_polish, "Skip the quality polish of failing shells");
   c.app->add_flag("--no-guard", args->no_guard, "Skip the guard that pulls back nodes of newly failing shells");

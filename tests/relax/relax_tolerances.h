@@ -39,6 +39,10 @@ inline constexpr double kHatDirectionalGridTol = 0.03;
 // margin covers the projection back onto the surface after the cap (measured 0.5996 on
 // car6_crash.k, where the polish moves a few nodes past the springs' 0.5; 0.25 on the bumper beam).
 inline constexpr double kCleanMoveFraction = 0.61;
+// The same with RelaxParams::polish_cap = 1: the springs' cap of 0.5 is then a hard limit for
+// every node (measured 0.5 on car6_crash.k), so a regression that let the springs or the
+// polish past it fails here.
+inline constexpr double kCleanSpringCapFraction = 0.51;
 // The same with the spring model alone (no cap, no polish, no guard): the directional rest
 // lengths fail a few more shells (measured: car6_crash.k 36 of 1534 with one blend weight per
 // spring, 28 with per-node weights, which turned closed parts; the bumper beam 0), the paper's

@@ -146,7 +146,7 @@ double max_relative_move(const mw::Model& before, const mw::Model& after, const 
 
 }  // namespace
 
-TEST_CASE("relax decks: relaxing a good real mesh without noise fails no new shell and moves no node by half an edge") {
+TEST_CASE("relax decks: relaxing a good real mesh without noise fails no new shell and keeps every node within its caps") {
   // car6_crash.k: a coarse, strongly graded full car (quads of 100-420 mm, rows of long thin
   // ones), where the paper's average rest length failed 184 more shells and moved nodes by up
   // to ten times their shortest edge (docs/relaxation.md, "Rest lengths").
@@ -158,9 +158,11 @@ TEST_CASE("relax decks: relaxing a good real mesh without noise fails no new she
     const mw::Model& m = deck->model;
     const mw::Topology topo = mw::build_topology(m);
     const std::vector<std::uint8_t> before = crash_failures(m, topo);
-    // The spring model alone (no cap, polish or guard), then the product's defaults.
-    for (const bool safeguards : {false, true}) {
-      const std::string mode = safeguards ? "defaults" : "springs only";
+    // The spring model alone (no cap, polish or guard), the product's defaults, and the
+    // defaults with the move cap a hard limit for the polish too (polish cap 1).
+    for (const int mode_index : {0, 1, 2}) {
+      const bool safeguards = mode_index > 0;
+      const std::string mode = mode_index == 0 ? "springs only" : mode_index == 1 ? "defaults" : "polish cap 1";
       INFO(mode);
       mw::relax::RelaxParams p{};
       if (!safeguards) {
@@ -168,6 +170,7 @@ TEST_CASE("relax decks: relaxing a good real mesh without noise fails no new she
         p.polish = false;
         p.move_cap = 0;
       }
+      if (mode_index == 2) p.polish_cap = 1;
       auto r = mw::relax::relax(m, topo, p);
       REQUIRE(r.ok());
       mw::Model after = m;
@@ -182,7 +185,7 @@ TEST_CASE("relax decks: relaxing a good real mesh without noise fails no new she
       if (safeguards) {
         CHECK(added == 0);
         CHECK(r->stats.guard_failures_left == 0);
-        CHECK(move <= mw::test::kCleanMoveFraction);
+        CHECK(move <= (mode_index == 2 ? mw::test::kCleanSpringCapFraction : mw::test::kCleanMoveFraction));
       } else {
         CHECK(added <= mw::test::kCleanNewFailuresSpringsOnly);
         // The defect this guards against: the paper's rest length on the same mesh.

@@ -84,3 +84,19 @@ TEST_CASE("relax: resting nodes save node updates and land where the run without
   MESSAGE("largest difference " << worst);
   CHECK(worst < mw::test::kRestTol);
 }
+
+TEST_CASE("relax: parameters out of range are refused with a reason, not run") {
+  const mw::Model m = mw::test::make_plane(4, 4, 1.0);
+  const mw::Topology topo = mw::build_topology(m);
+  const auto refused = [&](mw::relax::RelaxParams p) {
+    auto r = mw::relax::relax(m, topo, p);
+    if (r.ok()) return false;
+    MESSAGE(r.error().message);
+    return true;
+  };
+  CHECK(refused({.polish_cap = 0.9}));  // below 1: the polish would have less room than the springs
+  CHECK(refused({.polish_cap = std::nan("")}));
+  CHECK(refused({.move_cap = -0.1}));
+  CHECK(refused({.tolerance = 0}));
+  CHECK_FALSE(refused({.polish_cap = 1.0}));
+}
