@@ -548,13 +548,17 @@ inline void load_pair(const double* from, std::uint32_t a, std::uint32_t b, doub
 #endif
 }
 
+inline double inv_speed_of(const Context& c, std::uint32_t shell) {
+  const std::size_t parts = c.part_inv_speed.size();
+  return (parts != 0 && c.g.part[shell] < parts) ? c.part_inv_speed[c.g.part[shell]] : c.default_inv_speed;
+}
+
 // Corner coordinates and inverse wave speeds of shells shell_of(0 .. count-1) into `in`; unused
 // lanes repeat the last shell so the lane loops always run kLanes wide. Returns the triangles
 // among the `count` shells, bit i for shell_of(i).
 template <class ShellOf>
 std::uint64_t gather(const Context& c, int count, ShellOf shell_of, BlockInput& in) {
   static_assert(kLanes % 2 == 0 && kLanes <= 64);
-  const std::size_t parts = c.part_inv_speed.size();
   const double* x = c.g.x.data();
   const double* y = c.g.y.data();
   const double* z = c.g.z.data();
@@ -568,14 +572,91 @@ std::uint64_t gather(const Context& c, int count, ShellOf shell_of, BlockInput& 
       load_pair(y, na[k], nb[k], &in.y[k][i]);
       load_pair(z, na[k], nb[k], &in.z[k][i]);
     }
-    for (int j = 0; j < 2; ++j) {
-      const std::uint32_t e = j ? eb : ea;
-      in.inv_speed[i + j] = (parts != 0 && c.g.part[e] < parts) ? c.part_inv_speed[c.g.part[e]] : c.default_inv_speed;
-    }
+    in.inv_speed[i] = inv_speed_of(c, ea);
+    in.inv_speed[i + 1] = inv_speed_of(c, eb);
     tri |= static_cast<std::uint64_t>((na[3] == na[2]) && i < count) << i;
     tri |= static_cast<std::uint64_t>((nb[3] == nb[2]) && i + 1 < count) << (i + 1);
   }
   return tri;
+}
+
+// Corner coordinates and inverse wave speed of one shell into lane j of `to` (the lanes the float
+// lanes leave to the double kernels).
+inline void gather_lane(const Context& c, std::uint32_t shell, int corners, BlockInput& to, int j) {
+  const std::array<std::uint32_t, 4> n = c.g.nodes[shell];
+  for (int k = 0; k < corners; ++k) {
+    to.x[k][j] = c.g.x[n[k]];
+    to.y[k][j] = c.g.y[n[k]];
+    to.z[k][j] = c.g.z[n[k]];
+  }
+  to.inv_speed[j] = inv_speed_of(c, shell);
+}
+
+// The float lanes' input (BlockEdgesF) for shells shell_of(0 .. count-1), four lanes at a time:
+// the edges formed in double and rounded to float in pairs of lanes, then scaled on the four
+// (edge_scale() on SSE2 vectors). The gather is bound by stores: this stores each edge once, as
+// floats, where a gather of the double coordinates would store them, read them again to form
+// the edges and store those. Unused lanes repeat the last shell. Returns the triangles among the
+// `count` shells, bit i for shell_of(i).
+template <class ShellOf>
+std::uint64_t gather_edges(const Context& c, int count, ShellOf shell_of, BlockEdgesF& in) {
+  static_assert(kLanes % 4 == 0 && kLanes <= 64);
+  const double* const coord[3] = {c.g.x.data(), c.g.y.data(), c.g.z.data()};
+  std::uint64_t tri = 0;
+  for (int i = 0; i < kLanes; i += 4) {
+    // Copies: the stores below may alias anything, so references would be read again.
+    std::array<std::uint32_t, 4> n[4];
+    for (int j = 0; j < 4; ++j) {
+      const std::uint32_t e = shell_of(i + j < count ? i + j : count - 1);
+      n[j] = c.g.nodes[e];
+      const double inv_speed = inv_speed_of(c, e);
+      in.inv_speed[i + j] = static_cast<float>(inv_speed < 1e38 ? inv_speed : 1e38);
+      tri |= static_cast<std::uint64_t>(n[j][3] == n[j][2]) << (i + j);
+    }
+#if defined(__SSE2__)
+    __m128 e[4][3];  // edge k, component d, lanes i .. i+3
+    for (int d = 0; d < 3; ++d) {
+      const double* p = coord[d];
+      __m128d a[4], b[4];  // corner k of lanes i, i+1 and of lanes i+2, i+3
+      for (int k = 0; k < 4; ++k) {
+        a[k] = _mm_loadh_pd(_mm_load_sd(p + n[0][k]), p + n[1][k]);
+        b[k] = _mm_loadh_pd(_mm_load_sd(p + n[2][k]), p + n[3][k]);
+      }
+      for (int k = 0; k < 4; ++k)
+        e[k][d] = _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(a[(k + 1) & 3], a[k])), _mm_cvtpd_ps(_mm_sub_pd(b[(k + 1) & 3], b[k])));
+    }
+    // edge_scale() on four lanes, the sum in the order of the scalar code.
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    auto f = [&](int k, int d) { return _mm_and_ps(e[k][d], abs_mask); };
+    const __m128 sum = _mm_add_ps(
+        _mm_add_ps(_mm_add_ps(_mm_add_ps(f(0, 0), f(0, 1)), _mm_add_ps(f(0, 2), f(1, 0))),
+                   _mm_add_ps(_mm_add_ps(f(1, 1), f(1, 2)), _mm_add_ps(f(2, 0), f(2, 1)))),
+        _mm_add_ps(_mm_add_ps(f(2, 2), f(3, 0)), _mm_add_ps(f(3, 1), f(3, 2))));
+    const __m128i ex = _mm_sub_epi32(_mm_srli_epi32(_mm_castps_si128(sum), 23), _mm_set1_epi32(127));
+    const __m128i ok = _mm_andnot_si128(_mm_or_si128(_mm_cmplt_epi32(ex, _mm_set1_epi32(-40)), _mm_cmpgt_epi32(ex, _mm_set1_epi32(40))),
+                                        _mm_set1_epi32(-1));
+    const __m128i k = _mm_and_si128(ok, ex);
+    const __m128 scale = _mm_castsi128_ps(_mm_and_si128(ok, _mm_slli_epi32(_mm_sub_epi32(_mm_set1_epi32(127), k), 23)));
+    _mm_store_ps(&in.unscale[i], _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(_mm_set1_epi32(127), k), 23)));
+    _mm_store_ps(&in.in_range[i], _mm_and_ps(_mm_castsi128_ps(ok), _mm_set1_ps(1.0f)));
+    for (int k2 = 0; k2 < 4; ++k2)
+      for (int d = 0; d < 3; ++d) _mm_store_ps(&in.e[k2][d][i], _mm_mul_ps(e[k2][d], scale));
+#else
+    for (int j = 0; j < 4; ++j) {
+      float e[4][3];
+      float sum[6];
+      for (int k = 0; k < 4; ++k)
+        for (int d = 0; d < 3; ++d) e[k][d] = static_cast<float>(coord[d][n[j][(k + 1) & 3]] - coord[d][n[j][k]]);
+      for (int q = 0; q < 6; ++q) sum[q] = std::fabs(e[(2 * q) / 3][(2 * q) % 3]) + std::fabs(e[(2 * q + 1) / 3][(2 * q + 1) % 3]);
+      const EdgeScale s = edge_scale(((sum[0] + sum[1]) + (sum[2] + sum[3])) + (sum[4] + sum[5]));
+      for (int k = 0; k < 4; ++k)
+        for (int d = 0; d < 3; ++d) in.e[k][d][i + j] = e[k][d] * s.scale;
+      in.unscale[i + j] = s.unscale;
+      in.in_range[i + j] = s.in_range;
+    }
+#endif
+  }
+  return count < 64 ? tri & ((std::uint64_t{1} << count) - 1) : tri;
 }
 
 inline void take_lanes(const BlockOutput& from, const int* lane, int n, BlockOutputF& to) {
@@ -627,8 +708,8 @@ void store_runs(const V (&v)[kM][kLanes], const V* shape, const Output<V>& dst, 
 template <class ShellOf>
 void process_block_float(const Context& c, const Output<float>& dst, int count, std::int64_t first, bool stream,
                          ShellOf shell_of) {
-  BlockInput in;
-  const std::uint64_t tri = gather(c, count, shell_of, in);
+  BlockEdgesF in;
+  const std::uint64_t tri = gather_edges(c, count, shell_of, in);
   BlockOutputF out;
   // Most blocks have no lane for the double kernels: then no lane list is made.
   if (float_quad_lanes(in, count, c.options, out) > 0 || tri != 0) {
@@ -645,13 +726,13 @@ void process_block_float(const Context& c, const Output<float>& dst, int count, 
     BlockInput sub_in;
     BlockOutput sub_out;
     if (nq > 0) {
-      for (int k = 0; k < nq; ++k) copy_lane(in, quad_lane[k], 4, sub_in, k);
+      for (int k = 0; k < nq; ++k) gather_lane(c, shell_of(quad_lane[k]), 4, sub_in, k);
       run_quads(c, sub_in, nq, sub_out);
       fix_angles(nq, sub_in, c.options, sub_out);
       take_lanes(sub_out, quad_lane, nq, out);
     }
     if (nt > 0) {
-      for (int k = 0; k < nt; ++k) copy_lane(in, tri_lane[k], 3, sub_in, k);
+      for (int k = 0; k < nt; ++k) gather_lane(c, shell_of(tri_lane[k]), 3, sub_in, k);
       tria_lanes(sub_in, nt, sub_out);
       take_lanes(sub_out, tri_lane, nt, out);
     }

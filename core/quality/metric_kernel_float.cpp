@@ -27,13 +27,6 @@ namespace {
 
 using detail::kDegPerRad;
 
-struct BlockEdgesF {
-  alignas(64) float e[4][3][kLanes];  // edge k = p_{k+1} - p_k, component x/y/z, times 2^-scale
-  alignas(64) float unscale[kLanes];  // 2^scale: lengths times it are in the model's unit
-  alignas(64) float inv_speed[kLanes];
-  alignas(64) float in_range[kLanes];  // 1 where the scale is within 2^+-40, else 0
-};
-
 inline float min2f(float a, float b) { return a < b ? a : b; }
 inline float max2f(float a, float b) { return a > b ? a : b; }
 inline float clamp_halff(float v) { return v > 0.5f ? 0.5f : (v < -0.5f ? -0.5f : v); }
@@ -48,40 +41,6 @@ inline float asin_core_f(float x) {
   p = p * t + 0.07498855f;
   p = p * t + 0.16666673f;
   return x + x * t * p;
-}
-
-// Edges in double, rounded to float, and scaled by a power of two that brings the sum of their
-// absolute components into [1, 2]. Rounding first and scaling after gives the same floats as
-// scaling in double (a power of two is exact in both) except for components below 2^-126 (float
-// subnormals: an error below 2^-109 of the shell's size), and the sum, the exponent and the scale
-// run on eight float lanes per instruction instead of four double ones.
-MW_QUALITY_CLONES void scale_edges(const BlockInput& in, BlockEdgesF& out) {
-  MW_IVDEP
-  for (int i = 0; i < kLanes; ++i) {
-    const float e0x = static_cast<float>(in.x[1][i] - in.x[0][i]), e0y = static_cast<float>(in.y[1][i] - in.y[0][i]);
-    const float e0z = static_cast<float>(in.z[1][i] - in.z[0][i]), e1x = static_cast<float>(in.x[2][i] - in.x[1][i]);
-    const float e1y = static_cast<float>(in.y[2][i] - in.y[1][i]), e1z = static_cast<float>(in.z[2][i] - in.z[1][i]);
-    const float e2x = static_cast<float>(in.x[3][i] - in.x[2][i]), e2y = static_cast<float>(in.y[3][i] - in.y[2][i]);
-    const float e2z = static_cast<float>(in.z[3][i] - in.z[2][i]), e3x = static_cast<float>(in.x[0][i] - in.x[3][i]);
-    const float e3y = static_cast<float>(in.y[0][i] - in.y[3][i]), e3z = static_cast<float>(in.z[0][i] - in.z[3][i]);
-    const float a = ((std::fabs(e0x) + std::fabs(e0y)) + (std::fabs(e0z) + std::fabs(e1x))) +
-                    ((std::fabs(e1y) + std::fabs(e1z)) + (std::fabs(e2x) + std::fabs(e2y))) +
-                    ((std::fabs(e2z) + std::fabs(e3x)) + (std::fabs(e3y) + std::fabs(e3z)));
-    // a >= 0: its biased exponent; NaN and infinity (edges beyond the float range) give 255, zero
-    // and subnormals <= 0.
-    const std::int32_t ex = static_cast<std::int32_t>(std::bit_cast<std::uint32_t>(a) >> 23) - 127;
-    const bool ok = (ex >= -40) & (ex <= 40);
-    const std::int32_t k = ok ? ex : 0;
-    // 2^-k; 0 for lanes out of range (the double kernel takes them), so every edge stays finite.
-    const float s = ok ? std::bit_cast<float>(static_cast<std::uint32_t>(127 - k) << 23) : 0.0f;
-    out.e[0][0][i] = e0x * s, out.e[0][1][i] = e0y * s, out.e[0][2][i] = e0z * s;
-    out.e[1][0][i] = e1x * s, out.e[1][1][i] = e1y * s, out.e[1][2][i] = e1z * s;
-    out.e[2][0][i] = e2x * s, out.e[2][1][i] = e2y * s, out.e[2][2][i] = e2z * s;
-    out.e[3][0][i] = e3x * s, out.e[3][1][i] = e3y * s, out.e[3][2][i] = e3z * s;
-    out.unscale[i] = std::bit_cast<float>(static_cast<std::uint32_t>(127 + k) << 23);  // 2^k
-    out.inv_speed[i] = static_cast<float>(in.inv_speed[i] < 1e38 ? in.inv_speed[i] : 1e38);  // within the float range
-    out.in_range[i] = ok ? 1.0f : 0.0f;
-  }
 }
 
 // quad_fast_lanes() in float on scaled edges, with the stricter shape conditions above.
@@ -246,9 +205,7 @@ int fix_angles_float(int count, BlockOutputF& out) {
 
 }  // namespace
 
-int float_quad_lanes(const BlockInput& in, int count, const MetricOptions& options, BlockOutputF& out) {
-  BlockEdgesF edges;
-  scale_edges(in, edges);
+int float_quad_lanes(const BlockEdgesF& edges, int count, const MetricOptions& options, BlockOutputF& out) {
   const bool gauss = options.jacobian_sampling == JacobianSampling::kGaussPoints;
   const bool diag = options.time_step_length == TimeStepLength::kLongestDiagonal;
   if (gauss) {
