@@ -679,6 +679,23 @@ inline void store_block(const float* from, int count, bool stream, float* to) {
   std::copy(from, from + count, to);
 }
 
+// Shape bits (small whole numbers held as V) to bytes; sixteen at a time for floats (a lane
+// loop converts and stores them one by one).
+template <class V>
+inline void store_shape(const V* from, int count, std::uint8_t* to) {
+  int i = 0;
+#if defined(__SSE2__)
+  if constexpr (std::is_same_v<V, float>) {
+    for (; i + 16 <= count; i += 16) {
+      const __m128i a = _mm_packs_epi32(_mm_cvttps_epi32(_mm_loadu_ps(from + i)), _mm_cvttps_epi32(_mm_loadu_ps(from + i + 4)));
+      const __m128i b = _mm_packs_epi32(_mm_cvttps_epi32(_mm_loadu_ps(from + i + 8)), _mm_cvttps_epi32(_mm_loadu_ps(from + i + 12)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(to + i), _mm_packus_epi16(a, b));
+    }
+  }
+#endif
+  for (; i < count; ++i) to[i] = static_cast<std::uint8_t>(from[i]);
+}
+
 // Writes a block's results (kind V, the caller's arrays' kind) with one copy per run of
 // consecutive shells: the whole block when `first` >= 0 (the full pass, non-temporal when
 // `stream`), else the runs of the list (a sorted list's blocks hold a few, e.g. two rows of a
@@ -699,7 +716,7 @@ void store_runs(const V (&v)[kM][kLanes], const V* shape, const Output<V>& dst, 
     const int s = begin[r], len = begin[r + 1] - s;
     const std::size_t to = first >= 0 ? static_cast<std::size_t>(first) : shell_of(s);
     for (int m = 0; m < kM; ++m) store_block(v[m] + s, len, stream && first >= 0, dst.values[m] + to);
-    for (int i = 0; i < len; ++i) dst.shape[to + i] = static_cast<std::uint8_t>(shape[s + i]);
+    store_shape(shape + s, len, dst.shape + to);
   }
 }
 

@@ -187,6 +187,11 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
 // from cosine and sine (the half-angle form of angle_from_cos_sin), the skew from its cosine.
 // Returns how many of the lanes are marked kFixGeneral.
 int fix_angles_float(int count, BlockOutputF& out) {
+  // Most blocks have no lane to finish: a vectorised scan says so without the lane loop below
+  // (a float-to-int conversion and two branches per lane).
+  int any = 0;
+  for (int i = 0; i < kLanes; ++i) any |= out.fix[i] != 0.0f;
+  if (any == 0) return 0;
   int general = 0;
   for (int i = 0; i < count; ++i) {
     const int f = static_cast<int>(out.fix[i]);
