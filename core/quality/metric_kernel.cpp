@@ -592,25 +592,20 @@ inline void gather_lane(const Context& c, std::uint32_t shell, int corners, Bloc
   to.inv_speed[j] = inv_speed_of(c, shell);
 }
 
-// The float lanes' input (BlockEdgesF) for shells shell_of(0 .. count-1), four lanes at a time:
-// the edges formed in double and rounded to float in pairs of lanes, then scaled on the four
-// (edge_scale() on SSE2 vectors). The gather is bound by stores: this stores each edge once, as
-// floats, where a gather of the double coordinates would store them, read them again to form
-// the edges and store those. Unused lanes repeat the last shell. Returns the triangles among the
-// `count` shells, bit i for shell_of(i).
-template <class ShellOf>
-std::uint64_t gather_edges(const Context& c, int count, ShellOf shell_of, BlockEdgesF& in) {
+// The float lanes' edges (BlockEdgesF::e, unscale, in_range) for the shells shell[0 .. kLanes-1],
+// four lanes at a time: the edges formed in double and rounded to float in pairs of lanes, then
+// scaled on the four (edge_scale() on SSE2 vectors). The gather is bound by stores: this stores
+// each edge once, as floats, where a gather of the double coordinates would store them, read them
+// again to form the edges and store those. An AVX2 clone beside the baseline one: the same SSE2
+// code in three-operand form needs no register copies. Returns the triangles, bit i for shell[i].
+MW_QUALITY_CLONES std::uint64_t gather_edge_lanes(const double* const (&coord)[3], const std::array<std::uint32_t, 4>* nodes,
+                                                  const std::uint32_t* shell, BlockEdgesF& in) {
   static_assert(kLanes % 4 == 0 && kLanes <= 64);
-  const double* const coord[3] = {c.g.x.data(), c.g.y.data(), c.g.z.data()};
   std::uint64_t tri = 0;
   for (int i = 0; i < kLanes; i += 4) {
-    // Copies: the stores below may alias anything, so references would be read again.
     std::array<std::uint32_t, 4> n[4];
     for (int j = 0; j < 4; ++j) {
-      const std::uint32_t e = shell_of(i + j < count ? i + j : count - 1);
-      n[j] = c.g.nodes[e];
-      const double inv_speed = inv_speed_of(c, e);
-      in.inv_speed[i + j] = static_cast<float>(inv_speed < 1e38 ? inv_speed : 1e38);
+      n[j] = nodes[shell[i + j]];
       tri |= static_cast<std::uint64_t>(n[j][3] == n[j][2]) << (i + j);
     }
 #if defined(__SSE2__)
@@ -656,6 +651,24 @@ std::uint64_t gather_edges(const Context& c, int count, ShellOf shell_of, BlockE
     }
 #endif
   }
+  return tri;
+}
+
+// The float lanes' input (BlockEdgesF) for shells shell_of(0 .. count-1); unused lanes repeat the
+// last shell. Returns the triangles among the `count` shells, bit i for shell_of(i).
+template <class ShellOf>
+std::uint64_t gather_edges(const Context& c, int count, ShellOf shell_of, BlockEdgesF& in) {
+  auto speed_f = [](double inv_speed) { return static_cast<float>(inv_speed < 1e38 ? inv_speed : 1e38); };
+  std::uint32_t shell[kLanes];
+  for (int i = 0; i < kLanes; ++i) shell[i] = shell_of(i < count ? i : count - 1);
+  if (c.part_inv_speed.empty()) {
+    const float v = speed_f(c.default_inv_speed);
+    for (int i = 0; i < kLanes; ++i) in.inv_speed[i] = v;
+  } else {
+    for (int i = 0; i < kLanes; ++i) in.inv_speed[i] = speed_f(inv_speed_of(c, shell[i]));
+  }
+  const double* const coord[3] = {c.g.x.data(), c.g.y.data(), c.g.z.data()};
+  const std::uint64_t tri = gather_edge_lanes(coord, c.g.nodes.data(), shell, in);
   return count < 64 ? tri & ((std::uint64_t{1} << count) - 1) : tri;
 }
 
