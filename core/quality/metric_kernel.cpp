@@ -6,7 +6,8 @@
 // the same way for tria_lanes(). Both quad loops share the sub-expressions (edges, corner
 // normals, signed corner areas) and the compiler turns them into SIMD code. The definitions are
 // those of metrics_reference.cpp (the scalar twin); tests compare the two. For float results the
-// float lanes (metric_kernel_float.cpp) take the place of quad_fast_lanes().
+// float lanes (metric_kernel_float.cpp) take the place of quad_fast_lanes(), fed by a gather that
+// forms their scaled float edges directly (gather_edge_lanes()).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
