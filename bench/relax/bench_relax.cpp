@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -343,6 +344,16 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(st.node_updates), st.iterations,
                   100.0 * static_cast<double>(st.node_updates) / std::max(1.0, static_cast<double>(st.movable_nodes) * st.iterations),
                   static_cast<unsigned long long>(st.inversions_prevented));
+      // FNV-1a over the bits of the relaxed positions: kernel changes that claim the same
+      // results bit for bit are checked by this line.
+      std::uint64_t hash = 14695981039346656037ull;
+      for (const std::vector<double>* c : {&relaxed.nodes.x, &relaxed.nodes.y, &relaxed.nodes.z})
+        for (double v : *c) {
+          std::uint64_t bits;
+          std::memcpy(&bits, &v, sizeof bits);
+          for (int byte = 0; byte < 8; ++byte) hash = (hash ^ ((bits >> (8 * byte)) & 0xFF)) * 1099511628211ull;
+        }
+      std::printf("  positions hash %016llx\n", static_cast<unsigned long long>(hash));
       std::printf("  polish moved %zu nodes, the guard pulled back %zu (%zu shells left failing that passed); polish %.3f s\n",
                   st.polished_nodes, st.guard_pulled_back, st.guard_failures_left, st.polish_seconds);
       // New failures by criterion, and the nodes farthest from the original surface.

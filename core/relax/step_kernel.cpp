@@ -34,6 +34,18 @@ namespace mw::relax {
 
 namespace {
 
+// x86-64: the parallel sweeps also exist as an AVX2 clone, chosen at load time (the baseline is
+// SSE2). The clone has the same IEEE operations in the same order (no FMA contraction in this
+// file), so both give the same bits; what it saves is instructions: three-operand forms
+// instead of register copies. Their helpers are inlined into each clone.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define MW_RELAX_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define MW_RELAX_INLINE __attribute__((always_inline)) inline
+#else
+#define MW_RELAX_CLONES
+#define MW_RELAX_INLINE inline
+#endif
+
 constexpr float kSqrt2f = static_cast<float>(std::numbers::sqrt2);
 constexpr float kInvSqrt2f = static_cast<float>(1.0 / std::numbers::sqrt2);
 
@@ -140,15 +152,15 @@ Force spring_force_scalar(Local& l, std::span<const Fan> fans, std::uint32_t cnt
 }
 
 #if defined(__SSE2__)
-float hsum(__m128 a) {
+MW_RELAX_INLINE float hsum(__m128 a) {
   const __m128 t = _mm_add_ps(a, _mm_movehl_ps(a, a));               // (a0 + a2, a1 + a3, ...)
   return _mm_cvtss_f32(_mm_add_ss(t, _mm_shuffle_ps(t, t, 0x55)));  // (a0 + a2) + (a1 + a3)
 }
-float hmin(__m128 a) {
+MW_RELAX_INLINE float hmin(__m128 a) {
   const __m128 t = _mm_min_ps(a, _mm_movehl_ps(a, a));
   return _mm_cvtss_f32(_mm_min_ss(t, _mm_shuffle_ps(t, t, 0x55)));
 }
-__m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
+MW_RELAX_INLINE __m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
 
 // Per-lane constants of the group at slot j as one unaligned load instead of lane compares and
 // selects: read from kMaxRow - ne + j, the scales are 1 for edges (slots below ne) and 1/sqrt2
@@ -169,7 +181,7 @@ constexpr LaneTables kLaneTables;
 
 // The same arithmetic, four springs per operation (the padding lanes have zero offsets, so
 // zero lengths and no force).
-Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
+MW_RELAX_INLINE Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
                         const float* anchor, float anchor_weight, float paper_weight, const float* spring_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
   const float* edge_weight = kLaneTables.inv_scale + (kMaxRow - ne);
@@ -207,7 +219,7 @@ Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, 
 // One corner of a shell: edge vectors a, b (squared lengths a2, b2) from the corner about the
 // reference normal r. Its signed squared sine sign(A) A^2 / (|a|^2 |b|^2 |r|^2),
 // A = (a x b) . r, needs no roots.
-double signed_sine2(const Vec3& a, const Vec3& b, double a2, double b2, const Vec3& r, double r2) {
+MW_RELAX_INLINE double signed_sine2(const Vec3& a, const Vec3& b, double a2, double b2, const Vec3& r, double r2) {
   const double area = dot(cross(a, b), r);
   const double l2 = a2 * b2 * r2;
   if (!(l2 > 0)) return -1.0;  // a zero-length edge: as bad as it gets
@@ -233,7 +245,7 @@ struct Offsets {
 // and `was` are the row offsets after and before (every node of the row may have moved).
 // Corners are measured about the shell's normal before the step, so an inversion (a sign
 // change) always fails. The paper asks that relaxation make elements better, never fold them.
-FoldCheck check_fold(std::span<const Fan> fans, const Offsets& now, const Offsets& was, double min_sine2) {
+MW_RELAX_INLINE FoldCheck check_fold(std::span<const Fan> fans, const Offsets& now, const Offsets& was, double min_sine2) {
   FoldCheck out;
   auto visit = [&](const Vec3& a_new, const Vec3& b_new, const Vec3& a_old, const Vec3& b_old, const Vec3& r,
                    double r2) {
@@ -276,7 +288,7 @@ struct NodeStep {
 // same subtraction and rounding as the scalar loop, so the same bits), with the indices read
 // as scalars (the compiler's own vectorisation extracts them from a vector, which costs more).
 // Returns the first slot it did not fill.
-std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Buffers& b, const Vec3& pos, Local& l) {
+MW_RELAX_INLINE std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Buffers& b, const Vec3& pos, Local& l) {
   const __m128d px = _mm_set1_pd(pos.x), py = _mm_set1_pd(pos.y), pz = _mm_set1_pd(pos.z);
   const double *x = b.x.data(), *y = b.y.data(), *z = b.z.data();
   auto pair = [](const double* a, std::uint32_t q0, std::uint32_t q1, __m128d p) {
@@ -294,7 +306,7 @@ std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Bu
 #endif
 
 template <bool kSimd>
-NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
+MW_RELAX_INLINE NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                      std::uint32_t k) {
   const std::uint32_t i = sys.node[k];
   const Vec3 pos{b.x[i], b.y[i], b.z[i]};
@@ -372,7 +384,7 @@ NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers
 // Fold safety, part 2: the full check of node k's step against the new positions of every
 // node (all have moved, Jacobi). Returns false when the step must be taken back; updates the
 // guard from the exact corner sines otherwise.
-bool verify_node(const SpringSystem& sys, Buffers& b, double min_sine, std::uint32_t k) {
+MW_RELAX_INLINE bool verify_node(const SpringSystem& sys, Buffers& b, double min_sine, std::uint32_t k) {
   const std::uint32_t i = sys.node[k];
   const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
   double nx[kMaxRow], ny[kMaxRow], nz[kMaxRow], ox[kMaxRow], oy[kMaxRow], oz[kMaxRow];
@@ -411,7 +423,7 @@ void stay(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
 // Resting nodes (springs.h): true when node k takes no step now. A node coming to rest drops
 // its velocity here (its next position is its current one) and will be checked in full when
 // it moves again (its guard stopped following its neighbours' moves).
-bool skip_resting(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
+MW_RELAX_INLINE bool skip_resting(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
   if (b.rest.empty() || b.rest[k] >= kMoving) return false;
   if (b.rest[k] == kComingToRest) {
     stay(sys, b, k);
@@ -454,7 +466,7 @@ void for_each_index(std::size_t n, Fn&& fn) {
 
 // Largest step of node k's row neighbours (maxima: order-free, so four at a time, which
 // halves the loop's instructions on the usual eight-slot row).
-float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
+MW_RELAX_INLINE float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
   const std::uint32_t* row = sys.nbr.data() + sys.row_begin[k];
   const std::uint32_t cnt = sys.row_begin[k + 1] - sys.row_begin[k];
   const float* step = b.node_step.data();
@@ -464,6 +476,35 @@ float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
     m = std::max(m, std::max(std::max(step[row[j]], step[row[j + 1]]), std::max(step[row[j + 2]], step[row[j + 3]])));
   for (; j < cnt; ++j) m = std::max(m, step[row[j]]);
   return m;
+}
+
+// Per-range counts of the guard pass, summed afterwards (integer sums: the order does not
+// matter); a shared atomic would bounce between the cores on every full check.
+struct Counts {
+  std::uint64_t checks = 0, failed = 0;
+};
+
+// The guard pass of verify_folds over positions [begin, end) (see there).
+MW_RELAX_CLONES Counts guard_range(const SpringSystem& sys, Buffers& b, const StepParams& p,
+                                   std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
+  Counts c;
+  for (std::size_t t = begin; t < end; ++t) {
+    const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
+    if (!is_moving(b, k)) continue;  // took no step
+    Guard& g = b.guard[k];
+    const float m_nb = row_max_step(sys, b, k);
+    const double lower = g.sine - (2.0 * b.step[k] + 4.0 * m_nb) / std::max(static_cast<double>(g.edge), 1e-300);
+    if (p.use_guard && lower >= p.min_corner_sine) {
+      g.sine = static_cast<float>(lower);
+      continue;
+    }
+    ++c.checks;
+    if (!verify_node(sys, b, p.min_corner_sine, k)) {
+      b.check[k] = 2;  // take back
+      ++c.failed;
+    }
+  }
+  return c;
 }
 
 // Fold safety over a whole step (part 2): full checks where part 1 asked for one or where the
@@ -481,42 +522,17 @@ std::uint64_t verify_folds(const SpringSystem& sys, Buffers& b, const StepParams
   // of an edge of length L by m turns the edge by at most m / L. Per step the corners at the
   // node change by at most 2 m_own + 2 m_nb over L, those at its neighbours by m_own + 3 m_nb,
   // m_nb the largest step of the row's nodes in this very step.
-  // Per-range counts summed afterwards (integer sums: the order does not matter); a shared
-  // atomic here would bounce between the cores on every full check.
-  struct Counts {
-    std::uint64_t checks = 0, failed = 0;
-  };
-  auto guard_range = [&](std::size_t begin, std::size_t end) {
-    Counts c;
-    for (std::size_t t = begin; t < end; ++t) {
-      const std::uint32_t k = node_at(t);
-      if (!is_moving(b, k)) continue;  // took no step
-      Guard& g = b.guard[k];
-      const float m_nb = row_max_step(sys, b, k);
-      const double lower = g.sine - (2.0 * b.step[k] + 4.0 * m_nb) / std::max(static_cast<double>(g.edge), 1e-300);
-      if (p.use_guard && lower >= p.min_corner_sine) {
-        g.sine = static_cast<float>(lower);
-        continue;
-      }
-      ++c.checks;
-      if (!verify_node(sys, b, p.min_corner_sine, k)) {
-        b.check[k] = 2;  // take back
-        ++c.failed;
-      }
-    }
-    return c;
-  };
   Counts counts;
   if constexpr (kParallel) {
     counts = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, n, 1024), Counts{},
         [&](const tbb::blocked_range<std::size_t>& r, Counts c) {
-          const Counts d = guard_range(r.begin(), r.end());
+          const Counts d = guard_range(sys, b, p, list, r.begin(), r.end());
           return Counts{c.checks + d.checks, c.failed + d.failed};
         },
         [](const Counts& a, const Counts& c) { return Counts{a.checks + c.checks, a.failed + c.failed}; });
   } else {
-    counts = guard_range(0, n);
+    counts = guard_range(sys, b, p, list, 0, n);
   }
   full_checks = counts.checks;
   if (counts.failed == 0) return 0;  // the usual case: check[] is still all zero
@@ -585,18 +601,26 @@ std::vector<float> directional_rest_lengths(const SpringSystem& sys, std::span<c
   return out;
 }
 
+namespace {
+
+// The node updates of positions [begin, end) of the sweep (spring_step's parallel body).
+MW_RELAX_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
+                                 std::span<const std::uint32_t> list, std::size_t begin, std::size_t end, Acc a) {
+  for (std::size_t t = begin; t != end; ++t) {
+    const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
+    if (!skip_resting(sys, b, k)) a.add(update_node<true>(sys, os, b, p, k));
+  }
+  return a;
+}
+
+}  // namespace
+
 StepTotals spring_step(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                        std::span<const std::uint32_t> list) {
   const std::size_t n = list.empty() ? sys.size() : list.size();
   const Acc acc = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 1024), Acc{},
-      [&](const tbb::blocked_range<std::size_t>& r, Acc a) {
-        for (std::size_t t = r.begin(); t != r.end(); ++t) {
-          const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-          if (!skip_resting(sys, b, k)) a.add(update_node<true>(sys, os, b, p, k));
-        }
-        return a;
-      },
+      [&](const tbb::blocked_range<std::size_t>& r, Acc a) { return update_range(sys, os, b, p, list, r.begin(), r.end(), a); },
       [](Acc a, const Acc& o) {
         a.join(o);
         return a;

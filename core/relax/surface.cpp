@@ -12,8 +12,6 @@ namespace mw::relax {
 
 namespace {
 
-constexpr int kMaxWalkSteps = 8;  // host walks are short: nodes move a fraction of an edge per step
-
 Vec3 to_vec(const float v[3]) { return {v[0], v[1], v[2]}; }
 void store(float out[3], const Vec3& v) {
   out[0] = static_cast<float>(v.x);
@@ -187,14 +185,6 @@ void fit_curve(const OriginalSurface& os, const Features& f, std::uint32_t i, Cu
   out.beta = static_cast<float>((sa * sa * hb - sb * sb * ha) / det);
 }
 
-// Point of node f's parabola at the parameter of c.
-Vec3 eval_parabola(const OriginalSurface& os, std::uint32_t f, const Vec3& c) {
-  const CurvePiece& cp = os.curve[f];
-  const Vec3 o = os.origin(f), t = to_vec(cp.tangent), n = to_vec(cp.normal);
-  const double s = dot(c - o, t);
-  return o + t * s + n * ((static_cast<double>(cp.alpha) * s + cp.beta) * s);
-}
-
 }  // namespace
 
 OriginalSurface fit_original_surface(const Model& model, const Topology& topo, const Features& features,
@@ -218,67 +208,6 @@ OriginalSurface fit_original_surface(const Model& model, const Topology& topo, c
     }
   });
   return os;
-}
-
-Vec3 project_to_surface(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
-  std::uint32_t h = host;
-  auto origin = [&](std::uint32_t j) {
-    const SurfaceFrame& f = s.frame[j];
-    return Vec3{f.o[0], f.o[1], f.o[2]};
-  };
-  for (int step = 0; step < kMaxWalkSteps; ++step) {
-    double best = norm2(p - origin(h));
-    if (best <= s.frame[h].reach2) break;
-    std::uint32_t next = h;
-    for (std::uint32_t j : s.walk->row(h)) {
-      if (!s.has_patch(j)) continue;
-      const double dj = norm2(p - origin(j));
-      if (dj < best) {
-        best = dj;
-        next = j;
-      }
-    }
-    if (next == h) break;
-    h = next;
-  }
-  host = h;
-  const SurfaceFrame& f = s.frame[h];
-  const Vec3 o = origin(h), n = to_vec(f.n), t = to_vec(f.t), b = cross(n, t);
-  const Vec3 d = p - o;
-  const double u = dot(d, t), v = dot(d, b);
-  const double w = (f.c[0] * u + f.c[1] * v) * u + f.c[2] * v * v;
-  return o + t * u + b * v + n * w;
-}
-
-Vec3 project_to_curve(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
-  std::uint32_t f = host, g = kNoIndex;
-  double t = 0;
-  for (int step = 0; step < kMaxWalkSteps; ++step) {
-    const CurvePiece& cp = s.curve[f];
-    g = kNoIndex;
-    t = -1e300;
-    for (std::uint32_t cand : {cp.prev, cp.next}) {
-      if (cand == kNoIndex) continue;
-      const Vec3 chord = s.origin(cand) - s.origin(f);
-      const double tc = dot(p - s.origin(f), chord) / std::max(norm2(chord), 1e-300);
-      if (tc > t) {
-        t = tc;
-        g = cand;
-      }
-    }
-    if (g == kNoIndex) return s.origin(f);
-    if (t > 1.0 && s.kind[g] == NodeKind::kLine) {
-      f = g;  // p has passed g: g becomes the host
-      continue;
-    }
-    break;
-  }
-  host = f;
-  t = std::clamp(t, 0.0, 1.0);
-  const Vec3 c = s.origin(f) + (s.origin(g) - s.origin(f)) * t;
-  const Vec3 pf = eval_parabola(s, f, c);
-  if (s.kind[g] != NodeKind::kLine) return pf;  // g ends the line: f's parabola runs through it
-  return pf * (1.0 - t) + eval_parabola(s, g, c) * t;
 }
 
 double distance_to_feature_polyline(const OriginalSurface& s, std::uint32_t host, const Vec3& p) {

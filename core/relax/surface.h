@@ -14,6 +14,7 @@
 // chord parameter: an interpolating C1 curve (parabolic blending, as in Catmull-Rom splines).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -64,14 +65,88 @@ struct OriginalSurface {
 OriginalSurface fit_original_surface(const Model& model, const Topology& topo, const Features& features,
                                      std::span<const std::uint8_t> want_patch = {});
 
+// Inline: the step kernel's clones (step_kernel.cpp) compile them for their own target.
+namespace detail {
+
+inline constexpr int kMaxWalkSteps = 8;  // host walks are short: nodes move a fraction of an edge per step
+
+inline Vec3 to_vec(const float v[3]) { return {v[0], v[1], v[2]}; }
+
+// Point of node f's parabola at the parameter of c.
+inline Vec3 eval_parabola(const OriginalSurface& os, std::uint32_t f, const Vec3& c) {
+  const CurvePiece& cp = os.curve[f];
+  const Vec3 o = os.origin(f), t = to_vec(cp.tangent), n = to_vec(cp.normal);
+  const double s = dot(c - o, t);
+  return o + t * s + n * ((static_cast<double>(cp.alpha) * s + cp.beta) * s);
+}
+
+}  // namespace detail
+
 // The point of the host's patch above or below p (along the patch normal). `host` is updated
 // by a walk to the nearest original surface node when p has left the host's reach. Reads
 // `s` only: safe to call from many threads.
-Vec3 project_to_surface(const OriginalSurface& s, std::uint32_t& host, const Vec3& p);
+inline Vec3 project_to_surface(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
+  std::uint32_t h = host;
+  auto origin = [&](std::uint32_t j) {
+    const SurfaceFrame& f = s.frame[j];
+    return Vec3{f.o[0], f.o[1], f.o[2]};
+  };
+  for (int step = 0; step < detail::kMaxWalkSteps; ++step) {
+    double best = norm2(p - origin(h));
+    if (best <= s.frame[h].reach2) break;
+    std::uint32_t next = h;
+    for (std::uint32_t j : s.walk->row(h)) {
+      if (!s.has_patch(j)) continue;
+      const double dj = norm2(p - origin(j));
+      if (dj < best) {
+        best = dj;
+        next = j;
+      }
+    }
+    if (next == h) break;
+    h = next;
+  }
+  host = h;
+  const SurfaceFrame& f = s.frame[h];
+  const Vec3 o = origin(h), n = detail::to_vec(f.n), t = detail::to_vec(f.t), b = cross(n, t);
+  const Vec3 d = p - o;
+  const double u = dot(d, t), v = dot(d, b);
+  const double w = (f.c[0] * u + f.c[1] * v) * u + f.c[2] * v * v;
+  return o + t * u + b * v + n * w;
+}
 
 // The point of the feature curve through host and its line neighbours nearest p along the
 // chord; `host` follows p along the line (never onto a corner). Thread-safe like the above.
-Vec3 project_to_curve(const OriginalSurface& s, std::uint32_t& host, const Vec3& p);
+inline Vec3 project_to_curve(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
+  std::uint32_t f = host, g = kNoIndex;
+  double t = 0;
+  for (int step = 0; step < detail::kMaxWalkSteps; ++step) {
+    const CurvePiece& cp = s.curve[f];
+    g = kNoIndex;
+    t = -1e300;
+    for (std::uint32_t cand : {cp.prev, cp.next}) {
+      if (cand == kNoIndex) continue;
+      const Vec3 chord = s.origin(cand) - s.origin(f);
+      const double tc = dot(p - s.origin(f), chord) / std::max(norm2(chord), 1e-300);
+      if (tc > t) {
+        t = tc;
+        g = cand;
+      }
+    }
+    if (g == kNoIndex) return s.origin(f);
+    if (t > 1.0 && s.kind[g] == NodeKind::kLine) {
+      f = g;  // p has passed g: g becomes the host
+      continue;
+    }
+    break;
+  }
+  host = f;
+  t = std::clamp(t, 0.0, 1.0);
+  const Vec3 c = s.origin(f) + (s.origin(g) - s.origin(f)) * t;
+  const Vec3 pf = detail::eval_parabola(s, f, c);
+  if (s.kind[g] != NodeKind::kLine) return pf;  // g ends the line: f's parabola runs through it
+  return pf * (1.0 - t) + detail::eval_parabola(s, g, c) * t;
+}
 
 // Distance from p to the original feature polyline segments at `host` (its two line segments).
 double distance_to_feature_polyline(const OriginalSurface& s, std::uint32_t host, const Vec3& p);
