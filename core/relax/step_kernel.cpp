@@ -283,14 +283,86 @@ struct NodeStep {
   double move2 = 0;
 };
 
+
+// What a sweep of node updates reads and writes, as plain pointers and the step's constants,
+// formed once per range: the compiler then keeps them in registers instead of reloading the
+// vectors' pointers and re-deriving the constants at every node (a double store might alias
+// StepParams' doubles). Empty vectors give null pointers.
+struct Sweep {
+  const std::uint32_t* node;
+  const std::uint32_t* row_begin;
+  const std::uint32_t* nbr;
+  const std::uint8_t* edge_count;
+  const std::uint32_t* fan_begin;
+  const Fan* fan;
+  const NodeKind* kind;
+  const double *x, *y, *z;
+  double *nx, *ny, *nz;
+  std::uint32_t* host;
+  Guard* guard;
+  float* step;
+  float* node_step;
+  const float* cap;
+  const float* rest0;
+  const float* paper_weight;
+  const float* spring_weight;
+  const OriginalSurface* os;
+  RestLength rest_length;
+  float anchor;
+  bool dynamic, project;
+  double beta, dt2, omega;
+};
+
+template <class T>
+T* data_or_null(std::vector<T>& v) {
+  return v.empty() ? nullptr : v.data();
+}
+template <class T>
+const T* data_or_null(const std::vector<T>& v) {
+  return v.empty() ? nullptr : v.data();
+}
+
+Sweep make_sweep(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p) {
+  return {.node = sys.node.data(),
+          .row_begin = sys.row_begin.data(),
+          .nbr = sys.nbr.data(),
+          .edge_count = sys.edge_count.data(),
+          .fan_begin = sys.fan_begin.data(),
+          .fan = sys.fan.data(),
+          .kind = sys.kind.data(),
+          .x = b.x.data(),
+          .y = b.y.data(),
+          .z = b.z.data(),
+          .nx = b.nx.data(),
+          .ny = b.ny.data(),
+          .nz = b.nz.data(),
+          .host = b.host.data(),
+          .guard = b.guard.data(),
+          .step = b.step.data(),
+          .node_step = b.node_step.data(),
+          .cap = data_or_null(b.cap),
+          .rest0 = data_or_null(b.rest0),
+          .paper_weight = data_or_null(b.paper_weight),
+          .spring_weight = data_or_null(b.spring_weight),
+          .os = &os,
+          .rest_length = p.rest_length,
+          .anchor = static_cast<float>(p.anchor),
+          .dynamic = p.dynamic,
+          .project = p.project,
+          .beta = 1.0 / (1.0 + p.damping * p.time_step),
+          .dt2 = p.time_step * p.time_step,
+          .omega = p.omega};
+}
+
 #if defined(__SSE2__)
 // Float offsets of the row's neighbours four at a time: two neighbours per double pair (the
 // same subtraction and rounding as the scalar loop, so the same bits), with the indices read
 // as scalars (the compiler's own vectorisation extracts them from a vector, which costs more).
 // Returns the first slot it did not fill.
-MW_RELAX_INLINE std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Buffers& b, const Vec3& pos, Local& l) {
+MW_RELAX_INLINE std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Sweep& s, const Vec3& pos,
+                                           Local& l) {
   const __m128d px = _mm_set1_pd(pos.x), py = _mm_set1_pd(pos.y), pz = _mm_set1_pd(pos.z);
-  const double *x = b.x.data(), *y = b.y.data(), *z = b.z.data();
+  const double *x = s.x, *y = s.y, *z = s.z;
   auto pair = [](const double* a, std::uint32_t q0, std::uint32_t q1, __m128d p) {
     return _mm_cvtpd_ps(_mm_sub_pd(_mm_loadh_pd(_mm_load_sd(a + q0), a + q1), p));
   };
@@ -305,79 +377,84 @@ MW_RELAX_INLINE std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32
 }
 #endif
 
+// 1 / n for the spring counts of a row (the same IEEE division, done once).
+struct InverseCounts {
+  double v[kMaxRow + 1];
+  constexpr InverseCounts() : v() {
+    for (std::uint32_t n = 1; n <= kMaxRow; ++n) v[n] = 1.0 / n;
+  }
+};
+constexpr InverseCounts kInverseCounts;
+
 template <bool kSimd>
-MW_RELAX_INLINE NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
-                     std::uint32_t k) {
-  const std::uint32_t i = sys.node[k];
-  const Vec3 pos{b.x[i], b.y[i], b.z[i]};
-  const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
-  const std::uint32_t ne = sys.edge_count[k];
+MW_RELAX_INLINE NodeStep update_node(const Sweep& s, std::uint32_t k) {
+  const std::uint32_t i = s.node[k];
+  const Vec3 pos{s.x[i], s.y[i], s.z[i]};
+  const std::uint32_t r0 = s.row_begin[k], cnt = s.row_begin[k + 1] - r0;
+  const std::uint32_t ne = s.edge_count[k];
   Local l;  // deliberately uninitialised: the first cnt entries (and the padding) are written
   std::uint32_t j = 0;
 #if defined(__SSE2__)
-  if constexpr (kSimd) j = gather_pairs(sys.nbr.data() + r0, cnt, b, pos, l);
+  if constexpr (kSimd) j = gather_pairs(s.nbr + r0, cnt, s, pos, l);
 #endif
   for (; j < cnt; ++j) {
-    const std::uint32_t q = sys.nbr[r0 + j];
-    l.fx[j] = static_cast<float>(b.x[q] - pos.x);
-    l.fy[j] = static_cast<float>(b.y[q] - pos.y);
-    l.fz[j] = static_cast<float>(b.z[q] - pos.z);
+    const std::uint32_t q = s.nbr[r0 + j];
+    l.fx[j] = static_cast<float>(s.x[q] - pos.x);
+    l.fy[j] = static_cast<float>(s.y[q] - pos.y);
+    l.fz[j] = static_cast<float>(s.z[q] - pos.z);
   }
   for (j = cnt; j % kLanes != 0; ++j) l.fx[j] = l.fy[j] = l.fz[j] = 0.0f;
-  const std::span<const Fan> fans(sys.fan.data() + sys.fan_begin[k], sys.fan_begin[k + 1] - sys.fan_begin[k]);
-  const float* anchor = b.rest0.empty() ? nullptr : b.rest0.data() + r0;
-  const auto aw = static_cast<float>(p.anchor);
-  const float pw = b.paper_weight.empty() ? 0.0f : b.paper_weight[k];
-  const float* sw = b.spring_weight.empty() ? nullptr : b.spring_weight.data() + r0;
+  const std::span<const Fan> fans(s.fan + s.fan_begin[k], s.fan_begin[k + 1] - s.fan_begin[k]);
+  const float* anchor = s.rest0 == nullptr ? nullptr : s.rest0 + r0;
+  const float pw = s.paper_weight == nullptr ? 0.0f : s.paper_weight[k];
+  const float* sw = s.spring_weight == nullptr ? nullptr : s.spring_weight + r0;
 #if defined(__SSE2__)
-  const Force f = kSimd ? spring_force_simd(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw)
-                        : spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw);
+  const Force f = kSimd ? spring_force_simd(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw)
+                        : spring_force_scalar(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw);
 #else
-  const Force f = spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw);
+  const Force f = spring_force_scalar(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw);
 #endif
   // Unit spring constant; each node's mass is its spring count (mass scaling: the stable step
   // does not depend on the valence, docs/relaxation.md).
-  const double inv_mass = 1.0 / cnt;
+  const double inv_mass = kInverseCounts.v[cnt];
   const Vec3 accel{f.x * inv_mass, f.y * inv_mass, f.z * inv_mass};
   Vec3 target;
-  if (p.dynamic) {
+  if (s.dynamic) {
     // Semi-implicit Euler with implicit damping, v' = (v + dt a) / (1 + gamma dt), x' = x + dt v',
     // written with v dt = x - x_prev: x' = x + beta ((x - x_prev) + dt^2 a).
-    const Vec3 prev{b.nx[i], b.ny[i], b.nz[i]};
-    const double beta = 1.0 / (1.0 + p.damping * p.time_step);
-    target = pos + ((pos - prev) + accel * (p.time_step * p.time_step)) * beta;
+    const Vec3 prev{s.nx[i], s.ny[i], s.nz[i]};
+    target = pos + ((pos - prev) + accel * s.dt2) * s.beta;
   } else {
-    target = pos + accel * p.omega;
+    target = pos + accel * s.omega;
   }
-  std::uint32_t host = b.host[k];
-  auto project = [&](const Vec3& t) {
-    return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, t) : project_to_surface(os, host, t);
-  };
-  if (p.project) target = project(target);
-  if (!b.cap.empty()) {
+  std::uint32_t host = s.host[k];
+  const bool line = s.kind[k] == NodeKind::kLine;
+  auto project = [&](const Vec3& t) { return line ? project_to_curve(*s.os, host, t) : project_to_surface(*s.os, host, t); };
+  if (s.project) target = project(target);
+  if (s.cap != nullptr) {
     // Move cap (RelaxParams::move_cap): back onto the sphere of the cap around the original
     // position, then onto the surface again (which moves it by far less than the cap).
-    const Vec3 o = os.origin(i);
+    const Vec3 o = s.os->origin(i);
     const Vec3 d = target - o;
-    const double d2 = norm2(d), cap = b.cap[k];
+    const double d2 = norm2(d), cap = s.cap[k];
     if (d2 > cap * cap) {
       target = o + d * (cap / std::sqrt(d2));
-      if (p.project) target = project(target);
+      if (s.project) target = project(target);
     }
   }
   Vec3 delta = target - pos;
   // Fold safety is checked once every node has moved (verify_folds); here the step is only
   // recorded, with the shortest spring for the guard's bound.
   const double move = norm(delta);
-  Guard g = b.guard[k];
+  Guard g = s.guard[k];
   g.edge = std::min(g.edge, f.min_len * 0.999f);
-  b.nx[i] = pos.x + delta.x;
-  b.ny[i] = pos.y + delta.y;
-  b.nz[i] = pos.z + delta.z;
-  b.host[k] = host;
-  b.guard[k] = g;
-  b.step[k] = static_cast<float>(move);
-  b.node_step[i] = static_cast<float>(move);
+  s.nx[i] = pos.x + delta.x;
+  s.ny[i] = pos.y + delta.y;
+  s.nz[i] = pos.z + delta.z;
+  s.host[k] = host;
+  s.guard[k] = g;
+  s.step[k] = static_cast<float>(move);
+  s.node_step[i] = static_cast<float>(move);
   return {move * move};
 }
 
@@ -606,9 +683,10 @@ namespace {
 // The node updates of positions [begin, end) of the sweep (spring_step's parallel body).
 MW_RELAX_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                                  std::span<const std::uint32_t> list, std::size_t begin, std::size_t end, Acc a) {
+  const Sweep s = make_sweep(sys, os, b, p);
   for (std::size_t t = begin; t != end; ++t) {
     const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-    if (!skip_resting(sys, b, k)) a.add(update_node<true>(sys, os, b, p, k));
+    if (!skip_resting(sys, b, k)) a.add(update_node<true>(s, k));
   }
   return a;
 }
@@ -635,9 +713,10 @@ StepTotals spring_step_scalar(const SpringSystem& sys, const OriginalSurface& os
                               std::span<const std::uint32_t> list) {
   Acc acc;
   const std::size_t n = list.empty() ? sys.size() : list.size();
+  const Sweep s = make_sweep(sys, os, b, p);
   for (std::size_t t = 0; t < n; ++t) {
     const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-    if (!skip_resting(sys, b, k)) acc.add(update_node<false>(sys, os, b, p, k));
+    if (!skip_resting(sys, b, k)) acc.add(update_node<false>(s, k));
   }
   StepTotals t = acc.totals();
   t.prevented = verify_folds<false>(sys, b, p, list, t.full_checks);
