@@ -548,10 +548,10 @@ MW_RELAX_INLINE float row_max_step(const SpringSystem& sys, const Buffers& b, st
   const std::uint32_t cnt = sys.row_begin[k + 1] - sys.row_begin[k];
   const float* step = b.node_step.data();
   float m = 0;
-  std::uint32_t j = 0;
-  for (; j + 4 <= cnt; j += 4)
-    m = std::max(m, std::max(std::max(step[row[j]], step[row[j + 1]]), std::max(step[row[j + 2]], step[row[j + 3]])));
-  for (; j < cnt; ++j) m = std::max(m, step[row[j]]);
+  const std::uint32_t* r = row;
+  for (const std::uint32_t* end = row + (cnt & ~3u); r != end; r += 4)
+    m = std::max(m, std::max(std::max(step[r[0]], step[r[1]]), std::max(step[r[2]], step[r[3]])));
+  for (const std::uint32_t* end = row + cnt; r != end; ++r) m = std::max(m, step[*r]);
   return m;
 }
 
@@ -562,26 +562,39 @@ struct Counts {
 };
 
 // The guard pass of verify_folds over positions [begin, end) (see there).
-MW_RELAX_CLONES Counts guard_range(const SpringSystem& sys, Buffers& b, const StepParams& p,
+// kPlain: every active node, none resting (the full method's usual sweep), so no list lookup
+// or rest test per node.
+template <bool kPlain>
+MW_RELAX_INLINE Counts guard_nodes(const SpringSystem& sys, Buffers& b, const StepParams& p,
                                    std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
   Counts c;
+  Guard* guard = b.guard.data();
+  const float* step = b.step.data();
+  const bool use_guard = p.use_guard;
+  const double min_sine = p.min_corner_sine;
   for (std::size_t t = begin; t < end; ++t) {
-    const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-    if (!is_moving(b, k)) continue;  // took no step
-    Guard& g = b.guard[k];
+    const std::uint32_t k = kPlain ? static_cast<std::uint32_t>(t) : (list.empty() ? static_cast<std::uint32_t>(t) : list[t]);
+    if (!kPlain && !is_moving(b, k)) continue;  // took no step
+    Guard& g = guard[k];
     const float m_nb = row_max_step(sys, b, k);
-    const double lower = g.sine - (2.0 * b.step[k] + 4.0 * m_nb) / std::max(static_cast<double>(g.edge), 1e-300);
-    if (p.use_guard && lower >= p.min_corner_sine) {
+    const double lower = g.sine - (2.0 * step[k] + 4.0 * m_nb) / std::max(static_cast<double>(g.edge), 1e-300);
+    if (use_guard && lower >= min_sine) {
       g.sine = static_cast<float>(lower);
       continue;
     }
     ++c.checks;
-    if (!verify_node(sys, b, p.min_corner_sine, k)) {
+    if (!verify_node(sys, b, min_sine, k)) {
       b.check[k] = 2;  // take back
       ++c.failed;
     }
   }
   return c;
+}
+
+MW_RELAX_CLONES Counts guard_range(const SpringSystem& sys, Buffers& b, const StepParams& p,
+                                   std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
+  return list.empty() && b.rest.empty() ? guard_nodes<true>(sys, b, p, list, begin, end)
+                                        : guard_nodes<false>(sys, b, p, list, begin, end);
 }
 
 // Fold safety over a whole step (part 2): full checks where part 1 asked for one or where the
