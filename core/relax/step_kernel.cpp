@@ -45,6 +45,11 @@ namespace {
 #define MW_RELAX_CLONES
 #define MW_RELAX_INLINE inline
 #endif
+#if defined(__GNUC__)
+#define MW_RELAX_LAMBDA_INLINE __attribute__((always_inline))
+#else
+#define MW_RELAX_LAMBDA_INLINE
+#endif
 
 constexpr float kSqrt2f = static_cast<float>(std::numbers::sqrt2);
 constexpr float kInvSqrt2f = static_cast<float>(1.0 / std::numbers::sqrt2);
@@ -429,7 +434,7 @@ MW_RELAX_INLINE NodeStep update_node(const Sweep& s, std::uint32_t k) {
   }
   std::uint32_t host = s.host[k];
   const bool line = s.kind[k] == NodeKind::kLine;
-  auto project = [&](const Vec3& t) { return line ? project_to_curve(*s.os, host, t) : project_to_surface(*s.os, host, t); };
+  auto project = [&](const Vec3& t) MW_RELAX_LAMBDA_INLINE { return line ? project_to_curve(*s.os, host, t) : project_to_surface(*s.os, host, t); };
   if (s.project) target = project(target);
   if (s.cap != nullptr) {
     // Move cap (RelaxParams::move_cap): back onto the sphere of the cap around the original
