@@ -391,8 +391,9 @@ struct InverseCounts {
 };
 constexpr InverseCounts kInverseCounts;
 
+// Part 1 of a node update: the spring force at node k (reads the current positions only).
 template <bool kSimd>
-MW_RELAX_INLINE NodeStep update_node(const Sweep& s, std::uint32_t k) {
+MW_RELAX_INLINE Force node_force(const Sweep& s, std::uint32_t k) {
   const std::uint32_t i = s.node[k];
   const Vec3 pos{s.x[i], s.y[i], s.z[i]};
   const std::uint32_t r0 = s.row_begin[k], cnt = s.row_begin[k + 1] - r0;
@@ -419,6 +420,14 @@ MW_RELAX_INLINE NodeStep update_node(const Sweep& s, std::uint32_t k) {
 #else
   const Force f = spring_force_scalar(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw);
 #endif
+  return f;
+}
+
+// Part 2: integration, projection, move cap and the stores of node k's step under force f.
+MW_RELAX_INLINE NodeStep node_move(const Sweep& s, std::uint32_t k, const Force& f) {
+  const std::uint32_t i = s.node[k];
+  const Vec3 pos{s.x[i], s.y[i], s.z[i]};
+  const std::uint32_t cnt = s.row_begin[k + 1] - s.row_begin[k];
   // Unit spring constant; each node's mass is its spring count (mass scaling: the stable step
   // does not depend on the valence, docs/relaxation.md).
   const double inv_mass = kInverseCounts.v[cnt];
@@ -699,12 +708,24 @@ std::vector<float> directional_rest_lengths(const SpringSystem& sys, std::span<c
 namespace {
 
 // The node updates of positions [begin, end) of the sweep (spring_step's parallel body).
+// Nodes per batch of update_range: the forces of a batch first, then their moves. Each part is
+// a dependent chain (roots and divisions, then the integration and projection) short enough
+// for the out-of-order window to overlap consecutive nodes; one node's whole update is not.
+constexpr std::size_t kBatch = 8;
+
 MW_RELAX_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                                  std::span<const std::uint32_t> list, std::size_t begin, std::size_t end, Acc a) {
   const Sweep s = make_sweep(sys, os, b, p);
-  for (std::size_t t = begin; t != end; ++t) {
-    const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-    if (!skip_resting(sys, b, k)) a.add(update_node<true>(s, k));
+  std::uint32_t nodes[kBatch];
+  Force forces[kBatch];
+  for (std::size_t t = begin; t < end;) {
+    std::size_t m = 0;
+    for (; m < kBatch && t < end; ++t) {
+      const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
+      if (!skip_resting(sys, b, k)) nodes[m++] = k;
+    }
+    for (std::size_t j = 0; j < m; ++j) forces[j] = node_force<true>(s, nodes[j]);
+    for (std::size_t j = 0; j < m; ++j) a.add(node_move(s, nodes[j], forces[j]));
   }
   return a;
 }
@@ -734,7 +755,7 @@ StepTotals spring_step_scalar(const SpringSystem& sys, const OriginalSurface& os
   const Sweep s = make_sweep(sys, os, b, p);
   for (std::size_t t = 0; t < n; ++t) {
     const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-    if (!skip_resting(sys, b, k)) acc.add(update_node<false>(s, k));
+    if (!skip_resting(sys, b, k)) acc.add(node_move(s, k, node_force<false>(s, k)));
   }
   StepTotals t = acc.totals();
   t.prevented = verify_folds<false>(sys, b, p, list, t.full_checks);
