@@ -34,6 +34,23 @@ namespace mw::relax {
 
 namespace {
 
+// x86-64: the parallel sweeps also exist as an AVX2 clone, chosen at load time (the baseline is
+// SSE2). The clone has the same IEEE operations in the same order (no FMA contraction in this
+// file), so both give the same bits; what it saves is instructions: three-operand forms
+// instead of register copies. Their helpers are inlined into each clone.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define MW_RELAX_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define MW_RELAX_INLINE __attribute__((always_inline)) inline
+#else
+#define MW_RELAX_CLONES
+#define MW_RELAX_INLINE inline
+#endif
+#if defined(__GNUC__)
+#define MW_RELAX_LAMBDA_INLINE __attribute__((always_inline))
+#else
+#define MW_RELAX_LAMBDA_INLINE
+#endif
+
 constexpr float kSqrt2f = static_cast<float>(std::numbers::sqrt2);
 constexpr float kInvSqrt2f = static_cast<float>(1.0 / std::numbers::sqrt2);
 
@@ -140,15 +157,15 @@ Force spring_force_scalar(Local& l, std::span<const Fan> fans, std::uint32_t cnt
 }
 
 #if defined(__SSE2__)
-float hsum(__m128 a) {
+MW_RELAX_INLINE float hsum(__m128 a) {
   const __m128 t = _mm_add_ps(a, _mm_movehl_ps(a, a));               // (a0 + a2, a1 + a3, ...)
   return _mm_cvtss_f32(_mm_add_ss(t, _mm_shuffle_ps(t, t, 0x55)));  // (a0 + a2) + (a1 + a3)
 }
-float hmin(__m128 a) {
+MW_RELAX_INLINE float hmin(__m128 a) {
   const __m128 t = _mm_min_ps(a, _mm_movehl_ps(a, a));
   return _mm_cvtss_f32(_mm_min_ss(t, _mm_shuffle_ps(t, t, 0x55)));
 }
-__m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
+MW_RELAX_INLINE __m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
 
 // Per-lane constants of the group at slot j as one unaligned load instead of lane compares and
 // selects: read from kMaxRow - ne + j, the scales are 1 for edges (slots below ne) and 1/sqrt2
@@ -169,7 +186,7 @@ constexpr LaneTables kLaneTables;
 
 // The same arithmetic, four springs per operation (the padding lanes have zero offsets, so
 // zero lengths and no force).
-Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
+MW_RELAX_INLINE Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
                         const float* anchor, float anchor_weight, float paper_weight, const float* spring_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
   const float* edge_weight = kLaneTables.inv_scale + (kMaxRow - ne);
@@ -207,7 +224,7 @@ Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, 
 // One corner of a shell: edge vectors a, b (squared lengths a2, b2) from the corner about the
 // reference normal r. Its signed squared sine sign(A) A^2 / (|a|^2 |b|^2 |r|^2),
 // A = (a x b) . r, needs no roots.
-double signed_sine2(const Vec3& a, const Vec3& b, double a2, double b2, const Vec3& r, double r2) {
+MW_RELAX_INLINE double signed_sine2(const Vec3& a, const Vec3& b, double a2, double b2, const Vec3& r, double r2) {
   const double area = dot(cross(a, b), r);
   const double l2 = a2 * b2 * r2;
   if (!(l2 > 0)) return -1.0;  // a zero-length edge: as bad as it gets
@@ -233,7 +250,7 @@ struct Offsets {
 // and `was` are the row offsets after and before (every node of the row may have moved).
 // Corners are measured about the shell's normal before the step, so an inversion (a sign
 // change) always fails. The paper asks that relaxation make elements better, never fold them.
-FoldCheck check_fold(std::span<const Fan> fans, const Offsets& now, const Offsets& was, double min_sine2) {
+MW_RELAX_INLINE FoldCheck check_fold(std::span<const Fan> fans, const Offsets& now, const Offsets& was, double min_sine2) {
   FoldCheck out;
   auto visit = [&](const Vec3& a_new, const Vec3& b_new, const Vec3& a_old, const Vec3& b_old, const Vec3& r,
                    double r2) {
@@ -271,14 +288,86 @@ struct NodeStep {
   double move2 = 0;
 };
 
+
+// What a sweep of node updates reads and writes, as plain pointers and the step's constants,
+// formed once per range: the compiler then keeps them in registers instead of reloading the
+// vectors' pointers and re-deriving the constants at every node (a double store might alias
+// StepParams' doubles). Empty vectors give null pointers.
+struct Sweep {
+  const std::uint32_t* node;
+  const std::uint32_t* row_begin;
+  const std::uint32_t* nbr;
+  const std::uint8_t* edge_count;
+  const std::uint32_t* fan_begin;
+  const Fan* fan;
+  const NodeKind* kind;
+  const double *x, *y, *z;
+  double *nx, *ny, *nz;
+  std::uint32_t* host;
+  Guard* guard;
+  float* step;
+  float* node_step;
+  const float* cap;
+  const float* rest0;
+  const float* paper_weight;
+  const float* spring_weight;
+  const OriginalSurface* os;
+  RestLength rest_length;
+  float anchor;
+  bool dynamic, project;
+  double beta, dt2, omega;
+};
+
+template <class T>
+T* data_or_null(std::vector<T>& v) {
+  return v.empty() ? nullptr : v.data();
+}
+template <class T>
+const T* data_or_null(const std::vector<T>& v) {
+  return v.empty() ? nullptr : v.data();
+}
+
+Sweep make_sweep(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p) {
+  return {.node = sys.node.data(),
+          .row_begin = sys.row_begin.data(),
+          .nbr = sys.nbr.data(),
+          .edge_count = sys.edge_count.data(),
+          .fan_begin = sys.fan_begin.data(),
+          .fan = sys.fan.data(),
+          .kind = sys.kind.data(),
+          .x = b.x.data(),
+          .y = b.y.data(),
+          .z = b.z.data(),
+          .nx = b.nx.data(),
+          .ny = b.ny.data(),
+          .nz = b.nz.data(),
+          .host = b.host.data(),
+          .guard = b.guard.data(),
+          .step = b.step.data(),
+          .node_step = b.node_step.data(),
+          .cap = data_or_null(b.cap),
+          .rest0 = data_or_null(b.rest0),
+          .paper_weight = data_or_null(b.paper_weight),
+          .spring_weight = data_or_null(b.spring_weight),
+          .os = &os,
+          .rest_length = p.rest_length,
+          .anchor = static_cast<float>(p.anchor),
+          .dynamic = p.dynamic,
+          .project = p.project,
+          .beta = 1.0 / (1.0 + p.damping * p.time_step),
+          .dt2 = p.time_step * p.time_step,
+          .omega = p.omega};
+}
+
 #if defined(__SSE2__)
 // Float offsets of the row's neighbours four at a time: two neighbours per double pair (the
 // same subtraction and rounding as the scalar loop, so the same bits), with the indices read
 // as scalars (the compiler's own vectorisation extracts them from a vector, which costs more).
 // Returns the first slot it did not fill.
-std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Buffers& b, const Vec3& pos, Local& l) {
+MW_RELAX_INLINE std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Sweep& s, const Vec3& pos,
+                                           Local& l) {
   const __m128d px = _mm_set1_pd(pos.x), py = _mm_set1_pd(pos.y), pz = _mm_set1_pd(pos.z);
-  const double *x = b.x.data(), *y = b.y.data(), *z = b.z.data();
+  const double *x = s.x, *y = s.y, *z = s.z;
   auto pair = [](const double* a, std::uint32_t q0, std::uint32_t q1, __m128d p) {
     return _mm_cvtpd_ps(_mm_sub_pd(_mm_loadh_pd(_mm_load_sd(a + q0), a + q1), p));
   };
@@ -293,86 +382,100 @@ std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Bu
 }
 #endif
 
+// 1 / n for the spring counts of a row (the same IEEE division, done once).
+struct InverseCounts {
+  double v[kMaxRow + 1];
+  constexpr InverseCounts() : v() {
+    for (std::uint32_t n = 1; n <= kMaxRow; ++n) v[n] = 1.0 / n;
+  }
+};
+constexpr InverseCounts kInverseCounts;
+
+// Part 1 of a node update: the spring force at node k (reads the current positions only).
 template <bool kSimd>
-NodeStep update_node(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
-                     std::uint32_t k) {
-  const std::uint32_t i = sys.node[k];
-  const Vec3 pos{b.x[i], b.y[i], b.z[i]};
-  const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
-  const std::uint32_t ne = sys.edge_count[k];
+MW_RELAX_INLINE Force node_force(const Sweep& s, std::uint32_t k) {
+  const std::uint32_t i = s.node[k];
+  const Vec3 pos{s.x[i], s.y[i], s.z[i]};
+  const std::uint32_t r0 = s.row_begin[k], cnt = s.row_begin[k + 1] - r0;
+  const std::uint32_t ne = s.edge_count[k];
   Local l;  // deliberately uninitialised: the first cnt entries (and the padding) are written
   std::uint32_t j = 0;
 #if defined(__SSE2__)
-  if constexpr (kSimd) j = gather_pairs(sys.nbr.data() + r0, cnt, b, pos, l);
+  if constexpr (kSimd) j = gather_pairs(s.nbr + r0, cnt, s, pos, l);
 #endif
   for (; j < cnt; ++j) {
-    const std::uint32_t q = sys.nbr[r0 + j];
-    l.fx[j] = static_cast<float>(b.x[q] - pos.x);
-    l.fy[j] = static_cast<float>(b.y[q] - pos.y);
-    l.fz[j] = static_cast<float>(b.z[q] - pos.z);
+    const std::uint32_t q = s.nbr[r0 + j];
+    l.fx[j] = static_cast<float>(s.x[q] - pos.x);
+    l.fy[j] = static_cast<float>(s.y[q] - pos.y);
+    l.fz[j] = static_cast<float>(s.z[q] - pos.z);
   }
   for (j = cnt; j % kLanes != 0; ++j) l.fx[j] = l.fy[j] = l.fz[j] = 0.0f;
-  const std::span<const Fan> fans(sys.fan.data() + sys.fan_begin[k], sys.fan_begin[k + 1] - sys.fan_begin[k]);
-  const float* anchor = b.rest0.empty() ? nullptr : b.rest0.data() + r0;
-  const auto aw = static_cast<float>(p.anchor);
-  const float pw = b.paper_weight.empty() ? 0.0f : b.paper_weight[k];
-  const float* sw = b.spring_weight.empty() ? nullptr : b.spring_weight.data() + r0;
+  const std::span<const Fan> fans(s.fan + s.fan_begin[k], s.fan_begin[k + 1] - s.fan_begin[k]);
+  const float* anchor = s.rest0 == nullptr ? nullptr : s.rest0 + r0;
+  const float pw = s.paper_weight == nullptr ? 0.0f : s.paper_weight[k];
+  const float* sw = s.spring_weight == nullptr ? nullptr : s.spring_weight + r0;
 #if defined(__SSE2__)
-  const Force f = kSimd ? spring_force_simd(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw)
-                        : spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw);
+  const Force f = kSimd ? spring_force_simd(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw)
+                        : spring_force_scalar(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw);
 #else
-  const Force f = spring_force_scalar(l, fans, cnt, ne, p.rest_length, anchor, aw, pw, sw);
+  const Force f = spring_force_scalar(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw);
 #endif
+  return f;
+}
+
+// Part 2: integration, projection, move cap and the stores of node k's step under force f.
+MW_RELAX_INLINE NodeStep node_move(const Sweep& s, std::uint32_t k, const Force& f) {
+  const std::uint32_t i = s.node[k];
+  const Vec3 pos{s.x[i], s.y[i], s.z[i]};
+  const std::uint32_t cnt = s.row_begin[k + 1] - s.row_begin[k];
   // Unit spring constant; each node's mass is its spring count (mass scaling: the stable step
   // does not depend on the valence, docs/relaxation.md).
-  const double inv_mass = 1.0 / cnt;
+  const double inv_mass = kInverseCounts.v[cnt];
   const Vec3 accel{f.x * inv_mass, f.y * inv_mass, f.z * inv_mass};
   Vec3 target;
-  if (p.dynamic) {
+  if (s.dynamic) {
     // Semi-implicit Euler with implicit damping, v' = (v + dt a) / (1 + gamma dt), x' = x + dt v',
     // written with v dt = x - x_prev: x' = x + beta ((x - x_prev) + dt^2 a).
-    const Vec3 prev{b.nx[i], b.ny[i], b.nz[i]};
-    const double beta = 1.0 / (1.0 + p.damping * p.time_step);
-    target = pos + ((pos - prev) + accel * (p.time_step * p.time_step)) * beta;
+    const Vec3 prev{s.nx[i], s.ny[i], s.nz[i]};
+    target = pos + ((pos - prev) + accel * s.dt2) * s.beta;
   } else {
-    target = pos + accel * p.omega;
+    target = pos + accel * s.omega;
   }
-  std::uint32_t host = b.host[k];
-  auto project = [&](const Vec3& t) {
-    return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, t) : project_to_surface(os, host, t);
-  };
-  if (p.project) target = project(target);
-  if (!b.cap.empty()) {
+  std::uint32_t host = s.host[k];
+  const bool line = s.kind[k] == NodeKind::kLine;
+  auto project = [&](const Vec3& t) MW_RELAX_LAMBDA_INLINE { return line ? project_to_curve(*s.os, host, t) : project_to_surface(*s.os, host, t); };
+  if (s.project) target = project(target);
+  if (s.cap != nullptr) {
     // Move cap (RelaxParams::move_cap): back onto the sphere of the cap around the original
     // position, then onto the surface again (which moves it by far less than the cap).
-    const Vec3 o = os.origin(i);
+    const Vec3 o = s.os->origin(i);
     const Vec3 d = target - o;
-    const double d2 = norm2(d), cap = b.cap[k];
+    const double d2 = norm2(d), cap = s.cap[k];
     if (d2 > cap * cap) {
       target = o + d * (cap / std::sqrt(d2));
-      if (p.project) target = project(target);
+      if (s.project) target = project(target);
     }
   }
   Vec3 delta = target - pos;
   // Fold safety is checked once every node has moved (verify_folds); here the step is only
   // recorded, with the shortest spring for the guard's bound.
   const double move = norm(delta);
-  Guard g = b.guard[k];
+  Guard g = s.guard[k];
   g.edge = std::min(g.edge, f.min_len * 0.999f);
-  b.nx[i] = pos.x + delta.x;
-  b.ny[i] = pos.y + delta.y;
-  b.nz[i] = pos.z + delta.z;
-  b.host[k] = host;
-  b.guard[k] = g;
-  b.step[k] = static_cast<float>(move);
-  b.node_step[i] = static_cast<float>(move);
+  s.nx[i] = pos.x + delta.x;
+  s.ny[i] = pos.y + delta.y;
+  s.nz[i] = pos.z + delta.z;
+  s.host[k] = host;
+  s.guard[k] = g;
+  s.step[k] = static_cast<float>(move);
+  s.node_step[i] = static_cast<float>(move);
   return {move * move};
 }
 
 // Fold safety, part 2: the full check of node k's step against the new positions of every
 // node (all have moved, Jacobi). Returns false when the step must be taken back; updates the
 // guard from the exact corner sines otherwise.
-bool verify_node(const SpringSystem& sys, Buffers& b, double min_sine, std::uint32_t k) {
+MW_RELAX_INLINE bool verify_node(const SpringSystem& sys, Buffers& b, double min_sine, std::uint32_t k) {
   const std::uint32_t i = sys.node[k];
   const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
   double nx[kMaxRow], ny[kMaxRow], nz[kMaxRow], ox[kMaxRow], oy[kMaxRow], oz[kMaxRow];
@@ -411,7 +514,7 @@ void stay(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
 // Resting nodes (springs.h): true when node k takes no step now. A node coming to rest drops
 // its velocity here (its next position is its current one) and will be checked in full when
 // it moves again (its guard stopped following its neighbours' moves).
-bool skip_resting(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
+MW_RELAX_INLINE bool skip_resting(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
   if (b.rest.empty() || b.rest[k] >= kMoving) return false;
   if (b.rest[k] == kComingToRest) {
     stay(sys, b, k);
@@ -454,16 +557,58 @@ void for_each_index(std::size_t n, Fn&& fn) {
 
 // Largest step of node k's row neighbours (maxima: order-free, so four at a time, which
 // halves the loop's instructions on the usual eight-slot row).
-float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
+MW_RELAX_INLINE float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
   const std::uint32_t* row = sys.nbr.data() + sys.row_begin[k];
   const std::uint32_t cnt = sys.row_begin[k + 1] - sys.row_begin[k];
   const float* step = b.node_step.data();
   float m = 0;
-  std::uint32_t j = 0;
-  for (; j + 4 <= cnt; j += 4)
-    m = std::max(m, std::max(std::max(step[row[j]], step[row[j + 1]]), std::max(step[row[j + 2]], step[row[j + 3]])));
-  for (; j < cnt; ++j) m = std::max(m, step[row[j]]);
+  const std::uint32_t* r = row;
+  for (const std::uint32_t* end = row + (cnt & ~3u); r != end; r += 4)
+    m = std::max(m, std::max(std::max(step[r[0]], step[r[1]]), std::max(step[r[2]], step[r[3]])));
+  for (const std::uint32_t* end = row + cnt; r != end; ++r) m = std::max(m, step[*r]);
   return m;
+}
+
+// Per-range counts of the guard pass, summed afterwards (integer sums: the order does not
+// matter); a shared atomic would bounce between the cores on every full check.
+struct Counts {
+  std::uint64_t checks = 0, failed = 0;
+};
+
+// The guard pass of verify_folds over positions [begin, end) (see there).
+// kPlain: every active node, none resting (the full method's usual sweep), so no list lookup
+// or rest test per node.
+template <bool kPlain>
+MW_RELAX_INLINE Counts guard_nodes(const SpringSystem& sys, Buffers& b, const StepParams& p,
+                                   std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
+  Counts c;
+  Guard* guard = b.guard.data();
+  const float* step = b.step.data();
+  const bool use_guard = p.use_guard;
+  const double min_sine = p.min_corner_sine;
+  for (std::size_t t = begin; t < end; ++t) {
+    const std::uint32_t k = kPlain ? static_cast<std::uint32_t>(t) : (list.empty() ? static_cast<std::uint32_t>(t) : list[t]);
+    if (!kPlain && !is_moving(b, k)) continue;  // took no step
+    Guard& g = guard[k];
+    const float m_nb = row_max_step(sys, b, k);
+    const double lower = g.sine - (2.0 * step[k] + 4.0 * m_nb) / std::max(static_cast<double>(g.edge), 1e-300);
+    if (use_guard && lower >= min_sine) {
+      g.sine = static_cast<float>(lower);
+      continue;
+    }
+    ++c.checks;
+    if (!verify_node(sys, b, min_sine, k)) {
+      b.check[k] = 2;  // take back
+      ++c.failed;
+    }
+  }
+  return c;
+}
+
+MW_RELAX_CLONES Counts guard_range(const SpringSystem& sys, Buffers& b, const StepParams& p,
+                                   std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
+  return list.empty() && b.rest.empty() ? guard_nodes<true>(sys, b, p, list, begin, end)
+                                        : guard_nodes<false>(sys, b, p, list, begin, end);
 }
 
 // Fold safety over a whole step (part 2): full checks where part 1 asked for one or where the
@@ -481,42 +626,17 @@ std::uint64_t verify_folds(const SpringSystem& sys, Buffers& b, const StepParams
   // of an edge of length L by m turns the edge by at most m / L. Per step the corners at the
   // node change by at most 2 m_own + 2 m_nb over L, those at its neighbours by m_own + 3 m_nb,
   // m_nb the largest step of the row's nodes in this very step.
-  // Per-range counts summed afterwards (integer sums: the order does not matter); a shared
-  // atomic here would bounce between the cores on every full check.
-  struct Counts {
-    std::uint64_t checks = 0, failed = 0;
-  };
-  auto guard_range = [&](std::size_t begin, std::size_t end) {
-    Counts c;
-    for (std::size_t t = begin; t < end; ++t) {
-      const std::uint32_t k = node_at(t);
-      if (!is_moving(b, k)) continue;  // took no step
-      Guard& g = b.guard[k];
-      const float m_nb = row_max_step(sys, b, k);
-      const double lower = g.sine - (2.0 * b.step[k] + 4.0 * m_nb) / std::max(static_cast<double>(g.edge), 1e-300);
-      if (p.use_guard && lower >= p.min_corner_sine) {
-        g.sine = static_cast<float>(lower);
-        continue;
-      }
-      ++c.checks;
-      if (!verify_node(sys, b, p.min_corner_sine, k)) {
-        b.check[k] = 2;  // take back
-        ++c.failed;
-      }
-    }
-    return c;
-  };
   Counts counts;
   if constexpr (kParallel) {
     counts = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, n, 1024), Counts{},
         [&](const tbb::blocked_range<std::size_t>& r, Counts c) {
-          const Counts d = guard_range(r.begin(), r.end());
+          const Counts d = guard_range(sys, b, p, list, r.begin(), r.end());
           return Counts{c.checks + d.checks, c.failed + d.failed};
         },
         [](const Counts& a, const Counts& c) { return Counts{a.checks + c.checks, a.failed + c.failed}; });
   } else {
-    counts = guard_range(0, n);
+    counts = guard_range(sys, b, p, list, 0, n);
   }
   full_checks = counts.checks;
   if (counts.failed == 0) return 0;  // the usual case: check[] is still all zero
@@ -585,18 +705,39 @@ std::vector<float> directional_rest_lengths(const SpringSystem& sys, std::span<c
   return out;
 }
 
+namespace {
+
+// The node updates of positions [begin, end) of the sweep (spring_step's parallel body).
+// Nodes per batch of update_range: the forces of a batch first, then their moves. Each part is
+// a dependent chain (roots and divisions, then the integration and projection) short enough
+// for the out-of-order window to overlap consecutive nodes; one node's whole update is not.
+constexpr std::size_t kBatch = 8;
+
+MW_RELAX_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
+                                 std::span<const std::uint32_t> list, std::size_t begin, std::size_t end, Acc a) {
+  const Sweep s = make_sweep(sys, os, b, p);
+  std::uint32_t nodes[kBatch];
+  Force forces[kBatch];
+  for (std::size_t t = begin; t < end;) {
+    std::size_t m = 0;
+    for (; m < kBatch && t < end; ++t) {
+      const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
+      if (!skip_resting(sys, b, k)) nodes[m++] = k;
+    }
+    for (std::size_t j = 0; j < m; ++j) forces[j] = node_force<true>(s, nodes[j]);
+    for (std::size_t j = 0; j < m; ++j) a.add(node_move(s, nodes[j], forces[j]));
+  }
+  return a;
+}
+
+}  // namespace
+
 StepTotals spring_step(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                        std::span<const std::uint32_t> list) {
   const std::size_t n = list.empty() ? sys.size() : list.size();
   const Acc acc = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 1024), Acc{},
-      [&](const tbb::blocked_range<std::size_t>& r, Acc a) {
-        for (std::size_t t = r.begin(); t != r.end(); ++t) {
-          const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-          if (!skip_resting(sys, b, k)) a.add(update_node<true>(sys, os, b, p, k));
-        }
-        return a;
-      },
+      [&](const tbb::blocked_range<std::size_t>& r, Acc a) { return update_range(sys, os, b, p, list, r.begin(), r.end(), a); },
       [](Acc a, const Acc& o) {
         a.join(o);
         return a;
@@ -611,9 +752,10 @@ StepTotals spring_step_scalar(const SpringSystem& sys, const OriginalSurface& os
                               std::span<const std::uint32_t> list) {
   Acc acc;
   const std::size_t n = list.empty() ? sys.size() : list.size();
+  const Sweep s = make_sweep(sys, os, b, p);
   for (std::size_t t = 0; t < n; ++t) {
     const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-    if (!skip_resting(sys, b, k)) acc.add(update_node<false>(sys, os, b, p, k));
+    if (!skip_resting(sys, b, k)) acc.add(node_move(s, k, node_force<false>(s, k)));
   }
   StepTotals t = acc.totals();
   t.prevented = verify_folds<false>(sys, b, p, list, t.full_checks);
