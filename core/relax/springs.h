@@ -68,8 +68,9 @@ struct Buffers {
   // Per row slot (parallel to SpringSystem::nbr): the directional rest length at the input
   // positions, which StepParams::anchor blends in (empty: no anchor).
   std::vector<float> rest0;
-  // Per active node: weight of the paper's average rest length blended into the directional
-  // one (RelaxParams::uniform_ratio; empty: 0).
+  // Per active node: the smallest of its springs' weights below (1: every spring rests at the
+  // paper's length, the kernel's fast path). Without spring weights: the weight of every spring
+  // of the node (empty: 0).
   std::vector<float> paper_weight;
   // Per row slot (parallel to SpringSystem::nbr): the same weight for that spring, equal at its
   // two ends (empty: paper_weight for every spring of the node).

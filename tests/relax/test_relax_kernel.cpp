@@ -2,7 +2,9 @@
 #include <doctest/doctest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cstring>
+#include <random>
 
 #include "core/relax/features.h"
 #include "core/relax/relax.h"
@@ -51,10 +53,31 @@ TEST_CASE("relax kernel: the parallel SIMD step equals its scalar twin bit for b
   const OriginalSurface os = fit_original_surface(m, topo, f);
   const SpringSystem sys = build_spring_system(m, topo, f.kind, active);
   REQUIRE(sys.size() > 1000);
-  for (bool dynamic : {true, false}) {
+  // Per row slot: input rest lengths near the spring lengths and blend weights, as relax()
+  // fills them for graded meshes (the plain buffers leave that path of rest_lengths unused).
+  std::vector<float> rest0(sys.nbr.size()), spring_weight(sys.nbr.size()), paper_weight(sys.size(), 1.0f);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (std::size_t s = 0; s < rest0.size(); ++s) {
+    rest0[s] = 0.5f + u(rng);
+    spring_weight[s] = u(rng) < 0.3f ? 1.0f : u(rng);  // some nodes keep the all-paper fast path
+  }
+  for (std::uint32_t k = 0; k < sys.size(); ++k)
+    for (std::uint32_t s = sys.row_begin[k]; s < sys.row_begin[k + 1]; ++s) paper_weight[k] = std::min(paper_weight[k], spring_weight[s]);
+  for (const int variant : {0, 1, 2, 3}) {
+    const bool blended = variant >= 2, dynamic = variant % 2 == 0;
+    CAPTURE(blended);
     CAPTURE(dynamic);
     Buffers a = make_buffers(m, sys), b = make_buffers(m, sys);
     StepParams p{.dynamic = dynamic};
+    if (blended) {
+      for (Buffers* buf : {&a, &b}) {
+        buf->rest0 = rest0;
+        buf->spring_weight = spring_weight;
+        buf->paper_weight = paper_weight;
+      }
+      p.anchor = 0.5;
+    }
     for (int it = 0; it < 25; ++it) {
       const StepTotals ta = spring_step(sys, os, a, p);
       const StepTotals tb = spring_step_scalar(sys, os, b, p);
