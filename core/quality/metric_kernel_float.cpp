@@ -31,16 +31,18 @@ inline float min2f(float a, float b) { return a < b ? a : b; }
 inline float max2f(float a, float b) { return a > b ? a : b; }
 inline float clamp_halff(float v) { return v > 0.5f ? 0.5f : (v < -0.5f ? -0.5f : v); }
 
-// asin(x) for |x| <= 1/2 in float: x + x t P(t), t = x^2, P of degree 4 (Chebyshev interpolant
-// as in fit_asin_polynomial.py, rounded to float; worst relative error 8e-8 in float arithmetic).
-inline float asin_core_f(float x) {
+// asin(x) in degrees for |x| <= 1/2 in float: x Q(t), t = x^2, Q of degree 4, the Chebyshev
+// interpolant of (180 / pi) asin(sqrt(t)) / sqrt(t) on [0, 1/4] (fit_asin_polynomial.py --float),
+// rounded to float; worst relative error 1.7e-7 in float arithmetic (4e-6 degrees at 30). The
+// factor to degrees is in the coefficients, so the polynomial costs six multiplications.
+inline float asin_deg_f(float x) {
   const float t = x * x;
-  float p = 0.038085025f;
-  p = p * t + 0.026554542f;
-  p = p * t + 0.04500138f;
-  p = p * t + 0.07498855f;
-  p = p * t + 0.16666673f;
-  return x + x * t * p;
+  float q = 2.8852828f;
+  q = q * t + 2.2800536f;
+  q = q * t + 4.3231645f;
+  q = q * t + 9.5484676f;
+  q = q * t + 57.295784f;
+  return x * q;
 }
 
 // quad_fast_lanes() in float on scaled edges, with the stricter shape conditions above.
@@ -59,9 +61,10 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
     const float l3 = std::sqrt(e3x * e3x + e3y * e3y + e3z * e3z);
     const float lmin = min2f(min2f(l0, l1), min2f(l2, l3));
     const float lmax = max2f(max2f(l0, l1), max2f(l2, l3));
-    const float p01 = l0 * l1, p23 = l2 * l3;
+    // r_k = 1 / (l_{k-1} l_k), the corners' length products, from one division.
+    const float p01 = l0 * l1, p12 = l1 * l2, p23 = l2 * l3, p30 = l3 * l0;
     const float inv_p = 1.0f / (p01 * p23);
-    const float il0 = l1 * p23 * inv_p, il1 = l0 * p23 * inv_p, il2 = l3 * p01 * inv_p, il3 = l2 * p01 * inv_p;
+    const float r0 = p12 * inv_p, r1 = p23 * inv_p, r2 = p30 * inv_p, r3 = p01 * inv_p;
     const float c0x = e3y * e0z - e3z * e0y, c0y = e3z * e0x - e3x * e0z, c0z = e3x * e0y - e3y * e0x;
     const float c1x = e0y * e1z - e0z * e1y, c1y = e0z * e1x - e0x * e1z, c1z = e0x * e1y - e0y * e1x;
     const float c2x = e1y * e2z - e1z * e2y, c2y = e1z * e2x - e1x * e2z, c2z = e1x * e2y - e1y * e2x;
@@ -124,44 +127,42 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
     const float u = in.unscale[i];
     out.v[idx(Metric::kArea)][i] = area * (u * u);
     out.v[idx(Metric::kMinEdgeLength)][i] = lmin * u;
-    out.v[idx(Metric::kAspectRatio)][i] = lmax / lmin;
+    // lmax / lmin and 1 / lmax from one division.
+    const float inv_mm = 1.0f / (lmin * lmax);
+    out.v[idx(Metric::kAspectRatio)][i] = lmax2 * inv_mm;
     out.v[idx(Metric::kVerdictAspectRatio)][i] = 0.5f * lmax * ((l0 + l1) + (l2 + l3)) / (len_c1 + len_c3);
 
-    const float cos0 = -(e3x * e0x + e3y * e0y + e3z * e0z) * il3 * il0;
-    const float cos1 = -(e0x * e1x + e0y * e1y + e0z * e1z) * il0 * il1;
-    const float cos2 = -(e1x * e2x + e1y * e2y + e1z * e2z) * il1 * il2;
-    const float cos3 = -(e2x * e3x + e2y * e3y + e2z * e3z) * il2 * il3;
+    const float cos0 = -(e3x * e0x + e3y * e0y + e3z * e0z) * r0;
+    const float cos1 = -(e0x * e1x + e0y * e1y + e0z * e1z) * r1;
+    const float cos2 = -(e1x * e2x + e1y * e2y + e1z * e2z) * r2;
+    const float cos3 = -(e2x * e3x + e2y * e3y + e2z * e3z) * r3;
     const float arg_min = max2f(max2f(cos0, cos1), max2f(cos2, cos3));
     const float arg_max = min2f(min2f(cos0, cos1), min2f(cos2, cos3));
-    // The squared sines of those corners, |c_k|^2 / (l_{k-1} l_k)^2: beyond |cos| = 1/2 the angle
-    // is finished from the sine (fix_angles_float), which float rounding leaves accurate there.
-    const float r0 = il3 * il0, r1 = il0 * il1, r2 = il1 * il2, r3 = il2 * il3;
-    const float sq0 = g0 * r0 * r0, sq1 = g1 * r1 * r1, sq2 = g2 * r2 * r2, sq3 = g3 * r3 * r3;
-    const float hi01 = cos0 >= cos1 ? sq0 : sq1, hi23 = cos2 >= cos3 ? sq2 : sq3;
-    const float lo01 = cos0 <= cos1 ? sq0 : sq1, lo23 = cos2 <= cos3 ? sq2 : sq3;
-    const float sin2_min = max2f(cos0, cos1) >= max2f(cos2, cos3) ? hi01 : hi23;
-    const float sin2_max = min2f(cos0, cos1) <= min2f(cos2, cos3) ? lo01 : lo23;
-    constexpr float kHalfPiF = static_cast<float>(detail::kHalfPi), kDegF = static_cast<float>(kDegPerRad);
-    out.v[idx(Metric::kMinAngle)][i] = (kHalfPiF - asin_core_f(clamp_halff(arg_min))) * kDegF;
-    out.v[idx(Metric::kMaxAngle)][i] = (kHalfPiF - asin_core_f(clamp_halff(arg_max))) * kDegF;
+    // The corners of those cosines: beyond |cos| = 1/2 fix_angles_float finishes the angle there
+    // from the edges, in double.
+    const float hi01 = cos0 >= cos1 ? 0.0f : 1.0f, hi23 = cos2 >= cos3 ? 2.0f : 3.0f;
+    const float lo01 = cos0 <= cos1 ? 0.0f : 1.0f, lo23 = cos2 <= cos3 ? 2.0f : 3.0f;
+    const float corner_min = max2f(cos0, cos1) >= max2f(cos2, cos3) ? hi01 : hi23;
+    const float corner_max = min2f(cos0, cos1) <= min2f(cos2, cos3) ? lo01 : lo23;
+    out.v[idx(Metric::kMinAngle)][i] = 90.0f - asin_deg_f(clamp_halff(arg_min));
+    out.v[idx(Metric::kMaxAngle)][i] = 90.0f - asin_deg_f(clamp_halff(arg_max));
 
     const float warp_cos = wdot * inv_wr;
-    const float warp = 2.0f * asin_core_f(std::sqrt(s2 * inv_half)) * kDegF;
+    const float warp = 2.0f * asin_deg_f(std::sqrt(s2 * inv_half));
     out.v[idx(Metric::kWarpage)][i] = warp;
     out.v[idx(Metric::kVerdictWarpage)][i] = warp_cos * warp_cos * warp_cos;
 
     const float skew_cos = min2f(1.0f, std::fabs(x1x * x2x + x1y * x2y + x1z * x2z) * inv_qq);
     out.v[idx(Metric::kVerdictSkew)][i] = skew_cos;
-    out.v[idx(Metric::kSkew)][i] = asin_core_f(min2f(skew_cos, 0.5f)) * kDegF;
+    out.v[idx(Metric::kSkew)][i] = asin_deg_f(min2f(skew_cos, 0.5f));
     const float hx = e0x + e2x, hy = e0y + e2y, hz = e0z + e2z;
     out.v[idx(Metric::kTaper)][i] = std::sqrt((hx * hx + hy * hy + hz * hz) * inv_qmin);
 
     out.v[idx(Metric::kJacobian)][i] = dmin * inv_dmax;
-    const float sj = min2f(min2f(min2f(1.0f, b0 * il0 * il3 * inv_n), b1 * il1 * il0 * inv_n),
-                           min2f(b2 * il2 * il1 * inv_n, b3 * il3 * il2 * inv_n));
+    const float sj = min2f(1.0f, min2f(min2f(b0 * r0, b1 * r1), min2f(b2 * r2, b3 * r3)) * inv_n);
     out.v[idx(Metric::kScaledJacobian)][i] = sj;
 
-    float inv_lden = min2f(min2f(il0, il1), min2f(il2, il3));  // 1 / lmax
+    float inv_lden = lmin * inv_mm;  // 1 / lmax
     if constexpr (kDiagonal) {
       const float d02x = e0x + e1x, d02y = e0y + e1y, d02z = e0z + e1z;
       const float d13x = e1x + e2x, d13y = e1y + e2y, d13z = e1z + e2z;
@@ -172,21 +173,29 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
     out.v[idx(Metric::kTimeStep)][i] = lchar * in.inv_speed[i];
 
     out.shape[i] = (use13 & (warp > 0.0f)) ? float{kShapeWarpDiagonal13} : 0.0f;
-    out.arg_min[i] = arg_min;
-    out.arg_max[i] = arg_max;
-    out.sin2_min[i] = sin2_min;
-    out.sin2_max[i] = sin2_max;
-    out.arg_skew[i] = skew_cos;
+    out.corner[i] = corner_min + 4.0f * corner_max;
     out.fix[i] = !fast ? float{kFixGeneral}
                        : (std::fabs(arg_min) > 0.5f ? 1.0f : 0.0f) + (std::fabs(arg_max) > 0.5f ? 2.0f : 0.0f) +
                              (skew_cos > 0.5f ? 4.0f : 0.0f);
   }
 }
 
+// The angle at corner k of a float lane, in double from its scaled edges e_{k-1}, e_k: cosine
+// and sine from their dot and cross products, the angle by angle_from_cos_sin (the half-angle
+// form beyond |cos| = 1/2, so a 3 or 177 degree corner is as accurate as a 90 degree one).
+double corner_angle(const BlockEdgesF& in, int i, int k) {
+  const int j = (k + 3) & 3;
+  const double ax = in.e[j][0][i], ay = in.e[j][1][i], az = in.e[j][2][i];
+  const double bx = in.e[k][0][i], by = in.e[k][1][i], bz = in.e[k][2][i];
+  const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+  const double inv_l = 1.0 / std::sqrt((ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz));
+  return detail::angle_from_cos_sin(-(ax * bx + ay * by + az * bz) * inv_l, std::sqrt(cx * cx + cy * cy + cz * cz) * inv_l);
+}
+
 // fix_angles() for the float lanes, in double (only bits 1, 2 and 4 occur): the extreme angles
-// from cosine and sine (the half-angle form of angle_from_cos_sin), the skew from its cosine.
+// at their corners from the edges, the skew from its cosine (the Verdict skew).
 // Returns how many of the lanes are marked kFixGeneral.
-int fix_angles_float(int count, BlockOutputF& out) {
+int fix_angles_float(int count, const BlockEdgesF& in, BlockOutputF& out) {
   // Most blocks have no lane to finish: a vectorised scan says so without the lane loop below
   // (a float-to-int conversion and two branches per lane).
   int any = 0;
@@ -197,13 +206,12 @@ int fix_angles_float(int count, BlockOutputF& out) {
     const int f = static_cast<int>(out.fix[i]);
     general += f >= kFixGeneral;
     if (f == 0 || f >= kFixGeneral) continue;
-    if (f & 1)
-      out.v[idx(Metric::kMinAngle)][i] =
-          static_cast<float>(detail::angle_from_cos_sin(out.arg_min[i], std::sqrt(double{out.sin2_min[i]})) * kDegPerRad);
-    if (f & 2)
-      out.v[idx(Metric::kMaxAngle)][i] =
-          static_cast<float>(detail::angle_from_cos_sin(out.arg_max[i], std::sqrt(double{out.sin2_max[i]})) * kDegPerRad);
-    if (f & 4) out.v[idx(Metric::kSkew)][i] = static_cast<float>(detail::fast_asin_positive(out.arg_skew[i]) * kDegPerRad);
+    const int corner = static_cast<int>(out.corner[i]);
+    if (f & 1) out.v[idx(Metric::kMinAngle)][i] = static_cast<float>(corner_angle(in, i, corner & 3) * kDegPerRad);
+    if (f & 2) out.v[idx(Metric::kMaxAngle)][i] = static_cast<float>(corner_angle(in, i, corner >> 2) * kDegPerRad);
+    if (f & 4)
+      out.v[idx(Metric::kSkew)][i] =
+          static_cast<float>(detail::fast_asin_positive(out.v[idx(Metric::kVerdictSkew)][i]) * kDegPerRad);
   }
   return general;
 }
@@ -218,7 +226,7 @@ int float_quad_lanes(const BlockEdgesF& edges, int count, const MetricOptions& o
   } else {
     diag ? quad_float_lanes<false, true>(edges, out) : quad_float_lanes<false, false>(edges, out);
   }
-  return fix_angles_float(count, out);
+  return fix_angles_float(count, edges, out);
 }
 
 }  // namespace mw::quality::kernel

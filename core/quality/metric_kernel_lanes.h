@@ -73,11 +73,9 @@ struct BlockOutputF {
   alignas(64) float v[kM][kLanes];
   alignas(64) float shape[kLanes];
   alignas(64) float fix[kLanes];  // as BlockOutput::fix
-  alignas(64) float arg_min[kLanes];
-  alignas(64) float arg_max[kLanes];
-  alignas(64) float sin2_min[kLanes];  // squared sines of the corners of arg_min and arg_max
-  alignas(64) float sin2_max[kLanes];
-  alignas(64) float arg_skew[kLanes];
+  // The corners of the smallest and largest angle, k_min + 4 k_max: where fix says so, the angle
+  // is finished there from the edges.
+  alignas(64) float corner[kLanes];
 };
 
 // The float lanes (metric_kernel_float.cpp) on every lane of `in` (every lane filled): common quads in float arithmetic,
