@@ -61,9 +61,12 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
     const float l3 = std::sqrt(e3x * e3x + e3y * e3y + e3z * e3z);
     const float lmin = min2f(min2f(l0, l1), min2f(l2, l3));
     const float lmax = max2f(max2f(l0, l1), max2f(l2, l3));
-    // r_k = 1 / (l_{k-1} l_k), the corners' length products, from one division.
     const float p01 = l0 * l1, p12 = l1 * l2, p23 = l2 * l3, p30 = l3 * l0;
-    const float inv_p = 1.0f / (p01 * p23);
+    const float pl = p01 * p23;
+    // One division for r_k = 1 / (l_{k-1} l_k), the corners' length products, and 1 / lmax
+    // (pl lmax within 2^-55 .. 2^5 on the fast lanes).
+    const float inv_pl = 1.0f / (pl * lmax);
+    const float inv_p = lmax * inv_pl;
     const float r0 = p12 * inv_p, r1 = p23 * inv_p, r2 = p30 * inv_p, r3 = p01 * inv_p;
     const float c0x = e3y * e0z - e3z * e0y, c0y = e3z * e0x - e3x * e0z, c0z = e3x * e0y - e3y * e0x;
     const float c1x = e0y * e1z - e0z * e1y, c1y = e0z * e1x - e0x * e1z, c1z = e0x * e1y - e0y * e1x;
@@ -118,7 +121,10 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
     const bool fast = sized & shaped;
 
     const float pab = nlen * qq, pcd = qmin * dmax;
-    const float inv_ab = 1.0f / pab, inv_cd = 1.0f / pcd;
+    // One division for both pairs: pab * pcd stays within 2^-90 .. 2^18 on the fast lanes
+    // (qq >= |X1 x X2| = nlen >= 2^-14, qmin >= nlen^2 / qmax, dmax >= nlen^2 / 4).
+    const float inv_abcd = 1.0f / (pab * pcd);
+    const float inv_ab = pcd * inv_abcd, inv_cd = pab * inv_abcd;
     const float inv_n = qq * inv_ab, inv_qq = nlen * inv_ab;
     const float inv_qmin = dmax * inv_cd, inv_dmax = qmin * inv_cd;
     const float inv2 = 1.0f / (wr * half_den);
@@ -127,9 +133,9 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
     const float u = in.unscale[i];
     out.v[idx(Metric::kArea)][i] = area * (u * u);
     out.v[idx(Metric::kMinEdgeLength)][i] = lmin * u;
-    // lmax / lmin and 1 / lmax from one division.
-    const float inv_mm = 1.0f / (lmin * lmax);
-    out.v[idx(Metric::kAspectRatio)][i] = lmax2 * inv_mm;
+    // The ratios are divisions, correctly rounded: a 20 x 4 rectangle's aspect ratio is 5, not a
+    // float beside it.
+    out.v[idx(Metric::kAspectRatio)][i] = lmax / lmin;
     out.v[idx(Metric::kVerdictAspectRatio)][i] = 0.5f * lmax * ((l0 + l1) + (l2 + l3)) / (len_c1 + len_c3);
 
     const float cos0 = -(e3x * e0x + e3y * e0y + e3z * e0z) * r0;
@@ -162,7 +168,7 @@ MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out
     const float sj = min2f(1.0f, min2f(min2f(b0 * r0, b1 * r1), min2f(b2 * r2, b3 * r3)) * inv_n);
     out.v[idx(Metric::kScaledJacobian)][i] = sj;
 
-    float inv_lden = lmin * inv_mm;  // 1 / lmax
+    float inv_lden = pl * inv_pl;  // 1 / lmax
     if constexpr (kDiagonal) {
       const float d02x = e0x + e1x, d02y = e0y + e1y, d02z = e0z + e1z;
       const float d13x = e1x + e2x, d13y = e1y + e2y, d13z = e1z + e2z;
