@@ -68,7 +68,7 @@ TEST_CASE("precedence: a part override naming a material, then the deck, then th
   }
   SUBCASE("a part override without a material keeps the deck's") {
     auto c = parse_criteria(R"({"base": "crash", "parts": [{"labels": [1], "target_size": 8}]})", "c.json");
-    REQUIRE_MESSAGE(c.ok(), c.error().to_string());
+    REQUIRE_MESSAGE(c.ok(), (c.ok() ? "" : c.error().to_string()));
     const auto r = resolve_criteria(*c, two_parts(), nullptr);
     CHECK(r[0].material_source == TimeStepMaterial::kDeck);
   }
@@ -76,7 +76,7 @@ TEST_CASE("precedence: a part override naming a material, then the deck, then th
     auto c = parse_criteria(R"({"base": "crash", "parts": [{"labels": [1], "material":
         {"youngs_modulus": 200000, "density": 8e-9, "poisson_ratio": 0.3}}]})",
                             "c.json");
-    REQUIRE_MESSAGE(c.ok(), c.error().to_string());
+    REQUIRE_MESSAGE(c.ok(), (c.ok() ? "" : c.error().to_string()));
     const Model m = two_parts();
     const auto r = resolve_criteria(*c, m, nullptr);
     CHECK(r[0].material_source == TimeStepMaterial::kCriteriaPart);

@@ -183,7 +183,7 @@ TEST_CASE("real decks agree with VTK's vtkMeshQuality") {
       MESSAGE("skipped " << std::string(rel) << ": its reader is not in this branch yet (" << deck.error().message << ")");
       continue;
     }
-    REQUIRE_MESSAGE(deck.ok(), deck.error().to_string());
+    REQUIRE_MESSAGE(deck.ok(), (deck.ok() ? "" : deck.error().to_string()));
     std::string name = rel;
     for (char& ch : name)
       if (ch == '/' || ch == '.') ch = '_';

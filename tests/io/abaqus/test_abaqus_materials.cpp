@@ -26,7 +26,7 @@ TEST_CASE("*MATERIAL with *ELASTIC and *DENSITY gives E, nu, rho; *SHELL SECTION
   auto d = read_abaqus(kMesh + "*MATERIAL, NAME=STEEL\n*ELASTIC\n210000., 0.3\n*PLASTIC\n250., 0.\n"
                                "*DENSITY\n7.85e-9,\n",
                        "abaqus_mat_basic");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Materials& mats = d->model.materials;
   REQUIRE(mats.size() == 1);
   CHECK(mats.name[0] == "STEEL");
@@ -80,7 +80,7 @@ TEST_CASE("an Abaqus deck with materials writes back byte for byte") {
   REQUIRE(d.ok());
   const std::filesystem::path out = mw::test::output_dir("abaqus_mat_roundtrip_out") / "out.inp";
   auto w = io::write_deck(*d, out);
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(mw::test::read_text(out) == text);
 }
 

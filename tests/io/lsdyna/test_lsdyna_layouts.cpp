@@ -48,7 +48,7 @@ TEST_CASE("fixed-column nodes and shells read their fields by column") {
                            node8("4", "1.", ".5", "1e3") + "*ELEMENT_SHELL\n" + shell8({"10", "7", "1", "2", "3", "4"}) +
                            "*END\n";
   auto d = read_text("fixed", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.nodes.size() == 4);
   CHECK(m.nodes.x[0] == 0.5);
@@ -77,7 +77,7 @@ TEST_CASE("a card with a comma is read in free format, field by field") {
       "*KEYWORD\n*NODE\n1,0.0,0.0,0.0,0,0\n2,1.5,,2\n3 , 1.0 , 1.0 , 0.0\n" + node8("4", "0.0", "1.0", "0.0") +
       "*ELEMENT_SHELL_THICKNESS\n1,2,1,2,3,4\n0.1,0.2,0.3,0.4\n*END\n";
   auto d = read_text("free", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.nodes.size() == 4);
   CHECK(m.nodes.x[1] == 1.5);
@@ -102,7 +102,7 @@ TEST_CASE("LONG=Y reads every field 20 columns wide") {
                            "*ELEMENT_SHELL\n" + w20({"99999999999", "400000000", "123456789012", "2", "3", "3"}) +
                            "*PART\nlong part\n" + w20({"400000000", "5", "0"}) + "*END\n";
   auto d = read_text("long", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.nodes.size() == 3);
   CHECK(m.nodes.label[0] == 123456789012);
@@ -127,7 +127,7 @@ TEST_CASE("a '+' after one keyword reads that block long; '-' returns it to stan
                            node8("4", "0.0", "1.0", "0.0") + "*ELEMENT_SHELL\n" + w20({"1", "1", "1", "2", "3", "4"}) +
                            "*END\n";
   auto d = read_text("suffix", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.nodes.size() == 4);
   CHECK(m.nodes.x[1] == 1.0);
@@ -140,7 +140,7 @@ TEST_CASE("a '+' after one keyword reads that block long; '-' returns it to stan
 TEST_CASE("LONG=S keeps standard cards and I10=Y widens 8-column integers to 10") {
   const std::string std_deck = "*KEYWORD LONG=S\n" + kFourNodes + "*ELEMENT_SHELL\n" + shell8({"1", "1", "1", "2", "3", "4"});
   auto a = read_text("long_s", std_deck);
-  REQUIRE_MESSAGE(a.ok(), a.error().to_string());
+  REQUIRE_MESSAGE(a.ok(), (a.ok() ? "" : a.error().to_string()));
   CHECK(a->model.shells.size() == 1);
 
   const std::string i10 = "*KEYWORD I10=Y\n*NODE\n" + card({{"1234567890", 10}, {"1.0", 16}, {"2.0", 16}, {"3.0", 16}}) +
@@ -150,7 +150,7 @@ TEST_CASE("LONG=S keeps standard cards and I10=Y widens 8-column integers to 10"
                           "*NODE -\n" + node8("4", "9.0", "0.0", "0.0") + "*NODE %\n" +
                           card({{"5", 10}, {"8.0", 16}, {"0.0", 16}, {"0.0", 16}}) + "*END\n";
   auto b = read_text("i10", i10);
-  REQUIRE_MESSAGE(b.ok(), b.error().to_string());
+  REQUIRE_MESSAGE(b.ok(), (b.ok() ? "" : b.error().to_string()));
   REQUIRE(b->model.nodes.size() == 5);
   CHECK(b->model.nodes.label[0] == 1234567890);
   CHECK(b->model.nodes.z[0] == 3.0);
@@ -168,7 +168,7 @@ TEST_CASE("_THICKNESS shells carry four corner thicknesses; zero means the secti
                            card({{"1.5", 16}, {"1.6", 16}, {"0.0", 16}, {"", 16}}) + shell8({"3", "1", "4", "3", "2", "1"}) +
                            card({{"2.0", 16}, {"2.0", 16}, {"2.0", 16}, {"2.0", 16}, {"45.0", 16}}) + "*END\n";
   auto d = read_text("thickness", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Shells& s = d->model.shells;
   REQUIRE(s.size() == 3);
   REQUIRE(s.thickness.size() == 3);
@@ -189,7 +189,7 @@ TEST_CASE("_OFFSET, _BETA and _DOF add their cards; offsets are read") {
                            "*ELEMENT_SHELL_DOF\n" + shell8({"4", "1", "1", "2", "3", "4"}) + shell8({"1", "2", "3", "4"}) +
                            "*ELEMENT_SHELL\n" + shell8({"5", "1", "1", "2", "3", "4"}) + "*END\n";
   auto d = read_text("offset", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Shells& s = d->model.shells;
   REQUIRE(s.size() == 5);
   REQUIRE(s.offset.size() == 5);
@@ -214,7 +214,7 @@ TEST_CASE("8-node shells with _THICKNESS read their mid-side nodes and skip the 
                            card({{"9.0", 16}, {"9.0", 16}, {"9.0", 16}, {"9.0", 16}}) +
                            shell8({"2", "1", "1", "2", "3", "4"}) + card({{"3.0", 16}}) + "*END\n";
   auto d = read_text("eight_node", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Shells& s = d->model.shells;
   REQUIRE(s.size() == 2);
   CHECK(s.type[0] == ShellType::kQuad8);
@@ -232,7 +232,7 @@ TEST_CASE("_COMPOSITE ply cards run until the next element card") {
                            "*ELEMENT_SHELL_OFFSET_COMPOSITE\n" + shell8({"3", "1", "4", "3", "2", "1"}) +
                            card({{"2.5", 16}}) + ply + "*END\n";
   auto d = read_text("composite", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Shells& s = d->model.shells;
   REQUIRE(s.size() == 3);
   CHECK(s.label[1] == 2);
@@ -246,7 +246,7 @@ TEST_CASE("a shell with n4 = 0 or n4 = n3 is a triangle repeating its third node
                            shell8({"2", "1", "1", "3", "4", "4"}) + shell8({"3", "1", "1", "2", "3"}) +
                            shell8({"4", "1", "1", "2", "3", "4"}) + "*END\n";
   auto d = read_text("triangles", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.shells.size() == 4);
   CHECK(m.shells.nodes[0] == std::array<std::uint32_t, 4>{0, 1, 2, 2});
@@ -264,7 +264,7 @@ TEST_CASE("CRLF line endings read like LF and card offsets point at line starts"
   std::string crlf;
   for (char c : deck) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
   auto d = read_text("crlf", crlf);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.nodes.size() == 4);
   CHECK(m.nodes.y[2] == 1.0);
@@ -280,7 +280,7 @@ TEST_CASE("tabs count as blanks inside fields") {
                            node8("3", "1.0", "1.0", "0.0") + "*ELEMENT_SHELL\n" + "       1       1       1\t      2       3\n" +
                            "*END\n";
   auto d = read_text("tabs", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.nodes.size() == 3);
   CHECK(m.nodes.x[0] == 1.5);
@@ -298,7 +298,7 @@ TEST_CASE("*PARAMETER values resolve &name references anywhere, defined before o
                            card({{"&expr", 10}}) + "*PART\np\n" + card({{"1", 10}, {"5", 10}}) + "*PART\nq\n" +
                            card({{"2", 10}, {"6", 10}}) + "*END\n";
   auto d = read_text("parameters", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.nodes.size() == 3);
   CHECK(m.nodes.x[0] == 2.5);
@@ -327,7 +327,7 @@ TEST_CASE("*PART blocks hold several parts; option variants skip their extra car
                            card({{"1.0", 10}}) + card({{"0.0", 10}}) + "*PART_CONTACT\ncontact\n" + card({{"5", 10}}) +
                            card({{"0.1", 10}}) + "*PART_MOVE\n" + card({{"1", 10}, {"10.0", 10}}) + "*END\n";
   auto d = read_text("parts", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const std::vector<Part>& p = d->model.parts;
   REQUIRE(p.size() == 5);
   CHECK(p[0].label == 1);
@@ -351,7 +351,7 @@ TEST_CASE("*SECTION_SHELL thickness T1 goes to the parts naming that section") {
                            "*ELEMENT_SHELL\n" + shell8({"1", "1", "1", "2", "3", "4"}) + shell8({"2", "9", "1", "2", "3", "4"}) +
                            "*END\n";
   auto d = read_text("sections", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const std::vector<Part>& p = d->model.parts;
   REQUIRE(p.size() == 4);
   CHECK(p[0].thickness == 1.8);
@@ -376,7 +376,7 @@ TEST_CASE("other element families are kept with their nodes") {
                            card({{"1.0", 16}}) + card({{"0.0", 16}}) + "*ELEMENT_BEAM_PULLEY\n" + shell8({"1", "2", "3"}) +
                            "*END\n";
   auto d = read_text("others", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const OtherElements& o = d->model.others;
   REQUIRE(o.size() == 6);
   CHECK(o.kind_names[o.kind[0]] == "ELEMENT_SOLID");
@@ -402,7 +402,7 @@ TEST_CASE("*INCLUDE reads files relative to the including file, names continued 
                                                                  node8("77", "0.0", "0.0", "0.0"));
   write_text(dir / "sub" / "more" / "nodes.k", kFourNodes);
   auto d = io::read_deck(dir / "main.k");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const auto& files = d->source.files;
   REQUIRE(files.size() == 3);
   CHECK(files[1].include_name == "sub/mesh_with_a_rather_long_name.k");
@@ -428,7 +428,7 @@ TEST_CASE("*INCLUDE_PATH folders are searched for include names") {
   write_text(dir / "main.k", "*KEYWORD\n*INCLUDE_PATH\nlib\n*INCLUDE\nnodes.k\n*END\n");
   write_text(dir / "lib" / "nodes.k", kFourNodes);
   auto d = io::read_deck(dir / "main.k");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.nodes.size() == 4);
 }
 
@@ -437,7 +437,7 @@ TEST_CASE("keywords are case-insensitive and *END stops the main file") {
                            node8("3", "1.0", "1.0", "0.0") + "*Element_Shell\n" + shell8({"1", "1", "1", "2", "3"}) +
                            "*end\n*NODE\n" + node8("4", "0.0", "1.0", "0.0");
   auto d = read_text("case", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.nodes.size() == 3);
   CHECK(d->model.shells.size() == 1);
 }
@@ -498,8 +498,8 @@ TEST_CASE("comment and blank lines inside large node and shell blocks leave no g
   noisy += "*END\n";
   auto a = read_text("gaps_plain", plain);
   auto b = read_text("gaps_noisy", noisy);
-  REQUIRE_MESSAGE(a.ok(), a.error().to_string());
-  REQUIRE_MESSAGE(b.ok(), b.error().to_string());
+  REQUIRE_MESSAGE(a.ok(), (a.ok() ? "" : a.error().to_string()));
+  REQUIRE_MESSAGE(b.ok(), (b.ok() ? "" : b.error().to_string()));
   CHECK(b->model.nodes.label == a->model.nodes.label);
   CHECK(b->model.nodes.x == a->model.nodes.x);
   CHECK(b->model.nodes.y == a->model.nodes.y);

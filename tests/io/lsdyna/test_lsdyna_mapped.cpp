@@ -28,7 +28,7 @@ fs::path fresh_deck(const std::string& name) {
   auto g = generate::generate({.preset = generate::Preset::kAssembly, .target_elements = 2000});
   REQUIRE(g.ok());
   auto w = io::export_deck(g->model, io::DeckFormat::kLsDyna, p);
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   return p;
 }
 
@@ -53,7 +53,7 @@ TEST_CASE("a mapped deck reads like an owned one and writes back byte-identical"
 
   const fs::path out = p.parent_path() / "same_out.k";
   auto w = io::write_deck(*b, out);
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(slurp(out) == slurp(p));
 
   // A moved node rewrites its card the same way from either source.
@@ -117,7 +117,7 @@ TEST_CASE("a mapped deck whose file was replaced by another still writes what wa
   fs::rename(other, p);  // the way editors save: the mapped inode keeps its bytes
   const fs::path out = p.parent_path() / "replaced_out.k";
   auto w = io::write_deck(*d, out);
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(slurp(out) == original);
 }
 
@@ -126,13 +126,13 @@ TEST_CASE("mapped include files read and write back like owned ones") {
   const fs::path main = mesh.parent_path() / "with_include.k";
   mw::test::lsdyna::write_text(main, "*KEYWORD\n*INCLUDE\nmesh_include.k\n*END\n");
   auto d = io::read_deck(main, {}, map_all());
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   REQUIRE(d->source.files.size() == 2);
   CHECK(d->source.files[1].mapping != nullptr);
   CHECK(d->model.shells.size() > 1000);
   const fs::path out_dir = mesh.parent_path() / "include_out";
   auto w = io::write_deck(*d, out_dir / "with_include.k");
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(slurp(out_dir / "with_include.k") == slurp(main));
   CHECK(slurp(out_dir / "mesh_include.k") == slurp(mesh));
   // A changed include is caught like a changed main file.
@@ -149,6 +149,6 @@ TEST_CASE("a mapped deck whose file was only touched still writes") {
   fs::last_write_time(p, fs::last_write_time(p) + std::chrono::seconds(5));
   const fs::path out = p.parent_path() / "touched_out.k";
   auto w = io::write_deck(*d, out);
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(slurp(out) == slurp(p));
 }

@@ -43,7 +43,7 @@ TEST_CASE("*MAT_ELASTIC in fixed 10-column fields gives rho, E and nu, and links
                                       "*MAT_ELASTIC\n"
                                       "$      mid        ro         e        pr\n"
                                       "         7   7.85E-9  210000.0       0.3\n*END\n");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->warnings.empty());
   const std::uint32_t m = material(*d, 7);
   CHECK(d->model.materials.keyword[m] == "*MAT_ELASTIC");
@@ -69,7 +69,7 @@ TEST_CASE("*MAT cards in free format, long format and with a _TITLE line") {
     auto d = read_text("mat_long", kMesh + "*MAT_PIECEWISE_LINEAR_PLASTICITY+\n"
                                            "                   7             2.7E-09             70000.0"
                                            "                0.33\n*END\n");
-    REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+    REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
     const std::uint32_t m = material(*d, 7);
     CHECK(d->model.materials.density[m] == 2.7e-9);
     CHECK(d->model.materials.youngs_modulus[m] == 70000.0);
@@ -150,7 +150,7 @@ TEST_CASE("a deck with *MAT cards writes back byte for byte") {
   REQUIRE(d.ok());
   const std::filesystem::path out = mw::test::output_dir("lsdyna_mat_roundtrip_out") / "out.k";
   auto w = io::write_deck(*d, out);
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(mw::test::lsdyna::slurp(out) == text);
 }
 

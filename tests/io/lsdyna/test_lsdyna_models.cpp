@@ -61,7 +61,7 @@ TEST_CASE("every real LS-DYNA deck reads with the counts of SOURCES.md") {
     const std::string deck_name = x.file;
     CAPTURE(deck_name);
     auto d = load(x);
-    REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+    REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
     const Model& m = d->model;
     CHECK(m.nodes.size() == x.nodes);
     CHECK(m.quad_count() == x.quads);
@@ -107,7 +107,7 @@ TEST_CASE("every real LS-DYNA deck writes back byte-identical") {
     REQUIRE(d.ok());
     const fs::path out = mw::test::output_dir(out_name(x, "roundtrip")) / x.file;
     auto w = io::write_deck(*d, out);
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     CHECK(w->nodes_rewritten == 0);
     CHECK(w->shells_rewritten == 0);
     REQUIRE(w->files_written.size() == d->source.files.size());
@@ -132,7 +132,7 @@ TEST_CASE("moving nodes of a real deck changes exactly their lines, in their lay
     m.touch_positions();
     const fs::path out = mw::test::output_dir(out_name(x, "move")) / x.file;
     auto w = io::write_deck(*d, out);
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     CHECK(w->nodes_rewritten == moved.size());
 
     const std::string before(d->source.files[0].view());
@@ -159,7 +159,7 @@ TEST_CASE("moving nodes of a real deck changes exactly their lines, in their lay
     CHECK(std::count(after.begin(), after.end(), '\r') == std::count(before.begin(), before.end(), '\r'));
 
     auto r = io::read_deck(out);
-    REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+    REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
     for (std::size_t i : moved) {
       CHECK(r->model.nodes.x[i] == doctest::Approx(m.nodes.x[i]).epsilon(mw::test::kExportRelTol));
       CHECK(r->model.nodes.y[i] == m.nodes.y[i]);
@@ -180,7 +180,7 @@ TEST_CASE("deleting a shell of a real deck removes exactly its card lines") {
     d->model.touch_topology();
     const fs::path out = mw::test::output_dir(out_name(x, "delete")) / x.file;
     auto w = io::write_deck(*d, out);
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     CHECK(w->shells_deleted == 1);
 
     const std::string before(d->source.files[0].view());
@@ -195,7 +195,7 @@ TEST_CASE("deleting a shell of a real deck removes exactly its card lines") {
     CHECK(b == expected);
 
     auto r = io::read_deck(out);
-    REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+    REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
     CHECK(r->model.shells.size() == d->model.shells.size() - 1);
     CHECK(std::find(r->model.shells.label.begin(), r->model.shells.label.end(), gone) == r->model.shells.label.end());
   }
@@ -221,7 +221,7 @@ TEST_CASE("nodes and shells added to a real deck read back, with labels above th
     m.touch_topology();
     const fs::path out = mw::test::output_dir(out_name(x, "add")) / x.file;
     auto w = io::write_deck(*d, out);
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     CHECK(w->nodes_added == 4);
     CHECK(w->shells_added == 2);
     // The original text is untouched around the inserted blocks.
@@ -233,7 +233,7 @@ TEST_CASE("nodes and shells added to a real deck read back, with labels above th
     CHECK(after.substr(after.size() - (before.size() - end)) == before.substr(end));
 
     auto r = io::read_deck(out);
-    REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+    REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
     const Model& rm = r->model;
     REQUIRE(rm.nodes.size() == n0 + 4);
     REQUIRE(rm.shells.size() == s0 + 2);
@@ -257,12 +257,12 @@ TEST_CASE("export_text of every real deck reads back as the same model") {
     const Model& m = d->model;
     const fs::path out = mw::test::output_dir(out_name(x, "export")) / "export.k";
     auto w = io::export_deck(m, io::DeckFormat::kLsDyna, out);
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     bool others_warned = false;
     for (const Diagnostic& wd : w->warnings) others_warned = others_warned || wd.message.find("not exported") != std::string::npos;
     CHECK((m.others.size() > 0) == others_warned);
     auto r = io::read_deck(out);
-    REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+    REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
     const Model& rm = r->model;
     CHECK(rm.nodes.label == m.nodes.label);
     REQUIRE(rm.nodes.size() == m.nodes.size());

@@ -34,7 +34,7 @@ const std::string kDeck =
 std::string write_back(const io::Deck& d, const std::string& test, io::WriteReport* report = nullptr) {
   const fs::path out = mw::test::output_dir("lsdyna_w_" + test) / "out.k";
   auto w = io::write_deck(d, out);
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   if (report != nullptr) *report = *w;
   return slurp(out);
 }
@@ -127,7 +127,7 @@ TEST_CASE("a label too wide for its column makes that card free format") {
   // Shells that use the node follow its new label.
   CHECK(lines_of(out)[7].find("1234567890") != std::string::npos);
   auto r = read_text("w_wide_back", out);
-  REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+  REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
   CHECK(r->model.nodes.label[0] == 1234567890);
   CHECK(r->model.nodes.x[0] == 0.5);
 }
@@ -152,14 +152,14 @@ TEST_CASE("new nodes and shells go into new blocks before *END, or at the end wi
     if (!with_end) deck.resize(deck.size() - 5);  // drop "*END\n"
     deck.pop_back();                               // and the last line break, too
     auto d = read_text(with_end ? "w_new_end" : "w_new_noend", deck);
-    REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+    REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
     Model& m = d->model;
     const std::uint32_t a = m.nodes.add(kNoLabel, 2.0, 0.0, 0.0);
     const std::uint32_t b = m.nodes.add(50, 2.0, 1.0, 0.0);
     m.shells.add(kNoLabel, m.shells.part[0], {1, a, b, 2}, ShellType::kQuad4);
     const std::string out = write_back(*d, with_end ? "new_end" : "new_noend");
     auto r = read_text(with_end ? "w_new_end_back" : "w_new_noend_back", out);
-    REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+    REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
     REQUIRE(r->model.nodes.size() == 6);
     CHECK(r->model.nodes.label[4] == 51);  // above the maximum label (50)
     CHECK(r->model.nodes.label[5] == 50);
@@ -186,7 +186,7 @@ TEST_CASE("new shells with their own thickness get an _THICKNESS block; long dec
   const std::string out = write_back(*d, "new_long");
   CHECK(out.find("*ELEMENT_SHELL_THICKNESS\n") != std::string::npos);
   auto r = read_text("w_new_long_back", out);
-  REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+  REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
   REQUIRE(r->model.shells.size() == 1);
   CHECK(r->model.shells.label[0] == 77);
   CHECK(r->model.shells.is_triangle(0));
@@ -199,11 +199,11 @@ TEST_CASE("a moved node in an include file changes only that file") {
   write_text(dir / "in" / "main.k", "*KEYWORD\n*INCLUDE\nparts/mesh.k\n*END\n");
   write_text(dir / "in" / "parts" / "mesh.k", kDeck);
   auto d = io::read_deck(dir / "in" / "main.k");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   REQUIRE(d->source.files.size() == 2);
   d->model.nodes.y[0] = 4.0;
   auto w = io::write_deck(*d, dir / "out" / "main.k");
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(slurp(dir / "out" / "main.k") == d->source.files[0].view());
   const auto l = lines_of(slurp(dir / "out" / "parts" / "mesh.k"));
   CHECK(l[2] == "       1             0.0              4.             0.0       0       0");
@@ -216,7 +216,7 @@ TEST_CASE("deleting shells of a multi-card block removes all their cards") {
   const std::string deck = "*KEYWORD\n*NODE\n1,0,0,0\n2,1,0,0\n3,1,1,0\n"
                            "*ELEMENT_SHELL_THICKNESS_OFFSET\n1,1,1,2,3\n1,1,1,1\n0.5\n2,1,3,2,1\n2,2,2,2\n$ c\n0.25\n*END\n";
   auto d = read_text("w_delete", deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   d->model.shells.flags[1] |= kShellDeleted;
   const std::string out = write_back(*d, "delete");
   CHECK(out == "*KEYWORD\n*NODE\n1,0,0,0\n2,1,0,0\n3,1,1,0\n*ELEMENT_SHELL_THICKNESS_OFFSET\n1,1,1,2,3\n1,1,1,1\n0.5\n*END\n");
@@ -251,7 +251,7 @@ TEST_CASE("export_text writes long cards for wide labels, _THICKNESS when shells
   CHECK(text->find("*ELEMENT_SHELL_THICKNESS +\n") != std::string::npos);
   CHECK(rep.warnings.size() == 2);  // part 8 without thickness; one other element
   auto r = read_text("w_export", *text);
-  REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+  REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
   const Model& rm = r->model;
   REQUIRE(rm.nodes.size() == 4);
   CHECK(rm.nodes.label[2] == 123456789012);

@@ -32,7 +32,7 @@ std::uint32_t material(const io::Deck& d, Label l) {
 
 TEST_CASE("MAT1 in small fields gives E, nu and rho, and PSHELL MID1 links the part") {
   auto d = read_text(mesh() + row8({"MAT1", "7", "210000.", "80769.", ".3", "7.85-9"}));
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->warnings.empty());
   const std::uint32_t m = material(*d, 7);
   CHECK(d->model.materials.keyword[m] == "MAT1");
@@ -47,7 +47,7 @@ TEST_CASE("MAT1 in small fields gives E, nu and rho, and PSHELL MID1 links the p
 TEST_CASE("MAT1 in large and free fields, with a continuation") {
   SUBCASE("large field: RHO on the continuation") {
     auto d = read_text(mesh() + row16("MAT1*", {"7", "70000.", "26315.8", "0.33"}) + row16("*", {"2.7E-9"}));
-    REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+    REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
     const std::uint32_t m = material(*d, 7);
     CHECK(d->model.materials.youngs_modulus[m] == 70000.0);
     CHECK(d->model.materials.poisson_ratio[m] == 0.33);
@@ -63,7 +63,7 @@ TEST_CASE("MAT1 in large and free fields, with a continuation") {
   SUBCASE("small field with a continuation line after RHO") {
     auto d = read_text(mesh() + row8({"MAT1", "7", "210000.", "", ".3", "7.85-9", "0.", "0.", "", "+M1"}) +
                        row8({"+M1", "250.", "250."}));
-    REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+    REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
     CHECK(d->model.materials.density[material(*d, 7)] == 7.85e-9);
   }
 }
@@ -119,7 +119,7 @@ TEST_CASE("a Nastran deck with MAT1 writes back byte for byte") {
   auto d = read_text(text, dir / "in.bdf");
   REQUIRE(d.ok());
   auto w = io::write_deck(*d, dir / "out.bdf");
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(mw::test::nastran::slurp(dir / "out.bdf") == text);
 }
 

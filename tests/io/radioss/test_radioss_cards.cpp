@@ -30,7 +30,7 @@ TEST_CASE("a /NODE card reads the id in 10 columns and x, y, z in 20-column fiel
                            node(15000000, "-142.32993518643", "1.0D-3", "-2.5E+02") + "\n" +
                            node(7, ".5", "5.", "") + "\n/END\n";
   Result<io::Deck> d = read_text(deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Nodes& n = d->model.nodes;
   REQUIRE(n.size() == 3);
   CHECK(n.label[0] == 1);
@@ -52,7 +52,7 @@ TEST_CASE("comment lines starting with # or $ and blank lines inside blocks are 
   const std::string deck = "/NODE\n#   node_ID                  Xc\n" + node(1, "1", "2", "3") +
                            "\n$ vendor comment\n\n" + node(2, "4", "5", "6") + "\n   \n/END\n";
   Result<io::Deck> d = read_text(deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.nodes.size() == 2);
   CHECK(d->model.nodes.z[1] == 6.0);
 }
@@ -61,7 +61,7 @@ TEST_CASE("a /SHELL card gives four node ids and an optional thickness in column
   const std::string shells = "/SHELL/7\n" + ints({10, 1, 2, 3, 4}) + "\n" + ints({11, 1, 2, 3, 4, 0}) +
                              real20("30") + real20("2.5") + "\n";
   Result<io::Deck> d = read_text(square_deck(shells));
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Shells& s = d->model.shells;
   REQUIRE(s.size() == 2);
   CHECK(s.label[0] == 10);
@@ -76,7 +76,7 @@ TEST_CASE("a /SHELL card gives four node ids and an optional thickness in column
 
 TEST_CASE("a /SH3N card is stored as a triangle repeating its third node") {
   Result<io::Deck> d = read_text(square_deck("/SH3N/7\n" + ints({20, 1, 2, 3}) + "\n"));
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Shells& s = d->model.shells;
   REQUIRE(s.size() == 1);
   CHECK(s.type[0] == ShellType::kTria3);
@@ -93,7 +93,7 @@ TEST_CASE("/PART takes prop and material ids and the thickness of shell property
       "\n/PROP/TYPE1/5\nt1\n\n\n" + ints({2, 0}) + real20("1") + "\n/PART/10\nsolid part\n" + ints({6, 9}) +
       "\n/PROP/SOLID/6\nsolid\n" + ints({14}) + "\n";
   Result<io::Deck> d = read_text(square_deck(props));
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.parts.size() == 4);
   const Part& plate = m.parts[m.find_part(7)];
@@ -110,7 +110,7 @@ TEST_CASE("/PART takes prop and material ids and the thickness of shell property
 
 TEST_CASE("a part referenced by elements but not defined is added with a warning") {
   Result<io::Deck> d = read_text(square_deck("/SHELL/99\n" + ints({1, 1, 2, 3, 4}) + "\n"));
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const Model& m = d->model;
   REQUIRE(m.find_part(99) != kNoIndex);
   CHECK(std::isnan(m.parts[m.find_part(99)].thickness));
@@ -129,7 +129,7 @@ TEST_CASE("other element families are kept with their nodes") {
                            "\n/BEAM/5\n" + ints({400, 11, 12}) + "\n/TRUSS/6\n" + ints({500, 11, 12}) +
                            "\n/RBODY/600\nrigid\n" + ints({9, 0, 0, 0}) + "\n/END\n";
   Result<io::Deck> d = read_text(deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   const OtherElements& o = d->model.others;
   REQUIRE(o.size() == 7);
   auto nodes_of = [&](std::size_t e) { return o.node_begin[e + 1] - o.node_begin[e]; };
@@ -158,7 +158,7 @@ TEST_CASE("/NODE/unit_ID coordinates are converted to the input length unit of /
                            "\n/NODE/2\n" + node(1, "1.5", "0", "-0.25") + "\n/NODE\n" +
                            node(2, "1.5", "0", "0") + "\n/END\n";
   Result<io::Deck> d = read_text(deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.nodes.x[0] == doctest::Approx(1500.0));
   CHECK(d->model.nodes.z[0] == doctest::Approx(-250.0));
   CHECK(d->model.nodes.x[1] == 1.5);
@@ -167,7 +167,7 @@ TEST_CASE("/NODE/unit_ID coordinates are converted to the input length unit of /
 
 TEST_CASE("a unit_ID without /UNIT keeps the numbers and warns") {
   Result<io::Deck> d = read_text("/NODE/5\n" + node(1, "1", "2", "3") + "\n/END\n");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.nodes.x[0] == 1.0);
   REQUIRE(d->warnings.size() == 1);
   CHECK(d->warnings[0].keyword == "/NODE/5");
@@ -177,7 +177,7 @@ TEST_CASE("lines after /END are ignored and /END/ENGINE does not end the deck") 
   const std::string deck = "/RUN/x/1\n20.0\n/END/ENGINE\n/NODE\n" + node(1, "1", "2", "3") +
                            "\n/END\n/NODE\n" + node(2, "1", "2", "3") + "\n";
   Result<io::Deck> d = read_text(deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.nodes.size() == 1);
 }
 
@@ -190,7 +190,7 @@ TEST_CASE("CRLF line endings read like LF") {
   }
   Result<io::Deck> a = read_text(deck);
   Result<io::Deck> b = read_text(crlf);
-  REQUIRE_MESSAGE(b.ok(), b.error().to_string());
+  REQUIRE_MESSAGE(b.ok(), (b.ok() ? "" : b.error().to_string()));
   CHECK(b->model.nodes.x == a->model.nodes.x);
   CHECK(b->model.shells.label == a->model.shells.label);
   CHECK(b->model.parts[0].title == "plate");  // no stray '\r'
@@ -207,7 +207,7 @@ TEST_CASE("#include continues the deck in a file beside the including one") {
       "/NODE\n" + node(1, "1", "0", "0") + "\n" + node(2, "2", "0", "0") + "\n#include sub/mesh.inc\n/END\n";
   write_text(dir / "main_0000.rad", main);
   Result<io::Deck> d = io::read_deck(dir / "main_0000.rad");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   // The /NODE block of the main file continues into mesh.inc; the /SHELL block of mesh.inc
   // continues into more.inc, whose lines after #enddata are ignored.
   CHECK(d->model.nodes.size() == 3);
@@ -230,7 +230,7 @@ TEST_CASE("with follow_includes off, include lines are kept and not opened") {
   opt.follow_includes = false;
   Result<io::Deck> d =
       read_text("#include does_not_exist.inc\n/NODE\n" + node(1, "1", "0", "0") + "\n", "x_0000.rad", opt);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->source.files.size() == 1);
   CHECK(d->model.nodes.size() == 1);
 }

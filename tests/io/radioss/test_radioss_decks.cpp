@@ -51,7 +51,7 @@ TEST_CASE("every shared Radioss deck reads with the counts of SOURCES.md") {
   for (const Expected& x : kDecks) {
     CAPTURE(x.file);
     Result<io::Deck> d = read_model(x.file);
-    REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+    REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
     const Model& m = d->model;
     CHECK(d->source.files.size() == x.files);
     CHECK(m.nodes.size() == x.nodes);
@@ -104,7 +104,7 @@ TEST_CASE("the shared decks round-trip byte for byte, includes too") {
     const auto dir = mw::test::output_dir("radioss_roundtrip_" + stem(x.file));
     const auto out = dir / std::filesystem::path(x.file).filename();
     Result<io::WriteReport> w = io::write_deck(*d, out);
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     CHECK(w->files_written.size() == d->source.files.size());
     CHECK(w->nodes_rewritten == 0);
     CHECK(w->shells_rewritten == 0);
@@ -130,7 +130,7 @@ TEST_CASE("moving a few nodes changes exactly those lines and reads back") {
     }
     const auto dir = mw::test::output_dir("radioss_move_" + stem(rel));
     Result<io::WriteReport> w = io::write_deck(*d, dir / std::filesystem::path(rel).filename());
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     CHECK(w->nodes_rewritten == 3);
     std::set<std::pair<std::uint32_t, std::uint64_t>> expected_lines;
     for (std::size_t i : picks)
@@ -154,7 +154,7 @@ TEST_CASE("moving a few nodes changes exactly those lines and reads back") {
     }
     CHECK(changed == 3);
     Result<io::Deck> back = io::read_deck(dir / std::filesystem::path(rel).filename());
-    REQUIRE_MESSAGE(back.ok(), back.error().to_string());
+    REQUIRE_MESSAGE(back.ok(), (back.ok() ? "" : back.error().to_string()));
     for (std::size_t i : picks) {
       CHECK(back->model.nodes.label[i] == m.nodes.label[i]);
       CHECK(back->model.nodes.x[i] == m.nodes.x[i]);
@@ -206,11 +206,11 @@ TEST_CASE("nodes and shells added to a shared deck read back") {
   d->source.shell_cards.resize(m.shells.size());
   const auto dir = mw::test::output_dir("radioss_add_cra2av4");
   Result<io::WriteReport> w = io::write_deck(*d, dir / "CRA2AV4_0000.rad");
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(w->nodes_added == 2);
   CHECK(w->shells_added == 2);
   Result<io::Deck> back = io::read_deck(dir / "CRA2AV4_0000.rad");
-  REQUIRE_MESSAGE(back.ok(), back.error().to_string());
+  REQUIRE_MESSAGE(back.ok(), (back.ok() ? "" : back.error().to_string()));
   const Model& r = back->model;
   CHECK(r.nodes.size() == m.nodes.size());
   const std::uint32_t na = node_index(r, max_node + 1), nb = node_index(r, max_node + 2);
@@ -237,13 +237,13 @@ TEST_CASE("export_text of each shared deck reads back as the same shell model") 
     const Model& m = d->model;
     const auto path = mw::test::output_dir("radioss_export_" + stem(x.file)) / "export_0000.rad";
     Result<io::WriteReport> w = io::export_deck(m, io::DeckFormat::kRadioss, path);
-    REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+    REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
     std::size_t other_warnings = 0;
     for (const Diagnostic& g : w->warnings)
       other_warnings += g.message.find("other elements") != std::string::npos;
     CHECK(other_warnings == (m.others.size() > 0 ? 1u : 0u));
     Result<io::Deck> back = io::read_deck(path);
-    REQUIRE_MESSAGE(back.ok(), back.error().to_string());
+    REQUIRE_MESSAGE(back.ok(), (back.ok() ? "" : back.error().to_string()));
     const Model& b = back->model;
     REQUIRE(b.nodes.size() == m.nodes.size());
     CHECK(b.nodes.label == m.nodes.label);

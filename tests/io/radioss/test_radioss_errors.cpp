@@ -109,7 +109,7 @@ TEST_CASE("a 4-node shell and a triangle may share an id, with a warning") {
   const std::string deck =
       three_nodes() + "/SHELL/1\n" + ints({10, 1, 2, 3, 3}) + "\n/SH3N/1\n" + ints({10, 3, 2, 1}) + "\n";
   Result<io::Deck> d = read_text(deck);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.shells.size() == 2);
   CHECK(d->warnings.size() == 2);  // undefined part 1, shared id
 }

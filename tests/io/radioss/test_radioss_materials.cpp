@@ -43,7 +43,7 @@ std::uint32_t find(const io::Deck& d, Label l) {
 
 TEST_CASE("/MAT/ELAST gives rho, E and nu; /PART's mat_ID links the part") {
   auto d = read_text(square_deck(material("/MAT/ELAST/9", "7.85E-9", "210000", ".3")));
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->warnings.empty());
   const std::uint32_t m = find(*d, 9);
   CHECK(d->model.materials.keyword[m] == "/MAT/ELAST");
@@ -117,7 +117,7 @@ TEST_CASE("a Radioss deck with /MAT writes back byte for byte") {
   auto d = read_text(text, dir / "in_0000.rad");
   REQUIRE(d.ok());
   auto w = io::write_deck(*d, dir / "out_0000.rad");
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(slurp(dir / "out_0000.rad") == text);
 }
 

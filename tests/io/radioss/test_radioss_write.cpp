@@ -29,10 +29,10 @@ std::string edit_and_write(const std::string& name, const std::string& text, F&&
   const auto dir = mw::test::output_dir(name);
   write_text(dir / "in" / "deck_0000.rad", text);
   Result<io::Deck> d = io::read_deck(dir / "in" / "deck_0000.rad");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   edit(*d);
   Result<io::WriteReport> w = io::write_deck(*d, dir / "out" / "deck_0000.rad");
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   if (report) *report = *w;
   return slurp(dir / "out" / "deck_0000.rad");
 }
@@ -162,7 +162,7 @@ TEST_CASE("new nodes and shells go into new blocks before /END with labels above
                                        "\n/SHELL/7\n" + ints({21, 2, 101, 102, 3}) + "\n/SH3N/7\n" +
                                        ints({22, 101, 100, 102}) + "\n/END\n");
   Result<io::Deck> back = read_text(out);
-  REQUIRE_MESSAGE(back.ok(), back.error().to_string());
+  REQUIRE_MESSAGE(back.ok(), (back.ok() ? "" : back.error().to_string()));
   CHECK(back->model.nodes.size() == 7);
   CHECK(back->model.shells.size() == 4);
   CHECK(back->model.triangle_count() == 2);
@@ -179,7 +179,7 @@ TEST_CASE("a triangle turned into a quad leaves its /SH3N block for a new /SHELL
       &report);
   CHECK(report.shells_rewritten == 1);
   Result<io::Deck> back = read_text(out);
-  REQUIRE_MESSAGE(back.ok(), back.error().to_string());
+  REQUIRE_MESSAGE(back.ok(), (back.ok() ? "" : back.error().to_string()));
   CHECK(back->model.triangle_count() == 0);
   CHECK(back->model.quad_count() == 2);
   const std::uint32_t e = shell_index(back->model, 20);
@@ -212,10 +212,10 @@ TEST_CASE("a moved node in an include file changes that file only") {
       "/NODE\n" + node(1, "0", "0", "0") + "\n" + node(2, "1", "0", "0") + "\n#include nodes.inc\n/END\n";
   write_text(dir / "in" / "m_0000.rad", main);
   Result<io::Deck> d = io::read_deck(dir / "in" / "m_0000.rad");
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   d->model.nodes.y[3] = 2.0;
   Result<io::WriteReport> w = io::write_deck(*d, dir / "out" / "m_0000.rad");
-  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
   CHECK(slurp(dir / "out" / "m_0000.rad") == main);
   CHECK(slurp(dir / "out" / "nodes.inc") == node(3, "1", "1", "0") + "\n" + node(4, "0.", "2.", "0.") + "\n");
 }
@@ -256,10 +256,10 @@ TEST_CASE("export_text writes a deck that reads back as the same model") {
   opt.title = "export test";
   io::WriteReport report;
   Result<std::string> text = io::radioss::export_text(m, opt, report);
-  REQUIRE_MESSAGE(text.ok(), text.error().to_string());
+  REQUIRE_MESSAGE(text.ok(), (text.ok() ? "" : text.error().to_string()));
   CHECK(report.warnings.size() == 2);  // one other element; one part without thickness
   Result<io::Deck> back = read_text(*text);
-  REQUIRE_MESSAGE(back.ok(), back.error().to_string());
+  REQUIRE_MESSAGE(back.ok(), (back.ok() ? "" : back.error().to_string()));
   const Model& b = back->model;
   CHECK(back->warnings.empty());
   REQUIRE(b.nodes.size() == 4);
