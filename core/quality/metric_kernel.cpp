@@ -16,6 +16,7 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 #include <tbb/blocked_range.h>
@@ -681,7 +682,37 @@ inline void take_lanes(const BlockOutput& from, const int* lane, int n, BlockOut
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+// 32-byte non-temporal stores where the CPU has AVX. The float pass writes 61 bytes per shell;
+// a stream test on this machine wrote 60 MB in 4 ms of one core with 32-byte stores against
+// 9-10 ms with 16-byte ones. `to` is 16-byte aligned (the caller checks).
+__attribute__((target("avx"))) void stream_floats_avx(const float* from, int count, float* to) {
+  int i = 0;
+  if ((reinterpret_cast<std::uintptr_t>(to) & 31) != 0 && count >= 4) {
+    _mm_stream_ps(to, _mm_loadu_ps(from));
+    i = 4;
+  }
+  for (; i + 8 <= count; i += 8) _mm256_stream_ps(to + i, _mm256_loadu_ps(from + i));
+  for (; i + 4 <= count; i += 4) _mm_stream_ps(to + i, _mm_loadu_ps(from + i));
+  for (; i < count; ++i) to[i] = from[i];
+}
+
+bool have_avx() {
+  static const bool yes = [] {
+    __builtin_cpu_init();  // may run before libgcc's own initialiser (static initialisation order)
+    return __builtin_cpu_supports("avx") != 0;
+  }();
+  return yes;
+}
+#endif
+
 inline void store_block(const float* from, int count, bool stream, float* to) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (stream && (reinterpret_cast<std::uintptr_t>(to) & 15) == 0 && have_avx()) {
+    stream_floats_avx(from, count, to);
+    return;
+  }
+#endif
 #if defined(__SSE2__)
   if (stream && (reinterpret_cast<std::uintptr_t>(to) & 15) == 0) {
     int i = 0;
