@@ -22,6 +22,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/base/cpu_features.h"
 #include "core/quality/fast_angles.h"
 #include "core/quality/metric_kernel_lanes.h"
 #include "core/quality/metrics.h"
@@ -697,18 +698,11 @@ __attribute__((target("avx"))) void stream_floats_avx(const float* from, int cou
   for (; i < count; ++i) to[i] = from[i];
 }
 
-bool have_avx() {
-  static const bool yes = [] {
-    __builtin_cpu_init();  // may run before libgcc's own initialiser (static initialisation order)
-    return __builtin_cpu_supports("avx") != 0;
-  }();
-  return yes;
-}
 #endif
 
 inline void store_block(const float* from, int count, bool stream, float* to) {
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (stream && (reinterpret_cast<std::uintptr_t>(to) & 15) == 0 && have_avx()) {
+  if (stream && (reinterpret_cast<std::uintptr_t>(to) & 15) == 0 && cpu_has_avx()) {
     stream_floats_avx(from, count, to);
     return;
   }

@@ -17,6 +17,40 @@ std::uint8_t find_slot(std::span<const std::uint32_t> row, std::uint32_t q) {
   return kNoSlot;
 }
 
+// SpringSystem's block layout of the rows (one node per lane of the force pass).
+void build_lane_blocks(SpringSystem& sys) {
+  const std::size_t n = sys.size(), blocks = (n + kBlockLanes - 1) / kBlockLanes;
+  sys.block_begin.assign(blocks + 1, 0);
+  for (std::size_t g = 0; g < blocks; ++g) {
+    std::uint32_t slots = 0;
+    for (std::size_t k = g * kBlockLanes; k < std::min(n, (g + 1) * kBlockLanes); ++k)
+      slots = std::max(slots, sys.row_begin[k + 1] - sys.row_begin[k]);
+    sys.block_begin[g + 1] = sys.block_begin[g] + slots * kBlockLanes;
+  }
+  sys.block_nbr.resize(sys.block_begin[blocks]);
+  sys.lane_node.resize(blocks * kBlockLanes);
+  sys.lane_springs.assign(blocks * kBlockLanes, 1.0f);
+  sys.lane_edges.assign(blocks * kBlockLanes, 0.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t g = r.begin(); g != r.end(); ++g) {
+      const std::uint32_t slots = (sys.block_begin[g + 1] - sys.block_begin[g]) / kBlockLanes;
+      for (std::uint32_t t = 0; t < kBlockLanes; ++t) {
+        const std::size_t k = g * kBlockLanes + t;
+        // A padding lane repeats the block's first node (any valid node would do).
+        const std::size_t real = k < n ? k : g * kBlockLanes;
+        const std::uint32_t self = sys.node[real], r0 = sys.row_begin[real], cnt = sys.row_begin[real + 1] - r0;
+        sys.lane_node[k] = self;
+        if (k < n) {
+          sys.lane_springs[k] = static_cast<float>(cnt);
+          sys.lane_edges[k] = static_cast<float>(sys.edge_count[k]);
+        }
+        for (std::uint32_t j = 0; j < slots; ++j)
+          sys.block_nbr[sys.block_begin[g] + j * kBlockLanes + t] = k < n && j < cnt ? sys.nbr[r0 + j] : self;
+      }
+    }
+  });
+}
+
 }  // namespace
 
 SpringSystem build_spring_system(const Model& model, const Topology& topo, std::span<const NodeKind> kind,
@@ -72,6 +106,7 @@ SpringSystem build_spring_system(const Model& model, const Topology& topo, std::
       }
     }
   });
+  build_lane_blocks(sys);
   return sys;
 }
 

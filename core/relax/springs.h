@@ -20,6 +20,7 @@ namespace mw::relax {
 inline constexpr std::uint8_t kNoSlot = 0xFF;
 inline constexpr std::uint32_t kMaxRow = 64;  // neighbours per node; a node with more stays fixed
 inline constexpr std::uint32_t kLanes = 4;    // float lanes of the SIMD force loop
+inline constexpr std::uint32_t kBlockLanes = 8;  // nodes per block of the across-nodes force pass
 
 // A shell around a node: its corners as slots of the node's neighbour row. Quad corners in the
 // shell's order: node, next, opp, prev; a triangle has opp = kNoSlot.
@@ -36,8 +37,20 @@ struct SpringSystem {
   std::vector<std::uint32_t> fan_begin;  // size() + 1 offsets into fan
   std::vector<Fan> fan;
   std::vector<NodeKind> kind;            // kSurface or kLine per active node
+  // The rows again, by blocks of kBlockLanes consecutive active nodes and slot-major, for the
+  // force pass that puts one node in each vector lane (step_kernel.cpp): slot j of lane t of
+  // block g is block_nbr[block_begin[g] + j * kBlockLanes + t], the block's slot count being
+  // that of its longest row. Slots past a row's end (and the lanes past the last node) hold
+  // the lane's own node, whose offset is zero. Per lane (active index, padded to whole blocks):
+  // the spring and edge counts as floats, to compare with the slot number in a vector.
+  std::vector<std::uint32_t> block_begin;  // blocks + 1 offsets into block_nbr
+  std::vector<std::uint32_t> block_nbr;
+  std::vector<std::uint32_t> lane_node;    // model node of each lane
+  std::vector<float> lane_springs;         // springs of each lane (1 for the padding lanes)
+  std::vector<float> lane_edges;           // edge springs of each lane
 
   std::size_t size() const { return node.size(); }
+  std::size_t blocks() const { return block_begin.empty() ? 0 : block_begin.size() - 1; }
 };
 
 // Builds the system for the nodes whose `active` byte is set (one byte per model node); only

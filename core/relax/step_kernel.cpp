@@ -24,10 +24,14 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/base/cpu_features.h"
 #include "core/relax/springs.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
 #endif
 
 namespace mw::relax {
@@ -311,6 +315,11 @@ struct Sweep {
   const float* rest0;
   const float* paper_weight;
   const float* spring_weight;
+  const std::uint32_t* block_begin;
+  const std::uint32_t* block_nbr;
+  const std::uint32_t* lane_node;
+  const float* lane_springs;
+  const float* lane_edges;
   const OriginalSurface* os;
   RestLength rest_length;
   float anchor;
@@ -349,6 +358,11 @@ Sweep make_sweep(const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
           .rest0 = data_or_null(b.rest0),
           .paper_weight = data_or_null(b.paper_weight),
           .spring_weight = data_or_null(b.spring_weight),
+          .block_begin = sys.block_begin.data(),
+          .block_nbr = sys.block_nbr.data(),
+          .lane_node = sys.lane_node.data(),
+          .lane_springs = sys.lane_springs.data(),
+          .lane_edges = sys.lane_edges.data(),
           .os = &os,
           .rest_length = p.rest_length,
           .anchor = static_cast<float>(p.anchor),
@@ -421,6 +435,133 @@ MW_RELAX_INLINE Force node_force(const Sweep& s, std::uint32_t k) {
   const Force f = spring_force_scalar(l, fans, cnt, ne, s.rest_length, anchor, s.anchor, pw, sw);
 #endif
   return f;
+}
+
+// The same force with one node per vector lane, for the plain sweep over every node of
+// uniform rest lengths (paper_rest_only; the other nodes take node_force). A node's own
+// update is a chain of roots and divisions over its row that a per-node loop cannot widen
+// past its eight springs, and whose horizontal sums and gathers cost more than the springs;
+// eight nodes side by side need neither (bench_relax --floor measures the two layouts).
+// Per lane the arithmetic is node_force's with the sums taken slot by slot in row order:
+//   l0 = (sum_j |o_j| w_j) / cnt,  w_j = 1 (edge) or 1/sqrt2 (diagonal)
+//   F  = sum_j o_j (1 - r_j l0 / |o_j|),  r_j = 1 or sqrt2,  a zero-length spring pulls nowhere
+// over the block's slots (padding slots have zero offsets and add zeros). lane_force is the
+// plain scalar form of one lane, the reference the vector form must match bit for bit.
+MW_RELAX_INLINE bool uniform_node(const Sweep& s, std::uint32_t k) {
+  return paper_rest_only(s.rest_length, s.paper_weight == nullptr ? 0.0f : s.paper_weight[k]);
+}
+
+MW_RELAX_INLINE Force lane_force(const Sweep& s, std::uint32_t k) {
+  const std::uint32_t g = k / kBlockLanes, t = k % kBlockLanes;
+  const std::uint32_t* row = s.block_nbr + s.block_begin[g] + t;
+  const std::uint32_t slots = (s.block_begin[g + 1] - s.block_begin[g]) / kBlockLanes;
+  const std::uint32_t i = s.lane_node[k];
+  const double px = s.x[i], py = s.y[i], pz = s.z[i];
+  const float cnt = s.lane_springs[k], ne = s.lane_edges[k];
+  float ox[kMaxRow], oy[kMaxRow], oz[kMaxRow], len[kMaxRow];
+  float sum = 0.0f, min_len = INFINITY;
+  for (std::uint32_t j = 0; j < slots; ++j) {
+    const std::uint32_t q = row[j * kBlockLanes];
+    ox[j] = static_cast<float>(s.x[q] - px);
+    oy[j] = static_cast<float>(s.y[q] - py);
+    oz[j] = static_cast<float>(s.z[q] - pz);
+    len[j] = std::sqrt((ox[j] * ox[j] + oy[j] * oy[j]) + oz[j] * oz[j]);
+    const bool edge = static_cast<float>(j) < ne;
+    sum = sum + len[j] * (edge ? 1.0f : kInvSqrt2f);
+    if (static_cast<float>(j) < cnt) min_len = std::min(len[j], min_len);
+  }
+  const float l0 = sum / cnt;
+  float fx = 0.0f, fy = 0.0f, fz = 0.0f;
+  for (std::uint32_t j = 0; j < slots; ++j) {
+    const float rest = (static_cast<float>(j) < ne ? 1.0f : kSqrt2f) * l0;
+    const float coef = len[j] > 0.0f ? 1.0f - rest / len[j] : 0.0f;
+    fx = fx + ox[j] * coef;
+    fy = fy + oy[j] * coef;
+    fz = fz + oz[j] * coef;
+  }
+  return {fx, fy, fz, min_len};
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MW_RELAX_HAVE_AVX_BLOCK 1
+// One block, eight lanes in AVX (chosen at run time, cpu_has_avx). The offsets are formed in
+// double and rounded, as in lane_force; no FMA (the file is compiled without contraction and
+// the target is plain AVX), so every lane rounds like lane_force.
+struct Double8 {
+  __m256d lo, hi;
+};
+__attribute__((target("avx"), always_inline)) inline Double8 gather8(const double* a, const std::uint32_t* q) {
+  return {_mm256_setr_pd(a[q[0]], a[q[1]], a[q[2]], a[q[3]]), _mm256_setr_pd(a[q[4]], a[q[5]], a[q[6]], a[q[7]])};
+}
+// float(q - p) per lane.
+__attribute__((target("avx"), always_inline)) inline __m256 offset8(const Double8& q, const Double8& p) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(_mm256_sub_pd(q.lo, p.lo))),
+                              _mm256_cvtpd_ps(_mm256_sub_pd(q.hi, p.hi)), 1);
+}
+
+__attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_t g, Force* out) {
+  const std::uint32_t* row = s.block_nbr + s.block_begin[g];
+  const std::uint32_t slots = (s.block_begin[g + 1] - s.block_begin[g]) / kBlockLanes;
+  const std::uint32_t* self = s.lane_node + g * kBlockLanes;
+  const double *x = s.x, *y = s.y, *z = s.z;
+  const Double8 px = gather8(x, self), py = gather8(y, self), pz = gather8(z, self);
+  const __m256 cnt = _mm256_loadu_ps(s.lane_springs + g * kBlockLanes);
+  const __m256 ne = _mm256_loadu_ps(s.lane_edges + g * kBlockLanes);
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps(), inf = _mm256_set1_ps(INFINITY);
+  const __m256 inv_sqrt2 = _mm256_set1_ps(kInvSqrt2f), sqrt2 = _mm256_set1_ps(kSqrt2f);
+  alignas(32) float ox[kMaxRow][kBlockLanes], oy[kMaxRow][kBlockLanes], oz[kMaxRow][kBlockLanes], len[kMaxRow][kBlockLanes];
+  __m256 sum = zero, vmin = inf;
+  for (std::uint32_t j = 0; j < slots; ++j) {
+    const std::uint32_t* q = row + j * kBlockLanes;
+    const __m256 dx = offset8(gather8(x, q), px), dy = offset8(gather8(y, q), py), dz = offset8(gather8(z, q), pz);
+    const __m256 l = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+    const __m256 jv = _mm256_set1_ps(static_cast<float>(j));
+    const __m256 edge = _mm256_cmp_ps(jv, ne, _CMP_LT_OQ);
+    sum = _mm256_add_ps(sum, _mm256_mul_ps(l, _mm256_blendv_ps(inv_sqrt2, one, edge)));
+    vmin = _mm256_blendv_ps(vmin, _mm256_min_ps(l, vmin), _mm256_cmp_ps(jv, cnt, _CMP_LT_OQ));
+    _mm256_store_ps(ox[j], dx);
+    _mm256_store_ps(oy[j], dy);
+    _mm256_store_ps(oz[j], dz);
+    _mm256_store_ps(len[j], l);
+  }
+  const __m256 l0 = _mm256_div_ps(sum, cnt);
+  __m256 fx = zero, fy = zero, fz = zero;
+  for (std::uint32_t j = 0; j < slots; ++j) {
+    const __m256 edge = _mm256_cmp_ps(_mm256_set1_ps(static_cast<float>(j)), ne, _CMP_LT_OQ);
+    const __m256 rest = _mm256_mul_ps(_mm256_blendv_ps(sqrt2, one, edge), l0);
+    const __m256 l = _mm256_load_ps(len[j]);
+    const __m256 coef = _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_sub_ps(one, _mm256_div_ps(rest, l)));
+    fx = _mm256_add_ps(fx, _mm256_mul_ps(_mm256_load_ps(ox[j]), coef));
+    fy = _mm256_add_ps(fy, _mm256_mul_ps(_mm256_load_ps(oy[j]), coef));
+    fz = _mm256_add_ps(fz, _mm256_mul_ps(_mm256_load_ps(oz[j]), coef));
+  }
+  alignas(32) float rx[kBlockLanes], ry[kBlockLanes], rz[kBlockLanes], rm[kBlockLanes];
+  _mm256_store_ps(rx, fx);
+  _mm256_store_ps(ry, fy);
+  _mm256_store_ps(rz, fz);
+  _mm256_store_ps(rm, vmin);
+  for (std::uint32_t t = 0; t < kBlockLanes; ++t) out[t] = {rx[t], ry[t], rz[t], rm[t]};
+}
+#endif
+
+// Forces of the nodes [g * kBlockLanes, end) of block g in the plain sweep: eight lanes at once
+// where the CPU has AVX (the same bits as lane_force), node_force for non-uniform nodes.
+MW_RELAX_INLINE void block_forces(const Sweep& s, std::uint32_t g, std::uint32_t end, bool avx, Force* out) {
+  const std::uint32_t k0 = g * kBlockLanes;
+  bool any_uniform = false;
+  for (std::uint32_t k = k0; k < end; ++k) any_uniform |= uniform_node(s, k);
+#if defined(MW_RELAX_HAVE_AVX_BLOCK)
+  if (avx && any_uniform) {
+    block_force_avx(s, g, out);
+    for (std::uint32_t k = k0; k < end; ++k)
+      if (!uniform_node(s, k)) out[k - k0] = node_force<true>(s, k);
+    return;
+  }
+#else
+  (void)avx;
+  (void)any_uniform;
+#endif
+  for (std::uint32_t k = k0; k < end; ++k) out[k - k0] = uniform_node(s, k) ? lane_force(s, k) : node_force<true>(s, k);
 }
 
 // Part 2: integration, projection, move cap and the stores of node k's step under force f.
@@ -730,18 +871,44 @@ MW_RELAX_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface&
   return a;
 }
 
+// The plain sweep (every active node, none resting) over blocks [begin, end): the forces of a
+// block with one node per lane (block_forces), then the block's moves.
+MW_RELAX_CLONES Acc update_blocks(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
+                                  std::size_t begin, std::size_t end, bool avx, Acc a) {
+  const Sweep s = make_sweep(sys, os, b, p);
+  const auto n = static_cast<std::uint32_t>(sys.size());
+  Force forces[kBlockLanes];
+  for (std::size_t g = begin; g < end; ++g) {
+    const auto k0 = static_cast<std::uint32_t>(g * kBlockLanes);
+    const std::uint32_t k1 = std::min(n, k0 + kBlockLanes);
+    block_forces(s, static_cast<std::uint32_t>(g), k1, avx, forces);
+    for (std::uint32_t k = k0; k < k1; ++k) a.add(node_move(s, k, forces[k - k0]));
+  }
+  return a;
+}
+
+bool plain_sweep(const Buffers& b, std::span<const std::uint32_t> list) { return list.empty() && b.rest.empty(); }
+
 }  // namespace
 
 StepTotals spring_step(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                        std::span<const std::uint32_t> list) {
   const std::size_t n = list.empty() ? sys.size() : list.size();
-  const Acc acc = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, 1024), Acc{},
-      [&](const tbb::blocked_range<std::size_t>& r, Acc a) { return update_range(sys, os, b, p, list, r.begin(), r.end(), a); },
-      [](Acc a, const Acc& o) {
-        a.join(o);
-        return a;
-      });
+  auto join = [](Acc a, const Acc& o) {
+    a.join(o);
+    return a;
+  };
+  const bool avx = cpu_has_avx();
+  const Acc acc =
+      plain_sweep(b, list)
+          ? tbb::parallel_reduce(
+                tbb::blocked_range<std::size_t>(0, sys.blocks(), 128), Acc{},
+                [&](const tbb::blocked_range<std::size_t>& r, Acc a) { return update_blocks(sys, os, b, p, r.begin(), r.end(), avx, a); },
+                join)
+          : tbb::parallel_reduce(
+                tbb::blocked_range<std::size_t>(0, n, 1024), Acc{},
+                [&](const tbb::blocked_range<std::size_t>& r, Acc a) { return update_range(sys, os, b, p, list, r.begin(), r.end(), a); },
+                join);
   StepTotals t = acc.totals();
   t.prevented = verify_folds<true>(sys, b, p, list, t.full_checks);
   if (t.prevented > 0) t.max_move = max_step(b, list, n);
@@ -753,9 +920,11 @@ StepTotals spring_step_scalar(const SpringSystem& sys, const OriginalSurface& os
   Acc acc;
   const std::size_t n = list.empty() ? sys.size() : list.size();
   const Sweep s = make_sweep(sys, os, b, p);
+  const bool plain = plain_sweep(b, list);
   for (std::size_t t = 0; t < n; ++t) {
     const std::uint32_t k = list.empty() ? static_cast<std::uint32_t>(t) : list[t];
-    if (!skip_resting(sys, b, k)) acc.add(node_move(s, k, node_force<false>(s, k)));
+    if (skip_resting(sys, b, k)) continue;
+    acc.add(node_move(s, k, plain && uniform_node(s, k) ? lane_force(s, k) : node_force<false>(s, k)));
   }
   StepTotals t = acc.totals();
   t.prevented = verify_folds<false>(sys, b, p, list, t.full_checks);
