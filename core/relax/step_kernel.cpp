@@ -22,6 +22,8 @@
 #include <atomic>
 #include <functional>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <numbers>
 
 #include "core/base/cpu_features.h"
@@ -499,6 +501,11 @@ __attribute__((target("avx"), always_inline)) inline __m256 offset8(const Double
                               _mm256_cvtpd_ps(_mm256_sub_pd(q.hi, p.hi)), 1);
 }
 
+// mask ? a : b with bitwise operations (GCC turned blendv into per-lane branches here).
+__attribute__((target("avx"), always_inline)) inline __m256 select8(__m256 mask, __m256 a, __m256 b) {
+  return _mm256_or_ps(_mm256_and_ps(mask, a), _mm256_andnot_ps(mask, b));
+}
+
 __attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_t g, Force* out) {
   const std::uint32_t* row = s.block_nbr + s.block_begin[g];
   const std::uint32_t slots = (s.block_begin[g + 1] - s.block_begin[g]) / kBlockLanes;
@@ -517,8 +524,8 @@ __attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_
     const __m256 l = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
     const __m256 jv = _mm256_set1_ps(static_cast<float>(j));
     const __m256 edge = _mm256_cmp_ps(jv, ne, _CMP_LT_OQ);
-    sum = _mm256_add_ps(sum, _mm256_mul_ps(l, _mm256_blendv_ps(inv_sqrt2, one, edge)));
-    vmin = _mm256_blendv_ps(vmin, _mm256_min_ps(l, vmin), _mm256_cmp_ps(jv, cnt, _CMP_LT_OQ));
+    sum = _mm256_add_ps(sum, _mm256_mul_ps(l, select8(edge, one, inv_sqrt2)));
+    vmin = _mm256_min_ps(select8(_mm256_cmp_ps(jv, cnt, _CMP_LT_OQ), l, inf), vmin);
     _mm256_store_ps(ox[j], dx);
     _mm256_store_ps(oy[j], dy);
     _mm256_store_ps(oz[j], dz);
@@ -528,7 +535,7 @@ __attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_
   __m256 fx = zero, fy = zero, fz = zero;
   for (std::uint32_t j = 0; j < slots; ++j) {
     const __m256 edge = _mm256_cmp_ps(_mm256_set1_ps(static_cast<float>(j)), ne, _CMP_LT_OQ);
-    const __m256 rest = _mm256_mul_ps(_mm256_blendv_ps(sqrt2, one, edge), l0);
+    const __m256 rest = _mm256_mul_ps(select8(edge, one, sqrt2), l0);
     const __m256 l = _mm256_load_ps(len[j]);
     const __m256 coef = _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_sub_ps(one, _mm256_div_ps(rest, l)));
     fx = _mm256_add_ps(fx, _mm256_mul_ps(_mm256_load_ps(ox[j]), coef));
@@ -871,6 +878,133 @@ MW_RELAX_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface&
   return a;
 }
 
+#if defined(MW_RELAX_HAVE_AVX_BLOCK)
+// node_move for four lanes of a block at once (AVX doubles): the dynamic step of surface nodes
+// whose target stays within its host's reach and within the move cap, the usual case. The
+// arithmetic is node_move's, operation for operation (no FMA), so a lane gets the same bits;
+// lanes that need more (a line node, a host walk, the cap's pull-back) are marked in `other`
+// and left to node_move, and nothing is stored for them here.
+struct MoveLanes {
+  double move2[4];
+  bool other[4];
+};
+
+__attribute__((target("avx"), always_inline)) inline __m256d gather4(const double* a, const std::uint32_t* q) {
+  return _mm256_setr_pd(a[q[0]], a[q[1]], a[q[2]], a[q[3]]);
+}
+// The float field at byte offset `at` of four SurfaceFrames, widened to double.
+__attribute__((target("avx"), always_inline)) inline __m256d frame_field(const SurfaceFrame* f, const std::uint32_t* h,
+                                                                          std::size_t at) {
+  auto get = [&](std::uint32_t q) __attribute__((always_inline)) {
+    float v;
+    std::memcpy(&v, reinterpret_cast<const char*>(f + q) + at, sizeof v);
+    return v;
+  };
+  return _mm256_cvtps_pd(_mm_setr_ps(get(h[0]), get(h[1]), get(h[2]), get(h[3])));
+}
+
+#define MW_AVX_INLINE __attribute__((target("avx"), always_inline)) inline
+MW_AVX_INLINE __m256d dot4x3(__m256d a0, __m256d a1, __m256d a2, __m256d b0, __m256d b1, __m256d b2) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, b0), _mm256_mul_pd(a1, b1)), _mm256_mul_pd(a2, b2));
+}
+// p + ((p - q) + a dt^2) beta: node_move's dynamic step, q the previous position.
+MW_AVX_INLINE __m256d integrate4(__m256d p, __m256d q, __m256d a, __m256d dt2, __m256d beta) {
+  return _mm256_add_pd(p, _mm256_mul_pd(_mm256_add_pd(_mm256_sub_pd(p, q), _mm256_mul_pd(a, dt2)), beta));
+}
+// o + t u + b v + n w, left to right (project_to_surface's point).
+MW_AVX_INLINE __m256d patch_point4(__m256d o, __m256d t, __m256d b, __m256d n, __m256d u, __m256d v, __m256d w) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(o, _mm256_mul_pd(t, u)), _mm256_mul_pd(b, v)), _mm256_mul_pd(n, w));
+}
+
+__attribute__((target("avx"))) MoveLanes move_lanes_avx(const Sweep& s, std::uint32_t k0, const Force* f) {
+  MoveLanes out{};
+  const std::uint32_t* i = s.lane_node + k0;
+  const std::uint32_t* h = s.host + k0;
+  const OriginalSurface& os = *s.os;
+  const SurfaceFrame* fr = os.frame.data();
+  const __m256d px = gather4(s.x, i), py = gather4(s.y, i), pz = gather4(s.z, i);
+  const __m256d qx = gather4(s.nx, i), qy = gather4(s.ny, i), qz = gather4(s.nz, i);
+  const __m256d inv_mass = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_cvtps_pd(_mm_loadu_ps(s.lane_springs + k0)));
+  const __m256d ax = _mm256_mul_pd(_mm256_setr_pd(f[0].x, f[1].x, f[2].x, f[3].x), inv_mass);
+  const __m256d ay = _mm256_mul_pd(_mm256_setr_pd(f[0].y, f[1].y, f[2].y, f[3].y), inv_mass);
+  const __m256d az = _mm256_mul_pd(_mm256_setr_pd(f[0].z, f[1].z, f[2].z, f[3].z), inv_mass);
+  const __m256d dt2 = _mm256_set1_pd(s.dt2), beta = _mm256_set1_pd(s.beta);
+  const __m256d tx = integrate4(px, qx, ax, dt2, beta), ty = integrate4(py, qy, ay, dt2, beta),
+                tz = integrate4(pz, qz, az, dt2, beta);
+  // The host's patch (project_to_surface without a walk).
+  const __m256d ox = _mm256_setr_pd(fr[h[0]].o[0], fr[h[1]].o[0], fr[h[2]].o[0], fr[h[3]].o[0]);
+  const __m256d oy = _mm256_setr_pd(fr[h[0]].o[1], fr[h[1]].o[1], fr[h[2]].o[1], fr[h[3]].o[1]);
+  const __m256d oz = _mm256_setr_pd(fr[h[0]].o[2], fr[h[1]].o[2], fr[h[2]].o[2], fr[h[3]].o[2]);
+  const __m256d dx = _mm256_sub_pd(tx, ox), dy = _mm256_sub_pd(ty, oy), dz = _mm256_sub_pd(tz, oz);
+  const __m256d best = dot4x3(dx, dy, dz, dx, dy, dz);
+  const __m256d reach2 = frame_field(fr, h, offsetof(SurfaceFrame, reach2));
+  __m256d fast = _mm256_cmp_pd(best, reach2, _CMP_LE_OQ);
+  const __m256d nx = frame_field(fr, h, offsetof(SurfaceFrame, n)), ny = frame_field(fr, h, offsetof(SurfaceFrame, n) + 4),
+                nz = frame_field(fr, h, offsetof(SurfaceFrame, n) + 8);
+  const __m256d ux = frame_field(fr, h, offsetof(SurfaceFrame, t)), uy = frame_field(fr, h, offsetof(SurfaceFrame, t) + 4),
+                uz = frame_field(fr, h, offsetof(SurfaceFrame, t) + 8);
+  const __m256d c0 = frame_field(fr, h, offsetof(SurfaceFrame, c)), c1 = frame_field(fr, h, offsetof(SurfaceFrame, c) + 4),
+                c2 = frame_field(fr, h, offsetof(SurfaceFrame, c) + 8);
+  // b = n x t
+  const __m256d bx = _mm256_sub_pd(_mm256_mul_pd(ny, uz), _mm256_mul_pd(nz, uy));
+  const __m256d by = _mm256_sub_pd(_mm256_mul_pd(nz, ux), _mm256_mul_pd(nx, uz));
+  const __m256d bz = _mm256_sub_pd(_mm256_mul_pd(nx, uy), _mm256_mul_pd(ny, ux));
+  const __m256d u = dot4x3(dx, dy, dz, ux, uy, uz), v = dot4x3(dx, dy, dz, bx, by, bz);
+  const __m256d w = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(c0, u), _mm256_mul_pd(c1, v)), u),
+                                  _mm256_mul_pd(_mm256_mul_pd(c2, v), v));
+  const __m256d sx = patch_point4(ox, ux, bx, nx, u, v, w), sy = patch_point4(oy, uy, by, ny, u, v, w),
+                sz = patch_point4(oz, uz, bz, nz, u, v, w);
+  if (s.cap != nullptr) {
+    const __m256d ex = _mm256_sub_pd(sx, gather4(os.x.data(), i)), ey = _mm256_sub_pd(sy, gather4(os.y.data(), i)),
+                  ez = _mm256_sub_pd(sz, gather4(os.z.data(), i));
+    const __m256d d2 = dot4x3(ex, ey, ez, ex, ey, ez);
+    const __m256d cap = _mm256_cvtps_pd(_mm_loadu_ps(s.cap + k0));
+    fast = _mm256_and_pd(fast, _mm256_cmp_pd(d2, _mm256_mul_pd(cap, cap), _CMP_LE_OQ));
+  }
+  const __m256d mx = _mm256_sub_pd(sx, px), my = _mm256_sub_pd(sy, py), mz = _mm256_sub_pd(sz, pz);
+  const __m256d m2 = dot4x3(mx, my, mz, mx, my, mz);
+  const __m256d move = _mm256_sqrt_pd(m2);
+  alignas(32) double nxs[4], nys[4], nzs[4], moves[4], m2s[4];
+  _mm256_store_pd(nxs, _mm256_add_pd(px, mx));
+  _mm256_store_pd(nys, _mm256_add_pd(py, my));
+  _mm256_store_pd(nzs, _mm256_add_pd(pz, mz));
+  _mm256_store_pd(moves, move);
+  _mm256_store_pd(m2s, _mm256_mul_pd(move, move));
+  const int fast_mask = _mm256_movemask_pd(fast);
+  for (std::uint32_t t = 0; t < 4; ++t) {
+    const std::uint32_t k = k0 + t;
+    out.other[t] = !(fast_mask >> t & 1) || s.kind[k] == NodeKind::kLine;
+    if (out.other[t]) continue;
+    const std::uint32_t node = i[t];
+    s.nx[node] = nxs[t];
+    s.ny[node] = nys[t];
+    s.nz[node] = nzs[t];
+    Guard& g = s.guard[k];
+    g.edge = std::min(g.edge, f[t].min_len * 0.999f);
+    s.step[k] = static_cast<float>(moves[t]);
+    s.node_step[node] = static_cast<float>(moves[t]);
+    out.move2[t] = m2s[t];
+  }
+  return out;
+}
+#endif
+
+// The moves of block g's nodes [k0, k1) under their forces: four lanes at a time where the
+// CPU has AVX (move_lanes_avx), node_move for the lanes it leaves and for the rest.
+MW_RELAX_INLINE void block_moves(const Sweep& s, std::uint32_t k0, std::uint32_t k1, bool avx, const Force* f, Acc& a) {
+  std::uint32_t k = k0;
+#if defined(MW_RELAX_HAVE_AVX_BLOCK)
+  if (avx && s.dynamic && s.project)
+    for (; k + 4 <= k1; k += 4) {
+      const MoveLanes m = move_lanes_avx(s, k, f + (k - k0));
+      for (std::uint32_t t = 0; t < 4; ++t) a.add(m.other[t] ? node_move(s, k + t, f[k - k0 + t]) : NodeStep{m.move2[t]});
+    }
+#else
+  (void)avx;
+#endif
+  for (; k < k1; ++k) a.add(node_move(s, k, f[k - k0]));
+}
+
 // The plain sweep (every active node, none resting) over blocks [begin, end): the forces of a
 // block with one node per lane (block_forces), then the block's moves.
 MW_RELAX_CLONES Acc update_blocks(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
@@ -882,7 +1016,7 @@ MW_RELAX_CLONES Acc update_blocks(const SpringSystem& sys, const OriginalSurface
     const auto k0 = static_cast<std::uint32_t>(g * kBlockLanes);
     const std::uint32_t k1 = std::min(n, k0 + kBlockLanes);
     block_forces(s, static_cast<std::uint32_t>(g), k1, avx, forces);
-    for (std::uint32_t k = k0; k < k1; ++k) a.add(node_move(s, k, forces[k - k0]));
+    block_moves(s, k0, k1, avx, forces, a);
   }
   return a;
 }
