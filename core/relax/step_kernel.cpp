@@ -991,18 +991,24 @@ __attribute__((target("avx"))) MoveLanes move_lanes_avx(const Sweep& s, std::uin
 
 // The moves of block g's nodes [k0, k1) under their forces: four lanes at a time where the
 // CPU has AVX (move_lanes_avx), node_move for the lanes it leaves and for the rest.
-MW_RELAX_INLINE void block_moves(const Sweep& s, std::uint32_t k0, std::uint32_t k1, bool avx, const Force* f, Acc& a) {
+// Returns the block's largest squared move (every node of the block is updated). The caller
+// keeps its totals in registers: accumulated through Acc in memory, every update waited for
+// the last one's store (store forwarding).
+MW_RELAX_INLINE double block_moves(const Sweep& s, std::uint32_t k0, std::uint32_t k1, bool avx, const Force* f) {
+  double max2 = 0;
   std::uint32_t k = k0;
 #if defined(MW_RELAX_HAVE_AVX_BLOCK)
   if (avx && s.dynamic && s.project)
     for (; k + 4 <= k1; k += 4) {
       const MoveLanes m = move_lanes_avx(s, k, f + (k - k0));
-      for (std::uint32_t t = 0; t < 4; ++t) a.add(m.other[t] ? node_move(s, k + t, f[k - k0 + t]) : NodeStep{m.move2[t]});
+      for (std::uint32_t t = 0; t < 4; ++t)
+        max2 = std::max(max2, m.other[t] ? node_move(s, k + t, f[k - k0 + t]).move2 : m.move2[t]);
     }
 #else
   (void)avx;
 #endif
-  for (; k < k1; ++k) a.add(node_move(s, k, f[k - k0]));
+  for (; k < k1; ++k) max2 = std::max(max2, node_move(s, k, f[k - k0]).move2);
+  return max2;
 }
 
 // The plain sweep (every active node, none resting) over blocks [begin, end): the forces of a
@@ -1012,12 +1018,17 @@ MW_RELAX_CLONES Acc update_blocks(const SpringSystem& sys, const OriginalSurface
   const Sweep s = make_sweep(sys, os, b, p);
   const auto n = static_cast<std::uint32_t>(sys.size());
   Force forces[kBlockLanes];
+  double max2 = a.max_move2;
+  std::uint64_t updates = a.updates;
   for (std::size_t g = begin; g < end; ++g) {
     const auto k0 = static_cast<std::uint32_t>(g * kBlockLanes);
     const std::uint32_t k1 = std::min(n, k0 + kBlockLanes);
     block_forces(s, static_cast<std::uint32_t>(g), k1, avx, forces);
-    block_moves(s, k0, k1, avx, forces, a);
+    max2 = std::max(max2, block_moves(s, k0, k1, avx, forces));
+    updates += k1 - k0;
   }
+  a.max_move2 = max2;
+  a.updates = updates;
   return a;
 }
 
