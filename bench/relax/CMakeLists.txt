@@ -25,3 +25,8 @@ if(MW_BUILD_PEERS)
     message(WARNING "MW_BUILD_PEERS: CGAL not found (apt install libcgal-dev)")
   endif()
 endif()
+
+# The floor of one relaxation iteration on this machine: bare sweeps on an ideal grid.
+add_executable(bench_relax_floor bench_relax_floor.cpp)
+target_link_libraries(bench_relax_floor PRIVATE mw::core mw::warnings)
+target_include_directories(bench_relax_floor PRIVATE ${PROJECT_SOURCE_DIR})
