@@ -117,3 +117,54 @@ TEST_CASE("relax: the result is identical on 1 and 2 threads") {
     CHECK(one->stats.inversions_prevented == two->stats.inversions_prevented);
   }
 }
+
+TEST_CASE("relax kernel: the rows by blocks of eight lanes match the CSR rows") {
+  // The plate's rows differ in length (borders, corners, the triangles), so blocks get padded
+  // slots; its node count is not a multiple of eight, so the last block has padding lanes.
+  const mw::Model m = noisy_plate();
+  const mw::Topology topo = mw::build_topology(m);
+  const Features f = detect_features(m, topo, {});
+  std::vector<std::uint8_t> active(m.nodes.size());
+  for (std::size_t i = 0; i < active.size(); ++i)
+    active[i] = f.kind[i] == NodeKind::kSurface || f.kind[i] == NodeKind::kLine;
+  SpringSystem sys = build_spring_system(m, topo, f.kind, active);
+  if (sys.size() % kBlockLanes == 0) {  // one node fewer
+    active[sys.node.back()] = 0;
+    sys = build_spring_system(m, topo, f.kind, active);
+  }
+  REQUIRE(sys.size() % kBlockLanes != 0);
+  const std::size_t n = sys.size();
+  REQUIRE(sys.blocks() == (n + kBlockLanes - 1) / kBlockLanes);
+  REQUIRE(sys.lane_node.size() == sys.blocks() * kBlockLanes);
+  bool padded_slots = false;
+  for (std::size_t g = 0; g < sys.blocks(); ++g) {
+    const std::uint32_t slots = (sys.block_begin[g + 1] - sys.block_begin[g]) / kBlockLanes;
+    std::uint32_t longest = 0;
+    for (std::uint32_t t = 0; t < kBlockLanes; ++t) {
+      const std::size_t k = g * kBlockLanes + t;
+      const std::uint32_t self = sys.lane_node[k];
+      if (k >= n) {  // a padding lane: no springs, every slot its own node
+        CHECK(sys.lane_springs[k] == 1.0f);
+        CHECK(sys.lane_edges[k] == 0.0f);
+        for (std::uint32_t j = 0; j < slots; ++j) CHECK(sys.block_nbr[sys.block_begin[g] + j * kBlockLanes + t] == self);
+        continue;
+      }
+      const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
+      longest = std::max(longest, cnt);
+      CHECK(self == sys.node[k]);
+      CHECK(sys.lane_springs[k] == static_cast<float>(cnt));
+      CHECK(sys.lane_edges[k] == static_cast<float>(sys.edge_count[k]));
+      for (std::uint32_t j = 0; j < slots; ++j) {
+        const std::uint32_t q = sys.block_nbr[sys.block_begin[g] + j * kBlockLanes + t];
+        if (j < cnt) {
+          CHECK(q == sys.nbr[r0 + j]);
+        } else {
+          CHECK(q == self);  // zero offset: no length, no force
+          padded_slots = true;
+        }
+      }
+    }
+    CHECK(slots == longest);
+  }
+  CHECK(padded_slots);
+}
