@@ -40,7 +40,6 @@
 namespace {
 
 constexpr int kSlots = 8;  // 4 edge springs, then 4 diagonal springs
-constexpr float kInvSqrt2 = 0.70710678f, kSqrt2 = 1.41421356f;
 
 struct Grid {
   int w = 0, h = 0;
@@ -93,7 +92,7 @@ Grid make_grid(long elements) {
   return g;
 }
 
-constexpr double kBeta = 1.0 / (1.0 + 0.2 * 1.3), kDt2 = 1.3 * 1.3;
+constexpr double kBeta = 1.0 / (1.0 + 0.2 * 1.3);
 
 void sweep_stream(Grid& g, std::size_t b, std::size_t e) {
   for (std::size_t t = b; t < e; ++t) {
@@ -121,13 +120,18 @@ void sweep_laplacian(Grid& g, std::size_t b, std::size_t e) {
 }
 
 #if defined(FLOOR_X86)
-float hsum4(__m128 a) {
+constexpr float kInvSqrt2 = 0.70710678f, kSqrt2 = 1.41421356f;
+constexpr double kDt2 = 1.3 * 1.3;
+
+// Both spring sweeps are compiled for AVX (relax's per-node kernel ran as its x86-64-v3
+// clone, so the comparison is of layouts, not of instruction sets).
+__attribute__((target("avx"), always_inline)) inline float hsum4(__m128 a) {
   const __m128 t = _mm_add_ps(a, _mm_movehl_ps(a, a));
   return _mm_cvtss_f32(_mm_add_ss(t, _mm_shuffle_ps(t, t, 0x55)));
 }
 
-// One node at a time: its 8 offsets in two SSE groups (relax's layout before the lanes).
-void sweep_springs_node(Grid& g, std::size_t b, std::size_t e) {
+// One node at a time: its 8 offsets in two 4-wide groups (relax's layout before the lanes).
+__attribute__((target("avx"))) void sweep_springs_node(Grid& g, std::size_t b, std::size_t e) {
   const __m128 one = _mm_set1_ps(1.0f), w_diag = _mm_set1_ps(kInvSqrt2);
   for (std::size_t t = b; t < e; ++t) {
     const std::uint32_t i = g.interior[t];
@@ -143,7 +147,7 @@ void sweep_springs_node(Grid& g, std::size_t b, std::size_t e) {
       const __m128 x = _mm_load_ps(ox + 4 * h), y = _mm_load_ps(oy + 4 * h), z = _mm_load_ps(oz + 4 * h);
       len[h] = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
     }
-    const float l0 = hsum4(_mm_add_ps(len[0], _mm_mul_ps(len[1], w_diag))) / kSlots;
+    const float l0 = hsum4(_mm_add_ps(len[0], _mm_mul_ps(len[1], w_diag))) * (1.0f / kSlots);
     const __m128 rest[2] = {_mm_set1_ps(l0), _mm_set1_ps(l0 * kSqrt2)};
     __m128 f[3] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
     for (int h = 0; h < 2; ++h) {
@@ -235,11 +239,17 @@ __attribute__((target("avx"))) void sweep_springs_lanes(Grid& g, std::size_t b, 
 }
 #endif
 
-// Best wall time of `runs` parallel sweeps over [0, n) in ms.
+// Best wall time of `runs` parallel sweeps over [0, n) in ms, after one untimed sweep (thread
+// start-up, first touch). Every run repeats the same sweep: the same work each time.
 template <class Fn>
 double best_ms(std::size_t n, std::size_t grain, int runs, Fn&& body) {
   double best = 1e300;
-  for (int r = 0; r < runs; ++r) {
+  for (int r = -1; r < runs; ++r) {
+    if (r < 0) {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                        [&](const tbb::blocked_range<std::size_t>& range) { body(range.begin(), range.end()); });
+      continue;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
                       [&](const tbb::blocked_range<std::size_t>& range) { body(range.begin(), range.end()); });
@@ -271,9 +281,9 @@ int main(int argc, char** argv) {
         at = comma + 1;
       }
     } else if (arg == "--threads") {
-      threads = std::atoi(next().c_str());
+      threads = std::max(1, std::atoi(next().c_str()));
     } else if (arg == "--runs") {
-      runs = std::atoi(next().c_str());
+      runs = std::max(1, std::atoi(next().c_str()));
     } else {
       std::fprintf(stderr, "usage: bench_relax_floor [--sizes N,N] [--threads N] [--runs N]\n");
       return 2;
@@ -284,7 +294,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_relax_floor: size %ld is too small (at least 64 elements)\n", s);
       return 2;
     }
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(std::max(1, threads)));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   std::printf("bare Jacobi sweeps on an ideal quad grid (8 springs per node), %d threads, best of %d\n", threads, runs);
   std::printf("| sweep               |  elements |   ms/iter | ns/node/core |\n");
   std::printf("|---------------------|----------:|----------:|-------------:|\n");

@@ -525,7 +525,9 @@ __attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_
     const __m256 jv = _mm256_set1_ps(static_cast<float>(j));
     const __m256 edge = _mm256_cmp_ps(jv, ne, _CMP_LT_OQ);
     sum = _mm256_add_ps(sum, _mm256_mul_ps(l, select8(edge, one, inv_sqrt2)));
-    vmin = _mm256_min_ps(select8(_mm256_cmp_ps(jv, cnt, _CMP_LT_OQ), l, inf), vmin);
+    // lane_force's std::min(len, min_len) is min_len < len ? min_len : len, which is
+    // _mm256_min_ps(vmin, l) (the same answer for a NaN length too), kept where the slot is valid.
+    vmin = select8(_mm256_cmp_ps(jv, cnt, _CMP_LT_OQ), _mm256_min_ps(vmin, l), vmin);
     _mm256_store_ps(ox[j], dx);
     _mm256_store_ps(oy[j], dy);
     _mm256_store_ps(oz[j], dz);
@@ -924,6 +926,7 @@ __attribute__((target("avx"))) MoveLanes move_lanes_avx(const Sweep& s, std::uin
   const SurfaceFrame* fr = os.frame.data();
   const __m256d px = gather4(s.x, i), py = gather4(s.y, i), pz = gather4(s.z, i);
   const __m256d qx = gather4(s.nx, i), qy = gather4(s.ny, i), qz = gather4(s.nz, i);
+  // Rows are never empty (build_spring_system leaves such nodes out): no 1/0 here.
   const __m256d inv_mass = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_cvtps_pd(_mm_loadu_ps(s.lane_springs + k0)));
   const __m256d ax = _mm256_mul_pd(_mm256_setr_pd(f[0].x, f[1].x, f[2].x, f[3].x), inv_mass);
   const __m256d ay = _mm256_mul_pd(_mm256_setr_pd(f[0].y, f[1].y, f[2].y, f[3].y), inv_mass);

@@ -64,20 +64,26 @@ TEST_CASE("relax kernel: the parallel SIMD step equals its scalar twin bit for b
   }
   for (std::uint32_t k = 0; k < sys.size(); ++k)
     for (std::uint32_t s = sys.row_begin[k]; s < sys.row_begin[k + 1]; ++s) paper_weight[k] = std::min(paper_weight[k], spring_weight[s]);
-  for (const int variant : {0, 1, 2, 3}) {
-    const bool blended = variant >= 2, dynamic = variant % 2 == 0;
-    CAPTURE(blended);
-    CAPTURE(dynamic);
+  // Variants: 0-3 directional rest lengths (non-uniform nodes take the per-node force code),
+  // plain or blended, dynamic or static; 4-7 uniform nodes (the paper's average, or
+  // directional at paper weight 1), which the plain sweep computes eight lanes at a time,
+  // with and without a move cap (a tight one sends most lanes back to node_move).
+  for (int variant = 0; variant < 8; ++variant) {
+    CAPTURE(variant);
+    const bool blended = variant == 2 || variant == 3, dynamic = variant % 2 == 0 || variant >= 4;
     Buffers a = make_buffers(m, sys), b = make_buffers(m, sys);
     StepParams p{.dynamic = dynamic};
-    if (blended) {
-      for (Buffers* buf : {&a, &b}) {
+    if (variant >= 4 && variant <= 6) p.rest_length = RestLength::kAverage;
+    for (Buffers* buf : {&a, &b}) {
+      if (blended) {
         buf->rest0 = rest0;
         buf->spring_weight = spring_weight;
         buf->paper_weight = paper_weight;
       }
-      p.anchor = 0.5;
+      if (variant == 5 || variant == 6) buf->cap.assign(sys.size(), variant == 5 ? 0.3f : 0.05f);
+      if (variant == 7) buf->paper_weight.assign(sys.size(), 1.0f);
     }
+    if (blended) p.anchor = 0.5;
     for (int it = 0; it < 25; ++it) {
       const StepTotals ta = spring_step(sys, os, a, p);
       const StepTotals tb = spring_step_scalar(sys, os, b, p);
@@ -86,11 +92,15 @@ TEST_CASE("relax kernel: the parallel SIMD step equals its scalar twin bit for b
       CHECK(ta.max_move == tb.max_move);
       CHECK(ta.prevented == tb.prevented);
       CHECK(ta.full_checks == tb.full_checks);
+      CHECK(ta.updates == tb.updates);
     }
     CHECK(same_bits(a.x, b.x));
     CHECK(same_bits(a.y, b.y));
     CHECK(same_bits(a.z, b.z));
     CHECK(a.host == b.host);
+    CHECK(std::memcmp(a.step.data(), b.step.data(), a.step.size() * sizeof(float)) == 0);
+    CHECK(std::memcmp(a.guard.data(), b.guard.data(), a.guard.size() * sizeof(Guard)) == 0);
+    CHECK_FALSE(same_bits(a.x, make_buffers(m, sys).x));  // the nodes did move
   }
 }
 
