@@ -37,6 +37,13 @@ mw::Model noisy_plate() {
   return m;
 }
 
+// One byte per node: surface and line nodes move.
+std::vector<std::uint8_t> movable(const Features& f) {
+  std::vector<std::uint8_t> active(f.kind.size());
+  for (std::size_t i = 0; i < active.size(); ++i) active[i] = f.kind[i] == NodeKind::kSurface || f.kind[i] == NodeKind::kLine;
+  return active;
+}
+
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
@@ -47,9 +54,7 @@ TEST_CASE("relax kernel: the parallel SIMD step equals its scalar twin bit for b
   const mw::Model m = noisy_plate();
   const mw::Topology topo = mw::build_topology(m);
   const Features f = detect_features(m, topo, {});
-  std::vector<std::uint8_t> active(m.nodes.size());
-  for (std::size_t i = 0; i < active.size(); ++i)
-    active[i] = f.kind[i] == NodeKind::kSurface || f.kind[i] == NodeKind::kLine;
+  std::vector<std::uint8_t> active = movable(f);
   const OriginalSurface os = fit_original_surface(m, topo, f);
   const SpringSystem sys = build_spring_system(m, topo, f.kind, active);
   REQUIRE(sys.size() > 1000);
@@ -134,9 +139,7 @@ TEST_CASE("relax kernel: the rows by blocks of eight lanes match the CSR rows") 
   const mw::Model m = noisy_plate();
   const mw::Topology topo = mw::build_topology(m);
   const Features f = detect_features(m, topo, {});
-  std::vector<std::uint8_t> active(m.nodes.size());
-  for (std::size_t i = 0; i < active.size(); ++i)
-    active[i] = f.kind[i] == NodeKind::kSurface || f.kind[i] == NodeKind::kLine;
+  std::vector<std::uint8_t> active = movable(f);
   SpringSystem sys = build_spring_system(m, topo, f.kind, active);
   if (sys.size() % kBlockLanes == 0) {  // one node fewer
     active[sys.node.back()] = 0;
