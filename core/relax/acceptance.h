@@ -6,6 +6,7 @@
 #include <cstddef>
 
 #include "core/model/model.h"
+#include "core/relax/defaults.h"
 #include "core/relax/springs.h"
 #include "core/relax/surface.h"
 #include "core/quality/criteria.h"
@@ -17,7 +18,7 @@ struct AcceptanceParams {
   bool polish = true;
   bool guard = true;
   bool project = true;  // RelaxParams::project: moved nodes go back onto the surface or curve
-  double polish_cap = 1.2;  // RelaxParams::polish_cap: the polish's cap, times Buffers::cap
+  double polish_cap = kDefaultPolishCap;  // RelaxParams::polish_cap: the polish's cap, times Buffers::cap
   const quality::Criteria* criteria = nullptr;  // null: the `crash` preset
 };
 

@@ -3,6 +3,7 @@
 #include "core/relax/relax.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <chrono>
@@ -134,6 +135,19 @@ std::vector<float> smallest_spring_weights(const SpringSystem& sys, std::span<co
   return w;
 }
 
+// True when every spring's weight equals its node's smallest (so at both ends, since a spring's
+// weight is the same at its two ends).
+bool weights_per_node_suffice(const SpringSystem& sys, std::span<const float> spring_weight, std::span<const float> paper_weight) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, sys.size()), true,
+      [&](const tbb::blocked_range<std::size_t>& r, bool same) {
+        for (std::size_t k = r.begin(); k != r.end() && same; ++k)
+          for (std::uint32_t s = sys.row_begin[k]; s < sys.row_begin[k + 1]; ++s) same = same && spring_weight[s] == paper_weight[k];
+        return same;
+      },
+      [](bool a, bool b) { return a && b; });
+}
+
 }  // namespace
 
 Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxParams& params,
@@ -162,6 +176,10 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   if (params.rest_length == RestLength::kDirectional && params.uniform_ratio[1] > 1.0) {
     buffers.spring_weight = spring_weights(sys, uniform_weights(model, sys, params.uniform_ratio[0], params.uniform_ratio[1]));
     buffers.paper_weight = smallest_spring_weights(sys, buffers.spring_weight);
+    // Where every spring of every node has its node's weight (a mesh uniform or graded
+    // throughout), the per-node weights say the same: the kernel then needs no per-slot array
+    // (same rest lengths, a float per row slot less).
+    if (weights_per_node_suffice(sys, buffers.spring_weight, buffers.paper_weight)) buffers.spring_weight = {};
   }
   if (anchored && params.anchor_after == 0)
     buffers.rest0 = directional_rest_lengths(sys, model.nodes.x, model.nodes.y, model.nodes.z);

@@ -20,6 +20,7 @@
 
 #include "core/base/result.h"
 #include "core/model/model.h"
+#include "core/relax/defaults.h"
 #include "core/topology/topology.h"
 
 namespace mw::quality {
@@ -120,7 +121,7 @@ struct RelaxParams {
   // lower its shells' criteria penalty without failing a passing shell or folding one, around
   // failing shells, so it may go a little further than the springs, which know no criteria
   // (the benchmark's last new failures at 1e6 had a corner held at 0.5; docs/relaxation.md).
-  double polish_cap = 1.2;
+  double polish_cap = kDefaultPolishCap;
   // Acceptance guard: after the run, the nodes of shells that fail the `crash` preset but
   // passed it in the input (criteria that most of a part's shells fail in the input, e.g. the
   // 3 mm minimum edge on a finer mesh, do not count), or that folded, are pulled back toward

@@ -72,8 +72,9 @@ TEST_CASE("relax kernel: the parallel SIMD step equals its scalar twin bit for b
   // Variants: 0-3 directional rest lengths (non-uniform nodes take the per-node force code),
   // plain or blended, dynamic or static; 4-7 uniform nodes (the paper's average, or
   // directional at paper weight 1), which the plain sweep computes eight lanes at a time,
-  // with and without a move cap (a tight one sends most lanes back to node_move).
-  for (int variant = 0; variant < 8; ++variant) {
+  // with and without a move cap (a tight one sends most lanes back to node_move); 8 one blend
+  // weight per node and no per-slot weights (what relax() leaves when they would all agree).
+  for (int variant = 0; variant < 9; ++variant) {
     CAPTURE(variant);
     const bool blended = variant == 2 || variant == 3, dynamic = variant % 2 == 0 || variant >= 4;
     Buffers a = make_buffers(m, sys), b = make_buffers(m, sys);
@@ -87,8 +88,12 @@ TEST_CASE("relax kernel: the parallel SIMD step equals its scalar twin bit for b
       }
       if (variant == 5 || variant == 6) buf->cap.assign(sys.size(), variant == 5 ? 0.3f : 0.05f);
       if (variant == 7) buf->paper_weight.assign(sys.size(), 1.0f);
+      if (variant == 8) {
+        buf->paper_weight.assign(sys.size(), 0.5f);
+        buf->rest0 = rest0;
+      }
     }
-    if (blended) p.anchor = 0.5;
+    if (blended || variant == 8) p.anchor = 0.5;
     for (int it = 0; it < 25; ++it) {
       const StepTotals ta = spring_step(sys, os, a, p);
       const StepTotals tb = spring_step_scalar(sys, os, b, p);
