@@ -15,7 +15,6 @@
 // below 2^-10 of the longest edge squared, reflex corners, strongly warped quads, sizes beyond
 // 2^+-40) go to the double kernel as before.
 
-#include <bit>
 #include <cmath>
 #include <cstdint>
 

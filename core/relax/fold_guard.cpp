@@ -188,7 +188,7 @@ MW_RELAX_INLINE Counts guard_nodes(const SpringSystem& sys, Buffers& b, const St
 
 MW_RELAX_CLONES Counts guard_range(const SpringSystem& sys, Buffers& b, const StepParams& p,
                                    std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
-  return list.empty() && b.rest.empty() ? guard_nodes<true>(sys, b, p, list, begin, end)
+  return plain_sweep(b, list) ? guard_nodes<true>(sys, b, p, list, begin, end)
                                         : guard_nodes<false>(sys, b, p, list, begin, end);
 }
 

@@ -17,6 +17,10 @@ namespace mw::relax {
 std::uint64_t verify_folds(const SpringSystem& sys, Buffers& b, const StepParams& p, std::span<const std::uint32_t> list,
                            bool parallel, std::uint64_t& full_checks);
 
+// The plain sweep: every active node moves (no list, no resting nodes), which the node sweep
+// and the guard pass handle by blocks and without per-node tests.
+inline bool plain_sweep(const Buffers& b, std::span<const std::uint32_t> list) { return list.empty() && b.rest.empty(); }
+
 // Node k takes no step this iteration: its next position is its current one.
 void stay(const SpringSystem& sys, Buffers& b, std::uint32_t k);
 

@@ -255,10 +255,6 @@ struct Sweep {
 };
 
 template <class T>
-T* data_or_null(std::vector<T>& v) {
-  return v.empty() ? nullptr : v.data();
-}
-template <class T>
 const T* data_or_null(const std::vector<T>& v) {
   return v.empty() ? nullptr : v.data();
 }
@@ -411,23 +407,24 @@ MW_RELAX_INLINE Force lane_force(const Sweep& s, std::uint32_t k) {
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define MW_RELAX_HAVE_AVX_BLOCK 1
+#define MW_AVX_INLINE __attribute__((target("avx"), always_inline)) inline
 // One block, eight lanes in AVX (chosen at run time, cpu_has_avx). The offsets are formed in
 // double and rounded, as in lane_force; no FMA (the file is compiled without contraction and
 // the target is plain AVX), so every lane rounds like lane_force.
 struct Double8 {
   __m256d lo, hi;
 };
-__attribute__((target("avx"), always_inline)) inline Double8 gather8(const double* a, const std::uint32_t* q) {
+MW_AVX_INLINE Double8 gather8(const double* a, const std::uint32_t* q) {
   return {_mm256_setr_pd(a[q[0]], a[q[1]], a[q[2]], a[q[3]]), _mm256_setr_pd(a[q[4]], a[q[5]], a[q[6]], a[q[7]])};
 }
 // float(q - p) per lane.
-__attribute__((target("avx"), always_inline)) inline __m256 offset8(const Double8& q, const Double8& p) {
+MW_AVX_INLINE __m256 offset8(const Double8& q, const Double8& p) {
   return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(_mm256_sub_pd(q.lo, p.lo))),
                               _mm256_cvtpd_ps(_mm256_sub_pd(q.hi, p.hi)), 1);
 }
 
 // mask ? a : b with bitwise operations (GCC turned blendv into per-lane branches here).
-__attribute__((target("avx"), always_inline)) inline __m256 select8(__m256 mask, __m256 a, __m256 b) {
+MW_AVX_INLINE __m256 select8(__m256 mask, __m256 a, __m256 b) {
   return _mm256_or_ps(_mm256_and_ps(mask, a), _mm256_andnot_ps(mask, b));
 }
 
@@ -482,20 +479,19 @@ __attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_
 // where the CPU has AVX (the same bits as lane_force), node_force for non-uniform nodes.
 MW_RELAX_INLINE void block_forces(const Sweep& s, std::uint32_t g, std::uint32_t end, bool avx, Force* out) {
   const std::uint32_t k0 = g * kBlockLanes;
-  bool any_uniform = false;
-  for (std::uint32_t k = k0; k < end; ++k) any_uniform |= uniform_node(s, k);
+  unsigned uniform = 0;  // bit t: lane t has uniform rest lengths
+  for (std::uint32_t k = k0; k < end; ++k) uniform |= (uniform_node(s, k) ? 1u : 0u) << (k - k0);
 #if defined(MW_RELAX_HAVE_AVX_BLOCK)
-  if (avx && any_uniform) {
+  if (avx && uniform != 0) {
     block_force_avx(s, g, out);
     for (std::uint32_t k = k0; k < end; ++k)
-      if (!uniform_node(s, k)) out[k - k0] = node_force<true>(s, k);
+      if (!(uniform >> (k - k0) & 1u)) out[k - k0] = node_force<true>(s, k);
     return;
   }
 #else
   (void)avx;
-  (void)any_uniform;
 #endif
-  for (std::uint32_t k = k0; k < end; ++k) out[k - k0] = uniform_node(s, k) ? lane_force(s, k) : node_force<true>(s, k);
+  for (std::uint32_t k = k0; k < end; ++k) out[k - k0] = uniform >> (k - k0) & 1u ? lane_force(s, k) : node_force<true>(s, k);
 }
 
 // Part 2: integration, projection, move cap and the stores of node k's step under force f.
@@ -648,11 +644,11 @@ struct MoveLanes {
   bool other[4];
 };
 
-__attribute__((target("avx"), always_inline)) inline __m256d gather4(const double* a, const std::uint32_t* q) {
+MW_AVX_INLINE __m256d gather4(const double* a, const std::uint32_t* q) {
   return _mm256_setr_pd(a[q[0]], a[q[1]], a[q[2]], a[q[3]]);
 }
 // The float field at byte offset `at` of four SurfaceFrames, widened to double.
-__attribute__((target("avx"), always_inline)) inline __m256d frame_field(const SurfaceFrame* f, const std::uint32_t* h,
+MW_AVX_INLINE __m256d frame_field(const SurfaceFrame* f, const std::uint32_t* h,
                                                                           std::size_t at) {
   auto get = [&](std::uint32_t q) __attribute__((always_inline)) {
     float v;
@@ -662,7 +658,6 @@ __attribute__((target("avx"), always_inline)) inline __m256d frame_field(const S
   return _mm256_cvtps_pd(_mm_setr_ps(get(h[0]), get(h[1]), get(h[2]), get(h[3])));
 }
 
-#define MW_AVX_INLINE __attribute__((target("avx"), always_inline)) inline
 MW_AVX_INLINE __m256d dot4x3(__m256d a0, __m256d a1, __m256d a2, __m256d b0, __m256d b1, __m256d b2) {
   return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, b0), _mm256_mul_pd(a1, b1)), _mm256_mul_pd(a2, b2));
 }
@@ -792,7 +787,6 @@ MW_RELAX_CLONES Acc update_blocks(const SpringSystem& sys, const OriginalSurface
   return a;
 }
 
-bool plain_sweep(const Buffers& b, std::span<const std::uint32_t> list) { return list.empty() && b.rest.empty(); }
 
 }  // namespace
 

@@ -12,7 +12,6 @@ namespace mw::relax {
 
 namespace {
 
-Vec3 to_vec(const float v[3]) { return {v[0], v[1], v[2]}; }
 void store(float out[3], const Vec3& v) {
   out[0] = static_cast<float>(v.x);
   out[1] = static_cast<float>(v.y);
@@ -144,8 +143,8 @@ void fit_patch(const Model& model, const Topology& topo, const OriginalSurface& 
     if (pass == 2) {
       store(out.n, n);
       store(out.t, t);
-      n = to_vec(out.n);
-      t = to_vec(out.t);
+      n = detail::to_vec(out.n);
+      t = detail::to_vec(out.t);
     }
     const Vec3 s = cross(n, t);
     c = fit_quadric(d, t, s, n, scale, pass < 2);

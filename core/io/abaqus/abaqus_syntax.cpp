@@ -35,21 +35,6 @@ bool looks_like_data(std::string_view line) {
 
 }  // namespace
 
-LineSpan line_at(std::string_view text, std::uint64_t pos) {
-  LineSpan s;
-  s.begin = pos;
-  const char* base = text.data();
-  const std::size_t n = text.size();
-  if (pos >= n) {
-    s.end = s.next = n;
-    return s;
-  }
-  s.end = static_cast<std::uint64_t>(find_byte(base + pos, base + n, '\n') - base);
-  s.next = s.end < n ? s.end + 1 : n;
-  if (s.end > s.begin && base[s.end - 1] == '\r') --s.end;
-  return s;
-}
-
 LineKind classify_line(std::string_view line) {
   std::size_t i = 0;
   while (i < line.size() && is_blank_char(line[i])) ++i;

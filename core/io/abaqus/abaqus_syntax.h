@@ -15,21 +15,14 @@
 
 #include "core/base/diagnostics.h"
 #include "core/base/result.h"
+#include "core/io/text_lines.h"
 #include "core/model/model.h"
 
 namespace mw::io::abaqus {
 
 enum class LineKind : std::uint8_t { kBlank, kComment, kKeyword, kData };
 
-// One physical line of a text.
-struct LineSpan {
-  std::uint64_t begin = 0;  // first byte
-  std::uint64_t end = 0;    // one past the last content byte ("\r\n" or "\n" excluded)
-  std::uint64_t next = 0;   // first byte of the next line; text.size() after the last line
-};
-
-// The line that starts at `pos`. Precondition: pos <= text.size().
-LineSpan line_at(std::string_view text, std::uint64_t pos);
+// Lines: io::LineSpan and io::line_at (core/io/text_lines.h).
 LineKind classify_line(std::string_view line);
 // Start of the first keyword line at or after `pos` (a line start), or text.size(). Jumps from
 // '*' to '*' with memchr, so big data blocks cost next to nothing to skip.

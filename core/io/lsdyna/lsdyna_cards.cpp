@@ -21,7 +21,7 @@ int field_width(const FieldSpec& f, CardFormat format) {
 void split_card(std::string_view line, CardLayout layout, CardFormat format, CardFields& out) {
   const int n = static_cast<int>(std::min<std::size_t>(layout.size(), kMaxFields));
   out.count = 0;
-  out.free = std::memchr(line.data(), ',', line.size()) != nullptr;
+  out.free = has_comma(line);
   if (out.free) {
     std::size_t pos = 0;
     for (int k = 0; k < n; ++k) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/base/byte_scan.h"
+#include "core/io/text_lines.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -28,24 +29,13 @@ namespace mw::io::lsdyna {
 // I10 (*KEYWORD I10=Y, or '%' after one keyword): 8-column integer fields become 10.
 enum class CardFormat : std::uint8_t { kStandard, kLong, kI10 };
 
-// One physical line: bytes [begin, end) without "\n" or "\r\n"; next = first byte of the
-// following line (== text.size() at the end).
-struct LineSpan {
-  std::uint64_t begin = 0;
-  std::uint64_t end = 0;
-  std::uint64_t next = 0;
-};
-// The line starting at `pos` (pos <= text.size()).
-inline LineSpan line_at(std::string_view text, std::uint64_t pos) {
-  LineSpan s;
-  s.begin = std::min<std::uint64_t>(pos, text.size());
-  const char* base = text.data();
-  const char* nl = find_byte(base + s.begin, base + text.size(), '\n');
-  s.end = static_cast<std::uint64_t>(nl - base);
-  s.next = s.end < text.size() ? s.end + 1 : s.end;
-  if (s.end > s.begin && text[s.end - 1] == '\r') --s.end;
-  return s;
+// Lines: io::LineSpan and io::line_at (core/io/text_lines.h).
+
+// A ',' anywhere in the line: the card is in free format.
+inline bool has_comma(std::string_view line) {
+  return find_byte(line.data(), line.data() + line.size(), ',') != line.data() + line.size();
 }
+
 
 inline bool is_comment_line(std::string_view line) { return !line.empty() && line[0] == '$'; }
 

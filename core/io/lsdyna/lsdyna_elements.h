@@ -46,10 +46,6 @@ inline constexpr FieldSpec kParameterCard[] = {{10, false, "prmr1"}, {10, false,
 inline std::size_t id_columns(CardFormat f) { return f == CardFormat::kLong ? 20 : f == CardFormat::kI10 ? 10 : 8; }
 inline std::size_t real_columns(CardFormat f) { return f == CardFormat::kLong ? 20 : 16; }
 
-inline bool has_comma(std::string_view line) {
-  return find_byte(line.data(), line.data() + line.size(), ',') != line.data() + line.size();
-}
-
 // An id field: eight digits at a time where the field is 8 columns.
 inline bool fast_id(std::string_view line, std::size_t at, std::size_t w, std::int64_t& v) {
   return (w == 8 && at + 8 <= line.size() && fast_id8(line.data() + at, v)) || fast_int(line.substr(at, w), v);

@@ -45,7 +45,7 @@ bool rewrite_card(std::string_view line, CardLayout layout, CardFormat format, s
   out.clear();
   int last = -1;
   for (const FieldEdit& e : edits) last = std::max(last, e.field);
-  if (std::memchr(line.data(), ',', line.size()) != nullptr) {
+  if (has_comma(line)) {
     // Free format: the same commas, the edited fields' text between them.
     std::vector<std::string_view> pieces;
     for (std::size_t pos = 0;;) {

@@ -3,20 +3,14 @@
 #include <bit>
 #include <cstring>
 
-#include "core/base/byte_scan.h"
+#include "core/io/text_lines.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io::nastran {
 
 TextLine line_at(std::string_view text, std::uint64_t pos) {
-  TextLine l;
-  l.begin = pos;
-  const char* base = text.data();
-  std::uint64_t stop = static_cast<std::uint64_t>(find_byte(base + pos, base + text.size(), '\n') - base);
-  l.next = stop < text.size() ? stop + 1 : stop;
-  if (stop > pos && base[stop - 1] == '\r') --stop;
-  l.text = text.substr(pos, stop - pos);
-  return l;
+  const LineSpan s = io::line_at(text, pos);
+  return {text.substr(s.begin, s.end - s.begin), s.begin, s.next};
 }
 
 static bool is_blank_char(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }

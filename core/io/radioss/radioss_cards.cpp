@@ -6,19 +6,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/base/byte_scan.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io::radioss {
-
-Line line_at(std::string_view text, std::uint64_t offset) {
-  Line l;
-  l.begin = std::min<std::uint64_t>(offset, text.size());
-  l.end = static_cast<std::uint64_t>(find_byte(text.data() + l.begin, text.data() + text.size(), '\n') - text.data());
-  l.next = l.end < text.size() ? l.end + 1 : l.end;
-  if (l.end > l.begin && text[l.end - 1] == '\r') --l.end;
-  return l;
-}
 
 LineKind classify_line(std::string_view line) {
   if (line.empty()) return LineKind::kBlank;

@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/io/text_lines.h"
 #include "core/model/model.h"
 
 namespace mw::io::radioss {
@@ -26,17 +27,9 @@ inline constexpr std::size_t kNodeCoordColumn = 10;
 inline constexpr std::size_t kShellPhiColumn = 60;
 inline constexpr std::size_t kShellThickColumn = 80;
 
-// One line of a source text: bytes [begin, end) without its line break; `next` is where the
-// following line starts (text.size() for the last line).
-struct Line {
-  std::uint64_t begin = 0;
-  std::uint64_t end = 0;
-  std::uint64_t next = 0;
-};
-
-// The line that starts at `offset` (clamped to the text). The content excludes "\n" and a
-// "\r" before it.
-Line line_at(std::string_view text, std::uint64_t offset);
+// One line of a source text, and the line that starts at an offset: io::LineSpan and
+// io::line_at (core/io/text_lines.h).
+using Line = LineSpan;
 inline std::string_view line_text(std::string_view text, const Line& l) {
   return text.substr(l.begin, l.end - l.begin);
 }
