@@ -153,14 +153,16 @@ double penalty(double margin) {
 // (`touched`), so the polish changes no shell the relaxation left alone. Each node of the patch
 // whose shells carry a penalty tries steps of 1/5 to 1/40 of its shortest edge in eight
 // tangent directions (two along a feature curve), each put back onto its surface or curve and
-// inside the move cap times cap_factor, and takes the one that most lowers its shells' penalty, provided none of
+// inside the move cap times params.polish_cap (put back only where params.project), and takes the one that most lowers its shells' penalty, provided none of
 // its passing shells then fails (folds count as failures). A node that moved queues the patch
 // nodes of its shells for the next sweep. Nodes whose `frozen` byte is set (per active node;
 // empty: none) stay. Returns the model nodes moved, ascending.
 std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
                                   Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing,
-                                  std::span<const std::uint8_t> touched, std::span<const std::uint8_t> frozen, bool project,
-                                  double cap_factor) {
+                                  std::span<const std::uint8_t> touched, std::span<const std::uint8_t> frozen,
+                                  const AcceptanceParams& params) {
+  const bool project = params.project;
+  const double cap_factor = params.polish_cap;
   constexpr int kSweeps = 30;
   constexpr double kSteps[] = {0.2, 0.1, 0.05, 0.025};
   auto may_move = [&](std::uint32_t i) {
@@ -357,7 +359,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
       touched_shell[s] = touched(s) ? 1 : 0;
       if (fails(s, q.failed()[s]) && touched_shell[s]) failing.push_back(s);
     }
-    polished = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, {}, p.project, p.polish_cap);
+    polished = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, {}, p);
     stats.polished_nodes = polished.size();
     stats.polish_seconds = seconds_since(start);
     if (!polished.empty()) q.update(cur, topo, polished);
@@ -435,7 +437,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     std::vector<Vec3> before(model.nodes.size());
     for (std::uint32_t k = 0; k < sys.size(); ++k) before[sys.node[k]] = {b.x[sys.node[k]], b.y[sys.node[k]], b.z[sys.node[k]]};
     std::vector<std::uint32_t> host_before(b.host.begin(), b.host.end());
-    std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p.project, p.polish_cap);
+    std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p);
     if (!again.empty()) {
       q.update(cur, topo, again);
       bool worse = false;

@@ -125,27 +125,24 @@ std::vector<float> spring_weights(const SpringSystem& sys, std::span<const float
 }
 
 // Per active node: the smallest weight of its springs (1: every spring rests at the paper's
-// length, and the kernel skips the directional rest lengths).
-std::vector<float> smallest_spring_weights(const SpringSystem& sys, std::span<const float> spring_weight) {
+// length, and the kernel skips the directional rest lengths). Clears `spring_weight` where every
+// spring has its node's weight (a mesh uniform or graded throughout): the per-node weights then
+// give the same rest lengths, and the kernel needs no per-slot array (a float per row slot less).
+std::vector<float> smallest_spring_weights(const SpringSystem& sys, std::vector<float>& spring_weight) {
   std::vector<float> w(sys.size(), 1.0f);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t k = r.begin(); k != r.end(); ++k)
-      for (std::uint32_t s = sys.row_begin[k]; s < sys.row_begin[k + 1]; ++s) w[k] = std::min(w[k], spring_weight[s]);
-  });
-  return w;
-}
-
-// True when every spring's weight equals its node's smallest (so at both ends, since a spring's
-// weight is the same at its two ends).
-bool weights_per_node_suffice(const SpringSystem& sys, std::span<const float> spring_weight, std::span<const float> paper_weight) {
-  return tbb::parallel_reduce(
+  const bool per_node = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, sys.size()), true,
       [&](const tbb::blocked_range<std::size_t>& r, bool same) {
-        for (std::size_t k = r.begin(); k != r.end() && same; ++k)
-          for (std::uint32_t s = sys.row_begin[k]; s < sys.row_begin[k + 1]; ++s) same = same && spring_weight[s] == paper_weight[k];
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          const std::uint32_t s0 = sys.row_begin[k], s1 = sys.row_begin[k + 1];
+          for (std::uint32_t s = s0; s < s1; ++s) w[k] = std::min(w[k], spring_weight[s]);
+          for (std::uint32_t s = s0; s < s1 && same; ++s) same = spring_weight[s] == w[k];
+        }
         return same;
       },
-      [](bool a, bool b) { return a && b; });
+      [](bool x, bool y) { return x && y; });
+  if (per_node) spring_weight = {};
+  return w;
 }
 
 }  // namespace
@@ -176,10 +173,6 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   if (params.rest_length == RestLength::kDirectional && params.uniform_ratio[1] > 1.0) {
     buffers.spring_weight = spring_weights(sys, uniform_weights(model, sys, params.uniform_ratio[0], params.uniform_ratio[1]));
     buffers.paper_weight = smallest_spring_weights(sys, buffers.spring_weight);
-    // Where every spring of every node has its node's weight (a mesh uniform or graded
-    // throughout), the per-node weights say the same: the kernel then needs no per-slot array
-    // (same rest lengths, a float per row slot less).
-    if (weights_per_node_suffice(sys, buffers.spring_weight, buffers.paper_weight)) buffers.spring_weight = {};
   }
   if (anchored && params.anchor_after == 0)
     buffers.rest0 = directional_rest_lengths(sys, model.nodes.x, model.nodes.y, model.nodes.z);
