@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -26,14 +27,27 @@ bool parse_int(std::string_view field, std::int64_t& out) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
+// from_chars over [b, e) as a whole field: finite values only; an underflow ("1e-400") reads
+// as the nearest double (0 or a subnormal), an overflow ("1e400") fails.
+static bool real_from_chars(const char* b, const char* e, double& out) {
+  const auto r = std::from_chars(b, e, out);
+  if (r.ptr != e) return false;
+  if (r.ec == std::errc()) return std::isfinite(out);
+  if (r.ec != std::errc::result_out_of_range) return false;
+  const std::string copy(b, e);  // cold path: strtod tells underflow from overflow
+  const double v = std::strtod(copy.c_str(), nullptr);
+  if (std::isinf(v)) return false;
+  out = v;
+  return true;
+}
+
 bool parse_real(std::string_view field, double& out, bool allow_implicit_exponent) {
   std::string_view s = trim(field);
   if (s.empty()) return false;
   if (s.front() == '+') s.remove_prefix(1);
   if (s.empty() || s.front() == '+') return false;
   // Fast path: plain decimal or e/E exponent.
-  auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-  if (r.ec == std::errc() && r.ptr == s.data() + s.size()) return true;
+  if (real_from_chars(s.data(), s.data() + s.size(), out)) return true;
   // Slow path: rewrite D exponents and Nastran implicit exponents into a small buffer.
   if (s.size() > 64) return false;
   char buf[80];
@@ -46,10 +60,58 @@ bool parse_real(std::string_view field, double& out, bool allow_implicit_exponen
       buf[n++] = 'e';
     buf[n++] = c;
   }
-  const char* b = buf;
   if (n > 0 && buf[0] == '-' && n > 1 && buf[1] == '+') return false;
-  r = std::from_chars(b, buf + n, out);
-  return r.ec == std::errc() && r.ptr == buf + n;
+  return real_from_chars(buf, buf + n, out);
+}
+
+std::string_view number_problem(std::string_view field, bool integer, bool allow_implicit_exponent) {
+  std::string_view s = trim(field);
+  if (!s.empty() && (s.front() == '+' || s.front() == '-')) s.remove_prefix(1);
+  if (integer) {
+    const bool digits = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+    return digits ? "is out of range" : "is not an integer";
+  }
+  // Read it again, keeping what parse_real throws away: infinities and overflows.
+  std::string t(s.substr(0, 400));
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == 'd' || t[i] == 'D') t[i] = 'e';
+    if (allow_implicit_exponent && (t[i] == '+' || t[i] == '-') && i > 0 && t[i - 1] != 'e' && t[i - 1] != 'E')
+      t.insert(i++, 1, 'e');
+  }
+  double v = 0;
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (r.ptr == t.data() + t.size() && !t.empty()) {
+    if (r.ec == std::errc::result_out_of_range) return "is out of range";
+    if (r.ec == std::errc() && !std::isfinite(v)) return "is not a finite number";
+  }
+  return "is not a number";
+}
+
+std::string quote_excerpt(std::string_view text, std::size_t max_chars) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out = "'";
+  const std::size_t n = std::min(text.size(), max_chars);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    switch (c) {
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      case '\n': out += "\\n"; break;
+      case '\0': out += "\\0"; break;
+      case '\\': out += "\\\\"; break;
+      default:
+        if (c < 0x20 || c >= 0x7f) {
+          out += "\\x";
+          out += kHex[c >> 4];
+          out += kHex[c & 15];
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  out += "'";
+  if (n < text.size()) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
 }
 
 static char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace mw::io {
@@ -17,6 +18,16 @@ bool parse_int(std::string_view field, std::int64_t& out);
 // "1.0D-3" (Fortran D exponent) and, when allow_implicit_exponent is set, the Nastran forms
 // "1.0-3" / "1.+3" (exponent sign without a letter). Surrounding blanks allowed. Blank -> false.
 bool parse_real(std::string_view field, double& out, bool allow_implicit_exponent = false);
+
+// Why parse_int / parse_real rejected `field`, for the message after the quoted field:
+// "is out of range" for a well-formed number beyond the type ("1e400", 2^63), "is not a
+// finite number" for nan/inf, otherwise "is not an integer" / "is not a number".
+// (parse_real reads underflow such as "1e-400" as 0 and rejects nan and inf.)
+std::string_view number_problem(std::string_view field, bool integer, bool allow_implicit_exponent = false);
+
+// A field or line quoted for a message: at most `max_chars` characters of it, control and
+// non-ASCII bytes escaped (\t, \r, \0, \xNN), and "..." plus the full length when cut.
+std::string quote_excerpt(std::string_view text, std::size_t max_chars = 80);
 
 // True when the field holds only blanks.
 bool is_blank(std::string_view field);
