@@ -19,6 +19,14 @@
 //   name    := "all" | "none" | "selected" | "locked" | a word the caller registers
 //              (letters, digits, "_", ":", "."; starts with a letter: "lasso", "feature:2")
 //
+// Limits (hostile input): "(" and "not" nest at most kMaxNesting deep (deeper is a kParse error
+// naming the column); chains of ",", "or", "and", "except" may be as long as the text, and the
+// terms of one entity in a union (or subtracted in an "except" chain) are merged into one term,
+// so "1, 2, 3, ..." with a million labels evaluates in one pass over the nodes. Evaluation
+// has a work budget of kMaxWork (a name or an operator costs one unit per node, a term five
+// per node or shell tested; about 2 s at most), else kInvalidArgument naming the column where
+// it ran out: a 1e7-node model allows some 40 terms that do not merge.
+//
 // Later selection tools (lasso, visible-only, feature regions) feed the same expressions by
 // registering named node sets in a Sources object ("lasso", "visible", "feature:2" ...), so a
 // batch script and the editor speak one language.
@@ -34,6 +42,9 @@
 #include "core/model/model.h"
 
 namespace mw::select {
+
+inline constexpr int kMaxNesting = 128;
+inline constexpr std::uint64_t kMaxWork = std::uint64_t{1} << 31;
 
 enum class Entity : std::uint8_t { kNode, kShell, kPart };
 
@@ -85,9 +96,10 @@ struct Sources {
 // expected. Thread-safe (no shared state).
 Result<Expression> parse(std::string_view text);
 
-// Evaluates `expr` on `model` into a node mask (one byte per node, 1 = selected). A label or
-// range that matches nothing, an unknown part or an unknown name returns kReference naming the
-// column. Nodes of deleted shells are not selected through shell or part terms. Reads the
+// Evaluates `expr` (from parse()) on `model` into a node mask (one byte per node, 1 = selected).
+// A label or range that matches nothing, an unknown part or an unknown name returns kReference
+// naming the column; an expression over the work budget returns kInvalidArgument; a hand-built
+// tree with bad indices or cycles returns kInternal. Nodes of deleted shells are not selected through shell or part terms. Reads the
 // model only; safe to call from several threads on the same model.
 Result<std::vector<std::uint8_t>> evaluate(const Expression& expr, const Model& model,
                                            const Sources& sources = {});

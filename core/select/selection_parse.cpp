@@ -1,9 +1,15 @@
-// Recursive-descent parser of selection expressions (grammar in selection.h).
+// Recursive-descent parser of selection expressions (grammar in selection.h). The recursion
+// is bounded: only "(" and "not" nest, at most kMaxNesting deep; operator chains are loops, and
+// in a chain of unions (or of subtracted terms) terms of one entity are merged into one term,
+// so a flat list of a million labels is one term node, not a million-deep tree.
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <string>
 
+#include "core/io/text_fields.h"
 #include "core/select/selection.h"
+#include "core/select/selection_detail.h"
 
 namespace mw::select {
 
@@ -39,18 +45,46 @@ class Parser {
     if (tok_.kind == Tok::kEnd) return fail(tok_.column, "empty selection expression");
     Result<std::int32_t> root = parse_expr();
     if (!root) return root.take_error();
-    if (tok_.kind != Tok::kEnd) return fail(tok_.column, "unexpected '" + std::string(tok_.text) + "'");
+    if (tok_.kind != Tok::kEnd) return fail(tok_.column, "unexpected " + io::quote_excerpt(tok_.text, 40));
     expr_.root = *root;
     return std::move(expr_);
   }
 
  private:
   Error fail(int column, std::string message) const {
-    Error e = make_error(ErrorCode::kParse, std::move(message) + " (column " + std::to_string(column) + ")", {}, 1,
-                         column, "selection");
-    e.details.push_back(std::string(text_));
-    e.details.push_back(std::string(static_cast<std::size_t>(column > 0 ? column - 1 : 0), ' ') + "^");
-    return e;
+    return detail::expression_error(ErrorCode::kParse, text_, column, std::move(message));
+  }
+
+  // "(" and "not" are the only recursion; each level costs a few stack frames.
+  Status enter(int column) {
+    if (++depth_ > kMaxNesting)
+      return fail(column, "parentheses and 'not' nest deeper than " + std::to_string(kMaxNesting) + " levels");
+    return ok_status();
+  }
+
+  // Appends the items of term `rhs` to term `into` when `rhs` is the newest node (so popping it
+  // leaves no dangling index). Used where the two are united, which merging does not change.
+  bool merge_term(std::int32_t into, std::int32_t rhs) {
+    if (into < 0 || rhs != static_cast<std::int32_t>(expr_.nodes.size()) - 1) return false;
+    ExprNode& a = expr_.nodes[static_cast<std::size_t>(into)];
+    ExprNode& b = expr_.nodes[static_cast<std::size_t>(rhs)];
+    if (a.op != Op::kTerm || b.op != Op::kTerm || a.entity != b.entity) return false;
+    a.items.insert(a.items.end(), std::make_move_iterator(b.items.begin()), std::make_move_iterator(b.items.end()));
+    expr_.nodes.pop_back();
+    return true;
+  }
+
+  // The term node of each entity that is a direct operand of the chain being parsed, or -1.
+  using ChainTerms = std::array<std::int32_t, 3>;
+
+  // Merges `rhs` into the chain's term of its entity, or records it as that term. True when merged.
+  bool merge_into_chain(ChainTerms& terms, std::int32_t rhs) {
+    const ExprNode& b = expr_.nodes[static_cast<std::size_t>(rhs)];
+    if (b.op != Op::kTerm) return false;
+    std::int32_t& slot = terms[static_cast<std::size_t>(b.entity)];
+    if (merge_term(slot, rhs)) return true;
+    slot = rhs;
+    return false;
   }
 
   // Reads the next token into tok_.
@@ -67,7 +101,7 @@ class Parser {
       tok_.text = text_.substr(start, pos_ - start);
       const auto [p, ec] = std::from_chars(tok_.text.data(), tok_.text.data() + tok_.text.size(), tok_.value);
       if (ec != std::errc() || p != tok_.text.data() + tok_.text.size())
-        return fail(tok_.column, "label '" + std::string(tok_.text) + "' is out of range");
+        return fail(tok_.column, "label " + io::quote_excerpt(tok_.text, 40) + " is out of range");
       return ok_status();
     }
     if (is_word_start(c)) {
@@ -96,7 +130,7 @@ class Parser {
       case '\\': tok_.kind = Tok::kBackslash; break;
       case '(': tok_.kind = Tok::kOpen; break;
       case ')': tok_.kind = Tok::kClose; break;
-      default: return fail(tok_.column, "unexpected character '" + std::string(1, c) + "'");
+      default: return fail(tok_.column, "unexpected character " + io::quote_excerpt(tok_.text));
     }
     return ok_status();
   }
@@ -117,27 +151,35 @@ class Parser {
     return add(std::move(n));
   }
 
+  // a \ b \ c = a \ (b | c): subtracted terms of one entity merge into the first of them.
   Result<std::int32_t> parse_expr() {
     Result<std::int32_t> lhs = parse_union();
     if (!lhs) return lhs;
+    ChainTerms subtracted{-1, -1, -1};
     while (word_is("except") || tok_.kind == Tok::kBackslash) {
       const int col = tok_.column;
       if (Status s = advance(); !s) return s.take_error();
       Result<std::int32_t> rhs = parse_union();
       if (!rhs) return rhs;
+      if (merge_into_chain(subtracted, *rhs)) continue;
       lhs = add_binary(Op::kDifference, *lhs, *rhs, col);
     }
     return lhs;
   }
 
+  // Terms of one entity in a union chain merge into one term ("1, 2, part 3, 4" is the node
+  // term "1 2 4" united with "part 3").
   Result<std::int32_t> parse_union() {
     Result<std::int32_t> lhs = parse_inter();
     if (!lhs) return lhs;
+    ChainTerms terms{-1, -1, -1};
+    merge_into_chain(terms, *lhs);
     while (tok_.kind == Tok::kComma || tok_.kind == Tok::kBar || tok_.kind == Tok::kPlus || word_is("or")) {
       const int col = tok_.column;
       if (Status s = advance(); !s) return s.take_error();
       Result<std::int32_t> rhs = parse_inter();
       if (!rhs) return rhs;
+      if (merge_into_chain(terms, *rhs)) continue;
       lhs = add_binary(Op::kUnion, *lhs, *rhs, col);
     }
     return lhs;
@@ -159,9 +201,11 @@ class Parser {
   Result<std::int32_t> parse_unary() {
     if (tok_.kind == Tok::kBang || word_is("not")) {
       const int col = tok_.column;
+      if (Status s = enter(col); !s) return s.take_error();
       if (Status s = advance(); !s) return s.take_error();
       Result<std::int32_t> inner = parse_unary();
       if (!inner) return inner;
+      --depth_;
       return add_binary(Op::kComplement, *inner, -1, col);
     }
     return parse_primary();
@@ -170,11 +214,13 @@ class Parser {
   Result<std::int32_t> parse_primary() {
     if (tok_.kind == Tok::kOpen) {
       const int col = tok_.column;
+      if (Status s = enter(col); !s) return s.take_error();
       if (Status s = advance(); !s) return s.take_error();
       Result<std::int32_t> inner = parse_expr();
       if (!inner) return inner;
       if (tok_.kind != Tok::kClose) return fail(tok_.column, "expected ')' to close '(' at column " + std::to_string(col));
       if (Status s = advance(); !s) return s.take_error();
+      --depth_;
       return inner;
     }
     ExprNode term;
@@ -189,7 +235,7 @@ class Parser {
       } else if (w == "part" || w == "parts" || w == "p") {
         term.entity = Entity::kPart;
       } else if (w == "except" || w == "or" || w == "and" || w == "not") {
-        return fail(tok_.column, "expected labels or a name before '" + std::string(tok_.text) + "'");
+        return fail(tok_.column, "expected labels or a name before '" + w + "'");
       } else {
         ExprNode name;
         name.op = Op::kName;
@@ -204,7 +250,7 @@ class Parser {
         return fail(tok_.column, "expected a label or range after '" + keyword + "'");
     } else if (tok_.kind != Tok::kInt) {
       return fail(tok_.column, tok_.kind == Tok::kEnd ? std::string("expression ends early: expected a label, range or name")
-                                                      : "expected a label, range or name, found '" + std::string(tok_.text) + "'");
+                                                      : "expected a label, range or name, found " + io::quote_excerpt(tok_.text, 40));
     }
     while (tok_.kind == Tok::kInt || tok_.kind == Tok::kString) {
       Item item;
@@ -232,6 +278,7 @@ class Parser {
 
   std::string_view text_;
   std::size_t pos_ = 0;
+  int depth_ = 0;
   Token tok_;
   Expression expr_;
 };

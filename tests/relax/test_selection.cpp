@@ -133,3 +133,144 @@ TEST_CASE("selection: labels that name nothing are errors with their column") {
   CHECK(!select_nodes("visible", m).ok());
   CHECK(select_nodes("10-2000", m).ok());  // a range needs only one match
 }
+
+// ---- hostile expressions (issue 12): no recursion without bound, no quadratic lists ----
+
+namespace {
+
+// "1<sep>2<sep>...<sep>n".
+std::string label_list(int n, const std::string& sep, int step = 1) {
+  std::string s;
+  for (int i = 1, k = 0; k < n; i += step, ++k) {
+    if (k) s += sep;
+    s += std::to_string(i);
+  }
+  return s;
+}
+
+std::string repeat(const std::string& piece, int n) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += piece;
+  return s;
+}
+
+// 120 x 100 quads: 12221 nodes, 12000 shells.
+const mw::Model& big_plane() {
+  static const mw::Model m = mw::test::make_plane(120, 100, 1.0, 3);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("selection: a comma list of 12000 labels is one term") {
+  const mw::Model& m = big_plane();
+  for (const char* sep : {",", ", ", " or ", "|", "+"}) {
+    CAPTURE(sep);
+    auto r = select_nodes(label_list(12000, sep), m);
+    REQUIRE(r.ok());
+    CHECK(mask_count(*r) == 12000);
+    CHECK((*r)[11999] == 1);
+    CHECK((*r)[12000] == 0);
+  }
+  auto e = mw::select::parse(label_list(12000, ","));
+  REQUIRE(e.ok());
+  CHECK(e->nodes.size() == 1);  // merged, not a 12000-deep tree
+}
+
+TEST_CASE("selection: lists mixing entities merge per entity and keep their meaning") {
+  const mw::Model m = two_part_plane();
+  // node 1, part 7, node 2, shell 1, node 3: the nodes of part 7 (6..15), shell 1 (1 2 6 7), 1 2 3.
+  auto r = select_nodes("1, part 7, 2, shell 1, 3", m);
+  REQUIRE(r.ok());
+  CHECK(mask_count(*r) == 13);
+  CHECK((*r)[3] == 0);
+  CHECK((*r)[4] == 0);
+  // Overlapping items of one term each need a match of their own, and both have one here.
+  CHECK(select_nodes("1-10 5", m).ok());
+  CHECK(select_nodes("1-10, 5, 5", m).ok());
+  CHECK(select_nodes("part 3 3 \"upper rail\" 7", m).ok());
+  // The first unmatched item of a merged list is reported at its own column.
+  auto bad = select_nodes("1, 2, 99, 3", m);
+  REQUIRE(!bad.ok());
+  CHECK(bad.error().column == 7);
+  // Subtracted terms merge too: all \ 1 \ 2 \ ... \ 15.
+  auto ex = select_nodes("all except " + label_list(14, " except "), m);
+  REQUIRE(ex.ok());
+  CHECK(mask_indices(*ex) == std::vector<std::uint32_t>{14});
+}
+
+TEST_CASE("selection: a flat list of a million labels is read in one pass") {
+  static const mw::Model m = mw::test::make_plane(1000, 1000, 1.0, 3);  // 1002001 nodes
+  // Every other label, so that the items stay a million separate runs.
+  auto r = select_nodes(label_list(500000, ",", 2) + ", " + label_list(500000, " ", 2).replace(0, 1, "2"), m);
+  REQUIRE(r.ok());
+  CHECK(mask_count(*r) == 500000 + 1);  // odd labels 1..999999, plus label 2 (the rest repeat odd labels)
+  auto all = select_nodes(label_list(1000000, ","), m);
+  REQUIRE(all.ok());
+  CHECK(mask_count(*all) == 1000000);
+}
+
+TEST_CASE("selection: parentheses and not nest at most kMaxNesting deep") {
+  const mw::Model m = two_part_plane();
+  const int k = mw::select::kMaxNesting;
+  auto ok = select_nodes(repeat("(", k) + "1" + repeat(")", k), m);
+  REQUIRE(ok.ok());
+  CHECK(mask_count(*ok) == 1);
+  CHECK(select_nodes(repeat("not ", k) + "1", m).ok());
+  for (const std::string& text : {repeat("(", 12000) + "1" + repeat(")", 12000), repeat("(", 12000),
+                                  repeat("not ", 12000) + "1", repeat("!", 12000) + "1", repeat("!(", 12000) + "1",
+                                  repeat("(", k + 1) + "1" + repeat(")", k + 1)}) {
+    CAPTURE(text.substr(0, 20));
+    auto r = select_nodes(text, m);
+    REQUIRE(!r.ok());
+    CHECK(r.error().code == mw::ErrorCode::kParse);
+    CHECK(r.error().message.find("nest deeper than") != std::string::npos);
+    CHECK(r.error().column > k);
+    CHECK(r.error().column <= 4 * (k + 1));
+    // The message shows an excerpt around the column, not the whole text.
+    REQUIRE(r.error().details.size() == 2);
+    CHECK(r.error().details[0].size() < 100);
+  }
+}
+
+TEST_CASE("selection: long chains of and, except and unmerged operands evaluate without recursion") {
+  const mw::Model& m = big_plane();
+  auto inter = select_nodes(repeat("1-12000 and ", 11999) + "1-12000", m);
+  REQUIRE(inter.ok());
+  CHECK(mask_count(*inter) == 12000);
+  auto nots = select_nodes(repeat("not 1, ", 5000) + "not 2", m);  // a 5000-deep left chain of unions
+  REQUIRE(nots.ok());
+  CHECK(mask_count(*nots) == m.nodes.size());
+  auto names = select_nodes("all" + repeat(" except none", 12000), m);
+  REQUIRE(names.ok());
+  CHECK(mask_count(*names) == m.nodes.size());
+  auto mixed = select_nodes(repeat("1-100 and 50-12000, ", 3000) + "7", m);
+  REQUIRE(mixed.ok());
+  CHECK(mask_count(*mixed) == 52);  // 50..100 and 7
+}
+
+TEST_CASE("selection: an expression over the work budget is an error, not a hang") {
+  static const mw::Model m = mw::test::make_plane(300, 300, 1.0, 3);  // 90601 nodes
+  // Each "all" and each union is a pass over the nodes: 2 * 12000 passes > kMaxWork / 90601.
+  auto r = select_nodes("all" + repeat(" or all", 12000), m);
+  REQUIRE(!r.ok());
+  CHECK(r.error().code == mw::ErrorCode::kInvalidArgument);
+  CHECK(r.error().message.find("too costly") != std::string::npos);
+  CHECK(r.error().column > 1);
+}
+
+TEST_CASE("selection: hostile bytes in an expression are quoted, labels out of range rejected") {
+  const mw::Model m = two_part_plane();
+  auto c = select_nodes("1 \xff 2", m);
+  REQUIRE(!c.ok());
+  CHECK(c.error().column == 3);
+  CHECK(c.error().message.find("\\xff") != std::string::npos);
+  auto big = select_nodes("99999999999999999999999", m);
+  REQUIRE(!big.ok());
+  CHECK(big.error().message.find("out of range") != std::string::npos);
+  auto t = select_nodes("part \"\xff\"", m);
+  REQUIRE(!t.ok());
+  CHECK(t.error().code == mw::ErrorCode::kReference);
+  CHECK(t.error().message.find("\\xff") != std::string::npos);
+  CHECK(select_nodes(std::string("1\0 2", 4), m).error().column == 2);
+}
