@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/base/json_text.h"
 #include "core/io/deck.h"
 #include "core/quality/criteria.h"
 
@@ -389,7 +390,7 @@ std::string criteria_to_json(const Criteria& c) {
     parts.push_back(pj);
   }
   j["parts"] = parts;
-  return j.dump(2) + "\n";
+  return json_text(j) + "\n";
 }
 
 }  // namespace mw::quality

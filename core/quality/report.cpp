@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/base/json_text.h"
+
 namespace mw::quality {
 namespace {
 
@@ -320,7 +322,7 @@ std::string report_json(const Model& model, const QualityEvaluator& ev, const Ch
     worst.push_back(w);
   }
   j["worst"] = worst;
-  return j.dump(2) + "\n";
+  return json_text(j) + "\n";
 }
 
 void write_metrics_csv(std::ostream& out, const Model& model, const QualityEvaluator& ev,
