@@ -15,6 +15,17 @@ namespace mw::io::nastran {
 
 namespace {
 
+// "x = inf, z = nan": the coordinates of a node that cannot be written, for the message.
+std::string non_finite_axes(const double* p) {
+  std::string s;
+  for (int k = 0; k < 3; ++k) {
+    if (std::isfinite(p[k])) continue;
+    if (!s.empty()) s += ", ";
+    s += std::string(1, static_cast<char>('x' + k)) + " = " + (std::isnan(p[k]) ? "nan" : p[k] > 0 ? "inf" : "-inf");
+  }
+  return s;
+}
+
 // Placeholder linear-elastic steel in the tonne-mm-s system crash decks use.
 constexpr const char* kPlaceholderE = "210000.";
 constexpr const char* kPlaceholderNu = ".3";
@@ -49,7 +60,8 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     const double p[3] = {model.nodes.x[i], model.nodes.y[i], model.nodes.z[i]};
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
       return make_error(ErrorCode::kInvalidArgument,
-                        "node " + std::to_string(node_label[i]) + " has a non-finite position");
+                        "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number (" +
+                            non_finite_axes(p) + ")");
     out += build_card("GRID",
                       {std::to_string(node_label[i]), "", format_real(p[0], 16), format_real(p[1], 16),
                        format_real(p[2], 16)},

@@ -156,6 +156,12 @@ bool int_of(std::string_view v, Label& out) {
   return true;
 }
 
+// "'1e400' is out of range", "'abc' is not a number": the field quoted and why it was refused
+// (reals may have Nastran's implicit exponent, 1.5+3).
+std::string number_message(std::string_view field, bool integer) {
+  return quote_excerpt(field) + " " + std::string(number_problem(field, integer, !integer));
+}
+
 bool real_of(std::string_view v, double& out) {
   std::string_view s = v;
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
@@ -179,7 +185,7 @@ class CardReader {
   // Required positive integer (an id or a grid label).
   bool id(std::size_t k, const char* what, Label& v) {
     if (blank(k)) return fail(k, describe_field(k, what) + " is blank; the card may be truncated");
-    if (!int_of(card_.field(k), v)) return not_a(k, what, "an integer");
+    if (!int_of(card_.field(k), v)) return not_a_number(k, what, true);
     if (v <= 0)
       return fail(k, describe_field(k, what) + " must be a positive integer, not " + std::to_string(v));
     return true;
@@ -190,7 +196,7 @@ class CardReader {
       v = dflt;
       return true;
     }
-    if (!int_of(card_.field(k), v)) return not_a(k, what, "an integer");
+    if (!int_of(card_.field(k), v)) return not_a_number(k, what, true);
     return true;
   }
   // Optional non-negative grid label; blank or 0 means none (0).
@@ -204,7 +210,7 @@ class CardReader {
       v = dflt;
       return true;
     }
-    if (!real_of(card_.field(k), v) || !std::isfinite(v)) return not_a(k, what, "a real number");
+    if (!real_of(card_.field(k), v) || !std::isfinite(v)) return not_a_number(k, what, false);
     return true;
   }
 
@@ -224,8 +230,8 @@ class CardReader {
   }
 
  private:
-  bool not_a(std::size_t k, const char* what, const char* kind) {
-    return fail(k, describe_field(k, what) + ": '" + std::string(text(k)) + "' is not " + kind);
+  bool not_a_number(std::size_t k, const char* what, bool integer) {
+    return fail(k, describe_field(k, what) + ": " + number_message(text(k), integer));
   }
 
   const std::vector<SourceFile>& files_;
@@ -369,7 +375,7 @@ bool parse_other(CardReader& r, const LexedCard& card, const OtherSpec& spec, Pa
         }
         double w = 0;
         if (!parse_real(t, w, true))
-          return r.fail(k, describe_field(k, "WT") + ": '" + std::string(t) + "' is not a weight");
+          return r.fail(k, describe_field(k, "WT") + ": " + number_message(t, false) + " (a weight)");
         expect_component = true;
       }
       break;
@@ -398,7 +404,7 @@ bool parse_other(CardReader& r, const LexedCard& card, const OtherSpec& spec, Pa
         if (r.blank(k)) continue;
         Label g = 0;
         if (!is_integer_text(r.text(k), g) || g <= 0)
-          return r.fail(k, describe_field(k, "G") + ": '" + std::string(r.text(k)) + "' is not a grid id");
+          return r.fail(k, describe_field(k, "G") + ": " + quote_excerpt(r.text(k)) + " is not a grid id");
         add(g);
       }
       break;
@@ -434,8 +440,8 @@ void parse_mat1(CardReader& r, const LexedCard& card, const CardSpan& span, cons
   };
   Label mid = 0;
   if (r.blank(0) || !int_of(r.text(0), mid) || mid <= 0) {
-    warn_at(0, describe_field(0, "MID") + ": '" + std::string(r.text(0)) +
-                   "' is not a positive integer; this MAT1 is not read");
+    warn_at(0, describe_field(0, "MID") + ": " + quote_excerpt(r.text(0)) +
+                   " is not a positive integer; this MAT1 is not read");
     return;
   }
   ParsedBlock::Mat1 m;
@@ -448,7 +454,7 @@ void parse_mat1(CardReader& r, const LexedCard& card, const CardSpan& span, cons
     if (r.blank(k)) continue;
     if (!real_of(r.text(k), v) || !std::isfinite(v)) {
       v = kNaN;
-      warn_at(k, describe_field(k, names[k - 1]) + ": '" + std::string(r.text(k)) + "' is not a real number; MAT1 " +
+      warn_at(k, describe_field(k, names[k - 1]) + ": " + number_message(r.text(k), false) + "; MAT1 " +
                      std::to_string(mid) + " has no " + names[k - 1] + " (its parts use the criteria file's material)");
     }
   }
@@ -488,7 +494,7 @@ bool parse_pcomp(CardReader& r, const LexedCard& card, bool global, ParsedBlock&
     sum *= 2;
   } else if (!lam.empty() && !iequals(lam, "MEM") && !iequals(lam, "BEND") && !iequals(lam, "SMEAR")) {
     ok = false;
-    r.warn("laminate option '" + std::string(lam) + "' is not summed; the thickness of property " +
+    r.warn("laminate option " + quote_excerpt(lam) + " is not summed; the thickness of property " +
            std::to_string(p.pid) + " is unknown");
   }
   p.thickness = ok ? sum : kNaN;

@@ -22,6 +22,7 @@ namespace mw::io::nastran {
 namespace {
 
 constexpr std::size_t kBlockCards = 2048;
+constexpr std::size_t kMaxFiles = std::size_t{1} << 16;  // file indices CardRef can hold
 constexpr std::size_t kMaxUndefinedPropertyWarnings = 10;
 constexpr std::size_t kMaxLabelsInError = 20;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -179,6 +180,15 @@ class Assembler {
       nd.y[i] = p[1];
       nd.z[i] = p[2];
     });
+    // Finite fields can still leave the range of a double through a local system (radius
+    // 1e300 in a rotated system); the card is at fault, not a later export of the node.
+    if (any_local)
+      for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]))
+          return card_error(ErrorCode::kParse,
+                            "GRID " + std::to_string(nd.label[i]) + " given in coordinate system " +
+                                std::to_string(raw_cp_[i]) + " lies beyond the range of a double in basic",
+                            node_card_[i]);
     return ok_status();
   }
 
@@ -427,6 +437,15 @@ Result<Deck> read(const std::filesystem::path& path, std::string text, const Rea
   std::vector<CardSpan> cards;
   Status s = scan_deck(deck.source.files, options, cards, deck.warnings, card_code);
   if (!s) return s.take_error();
+  // CardRef keeps the file index in 16 bits: one more file would make node and shell cards
+  // point into another file (errors naming the wrong file, edits written into it).
+  if (deck.source.files.size() > kMaxFiles) {
+    const SourceFile& f = deck.source.files[kMaxFiles];
+    return make_error(ErrorCode::kUnsupported,
+                      "more than " + std::to_string(kMaxFiles) + " files in one deck (counting repeated includes)",
+                      deck.source.files[static_cast<std::size_t>(f.parent)].path.string(), f.include_line, 1,
+                      "INCLUDE");
+  }
   if (cards.size() >= std::numeric_limits<std::uint32_t>::max())
     return make_error(ErrorCode::kUnsupported, "more than 4e9 bulk data cards", path.string());
 

@@ -1,5 +1,6 @@
 #include "core/io/nastran/nastran_resolve.h"
 
+#include <cmath>
 #include <utility>
 
 namespace mw::io::nastran {
@@ -103,6 +104,13 @@ class Resolver {
       b = to_basic(ref, b);
       p = to_basic(ref, p);
     }
+    bool finite = std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
+    for (const Vec3& q : {b, p}) finite = finite && std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+    if (!finite)
+      return card_error(ErrorCode::kParse,
+                        "coordinate system " + std::to_string(c.cid) +
+                            ": its points lie beyond the range of a double in basic",
+                        files_, span(i));
     if (!set_axes_from_points(cs, a, b, p))
       return card_error(ErrorCode::kParse,
                         "coordinate system " + std::to_string(c.cid) +

@@ -106,9 +106,20 @@ class Scanner {
       : files_(files), options_(options), cards_(cards), warnings_(warnings), classify_(classify) {}
 
   Status run() {
-    in_bulk_ = !has_sections(files_[0].text);
+    const bool sections = has_sections(files_[0].text);
+    in_bulk_ = !sections;
     stack_.push_back(canonical_or_normal(files_[0].path));
-    return scan(0, 0);
+    Status s = scan(0, 0);
+    if (!s) return s;
+    if (orphans_ > kMaxOrphanWarnings)
+      warnings_.push_back(Diagnostic{Severity::kWarning, files_[0].path.string(), 0, 0, {},
+                                     std::to_string(orphans_ - kMaxOrphanWarnings) +
+                                         " more continuation lines without a card before them; kept as is"});
+    // A deck with executive / case control ends its bulk data with ENDDATA; without it the file
+    // was most likely cut short (a copy or a download that stopped), and what was read is less
+    // than the deck. Bare bulk data files (includes, BWB's .blk) need no ENDDATA.
+    if (sections && !ended_) truncation_warning();
+    return ok_status();
   }
 
  private:
@@ -146,7 +157,8 @@ class Scanner {
                                          static_cast<int>(line),
                                          1,
                                          {},
-                                         "continuation line without a card before it; kept as is"});
+                                         "continuation line " + quote_excerpt(l.text, 40) +
+                                             " without a card before it; kept as is"});
         pos = l.next;
         ++line;
         continue;
@@ -170,11 +182,26 @@ class Scanner {
         continue;
       }
       const CardExtent x = card_extent(text, pos);
-      cards_.push_back(CardSpan{pos, x.end, fi, line, classify_ ? classify_(name) : std::uint16_t{0}});
+      // With a classifier, cards it does not know are not listed: they stay in the text as they
+      // are, and a span per unknown card would cost 32 bytes for each short line of input.
+      const std::uint16_t code = classify_ ? classify_(name) : std::uint16_t{0};
+      if (code != 0 || !classify_) cards_.push_back(CardSpan{pos, x.end, fi, line, code});
       pos = x.next;  // blank and comment lines after the card are done with too
       line += x.skipped;
     }
     return ok_status();
+  }
+
+  void truncation_warning() {
+    const std::string_view text = files_[0].text;
+    const auto newlines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+    const bool open_line = !text.empty() && text.back() != '\n';
+    const int last = static_cast<int>(std::min<std::size_t>(newlines + (open_line ? 1 : 0), 0x7fffffff));
+    std::string message = in_bulk_ ? "the bulk data has no ENDDATA" : "the file has case control but no BEGIN BULK";
+    message += open_line ? " and its last line has no line end" : "";
+    message += ": the file looks truncated; only what comes before its end was read";
+    warnings_.push_back(Diagnostic{Severity::kWarning, files_[0].path.string(), last > 0 ? last : 1, 1,
+                                   in_bulk_ ? "ENDDATA" : "BEGIN BULK", std::move(message)});
   }
 
   static std::uint64_t skip_lines(std::string_view text, std::uint64_t pos, std::uint64_t n) {
@@ -206,7 +233,7 @@ class Scanner {
       e.details.push_back(canon.string());
       return e;
     }
-    Result<std::string> text = read_file(p);
+    Result<std::string> text = read_deck_file(options_, p);  // regular files only, within the deck's budget
     if (!text) {
       Error e = make_error(
           ErrorCode::kIo,

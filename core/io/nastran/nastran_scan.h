@@ -29,8 +29,11 @@ using CardClassifier = std::uint16_t (*)(std::string_view name);
 
 // Scans files[0] (already loaded) and, with options.follow_includes, every INCLUDE it names
 // (appended to `files` in the order met, relative to the including file). Cards come in
-// reading order, includes spliced in at their statement. Errors: missing include (kIo),
-// include cycle or nesting deeper than kMaxIncludeDepth, unterminated quoted name (kParse).
+// reading order, includes spliced in at their statement; with a classifier, only cards it
+// gives a code other than 0 are listed (the others stay in the text untouched). Warnings:
+// continuation lines without a card, a main file with case control but no ENDDATA (truncated).
+// Errors: missing include (kIo), include cycle or nesting deeper than kMaxIncludeDepth,
+// unterminated quoted name (kParse).
 Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
                  Diagnostics& warnings, CardClassifier classify = nullptr);
 

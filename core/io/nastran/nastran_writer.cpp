@@ -287,7 +287,14 @@ class Writer {
       ShellValues v = values_of(e);
       const bool shear = card.name() == "CSHEAR";
       const bool tri = v.corners[3] == v.corners[2];
-      const bool same_type = v.type == layout->type && tri == (layout->corners == 3);
+      // A quad card that repeats its third grid as the fourth (CQUAD4 1 1 2 2 2) reads as a
+      // triangle; it stays the card it was (byte-identical when unchanged, its own fields
+      // patched when edited). Only a quad card whose corners newly collapse becomes a triangle
+      // card, and a triangle card that gains a fourth corner a quad card.
+      Label g3 = 0, g4 = 0;
+      const bool card_degenerate =
+          layout->corners == 4 && parse_int(card.field(4), g3) && parse_int(card.field(5), g4) && g3 == g4;
+      const bool same_type = v.type == layout->type && (tri == (layout->corners == 3) || (tri && card_degenerate));
       std::vector<std::pair<std::size_t, std::string>> changes;
       auto check = [&](std::size_t k, Label want, Label blank_means) {
         Label have = blank_means;

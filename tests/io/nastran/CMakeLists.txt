@@ -7,4 +7,5 @@ mw_add_test(test_nastran
   test_nastran_edits.cpp
   test_nastran_export.cpp
   test_nastran_materials.cpp
+  test_nastran_hostile.cpp
 )
