@@ -7,6 +7,7 @@
 #include <array>
 #include <bit>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <cstdint>
 #include <map>
@@ -135,8 +136,9 @@ inline FieldStatus read_real(const CardFields& f, int k, const Parameters* param
   if (k >= f.count) return FieldStatus::kBlank;
   const std::string_view s = trim_field(f.text[static_cast<std::size_t>(k)]);
   if (s.empty()) return FieldStatus::kBlank;
+  // from_chars also takes "nan" and "inf": those go to the slow path, which rejects them.
   const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-  if (r.ec == std::errc() && r.ptr == s.data() + s.size()) return FieldStatus::kValue;
+  if (r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(out)) return FieldStatus::kValue;
   return read_real_slow(s, params, out);
 }
 

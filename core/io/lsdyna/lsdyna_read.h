@@ -37,6 +37,9 @@ struct SectionDef {
 
 // At most this many warnings are kept per block; the rest are counted in one note.
 inline constexpr std::size_t kMaxWarningsPerBlock = 20;
+// At most this many per deck: a deck of a million small blocks, each warned about, must not
+// grow memory with every block. The rest are counted in one note at the end.
+inline constexpr std::size_t kMaxWarnings = 1000;
 
 struct ReadContext {
   explicit ReadContext(Deck& d) : deck(d) {}
@@ -45,6 +48,17 @@ struct ReadContext {
   bool parallel = true;
   Parameters params;
   std::vector<Issue> warnings;
+  std::size_t warnings_left_out = 0;  // past kMaxWarnings
+  // Adds a warning unless kMaxWarnings are kept already.
+  void warn(Issue&& is) {
+    if (warnings.size() < kMaxWarnings)
+      warnings.push_back(std::move(is));
+    else
+      ++warnings_left_out;
+  }
+  // A *SECTION_SHELL block was read only in part (unknown layout, bad card): parts may name
+  // sections that were not collected.
+  bool sections_partial = false;
 
   // Every *NODE block is read before any other block (read_source), so shell cards resolve
   // their node labels through this map as they are parsed: no label copy of the
@@ -85,6 +99,7 @@ struct ReadContext {
   std::vector<Label> shell_pid;
   std::vector<std::array<Label, 4>> shell_mid;  // empty until some shell has mid-side nodes
   std::vector<PartDef> parts;
+  std::vector<std::string> parts_keyword;  // finish(): the keyword of each part, by index
   std::vector<SectionDef> sections;
 
   // Other elements: part labels, node labels in CSR (others.node_begin), card places.

@@ -91,16 +91,17 @@ Issue field_issue(const Block& b, std::uint64_t line_offset, const CardFields& f
     const int w = field_width(layout[static_cast<std::size_t>(k)], b.format);
     where = " (columns " + std::to_string(col) + "-" + std::to_string(col + static_cast<std::uint32_t>(w) - 1) + ")";
   }
-  const std::string text(k < f.count ? trim(f.text[static_cast<std::size_t>(k)]) : std::string_view{});
+  const std::string_view text = k < f.count ? trim(f.text[static_cast<std::size_t>(k)]) : std::string_view{};
   switch (st) {
     case FieldStatus::kBlank:
       is.message = k >= f.count ? "card ends before field " + name + where : "field " + name + where + " is blank";
       break;
     case FieldStatus::kBad:
-      is.message = "field " + name + where + " is not " + (integer ? "an integer" : "a number") + ": \"" + text + "\"";
+      // "1e400" and 2^63 are out of range, "nan" not finite: number_problem tells them apart.
+      is.message = "field " + name + where + ": " + quote_excerpt(text) + " " + std::string(number_problem(text, integer));
       break;
     case FieldStatus::kUnresolved:
-      is.message = "field " + name + where + " refers to " + text + ", which no *PARAMETER defines as a number";
+      is.message = "field " + name + where + " refers to " + quote_excerpt(text) + ", which no *PARAMETER defines as a number";
       break;
     case FieldStatus::kValue: is.message = "field " + name + where; break;
   }
@@ -119,18 +120,22 @@ Error ReadContext::error(const Issue& issue) const {
 void ReadContext::add_warnings(std::vector<Issue>&& block_warnings) {
   const bool cut = block_warnings.size() > kMaxWarningsPerBlock;
   if (cut) block_warnings.resize(kMaxWarningsPerBlock);
-  for (Issue& w : block_warnings) warnings.push_back(std::move(w));
+  Issue note;
+  if (cut) note = block_warnings.back();
+  for (Issue& w : block_warnings) warn(std::move(w));
   if (cut) {
-    Issue note = warnings.back();
     note.message = "further warnings like the above in this block are left out";
-    warnings.push_back(std::move(note));
+    warn(std::move(note));
   }
 }
 
 void ReadContext::warn_unread(const Block& b, const std::string& why) {
   if (std::find(unread_keywords.begin(), unread_keywords.end(), b.name) != unread_keywords.end()) return;
+  // Remembered by name (looked up linearly): a deck with a million distinct unread names
+  // gets its first 64 warned about.
+  if (unread_keywords.size() >= 64) return;
   unread_keywords.push_back(b.name);
-  warnings.push_back(block_issue(b, b.keyword, why));
+  warn(block_issue(b, b.keyword, why));
 }
 
 namespace {
@@ -151,7 +156,7 @@ void parameter_block(std::string_view text, const Block& b, Parameters& params, 
   const bool tell = dflag == 1 || dflag == 2;
   auto define = [&](std::string_view name, Parameter p, std::uint64_t at) {
     if (!params.define(name, p, replace) && tell)
-      w.push_back(block_issue(b, at, "parameter " + std::string(name) + " is defined again; " +
+      w.push_back(block_issue(b, at, "parameter " + quote_excerpt(name) + " is defined again; " +
                                          (replace ? "the new value is used" : "the first value is kept")));
   };
   for (std::uint64_t at : cards) {
@@ -172,8 +177,8 @@ void parameter_block(std::string_view text, const Block& b, Parameters& params, 
       const std::string_view name = trim(prmr.substr(1));
       if (name.empty() || (type != 'R' && type != 'I' && type != 'C')) {
         if (w.size() <= kMaxWarningsPerBlock)
-          w.push_back(block_issue(b, at, "parameter \"" + std::string(prmr) +
-                                             "\" does not start with its type (R, I or C); ignored"));
+          w.push_back(block_issue(b, at, "parameter " + quote_excerpt(prmr) +
+                                             " does not start with its type (R, I or C); ignored"));
         continue;
       }
       if (type == 'C') {
@@ -186,7 +191,7 @@ void parameter_block(std::string_view text, const Block& b, Parameters& params, 
         define(name, Parameter{type, s == FieldStatus::kValue ? v : 0.0}, at);
       } else {
         if (w.size() <= kMaxWarningsPerBlock)
-          w.push_back(block_issue(b, at, "parameter " + std::string(name) +
+          w.push_back(block_issue(b, at, "parameter " + quote_excerpt(name) +
                                              " has no numeric value; references to it stay unresolved"));
         define(name, Parameter{'X', 0}, at);
       }
@@ -207,6 +212,7 @@ void collect_parameters(const std::vector<SourceFile>& files, const std::vector<
     std::vector<Issue> w;
     parameter_block(files[b.file].view(), b, params, dflag, w);
     if (w.size() > kMaxWarningsPerBlock) w.resize(kMaxWarningsPerBlock);
+    if (warnings.size() + w.size() > kMaxWarnings) w.resize(kMaxWarnings - std::min(kMaxWarnings, warnings.size()));
     warnings.insert(warnings.end(), std::make_move_iterator(w.begin()), std::make_move_iterator(w.end()));
   }
 }
@@ -225,7 +231,7 @@ Status read_part_block(ReadContext& ctx, const Block& b) {
   while (i < cards.size()) {
     const std::string title(trim(line_text(text, cards[i])));
     if (i + 1 >= cards.size()) {
-      Issue is = block_issue(b, cards[i], "part \"" + title + "\" has no card with its pid: the block ends first");
+      Issue is = block_issue(b, cards[i], "part " + quote_excerpt(title) + " has no card with its pid: the block ends first");
       return ctx.error(is);
     }
     const std::uint64_t at = cards[i + 1];
@@ -291,6 +297,7 @@ Status read_section_block(ReadContext& ctx, const Block& b) {
       Issue is = field_issue(b, at, f, kSectionShellCard1, 0, s, true);
       is.message += "; this section and the rest of the block are not read";
       w.push_back(std::move(is));
+      ctx.sections_partial = true;
       break;
     }
     (void)read_int(f, 1, &ctx.params, elform);
@@ -322,11 +329,15 @@ Status read_section_block(ReadContext& ctx, const Block& b) {
       // Integration-point angles, eight per card.
       if (nip < 0 || nip > 1000) {
         w.push_back(block_issue(b, at, "nip out of range; the rest of the block is not read"));
+        ctx.sections_partial = true;
         break;
       }
       i += static_cast<std::size_t>((nip + 7) / 8);
     }
-    if ((elform >= 101 && elform <= 105) || !known) break;  // user-defined or unknown layout: first only
+    if ((elform >= 101 && elform <= 105) || !known) {  // user-defined or unknown layout: first only
+      ctx.sections_partial = ctx.sections_partial || i < cards.size();
+      break;
+    }
   }
   ctx.add_warnings(std::move(w));
   return ok_status();

@@ -20,7 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kMaxIncludeFiles = 4096;
 constexpr std::size_t kResolveTask = 1u << 15;
 
 // Opens include files for the scanner: the name relative to the including file's folder,
@@ -35,9 +34,6 @@ class IncludeFiles {
     if (!options_.follow_includes) return -1;
     const fs::path parent_path = files_[r.parent].path;
     const std::string parent_name = parent_path.string();
-    if (files_.size() >= kMaxIncludeFiles)
-      return make_error(ErrorCode::kUnsupported, "more than " + std::to_string(kMaxIncludeFiles) + " include files",
-                        parent_name, r.line, 1, "*INCLUDE");
     std::vector<std::string> tried;
     fs::path found = find(r, r.name, parent_path, tried);
     if (found.empty() && r.name.find('\\') != std::string::npos) {
@@ -59,18 +55,14 @@ class IncludeFiles {
       return e;
     }
     SourceFile sf;
-    std::error_code size_ec;
-    const std::uintmax_t bytes = fs::file_size(found, size_ec);
+    // Regular files only, counted against the deck's budget (files, bytes, repeats); large
+    // ones stay mapped.
+    Result<std::string> text = read_or_map_deck_file(options_, found, sf.mapping);
     Status got = ok_status();
-    if (!size_ec && bytes >= options_.map_min_bytes)
-      if (Result<std::shared_ptr<MappedText>> m = MappedText::open(found)) sf.mapping = std::move(*m);
-    if (!sf.mapping) {  // small, or it cannot be mapped
-      Result<std::string> text = read_file(found);
-      if (text)
-        sf.text = std::move(*text);
-      else
-        got = text.take_error();
-    }
+    if (text)
+      sf.text = std::move(*text);
+    else
+      got = text.take_error();
     if (!got) {
       Error e = got.take_error();
       e.message = "cannot read include " + r.name + " (" + e.file + "): " + e.message;
@@ -106,12 +98,17 @@ class IncludeFiles {
       candidates.push_back(parent.parent_path().empty() ? np : parent.parent_path() / np);
       for (const fs::path& d : r.search_dirs) candidates.push_back(d / np);
     }
+    // The first regular file; failing that, the first thing of another kind by that name (a
+    // directory, a FIFO, a device), so that opening it says what it is instead of "not found".
+    fs::path other;
     for (const fs::path& c : candidates) {
       std::error_code ec;
-      if (fs::is_regular_file(c, ec)) return c;
+      const fs::file_status st = fs::status(c, ec);
+      if (fs::is_regular_file(st)) return c;
+      if (!ec && fs::exists(st) && other.empty()) other = c;
       tried.push_back(c.string());
     }
-    return {};
+    return other;
   }
 
   std::vector<SourceFile>& files_;
@@ -211,7 +208,44 @@ std::string card_keyword(const ReadContext& ctx, CardRef ref, const std::vector<
   return {};
 }
 
-Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
+// Shell parts naming a section no *SECTION_SHELL defines (their thickness is unknown), as
+// warnings at their part cards: the first kMaxPartWarnings, then a count. Not where the
+// section may be legitimately elsewhere: includes left unread, or a *SECTION_SHELL block
+// read only in part. Parts without shells may name *SECTION_SOLID, _BEAM ..., not read.
+void warn_missing_sections(ReadContext& ctx, const LabelMap& sections, const std::vector<CardRef>& part_cards,
+                           const ScanSummary& summary) {
+  constexpr std::size_t kMaxPartWarnings = 10;
+  const Model& m = ctx.deck.model;
+  if (summary.unread_includes || ctx.sections_partial) return;
+  std::vector<std::uint8_t> has_shells(m.parts.size(), 0);
+  for (std::uint32_t p : m.shells.part)
+    if (p < has_shells.size()) has_shells[p] = 1;
+  std::size_t count = 0;
+  CardRef last;
+  for (std::size_t i = 0; i < part_cards.size() && i < m.parts.size(); ++i) {
+    const Part& p = m.parts[i];
+    if (p.section == kNoLabel || !has_shells[i] || sections.contains(p.section)) continue;
+    last = part_cards[i];
+    if (++count > kMaxPartWarnings) continue;
+    Issue is;
+    is.file = part_cards[i].file();
+    is.offset = part_cards[i].offset();
+    is.keyword = i < ctx.parts_keyword.size() ? ctx.parts_keyword[i] : "*PART";
+    is.message = "part " + std::to_string(p.label) + " names section " + std::to_string(p.section) +
+                 ", which no *SECTION_SHELL defines; its thickness is unknown";
+    ctx.warn(std::move(is));
+  }
+  if (count > kMaxPartWarnings) {
+    Issue is;  // at the last of them
+    is.file = last.file();
+    is.offset = last.offset();
+    is.keyword = "*PART";
+    is.message = std::to_string(count - kMaxPartWarnings) + " more shell parts name sections that are not defined";
+    ctx.warn(std::move(is));
+  }
+}
+
+Status finish(ReadContext& ctx, const std::vector<Block>& blocks, const ScanSummary& summary) {
   Model& m = ctx.deck.model;
   const DeckSource& src = ctx.deck.source;
 
@@ -228,7 +262,9 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
   for (PartDef& d : ctx.parts) {
     m.parts.push_back(std::move(d.part));
     part_cards.push_back(CardRef::make(d.file, d.offset));
+    ctx.parts_keyword.push_back(std::move(d.keyword));
   }
+  LabelMap missing_sections;
   LabelMap part_map;
   {
     std::vector<Label> labels;
@@ -247,13 +283,14 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
       is.offset = ctx.sections[later].offset;
       is.keyword = "*SECTION_SHELL";
       is.message = "section " + std::to_string(label) + " is defined again; the first definition is used";
-      ctx.warnings.push_back(std::move(is));
+      ctx.warn(std::move(is));
     }
     for (Part& p : m.parts) {
       if (p.section == kNoLabel) continue;
       const std::uint32_t s = sec_map.find(p.section);
       if (s != kNoIndex) p.thickness = ctx.sections[s].t1;
     }
+    missing_sections = std::move(sec_map);
   }
 
   // Shell connectivity.
@@ -304,12 +341,13 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
         is.keyword = "*ELEMENT_SHELL";
         is.message = "shells name part " + std::to_string(pid) +
                      ", which the deck does not define; it is added without a title or thickness";
-        ctx.warnings.push_back(std::move(is));
+        ctx.warn(std::move(is));
       }
       sh.part[e] = it->second;
     }
   }
   std::vector<std::array<Label, 4>>().swap(ctx.shell_mid);
+  warn_missing_sections(ctx, missing_sections, part_cards, summary);
 
   // Other elements: nodes must exist; parts are optional.
   OtherElements& ot = m.others;
@@ -333,6 +371,20 @@ Status finish(ReadContext& ctx, const std::vector<Block>& blocks) {
     if (ctx.other_pid[e] != kNoLabel) ot.part[e] = part_map.find(ctx.other_pid[e]);
   }
   return ok_status();
+}
+
+// A main file without *END: cut short, most likely (LS-DYNA decks end with *END; an
+// include file need not). At its last line.
+Issue truncation_warning(std::string_view text) {
+  const bool open_line = !text.empty() && text.back() != '\n';
+  Issue is;
+  const std::size_t end = text.size() - (open_line || text.empty() ? 0 : 1);  // before the final line end
+  const std::size_t nl = end == 0 ? std::string_view::npos : text.rfind('\n', end - 1);
+  is.offset = nl == std::string_view::npos ? 0 : nl + 1;
+  is.keyword = "*END";
+  is.message = std::string("the main file has no *END") + (open_line ? " and its last line has no line end" : "") +
+               ": the deck looks truncated; only what comes before its end was read";
+  return is;
 }
 
 // Line numbers for all warnings in one pass per file (offsets sorted), then in read order.
@@ -364,6 +416,9 @@ Diagnostics to_diagnostics(const ReadContext& ctx) {
   for (std::size_t i = 0; i < w.size(); ++i)
     out.push_back({Severity::kWarning, ctx.deck.source.files[w[i].file].path.string(), line[i],
                    static_cast<int>(w[i].column), w[i].keyword, w[i].message});
+  if (ctx.warnings_left_out > 0)
+    out.push_back({Severity::kWarning, ctx.deck.source.files[0].path.string(), 0, 0, {},
+                   std::to_string(ctx.warnings_left_out) + " more warnings are left out"});
   return out;
 }
 
@@ -379,7 +434,8 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   IncludeFiles includes(deck.source.files, options);
   const IncludeOpener open = [&includes](const IncludeRequest& r) { return includes.open(r); };
   Diagnostics scan_warnings;
-  Result<std::vector<Block>> scanned = scan_deck(deck.source.files, open, scan_warnings);
+  ScanSummary summary;
+  Result<std::vector<Block>> scanned = scan_deck(deck.source.files, open, scan_warnings, &summary);
   if (!scanned) return scanned.take_error();
   const std::vector<Block>& blocks = *scanned;
 
@@ -412,7 +468,8 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
     }
     if (!st) return st.take_error();
   }
-  if (Status st = finish(ctx, blocks); !st) return st.take_error();
+  if (Status st = finish(ctx, blocks, summary); !st) return st.take_error();
+  if (!summary.main_end) ctx.warn(truncation_warning(ctx.text(0)));
   link_part_materials(deck.model);
 
   deck.warnings = std::move(scan_warnings);

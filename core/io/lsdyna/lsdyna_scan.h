@@ -65,11 +65,24 @@ struct IncludeRequest {
 using IncludeOpener = std::function<Result<int>(const IncludeRequest&)>;
 
 inline constexpr int kMaxIncludeDepth = 32;
+inline constexpr std::size_t kMaxEmptyListed = 1000;
+
+// What the scan saw besides the blocks it lists.
+struct ScanSummary {
+  bool main_end = false;                             // the main file has its *END
+  CardFormat main_format = CardFormat::kStandard;    // deck-wide format at the main file's *END or end
+  bool unread_includes = false;  // an *INCLUDE left unopened, or an include variant not followed
+};
 
 // Scans files[0] and, through `open`, every include in reading order. `files` may grow
 // while scanning (the opener may append to it); blocks refer to files by index.
+// Listed are *END and the blocks the reader parses (nodes, elements, parts, sections,
+// parameters, *MAT_...) that hold at least one card (a line neither blank nor a comment),
+// and the first kMaxEmptyListed empty *MAT_ blocks (the reader warns about them): unread
+// keywords and empty blocks are left out, so memory does not grow with them.
+// An *INCLUDE whose first card is blank is an error naming its line.
 Result<std::vector<Block>> scan_deck(const std::vector<SourceFile>& files, const IncludeOpener& open,
-                                     Diagnostics& warnings);
+                                     Diagnostics& warnings, ScanSummary* summary = nullptr);
 
 // A problem at a place in one file: an error (code used) or a warning. Line numbers are
 // worked out from the offset only when reported.

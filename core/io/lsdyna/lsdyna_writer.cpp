@@ -310,7 +310,8 @@ Status collect_edits(const Deck& deck, std::vector<std::vector<TextEdit>>& per_f
     return -1;
   };
   Diagnostics scan_warnings;
-  Result<std::vector<Block>> blocks = scan_deck(src.files, lookup, scan_warnings);
+  ScanSummary summary;
+  Result<std::vector<Block>> blocks = scan_deck(src.files, lookup, scan_warnings, &summary);
   if (!blocks) return blocks.take_error();
   Parameters params;
   std::vector<Issue> param_warnings;
@@ -333,10 +334,9 @@ Status collect_edits(const Deck& deck, std::vector<std::vector<TextEdit>>& per_f
   // New entities go before the main file's *END (or at its end).
   const std::string_view main_text = src.files[0].view();
   std::uint64_t insert_at = main_text.size();
-  CardFormat deck_format = CardFormat::kStandard;
+  const CardFormat deck_format = summary.main_format;
   for (const Block& b : *blocks) {
     if (b.file != 0) continue;
-    deck_format = b.deck_format;
     if (b.kind == BlockKind::kEnd) {
       insert_at = b.keyword;
       break;

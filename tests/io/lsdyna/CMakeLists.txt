@@ -7,4 +7,5 @@ mw_add_test(test_lsdyna
   test_lsdyna_mapped.cpp
   test_lsdyna_fast_fields.cpp
   test_lsdyna_materials.cpp
+  test_lsdyna_hostile.cpp
 )

@@ -25,6 +25,14 @@ inline std::string slurp(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 
+// Read options set field by field (designated initialisers would have to name every member).
+inline io::ReadOptions read_options(bool follow_includes, bool parallel = true) {
+  io::ReadOptions o;
+  o.follow_includes = follow_includes;
+  o.parallel = parallel;
+  return o;
+}
+
 // Reads `text` as an LS-DYNA deck named `name` in the test's own output folder.
 inline Result<io::Deck> read_text(const std::string& test, std::string_view text, const std::string& name = "deck.k",
                                   io::ReadOptions options = {}) {

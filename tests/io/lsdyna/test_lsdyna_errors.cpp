@@ -160,7 +160,7 @@ TEST_CASE("mangled decks return an error or a deck, never crash") {
       }
     }
     if (round % 7 == 0) s.resize(rng() % (s.size() + 1));
-    auto d = io::read_deck_text("fuzz.k", s, io::DeckFormat::kLsDyna, {.follow_includes = false});
+    auto d = io::read_deck_text("fuzz.k", s, io::DeckFormat::kLsDyna, mw::test::lsdyna::read_options(false));
     if (d.ok()) {
       ++ok;
       for (const auto& n : d->model.shells.nodes)

@@ -10,6 +10,7 @@
 #include "tests/io/lsdyna/lsdyna_test_util.h"
 
 using namespace mw;
+using mw::test::lsdyna::read_options;
 using mw::test::lsdyna::read_text;
 
 namespace {
@@ -417,7 +418,7 @@ TEST_CASE("*INCLUDE reads files relative to the including file, names continued 
   CHECK(d->source.shell_cards[0].file() == 0);
 
   // follow_includes = false keeps the statements and opens nothing.
-  auto n = io::read_deck(dir / "main.k", io::DeckFormat::kLsDyna, {.follow_includes = false});
+  auto n = io::read_deck(dir / "main.k", io::DeckFormat::kLsDyna, read_options(false));
   REQUIRE(!n.ok());  // the shell's nodes are in the include
   CHECK(n.error().code == ErrorCode::kReference);
 }
@@ -457,8 +458,8 @@ TEST_CASE("parallel and sequential reads of a multi-chunk deck give the same mod
     }
   deck += "*END\n";
   REQUIRE(deck.size() > 1'000'000);  // several parse chunks
-  auto p = read_text("determinism_p", deck, "deck.k", {.parallel = true});
-  auto s = read_text("determinism_s", deck, "deck.k", {.parallel = false});
+  auto p = read_text("determinism_p", deck, "deck.k", read_options(true, true));
+  auto s = read_text("determinism_s", deck, "deck.k", read_options(true, false));
   REQUIRE(p.ok());
   REQUIRE(s.ok());
   CHECK(p->model.nodes.label == s->model.nodes.label);

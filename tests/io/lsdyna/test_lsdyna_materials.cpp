@@ -21,7 +21,7 @@ const std::string kMesh =
     "       4             0.0             1.0             0.0\n"
     "*ELEMENT_SHELL\n"
     "      10       1       1       2       3       4\n"
-    "*PART\nplate\n         1         1         7\n";
+    "*PART\nplate\n         1                   7\n";  // no secid: no section to define
 
 // The material with this label (REQUIREs that there is one).
 std::uint32_t material(const io::Deck& d, Label l) {
