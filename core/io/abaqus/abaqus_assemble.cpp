@@ -3,6 +3,7 @@
 // or single-instance assembly) labels are used as written; with several, source k adds
 // k * 10^d to its labels (10^d above every label of the deck) and a note says so.
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <optional>
 
@@ -359,6 +360,13 @@ class Builder {
       for (std::size_t i = 0; i < sc.nodes.size(); ++i) {
         std::array<double, 3> p{sc.nodes.x[i], sc.nodes.y[i], sc.nodes.z[i]};
         if (cs) p = to_basic(*cs, p);
+        // Finite coordinates moved by a finite instance can still overflow (1e308 + 1e308):
+        // the node's line is at fault, not a later export of it.
+        if (cs && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+          return card_error(ErrorCode::kParse,
+                            "node " + std::to_string(sc.nodes.label[i]) +
+                                ": placed by its instance it lies beyond the range of a double",
+                            files_, sc.nodes.offset[i], "*NODE");
         m.nodes.x.push_back(p[0]);
         m.nodes.y.push_back(p[1]);
         m.nodes.z.push_back(p[2]);

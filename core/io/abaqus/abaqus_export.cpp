@@ -3,6 +3,7 @@
 #include "core/io/abaqus/abaqus_export.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -14,6 +15,17 @@
 namespace mw::io::abaqus {
 
 namespace {
+
+// "x = inf, z = nan": the coordinates of a node that cannot be written, for the message.
+std::string non_finite_axes(const double* p) {
+  std::string s;
+  for (int k = 0; k < 3; ++k) {
+    if (std::isfinite(p[k])) continue;
+    if (!s.empty()) s += ", ";
+    s += std::string(1, static_cast<char>('x' + k)) + " = " + (std::isnan(p[k]) ? "nan" : p[k] > 0 ? "inf" : "-inf");
+  }
+  return s;
+}
 
 constexpr std::size_t kMaxNameLength = 80;  // Abaqus limit for names
 constexpr double kDefaultThickness = 1.0;
@@ -108,7 +120,8 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
                                                      " cannot be written: Abaqus labels are positive 32-bit integers");
     if (!std::isfinite(nodes.x[i]) || !std::isfinite(nodes.y[i]) || !std::isfinite(nodes.z[i]))
       return make_error(ErrorCode::kInvalidArgument,
-                        "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number");
+                        "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number (" +
+                            non_finite_axes(std::array<double, 3>{nodes.x[i], nodes.y[i], nodes.z[i]}.data()) + ")");
   }
   LabelMap map;
   map.build(node_label);

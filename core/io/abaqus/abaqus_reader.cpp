@@ -18,7 +18,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMaxIncludeDepth = 32;
-constexpr std::size_t kMaxFiles = 65535;  // CardRef keeps the file index in 16 bits
 constexpr int kMaxIncludeRepeats = 16;
 
 enum class Block : std::uint8_t { kNone, kNode, kElement, kElset, kNset, kSection, kInstance, kSystem, kDensity, kElastic };
@@ -81,7 +80,6 @@ class Reader {
     };
     if (depth + 1 > kMaxIncludeDepth)
       return fail(ErrorCode::kParse, "includes nested deeper than " + std::to_string(kMaxIncludeDepth));
-    if (files_.size() >= kMaxFiles) return fail(ErrorCode::kUnsupported, "too many include files");
     fs::path target = fs::path(p->value);
     if (target.is_relative()) target = files_[file].path.parent_path() / target;
     const std::string key = canonical_key(target);
@@ -96,7 +94,7 @@ class Reader {
     if (++include_count_[key] > kMaxIncludeRepeats)
       return fail(ErrorCode::kUnsupported, "'" + p->value + "' is included more than " +
                                                std::to_string(kMaxIncludeRepeats) + " times");
-    Result<std::string> text = read_file(target);
+    Result<std::string> text = read_deck_file(options_, target);  // regular files only, within the deck's budget
     if (!text) return fail(ErrorCode::kIo, "cannot open include '" + p->value + "': " + text.error().message);
     total_bytes_ += text->size();
     st_.set_range_budget += 8 * text->size();
@@ -128,7 +126,23 @@ class Reader {
       pos = run = kw->end;
       if (Status s = on_keyword(file, *kw, lines, depth); !s) return s;
     }
-    return flush(file, run, text.size());
+    if (Status s = flush(file, run, text.size()); !s) return s;
+    truncation_check(file, run);
+    return ok_status();
+  }
+
+  // A file cut short (a copy or download that stopped) mostly ends inside a data line: the
+  // last line of a *NODE / *ELEMENT / set block without a line end. Said once per file, as it
+  // reads like a smaller model otherwise. (A cut exactly at a line end cannot be told apart.)
+  void truncation_check(std::uint32_t file, std::uint64_t run) {
+    const std::string_view text = files_[file].text;
+    if (text.empty() || text.back() == '\n' || block_ == Block::kNone) return;
+    const std::size_t nl = text.rfind('\n');
+    const std::uint64_t last = nl == std::string_view::npos ? 0 : nl + 1;
+    if (last < run || classify_line(text.substr(last)) != LineKind::kData) return;
+    warn(file, last, kw_.display,
+         "the file ends inside a data line (no line end after " + quote_excerpt(text.substr(last), 40) +
+             "): it looks truncated; only what comes before its end was read");
   }
 
   void warn(std::uint32_t file, std::uint64_t offset, std::string keyword, std::string message) {
@@ -190,6 +204,12 @@ class Reader {
             return error(ErrorCode::kUnsupported, file, kw.begin, "more than 65535 element types");
           st_.kind_names.push_back(type);
           it = kind_index_.emplace(type, static_cast<std::uint16_t>(st_.kind_names.size() - 1)).first;
+          // Once per type: a typo (S4RR) or a type Meshwright lacks reads no shells at all.
+          if (etype_.nodes == 0)
+            warn(file, kw.begin, kw.display,
+                 "element type " + quote_excerpt(type) +
+                     " is not known: its elements are kept and written back unchanged but not read as shells "
+                     "(a trailing comma continues a record)");
         }
         other_kind_ = it->second;
       }
@@ -427,8 +447,7 @@ class Reader {
       Scope& sc = scope();
       LabelSet& set = (elset ? sc.elsets : sc.nsets)[block_set_];
       auto bad = [&](const Field& f, const std::string& what) {
-        result = error(ErrorCode::kParse, file, ls.begin + f.pos,
-                       "'" + std::string(f.text.substr(0, 40)) + "' " + what);
+        result = error(ErrorCode::kParse, file, ls.begin + f.pos, quote_excerpt(f.text) + " " + what);
         return false;
       };
       if (generate_) {
@@ -437,7 +456,7 @@ class Reader {
         for (const Field& f : fields) {
           if (f.text.empty()) continue;
           if (got == 3) return bad(f, "is a 4th value; GENERATE takes first, last, increment");
-          if (!parse_label(f.text, v[got])) return bad(f, "is not a positive integer (GENERATE)");
+          if (!parse_label(f.text, v[got])) return bad(f, label_problem(f.text) + " (GENERATE)");
           ++got;
         }
         if (got == 0) return true;
@@ -452,7 +471,7 @@ class Reader {
         const char c = f.text.front();
         if ((c >= '0' && c <= '9') || c == '-' || c == '+') {
           Label l = 0;
-          if (!parse_label(f.text, l)) return bad(f, "is not a positive 32-bit integer label");
+          if (!parse_label(f.text, l)) return bad(f, label_problem(f.text));
           if (!spend(1)) return budget_error(file, ls.begin);
           add_label(set, l);
           continue;
@@ -461,7 +480,7 @@ class Reader {
         auto& index = elset ? sc.elset_index : sc.nset_index;
         auto it = index.find(normalize_name(f.text));
         if (it == index.end()) {
-          warn(file, ls.begin + f.pos, kw_.display, "unknown set '" + std::string(f.text) + "' ignored");
+          warn(file, ls.begin + f.pos, kw_.display, "unknown set " + quote_excerpt(f.text) + " ignored");
           continue;
         }
         if (it->second == block_set_) continue;
@@ -499,7 +518,8 @@ class Reader {
       const std::string_view f0 = fields.empty() ? std::string_view() : fields[0].text;
       if (!parse_finite_real(f0, t)) {
         warn(file, ls.begin, sec.keyword,
-             f0.empty() ? "no thickness given" : "thickness '" + std::string(f0) + "' is not a number");
+             f0.empty() ? "no thickness given"
+                        : "thickness " + quote_excerpt(f0) + " " + std::string(number_problem(f0, false)));
         t = std::numeric_limits<double>::quiet_NaN();
       }
       if (sec.composite) {
@@ -533,8 +553,9 @@ class Reader {
           out = x;
         } else {
           warn(file, ls.begin, kw_.display,
-               std::string(what) + " '" + std::string(f) + "' is not a number; material '" + st_.materials[material_] +
-                   "' has no " + what + " (its parts use the criteria file's material)");
+               std::string(what) + " " + quote_excerpt(f) + " " + std::string(number_problem(f, false)) +
+                   "; material " + quote_excerpt(st_.materials[material_]) + " has no " + what +
+                   " (its parts use the criteria file's material)");
         }
       };
       constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -567,8 +588,8 @@ class Reader {
         if (fields[k].text.empty()) continue;
         if (!parse_finite_real(fields[k].text, v[k])) {
           result = error(ErrorCode::kParse, file, ls.begin + fields[k].pos,
-                         "field " + std::to_string(k + 1) + ": '" + std::string(fields[k].text.substr(0, 40)) +
-                             "' is not a number");
+                         "field " + std::to_string(k + 1) + ": " + quote_excerpt(fields[k].text) + " " +
+                             std::string(number_problem(fields[k].text, false)));
           return false;
         }
       }

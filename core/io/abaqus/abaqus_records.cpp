@@ -5,6 +5,8 @@
 
 #include <algorithm>
 
+#include "core/io/text_fields.h"
+
 namespace mw::io::abaqus {
 
 namespace {
@@ -39,12 +41,6 @@ void for_each_field(std::string_view text, std::uint64_t b, std::uint64_t e, F&&
 
 Error parse_error(const BlockContext& ctx, std::string msg, std::uint64_t offset) {
   return error_at(ErrorCode::kParse, std::move(msg), *ctx.file_name, ctx.text, offset, ctx.keyword);
-}
-
-std::string quoted(std::string_view s) {
-  constexpr std::size_t kMax = 40;
-  if (s.size() > kMax) return "'" + std::string(s.substr(0, kMax)) + "...'";
-  return "'" + std::string(s) + "'";
 }
 
 // Chunk boundaries inside [begin, end): line starts; for element blocks only after a data line
@@ -162,7 +158,7 @@ Status read_node_line(const BlockContext& ctx, std::uint64_t begin, std::uint64_
       if (!tok.empty() && !parse_finite_real(tok, out.xyz[k - 1])) {
         err = parse_error(ctx,
                           "field " + std::to_string(k + 1) + " (" + kAxisName[k - 1] + " coordinate): " +
-                              quoted(tok) + " is not a number",
+                              real_problem(tok),
                           tb);
         return false;
       }
@@ -196,7 +192,7 @@ Status parse_node_block(const BlockContext& ctx, std::uint64_t begin, std::uint6
       if (!st) return st;
       Label lbl = 0;
       if (!parse_label(nl.label.text, lbl))
-        return parse_error(ctx, "node label " + quoted(nl.label.text) + " is not a positive 32-bit integer",
+        return parse_error(ctx, "node label " + quote_excerpt(nl.label.text) + " " + label_problem(nl.label.text),
                            nl.label.offset);
       // Fields 5-7 are the optional normal direction; more than that is not Abaqus syntax.
       if (nl.field_count > 7 && extra++ < kMaxChunkWarnings)
@@ -261,16 +257,25 @@ Status read_element_record(const BlockContext& ctx, std::uint64_t begin, std::ui
     }
     if (!found) break;
   }
+  // Other known types: a record that stops short (no continuation comma) was cut before its
+  // node list; blank fields stay allowed (grounded springs), and connectors may omit their
+  // grounded second node.
+  if (!info.shell && info.nodes > 0 && !info.optional_nodes && rec.nodes.size() < static_cast<std::size_t>(info.nodes))
+    return parse_error(ctx,
+                       "truncated data line: element " + quote_excerpt(rec.label.text) + " has " +
+                           std::to_string(rec.nodes.size()) + " node fields; this type takes " +
+                           std::to_string(info.nodes),
+                       rec.content_end);
   if (info.shell) {
     const std::size_t want = static_cast<std::size_t>(info.nodes);
     if (rec.nodes.size() < want) {
       std::string msg = "truncated data line: node field " + std::to_string(rec.nodes.size() + 1) + " of " +
-                        std::to_string(want) + " is missing (element " + std::string(rec.label.text) + ")";
+                        std::to_string(want) + " is missing (element " + quote_excerpt(rec.label.text) + ")";
       return parse_error(ctx, std::move(msg), rec.content_end);
     }
     if (rec.nodes.size() > want)
       return parse_error(ctx,
-                         "element " + std::string(rec.label.text) + " has " + std::to_string(rec.nodes.size()) +
+                         "element " + quote_excerpt(rec.label.text) + " has " + std::to_string(rec.nodes.size()) +
                              " node fields; this type takes " + std::to_string(want),
                          rec.nodes[want].offset);
   }
@@ -302,12 +307,13 @@ Status parse_element_block(const BlockContext& ctx, std::uint64_t begin, std::ui
       pos = rec.end;
       Label lbl = 0;
       if (!parse_label(rec.label.text, lbl))
-        return parse_error(ctx, "element label " + quoted(rec.label.text) + " is not a positive 32-bit integer",
+        return parse_error(ctx, "element label " + quote_excerpt(rec.label.text) + " " + label_problem(rec.label.text),
                            rec.label.offset);
       auto node_label = [&](std::size_t k, Label& n) -> Status {
         if (parse_label(rec.nodes[k].text, n)) return ok_status();
-        const std::string what = rec.nodes[k].text.empty() ? "is blank" : quoted(rec.nodes[k].text) +
-                                                                          " is not a node label";
+        const std::string what = rec.nodes[k].text.empty() ? "is blank"
+                                                            : quote_excerpt(rec.nodes[k].text) + " " +
+                                                                  label_problem(rec.nodes[k].text) + " (a node label)";
         return parse_error(ctx, "element " + std::to_string(lbl) + ": node field " + std::to_string(k + 1) + " " + what,
                            rec.nodes[k].offset);
       };

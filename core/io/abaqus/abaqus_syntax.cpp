@@ -191,6 +191,16 @@ bool parse_label(std::string_view field, Label& out) {
   return true;
 }
 
+std::string label_problem(std::string_view field) {
+  if (number_problem(field, true) == "is out of range")
+    return "is out of range (labels are positive 32-bit integers)";
+  return "is not a positive 32-bit integer";
+}
+
+std::string real_problem(std::string_view field) {
+  return quote_excerpt(field) + " " + std::string(number_problem(field, false));
+}
+
 bool parse_finite_real(std::string_view field, double& out) {
   return parse_real(field, out) && std::isfinite(out);
 }
@@ -233,7 +243,7 @@ ElementTypeInfo element_type_info(std::string_view t) {
       {"CPE3", 3},   {"CAX3", 3},    {"CPS8", 8},    {"CPE8", 8},    {"S9R5", 9},    {"GAPUNI", 2},
   }};
   for (const auto& [name, n] : kOthers)
-    if (name == t) return ElementTypeInfo{n, false, ShellType::kQuad4, 0};
+    if (name == t) return ElementTypeInfo{n, false, ShellType::kQuad4, 0, name == "CONN3D2"};
   return ElementTypeInfo{};
 }
 

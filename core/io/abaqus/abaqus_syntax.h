@@ -69,6 +69,11 @@ void split_fields(std::string_view line, std::vector<Field>& out);
 // A number read from a data field: the value, or why it is not one.
 bool parse_label(std::string_view field, Label& out);  // positive 32-bit integer
 bool parse_finite_real(std::string_view field, double& out);
+// Why parse_label refused a field, for a message after the quoted field: "is out of range
+// (labels are positive 32-bit integers)" or "is not a positive 32-bit integer".
+std::string label_problem(std::string_view field);
+// The field quoted (quote_excerpt) and why parse_finite_real refused it: "'1e400' is out of range".
+std::string real_problem(std::string_view field);
 
 // What the reader needs to know about an element type.
 struct ElementTypeInfo {
@@ -76,6 +81,7 @@ struct ElementTypeInfo {
   bool shell = false;    // read into Model::shells
   ShellType shell_type = ShellType::kQuad4;
   int corners = 0;       // shells: 3 or 4; the remaining nodes are mid-side nodes
+  bool optional_nodes = false;  // a record may stop short (a connector grounded at its end)
 };
 // Upper-case TYPE= value -> info. Unknown types are "other" elements of unknown node count.
 ElementTypeInfo element_type_info(std::string_view upper_type);

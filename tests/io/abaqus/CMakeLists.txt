@@ -6,6 +6,7 @@ mw_add_test(test_abaqus
   test_abaqus_parallel.cpp
   test_abaqus_calculix.cpp
   test_abaqus_materials.cpp
+  test_abaqus_hostile.cpp
   calculix_harness.cpp
 )
 
