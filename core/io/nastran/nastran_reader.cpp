@@ -71,6 +71,11 @@ std::string property_title(std::string_view text, std::uint64_t begin) {
   return {};
 }
 
+template <class... V>
+void release(V&... v) {
+  ((v = std::decay_t<decltype(v)>{}), ...);
+}
+
 class Assembler {
  public:
   Assembler(Deck& deck, const std::vector<CardSpan>& cards, std::vector<ParsedBlock>& blocks, bool parallel)
@@ -118,11 +123,13 @@ class Assembler {
     raw_cp_.reserve(n);
     raw_xyz_.reserve(n);
     node_card_.reserve(n);
-    for (const ParsedBlock& b : blocks_) {
+    // Each block's rows are released once merged, so the rows are never held twice.
+    for (ParsedBlock& b : blocks_) {
       nd.label.insert(nd.label.end(), b.node_label.begin(), b.node_label.end());
       raw_cp_.insert(raw_cp_.end(), b.node_cp.begin(), b.node_cp.end());
       raw_xyz_.insert(raw_xyz_.end(), b.node_xyz.begin(), b.node_xyz.end());
       node_card_.insert(node_card_.end(), b.node_card.begin(), b.node_card.end());
+      release(b.node_label, b.node_cp, b.node_xyz, b.node_card);
     }
     // GRDSET gives the CP of grids that leave it blank.
     Label default_cp = 0;
@@ -251,7 +258,9 @@ class Assembler {
     if (any_t) sh.thickness.reserve(n);
     if (any_z) sh.offset.reserve(n);
     std::vector<std::uint8_t> tflag;
-    for (const ParsedBlock& b : blocks_) {
+    sh.part.reserve(n);
+    for (ParsedBlock& b : blocks_) {
+      for (std::size_t i = 0; i < b.shell_pid.size(); ++i) sh.part.push_back(part_for(b.shell_pid[i], b.shell_card[i]));
       sh.label.insert(sh.label.end(), b.shell_label.begin(), b.shell_label.end());
       sh.type.insert(sh.type.end(), b.shell_type.begin(), b.shell_type.end());
       shell_card_.insert(shell_card_.end(), b.shell_card.begin(), b.shell_card.end());
@@ -260,12 +269,9 @@ class Assembler {
       if (any_t) sh.thickness.insert(sh.thickness.end(), b.shell_t.begin(), b.shell_t.end());
       if (any_z) sh.offset.insert(sh.offset.end(), b.shell_zoffs.begin(), b.shell_zoffs.end());
       tflag.insert(tflag.end(), b.shell_tflag.begin(), b.shell_tflag.end());
+      release(b.shell_label, b.shell_pid, b.shell_nodes, b.shell_mid, b.shell_type, b.shell_t, b.shell_zoffs,
+              b.shell_tflag, b.shell_card);
     }
-    sh.part.resize(n);
-    std::size_t k = 0;
-    for (const ParsedBlock& b : blocks_)
-      for (std::size_t i = 0; i < b.shell_pid.size(); ++i, ++k)
-        sh.part[k] = part_for(b.shell_pid[i], b.shell_card[i]);
     sh.flags.assign(n, 0);
     sh.nodes.resize(n);
     if (any_mid) sh.midside.resize(n);
