@@ -109,7 +109,13 @@ std::size_t first_char_column(std::string_view line, std::size_t col, std::size_
   return p == line.data() + end ? col : static_cast<std::size_t>(p - line.data());
 }
 
-std::string quoted(std::string_view s) { return "'" + std::string(trim(s)) + "'"; }
+// A field for a message: at most 80 characters, control and non-ASCII bytes escaped.
+std::string quoted(std::string_view s) { return quote_excerpt(trim(s)); }
+
+// "<name>: '<text>' is out of range" (or not an integer, not a number, not finite).
+std::string bad_number(const char* name, std::string_view field, bool integer) {
+  return std::string(name) + ": " + quoted(field) + " " + std::string(number_problem(trim(field), integer));
+}
 
 std::string columns(std::size_t col, std::size_t width) {
   return " (columns " + std::to_string(col + 1) + "-" + std::to_string(col + width) + ")";
@@ -135,8 +141,7 @@ bool read_id_field(std::string_view line, std::size_t col, const char* name, Lab
       err = {col, std::string(name) + " is blank" + columns(col, kIntWidth)};
       return false;
     case Num::kBad:
-      err = {first_char_column(line, col, kIntWidth),
-             std::string(name) + ": not an integer: " + quoted(f.text)};
+      err = {first_char_column(line, col, kIntWidth), bad_number(name, f.text, true)};
       return false;
     case Num::kOk:
       break;
@@ -157,8 +162,7 @@ bool read_optional_int(std::string_view line, std::size_t col, const char* name,
   std::int64_t v = 0;
   const Num n = scan_int(f.text, v);
   if (n == Num::kBad) {
-    err = {first_char_column(line, col, kIntWidth),
-           std::string(name) + ": not an integer: " + quoted(f.text)};
+    err = {first_char_column(line, col, kIntWidth), bad_number(name, f.text, true)};
     return false;
   }
   if (n == Num::kOk) out = v;
@@ -176,7 +180,7 @@ bool read_real_field(std::string_view line, std::size_t col, const char* name, b
   }
   const Num n = scan_real(f.text, out);
   if (n == Num::kBad) {
-    err = {first_char_column(line, col, kRealWidth), std::string(name) + ": not a number: " + quoted(f.text)};
+    err = {first_char_column(line, col, kRealWidth), bad_number(name, f.text, false)};
     out = 0;
     return false;
   }

@@ -29,8 +29,7 @@ struct Component {
 bool component_id(const Component& c, const char* name, Label& out, CardError& err) {
   std::int64_t v = 0;
   if (!parse_int(c.text, v) || v <= 0) {
-    err = {c.column, std::string(name) + " in the keyword must be a positive integer, not '" +
-                         std::string(c.text) + "'"};
+    err = {c.column, std::string(name) + " in the keyword must be a positive integer, not " + quote_excerpt(c.text)};
     return false;
   }
   out = v;
@@ -138,10 +137,17 @@ class Scanner {
         CardError err;
         if (!parse_keyword(trim(s), b, err))
           return make_error(ErrorCode::kParse, err.message, files_[file].path.string(), line_no,
-                            static_cast<int>(err.column) + 1, std::string(trim(s)));
+                            static_cast<int>(err.column) + 1, keyword_text(s));
+        seg_begin = l.next;
+        // Blocks not read and empty /NODE blocks are not listed (their lines stay in the
+        // text): a deck of bare "/X" lines costs no memory per line.
+        drop_if_empty();
+        if (b.kind == BlockKind::kOther) {
+          current_ = -1;
+          continue;
+        }
         current_ = static_cast<int>(out_.blocks.size());
         out_.blocks.push_back(b);
-        seg_begin = l.next;
         if (b.kind == BlockKind::kEnd) {
           if (file == 0) out_.main_end = l.begin;
           return ok_status();  // everything after /END is ignored
@@ -175,6 +181,14 @@ class Scanner {
   }
 
  private:
+  // The block in force when it is the last one listed, a /NODE block and has no data line.
+  void drop_if_empty() {
+    if (current_ < 0 || static_cast<std::size_t>(current_) + 1 != out_.blocks.size()) return;
+    const Block& b = out_.blocks.back();
+    if (b.kind == BlockKind::kNode && b.segment_count == 0) out_.blocks.pop_back();
+    current_ = -1;
+  }
+
   void close_segment(std::uint32_t file, std::uint64_t begin, std::uint64_t end) {
     if (current_ < 0 || end <= begin) return;
     Block& b = out_.blocks[static_cast<std::size_t>(current_)];
@@ -199,9 +213,15 @@ Status scan_layout(const std::vector<SourceFile>& files, const IncludeHandler& o
   return s.scan(0, 0);
 }
 
-std::string_view block_keyword(const std::vector<SourceFile>& files, const Block& b) {
+std::string keyword_text(std::string_view line) {
+  const std::string_view k = trim(line);
+  const bool plain = k.size() <= 80 && std::all_of(k.begin(), k.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
+  return plain ? std::string(k) : quote_excerpt(k);
+}
+
+std::string block_keyword(const std::vector<SourceFile>& files, const Block& b) {
   const std::string_view text = files[b.file].text;
-  return trim(line_text(text, line_at(text, b.header)));
+  return keyword_text(line_text(text, line_at(text, b.header)));
 }
 
 CardCursor::CardCursor(const std::vector<SourceFile>& files, const Layout& layout, const Block& block)
@@ -318,8 +338,7 @@ LengthUnits read_length_units(const std::vector<SourceFile>& files, const Layout
       if (is_blank(f)) f = length_field(b, 4);
       if (!is_blank(f) && !length_unit_metres(f, u.input_metres)) {
         u.input_metres = 1.0;
-        warn(b, "length unit '" + std::string(trim(f)) +
-                    "' not understood; local unit systems are not converted");
+        warn(b, "length unit " + quote_excerpt(trim(f)) + " not understood; local unit systems are not converted");
       }
     } else if (b.kind == BlockKind::kUnit) {
       const std::string_view f = length_field(b, 2);
@@ -327,8 +346,7 @@ LengthUnits read_length_units(const std::vector<SourceFile>& files, const Layout
       if (length_unit_metres(f, m))
         u.local_metres.emplace_back(b.id, m);
       else
-        warn(b, "length unit '" + std::string(trim(f)) +
-                    "' not understood; lengths in this unit are kept as written");
+        warn(b, "length unit " + quote_excerpt(trim(f)) + " not understood; lengths in this unit are kept as written");
     }
   }
   return u;

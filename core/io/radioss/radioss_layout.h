@@ -71,8 +71,11 @@ using IncludeHandler =
 // column of a keyword that cannot be read (a /SHELL without part id, a non-numeric id).
 Status scan_layout(const std::vector<SourceFile>& files, const IncludeHandler& on_include, Layout& out);
 
-// The keyword line of a block as written (trailing blanks removed), for messages.
-std::string_view block_keyword(const std::vector<SourceFile>& files, const Block& b);
+// The keyword line of a block as written (trailing blanks removed), for messages; a line
+// longer than 80 characters or with control or non-ASCII bytes is quoted by quote_excerpt.
+std::string block_keyword(const std::vector<SourceFile>& files, const Block& b);
+// The same for a keyword line's text.
+std::string keyword_text(std::string_view line);
 
 // Walks the data lines of one block in order across its segments, skipping comments and
 // keeping blank lines (a blank card reads as all defaults).

@@ -28,7 +28,6 @@ namespace {
 namespace fs = std::filesystem;
 
 // CardRef keeps 16 bits of file index; real decks have a handful of includes.
-constexpr std::size_t kMaxFiles = 1024;
 // Node and element segments are cut into line chunks of about this size for parallel parsing.
 constexpr std::uint64_t kChunkBytes = 1u << 18;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -82,6 +81,7 @@ struct Reader {
   Deck deck;
   Layout layout;
   std::vector<double> block_factor;  // length factor of each block's unit system
+  bool includes_unread = false;      // an #include was left unopened
 
   std::vector<SourceFile>& files() { return deck.source.files; }
 
@@ -97,6 +97,18 @@ struct Reader {
   }
   void warn_block(const Block& b, std::string message) {
     warn(b.file, b.header, std::string(block_keyword(files(), b)), std::move(message));
+  }
+
+  // A main file without /END: cut short, most likely (an include file needs none). At its
+  // last line.
+  void truncation_warning() {
+    const std::string_view text = files()[0].text;
+    const bool open_line = !text.empty() && text.back() != '\n';
+    const std::size_t end = text.size() - (open_line || text.empty() ? 0 : 1);
+    const std::size_t nl = end == 0 ? std::string_view::npos : text.rfind('\n', end - 1);
+    warn(0, nl == std::string_view::npos ? 0 : nl + 1, "/END",
+         std::string("the main file has no /END") + (open_line ? " and its last line has no line end" : "") +
+             ": the deck looks truncated; only what comes before its end was read");
   }
 
   Status load_and_scan(std::string text);
@@ -132,11 +144,11 @@ Status Reader::load_and_scan(std::string text) {
 
   const IncludeHandler on_include = [&](std::uint32_t parent, std::string_view name, int line,
                                         int column) -> Result<int> {
-    if (!options.follow_includes) return -1;
+    if (!options.follow_includes) {
+      includes_unread = true;
+      return -1;
+    }
     const std::string where = files()[parent].path.string();
-    if (files().size() >= kMaxFiles)
-      return make_error(ErrorCode::kUnsupported, "more than " + std::to_string(kMaxFiles) + " include files",
-                        where, line, column, "#include");
     fs::path p{std::string(name)};
     if (p.is_relative()) p = files()[parent].path.parent_path() / p;
     const fs::path c = canon(p);
@@ -148,7 +160,7 @@ Status Reader::load_and_scan(std::string text) {
         e.details.push_back("included from " + files()[static_cast<std::size_t>(b)].path.string());
       return e;
     }
-    Result<std::string> inc = read_file(p);
+    Result<std::string> inc = read_deck_file(options, p);  // regular files only, within the deck's budget
     if (!inc) {
       Error e = make_error(ErrorCode::kIo, "cannot open include file '" + std::string(name) + "'", where,
                            line, column, "#include");
@@ -161,6 +173,7 @@ Status Reader::load_and_scan(std::string text) {
   };
   Status st = scan_layout(files(), on_include, layout);
   if (!st) return st;
+  if (layout.main_end == kNoOffset) truncation_warning();
 
   const LengthUnits units = read_length_units(files(), layout, &deck.warnings);
   block_factor.resize(layout.blocks.size(), 1.0);
@@ -342,6 +355,9 @@ Status Reader::read_parts(std::unordered_map<Label, std::uint32_t>& part_index) 
                         place(fl, it->second.file, it->second.header) + "); the first definition is used");
   }
 
+  constexpr std::size_t kMaxPartWarnings = 10;
+  std::size_t missing_props = 0;
+  std::pair<std::uint32_t, std::uint64_t> last_missing{0, 0};
   for (std::size_t bi = 0; bi < layout.blocks.size(); ++bi) {
     const Block& b = layout.blocks[bi];
     if (b.kind != BlockKind::kPart) continue;
@@ -363,7 +379,16 @@ Status Reader::read_parts(std::unordered_map<Label, std::uint32_t>& part_index) 
       return error_at(ErrorCode::kParse, fl, f, l.begin + err.column, kw, err.message);
     if (prop > 0) p.section = prop;
     if (mat > 0) p.material = mat;
-    if (auto it = props.find(prop); it != props.end()) p.thickness = it->second.thickness;
+    if (auto it = props.find(prop); it != props.end()) {
+      p.thickness = it->second.thickness;
+    } else if (prop > 0 && !includes_unread && ++missing_props <= kMaxPartWarnings) {
+      // An unread include may hold it; otherwise the part's thickness is unknown.
+      warn(f, l.begin, kw, "part " + std::to_string(b.id) + " names property " + std::to_string(prop) +
+                               ", which no /PROP defines; its thickness is unknown");
+      last_missing = {f, l.begin};
+    } else if (prop > 0 && !includes_unread) {
+      last_missing = {f, l.begin};
+    }
     auto [it, fresh] = part_index.emplace(p.label, static_cast<std::uint32_t>(deck.model.parts.size()));
     if (!fresh) {
       const Block* first = nullptr;
@@ -380,6 +405,9 @@ Status Reader::read_parts(std::unordered_map<Label, std::uint32_t>& part_index) 
     }
     deck.model.parts.push_back(std::move(p));
   }
+  if (missing_props > kMaxPartWarnings)
+    warn(last_missing.first, last_missing.second, "/PART",
+         std::to_string(missing_props - kMaxPartWarnings) + " more parts name properties that are not defined");
   return ok_status();
 }
 

@@ -107,7 +107,7 @@ TEST_CASE("a duplicate shell label names both places") {
 TEST_CASE("a 4-node shell and a triangle may share an id, with a warning") {
   // Radioss numbers each element family on its own.
   const std::string deck =
-      three_nodes() + "/SHELL/1\n" + ints({10, 1, 2, 3, 3}) + "\n/SH3N/1\n" + ints({10, 3, 2, 1}) + "\n";
+      three_nodes() + "/SHELL/1\n" + ints({10, 1, 2, 3, 3}) + "\n/SH3N/1\n" + ints({10, 3, 2, 1}) + "\n/END\n";
   Result<io::Deck> d = read_text(deck);
   REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
   CHECK(d->model.shells.size() == 2);
