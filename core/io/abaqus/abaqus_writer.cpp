@@ -121,8 +121,9 @@ class Writer {
     const std::array<double, 3> model{m_.nodes.x[i], m_.nodes.y[i], m_.nodes.z[i]};
     for (double v : model)
       if (!std::isfinite(v))
-        return make_error(ErrorCode::kInvalidArgument,
-                          "node " + std::to_string(node_label_[i]) + " has a coordinate that is not a finite number");
+        return error_at(ErrorCode::kInvalidArgument,
+                        "node " + std::to_string(node_label_[i]) + " has a coordinate that is not a finite number",
+                        f.path.string(), f.text, ls.begin, "*NODE");
     const std::uint32_t csi = src_.node_cs.empty() ? kNoIndex : src_.node_cs[i];
     const CoordinateSystem* cs = csi < src_.coordinate_systems.size() ? &src_.coordinate_systems[csi] : nullptr;
     const std::array<double, 3> local{nl.xyz[0], nl.xyz[1], nl.xyz[2]};

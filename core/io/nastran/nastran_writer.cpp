@@ -108,8 +108,15 @@ class Writer {
   }
 
   Error changed_error(CardRef ref, const std::string& message) const {
+    return card_error(ErrorCode::kChangedOnDisk, ref, message);
+  }
+
+  // An error at the card `ref` names (the node or shell it was read from).
+  Error card_error(ErrorCode code, CardRef ref, const std::string& message) const {
     const LineColumn lc = line_column_at(text_of(ref.file()), ref.offset());
-    return make_error(ErrorCode::kChangedOnDisk, message, src_.files[ref.file()].path.string(), lc.line, 1);
+    char buf[16];
+    const std::string name(card_name_of(line_at(text_of(ref.file()), ref.offset()).text, buf));
+    return make_error(code, message, src_.files[ref.file()].path.string(), lc.line, 1, name);
   }
 
   // Labels for entities created in Meshwright (kNoLabel): above the largest in use.
@@ -183,8 +190,9 @@ class Writer {
       const bool relabel = card_id != node_label_[i];
       if (was == now && !relabel) continue;
       if (!std::isfinite(now[0]) || !std::isfinite(now[1]) || !std::isfinite(now[2])) {
-        out.error = make_error(ErrorCode::kInvalidArgument,
-                               "node " + std::to_string(node_label_[i]) + " has a non-finite position");
+        out.error = card_error(ErrorCode::kInvalidArgument, ref,
+                               "node " + std::to_string(node_label_[i]) +
+                                   " has a coordinate that is not a finite number");
         return;
       }
       Vec3 target = cs ? from_basic(*cs, now) : now;
@@ -345,9 +353,12 @@ class Writer {
     for (std::size_t e = 0; e < m_.shells.size(); ++e) {
       bool bad = m_.shells.part[e] >= m_.parts.size();
       for (std::uint32_t n : m_.shells.nodes[e]) bad = bad || n >= m_.nodes.size();
-      if (bad)
-        return make_error(ErrorCode::kInvalidArgument, "shell " + std::to_string(shell_label_[e]) +
-                                                           " names a node or part that does not exist");
+      if (!bad) continue;
+      const std::string message =
+          "shell " + std::to_string(shell_label_[e]) + " names a node or part that does not exist";
+      if (e < src_.shell_cards.size() && src_.shell_cards[e].valid())
+        return card_error(ErrorCode::kInvalidArgument, src_.shell_cards[e], message);
+      return make_error(ErrorCode::kInvalidArgument, message);
     }
     std::vector<EditBlock> blocks =
         run_blocks(src_.shell_cards.size(),
@@ -402,7 +413,7 @@ class Writer {
       const double p[3] = {m_.nodes.x[i], m_.nodes.y[i], m_.nodes.z[i]};
       if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
         return make_error(ErrorCode::kInvalidArgument,
-                          "new node " + std::to_string(node_label_[i]) + " has a non-finite position");
+                          "new node " + std::to_string(node_label_[i]) + " has a coordinate that is not a finite number");
       // Large field keeps 16 significant characters of each coordinate.
       block += build_card("GRID",
                           {std::to_string(node_label_[i]), "", format_real(p[0], 16), format_real(p[1], 16),

@@ -143,3 +143,14 @@ TEST_CASE("a node placed beyond double range by its instance is an error at its 
   REQUIRE_FALSE(text.ok());
   CHECK(text.error().message == "node 5 has a coordinate that is not a finite number (x = nan, z = -inf)");
 }
+
+TEST_CASE("a node moved to a non-finite position fails write-back at its line") {
+  auto d = read_abaqus(kNodes + "*ELEMENT, TYPE=S4\n1, 1, 2, 3, 4\n", "abaqus_write_nan");
+  REQUIRE(d.ok());
+  d->model.nodes.y[1] = std::numeric_limits<double>::infinity();
+  Result<io::WriteReport> w = io::write_deck(*d, output_dir("abaqus_write_nan_out") / "deck.inp");
+  REQUIRE_FALSE(w.ok());
+  CHECK(w.error().line == 3);
+  CHECK(w.error().keyword == "*NODE");
+  CHECK(w.error().message == "node 2 has a coordinate that is not a finite number");
+}

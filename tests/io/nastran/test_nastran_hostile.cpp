@@ -249,3 +249,19 @@ TEST_CASE("cards the reader does not know cost no memory per card") {
   REQUIRE(io::nastran::collect_edits(*d, per_file, report).ok());
   for (const auto& f : per_file) CHECK(f.empty());
 }
+
+TEST_CASE("write-back errors name the card of the node or shell at fault") {
+  const fs::path dir = mw::test::output_dir("nastran_write_errors");
+  spit(dir / "grids.inc", four_grids());
+  spit(dir / "main.bdf", "BEGIN BULK\nINCLUDE 'grids.inc'\n" + row8({"CQUAD4", "1", "1", "1", "2", "3", "4"}) +
+                             row8({"PSHELL", "1", "1", ".5"}) + "ENDDATA\n");
+  auto d = io::read_deck(dir / "main.bdf");
+  REQUIRE_MESSAGE(d.ok(), error_text(d));
+  d->model.nodes.z[2] = std::numeric_limits<double>::quiet_NaN();
+  Result<io::WriteReport> w = io::write_deck(*d, mw::test::output_dir("nastran_write_errors_out") / "main.bdf");
+  REQUIRE_FALSE(w.ok());
+  CHECK(fs::path(w.error().file).filename() == "grids.inc");
+  CHECK(w.error().line == 3);
+  CHECK(w.error().keyword == "GRID");
+  CHECK(w.error().message == "node 3 has a coordinate that is not a finite number");
+}
