@@ -12,6 +12,7 @@
 
 #include "core/io/abaqus/abaqus_internal.h"
 #include "core/io/abaqus/abaqus_transform.h"
+#include "core/io/text_fields.h"
 #include "core/model/labels.h"
 
 namespace mw::io::abaqus {
@@ -51,7 +52,7 @@ Error card_error(ErrorCode code, std::string msg, const std::vector<SourceFile>&
   return make_error(code, std::move(msg), f.path.string(), lc.line, lc.column, std::move(keyword));
 }
 
-std::string scope_label(const Scope& sc) { return sc.name.empty() ? "" : " in part '" + sc.name + "'"; }
+std::string scope_label(const Scope& sc) { return sc.name.empty() ? "" : " in part " + quote_excerpt(sc.name); }
 
 class Builder {
  public:
@@ -130,7 +131,7 @@ class Builder {
         const std::string key = normalize_name(sec.material);
         auto it = st_.material_index.find(key);
         if (it == st_.material_index.end()) {
-          warn(sec.file, sec.offset, sec.keyword, "material '" + sec.material + "' is not defined by a *MATERIAL");
+          warn(sec.file, sec.offset, sec.keyword, "material " + quote_excerpt(sec.material) + " is not defined by a *MATERIAL");
           st_.materials.push_back(sec.material);
           it = st_.material_index.emplace(key, static_cast<std::uint32_t>(st_.materials.size() - 1)).first;
         }
@@ -283,7 +284,7 @@ class Builder {
       if (sec.scope != s) continue;
       auto it = sc.elset_index.find(sec.elset_key);
       if (it == sc.elset_index.end()) {
-        warn(sec.file, sec.offset, sec.keyword, "element set '" + sec.elset + "' is not defined; the section covers nothing");
+        warn(sec.file, sec.offset, sec.keyword, "element set " + quote_excerpt(sec.elset) + " is not defined; the section covers nothing");
         continue;
       }
       for (const SetRange& rg : sc.elsets[it->second].ranges) {

@@ -184,7 +184,7 @@ class Reader {
       const std::string_view sys = kw.value("SYSTEM");
       if (!sys.empty() && !iequals(sys, "R"))
         warn(file, kw.begin, kw.display,
-             "SYSTEM=" + std::string(sys) + " is not supported: coordinates are read as rectangular");
+             "SYSTEM=" + quote_excerpt(sys) + " is not supported: coordinates are read as rectangular");
       if (system_active_)
         warn(file, kw.begin, kw.display, "*SYSTEM is not applied: coordinates are read as written");
       block_ = Block::kNode;
@@ -192,7 +192,7 @@ class Reader {
       const std::string type = normalize_name(kw.value("TYPE"));
       if (type.empty()) return error(ErrorCode::kParse, file, kw.begin, "TYPE= parameter missing");
       if (assembly_level || in_instance_) {
-        warn(file, kw.begin, kw.display, "assembly-level elements (TYPE=" + type + ") are kept but not read");
+        warn(file, kw.begin, kw.display, "assembly-level elements (TYPE=" + quote_excerpt(type) + ") are kept but not read");
         return ok_status();
       }
       etype_ = element_type_info(type);
@@ -258,7 +258,7 @@ class Reader {
         // Outside a *MATERIAL (or a repeated one): nothing to attach the values to.
       } else if (n == "ELASTIC" && !type.empty() && type != "ISOTROPIC" && type != "ISO") {
         warn(file, kw.begin, kw.display,
-             "TYPE=" + std::string(kw.value("TYPE")) +
+             "TYPE=" + quote_excerpt(kw.value("TYPE")) +
                  " is not read for the time step (isotropic only); parts of this material use the criteria file's material");
       } else {
         block_ = n == "DENSITY" ? Block::kDensity : Block::kElastic;
@@ -270,7 +270,7 @@ class Reader {
       if (scope_ != 0) return error(ErrorCode::kParse, file, kw.begin, "*PART inside *PART (missing *END PART)");
       const std::string key = normalize_name(name);
       if (st_.part_scope.count(key))
-        return error(ErrorCode::kDuplicate, file, kw.begin, "part '" + name + "' is defined twice");
+        return error(ErrorCode::kDuplicate, file, kw.begin, "part " + quote_excerpt(name) + " is defined twice");
       st_.scopes.emplace_back();
       st_.scopes.back().name = name;
       scope_ = static_cast<std::uint32_t>(st_.scopes.size() - 1);
@@ -290,13 +290,14 @@ class Reader {
       inst.offset = kw.begin;
       in_instance_ = true;
       if (inst.part.empty()) {
-        warn(file, kw.begin, kw.display, "instance '" + inst.name + "' names no PART=; it is not read");
+        warn(file, kw.begin, kw.display, "instance " + quote_excerpt(inst.name) + " names no PART=; it is not read");
         return ok_status();
       }
       auto it = st_.part_scope.find(normalize_name(inst.part));
       if (it == st_.part_scope.end())
         return error(ErrorCode::kReference, file, kw.begin,
-                     "instance '" + inst.name + "' names part '" + inst.part + "', which is not defined before it");
+                     "instance " + quote_excerpt(inst.name) + " names part " + quote_excerpt(inst.part) +
+                         ", which is not defined before it");
       inst.scope = it->second;
       ++st_.scopes[it->second].instance_count;
       st_.instances.push_back(std::move(inst));

@@ -122,6 +122,9 @@ TEST_CASE("number fields say out of range or not a number, with the text quoted 
   auto warn = read_abaqus(kNodes + "*MATERIAL, NAME=M\n*DENSITY\n1e999\n", "abaqus_number_warning");
   REQUIRE(warn.ok());
   CHECK(has_warning(*warn, "density '1e999' is out of range; material 'M' has no density"));
+  auto names = read_abaqus(kNodes + "*SHELL SECTION, ELSET=E\x01\xc3, MATERIAL=M\n1.\n", "abaqus_name_warning");
+  REQUIRE(names.ok());
+  CHECK(has_warning(*names, "element set 'E\\x01\\xc3' is not defined"));
 }
 
 TEST_CASE("a node placed beyond double range by its instance is an error at its line, not at export") {

@@ -202,7 +202,7 @@ TEST_CASE("shells outside every shell section get a default part with a warning"
 TEST_CASE("unsupported node systems and generation keywords are warned about") {
   Result<io::Deck> d = read_abaqus("*NODE, SYSTEM=C\n1, 1, 90, 0\n*NGEN, NSET=X\n1, 1, 1\n");
   REQUIRE(d.ok());
-  CHECK(mw::test::has_warning(*d, "SYSTEM=C"));
+  CHECK(mw::test::has_warning(*d, "SYSTEM='C' is not supported"));
   CHECK(mw::test::has_warning(*d, "*NGEN"));
 }
 
