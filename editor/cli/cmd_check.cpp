@@ -10,6 +10,7 @@
 #include "core/quality/evaluator.h"
 #include "core/quality/report.h"
 #include "core/topology/topology.h"
+#include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 
 namespace mw::cli {
@@ -107,16 +108,19 @@ Command add_check_command(CLI::App& root) {
   Command c;
   c.app = root.add_subcommand("check", "Check element quality against crash criteria (exit 1 when something fails)");
   c.app->add_option("deck", args->deck, "Input deck")->required()->check(CLI::ExistingFile);
-  c.app->add_option("--format", args->format, "Input format (default: from extension or content)");
-  auto* preset = c.app->add_option("--preset", args->preset, "Built-in criteria: crash (default), crash-openradioss");
+  c.app->add_option("--format", args->format, "Input format (default: from extension or content)")->check(non_empty());
+  auto* preset = c.app->add_option("--preset", args->preset, "Built-in criteria: crash (default), crash-openradioss")
+                     ->check(non_empty());
   c.app->add_option("--criteria", args->criteria_file, "Criteria file (JSON, see docs/quality-metrics.md)")
       ->check(CLI::ExistingFile)
       ->excludes(preset);
-  c.app->add_option("--target-size", args->target_size, "Target element size in the deck's length unit (default 5)");
-  c.app->add_option("--part", args->parts, "Check only these part labels, e.g. 10,12,20-25");
-  c.app->add_option("--json", args->json_file, "Write the report as JSON to this file");
-  c.app->add_option("--metrics-csv", args->csv_file, "Write every metric of every element to this CSV file");
-  c.app->add_option("--worst", args->worst, "List the N worst elements (default 10)");
+  c.app->add_option("--target-size", args->target_size, "Target element size in the deck's length unit (default 5)")
+      ->check(finite_positive());
+  c.app->add_option("--part", args->parts, "Check only these part labels, e.g. 10,12,20-25")->check(non_empty());
+  c.app->add_option("--json", args->json_file, "Write the report as JSON to this file")->check(non_empty());
+  c.app->add_option("--metrics-csv", args->csv_file, "Write every metric of every element to this CSV file")
+      ->check(non_empty());
+  c.app->add_option("--worst", args->worst, "List the N worst elements (default 10)")->check(whole_in(0, 1'000'000));
   c.run = [args] { return run_check(*args); };
   return c;
 }

@@ -3,6 +3,7 @@
 // model (nodes, shells, parts, thickness), reporting what the target does not receive.
 #include <iostream>
 
+#include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 
 namespace mw::cli {
@@ -57,9 +58,11 @@ Command add_convert_command(CLI::App& root) {
   Command c;
   c.app = root.add_subcommand("convert", "Copy a deck losslessly or convert it to another format");
   c.app->add_option("input", args->input, "Input deck")->required()->check(CLI::ExistingFile);
-  c.app->add_option("output", args->output, "Output deck (format from the extension unless --to)")->required();
-  c.app->add_option("--format", args->from, "Input format (default: from extension or content)");
-  c.app->add_option("--to", args->to, "Target format: lsdyna, radioss, nastran, abaqus");
+  c.app->add_option("output", args->output, "Output deck (format from the extension unless --to)")
+      ->required()
+      ->check(non_empty());
+  c.app->add_option("--format", args->from, "Input format (default: from extension or content)")->check(non_empty());
+  c.app->add_option("--to", args->to, "Target format: lsdyna, radioss, nastran, abaqus")->check(non_empty());
   c.app->add_flag("--strict", args->strict, "Exit 1 when the target format drops something (warnings)");
   c.run = [args] { return run_convert(*args); };
   return c;

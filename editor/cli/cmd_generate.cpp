@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/generate/generate.h"
+#include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 
 namespace mw::cli {
@@ -135,26 +136,36 @@ Command add_generate_command(CLI::App& root) {
                               "assemblies, analytic test shapes) and write them as a deck");
   CLI::App& app = *c.app;
   app.add_option("--preset", args->preset, std::string("What to build: ") + generate::preset_names())
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_empty());
   app.add_option("--elements", args->elements,
                  "Target element count (e.g. 1e6); fits the element size "
-                 "(and the assembly's copies) to it");
-  app.add_option("--size", args->size, "Element size in mm")->capture_default_str();
+                 "(and the assembly's copies) to it")
+      ->check(finite_in(0, static_cast<double>(generate::kMaxElements)));
+  app.add_option("--size", args->size, "Element size in mm")->capture_default_str()->check(finite_positive());
   app.add_option("--length", args->length,
-                 "Main length in mm (rail, pillar, plate side, tube); 0 = preset default");
+                 "Main length in mm (rail, pillar, plate side, tube); 0 = preset default")
+      ->check(finite_in(0, std::numeric_limits<double>::max()));
   app.add_option("--noise", args->noise,
                  "Tangential noise on interior nodes, fraction of the shortest incident "
-                 "edge (at most 0.45)");
-  app.add_option("--normal-noise", args->normal_noise, "Noise along the surface normal, same scale");
-  app.add_option("--seed", args->seed, "Noise seed")->capture_default_str();
+                 "edge (at most 0.45)")
+      ->check(finite_in(0, 0.45));
+  app.add_option("--normal-noise", args->normal_noise, "Noise along the surface normal, same scale")
+      ->check(finite_in(0, 0.45));
+  app.add_option("--seed", args->seed, "Noise seed")
+      ->capture_default_str()
+      ->check(whole_in(0, std::numeric_limits<std::uint64_t>::max()));
   app.add_flag("--move-creases", args->move_creases,
                "Let noise move crease nodes too (boundary nodes never move)");
-  app.add_option("--copies", args->copies, "Assembly copies when no --elements is given (default 4)");
+  app.add_option("--copies", args->copies, "Assembly copies when no --elements is given (default 4)")
+      ->check(whole_in(0, 100'000));
   app.add_option("--penetration", args->penetration, "Closing plate penetration into the rail's flanges, mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_number());
   app.add_option("--format", args->format,
-                 "Deck format: lsdyna, radioss, nastran, abaqus (default: from OUT)");
-  app.add_option("-o,--output", args->out, "Output deck")->required();
+                 "Deck format: lsdyna, radioss, nastran, abaqus (default: from OUT)")
+      ->check(non_empty());
+  app.add_option("-o,--output", args->out, "Output deck")->required()->check(non_empty());
   c.run = [args] { return run_generate(*args); };
   return c;
 }

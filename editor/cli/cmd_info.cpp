@@ -16,7 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "core/base/json_text.h"
 #include "core/topology/topology.h"
+#include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 
 namespace mw::cli {
@@ -261,7 +263,7 @@ int run_info(const InfoOptions& opt) {
   print_warnings(s.warnings);
   if (opt.json) {
     // Deck titles are often Latin-1, not UTF-8: replace what JSON cannot carry instead of failing.
-    std::cout << to_json(s).dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+    std::cout << json_text(to_json(s)) << "\n";
   } else {
     print_text(s, std::cout);
   }
@@ -275,10 +277,11 @@ Command add_info_command(CLI::App& root) {
   Command c;
   c.app = root.add_subcommand("info",
                               "Summarise a deck: counts, parts, bounding box, free and non-manifold edges");
-  c.app->add_option("deck", opt->deck, "Deck file (main file; includes are followed)")->required();
+  c.app->add_option("deck", opt->deck, "Deck file (main file; includes are followed)")->required()->check(non_empty());
   c.app->add_flag("--json", opt->json, "Write one JSON object to stdout instead of the text summary");
   c.app->add_option("--format", opt->format,
-                    "Deck format when the extension does not tell: lsdyna, radioss, nastran, abaqus");
+                    "Deck format when the extension does not tell: lsdyna, radioss, nastran, abaqus")
+      ->check(non_empty());
   c.run = [opt] { return run_info(*opt); };
   return c;
 }

@@ -6,11 +6,13 @@
 #include <fstream>
 #include <iostream>
 
+#include "core/base/json_text.h"
 #include "core/quality/criteria.h"
 #include "core/relax/relax.h"
 #include "core/relax/report.h"
 #include "core/select/selection.h"
 #include "core/topology/topology.h"
+#include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 
 namespace mw::cli {
@@ -121,7 +123,7 @@ int run_relax(const RelaxArgs& a) {
   for (const auto& f : written->files_written) std::cout << "  wrote " << f.string() << "\n";
   if (!a.report.empty()) {
     std::ofstream out(a.report);
-    out << report.dump(1) << "\n";
+    out << json_text(report, 1) << "\n";
     if (!out) return fail(make_error(ErrorCode::kIo, "cannot write the report", a.report));
     std::cout << "  wrote " << a.report << "\n";
   }
@@ -136,30 +138,36 @@ Command add_relax_command(CLI::App& root) {
   Command c;
   c.app = root.add_subcommand("relax", "Relax shells keeping the part's shape (springs, feature lines, surface)");
   c.app->add_option("deck", args->input, "Input deck");
-  c.app->add_option("-o,--output", args->output, "Output deck (same format, written losslessly)")->required();
-  c.app->add_option("--format", args->format, "Input format (default: from extension or content)");
-  c.app->add_option("--select", args->select, "Relax only these nodes, e.g. \"1000-1500, 2001, part 3\"");
-  c.app->add_option("--crease", args->crease, "Crease angle in degrees (default 15)")->check(CLI::Range(0.0, 180.0));
+  c.app->add_option("-o,--output", args->output, "Output deck (same format, written losslessly)")
+      ->required()
+      ->check(non_empty());
+  c.app->add_option("--format", args->format, "Input format (default: from extension or content)")->check(non_empty());
+  c.app->add_option("--select", args->select, "Relax only these nodes, e.g. \"1000-1500, 2001, part 3\"")
+      ->check(non_empty());
+  c.app->add_option("--crease", args->crease, "Crease angle in degrees (default 15)")->check(finite_in(0.0, 180.0));
   c.app->add_option("--corner", args->corner, "Feature-line turn in degrees that makes a corner (default 45)")
-      ->check(CLI::Range(0.0, 180.0));
+      ->check(finite_in(0.0, 180.0));
   c.app->add_option("--hierarchical", args->seed, "Relax in rings from SEED (node label; default: the worst element)")
       ->expected(0, 1)
       ->default_str("")
       ->each([args](const std::string&) { args->hierarchical = true; });
-  c.app->add_option("--max-iter", args->max_iter, "Iteration limit (default 1000)")->check(CLI::NonNegativeNumber);
+  c.app->add_option("--max-iter", args->max_iter, "Iteration limit (default 1000)")
+      ->check(whole_in(0, std::numeric_limits<int>::max()));
   c.app->add_option("--tol", args->tol, "Converged when no node moves further in a step (model unit, default 0.001)")
-      ->check(CLI::PositiveNumber);
-  c.app->add_option("--report", args->report, "Write a JSON report (statistics, deviation, per-node fields)");
-  c.app->add_option("--preset", args->preset, "Criteria preset counted before and after, and judged by the polish and the guard (crash, crash-openradioss)");
+      ->check(finite_positive());
+  c.app->add_option("--report", args->report, "Write a JSON report (statistics, deviation, per-node fields)")
+      ->check(non_empty());
+  c.app->add_option("--preset", args->preset, "Criteria preset counted before and after, and judged by the polish and the guard (crash, crash-openradioss)")
+      ->check(non_empty());
   c.app->add_flag("--no-part-borders", args->no_part_borders, "Let nodes cross part borders (not feature lines)");
   c.app->add_option("--move-cap", args->move_cap,
                     "Largest move of a node by the springs, in its mean edge lengths (default 0.5; 0 = none, for large "
                     "edits); the quality polish may go up to this times --polish-cap")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_in(0.0, 1e6));
   c.app->add_option("--polish-cap", args->polish_cap,
                     "How much further than the move cap the quality polish may move a node (factor, default 1.2; "
                     "1 = the move cap is a hard limit for every node)")
-      ->check(CLI::Range(1.0, 100.0));
+      ->check(finite_in(1.0, 100.0));
   c.app->add_flag("--paper-rest-length", args->paper_rest_length, "The paper's average rest length (evens out grading)");
   c.app->add_flag("--no-polish", args->no_polish, "Skip the quality polish of failing shells");
   c.app->add_flag("--no-guard", args->no_guard, "Skip the guard that pulls back nodes of newly failing shells");

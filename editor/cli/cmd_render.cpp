@@ -3,6 +3,7 @@
 // its legend, feature lines and free edges, quality glyphs, and optionally the element-ID image
 // (index + 1 as little-endian RGBA bytes, lossless PNG).
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/io/text_fields.h"
 #include "core/model/compare.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
@@ -18,6 +20,7 @@
 #include "core/relax/features.h"
 #include "core/select/selection.h"
 #include "core/topology/topology.h"
+#include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 #include "editor/common/png_write.h"
 #include "core/camera/camera.h"
@@ -48,13 +51,38 @@ struct RenderArgs {
   float lod_pixels = engine::DrawOptions{}.lod_pixels;
 };
 
-bool parse_size(const std::string& s, std::uint32_t& w, std::uint32_t& h) {
-  unsigned a = 0, b = 0;
-  char x = 0;
-  if (std::sscanf(s.c_str(), "%u%c%u", &a, &x, &b) != 3 || (x != 'x' && x != 'X')) return false;
-  if (a == 0 || b == 0 || a > 16384 || b > 16384) return false;
-  w = a;
-  h = b;
+// Image size limits, checked before anything is allocated. A side is at most what Vulkan 1.2
+// guarantees every device supports for 2D images (maxImageDimension2D >= 4096 is the minimum;
+// lavapipe and desktop GPUs give 16384), and the device's own limit is checked again once it is
+// open. The pixel budget bounds memory: an offscreen render holds about 32 bytes per pixel
+// (colour, ID and depth images, two read-back buffers, the PNG rows), so 64 Mpixel is about 2 GiB.
+constexpr std::uint32_t kMaxImageSide = 16384;
+constexpr std::uint64_t kMaxImagePixels = std::uint64_t{8192} * 8192;
+
+// "WxH" (or "WXH"): two whole numbers of digits only, nothing before, between or after.
+bool parse_size(const std::string& s, std::uint32_t& w, std::uint32_t& h, std::string& why) {
+  const std::size_t x = s.find_first_of("xX");
+  auto side = [](std::string_view t, std::uint64_t& v) {
+    if (t.empty() || t.size() > 12 || t.find_first_not_of("0123456789") != std::string_view::npos) return false;
+    return std::from_chars(t.data(), t.data() + t.size(), v).ec == std::errc();
+  };
+  std::uint64_t a = 0, b = 0;
+  if (x == std::string::npos || !side(std::string_view(s).substr(0, x), a) ||
+      !side(std::string_view(s).substr(x + 1), b)) {
+    why = "must be WxH with whole numbers, e.g. 1024x768";
+    return false;
+  }
+  if (a == 0 || b == 0 || a > kMaxImageSide || b > kMaxImageSide) {
+    why = "each side must be from 1 to " + std::to_string(kMaxImageSide);
+    return false;
+  }
+  if (a * b > kMaxImagePixels) {
+    why = "at most " + std::to_string(kMaxImagePixels) + " pixels (" + std::to_string(kMaxImagePixels / (1024 * 1024)) +
+          " Mpixel, e.g. 8192x8192) fit the render's memory budget";
+    return false;
+  }
+  w = static_cast<std::uint32_t>(a);
+  h = static_cast<std::uint32_t>(b);
   return true;
 }
 
@@ -112,8 +140,8 @@ bool reference_fields(const Model& m, const Model& ref, const std::string& field
 
 int run_render(const RenderArgs& a) {
   std::uint32_t w = 0, h = 0;
-  if (!parse_size(a.size, w, h)) {
-    std::cerr << "error: --size must be WxH (1..16384), got '" << a.size << "'\n";
+  if (std::string why; !parse_size(a.size, w, h, why)) {
+    std::cerr << "error: --size " << io::quote_excerpt(a.size, 40) << ": " << why << "\n";
     return kExitBadInput;
   }
   const auto view = parse_view_preset(a.view);
@@ -135,8 +163,9 @@ int run_render(const RenderArgs& a) {
     std::cerr << "error: --field " << a.field << " needs --reference DECK (the deck before the edit)\n";
     return kExitBadInput;
   }
-  if (!a.range.empty() && (a.range.size() != 2 || !(a.range[1] > a.range[0]))) {
-    std::cerr << "error: --range needs two values A < B\n";
+  if (!a.range.empty() && (a.range.size() != 2 || !std::isfinite(a.range[0]) || !std::isfinite(a.range[1]) ||
+                           !(float(a.range[1]) > float(a.range[0])) || !std::isfinite(float(a.range[1]) - float(a.range[0])))) {
+    std::cerr << "error: --range needs two finite values A < B (apart in single precision)\n";
     return kExitBadInput;
   }
   std::optional<engine::ColorMap> cmap;
@@ -223,6 +252,15 @@ int run_render(const RenderArgs& a) {
 
   auto ctx = engine::Context::create();
   if (!ctx) { print_error(ctx.error()); return kExitBadInput; }
+  {
+    VkPhysicalDeviceProperties props{};
+    vkGetPhysicalDeviceProperties((*ctx)->physical_device(), &props);
+    if (w > props.limits.maxImageDimension2D || h > props.limits.maxImageDimension2D) {
+      std::cerr << "error: --size " << w << "x" << h << ": " << (*ctx)->device_name() << " draws images of at most "
+                << props.limits.maxImageDimension2D << " pixels a side\n";
+      return kExitBadInput;
+    }
+  }
   auto pass = engine::create_scene_render_pass(**ctx);
   if (!pass) { print_error(pass.error()); return kExitBadInput; }
   int rc = kExitOk;
@@ -289,34 +327,48 @@ Command add_render_command(CLI::App& root) {
   auto args = std::make_shared<RenderArgs>();
   Command c;
   c.app = root.add_subcommand("render", "Render a deck headless to a PNG (Vulkan, lavapipe without a GPU)");
-  c.app->add_option("deck", args->deck, "Deck file")->required();
-  c.app->add_option("--format", args->format, "Deck format (default: from the file)");
+  c.app->add_option("deck", args->deck, "Deck file")->required()->check(non_empty());
+  c.app->add_option("--format", args->format, "Deck format (default: from the file)")->check(non_empty());
   c.app->add_option("--view", args->view, "View preset: iso, front, top, side")->default_val("iso");
-  c.app->add_option("--size", args->size, "Image size WxH")->default_val("1024x768");
+  c.app->add_option("--size", args->size,
+                    "Image size WxH, each side 1.." + std::to_string(kMaxImageSide) + ", at most " +
+                        std::to_string(kMaxImagePixels / (1024 * 1024)) + " Mpixel")
+      ->default_val("1024x768");
   c.app->add_option("--field", args->field,
                     "Colouring: part, quality, thickness, distance, displacement, or a quality metric "
                     "(warpage, aspect_ratio, min_angle, ...)")
       ->default_val("part");
-  c.app->add_option("--reference", args->reference, "Deck before the edit, for --field distance|displacement");
+  c.app->add_option("--reference", args->reference, "Deck before the edit, for --field distance|displacement")
+      ->check(non_empty());
   c.app->add_option("--range", args->range, "Field range A B mapped onto the colour map (default: the values' range)")
-      ->expected(2);
-  c.app->add_option("--threshold", args->threshold, "Field values below this are not drawn (transparent)");
-  c.app->add_option("--colormap", args->colormap, "rainbow, viridis, coolwarm, gray, traffic");
+      ->expected(2)
+      ->check(finite_number());
+  c.app->add_option("--threshold", args->threshold, "Field values below this are not drawn (transparent)")
+      ->check(finite_number());
+  c.app->add_option("--colormap", args->colormap, "rainbow, viridis, coolwarm, gray, traffic")->check(non_empty());
   c.app->add_flag("--glyphs", args->glyphs, "Quality glyphs (red failure, yellow warning)");
-  c.app->add_option("--select", args->select, "Show these nodes as white octahedra, e.g. \"1000-1500, part 3\"");
-  auto* preset = c.app->add_option("--preset", args->preset, "Criteria for glyphs and --field quality: crash (default)");
-  c.app->add_option("--criteria", args->criteria_file, "Criteria file (JSON) instead of a preset")->excludes(preset);
-  c.app->add_option("--target-size", args->target_size, "Target element size for the criteria (default 5)");
-  c.app->add_option("--crease", args->crease, "Crease angle for the emphasised feature lines, degrees")->default_val(15.0);
-  c.app->add_option("--ids", args->ids, "Also write the element-ID image (index+1, RGBA little-endian PNG)");
+  c.app->add_option("--select", args->select, "Show these nodes as white octahedra, e.g. \"1000-1500, part 3\"")
+      ->check(non_empty());
+  auto* preset = c.app->add_option("--preset", args->preset, "Criteria for glyphs and --field quality: crash (default)")
+                     ->check(non_empty());
+  c.app->add_option("--criteria", args->criteria_file, "Criteria file (JSON) instead of a preset")
+      ->check(CLI::ExistingFile)
+      ->excludes(preset);
+  c.app->add_option("--target-size", args->target_size, "Target element size for the criteria (default 5)")
+      ->check(finite_positive());
+  c.app->add_option("--crease", args->crease, "Crease angle for the emphasised feature lines, degrees")
+      ->default_val(15.0)
+      ->check(finite_in(0.0, 180.0));
+  c.app->add_option("--ids", args->ids, "Also write the element-ID image (index+1, RGBA little-endian PNG)")
+      ->check(non_empty());
   c.app->add_flag("--ortho", args->ortho, "Orthographic projection (default perspective)");
   c.app->add_flag("--no-edges", args->no_edges, "No element-edge wireframe");
   c.app->add_flag("--no-legend", args->no_legend, "No colour legend on field images");
   c.app->add_option("--lod-pixels", args->lod_pixels,
                     "Level of detail: where shells are smaller on screen, draw cell clusters of at most this many "
                     "pixels (0: every shell; default 4)")
-      ->check(CLI::Range(0.0f, 64.0f));
-  c.app->add_option("-o,--output", args->out, "Output PNG")->required();
+      ->check(finite_in(0.0, 64.0));
+  c.app->add_option("-o,--output", args->out, "Output PNG")->required()->check(non_empty());
   c.run = [args] { return run_render(*args); };
   return c;
 }

@@ -60,5 +60,49 @@ TEST_CASE("render: bad arguments exit 2 and say what is wrong") {
   CHECK(!fs::exists(dir / "bad.png"));
 }
 
+TEST_CASE("render: sizes are WxH strictly, within the side limit and the pixel budget; values finite") {
+  const fs::path dir = output_dir("render_hostile_values");
+  const auto gen = run_cli("render_hostile_gen", "generate --preset rail -o " + shell_quote((dir / "rail.k").string()));
+  REQUIRE(gen.status == 0);
+  const std::string deck = shell_quote((dir / "rail.k").string());
+  const std::string png = shell_quote((dir / "bad.png").string());
+  struct Case {
+    const char* args;
+    const char* expected;
+  };
+  for (const Case& c : {Case{"--size 16384x16384", "pixels (64 Mpixel"},  // 16 GiB of images: refused up front
+                        Case{"--size 4294967297x1", "each side must be from 1 to 16384"},  // no 32-bit wrap to 1x1
+                        Case{"--size 16385x1", "each side must be from 1 to 16384"},
+                        Case{"--size 10x10x10", "must be WxH"},
+                        Case{"--size 10x", "must be WxH"},
+                        Case{"--size x10", "must be WxH"},
+                        Case{"--size ' 10x10'", "must be WxH"},
+                        Case{"--size +10x10", "must be WxH"},
+                        Case{"--size 0x10", "each side must be from 1"},
+                        Case{"--range -inf inf", "--range: '-inf' is not a finite number"},
+                        Case{"--range 0 nan", "--range: 'nan' is not a finite number"},
+                        Case{"--range 1 1", "--range needs two finite values A < B"},
+                        Case{"--range 0 1e300", "--range needs two finite values"},  // infinite as a float
+                        Case{"--threshold nan", "--threshold: 'nan' is not a finite number"},
+                        Case{"--lod-pixels nan", "--lod-pixels: 'nan' is not a finite number"},
+                        Case{"--lod-pixels 65", "outside [0, 64]"},
+                        Case{"--crease nan", "--crease: 'nan' is not a finite number"},
+                        Case{"--target-size -1", "--target-size"},
+                        Case{"--ids ''", "--ids: must not be empty"},
+                        Case{"--select ''", "--select: must not be empty"}}) {
+    CAPTURE(c.args);
+    auto r = run_cli("render_hostile", "render " + deck + " " + c.args + " -o " + png);
+    CHECK(r.status == 2);
+    CHECK_MESSAGE(r.err.find(c.expected) != std::string::npos, r.err);
+    CHECK(!fs::exists(dir / "bad.png"));
+  }
+  auto empty = run_cli("render_hostile_empty", "render " + deck + " -o ''");
+  CHECK(empty.status == 2);
+  CHECK(empty.err.find("--output: must not be empty") != std::string::npos);
+  auto ok = run_cli("render_hostile_ok", "render " + deck + " --size 64X48 -o " + shell_quote((dir / "ok.png").string()));
+  CHECK_MESSAGE(ok.status == 0, ok.err);
+  CHECK(ok.out.find("64x48") != std::string::npos);
+}
+
 }  // namespace
 }  // namespace mw::test
