@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Part of the test command: core tests under AddressSanitizer + UndefinedBehaviorSanitizer,
-# then each deck parser's libFuzzer target for a bounded time on a seed corpus of real decks.
+# then each deck parser's libFuzzer target for a bounded time on a seed corpus of real decks,
+# and the selection-expression target on a few seed expressions.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -29,3 +30,18 @@ for fmt in lsdyna radioss nastran abaqus; do
   ./build-asan/tests/fuzz/fuzz_$fmt -max_total_time="$fuzz_seconds" -max_len=32768 -rss_limit_mb=2048 \
     -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
 done
+
+# Selection expressions: seeds of each construct (lists, ranges, parts by title, names,
+# operators, nesting); the fuzzer grows them into deep and long hostile ones.
+corpus=build-asan/fuzz-corpus/select
+mkdir -p "$corpus"
+i=0
+for e in '1-3, 12, part 3' 'part 3 7 except 1200-1300' 'shell 7 or (part 7 and selected)' \
+  'part "Rail", part "pillar \xff"' 'not (lasso & locked) \\ 40-90' '!!(1|2+3) and all except none' \
+  'n 1 2 - 5, e 3-4, p 3' '((((((1))))))'; do
+  printf '%b' "$e" > "$corpus/seed$i"
+  i=$((i + 1))
+done
+echo "Fuzzing selection expressions for ${fuzz_seconds}s"
+./build-asan/tests/fuzz/fuzz_select -max_total_time="$fuzz_seconds" -max_len=65536 -rss_limit_mb=2048 \
+  -print_final_stats=1 "$corpus" 2>&1 | tail -n 12

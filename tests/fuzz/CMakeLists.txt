@@ -1,4 +1,5 @@
-# libFuzzer targets, one per deck reader (clang only; tools/sanitize-and-fuzz.sh runs them).
+# libFuzzer targets, one per deck reader and one for selection expressions (clang only;
+# tools/sanitize-and-fuzz.sh runs them).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "MW_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
 endif()
@@ -12,3 +13,8 @@ foreach(fmt IN LISTS MW_FUZZ_FORMATS)
   target_link_libraries(fuzz_${fmt} PRIVATE mw::core mw::warnings)
   math(EXPR format_index "${format_index} + 1")
 endforeach()
+
+add_executable(fuzz_select fuzz_select.cpp)
+target_compile_options(fuzz_select PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_select PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_select PRIVATE mw::core mw::warnings)
