@@ -13,6 +13,8 @@ add_library(mw_core STATIC
   io/deck.cpp
   io/deck_io.cpp
   io/file_io.cpp
+  io/input_files.cpp
+  io/output_files.cpp
   io/mapped_text.cpp
   io/text_fields.cpp
 )

@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include "core/io/format_api.h"
+#include "core/io/output_files.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io {
@@ -53,58 +54,183 @@ std::optional<DeckFormat> detect_format(const fs::path& path, std::string_view t
   return std::nullopt;
 }
 
-Result<Deck> read_deck_text(const fs::path& path, std::string text, DeckFormat format, const ReadOptions& options) {
-  switch (format) {
-    case DeckFormat::kLsDyna: return lsdyna::read(path, std::move(text), options);
-    case DeckFormat::kRadioss: return radioss::read(path, std::move(text), options);
-    case DeckFormat::kNastran: return nastran::read(path, std::move(text), options);
-    case DeckFormat::kAbaqus: return abaqus::read(path, std::move(text), options);
+Result<std::string> read_deck_file(const ReadOptions& options, const fs::path& path) {
+  if (options.budget) return options.budget->read(path);
+  InputBudget own(options.limits);
+  return own.read(path);
+}
+
+Result<std::string> read_or_map_deck_file(const ReadOptions& options, const fs::path& path,
+                                          std::shared_ptr<MappedText>& mapped) {
+  if (options.budget) return options.budget->read_or_map(path, options.map_min_bytes, mapped);
+  InputBudget own(options.limits);
+  return own.read_or_map(path, options.map_min_bytes, mapped);
+}
+
+// A file that gave no nodes and no elements is only a deck when it holds a keyword of its
+// format: random bytes, a Markdown file or another format's deck read with --format would
+// otherwise pass as an empty model.
+static bool has_format_keyword(std::string_view text, DeckFormat format) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t e = text.find('\n', pos);
+    if (e == std::string_view::npos) e = text.size();
+    const std::string_view line = text.substr(pos, e - pos);
+    pos = e + 1;
+    const auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); };
+    switch (format) {
+      case DeckFormat::kLsDyna:
+      case DeckFormat::kAbaqus:
+        if (line.size() > 1 && line[0] == '*' && alpha(line[1])) return true;
+        break;
+      case DeckFormat::kRadioss:
+        if (line.size() > 1 && line[0] == '/' && alpha(line[1])) return true;
+        if (istarts_with(line, "#include")) return true;
+        break;
+      case DeckFormat::kNastran: {
+        const std::string_view t = trim(line);
+        for (std::string_view k : {"BEGIN BULK", "ENDDATA", "CEND", "SOL ", "INCLUDE", "GRID", "PSHELL", "MAT1",
+                                   "CQUAD", "CTRIA", "CORD2", "PARAM", "SPC", "FORCE", "LOAD"})
+          if (istarts_with(t, k)) return true;
+        break;
+      }
+    }
   }
-  return make_error(ErrorCode::kInternal, "unknown deck format", path.string());
+  return false;
+}
+
+static std::string looks_like(std::string_view text) {
+  if (text.empty()) return "the file is empty";
+  std::size_t printable = 0;
+  const std::size_t n = std::min<std::size_t>(text.size(), 4096);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    printable += (c >= 0x20 && c < 0x7f) || c == '\n' || c == '\r' || c == '\t' || c >= 0x80;
+  }
+  if (printable * 10 < n * 9) return "the file looks binary, not text";
+  std::size_t e = text.find('\n');
+  return "its first line is " + quote_excerpt(text.substr(0, e == std::string_view::npos ? text.size() : e), 60);
+}
+
+static Result<Deck> checked_not_empty(Result<Deck> deck, const fs::path& path, std::string_view main_text,
+                                      DeckFormat format) {
+  if (!deck) return deck;
+  if (deck->model.nodes.size() > 0 || deck->model.shells.size() > 0 || deck->model.others.size() > 0) return deck;
+  if (has_format_keyword(main_text, format)) return deck;
+  static constexpr const char* kShown[] = {"an LS-DYNA", "an OpenRadioss", "a Nastran", "an Abaqus"};
+  const std::string shown = kShown[static_cast<int>(format)];
+  return make_error(ErrorCode::kParse,
+                    "no nodes, no elements and no keyword of the format: this is not " + shown + " deck (" +
+                        looks_like(main_text) + ")",
+                    path.string(), 1, 1);
+}
+
+static ReadOptions with_budget(const ReadOptions& options, const fs::path& path, std::uint64_t main_bytes,
+                               Status& admitted) {
+  ReadOptions o = options;
+  admitted = ok_status();
+  if (!o.budget) {
+    o.budget = std::make_shared<InputBudget>(o.limits);
+    const std::optional<FileId> id = file_id(path);
+    admitted = o.budget->admit(path, main_bytes, id ? id->device : 0, id ? id->inode : 0);
+  }
+  return o;
+}
+
+Result<Deck> read_deck_text(const fs::path& path, std::string text, DeckFormat format, const ReadOptions& options) {
+  Status admitted = ok_status();
+  const ReadOptions o = with_budget(options, path, text.size(), admitted);
+  if (!admitted) return admitted.take_error();
+  if (Status le = check_line_ends(text, path); !le) return le.take_error();
+  // Kept for the empty-deck check only when the read gives nothing (a cheap copy then).
+  const std::string head = text.substr(0, std::min<std::size_t>(text.size(), 1 << 20));
+  Result<Deck> d = make_error(ErrorCode::kInternal, "unknown deck format", path.string());
+  switch (format) {
+    case DeckFormat::kLsDyna: d = lsdyna::read(path, std::move(text), o); break;
+    case DeckFormat::kRadioss: d = radioss::read(path, std::move(text), o); break;
+    case DeckFormat::kNastran: d = nastran::read(path, std::move(text), o); break;
+    case DeckFormat::kAbaqus: d = abaqus::read(path, std::move(text), o); break;
+  }
+  if (d && d->model.nodes.size() == 0 && d->model.shells.size() == 0 && d->model.others.size() == 0) {
+    const std::string_view main = d->source.files.empty() ? std::string_view(head) : d->source.files[0].view();
+    return checked_not_empty(std::move(d), path, main, format);
+  }
+  return d;
 }
 
 Result<Deck> read_deck(const fs::path& path, std::optional<DeckFormat> format, const ReadOptions& options) {
+  // Every file of the deck draws on one budget; the main file is the first.
+  ReadOptions o = options;
+  if (!o.budget) o.budget = std::make_shared<InputBudget>(o.limits);
+  if (!format) format = format_from_extension(path);
   // A large LS-DYNA file stays in a file mapping (see SourceFile in deck.h); where it cannot
   // be mapped, it is read into memory as any other.
-  if (!format) format = format_from_extension(path);
-  std::error_code ec;
-  if (format == DeckFormat::kLsDyna && fs::file_size(path, ec) >= options.map_min_bytes && !ec) {
-    if (Result<std::shared_ptr<MappedText>> mapped = MappedText::open(path))
-      return lsdyna::read_mapped(path, std::move(*mapped), options);
-  }
-  Result<std::string> text = read_file(path);
+  std::shared_ptr<MappedText> mapped;
+  const std::size_t map_min = format == DeckFormat::kLsDyna ? o.map_min_bytes : SIZE_MAX;
+  Result<std::string> text = o.budget->read_or_map(path, map_min, mapped);
   if (!text) return text.take_error();
+  if (mapped) {
+    Result<Deck> d = lsdyna::read_mapped(path, mapped, o);
+    return checked_not_empty(std::move(d), path, mapped->view(), DeckFormat::kLsDyna);
+  }
   if (!format) format = detect_format(path, *text);
   if (!format)
     return make_error(ErrorCode::kUnsupported,
-                      "cannot tell the deck format from the extension or the first keywords; name it with --format",
+                      "cannot tell the deck format from the extension or the first keywords (" + looks_like(*text) +
+                          "); name it with --format",
                       path.string());
-  return read_deck_text(path, std::move(*text), *format, options);
+  return read_deck_text(path, std::move(*text), *format, o);
 }
 
 // Where file i of the deck goes when the main file is written to `main_out`: includes keep
-// their place relative to the main file. Empty path: leave the file where it is (allowed only
-// when it has no edits).
+// their place relative to the main file, with every path normalised. Empty: the file lies
+// outside the main file's folder tree (`../lib/x.k`, `sub/../../x`, an absolute include, a
+// folder reached through a symbolic link) and is never written beside OUT; it may stay where
+// it is when it has no edits.
 static fs::path output_path_for(const DeckSource& src, std::size_t i, const fs::path& main_out) {
   if (i == 0) return main_out;
-  const fs::path main_dir = src.files[0].path.parent_path();
-  const fs::path& p = src.files[i].path;
-  fs::path rel = p.lexically_relative(main_dir.empty() ? fs::path(".") : main_dir);
-  if (main_dir.empty() && p.is_relative()) rel = p;
-  if (rel.empty() || p.is_absolute() != main_dir.is_absolute()) {
-    std::error_code ec;
-    rel = fs::relative(p, main_dir.empty() ? fs::current_path() : main_dir, ec);
-  }
-  if (rel.empty() || *rel.begin() == "..") return {};
+  std::error_code ec;
+  const fs::path main_dir = fs::weakly_canonical(fs::absolute(src.files[0].path, ec).parent_path(), ec);
+  if (ec) return {};
+  const fs::path file = fs::weakly_canonical(fs::absolute(src.files[i].path, ec), ec);
+  if (ec) return {};
+  const fs::path rel = file.lexically_relative(main_dir);
+  if (rel.empty() || rel.is_absolute()) return {};
+  for (const fs::path& part : rel)
+    if (part == ".." || part == ".") return {};
   return main_out.parent_path() / rel;
 }
 
-Result<WriteReport> write_deck(const Deck& deck, const fs::path& main_path) {
+// True when `target` (its folder's symbolic links resolved) lies inside `root`'s tree.
+static bool inside_tree(const fs::path& target, const fs::path& root) {
+  std::error_code ec;
+  const fs::path t = fs::weakly_canonical(fs::absolute(target, ec), ec);
+  if (ec) return false;
+  const fs::path r = fs::weakly_canonical(fs::absolute(root.empty() ? fs::path(".") : root, ec), ec);
+  if (ec) return false;
+  const fs::path rel = t.lexically_relative(r);
+  if (rel.empty() || rel.is_absolute()) return false;
+  return std::none_of(rel.begin(), rel.end(), [](const fs::path& p) { return p == ".."; });
+}
+
+static std::string include_description(const SourceFile& f) {
+  return "include '" + f.include_name + "' (" + f.path.string() + ")";
+}
+
+WritePolicy with_deck_inputs(const DeckSource& src, WritePolicy policy) {
+  for (const SourceFile& f : src.files)
+    if (std::optional<FileId> id = file_id(f.path)) policy.inputs.push_back(*id);
+  return policy;
+}
+
+Result<WriteReport> write_deck(const Deck& deck, const fs::path& main_path, const WritePolicy& policy_in) {
   const DeckSource& src = deck.source;
   if (src.files.empty()) return make_error(ErrorCode::kInvalidArgument, "deck has no source files to write back");
+  if (main_path.empty()) return make_error(ErrorCode::kInvalidArgument, "the output path is empty");
+  const WritePolicy policy = with_deck_inputs(src, policy_in);
   WriteReport report;
   // Mapped sources must still hold the bytes read: checked before the edits are worked out
-  // from them, and again before each written file replaces its target (so a change while
+  // from them, and again before the written files replace their targets (so a change while
   // writing is caught too, not only one before).
   for (const SourceFile& f : src.files)
     if (f.mapping)
@@ -119,35 +245,67 @@ Result<WriteReport> write_deck(const Deck& deck, const fs::path& main_path) {
   }
   if (!st) return st.take_error();
 
-  // Resolve every output path first, so a problem is reported before anything is written.
+  // Every output path and target is resolved and checked first, so a problem is reported
+  // before anything is written.
+  OutputBatch batch(policy);
   std::vector<fs::path> out(src.files.size());
+  std::vector<bool> write(src.files.size(), false);
+  const fs::path out_root = main_path.parent_path();
   for (std::size_t i = 0; i < src.files.size(); ++i) {
-    out[i] = output_path_for(src, i, main_path);
-    if (out[i].empty() && !per_file[i].empty())
-      return make_error(ErrorCode::kUnsupported,
-                        "include file lies outside the main file's folder and has edits; write the deck in place",
-                        src.files[i].path.string());
     if (Status v = validate_edits(src.files[i].view(), per_file[i], src.files[i].path.string()); !v)
       return v.take_error();
+    out[i] = output_path_for(src, i, main_path);
+    if (i > 0 && !out[i].empty() && !inside_tree(out[i], out_root)) out[i].clear();  // a symlinked folder
+    if (out[i].empty()) {
+      if (!per_file[i].empty())
+        return make_error(ErrorCode::kInvalidArgument,
+                          include_description(src.files[i]) +
+                              " lies outside the main file's folder tree and has edits: it is never written outside "
+                              "the output folder; move it beside the main file, or write the deck in place "
+                              "(--in-place)",
+                          src.files[i].parent >= 0 ? src.files[static_cast<std::size_t>(src.files[i].parent)].path.string()
+                                                   : std::string(),
+                          src.files[i].include_line);
+      continue;  // unchanged: the written deck still names it where it is
+    }
+    const std::optional<FileId> target_id = file_id(out[i]);
+    const bool same = target_id && target_id == file_id(src.files[i].path);
+    if (same && i == 0 && !policy.in_place)
+      return make_error(ErrorCode::kInvalidArgument,
+                        "the output is the input deck itself; write to another file, or pass --in-place to replace "
+                        "it",
+                        out[i].string());
+    if (same && per_file[i].empty()) continue;  // in place and unchanged: nothing to do
+    if (same && !policy.in_place)
+      return make_error(ErrorCode::kInvalidArgument,
+                        (i == 0 ? std::string("the output is the input deck itself")
+                                : include_description(src.files[i]) + " would be rewritten in place") +
+                            " (it has edits); write the deck to another folder, or pass --in-place to replace the "
+                            "files read",
+                        out[i].string());
+    if (Result<fs::path> t = batch.check_target(out[i]); !t) return t.take_error();
+    write[i] = true;
   }
   for (std::size_t i = 0; i < src.files.size(); ++i) {
-    if (out[i].empty()) continue;
-    std::error_code ec;
-    const bool same = fs::exists(out[i], ec) && fs::equivalent(out[i], src.files[i].path, ec);
-    if (same && per_file[i].empty()) continue;  // in place and unchanged: nothing to do
+    if (!write[i]) continue;
     const std::vector<std::string_view> pieces = apply_edits(src.files[i].view(), per_file[i]);
-    const MappedText* mapped = src.files[i].mapping.get();
-    const auto still_same = [mapped]() { return mapped ? mapped->verify() : ok_status(); };
-    Status w = write_file_atomically(out[i], pieces, still_same);
-    if (mapped) mapped->release_pages();
+    Status w = batch.stage(out[i], pieces);
+    if (src.files[i].mapping) src.files[i].mapping->release_pages();
     if (!w) return w.take_error();
-    report.files_written.push_back(out[i]);
   }
+  const auto sources_held_still = [&src]() -> Status {
+    for (const SourceFile& f : src.files)
+      if (f.mapping)
+        if (Status v = f.mapping->verify(); !v) return v;
+    return ok_status();
+  };
+  if (Status c = batch.commit(sources_held_still); !c) return c.take_error();
+  report.files_written = batch.targets();
   return report;
 }
 
 Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs::path& path,
-                                const ExportOptions& options) {
+                                const ExportOptions& options, const WritePolicy& policy) {
   WriteReport report;
   Result<std::string> text = make_error(ErrorCode::kInternal, "unknown format");
   switch (format) {
@@ -157,7 +315,7 @@ Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs:
     case DeckFormat::kAbaqus: text = abaqus::export_text(model, options, report); break;
   }
   if (!text) return text.take_error();
-  Status w = write_file_atomically(path, *text);
+  Status w = write_output_file(path, *text, policy);
   if (!w) return w.take_error();
   report.files_written.push_back(path);
   return report;

@@ -3,12 +3,15 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/base/result.h"
 #include "core/io/deck.h"
+#include "core/io/input_files.h"
+#include "core/io/output_files.h"
 
 namespace mw::io {
 
@@ -18,7 +21,20 @@ struct ReadOptions {
   // LS-DYNA files at least this large are read through a file mapping instead of into
   // memory (see SourceFile in deck.h); 0 maps every file, SIZE_MAX none.
   std::size_t map_min_bytes = std::size_t{1} << 20;
+  // Bounds on the files and bytes one deck may read (input_files.h; the README's limits).
+  InputLimits limits{};
+  // The running count of this deck's files and bytes against `limits`; read_deck and
+  // read_deck_text set it, so the main file and every include draw on one budget.
+  std::shared_ptr<InputBudget> budget{};
 };
+
+// Reads an include (or the main file) of a deck: a regular file, counted against the deck's
+// budget (options.budget, or a budget of its own when none is set), line ends checked.
+Result<std::string> read_deck_file(const ReadOptions& options, const std::filesystem::path& path);
+// The same, left in a file mapping (`mapped` set, the text empty) when the file has at least
+// options.map_min_bytes.
+Result<std::string> read_or_map_deck_file(const ReadOptions& options, const std::filesystem::path& path,
+                                          std::shared_ptr<MappedText>& mapped);
 
 // Format from the file extension (.k .key .dyn -> LS-DYNA; .rad -> Radioss; .bdf .dat .nas
 // .blk .fem .bulk -> Nastran; .inp -> Abaqus); nullopt when the extension says nothing.
@@ -47,10 +63,15 @@ struct WriteReport {
 };
 
 // Lossless write in the deck's own format. With no edits every file is byte-identical to the
-// one read. Include files are written beside `main_path` at their include path (relative
-// includes); an unchanged include outside that tree is left where it is. Every file is
-// written atomically.
-Result<WriteReport> write_deck(const Deck& deck, const std::filesystem::path& main_path);
+// one read. Include files are written beside `main_path` at their place relative to the main
+// file (paths normalised); an include outside the main file's folder tree is never written
+// beside OUT: unchanged it is left where it is, with edits the write is refused. No file the
+// deck was read from is replaced unless policy.in_place (the deck's files are added to
+// policy.inputs here). All files are written together through an OutputBatch: all or none.
+Result<WriteReport> write_deck(const Deck& deck, const std::filesystem::path& main_path,
+                               const WritePolicy& policy = {});
+// `policy` with the identities of every file of `src` added to its inputs.
+WritePolicy with_deck_inputs(const DeckSource& src, WritePolicy policy);
 
 struct ExportOptions {
   std::string title = "Meshwright export";
@@ -61,6 +82,6 @@ struct ExportOptions {
 // Writes `model` as a fresh deck of another format (conversion). Only what the model holds is
 // written: nodes, shells, parts with thickness; other elements are reported in the warnings.
 Result<WriteReport> export_deck(const Model& model, DeckFormat format, const std::filesystem::path& path,
-                                const ExportOptions& options = {});
+                                const ExportOptions& options = {}, const WritePolicy& policy = {});
 
 }  // namespace mw::io

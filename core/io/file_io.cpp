@@ -1,11 +1,12 @@
 #include "core/io/file_io.h"
 
+#include "core/io/output_files.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <random>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -44,49 +45,9 @@ Result<std::string> read_file(const std::filesystem::path& path) {
 
 Status write_file_atomically(const std::filesystem::path& path, std::span<const std::string_view> chunks,
                              const std::function<Status()>& before_commit) {
-  std::error_code ec;
-  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::filesystem::create_directories(dir, ec);
-  std::random_device rd;
-  const std::filesystem::path tmp =
-      dir / ("." + path.filename().string() + ".mw-tmp-" + std::to_string(rd() % 1000000));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0)
-    return make_error(ErrorCode::kIo, std::string("cannot create temporary file: ") + std::strerror(errno),
-                      tmp.string());
-  auto fail = [&](const char* what) -> Status {
-    const int err = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    return make_error(ErrorCode::kIo, std::string(what) + ": " + std::strerror(err), path.string());
-  };
-  for (std::string_view c : chunks) {
-    std::size_t done = 0;
-    while (done < c.size()) {
-      const ssize_t n = ::write(fd, c.data() + done, c.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return fail("write failed");
-      done += static_cast<std::size_t>(n);
-    }
-  }
-  if (::fsync(fd) != 0) return fail("fsync failed");
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return make_error(ErrorCode::kIo, std::string("close failed: ") + std::strerror(err), path.string());
-  }
-  if (before_commit) {
-    if (Status st = before_commit(); !st) {
-      ::unlink(tmp.c_str());
-      return st;
-    }
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return make_error(ErrorCode::kIo, std::string("rename failed: ") + std::strerror(err), path.string());
-  }
-  return ok_status();
+  OutputBatch batch;
+  if (Status st = batch.stage(path, chunks); !st) return st;
+  return batch.commit(before_commit);
 }
 
 Status write_file_atomically(const std::filesystem::path& path, std::string_view text) {

@@ -160,7 +160,7 @@ Result<std::shared_ptr<MappedText>> MappedText::open(const std::filesystem::path
   std::call_once(g_install_once, install_handler);
   std::shared_ptr<MappedText> m(new MappedText());
   m->path_ = path;
-  m->fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  m->fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);  // a FIFO must not block us
   if (m->fd_ < 0)
     return make_error(ErrorCode::kIo, std::string("cannot open: ") + std::strerror(errno), path.string());
   struct stat st {};

@@ -1,4 +1,5 @@
 #include "editor/cli/cli_common.h"
+#include "editor/cli/cli_checks.h"
 
 #include <iostream>
 
@@ -24,6 +25,43 @@ void print_warnings(const Diagnostics& d) {
   if (d.size() > kMaxShown) std::cerr << "... and " << d.size() - kMaxShown << " more warnings\n";
 }
 
+CommonOptions& common_options() {
+  static CommonOptions options;
+  return options;
+}
+
+void add_input_options(CLI::App* app) {
+  CommonOptions& o = common_options();
+  app->add_option("--max-files", o.limits.max_files,
+                  "Most files one deck may read, includes counted each time (default 10000, at most 65535)")
+      ->check(CLI::Range(1u, io::kMaxDeckFiles));
+  app->add_option("--max-input-gib", o.max_input_gib, "Most bytes one deck's files may add up to, in GiB (default 8)")
+      ->check(finite_in(1e-6, 1e6));
+}
+
+void add_output_options(CLI::App* app) {
+  CommonOptions& o = common_options();
+  app->add_flag("--in-place", o.in_place, "Allow outputs to replace the files the command read");
+  app->add_flag("--force", o.force, "Allow outputs to replace read-only files");
+}
+
+io::WritePolicy output_policy(std::initializer_list<const io::Deck*> decks_read) {
+  io::WritePolicy policy;
+  policy.in_place = common_options().in_place;
+  policy.force = common_options().force;
+  for (const io::Deck* d : decks_read)
+    if (d) policy = io::with_deck_inputs(d->source, std::move(policy));
+  return policy;
+}
+
+bool write_output(const std::filesystem::path& path, std::string_view text, const io::WritePolicy& policy) {
+  if (Status st = io::write_output_file(path, text, policy); !st) {
+    print_error(st.error());
+    return false;
+  }
+  return true;
+}
+
 std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::string& format_name) {
   std::optional<io::DeckFormat> fmt;
   if (!format_name.empty()) {
@@ -33,7 +71,10 @@ std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::
       return std::nullopt;
     }
   }
-  Result<io::Deck> deck = io::read_deck(path, fmt);
+  io::ReadOptions options;
+  options.limits = common_options().limits;
+  options.limits.max_total_bytes = static_cast<std::uint64_t>(common_options().max_input_gib * double(1ull << 30));
+  Result<io::Deck> deck = io::read_deck(path, fmt, options);
   if (!deck) {
     print_error(deck.error());
     return std::nullopt;

@@ -23,7 +23,27 @@ void print_error(const Error& e);
 // Prints every warning to stderr in file:line:col form.
 void print_warnings(const Diagnostics& d);
 
-// Loads a deck for a subcommand: prints the error and returns nullopt on failure.
+// Options several subcommands share. One subcommand runs per process, so one set of values.
+struct CommonOptions {
+  bool in_place = false;  // --in-place: outputs may replace the files read
+  bool force = false;     // --force: outputs may replace read-only files
+  io::InputLimits limits;  // --max-files, --max-input-gib
+  double max_input_gib = 8.0;
+};
+CommonOptions& common_options();
+// --max-files N and --max-input-gib G (the README's input limits) for a command that reads decks.
+void add_input_options(CLI::App* app);
+// --in-place and --force for a command that writes files.
+void add_output_options(CLI::App* app);
+// The policy every output of a command follows: no file of `decks_read` is replaced unless
+// --in-place, no read-only file unless --force, only regular files (core/io/output_files.h).
+io::WritePolicy output_policy(std::initializer_list<const io::Deck*> decks_read);
+// Writes a report or any other single output file through that policy; prints the error and
+// returns false on failure.
+bool write_output(const std::filesystem::path& path, std::string_view text, const io::WritePolicy& policy);
+
+// Loads a deck for a subcommand, within the input limits: prints the error and returns
+// nullopt on failure.
 std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::string& format_name);
 
 // The criteria of --criteria FILE, else of --preset NAME (empty: "crash"), with --target-size

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
@@ -82,21 +83,18 @@ int run_check(const CheckArgs& a) {
   std::cout << a.deck << "\n";
   quality::write_report_text(std::cout, model, evaluator, report);
 
+  // Reports are built in memory and written atomically (never a truncated report), under the
+  // rules of every output: not over the deck read, a device or a read-only file.
+  const io::WritePolicy policy = output_policy({&*deck});
   if (!a.json_file.empty()) {
-    std::ofstream out(a.json_file, std::ios::binary);
+    std::ostringstream out;
     out << quality::report_json(model, evaluator, report);
-    if (!out) {
-      std::cerr << a.json_file << ": error: cannot write the JSON report\n";
-      return kExitBadInput;
-    }
+    if (!write_output(a.json_file, out.str(), policy)) return kExitBadInput;
   }
   if (!a.csv_file.empty()) {
-    std::ofstream out(a.csv_file, std::ios::binary);
+    std::ostringstream out;
     quality::write_metrics_csv(out, model, evaluator, part_indices);
-    if (!out) {
-      std::cerr << a.csv_file << ": error: cannot write the metrics CSV\n";
-      return kExitBadInput;
-    }
+    if (!write_output(a.csv_file, out.str(), policy)) return kExitBadInput;
   }
   return report.failed ? kExitProblem : kExitOk;
 }
@@ -121,6 +119,8 @@ Command add_check_command(CLI::App& root) {
   c.app->add_option("--metrics-csv", args->csv_file, "Write every metric of every element to this CSV file")
       ->check(non_empty());
   c.app->add_option("--worst", args->worst, "List the N worst elements (default 10)")->check(whole_in(0, 1'000'000));
+  add_input_options(c.app);
+  add_output_options(c.app);
   c.run = [args] { return run_check(*args); };
   return c;
 }

@@ -36,8 +36,9 @@ int run_convert(const ConvertArgs& a) {
   }
 
   const bool same = *target == deck->source.format;
-  Result<io::WriteReport> written =
-      same ? io::write_deck(*deck, a.output) : io::export_deck(deck->model, *target, a.output);
+  const io::WritePolicy policy = output_policy({&*deck});
+  Result<io::WriteReport> written = same ? io::write_deck(*deck, a.output, policy)
+                                         : io::export_deck(deck->model, *target, a.output, {}, policy);
   if (!written) {
     print_error(written.error());
     return kExitBadInput;
@@ -64,6 +65,8 @@ Command add_convert_command(CLI::App& root) {
   c.app->add_option("--format", args->from, "Input format (default: from extension or content)")->check(non_empty());
   c.app->add_option("--to", args->to, "Target format: lsdyna, radioss, nastran, abaqus")->check(non_empty());
   c.app->add_flag("--strict", args->strict, "Exit 1 when the target format drops something (warnings)");
+  add_input_options(c.app);
+  add_output_options(c.app);
   c.run = [args] { return run_convert(*args); };
   return c;
 }

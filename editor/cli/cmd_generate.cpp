@@ -97,7 +97,7 @@ int run_generate(const GenerateArgs& a) {
   }
   io::ExportOptions eo;
   eo.title = std::string("Meshwright generate --preset ") + generate::preset_name(*preset);
-  Result<io::WriteReport> written = io::export_deck(m, *format, out, eo);
+  Result<io::WriteReport> written = io::export_deck(m, *format, out, eo, output_policy({}));
   if (!written) {
     print_error(written.error());
     return kExitProblem;
@@ -166,6 +166,7 @@ Command add_generate_command(CLI::App& root) {
                  "Deck format: lsdyna, radioss, nastran, abaqus (default: from OUT)")
       ->check(non_empty());
   app.add_option("-o,--output", args->out, "Output deck")->required()->check(non_empty());
+  add_output_options(c.app);
   c.run = [args] { return run_generate(*args); };
   return c;
 }

@@ -282,6 +282,7 @@ Command add_info_command(CLI::App& root) {
   c.app->add_option("--format", opt->format,
                     "Deck format when the extension does not tell: lsdyna, radioss, nastran, abaqus")
       ->check(non_empty());
+  add_input_options(c.app);
   c.run = [opt] { return run_info(*opt); };
   return c;
 }

@@ -101,7 +101,8 @@ int run_relax(const RelaxArgs& a) {
                                  .quality_before = quality_before,
                                  .quality_after = quality_after,
                                  .per_node = a.per_node});
-  Result<io::WriteReport> written = io::write_deck(*deck, a.output);
+  const io::WritePolicy policy = output_policy({&*deck});
+  Result<io::WriteReport> written = io::write_deck(*deck, a.output, policy);
   if (!written) return fail(written.error());
   print_warnings(written->warnings);
 
@@ -122,9 +123,7 @@ int run_relax(const RelaxArgs& a) {
               << "); raise --max-iter or --tol\n";
   for (const auto& f : written->files_written) std::cout << "  wrote " << f.string() << "\n";
   if (!a.report.empty()) {
-    std::ofstream out(a.report);
-    out << json_text(report, 1) << "\n";
-    if (!out) return fail(make_error(ErrorCode::kIo, "cannot write the report", a.report));
+    if (!write_output(a.report, json_text(report, 1) + "\n", policy)) return kExitBadInput;
     std::cout << "  wrote " << a.report << "\n";
   }
   // A relaxation that leaves more shells failing than before is a problem to report.
@@ -171,6 +170,8 @@ Command add_relax_command(CLI::App& root) {
   c.app->add_flag("--paper-rest-length", args->paper_rest_length, "The paper's average rest length (evens out grading)");
   c.app->add_flag("--no-polish", args->no_polish, "Skip the quality polish of failing shells");
   c.app->add_flag("--no-guard", args->no_guard, "Skip the guard that pulls back nodes of newly failing shells");
+  add_input_options(c.app);
+  add_output_options(c.app);
   c.run = [args, app = c.app] {
     if (app->count("--hierarchical") > 0) args->hierarchical = true;
     // "--hierarchical DECK -o OUT": the optional seed swallowed the deck; a seed is a number.

@@ -34,9 +34,10 @@ namespace mw::cli {
 
 namespace {
 
-bool write_png_atomic(const std::string& path, std::uint32_t w, std::uint32_t h, const std::vector<std::uint8_t>& rgba) {
+bool write_png_atomic(const std::string& path, std::uint32_t w, std::uint32_t h, const std::vector<std::uint8_t>& rgba,
+                      const io::WritePolicy& policy) {
   std::string error;
-  if (editor::write_png_atomic(path, w, h, rgba, error)) return true;
+  if (editor::write_png_atomic(path, w, h, rgba, error, policy)) return true;
   std::cerr << "error: " << error << "\n";
   return false;
 }
@@ -187,6 +188,15 @@ int run_render(const RenderArgs& a) {
     ref = load_deck(a.reference, "");
     if (!ref) return kExitBadInput;
   }
+  // The pictures may not replace the decks read, devices or read-only files: said before rendering.
+  const io::WritePolicy policy = output_policy({&*deck, ref ? &*ref : nullptr});
+  for (const std::string& target : {a.out, a.ids}) {
+    if (target.empty()) continue;
+    if (Result<std::filesystem::path> t = io::OutputBatch(policy).check_target(target); !t) {
+      print_error(t.error());
+      return kExitBadInput;
+    }
+  }
 
   std::vector<std::uint32_t> selected;
   if (!a.select.empty()) {
@@ -290,7 +300,7 @@ int run_render(const RenderArgs& a) {
       else {
         if (f.location != engine::FieldLocation::kNone && !a.no_legend)
           engine::draw_legend(*rgba, w, h, {f.title, f.lo, f.hi, f.map, f.threshold, f.map == engine::ColorMap::kTraffic ? 3 : 5});
-        if (!write_png_atomic(a.out, w, h, *rgba)) rc = kExitBadInput;
+        if (!write_png_atomic(a.out, w, h, *rgba, policy)) rc = kExitBadInput;
       }
     }
     if (rc == kExitOk && !a.ids.empty() && (*renderer)->lod_level(cam, w, h, opt) > 0) {
@@ -307,7 +317,7 @@ int run_render(const RenderArgs& a) {
         std::vector<std::uint8_t> bytes(ids->size() * 4);
         for (std::size_t i = 0; i < ids->size(); ++i)
           for (int b = 0; b < 4; ++b) bytes[4 * i + b] = std::uint8_t((*ids)[i] >> (8 * b));
-        if (!write_png_atomic(a.ids, w, h, bytes)) rc = kExitBadInput;
+        if (!write_png_atomic(a.ids, w, h, bytes, policy)) rc = kExitBadInput;
       }
     }
     if (rc == kExitOk) {
@@ -369,6 +379,8 @@ Command add_render_command(CLI::App& root) {
                     "pixels (0: every shell; default 4)")
       ->check(finite_in(0.0, 64.0));
   c.app->add_option("-o,--output", args->out, "Output PNG")->required()->check(non_empty());
+  add_input_options(c.app);
+  add_output_options(c.app);
   c.run = [args] { return run_render(*args); };
   return c;
 }

@@ -16,21 +16,35 @@
 
 namespace mw::editor {
 
+namespace {
+extern "C" void append_png_bytes(void* context, void* data, int size) {
+  auto* out = static_cast<std::string*>(context);
+  try {
+    out->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+  } catch (...) {
+    out->clear();  // out of memory: the empty result is reported below
+  }
+}
+}  // namespace
+
 bool write_png_atomic(const std::string& path, std::uint32_t width, std::uint32_t height,
-                      const std::vector<std::uint8_t>& rgba, std::string& error) {
+                      const std::vector<std::uint8_t>& rgba, std::string& error, const io::WritePolicy& policy) {
+  if (width == 0 || height == 0 || width > 65535 || height > 65535) {
+    error = "image size " + std::to_string(width) + "x" + std::to_string(height) + " cannot be written as PNG";
+    return false;
+  }
   if (rgba.size() < std::size_t(width) * height * 4) {
     error = "image data smaller than " + std::to_string(width) + "x" + std::to_string(height);
     return false;
   }
-  const std::string tmp = path + ".tmp-meshwright";
-  if (!stbi_write_png(tmp.c_str(), int(width), int(height), 4, rgba.data(), int(width) * 4)) {
-    std::remove(tmp.c_str());
-    error = "cannot write " + path;
+  std::string png;
+  if (!stbi_write_png_to_func(append_png_bytes, &png, int(width), int(height), 4, rgba.data(), int(width) * 4) ||
+      png.empty()) {
+    error = "cannot encode the PNG image for " + path;
     return false;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    error = "cannot write " + path + " (rename failed)";
+  if (Status st = io::write_output_file(path, png, policy); !st) {
+    error = st.error().to_string();
     return false;
   }
   return true;

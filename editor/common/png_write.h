@@ -1,16 +1,21 @@
-// PNG output of the executables (render pictures, ID images, editor screenshots): written beside
-// the target and renamed over it, so a crash or a full disk never leaves a half-written image.
+// PNG output of the executables (render pictures, ID images, editor screenshots): encoded in
+// memory, then written through an OutputBatch (core/io/output_files.h), so a crash or a full
+// disk never leaves a half-written image, and the target rules of every output apply (regular
+// files only, never a file the command read, read-only files only with --force).
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "core/io/output_files.h"
+
 namespace mw::editor {
 
 // Writes `rgba` (width * height * 4 bytes, rows top to bottom) to `path`. On failure returns
-// false with the reason in `error` and leaves no file behind.
+// false with the reason in `error` and leaves the target as it was and no file behind.
 bool write_png_atomic(const std::string& path, std::uint32_t width, std::uint32_t height,
-                      const std::vector<std::uint8_t>& rgba, std::string& error);
+                      const std::vector<std::uint8_t>& rgba, std::string& error,
+                      const io::WritePolicy& policy = {});
 
 }  // namespace mw::editor

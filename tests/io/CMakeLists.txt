@@ -5,3 +5,4 @@ add_subdirectory(abaqus)
 # Deck-independent I/O tests (lossless driver, cross-format conversion) are added below.
 mw_add_test(test_conversion test_conversion.cpp)
 mw_add_test(test_conversion_calculix test_conversion_calculix.cpp abaqus/calculix_harness.cpp)
+mw_add_test(test_safe_io test_safe_io.cpp)

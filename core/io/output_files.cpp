@@ -1,0 +1,380 @@
+#include "core/io/output_files.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cassert>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+
+#include <fcntl.h>
+#include <pthread.h>
+#include <sys/random.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace mw::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---- temporaries removed on SIGINT / SIGTERM / SIGHUP ------------------------------------
+// A fixed table of path slots the handler can walk without locks or allocation. A batch that
+// names more temporaries at once than the table holds still works; the rest are just not
+// removed on a signal (the targets stay whole either way).
+constexpr std::size_t kSlots = 4096;
+std::array<std::atomic<char*>, kSlots> g_temp_slots{};
+constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP};
+struct sigaction g_previous[3];
+std::once_flag g_handlers_once;
+
+extern "C" void remove_temporaries_and_reraise(int sig) {
+  for (std::atomic<char*>& s : g_temp_slots)
+    if (char* p = s.load(std::memory_order_acquire)) ::unlink(p);
+  for (std::size_t i = 0; i < 3; ++i)
+    if (kCleanupSignals[i] == sig) ::sigaction(sig, &g_previous[i], nullptr);
+  ::raise(sig);  // delivered when this handler returns, with the previous disposition
+}
+
+void install_handlers() {
+  std::call_once(g_handlers_once, [] {
+    for (std::size_t i = 0; i < 3; ++i) {
+      struct sigaction now {};
+      ::sigaction(kCleanupSignals[i], nullptr, &g_previous[i]);
+      if (g_previous[i].sa_handler == SIG_IGN) continue;  // e.g. nohup: keep ignoring
+      now.sa_handler = remove_temporaries_and_reraise;
+      sigemptyset(&now.sa_mask);
+      ::sigaction(kCleanupSignals[i], &now, nullptr);
+    }
+  });
+}
+
+// Registers a named temporary; returns its slot or -1 when the table is full.
+int register_temp(const fs::path& p) {
+  install_handlers();
+  char* copy = ::strdup(p.c_str());
+  if (!copy) return -1;
+  for (std::size_t i = 0; i < kSlots; ++i) {
+    char* expected = nullptr;
+    if (g_temp_slots[i].compare_exchange_strong(expected, copy, std::memory_order_acq_rel)) return static_cast<int>(i);
+  }
+  std::free(copy);
+  return -1;
+}
+
+// Holds SIGINT/SIGTERM/SIGHUP back while a name is created and registered, so a signal never
+// lands between the two and leaves a file the handler does not know.
+class CleanupSignalsHeld {
+ public:
+  CleanupSignalsHeld() {
+    sigset_t set;
+    sigemptyset(&set);
+    for (int s : kCleanupSignals) sigaddset(&set, s);
+    ::pthread_sigmask(SIG_BLOCK, &set, &old_);
+  }
+  ~CleanupSignalsHeld() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  CleanupSignalsHeld(const CleanupSignalsHeld&) = delete;
+  CleanupSignalsHeld& operator=(const CleanupSignalsHeld&) = delete;
+
+ private:
+  sigset_t old_;
+};
+
+void unregister_temp(int& slot) {
+  if (slot < 0) return;
+  char* p = g_temp_slots[static_cast<std::size_t>(slot)].exchange(nullptr, std::memory_order_acq_rel);
+  std::free(p);
+  slot = -1;
+}
+
+// ---- names and checks -----------------------------------------------------------------------
+std::string random_hex() {
+  unsigned char b[8] = {};
+  if (::getrandom(b, sizeof b, 0) != static_cast<ssize_t>(sizeof b)) {
+    // No entropy call (very old kernel): the address and clock still make a name that is
+    // not guessable in advance; O_EXCL keeps it safe regardless.
+    const auto v = reinterpret_cast<std::uintptr_t>(&b) ^ static_cast<std::uintptr_t>(::time(nullptr)) ^
+                   (static_cast<std::uintptr_t>(::getpid()) << 20);
+    std::memcpy(b, &v, std::min(sizeof v, sizeof b));
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string s;
+  for (unsigned char c : b) {
+    s += kHex[c >> 4];
+    s += kHex[c & 15];
+  }
+  return s;
+}
+
+fs::path hidden_beside(const fs::path& target, const char* tag) {
+  std::string base = target.filename().string();
+  if (base.size() > 180) base.resize(180);  // stay under NAME_MAX with the suffix
+  return target.parent_path() / ("." + base + tag + random_hex());
+}
+
+const char* kind_of(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a FIFO (named pipe)";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
+Error io_error(const std::string& what, int err, const fs::path& p) {
+  return make_error(ErrorCode::kIo, what + ": " + std::strerror(err), p.string());
+}
+
+// Whether an unnamed O_TMPFILE can later be given a name (linkat through /proc, or as root
+// through AT_EMPTY_PATH).
+bool can_name_unnamed_files() {
+  static const bool ok = ::access("/proc/self/fd", X_OK) == 0 || ::geteuid() == 0;
+  return ok;
+}
+
+Status write_all(int fd, std::span<const std::string_view> chunks, const fs::path& target) {
+  for (std::string_view c : chunks) {
+    std::size_t done = 0;
+    while (done < c.size()) {
+      const ssize_t n = ::write(fd, c.data() + done, c.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return io_error("write failed", n < 0 ? errno : ENOSPC, target);
+      done += static_cast<std::size_t>(n);
+    }
+  }
+  return ok_status();
+}
+
+}  // namespace
+
+std::optional<FileId> file_id(const fs::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+  return FileId{static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino)};
+}
+
+struct OutputBatch::Staged {
+  fs::path target;     // final target, links resolved
+  fs::path temp;       // named temporary (empty while unnamed)
+  int fd = -1;         // open unnamed temporary (O_TMPFILE), -1 once named
+  int temp_slot = -1;  // signal-cleanup slot of `temp`
+  fs::path backup;     // hard link to the old target during commit
+  int backup_slot = -1;
+};
+
+OutputBatch::OutputBatch(WritePolicy policy) : policy_(std::move(policy)) {}
+
+OutputBatch::~OutputBatch() {
+  if (!committed_) discard();
+}
+
+void OutputBatch::discard() {
+  for (Staged& s : staged_) {
+    if (s.fd >= 0) ::close(s.fd);
+    s.fd = -1;
+    if (!s.temp.empty()) ::unlink(s.temp.c_str());
+    unregister_temp(s.temp_slot);
+    if (!s.backup.empty()) ::unlink(s.backup.c_str());
+    unregister_temp(s.backup_slot);
+  }
+  staged_.clear();
+}
+
+Result<fs::path> OutputBatch::check_target(const fs::path& target) const {
+  if (target.empty()) return make_error(ErrorCode::kInvalidArgument, "the output path is empty");
+  struct stat lst {};
+  if (::lstat(target.c_str(), &lst) != 0) {
+    if (errno == ENOENT) return target;  // a new file
+    return io_error("cannot check the output file", errno, target);
+  }
+  fs::path final_target = target;
+  if (S_ISLNK(lst.st_mode)) {
+    std::error_code ec;
+    final_target = fs::canonical(target, ec);  // write through the link to its file, as cp does
+    if (ec)
+      return make_error(ErrorCode::kIo, "is a symbolic link to a file that does not exist; not written through",
+                        target.string());
+  }
+  struct stat st {};
+  if (::stat(final_target.c_str(), &st) != 0) return io_error("cannot check the output file", errno, final_target);
+  if (!S_ISREG(st.st_mode))
+    return make_error(ErrorCode::kIo,
+                      std::string("is ") + kind_of(st.st_mode) + ", not a regular file: Meshwright writes only regular files",
+                      final_target.string());
+  const FileId id{static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino)};
+  if (!policy_.in_place && std::find(policy_.inputs.begin(), policy_.inputs.end(), id) != policy_.inputs.end())
+    return make_error(ErrorCode::kInvalidArgument,
+                      "would replace a file this command read; write to another file or folder, or pass --in-place "
+                      "to replace it",
+                      final_target.string());
+  if ((st.st_mode & 0222) == 0 && !policy_.force) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    return make_error(ErrorCode::kInvalidArgument,
+                      std::string("is read-only (mode ") + mode + "); pass --force to replace it",
+                      final_target.string());
+  }
+  return final_target;
+}
+
+Status OutputBatch::stage(const fs::path& target, std::span<const std::string_view> chunks) {
+  assert(!committed_);
+  Result<fs::path> checked = check_target(target);
+  if (!checked) return checked.take_error();
+  const fs::path final_target = std::move(*checked);
+  const std::optional<FileId> id = file_id(final_target);
+  for (const Staged& s : staged_)
+    if (s.target.lexically_normal() == final_target.lexically_normal() || (id && file_id(s.target) == id))
+      return make_error(ErrorCode::kInvalidArgument, "the same file would be written twice", final_target.string());
+
+  const fs::path dir = final_target.has_parent_path() ? final_target.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return make_error(ErrorCode::kIo, "cannot create the output folder: " + ec.message(), dir.string());
+
+  struct stat old {};
+  const bool exists = ::stat(final_target.c_str(), &old) == 0;
+  Staged s;
+  s.target = final_target;
+  if (can_name_unnamed_files() && staged_.size() < 200)  // keep open descriptors well under the limit
+    s.fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+  if (s.fd < 0) {
+    install_handlers();
+    const CleanupSignalsHeld held;
+    s.temp = hidden_beside(final_target, ".mw-");
+    s.fd = ::open(s.temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (s.fd < 0) return io_error("cannot create a temporary file", errno, s.temp);
+    s.temp_slot = register_temp(s.temp);
+  }
+  auto fail = [&](Error e) -> Status {
+    ::close(s.fd);
+    if (!s.temp.empty()) ::unlink(s.temp.c_str());
+    unregister_temp(s.temp_slot);
+    return e;
+  };
+  if (Status w = write_all(s.fd, chunks, final_target); !w) return fail(w.take_error());
+  if (exists) {
+    // The new file takes the old one's permissions (and owner, where allowed; root may).
+    if (::fchmod(s.fd, old.st_mode & 07777) != 0) return fail(io_error("cannot set the file mode", errno, final_target));
+    if (::geteuid() == 0) (void)!::fchown(s.fd, old.st_uid, old.st_gid);
+  }
+  if (::fsync(s.fd) != 0) return fail(io_error("fsync failed", errno, final_target));
+  if (!s.temp.empty()) {
+    if (::close(s.fd) != 0) {
+      s.fd = -1;
+      const int err = errno;
+      ::unlink(s.temp.c_str());
+      unregister_temp(s.temp_slot);
+      return io_error("close failed", err, final_target);
+    }
+    s.fd = -1;
+  }
+  staged_.push_back(std::move(s));
+  return ok_status();
+}
+
+Status OutputBatch::stage(const fs::path& target, std::string_view text) {
+  const std::string_view one[1] = {text};
+  return stage(target, std::span<const std::string_view>(one));
+}
+
+Status OutputBatch::commit(const std::function<Status()>& before_rename) {
+  assert(!committed_);
+  auto abandon = [&](Error e) -> Status {
+    discard();
+    return e;
+  };
+  install_handlers();
+  // 1. Name every unnamed temporary.
+  for (Staged& s : staged_) {
+    if (s.fd < 0) continue;
+    const CleanupSignalsHeld held;
+    s.temp = hidden_beside(s.target, ".mw-");
+    const std::string proc = "/proc/self/fd/" + std::to_string(s.fd);
+    int rc = ::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, s.temp.c_str(), AT_SYMLINK_FOLLOW);
+    if (rc != 0) rc = ::linkat(s.fd, "", AT_FDCWD, s.temp.c_str(), AT_EMPTY_PATH);
+    const int err = errno;
+    ::close(s.fd);
+    s.fd = -1;
+    if (rc != 0) {
+      const fs::path t = s.temp;
+      s.temp.clear();
+      return abandon(io_error("cannot name the temporary file", err, t));
+    }
+    s.temp_slot = register_temp(s.temp);
+  }
+  if (before_rename)
+    if (Status st = before_rename(); !st) return abandon(st.take_error());
+  // 2. Keep the old targets reachable, so a failed rename can put them all back.
+  for (Staged& s : staged_) {
+    struct stat st {};
+    if (::lstat(s.target.c_str(), &st) != 0) continue;  // a new file
+    const fs::path b = hidden_beside(s.target, ".mw-old-");
+    const CleanupSignalsHeld held;
+    if (::link(s.target.c_str(), b.c_str()) == 0) {
+      s.backup = b;
+      s.backup_slot = register_temp(b);
+    }  // else (no hard links here): this one file cannot be rolled back
+  }
+  // 3. Replace them all.
+  for (std::size_t i = 0; i < staged_.size(); ++i) {
+    Staged& s = staged_[i];
+    const CleanupSignalsHeld held;
+    if (::rename(s.temp.c_str(), s.target.c_str()) == 0) {
+      unregister_temp(s.temp_slot);
+      s.temp.clear();
+      continue;
+    }
+    const int err = errno;
+    for (std::size_t j = 0; j < i; ++j) {  // put back what was replaced
+      Staged& r = staged_[j];
+      if (!r.backup.empty()) {
+        if (::rename(r.backup.c_str(), r.target.c_str()) == 0) {
+          unregister_temp(r.backup_slot);
+          r.backup.clear();
+        }
+      } else {
+        ::unlink(r.target.c_str());  // it did not exist before
+      }
+    }
+    return abandon(io_error("rename failed (no output file was changed)", err, s.target));
+  }
+  // 4. Drop the old files and make the new names durable.
+  std::vector<fs::path> dirs;
+  for (Staged& s : staged_) {
+    const CleanupSignalsHeld held;
+    if (!s.backup.empty()) ::unlink(s.backup.c_str());
+    unregister_temp(s.backup_slot);
+    s.backup.clear();
+    fs::path d = s.target.has_parent_path() ? s.target.parent_path() : fs::path(".");
+    if (std::find(dirs.begin(), dirs.end(), d) == dirs.end()) dirs.push_back(std::move(d));
+  }
+  for (const fs::path& d : dirs) {
+    const int dfd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      (void)::fsync(dfd);
+      ::close(dfd);
+    }
+  }
+  committed_ = true;
+  return ok_status();
+}
+
+std::vector<fs::path> OutputBatch::targets() const {
+  std::vector<fs::path> t;
+  for (const Staged& s : staged_) t.push_back(s.target);
+  return t;
+}
+
+Status write_output_file(const fs::path& path, std::string_view text, const WritePolicy& policy) {
+  OutputBatch batch(policy);
+  if (Status s = batch.stage(path, text); !s) return s;
+  return batch.commit();
+}
+
+}  // namespace mw::io
