@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 
 #include "core/io/file_io.h"
 #include "core/io/nastran/nastran_cards.h"
@@ -185,7 +186,11 @@ class Scanner {
       // With a classifier, cards it does not know are not listed: they stay in the text as they
       // are, and a span per unknown card would cost 32 bytes for each short line of input.
       const std::uint16_t code = classify_ ? classify_(name) : std::uint16_t{0};
-      if (code != 0 || !classify_) cards_.push_back(CardSpan{pos, x.end, fi, line, code});
+      if (x.end - pos > std::numeric_limits<std::uint32_t>::max())
+        return make_error(ErrorCode::kUnsupported, "card of more than 4 GiB (continuation lines without end)",
+                          files_[fi].path.string(), static_cast<int>(line), 1, std::string(name));
+      if (code != 0 || !classify_)
+        cards_.push_back(CardSpan{pos, static_cast<std::uint32_t>(x.end - pos), fi, line, code});
       pos = x.next;  // blank and comment lines after the card are done with too
       line += x.skipped;
     }

@@ -16,13 +16,18 @@ namespace mw::io::nastran {
 
 inline constexpr int kMaxIncludeDepth = 32;
 
-// Where one bulk data card lies: bytes [begin, end) of files[file], first line `line`.
+// Where one bulk data card lies: bytes [begin, end()) of files[file], first line `line`.
+// 24 bytes: one per card read, so the size counts for decks of short cards.
 struct CardSpan {
-  std::uint64_t begin = 0, end = 0;
+  std::uint64_t begin = 0;
+  std::uint32_t length = 0;  // bytes; a longer card is refused by scan_deck
   std::uint32_t file = 0;
   std::uint32_t line = 0;  // 1-based
   std::uint16_t code = 0;  // from the classifier given to scan_deck; 0 = not a card read
+
+  std::uint64_t end() const { return begin + length; }
 };
+static_assert(sizeof(CardSpan) == 24);
 
 // Maps an upper-case card name to a small code (0: a card the reader keeps verbatim).
 using CardClassifier = std::uint16_t (*)(std::string_view name);
