@@ -293,20 +293,22 @@ class Assembler {
       if (!missing.empty()) return missing_grids_error(sh.label[e], missing, shell_card_[e]);
     }
     // TFLAG = 1: corner thicknesses are fractions of the property thickness.
-    bool relative_unknown = false;
+    std::size_t relative_unknown = kNoIndex;  // the first such shell, for the warning's place
     if (any_t) {
       for (std::size_t e = 0; e < n; ++e) {
         if (!tflag[e]) continue;
         const double t = deck_.model.parts[sh.part[e]].thickness;
         for (double& c : sh.thickness[e]) c = std::isnan(t) ? kNaN : c * t;
-        relative_unknown = relative_unknown || std::isnan(t);
+        if (std::isnan(t) && relative_unknown == kNoIndex) relative_unknown = e;
       }
     }
-    if (relative_unknown)
+    if (relative_unknown != kNoIndex) {
+      const CardSpan& at = span(shell_card_[relative_unknown]);
       deck_.warnings.push_back(
-          Diagnostic{Severity::kWarning, files_[0].path.string(), 0, 0, "TFLAG",
+          Diagnostic{Severity::kWarning, files_[at.file].path.string(), static_cast<int>(at.line), 1, "TFLAG",
                      "relative corner thicknesses (TFLAG=1) on a property without thickness "
                      "are left unknown"});
+    }
     deck_.source.shell_cards.resize(n);
     for (std::size_t e = 0; e < n; ++e) deck_.source.shell_cards[e] = ref(shell_card_[e]);
     undefined_property_warnings();

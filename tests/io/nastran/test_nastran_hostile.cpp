@@ -265,3 +265,12 @@ TEST_CASE("write-back errors name the card of the node or shell at fault") {
   CHECK(w.error().keyword == "GRID");
   CHECK(w.error().message == "node 3 has a coordinate that is not a finite number");
 }
+
+TEST_CASE("the relative thickness warning names the shell card, in its include") {
+  const fs::path dir = mw::test::output_dir("nastran_tflag_place");
+  spit(dir / "shells.inc", "$ shells\nCQUAD4,1,1,1,2,3,4,,\n,,,1,.5,.5,.5,.5\n");
+  spit(dir / "main.bdf", "BEGIN BULK\n" + four_grids() + "PSHELL,1,1\nINCLUDE 'shells.inc'\nENDDATA\n");
+  auto d = io::read_deck(dir / "main.bdf");
+  REQUIRE_MESSAGE(d.ok(), error_text(d));
+  CHECK(has_warning(*d, "shells.inc", 2, "relative corner thicknesses (TFLAG=1)"));
+}
