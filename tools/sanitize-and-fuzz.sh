@@ -26,6 +26,15 @@ for fmt in lsdyna radioss nastran abaqus; do
   esac
   # Seeds: the first 16 KiB of each real deck keeps inputs small enough for the fuzzer.
   for f in "$src"/*; do head -c 16384 "$f" > "$corpus/$(basename "$f")"; done
+  # Include trees: files cut at "\n@@\n" (main, a.inc, b.inc, ..., sub/g.inc; see fuzz_reader.cpp),
+  # with names that climb out, repeat and cycle.
+  node=$'       1       0.0       0.0       0.0\n       2       1.0       0.0       0.0\n       3       1.0       1.0       0.0'
+  case $fmt in
+    lsdyna) printf '%s' $'*KEYWORD\n*INCLUDE\na.inc\n*INCLUDE\n../in/b.inc\n*INCLUDE_PATH\n./sub\n*INCLUDE\ng.inc\n*END\n@@\n*NODE\n'"$node"$'\n@@\n*INCLUDE\na.inc\n*INCLUDE\nsub/../../x\n@@\n@@\n@@\n@@\n@@\n*INCLUDE\n../b.inc\n' ;;
+    radioss) printf '%s' $'#RADIOSS STARTER\n/BEGIN\nfuzz\n      2024         0\n#include a.inc\n#include sub/g.inc\n/END\n@@\n/NODE\n'"$node"$'\n@@\n@@\n@@\n@@\n@@\n@@\n#include ../b.inc\n#include ../../x\n' ;;
+    nastran) printf '%s' $'BEGIN BULK\nINCLUDE \'a.inc\'\nINCLUDE \'sub/g.inc\'\nENDDATA\n@@\nGRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,1.,1.,0.\nCTRIA3,1,1,1,2,3\nINCLUDE \'b.inc\'\n@@\nINCLUDE \'a.inc\'\n@@\n@@\n@@\n@@\n@@\nINCLUDE \'../../x\'\n' ;;
+    abaqus) printf '%s' $'*HEADING\nfuzz\n*INCLUDE, INPUT=a.inc\n*INCLUDE, INPUT=sub/g.inc\n@@\n*NODE\n1, 0., 0., 0.\n2, 1., 0., 0.\n3, 1., 1., 0.\n*ELEMENT, TYPE=S3, ELSET=E\n1, 1, 2, 3\n*INCLUDE, INPUT=b.inc\n@@\n*INCLUDE, INPUT=a.inc\n@@\n@@\n@@\n@@\n@@\n*INCLUDE, INPUT=../../x\n' ;;
+  esac > "$corpus/include-tree-seed"
   echo "Fuzzing the $fmt reader for ${fuzz_seconds}s"
   ./build-asan/tests/fuzz/fuzz_$fmt -max_total_time="$fuzz_seconds" -max_len=32768 -rss_limit_mb=2048 \
     -print_final_stats=1 "$corpus" 2>&1 | tail -n 12

@@ -88,10 +88,14 @@ static bool has_format_keyword(std::string_view text, DeckFormat format) {
         if (istarts_with(line, "#include")) return true;
         break;
       case DeckFormat::kNastran: {
-        const std::string_view t = trim(line);
-        for (std::string_view k : {"BEGIN BULK", "ENDDATA", "CEND", "SOL ", "INCLUDE", "GRID", "PSHELL", "MAT1",
-                                   "CQUAD", "CTRIA", "CORD2", "PARAM", "SPC", "FORCE", "LOAD"})
-          if (istarts_with(t, k)) return true;
+        // A card name in column 1: upper-case letters and digits, at most 8, then a field
+        // separator (blank, comma, '*' of a large field) or the end of the line.
+        std::size_t k = 0;
+        while (k < line.size() && k < 9 && ((line[k] >= 'A' && line[k] <= 'Z') || (k > 0 && line[k] >= '0' && line[k] <= '9')))
+          ++k;
+        if (k == 0 || k > 8) break;
+        if (k == line.size() || line[k] == ' ' || line[k] == '\t' || line[k] == ',' || line[k] == '*' || line[k] == '\r')
+          return true;
         break;
       }
     }

@@ -41,18 +41,21 @@ extern "C" void remove_temporaries_and_reraise(int sig) {
   ::raise(sig);  // delivered when this handler returns, with the previous disposition
 }
 
-void install_handlers() {
-  std::call_once(g_handlers_once, [] {
-    for (std::size_t i = 0; i < 3; ++i) {
-      struct sigaction now {};
-      ::sigaction(kCleanupSignals[i], nullptr, &g_previous[i]);
-      if (g_previous[i].sa_handler == SIG_IGN) continue;  // e.g. nohup: keep ignoring
-      now.sa_handler = remove_temporaries_and_reraise;
-      sigemptyset(&now.sa_mask);
-      ::sigaction(kCleanupSignals[i], &now, nullptr);
-    }
-  });
+void put_handlers_in_front() {
+  for (std::size_t i = 0; i < 3; ++i) {
+    struct sigaction found {};
+    ::sigaction(kCleanupSignals[i], nullptr, &found);
+    if (found.sa_handler == SIG_IGN) continue;  // e.g. nohup: keep ignoring
+    if (found.sa_handler == remove_temporaries_and_reraise) continue;
+    g_previous[i] = found;
+    struct sigaction now {};
+    now.sa_handler = remove_temporaries_and_reraise;
+    sigemptyset(&now.sa_mask);
+    ::sigaction(kCleanupSignals[i], &now, nullptr);
+  }
 }
+
+void install_handlers() { std::call_once(g_handlers_once, put_handlers_in_front); }
 
 // Registers a named temporary; returns its slot or -1 when the table is full.
 int register_temp(const fs::path& p) {
@@ -369,6 +372,11 @@ std::vector<fs::path> OutputBatch::targets() const {
   std::vector<fs::path> t;
   for (const Staged& s : staged_) t.push_back(s.target);
   return t;
+}
+
+void reinstall_temporary_cleanup_handlers() {
+  install_handlers();
+  put_handlers_in_front();
 }
 
 Status write_output_file(const fs::path& path, std::string_view text, const WritePolicy& policy) {

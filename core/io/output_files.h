@@ -77,6 +77,11 @@ class OutputBatch {
   bool committed_ = false;
 };
 
+// Puts the handler that removes named temporaries on SIGINT/SIGTERM/SIGHUP (installed on
+// first use) in front again, for a process that installed handlers of its own afterwards (a
+// test framework, a window toolkit); the handlers found are called after it, as before.
+void reinstall_temporary_cleanup_handlers();
+
 // One file written through a batch of its own.
 Status write_output_file(const std::filesystem::path& path, std::string_view text, const WritePolicy& policy = {});
 

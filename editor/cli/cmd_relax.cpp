@@ -40,6 +40,11 @@ int fail(const Error& e) {
 }
 
 int run_relax(const RelaxArgs& a) {
+  // The report and the deck are two outputs: one must not replace the other.
+  if (!a.report.empty() && std::filesystem::absolute(a.report).lexically_normal() ==
+                               std::filesystem::absolute(a.output).lexically_normal())
+    return fail(make_error(ErrorCode::kInvalidArgument, "--report names the output deck; give the report its own file",
+                           a.report));
   std::optional<io::Deck> deck = load_deck(a.input, a.format);
   if (!deck) return kExitBadInput;
   print_warnings(deck->warnings);

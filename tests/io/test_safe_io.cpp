@@ -345,6 +345,7 @@ TEST_CASE("killed while writing: targets stay whole; SIGINT and SIGTERM leave no
       const int devnull = ::open("/dev/null", O_WRONLY);
       ::dup2(devnull, 1);
       ::dup2(devnull, 2);
+      io::reinstall_temporary_cleanup_handlers();  // the test framework put its own in front
       for (int i = 0;; ++i) {
         io::OutputBatch batch;
         const std::string& t = i % 2 ? big_a : big_b;

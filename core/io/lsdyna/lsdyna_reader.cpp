@@ -12,6 +12,7 @@
 #include "core/io/format_api.h"
 #include "core/io/lsdyna/lsdyna_read.h"
 #include "core/io/lsdyna/lsdyna_scan.h"
+#include "core/io/text_fields.h"
 #include "core/model/labels.h"
 
 namespace mw::io::lsdyna {
@@ -42,7 +43,7 @@ class IncludeFiles {
       found = find(r, alt, parent_path, tried);
     }
     if (found.empty()) {
-      Error e = make_error(ErrorCode::kIo, "include file not found: " + r.name, parent_name, r.line, 1, "*INCLUDE");
+      Error e = make_error(ErrorCode::kIo, "include file not found: " + quote_excerpt(r.name), parent_name, r.line, 1, "*INCLUDE");
       for (const std::string& t : tried) e.details.push_back("looked for " + t);
       return e;
     }
@@ -65,7 +66,7 @@ class IncludeFiles {
       got = text.take_error();
     if (!got) {
       Error e = got.take_error();
-      e.message = "cannot read include " + r.name + " (" + e.file + "): " + e.message;
+      e.message = "cannot read include " + quote_excerpt(r.name) + " (" + e.file + "): " + e.message;
       e.file = parent_name;
       e.line = r.line;
       e.column = 1;

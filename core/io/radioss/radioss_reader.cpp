@@ -162,7 +162,7 @@ Status Reader::load_and_scan(std::string text) {
     }
     Result<std::string> inc = read_deck_file(options, p);  // regular files only, within the deck's budget
     if (!inc) {
-      Error e = make_error(ErrorCode::kIo, "cannot open include file '" + std::string(name) + "'", where,
+      Error e = make_error(ErrorCode::kIo, "cannot open include file " + quote_excerpt(name), where,
                            line, column, "#include");
       e.details.push_back(inc.error().message + ": " + p.string());
       return e;
