@@ -17,15 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kind_of(mode_t m) {
-  if (S_ISDIR(m)) return "a directory";
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISFIFO(m)) return "a FIFO (named pipe)";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a regular file";
-}
-
 std::string gib(std::uint64_t bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / double(1ull << 30));
@@ -33,6 +24,15 @@ std::string gib(std::uint64_t bytes) {
 }
 
 }  // namespace
+
+const char* file_kind_name(unsigned m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a FIFO (named pipe)";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
 
 Result<OpenedFile> open_regular_file(const fs::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
@@ -45,7 +45,7 @@ Result<OpenedFile> open_regular_file(const fs::path& path) {
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    return make_error(ErrorCode::kIo, std::string("is ") + kind_of(st.st_mode) + ", not a regular file: not read",
+    return make_error(ErrorCode::kIo, std::string("is ") + file_kind_name(st.st_mode) + ", not a regular file: not read",
                       path.string());
   }
   const int flags = ::fcntl(fd, F_GETFL);

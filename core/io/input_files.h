@@ -34,6 +34,10 @@ struct InputLimits {
 
 inline constexpr std::uint32_t kMaxDeckFiles = 65535;
 
+// "a directory", "a character device", "a FIFO (named pipe)", ... for a st_mode that is not a
+// regular file's, as messages name it.
+const char* file_kind_name(unsigned st_mode);
+
 // Opens `path` without blocking (O_NONBLOCK, so a FIFO cannot hang us) and checks that it is
 // a regular file once symbolic links are followed. Returns the descriptor (blocking again)
 // and the file's size; kIo naming the file and what it is otherwise ("a FIFO", "a directory").

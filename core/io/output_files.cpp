@@ -1,5 +1,7 @@
 #include "core/io/output_files.h"
 
+#include "core/io/input_files.h"
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -120,15 +122,6 @@ fs::path hidden_beside(const fs::path& target, const char* tag) {
   return target.parent_path() / ("." + base + tag + random_hex());
 }
 
-const char* kind_of(mode_t m) {
-  if (S_ISDIR(m)) return "a directory";
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISFIFO(m)) return "a FIFO (named pipe)";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a regular file";
-}
-
 Error io_error(const std::string& what, int err, const fs::path& p) {
   return make_error(ErrorCode::kIo, what + ": " + std::strerror(err), p.string());
 }
@@ -207,7 +200,7 @@ Result<fs::path> OutputBatch::check_target(const fs::path& target) const {
   if (::stat(final_target.c_str(), &st) != 0) return io_error("cannot check the output file", errno, final_target);
   if (!S_ISREG(st.st_mode))
     return make_error(ErrorCode::kIo,
-                      std::string("is ") + kind_of(st.st_mode) + ", not a regular file: Meshwright writes only regular files",
+                      std::string("is ") + file_kind_name(st.st_mode) + ", not a regular file: Meshwright writes only regular files",
                       final_target.string());
   const FileId id{static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino)};
   if (!policy_.in_place && std::find(policy_.inputs.begin(), policy_.inputs.end(), id) != policy_.inputs.end())

@@ -87,6 +87,17 @@ std::string_view number_problem(std::string_view field, bool integer, bool allow
   return "is not a number";
 }
 
+// "x = inf, z = nan": the coordinates of a point that cannot be written, for the message.
+std::string non_finite_axes(const double* p) {
+  std::string s;
+  for (int k = 0; k < 3; ++k) {
+    if (std::isfinite(p[k])) continue;
+    if (!s.empty()) s += ", ";
+    s += std::string(1, static_cast<char>('x' + k)) + " = " + (std::isnan(p[k]) ? "nan" : p[k] > 0 ? "inf" : "-inf");
+  }
+  return s;
+}
+
 std::string quote_excerpt(std::string_view text, std::size_t max_chars) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out = "'";

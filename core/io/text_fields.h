@@ -29,6 +29,9 @@ std::string_view number_problem(std::string_view field, bool integer, bool allow
 // non-ASCII bytes escaped (\t, \r, \0, \xNN), and "..." plus the full length when cut.
 std::string quote_excerpt(std::string_view text, std::size_t max_chars = 80);
 
+// "x = inf, z = nan": the coordinates of a point that cannot be written, for a message.
+std::string non_finite_axes(const double* p);
+
 // True when the field holds only blanks.
 bool is_blank(std::string_view field);
 

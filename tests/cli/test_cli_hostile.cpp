@@ -139,7 +139,20 @@ TEST_CASE("relax --select: a 12000-label list works, deep nesting is an error na
   }
 }
 
-TEST_CASE("an allocation failure ends the command with exit 2 and names it") {
+// AddressSanitizer reserves terabytes of shadow memory at start, so a binary built with it
+// cannot start under an address-space limit at all: the case runs in the plain build only.
+#if defined(__SANITIZE_ADDRESS__)
+#define MW_TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MW_TEST_UNDER_ASAN 1
+#endif
+#endif
+#ifndef MW_TEST_UNDER_ASAN
+#define MW_TEST_UNDER_ASAN 0
+#endif
+
+TEST_CASE("an allocation failure ends the command with exit 2 and names it" * doctest::skip(MW_TEST_UNDER_ASAN != 0)) {
   const fs::path dir = output_dir("hostile_oom");
   // 2e8 elements need tens of GiB; under a 1 GiB address-space limit the first large
   // allocation fails.

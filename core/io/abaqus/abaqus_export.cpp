@@ -10,22 +10,13 @@
 
 #include "core/io/abaqus/abaqus_syntax.h"
 #include "core/io/format_api.h"
+#include "core/io/text_fields.h"
 #include "core/model/labels.h"
 
 namespace mw::io::abaqus {
 
 namespace {
 
-// "x = inf, z = nan": the coordinates of a node that cannot be written, for the message.
-std::string non_finite_axes(const double* p) {
-  std::string s;
-  for (int k = 0; k < 3; ++k) {
-    if (std::isfinite(p[k])) continue;
-    if (!s.empty()) s += ", ";
-    s += std::string(1, static_cast<char>('x' + k)) + " = " + (std::isnan(p[k]) ? "nan" : p[k] > 0 ? "inf" : "-inf");
-  }
-  return s;
-}
 
 constexpr std::size_t kMaxNameLength = 80;  // Abaqus limit for names
 constexpr double kDefaultThickness = 1.0;

@@ -10,21 +10,12 @@
 #include "core/io/nastran/nastran_format.h"
 #include "core/io/nastran/nastran_parse.h"
 #include "core/io/nastran/nastran_shell_fields.h"
+#include "core/io/text_fields.h"
 
 namespace mw::io::nastran {
 
 namespace {
 
-// "x = inf, z = nan": the coordinates of a node that cannot be written, for the message.
-std::string non_finite_axes(const double* p) {
-  std::string s;
-  for (int k = 0; k < 3; ++k) {
-    if (std::isfinite(p[k])) continue;
-    if (!s.empty()) s += ", ";
-    s += std::string(1, static_cast<char>('x' + k)) + " = " + (std::isnan(p[k]) ? "nan" : p[k] > 0 ? "inf" : "-inf");
-  }
-  return s;
-}
 
 // Placeholder linear-elastic steel in the tonne-mm-s system crash decks use.
 constexpr const char* kPlaceholderE = "210000.";
