@@ -193,12 +193,21 @@ Result<Deck> read_deck(const fs::path& path, std::optional<DeckFormat> format, c
 // it is when it has no edits.
 static fs::path output_path_for(const DeckSource& src, std::size_t i, const fs::path& main_out) {
   if (i == 0) return main_out;
+  const SourceFile& f = src.files[i];
+  if (f.parent < 0 || static_cast<std::size_t>(f.parent) >= src.files.size()) return {};
+  std::string name = f.include_name;
+  std::replace(name.begin(), name.end(), '\\', '/');  // decks written on Windows
+  // The written deck finds the include by its name: an absolute name would still find the
+  // original, so such an include is never written beside OUT.
+  if (name.empty() || fs::path(name).is_absolute()) return {};
   std::error_code ec;
-  const fs::path main_dir = fs::weakly_canonical(fs::absolute(src.files[0].path, ec).parent_path(), ec);
+  // Found by its name beside the including file, or in a search folder (LS-DYNA
+  // *INCLUDE_PATH): either way its place below the main file's folder is kept.
+  const fs::path opened = fs::absolute(f.path, ec).lexically_normal();
   if (ec) return {};
-  const fs::path file = fs::weakly_canonical(fs::absolute(src.files[i].path, ec), ec);
+  const fs::path main_dir = fs::absolute(src.files[0].path, ec).parent_path().lexically_normal();
   if (ec) return {};
-  const fs::path rel = file.lexically_relative(main_dir);
+  const fs::path rel = opened.lexically_relative(main_dir);
   if (rel.empty() || rel.is_absolute()) return {};
   for (const fs::path& part : rel)
     if (part == ".." || part == ".") return {};
@@ -231,7 +240,15 @@ Result<WriteReport> write_deck(const Deck& deck, const fs::path& main_path, cons
   const DeckSource& src = deck.source;
   if (src.files.empty()) return make_error(ErrorCode::kInvalidArgument, "deck has no source files to write back");
   if (main_path.empty()) return make_error(ErrorCode::kInvalidArgument, "the output path is empty");
-  const WritePolicy policy = with_deck_inputs(src, policy_in);
+  if (!policy_in.make_folders) {
+    std::error_code ec;
+    const fs::path dir = main_path.has_parent_path() ? main_path.parent_path() : fs::path(".");
+    if (!fs::is_directory(dir, ec))
+      return make_error(ErrorCode::kIo, "the output folder does not exist; create it, or pass --mkdir (-p)",
+                        dir.string());
+  }
+  WritePolicy policy = with_deck_inputs(src, policy_in);
+  policy.make_folders = true;  // the include subfolders below the output folder
   WriteReport report;
   // Mapped sources must still hold the bytes read: checked before the edits are worked out
   // from them, and again before the written files replace their targets (so a change while
@@ -264,9 +281,9 @@ Result<WriteReport> write_deck(const Deck& deck, const fs::path& main_path, cons
       if (!per_file[i].empty())
         return make_error(ErrorCode::kInvalidArgument,
                           include_description(src.files[i]) +
-                              " lies outside the main file's folder tree and has edits: it is never written outside "
-                              "the output folder; move it beside the main file, or write the deck in place "
-                              "(--in-place)",
+                              " lies outside the main file's folder tree (or is named by an absolute path) and has "
+                              "edits: it is never written outside the output folder; to edit it, keep it in the main "
+                              "file's folder tree and include it by a relative name",
                           src.files[i].parent >= 0 ? src.files[static_cast<std::size_t>(src.files[i].parent)].path.string()
                                                    : std::string(),
                           src.files[i].include_line);

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "core/io/mapped_text.h"
+#include "core/io/output_files.h"
 
 namespace mw::io {
 
@@ -35,6 +36,12 @@ const char* file_kind_name(unsigned m) {
 }
 
 Result<OpenedFile> open_regular_file(const fs::path& path) {
+  // Not even opened unless regular: opening some devices acts (a watchdog arms, a tape
+  // rewinds). The fstat below catches a file swapped in between.
+  struct stat before {};
+  if (::stat(path.c_str(), &before) == 0 && !S_ISREG(before.st_mode))
+    return make_error(ErrorCode::kIo, std::string("is ") + file_kind_name(before.st_mode) + ", not a regular file: not read",
+                      path.string());
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
   if (fd < 0) return make_error(ErrorCode::kIo, std::string("cannot open: ") + std::strerror(errno), path.string());
   struct stat st {};
@@ -119,6 +126,9 @@ Result<std::string> InputBudget::read_or_map(const fs::path& path, std::size_t m
   if (f->size >= map_min_bytes) {
     ::close(fd);
     Result<std::shared_ptr<MappedText>> m = MappedText::open(path);
+    const std::optional<FileId> now = file_id(path);
+    if (m && (!now || now->device != f->device || now->inode != f->inode || (*m)->view().size() != f->size))
+      return make_error(ErrorCode::kChangedOnDisk, "the file was replaced while it was opened", path.string());
     if (m) {
       if (Status le = check_line_ends((*m)->view(), path); !le) return le.take_error();
       mapped = std::move(*m);

@@ -26,10 +26,9 @@ struct InputLimits {
   std::uint32_t max_files = 10000;
   // Bytes of all those files together (8 GiB; the largest full-vehicle decks are ~2 GB).
   std::uint64_t max_total_bytes = std::uint64_t{8} << 30;
-  // Times the same file (by identity) may be included.
+  // Times the same file (by identity) may be included. (Include nesting is bounded by each
+  // reader: 32 levels in every format.)
   std::uint32_t max_repeats = 16;
-  // Include nesting depth (the readers refuse deeper nesting; 32 in every format).
-  int max_depth = 32;
 };
 
 inline constexpr std::uint32_t kMaxDeckFiles = 65535;

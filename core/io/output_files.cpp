@@ -35,7 +35,18 @@ constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP};
 struct sigaction g_previous[3];
 std::once_flag g_handlers_once;
 
+// Threads inside a TableSection, and a cleanup signal that arrived meanwhile. While a section
+// is open the table and the files it names are being changed together (a name created and
+// registered, a set of renames, a slot freed), so the handler defers to the section's end.
+std::atomic<int> g_sections{0};
+std::atomic<int> g_deferred_signal{0};
+
 extern "C" void remove_temporaries_and_reraise(int sig) {
+  if (g_sections.load() > 0) {
+    g_deferred_signal.store(sig);
+    if (g_sections.load() > 0) return;                // the section's end raises it again
+    if (g_deferred_signal.exchange(0) == 0) return;  // the section's end took it already
+  }
   for (std::atomic<char*>& s : g_temp_slots)
     if (char* p = s.load(std::memory_order_acquire)) ::unlink(p);
   for (std::size_t i = 0; i < 3; ++i)
@@ -59,9 +70,36 @@ void put_handlers_in_front() {
 
 void install_handlers() { std::call_once(g_handlers_once, put_handlers_in_front); }
 
-// Registers a named temporary; returns its slot or -1 when the table is full.
+// A stretch in which names are created and registered, renamed or freed: cleanup signals are
+// held back on this thread and deferred when another thread takes them, then delivered at the
+// end, so the handler never sees a file it does not know or a slot being freed, and a batch's
+// renames are never cut in two.
+class TableSection {
+ public:
+  TableSection() {
+    install_handlers();
+    sigset_t set;
+    sigemptyset(&set);
+    for (int s : kCleanupSignals) sigaddset(&set, s);
+    ::pthread_sigmask(SIG_BLOCK, &set, &old_);
+    g_sections.fetch_add(1);
+  }
+  ~TableSection() {
+    const bool last = g_sections.fetch_sub(1) == 1;
+    const int deferred = last ? g_deferred_signal.exchange(0) : 0;
+    ::pthread_sigmask(SIG_SETMASK, &old_, nullptr);
+    if (deferred) ::raise(deferred);
+  }
+  TableSection(const TableSection&) = delete;
+  TableSection& operator=(const TableSection&) = delete;
+
+ private:
+  sigset_t old_;
+};
+
+// Registers a named temporary (inside a TableSection); returns its slot or -1 when the table
+// is full.
 int register_temp(const fs::path& p) {
-  install_handlers();
   char* copy = ::strdup(p.c_str());
   if (!copy) return -1;
   for (std::size_t i = 0; i < kSlots; ++i) {
@@ -72,24 +110,7 @@ int register_temp(const fs::path& p) {
   return -1;
 }
 
-// Holds SIGINT/SIGTERM/SIGHUP back while a name is created and registered, so a signal never
-// lands between the two and leaves a file the handler does not know.
-class CleanupSignalsHeld {
- public:
-  CleanupSignalsHeld() {
-    sigset_t set;
-    sigemptyset(&set);
-    for (int s : kCleanupSignals) sigaddset(&set, s);
-    ::pthread_sigmask(SIG_BLOCK, &set, &old_);
-  }
-  ~CleanupSignalsHeld() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
-  CleanupSignalsHeld(const CleanupSignalsHeld&) = delete;
-  CleanupSignalsHeld& operator=(const CleanupSignalsHeld&) = delete;
-
- private:
-  sigset_t old_;
-};
-
+// Frees a slot (inside a TableSection, so the handler is not reading it).
 void unregister_temp(int& slot) {
   if (slot < 0) return;
   char* p = g_temp_slots[static_cast<std::size_t>(slot)].exchange(nullptr, std::memory_order_acq_rel);
@@ -159,8 +180,10 @@ struct OutputBatch::Staged {
   fs::path temp;       // named temporary (empty while unnamed)
   int fd = -1;         // open unnamed temporary (O_TMPFILE), -1 once named
   int temp_slot = -1;  // signal-cleanup slot of `temp`
-  fs::path backup;     // hard link to the old target during commit
+  fs::path backup;     // the old target during commit: a hard link, or the old file moved aside
   int backup_slot = -1;
+  bool existed = false;         // the target existed when committing began
+  bool backup_is_moved = false;  // no hard links here: the old file is renamed aside just before
 };
 
 OutputBatch::OutputBatch(WritePolicy policy) : policy_(std::move(policy)) {}
@@ -170,6 +193,7 @@ OutputBatch::~OutputBatch() {
 }
 
 void OutputBatch::discard() {
+  const TableSection held;
   for (Staged& s : staged_) {
     if (s.fd >= 0) ::close(s.fd);
     s.fd = -1;
@@ -230,6 +254,9 @@ Status OutputBatch::stage(const fs::path& target, std::span<const std::string_vi
 
   const fs::path dir = final_target.has_parent_path() ? final_target.parent_path() : fs::path(".");
   std::error_code ec;
+  if (!policy_.make_folders && !fs::is_directory(dir, ec))
+    return make_error(ErrorCode::kIo, "the output folder does not exist; create it, or pass --mkdir (-p)",
+                      dir.string());
   fs::create_directories(dir, ec);
   if (ec) return make_error(ErrorCode::kIo, "cannot create the output folder: " + ec.message(), dir.string());
 
@@ -240,14 +267,14 @@ Status OutputBatch::stage(const fs::path& target, std::span<const std::string_vi
   if (can_name_unnamed_files() && staged_.size() < 200)  // keep open descriptors well under the limit
     s.fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
   if (s.fd < 0) {
-    install_handlers();
-    const CleanupSignalsHeld held;
+    const TableSection held;
     s.temp = hidden_beside(final_target, ".mw-");
     s.fd = ::open(s.temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (s.fd < 0) return io_error("cannot create a temporary file", errno, s.temp);
     s.temp_slot = register_temp(s.temp);
   }
   auto fail = [&](Error e) -> Status {
+    const TableSection held;
     ::close(s.fd);
     if (!s.temp.empty()) ::unlink(s.temp.c_str());
     unregister_temp(s.temp_slot);
@@ -264,6 +291,7 @@ Status OutputBatch::stage(const fs::path& target, std::span<const std::string_vi
     if (::close(s.fd) != 0) {
       s.fd = -1;
       const int err = errno;
+      const TableSection held;
       ::unlink(s.temp.c_str());
       unregister_temp(s.temp_slot);
       return io_error("close failed", err, final_target);
@@ -285,48 +313,57 @@ Status OutputBatch::commit(const std::function<Status()>& before_rename) {
     discard();
     return e;
   };
-  install_handlers();
   // 1. Name every unnamed temporary.
-  for (Staged& s : staged_) {
-    if (s.fd < 0) continue;
-    const CleanupSignalsHeld held;
-    s.temp = hidden_beside(s.target, ".mw-");
-    const std::string proc = "/proc/self/fd/" + std::to_string(s.fd);
-    int rc = ::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, s.temp.c_str(), AT_SYMLINK_FOLLOW);
-    if (rc != 0) rc = ::linkat(s.fd, "", AT_FDCWD, s.temp.c_str(), AT_EMPTY_PATH);
-    const int err = errno;
-    ::close(s.fd);
-    s.fd = -1;
-    if (rc != 0) {
-      const fs::path t = s.temp;
-      s.temp.clear();
-      return abandon(io_error("cannot name the temporary file", err, t));
+  {
+    const TableSection held;
+    for (Staged& s : staged_) {
+      if (s.fd < 0) continue;
+      s.temp = hidden_beside(s.target, ".mw-");
+      const std::string proc = "/proc/self/fd/" + std::to_string(s.fd);
+      int rc = ::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, s.temp.c_str(), AT_SYMLINK_FOLLOW);
+      if (rc != 0) rc = ::linkat(s.fd, "", AT_FDCWD, s.temp.c_str(), AT_EMPTY_PATH);
+      const int err = errno;
+      ::close(s.fd);
+      s.fd = -1;
+      if (rc != 0) {
+        const fs::path t = s.temp;
+        s.temp.clear();
+        return abandon(io_error("cannot name the temporary file", err, t));
+      }
+      s.temp_slot = register_temp(s.temp);
     }
-    s.temp_slot = register_temp(s.temp);
   }
   if (before_rename)
     if (Status st = before_rename(); !st) return abandon(st.take_error());
-  // 2. Keep the old targets reachable, so a failed rename can put them all back.
+  // From here to the end one section: a signal waits until every file is in place or every
+  // old one is back, so the set is never left half replaced.
+  const TableSection held;
+  const bool several = staged_.size() > 1;
+  // 2. Keep the old targets reachable, so a failed rename can put them all back (one file
+  //    needs nothing: its rename either happens or not).
   for (Staged& s : staged_) {
     struct stat st {};
-    if (::lstat(s.target.c_str(), &st) != 0) continue;  // a new file
-    const fs::path b = hidden_beside(s.target, ".mw-old-");
-    const CleanupSignalsHeld held;
-    if (::link(s.target.c_str(), b.c_str()) == 0) {
-      s.backup = b;
-      s.backup_slot = register_temp(b);
-    }  // else (no hard links here): this one file cannot be rolled back
+    s.existed = ::lstat(s.target.c_str(), &st) == 0;
+    if (!s.existed || !several) continue;
+    s.backup = hidden_beside(s.target, ".mw-old-");
+    if (::link(s.target.c_str(), s.backup.c_str()) != 0) s.backup_is_moved = true;  // no hard links here
+    s.backup_slot = s.backup_is_moved ? -1 : register_temp(s.backup);
   }
   // 3. Replace them all.
   for (std::size_t i = 0; i < staged_.size(); ++i) {
     Staged& s = staged_[i];
-    const CleanupSignalsHeld held;
-    if (::rename(s.temp.c_str(), s.target.c_str()) == 0) {
+    int err = 0;
+    if (s.backup_is_moved && ::rename(s.target.c_str(), s.backup.c_str()) != 0) err = errno;
+    if (err == 0 && ::rename(s.temp.c_str(), s.target.c_str()) != 0) {
+      err = errno;
+      if (s.backup_is_moved) ::rename(s.backup.c_str(), s.target.c_str());
+    }
+    if (err == 0) {
       unregister_temp(s.temp_slot);
       s.temp.clear();
       continue;
     }
-    const int err = errno;
+    if (s.backup_is_moved) s.backup.clear();  // it is the target again (or was never moved)
     for (std::size_t j = 0; j < i; ++j) {  // put back what was replaced
       Staged& r = staged_[j];
       if (!r.backup.empty()) {
@@ -334,7 +371,7 @@ Status OutputBatch::commit(const std::function<Status()>& before_rename) {
           unregister_temp(r.backup_slot);
           r.backup.clear();
         }
-      } else {
+      } else if (!r.existed) {
         ::unlink(r.target.c_str());  // it did not exist before
       }
     }
@@ -343,7 +380,6 @@ Status OutputBatch::commit(const std::function<Status()>& before_rename) {
   // 4. Drop the old files and make the new names durable.
   std::vector<fs::path> dirs;
   for (Staged& s : staged_) {
-    const CleanupSignalsHeld held;
     if (!s.backup.empty()) ::unlink(s.backup.c_str());
     unregister_temp(s.backup_slot);
     s.backup.clear();
@@ -369,7 +405,7 @@ std::vector<fs::path> OutputBatch::targets() const {
 
 void reinstall_temporary_cleanup_handlers() {
   install_handlers();
-  put_handlers_in_front();
+  put_handlers_in_front();  // idempotent: our own handler is never saved as the previous one
 }
 
 Status write_output_file(const fs::path& path, std::string_view text, const WritePolicy& policy) {

@@ -42,6 +42,10 @@ std::optional<FileId> file_id(const std::filesystem::path& path);
 struct WritePolicy {
   bool in_place = false;  // may replace a file the command read (`--in-place`)
   bool force = false;     // may replace a read-only file (`--force`)
+  // May create a missing output folder (the command line's `--mkdir`/`-p`; without it a
+  // missing folder is an error, as for cp). write_deck always creates the subfolders of
+  // includes below the main output's folder.
+  bool make_folders = true;
   std::vector<FileId> inputs{};  // the files the command read; never replaced unless in_place
 };
 

@@ -3,6 +3,8 @@
 
 #include <iostream>
 
+#include <unistd.h>
+
 namespace mw::cli {
 
 void print_error(const Error& e) {
@@ -16,7 +18,8 @@ void print_error(const Error& e) {
     loc += ": ";
     s = s.substr(loc.size());
   }
-  std::cerr << loc << "error: " << s << "\n";
+  // Deck content: "file:line:col: error: message"; anything else: "meshwright: error: message".
+  std::cerr << (loc.empty() ? std::string("meshwright: ") : loc) << "error: " << s << "\n";
 }
 
 void print_warnings(const Diagnostics& d) {
@@ -43,15 +46,38 @@ void add_output_options(CLI::App* app) {
   CommonOptions& o = common_options();
   app->add_flag("--in-place", o.in_place, "Allow outputs to replace the files the command read");
   app->add_flag("--force", o.force, "Allow outputs to replace read-only files");
+  app->add_flag("-p,--mkdir", o.make_folders, "Create the output folder when it does not exist");
 }
 
-io::WritePolicy output_policy(std::initializer_list<const io::Deck*> decks_read) {
+io::WritePolicy output_policy(std::initializer_list<const io::Deck*> decks_read,
+                              std::initializer_list<std::string> other_files_read) {
   io::WritePolicy policy;
   policy.in_place = common_options().in_place;
   policy.force = common_options().force;
+  policy.make_folders = common_options().make_folders;
   for (const io::Deck* d : decks_read)
     if (d) policy = io::with_deck_inputs(d->source, std::move(policy));
+  for (const std::string& f : other_files_read)
+    if (!f.empty())
+      if (std::optional<io::FileId> id = io::file_id(f)) policy.inputs.push_back(*id);
   return policy;
+}
+
+bool distinct_outputs(std::initializer_list<std::pair<const char*, std::string>> outputs) {
+  std::vector<std::pair<const char*, std::filesystem::path>> seen;
+  for (const auto& [option, path] : outputs) {
+    if (path.empty()) continue;
+    const std::filesystem::path p = std::filesystem::absolute(path).lexically_normal();
+    const std::optional<io::FileId> id = io::file_id(p);
+    for (const auto& [other, q] : seen)
+      if (q == p || (id && io::file_id(q) == id)) {
+        std::cerr << "meshwright: error: " << option << " and " << other << " name the same file (" << path
+                  << "); give each output its own file\n";
+        return false;
+      }
+    seen.emplace_back(option, p);
+  }
+  return true;
 }
 
 bool write_output(const std::filesystem::path& path, std::string_view text, const io::WritePolicy& policy) {
@@ -62,12 +88,36 @@ bool write_output(const std::filesystem::path& path, std::string_view text, cons
   return true;
 }
 
+std::optional<io::DeckFormat> output_format(const std::string& output, const std::string& named,
+                                            std::optional<io::DeckFormat> fallback, const char* option) {
+  const std::optional<io::DeckFormat> by_extension = io::format_from_extension(output);
+  if (!named.empty()) {
+    const std::optional<io::DeckFormat> f = io::parse_format_name(named);
+    if (!f) {
+      std::cerr << "meshwright: error: " << option << ": unknown format '" << named
+                << "' (lsdyna, radioss, nastran, abaqus)\n";
+      return std::nullopt;
+    }
+    if (by_extension && *by_extension != *f) {
+      std::cerr << "meshwright: error: " << option << " " << io::format_name(*f) << " disagrees with the extension of "
+                << output << " (" << io::format_name(*by_extension) << "); name the file for the format you want\n";
+      return std::nullopt;
+    }
+    return f;
+  }
+  if (by_extension) return by_extension;
+  if (fallback) return fallback;
+  std::cerr << "meshwright: error: " << output << ": cannot tell the format from the extension (.k .rad .bdf .inp ...); "
+            << "use " << option << "\n";
+  return std::nullopt;
+}
+
 std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::string& format_name) {
   std::optional<io::DeckFormat> fmt;
   if (!format_name.empty()) {
     fmt = io::parse_format_name(format_name);
     if (!fmt) {
-      std::cerr << "error: unknown format '" << format_name << "' (lsdyna, radioss, nastran, abaqus)\n";
+      std::cerr << "meshwright: error: unknown format '" << format_name << "' (lsdyna, radioss, nastran, abaqus)\n";
       return std::nullopt;
     }
   }
@@ -86,6 +136,13 @@ std::optional<quality::Criteria> criteria_from_args(const std::string& preset, c
                                                     double target_size) {
   quality::Criteria criteria;
   if (!criteria_file.empty()) {
+    // A regular file only (a FIFO would block the reader forever).
+    Result<io::OpenedFile> f = io::open_regular_file(criteria_file);
+    if (!f) {
+      print_error(f.error());
+      return std::nullopt;
+    }
+    ::close(f->fd);
     Result<quality::Criteria> loaded = quality::load_criteria(criteria_file);
     if (!loaded) {
       print_error(loaded.error());
@@ -96,14 +153,14 @@ std::optional<quality::Criteria> criteria_from_args(const std::string& preset, c
     const std::string name = preset.empty() ? "crash" : preset;
     std::optional<quality::Criteria> p = quality::preset_criteria(name);
     if (!p) {
-      std::cerr << "error: unknown preset '" << name << "' (crash, crash-openradioss)\n";
+      std::cerr << "meshwright: error: unknown preset '" << name << "' (crash, crash-openradioss)\n";
       return std::nullopt;
     }
     criteria = std::move(*p);
   }
   if (target_size != 0.0) {
     if (!(target_size > 0.0)) {
-      std::cerr << "error: --target-size must be positive\n";
+      std::cerr << "meshwright: error: --target-size must be positive\n";
       return std::nullopt;
     }
     quality::set_target_size(criteria, target_size);

@@ -27,6 +27,7 @@ void print_warnings(const Diagnostics& d);
 struct CommonOptions {
   bool in_place = false;  // --in-place: outputs may replace the files read
   bool force = false;     // --force: outputs may replace read-only files
+  bool make_folders = false;  // --mkdir / -p: create a missing output folder
   io::InputLimits limits;  // --max-files, --max-input-gib
   double max_input_gib = 8.0;
 };
@@ -37,10 +38,20 @@ void add_input_options(CLI::App* app);
 void add_output_options(CLI::App* app);
 // The policy every output of a command follows: no file of `decks_read` is replaced unless
 // --in-place, no read-only file unless --force, only regular files (core/io/output_files.h).
-io::WritePolicy output_policy(std::initializer_list<const io::Deck*> decks_read);
+io::WritePolicy output_policy(std::initializer_list<const io::Deck*> decks_read,
+                              std::initializer_list<std::string> other_files_read = {});
+// Exit 2 with a message when two outputs of one command name the same file (they are written
+// one after the other, so the second would replace the first); empty paths are skipped.
+bool distinct_outputs(std::initializer_list<std::pair<const char*, std::string>> outputs);
 // Writes a report or any other single output file through that policy; prints the error and
 // returns false on failure.
 bool write_output(const std::filesystem::path& path, std::string_view text, const io::WritePolicy& policy);
+
+// The format a deck output is written in: `named` (--to / --format) when given, else the
+// output's extension, else `fallback`. An unknown name, a name the extension disagrees with
+// (`out.k --to nastran`) or no way to tell is an error: printed, nullopt returned.
+std::optional<io::DeckFormat> output_format(const std::string& output, const std::string& named,
+                                            std::optional<io::DeckFormat> fallback, const char* option = "--to");
 
 // Loads a deck for a subcommand, within the input limits: prints the error and returns
 // nullopt on failure.

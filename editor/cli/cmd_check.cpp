@@ -47,6 +47,7 @@ bool parse_labels(const std::string& text, std::vector<Label>& out) {
 
 int run_check(const CheckArgs& a) {
   // Criteria first: a bad criteria file is reported before a long deck load.
+  if (!distinct_outputs({{"--json", a.json_file}, {"--metrics-csv", a.csv_file}})) return kExitBadInput;
   std::optional<quality::Criteria> loaded = criteria_from_args(a.preset, a.criteria_file, a.target_size);
   if (!loaded) return kExitBadInput;
   quality::Criteria criteria = std::move(*loaded);
@@ -60,13 +61,13 @@ int run_check(const CheckArgs& a) {
   if (!a.parts.empty()) {
     std::vector<Label> labels;
     if (!parse_labels(a.parts, labels)) {
-      std::cerr << "error: --part: expected part labels like 10,12,20-25, got '" << a.parts << "'\n";
+      std::cerr << "meshwright: error: --part: expected part labels like 10,12,20-25, got '" << a.parts << "'\n";
       return kExitBadInput;
     }
     for (Label l : labels) {
       const std::uint32_t p = model.find_part(l);
       if (p == kNoIndex) {
-        std::cerr << "error: --part: the deck has no part " << l << "\n";
+        std::cerr << "meshwright: error: --part: the deck has no part " << l << "\n";
         return kExitBadInput;
       }
       part_indices.push_back(p);
@@ -85,7 +86,7 @@ int run_check(const CheckArgs& a) {
 
   // Reports are built in memory and written atomically (never a truncated report), under the
   // rules of every output: not over the deck read, a device or a read-only file.
-  const io::WritePolicy policy = output_policy({&*deck});
+  const io::WritePolicy policy = output_policy({&*deck}, {a.criteria_file});
   if (!a.json_file.empty()) {
     std::ostringstream out;
     out << quality::report_json(model, evaluator, report);

@@ -16,24 +16,12 @@ struct ConvertArgs {
 };
 
 int run_convert(const ConvertArgs& a) {
+  // The output's extension decides the format; --to must agree with it. Said before the load.
+  const std::optional<io::DeckFormat> target = output_format(a.output, a.to, std::nullopt);
+  if (!target) return kExitBadInput;
   std::optional<io::Deck> deck = load_deck(a.input, a.from);
   if (!deck) return kExitBadInput;
   print_warnings(deck->warnings);
-
-  std::optional<io::DeckFormat> target;
-  if (!a.to.empty()) {
-    target = io::parse_format_name(a.to);
-    if (!target) {
-      std::cerr << "error: unknown target format '" << a.to << "' (lsdyna, radioss, nastran, abaqus)\n";
-      return kExitBadInput;
-    }
-  } else {
-    target = io::format_from_extension(a.output);
-    if (!target) {
-      std::cerr << "error: " << a.output << ": cannot tell the target format from the extension; use --to\n";
-      return kExitBadInput;
-    }
-  }
 
   const bool same = *target == deck->source.format;
   const io::WritePolicy policy = output_policy({&*deck});

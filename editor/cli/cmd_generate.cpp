@@ -47,22 +47,15 @@ std::string human_bytes(std::uintmax_t b) {
 int run_generate(const GenerateArgs& a) {
   const std::optional<generate::Preset> preset = generate::parse_preset(a.preset);
   if (!preset) {
-    std::cerr << "error: unknown preset '" << a.preset << "' (" << generate::preset_names() << ")\n";
+    std::cerr << "meshwright: error: unknown preset '" << a.preset << "' (" << generate::preset_names() << ")\n";
     return kExitBadInput;
   }
   const std::filesystem::path out = a.out;
-  std::optional<io::DeckFormat> format =
-      a.format.empty() ? io::format_from_extension(out) : io::parse_format_name(a.format);
-  if (!format) {
-    std::cerr << "error: "
-              << (a.format.empty() ? "cannot tell the format from '" + a.out + "'; name it with --format"
-                                   : "unknown format '" + a.format + "'")
-              << " (lsdyna, radioss, nastran, abaqus)\n";
-    return kExitBadInput;
-  }
+  const std::optional<io::DeckFormat> format = output_format(a.out, a.format, std::nullopt, "--format");
+  if (!format) return kExitBadInput;
   if (!(a.elements >= 0 && a.elements <= static_cast<double>(generate::kMaxElements)) ||
       a.elements != std::floor(a.elements)) {
-    std::cerr << "error: --elements must be a whole number from 0 to " << generate::kMaxElements << "\n";
+    std::cerr << "meshwright: error: --elements must be a whole number from 0 to " << generate::kMaxElements << "\n";
     return kExitBadInput;
   }
   generate::Options o{
@@ -86,21 +79,12 @@ int run_generate(const GenerateArgs& a) {
   }
   const auto t1 = std::chrono::steady_clock::now();
   const Model& m = g->model;
-  if (out.has_parent_path()) {
-    std::error_code ec;
-    std::filesystem::create_directories(out.parent_path(), ec);
-    if (ec) {
-      std::cerr << out.parent_path().string() << ": error: cannot create the folder: " << ec.message()
-                << "\n";
-      return kExitProblem;
-    }
-  }
   io::ExportOptions eo;
   eo.title = std::string("Meshwright generate --preset ") + generate::preset_name(*preset);
   Result<io::WriteReport> written = io::export_deck(m, *format, out, eo, output_policy({}));
   if (!written) {
     print_error(written.error());
-    return kExitProblem;
+    return kExitBadInput;
   }
   const auto t2 = std::chrono::steady_clock::now();
   print_warnings(written->warnings);

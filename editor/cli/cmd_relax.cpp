@@ -1,4 +1,4 @@
-// `meshwright relax DECK [--select EXPR] [--crease DEG] [--hierarchical [SEED]] [--max-iter N]
+// `meshwright relax DECK [--select EXPR] [--crease DEG] [--hierarchical] [--seed LABEL] [--max-iter N]
 // [--tol MM] [--move-cap F] [--polish-cap F] [--paper-rest-length] [--no-polish] [--no-guard] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
 // deck losslessly: only the moved nodes' cards change. The same mw::relax::relax() call the
 // editor makes, with the same parameters. Exit 1 when more shells fail the criteria after.
@@ -11,6 +11,7 @@
 #include "core/relax/relax.h"
 #include "core/relax/report.h"
 #include "core/select/selection.h"
+#include "core/io/text_fields.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
@@ -74,10 +75,18 @@ int run_relax(const RelaxArgs& a) {
     params.movable = movable;
   }
   if (!a.seed.empty()) {
-    Result<std::vector<std::uint8_t>> s = select::select_nodes("node " + a.seed, model);
-    if (!s || select::mask_count(*s) != 1)
-      return fail(make_error(ErrorCode::kInvalidArgument, "--hierarchical SEED must be one node label, got '" + a.seed + "'"));
-    params.seed = select::mask_indices(*s).front();
+    // A well-formed label the deck does not have is named as such, not as a syntax problem.
+    std::int64_t label = 0;
+    if (!io::parse_int(a.seed, label) || label <= 0)
+      return fail(make_error(ErrorCode::kInvalidArgument,
+                             "--seed must be one node label (a positive whole number), got " + io::quote_excerpt(a.seed)));
+    std::uint32_t index = kNoIndex;
+    for (std::size_t i = 0; i < model.nodes.size() && index == kNoIndex; ++i)
+      if (static_cast<std::int64_t>(model.nodes.label[i]) == label) index = static_cast<std::uint32_t>(i);
+    if (index == kNoIndex)
+      return fail(make_error(ErrorCode::kInvalidArgument, "--seed: node " + std::to_string(label) + " is not in the deck",
+                             a.input));
+    params.seed = index;
   }
 
   std::optional<quality::Criteria> criteria = quality::preset_criteria(a.preset);
@@ -106,8 +115,19 @@ int run_relax(const RelaxArgs& a) {
                                  .quality_before = quality_before,
                                  .quality_after = quality_after,
                                  .per_node = a.per_node});
+  // The output's extension decides the format: the deck's own is a lossless write, another
+  // one an export of the relaxed model (what convert does).
+  const io::DeckFormat out_format = io::format_from_extension(a.output).value_or(deck->source.format);
   const io::WritePolicy policy = output_policy({&*deck});
-  Result<io::WriteReport> written = io::write_deck(*deck, a.output, policy);
+  if (out_format != deck->source.format)
+    std::cerr << "note: " << a.output << " names " << io::format_name(out_format) << ", the deck is "
+              << io::format_name(deck->source.format)
+              << ": the relaxed model is exported (nodes, shells, parts; not a lossless copy)\n";
+  if (!a.report.empty())  // a report that cannot be written is said before the deck is written
+    if (Result<std::filesystem::path> t = io::OutputBatch(policy).check_target(a.report); !t) return fail(t.error());
+  Result<io::WriteReport> written = out_format == deck->source.format
+                                        ? io::write_deck(*deck, a.output, policy)
+                                        : io::export_deck(deck->model, out_format, a.output, {}, policy);
   if (!written) return fail(written.error());
   print_warnings(written->warnings);
 
@@ -117,7 +137,8 @@ int run_relax(const RelaxArgs& a) {
             << (s.converged ? " iterations, converged" : " iterations, NOT converged") << " in " << s.seconds << " s\n"
             << "  moved " << dev.moved << " nodes, max displacement " << dev.max_displacement
             << ", max distance to the original surface " << dev.max_distance << " (mean " << dev.mean_distance
-            << "), max feature drift " << s.max_feature_drift << ", inversions prevented " << s.inversions_prevented
+            << "), max feature drift " << s.max_feature_drift << "; " << s.inversions_prevented
+            << " node steps held back because a shell would have folded over"
             << "\n"
             << "  polish moved " << s.polished_nodes << " nodes, the guard pulled back " << s.guard_pulled_back << "\n"
             << "  criteria " << a.preset << ": failed shells " << quality_before.failures << " -> "
@@ -128,7 +149,10 @@ int run_relax(const RelaxArgs& a) {
               << "); raise --max-iter or --tol\n";
   for (const auto& f : written->files_written) std::cout << "  wrote " << f.string() << "\n";
   if (!a.report.empty()) {
-    if (!write_output(a.report, json_text(report, 1) + "\n", policy)) return kExitBadInput;
+    io::WritePolicy report_policy = policy;  // nor over a file of the deck just written
+    for (const std::filesystem::path& f : written->files_written)
+      if (std::optional<io::FileId> id = io::file_id(f)) report_policy.inputs.push_back(*id);
+    if (!write_output(a.report, json_text(report, 1) + "\n", report_policy)) return kExitBadInput;
     std::cout << "  wrote " << a.report << "\n";
   }
   // A relaxation that leaves more shells failing than before is a problem to report.
@@ -141,8 +165,10 @@ Command add_relax_command(CLI::App& root) {
   auto args = std::make_shared<RelaxArgs>();
   Command c;
   c.app = root.add_subcommand("relax", "Relax shells keeping the part's shape (springs, feature lines, surface)");
-  c.app->add_option("deck", args->input, "Input deck");
-  c.app->add_option("-o,--output", args->output, "Output deck (same format, written losslessly)")
+  c.app->add_option("deck", args->input, "Input deck")->required()->check(CLI::ExistingFile);
+  c.app->add_option("-o,--output", args->output,
+                    "Output deck: the deck's own format is written losslessly; another extension (.inp, .bdf, ...) "
+                    "exports the relaxed model")
       ->required()
       ->check(non_empty());
   c.app->add_option("--format", args->format, "Input format (default: from extension or content)")->check(non_empty());
@@ -151,10 +177,11 @@ Command add_relax_command(CLI::App& root) {
   c.app->add_option("--crease", args->crease, "Crease angle in degrees (default 15)")->check(finite_in(0.0, 180.0));
   c.app->add_option("--corner", args->corner, "Feature-line turn in degrees that makes a corner (default 45)")
       ->check(finite_in(0.0, 180.0));
-  c.app->add_option("--hierarchical", args->seed, "Relax in rings from SEED (node label; default: the worst element)")
-      ->expected(0, 1)
-      ->default_str("")
-      ->each([args](const std::string&) { args->hierarchical = true; });
+  c.app->add_flag("--hierarchical", args->hierarchical,
+                  "Relax in rings from a seed node (the paper's hierarchical method; seed: --seed, default the worst "
+                  "element's node)");
+  c.app->add_option("--seed", args->seed, "Node label the hierarchical relaxation starts from (implies --hierarchical)")
+      ->check(non_empty());
   c.app->add_option("--max-iter", args->max_iter, "Iteration limit (default 1000)")
       ->check(whole_in(0, std::numeric_limits<int>::max()));
   c.app->add_option("--tol", args->tol, "Converged when no node moves further in a step (model unit, default 0.001)")
@@ -178,13 +205,7 @@ Command add_relax_command(CLI::App& root) {
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args, app = c.app] {
-    if (app->count("--hierarchical") > 0) args->hierarchical = true;
-    // "--hierarchical DECK -o OUT": the optional seed swallowed the deck; a seed is a number.
-    const bool seed_is_label = !args->seed.empty() && args->seed.find_first_not_of("0123456789") == std::string::npos;
-    if (args->input.empty() && !args->seed.empty() && !seed_is_label) std::swap(args->input, args->seed);
-    if (args->input.empty()) return fail(make_error(ErrorCode::kInvalidArgument, "relax: the input deck is missing"));
-    if (!std::filesystem::is_regular_file(args->input))
-      return fail(make_error(ErrorCode::kIo, "no such file", args->input));
+    if (!args->seed.empty()) args->hierarchical = true;
     return run_relax(*args);
   };
   return c;

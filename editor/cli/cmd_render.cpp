@@ -37,8 +37,8 @@ namespace {
 bool write_png_atomic(const std::string& path, std::uint32_t w, std::uint32_t h, const std::vector<std::uint8_t>& rgba,
                       const io::WritePolicy& policy) {
   std::string error;
-  if (editor::write_png_atomic(path, w, h, rgba, error, policy)) return true;
-  std::cerr << "error: " << error << "\n";
+  if (editor::write_image_atomic(path, w, h, rgba, error, policy)) return true;
+  std::cerr << "meshwright: error: " << error << "\n";
   return false;
 }
 
@@ -142,12 +142,12 @@ bool reference_fields(const Model& m, const Model& ref, const std::string& field
 int run_render(const RenderArgs& a) {
   std::uint32_t w = 0, h = 0;
   if (std::string why; !parse_size(a.size, w, h, why)) {
-    std::cerr << "error: --size " << io::quote_excerpt(a.size, 40) << ": " << why << "\n";
+    std::cerr << "meshwright: error: --size " << io::quote_excerpt(a.size, 40) << ": " << why << "\n";
     return kExitBadInput;
   }
   const auto view = parse_view_preset(a.view);
   if (!view) {
-    std::cerr << "error: --view must be iso, front, top or side\n";
+    std::cerr << "meshwright: error: --view must be iso, front, top or side\n";
     return kExitBadInput;
   }
   std::optional<quality::Metric> metric;
@@ -155,23 +155,23 @@ int run_render(const RenderArgs& a) {
     if (a.field == quality::metric_info(quality::Metric(k)).key) metric = quality::Metric(k);
   const bool needs_reference = a.field == "distance" || a.field == "displacement";
   if (a.field != "part" && a.field != "quality" && a.field != "thickness" && !metric && !needs_reference) {
-    std::cerr << "error: --field must be part, quality, thickness, distance, displacement or a metric (";
+    std::cerr << "meshwright: error: --field must be part, quality, thickness, distance, displacement or a metric (";
     for (int k = 0; k < quality::kMetricCount; ++k) std::cerr << (k ? ", " : "") << quality::metric_info(quality::Metric(k)).key;
     std::cerr << "), got '" << a.field << "'\n";
     return kExitBadInput;
   }
   if (needs_reference && a.reference.empty()) {
-    std::cerr << "error: --field " << a.field << " needs --reference DECK (the deck before the edit)\n";
+    std::cerr << "meshwright: error: --field " << a.field << " needs --reference DECK (the deck before the edit)\n";
     return kExitBadInput;
   }
   if (!a.range.empty() && (a.range.size() != 2 || !std::isfinite(a.range[0]) || !std::isfinite(a.range[1]) ||
                            !(float(a.range[1]) > float(a.range[0])) || !std::isfinite(float(a.range[1]) - float(a.range[0])))) {
-    std::cerr << "error: --range needs two finite values A < B (apart in single precision)\n";
+    std::cerr << "meshwright: error: --range needs two finite values A < B (apart in single precision)\n";
     return kExitBadInput;
   }
   std::optional<engine::ColorMap> cmap;
   if (!a.colormap.empty() && !(cmap = engine::parse_color_map(a.colormap))) {
-    std::cerr << "error: --colormap must be rainbow, viridis, coolwarm, gray or traffic\n";
+    std::cerr << "meshwright: error: --colormap must be rainbow, viridis, coolwarm, gray or traffic\n";
     return kExitBadInput;
   }
   std::optional<quality::Criteria> criteria;
@@ -189,7 +189,16 @@ int run_render(const RenderArgs& a) {
     if (!ref) return kExitBadInput;
   }
   // The pictures may not replace the decks read, devices or read-only files: said before rendering.
-  const io::WritePolicy policy = output_policy({&*deck, ref ? &*ref : nullptr});
+  const io::WritePolicy policy = output_policy({&*deck, ref ? &*ref : nullptr}, {a.criteria_file});
+  if (!distinct_outputs({{"-o", a.out}, {"--ids", a.ids}})) return kExitBadInput;
+  if (!editor::image_format_for(a.out)) {
+    print_error(make_error(ErrorCode::kInvalidArgument, "unknown image extension; name the picture .png or .jpg", a.out));
+    return kExitBadInput;
+  }
+  if (!a.ids.empty() && std::string(editor::image_format_for(a.ids) ? editor::image_format_for(a.ids) : "") != "png") {
+    print_error(make_error(ErrorCode::kInvalidArgument, "the element-ID image is exact only as PNG; name it .png", a.ids));
+    return kExitBadInput;
+  }
   for (const std::string& target : {a.out, a.ids}) {
     if (target.empty()) continue;
     if (Result<std::filesystem::path> t = io::OutputBatch(policy).check_target(target); !t) {
@@ -255,7 +264,13 @@ int run_render(const RenderArgs& a) {
     f.lo = r.lo, f.hi = r.hi;
   }
   if (!a.range.empty()) f.lo = float(a.range[0]), f.hi = float(a.range[1]);
-  if (std::isfinite(a.threshold)) f.threshold = float(a.threshold);
+  if (std::isfinite(a.threshold)) {
+    if (!std::isfinite(float(a.threshold))) {  // the renderer holds it in single precision
+      print_error(make_error(ErrorCode::kInvalidArgument, "--threshold is beyond single precision (|value| < 3.4e38)"));
+      return kExitBadInput;
+    }
+    f.threshold = float(a.threshold);
+  }
   if (cmap) f.map = *cmap;
   for (float& v : f.values)
     if (!std::isfinite(v)) v = f.hi;  // undefined (e.g. unknown thickness): drawn as the top colour
@@ -266,7 +281,7 @@ int run_render(const RenderArgs& a) {
     VkPhysicalDeviceProperties props{};
     vkGetPhysicalDeviceProperties((*ctx)->physical_device(), &props);
     if (w > props.limits.maxImageDimension2D || h > props.limits.maxImageDimension2D) {
-      std::cerr << "error: --size " << w << "x" << h << ": " << (*ctx)->device_name() << " draws images of at most "
+      std::cerr << "meshwright: error: --size " << w << "x" << h << ": " << (*ctx)->device_name() << " draws images of at most "
                 << props.limits.maxImageDimension2D << " pixels a side\n";
       return kExitBadInput;
     }
@@ -378,7 +393,7 @@ Command add_render_command(CLI::App& root) {
                     "Level of detail: where shells are smaller on screen, draw cell clusters of at most this many "
                     "pixels (0: every shell; default 4)")
       ->check(finite_in(0.0, 64.0));
-  c.app->add_option("-o,--output", args->out, "Output PNG")->required()->check(non_empty());
+  c.app->add_option("-o,--output", args->out, "Output picture: .png, or .jpg for JPEG")->required()->check(non_empty());
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args] { return run_render(*args); };

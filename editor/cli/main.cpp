@@ -17,13 +17,13 @@ int run_guarded(const mw::cli::Command& c) {
   try {
     return c.run();
   } catch (const std::bad_alloc&) {
-    std::cerr << "error: out of memory while running '" << name << "'\n";
+    std::cerr << "meshwright: error: out of memory while running '" << name << "'\n";
   } catch (const std::length_error& e) {
-    std::cerr << "error: out of memory while running '" << name << "' (a size too large: " << e.what() << ")\n";
+    std::cerr << "meshwright: error: out of memory while running '" << name << "' (a size too large: " << e.what() << ")\n";
   } catch (const std::exception& e) {
-    std::cerr << "error: '" << name << "' stopped on an unexpected error: " << e.what() << "\n";
+    std::cerr << "meshwright: error: '" << name << "' stopped on an unexpected error: " << e.what() << "\n";
   } catch (...) {
-    std::cerr << "error: '" << name << "' stopped on an unexpected error\n";
+    std::cerr << "meshwright: error: '" << name << "' stopped on an unexpected error\n";
   }
   return mw::cli::kExitBadInput;
 }
@@ -44,13 +44,34 @@ int main(int argc, char** argv) {
       mw::cli::add_render_command(app),
 #endif
   };
+  // "meshwright bogus": name the unknown command and list the real ones (CLI11 would only say
+  // that an argument was not expected).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const mw::cli::Command& c : commands) {
+      known = known || c.app->check_name(argv[1]);
+      names += (names.empty() ? "" : ", ") + c.app->get_name();
+    }
+    if (!known) {
+      std::cerr << "meshwright: error: unknown command '" << argv[1] << "'; the commands are " << names
+                << " (meshwright COMMAND --help for each)\n";
+      return mw::cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? mw::cli::kExitOk : mw::cli::kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One error style: "meshwright: error: message", the usage hint after it.
+    std::cerr << "meshwright: error: " << e.what() << "\n";
+    const CLI::App* sub = nullptr;
+    for (const mw::cli::Command& c : commands)
+      if (c.app->parsed()) sub = c.app;
+    std::cerr << "run 'meshwright " << (sub ? sub->get_name() + " " : std::string()) << "--help' for the options\n";
+    return mw::cli::kExitBadInput;
   } catch (const std::exception& e) {  // e.g. bad_alloc on a huge argument list
-    std::cerr << "error: cannot read the command line: " << e.what() << "\n";
+    std::cerr << "meshwright: error: cannot read the command line: " << e.what() << "\n";
     return mw::cli::kExitBadInput;
   }
   for (const mw::cli::Command& c : commands)

@@ -1,6 +1,8 @@
 #include "editor/common/png_write.h"
 
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
@@ -44,6 +46,38 @@ bool write_png_atomic(const std::string& path, std::uint32_t width, std::uint32_
     return false;
   }
   if (Status st = io::write_output_file(path, png, policy); !st) {
+    error = st.error().to_string();
+    return false;
+  }
+  return true;
+}
+
+const char* image_format_for(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png") return "png";
+  if (ext == ".jpg" || ext == ".jpeg") return "jpeg";
+  return nullptr;
+}
+
+bool write_image_atomic(const std::string& path, std::uint32_t width, std::uint32_t height,
+                        const std::vector<std::uint8_t>& rgba, std::string& error, const io::WritePolicy& policy) {
+  const char* format = image_format_for(path);
+  if (!format) {
+    error = path + ": unknown image extension; name the file .png or .jpg";
+    return false;
+  }
+  if (std::string(format) == "png") return write_png_atomic(path, width, height, rgba, error, policy);
+  if (width == 0 || height == 0 || width > 65535 || height > 65535 || rgba.size() < std::size_t(width) * height * 4) {
+    error = "image size " + std::to_string(width) + "x" + std::to_string(height) + " cannot be written as JPEG";
+    return false;
+  }
+  std::string jpg;
+  if (!stbi_write_jpg_to_func(append_png_bytes, &jpg, int(width), int(height), 4, rgba.data(), 92) || jpg.empty()) {
+    error = "cannot encode the JPEG image for " + path;
+    return false;
+  }
+  if (Status st = io::write_output_file(path, jpg, policy); !st) {
     error = st.error().to_string();
     return false;
   }

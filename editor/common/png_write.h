@@ -18,4 +18,13 @@ bool write_png_atomic(const std::string& path, std::uint32_t width, std::uint32_
                       const std::vector<std::uint8_t>& rgba, std::string& error,
                       const io::WritePolicy& policy = {});
 
+// The image format an output path names: "png", "jpeg", or nullptr for any other extension.
+const char* image_format_for(const std::string& path);
+
+// Writes `rgba` as PNG or JPEG (quality 92, alpha dropped), as the extension of `path` says
+// (image_format_for); an error for another extension.
+bool write_image_atomic(const std::string& path, std::uint32_t width, std::uint32_t height,
+                        const std::vector<std::uint8_t>& rgba, std::string& error,
+                        const io::WritePolicy& policy = {});
+
 }  // namespace mw::editor

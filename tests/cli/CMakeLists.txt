@@ -10,3 +10,5 @@ if(MW_BUILD_ENGINE)
 endif()
 # Hostile values, Latin-1 titles in JSON, selection limits, allocation failures (issue 12).
 mw_add_test(test_cli_hostile test_cli_hostile.cpp)
+# Command-line conventions: error style, formats from extensions, --mkdir, outputs that collide (issue 13).
+mw_add_test(test_cli_conventions test_cli_conventions.cpp)

@@ -145,10 +145,24 @@ TEST_CASE("a nested include's ../../ and *INCLUDE_PATH ./../lib stay inside the 
   }
   // The command line: unchanged, the outside include is left where it is and named as it was.
   const test::CliRun r =
-      cli("safe_escape_cli", "convert " + q(root / "in" / "main.k") + " " + q(root / "o1" / "o2" / "main.k"));
+      cli("safe_escape_cli", "convert " + q(root / "in" / "main.k") + " " + q(root / "o1" / "o2" / "main.k") + " -p");
   CHECK(r.status == 0);
   CHECK(get(root / "o1" / "x.k") == "SENTINEL");
   CHECK(get(root / "x.k") == lsdyna_nodes());
+}
+
+TEST_CASE("an include named by an absolute path is never written beside OUT (the written deck would still read it)") {
+  const fs::path root = test::output_dir("safe_absolute_include");
+  put(root / "in" / "sub" / "nodes.k", lsdyna_nodes());
+  put(root / "in" / "main.k", lsdyna_main(fs::absolute(root / "in" / "sub" / "nodes.k").string()));
+  Result<io::Deck> d = io::read_deck(root / "in" / "main.k");
+  REQUIRE_MESSAGE(d.ok(), (d.ok() ? "" : d.error().to_string()));
+  move_node(*d, 2);
+  Result<io::WriteReport> w = io::write_deck(*d, root / "out" / "main.k");
+  REQUIRE_FALSE(w.ok());
+  CHECK(w.error().message.find("absolute path") != std::string::npos);
+  CHECK_FALSE(fs::exists(root / "out" / "sub" / "nodes.k"));
+  CHECK(get(root / "in" / "sub" / "nodes.k") == lsdyna_nodes());
 }
 
 TEST_CASE("an output folder reached through a symbolic link out of the tree is not written through") {
