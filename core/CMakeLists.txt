@@ -8,6 +8,7 @@ add_library(mw_core STATIC
   model/model.cpp
   model/labels.cpp
   model/compare.cpp
+  model/rigid.cpp
   topology/topology.cpp
   topology/topology_reference.cpp
   io/deck.cpp

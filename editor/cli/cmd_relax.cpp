@@ -12,6 +12,7 @@
 #include "core/relax/report.h"
 #include "core/select/selection.h"
 #include "core/io/text_fields.h"
+#include "core/model/rigid.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
@@ -21,7 +22,7 @@ namespace mw::cli {
 namespace {
 
 struct RelaxArgs {
-  std::string input, output, format, select, report, preset = "crash";
+  std::string input, output, format, select, unlock, report, preset = "crash";
   double crease = relax::FeatureParams{}.crease_angle_deg;
   double corner = relax::FeatureParams{}.corner_angle_deg;
   bool hierarchical = false;
@@ -72,8 +73,29 @@ int run_relax(const RelaxArgs& a) {
     Result<std::vector<std::uint8_t>> sel = select::select_nodes(a.select, model);
     if (!sel) return fail(sel.error());
     movable = std::move(*sel);
-    params.movable = movable;
   }
+  // Rigid parts keep their shape unless --unlock names them: their nodes are not movable.
+  const std::vector<std::uint8_t> rigid = rigid_parts(model);
+  std::vector<std::uint8_t> locked = rigid_nodes(model, rigid);
+  if (!a.unlock.empty()) {
+    Result<std::vector<std::uint8_t>> un = select::select_nodes(a.unlock, model);
+    if (!un) return fail(un.error());
+    for (std::size_t i = 0; i < locked.size(); ++i) locked[i] = locked[i] && !(*un)[i];
+  }
+  std::size_t locked_count = 0;
+  for (std::uint8_t l : locked) locked_count += l;
+  if (locked_count > 0) {
+    if (movable.empty()) movable.assign(model.nodes.size(), 1);
+    for (std::size_t i = 0; i < locked.size(); ++i)
+      if (locked[i]) movable[i] = 0;
+    std::cout << "locked " << locked_count << " nodes of rigid parts (relax them with --unlock EXPR):";
+    for (std::uint32_t p = 0; p < model.parts.size(); ++p)
+      if (rigid[p])
+        std::cout << " part " << model.parts[p].label << " " << io::quote_excerpt(model.parts[p].title, 40) << " "
+                  << rigid_reason(model, p) << ";";
+    std::cout << "\n";
+  }
+  if (!movable.empty()) params.movable = movable;
   if (!a.seed.empty()) {
     // A well-formed label the deck does not have is named as such, not as a syntax problem.
     std::int64_t label = 0;
@@ -172,6 +194,10 @@ Command add_relax_command(CLI::App& root) {
       ->required()
       ->check(non_empty());
   c.app->add_option("--format", args->format, "Input format (default: from extension or content)")->check(non_empty());
+  c.app->add_option("--unlock", args->unlock,
+                    "Relax these nodes of rigid parts too (rigid parts, e.g. *MAT_RIGID, are locked by default), e.g. "
+                    "\"part 8\"")
+      ->check(non_empty());
   c.app->add_option("--select", args->select, "Relax only these nodes, e.g. \"1000-1500, 2001, part 3\"")
       ->check(non_empty());
   c.app->add_option("--crease", args->crease, "Crease angle in degrees (default 15)")->check(finite_in(0.0, 180.0));

@@ -8,7 +8,9 @@
 #include <string>
 
 #include "core/io/deck_io.h"
+#include "core/model/labels.h"
 #include "tests/cli/cli_runner.h"
+#include "tests/support/test_paths.h"
 
 using namespace mw;
 using namespace mw::test;
@@ -106,4 +108,36 @@ TEST_CASE("a seed label the deck does not have is named as such") {
   CHECK(r.err.find("node 999999 is not in the deck") != std::string::npos);
   const CliRun ok = run_cli("conv_seed_ok", "relax " + q(rail) + " --hierarchical -o " + q(rail.parent_path() / "h.k"));
   CHECK_MESSAGE(ok.status <= 1, ok.err);
+}
+
+TEST_CASE("relax locks rigid parts (car6_crash part 8, *MAT_RIGID) unless --unlock names them") {
+  const fs::path deck = model_path("lsdyna/car6_crash.k");
+  const fs::path dir = output_dir("conv_rigid");
+  Result<io::Deck> original = io::read_deck(deck);
+  REQUIRE(original.ok());
+  const Model& m = original->model;
+  const std::uint32_t rigid_part = m.find_part(8);
+  REQUIRE(rigid_part != kNoIndex);
+  std::vector<std::uint8_t> on_rigid(m.nodes.size(), 0);
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    if (m.shells.part[s] == rigid_part)
+      for (std::uint32_t n : m.shells.nodes[s]) on_rigid[n] = 1;
+  auto moved_rigid_nodes = [&](const fs::path& out) {
+    Result<io::Deck> d = io::read_deck(out);
+    REQUIRE(d.ok());
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < m.nodes.size(); ++i)
+      moved += on_rigid[i] && (d->model.nodes.x[i] != m.nodes.x[i] || d->model.nodes.y[i] != m.nodes.y[i] ||
+                               d->model.nodes.z[i] != m.nodes.z[i]);
+    return moved;
+  };
+  CliRun r = run_cli("conv_rigid_locked", "relax " + q(deck) + " -o " + q(dir / "locked.k"));
+  REQUIRE_MESSAGE(r.status <= 1, r.err);
+  CHECK(r.out.find("locked 649 nodes of rigid parts") != std::string::npos);
+  CHECK(r.out.find("*MAT_RIGID") != std::string::npos);
+  CHECK(moved_rigid_nodes(dir / "locked.k") == 0);
+  r = run_cli("conv_rigid_unlocked", "relax " + q(deck) + " --unlock 'part 8' -o " + q(dir / "unlocked.k"));
+  REQUIRE_MESSAGE(r.status <= 1, r.err);
+  CHECK(r.out.find("nodes of rigid parts") == std::string::npos);
+  CHECK(moved_rigid_nodes(dir / "unlocked.k") > 0);
 }
