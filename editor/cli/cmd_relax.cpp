@@ -127,16 +127,7 @@ int run_relax(const RelaxArgs& a) {
   const relax::Deviation dev = relax::summarize(fields, *result);
   const Model before = model;
   relax::apply(model, *result);
-  const relax::CriteriaCounts quality_after = relax::criteria_counts(model, topo, *criteria);
-  nlohmann::json report;
-  if (!a.report.empty())
-    report = relax::report_json({.before = before,
-                                 .params = params,
-                                 .result = *result,
-                                 .fields = fields,
-                                 .quality_before = quality_before,
-                                 .quality_after = quality_after,
-                                 .per_node = a.per_node});
+  relax::CriteriaCounts quality_after = relax::criteria_counts(model, topo, *criteria);
   // The output's extension decides the format: the deck's own is a lossless write, another
   // one an export of the relaxed model (what convert does).
   const io::DeckFormat out_format = io::format_from_extension(a.output).value_or(deck->source.format);
@@ -152,6 +143,24 @@ int run_relax(const RelaxArgs& a) {
                                         : io::export_deck(deck->model, out_format, a.output, {}, policy);
   if (!written) return fail(written.error());
   print_warnings(written->warnings);
+  // Judge what was written: coordinates rounded to the deck's field widths (8 columns in small
+  // field Nastran) can fail a shell the positions in memory passed, and `check` on the output
+  // must agree with this summary.
+  if (Result<io::Deck> back = io::read_deck(a.output); back) {
+    const Topology back_topo = build_topology(back->model);
+    quality_after = relax::criteria_counts(back->model, back_topo, *criteria);
+  } else {
+    std::cerr << "warning: the written deck could not be read back to judge it: " << back.error().to_string() << "\n";
+  }
+  nlohmann::json report;
+  if (!a.report.empty())
+    report = relax::report_json({.before = before,
+                                 .params = params,
+                                 .result = *result,
+                                 .fields = fields,
+                                 .quality_before = quality_before,
+                                 .quality_after = quality_after,
+                                 .per_node = a.per_node});
 
   const relax::RelaxStats& s = result->stats;
   std::cout << "relaxed " << s.movable_nodes << " movable nodes (" << s.surface_nodes << " on the surface, "

@@ -141,3 +141,18 @@ TEST_CASE("relax locks rigid parts (car6_crash part 8, *MAT_RIGID) unless --unlo
   CHECK(r.out.find("nodes of rigid parts") == std::string::npos);
   CHECK(moved_rigid_nodes(dir / "unlocked.k") > 0);
 }
+
+TEST_CASE("relax judges the positions it wrote: its failure count is what check finds (W1000BOstat, 8-column Nastran)") {
+  const fs::path dir = output_dir("conv_written");
+  const CliRun r = run_cli("conv_written_relax",
+                           "relax " + q(model_path("nastran/W1000BOstat.dat")) + " -o " + q(dir / "relaxed.dat"));
+  REQUIRE_MESSAGE(r.status <= 1, r.err);
+  const std::size_t at = r.out.find("failed shells ");
+  REQUIRE(at != std::string::npos);
+  const std::size_t arrow = r.out.find("-> ", at);
+  REQUIRE(arrow != std::string::npos);
+  const long after = std::stol(r.out.substr(arrow + 3));
+  const CliRun c = run_cli("conv_written_check", "check " + q(dir / "relaxed.dat"));
+  const std::string expect = ": " + std::to_string(after) + " failed,";
+  CHECK_MESSAGE(c.out.find(expect) != std::string::npos, "relax said " << after << "; check printed:\n" << c.out.substr(0, 300));
+}
