@@ -1,6 +1,8 @@
 // Report fields and JSON of a relaxation.
 #include "core/relax/report.h"
 
+#include <unordered_map>
+
 #include <cmath>
 
 #include "core/quality/evaluator.h"
@@ -53,6 +55,34 @@ CriteriaCounts criteria_counts(const Model& model, const Topology& topo, const q
   evaluator.evaluate(model, topo, criteria);
   const quality::PartSummary& total = evaluator.total();
   return {.available = true, .failures = total.failed, .warnings = total.warned, .preset = criteria.name};
+}
+
+NewlyFailing newly_failing(const Model& before, const Topology& before_topo, const Model& after,
+                           const Topology& after_topo, const quality::Criteria& criteria, std::size_t keep) {
+  quality::QualityEvaluator eb, ea;
+  eb.evaluate(before, before_topo, criteria);
+  ea.evaluate(after, after_topo, criteria);
+  std::unordered_map<Label, std::uint32_t> failed_before;
+  failed_before.reserve(before.shells.size());
+  for (std::size_t s = 0; s < before.shells.size(); ++s) failed_before[before.shells.label[s]] = eb.failed()[s];
+  NewlyFailing out;
+  for (std::size_t s = 0; s < after.shells.size(); ++s) {
+    const std::uint32_t now = ea.failed()[s];
+    if (now == 0) continue;
+    const auto it = failed_before.find(after.shells.label[s]);
+    if (it == failed_before.end() || it->second != 0) continue;  // new shell, or failing already
+    ++out.count;
+    if (out.first.size() < keep) out.first.emplace_back(after.shells.label[s], now);
+  }
+  return out;
+}
+
+std::string criteria_names(std::uint32_t mask) {
+  std::string s;
+  for (int k = 0; k < quality::kCriterionCount; ++k)
+    if (mask & quality::criterion_bit(static_cast<quality::Criterion>(k)))
+      s += (s.empty() ? "" : ", ") + std::string(quality::criterion_info(static_cast<quality::Criterion>(k)).label);
+  return s;
 }
 
 namespace {
@@ -108,6 +138,12 @@ nlohmann::json report_json(const ReportInput& in) {
       {"max_feature_drift", s.max_feature_drift},
   };
   j["criteria"] = {{"before", criteria_json(in.quality_before)}, {"after", criteria_json(in.quality_after)}};
+  if (in.newly_failing) {
+    nlohmann::json shells = nlohmann::json::array();
+    for (const auto& [label, mask] : in.newly_failing->first)
+      shells.push_back({{"shell", label}, {"criteria", criteria_names(mask)}});
+    j["criteria"]["newly_failing"] = {{"count", in.newly_failing->count}, {"first", shells}};
+  }
   if (in.per_node) {
     nlohmann::json nodes = nlohmann::json::array();
     for (std::uint32_t i : in.result.nodes)

@@ -48,6 +48,18 @@ struct CriteriaCounts {
 // respect to the model (reads it).
 CriteriaCounts criteria_counts(const Model& model, const Topology& topo, const quality::Criteria& criteria);
 
+// Shells that passed every criterion before and fail one after (matched by shell label, so
+// `after` may be the written deck read back, in any format): how many, and the first few with
+// the criteria they newly fail (criterion_bit() masks).
+struct NewlyFailing {
+  std::size_t count = 0;
+  std::vector<std::pair<Label, std::uint32_t>> first;  // shell label, criteria newly failed
+};
+NewlyFailing newly_failing(const Model& before, const Topology& before_topo, const Model& after,
+                           const Topology& after_topo, const quality::Criteria& criteria, std::size_t keep = 10);
+// "skew, jacobian": the criteria of a mask, for messages.
+std::string criteria_names(std::uint32_t mask);
+
 struct ReportInput {
   const Model& before;
   const RelaxParams& params;
@@ -56,6 +68,7 @@ struct ReportInput {
   CriteriaCounts quality_before = {};
   CriteriaCounts quality_after = {};
   bool per_node = true;  // list every moved node (label, displacement, distance)
+  const NewlyFailing* newly_failing = nullptr;  // when known: listed under criteria.newly_failing
 };
 
 // The --report JSON: settings, statistics, deviation summary, criteria before/after and,

@@ -146,9 +146,13 @@ int run_relax(const RelaxArgs& a) {
   // Judge what was written: coordinates rounded to the deck's field widths (8 columns in small
   // field Nastran) can fail a shell the positions in memory passed, and `check` on the output
   // must agree with this summary.
+  relax::NewlyFailing newly;
+  bool newly_known = false;
   if (Result<io::Deck> back = io::read_deck(a.output); back) {
     const Topology back_topo = build_topology(back->model);
     quality_after = relax::criteria_counts(back->model, back_topo, *criteria);
+    newly = relax::newly_failing(before, topo, back->model, back_topo, *criteria);
+    newly_known = true;
   } else {
     std::cerr << "warning: the written deck could not be read back to judge it: " << back.error().to_string() << "\n";
   }
@@ -160,7 +164,8 @@ int run_relax(const RelaxArgs& a) {
                                  .fields = fields,
                                  .quality_before = quality_before,
                                  .quality_after = quality_after,
-                                 .per_node = a.per_node});
+                                 .per_node = a.per_node,
+                                 .newly_failing = newly_known ? &newly : nullptr});
 
   const relax::RelaxStats& s = result->stats;
   std::cout << "relaxed " << s.movable_nodes << " movable nodes (" << s.surface_nodes << " on the surface, "
@@ -175,6 +180,14 @@ int run_relax(const RelaxArgs& a) {
             << "  criteria " << a.preset << ": failed shells " << quality_before.failures << " -> "
             << quality_after.failures << ", warned " << quality_before.warnings << " -> " << quality_after.warnings
             << "\n";
+  // Fewer failures in total can still hide shells that passed before and fail now.
+  if (newly_known) {
+    std::cout << "  newly failing: " << newly.count << " shells that passed before";
+    for (std::size_t i = 0; i < newly.first.size() && i < 5; ++i)
+      std::cout << (i == 0 ? " (" : "; ") << "shell " << newly.first[i].first << ": "
+                << relax::criteria_names(newly.first[i].second);
+    std::cout << (newly.first.empty() ? "" : newly.count > 5 ? "; ...)" : ")") << "\n";
+  }
   if (!s.converged)
     std::cerr << "warning: relaxation stopped at the iteration limit (last largest step " << s.last_max_move
               << "); raise --max-iter or --tol\n";
@@ -186,8 +199,9 @@ int run_relax(const RelaxArgs& a) {
     if (!write_output(a.report, json_text(report, 1) + "\n", report_policy)) return kExitBadInput;
     std::cout << "  wrote " << a.report << "\n";
   }
-  // A relaxation that leaves more shells failing than before is a problem to report.
-  return quality_after.failures > quality_before.failures ? kExitProblem : kExitOk;
+  // A relaxation that leaves more shells failing than before, or any shell failing that
+  // passed before, is a problem to report.
+  return quality_after.failures > quality_before.failures || newly.count > 0 ? kExitProblem : kExitOk;
 }
 
 }  // namespace

@@ -144,9 +144,15 @@ TEST_CASE("relax locks rigid parts (car6_crash part 8, *MAT_RIGID) unless --unlo
 
 TEST_CASE("relax judges the positions it wrote: its failure count is what check finds (W1000BOstat, 8-column Nastran)") {
   const fs::path dir = output_dir("conv_written");
-  const CliRun r = run_cli("conv_written_relax",
-                           "relax " + q(model_path("nastran/W1000BOstat.dat")) + " -o " + q(dir / "relaxed.dat"));
+  const CliRun r = run_cli("conv_written_relax", "relax " + q(model_path("nastran/W1000BOstat.dat")) + " -o " +
+                                                     q(dir / "relaxed.dat") + " --report " + q(dir / "report.json"));
   REQUIRE_MESSAGE(r.status <= 1, r.err);
+  // Fewer failures in total, but one shell that passed fails now: said, and exit 1.
+  CHECK(r.out.find("newly failing: 1 shells that passed before (shell 18034: jacobian)") != std::string::npos);
+  CHECK(r.status == 1);
+  const std::string report = read_text(dir / "report.json");
+  CHECK(report.find("\"newly_failing\"") != std::string::npos);
+  CHECK(report.find("18034") != std::string::npos);
   const std::size_t at = r.out.find("failed shells ");
   REQUIRE(at != std::string::npos);
   const std::size_t arrow = r.out.find("-> ", at);
