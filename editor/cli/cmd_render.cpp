@@ -48,7 +48,7 @@ struct RenderArgs {
   std::vector<double> range;
   double threshold = std::numeric_limits<double>::quiet_NaN();
   double target_size = 0.0, crease = 15.0;
-  bool ortho = false, no_edges = false, glyphs = false, no_legend = false;
+  bool ortho = false, no_edges = false, glyphs = false, no_legend = false, paper_range = false;
   float lod_pixels = engine::DrawOptions{}.lod_pixels;
 };
 
@@ -130,12 +130,7 @@ bool reference_fields(const Model& m, const Model& ref, const std::string& field
   std::vector<double> radius(pts.size(), diag > 0 ? diag : 1.0), d(pts.size());
   surface->distances(pts, radius, d);
   for (std::size_t i = 0; i < d.size(); ++i) f.values[i] = float(d[i]);
-  f.title = "distance to reference [model length]";
-  // The paper's display: transparent below 0.05 mm, gradient 0.05 .. 1 mm (crash decks: mm).
-  f.lo = 0.05f;
-  f.hi = 1.0f;
-  f.threshold = 0.05f;
-  f.range_given = true;
+  f.title = "distance to reference [deck length unit]";
   return true;
 }
 
@@ -263,6 +258,11 @@ int run_render(const RenderArgs& a) {
     const engine::ValueRange r = engine::finite_range(f.values);
     f.lo = r.lo, f.hi = r.hi;
   }
+  if (a.paper_range && a.field == "distance") {  // the paper's threshold and gradient (section 4.2)
+    f.lo = 0.05f;
+    f.hi = 1.0f;
+    f.threshold = 0.05f;
+  }
   if (!a.range.empty()) f.lo = float(a.range[0]), f.hi = float(a.range[1]);
   if (std::isfinite(a.threshold)) {
     if (!std::isfinite(float(a.threshold))) {  // the renderer holds it in single precision
@@ -365,6 +365,9 @@ Command add_render_command(CLI::App& root) {
       ->default_val("part");
   c.app->add_option("--reference", args->reference, "Deck before the edit, for --field distance|displacement")
       ->check(non_empty());
+  c.app->add_flag("--paper-range", args->paper_range,
+                  "For --field distance: the paper's display, values below 0.05 transparent and 0.05 .. 1 mapped "
+                  "(deck length unit: mm for crash decks)");
   c.app->add_option("--range", args->range, "Field range A B mapped onto the colour map (default: the values' range)")
       ->expected(2)
       ->check(finite_number());

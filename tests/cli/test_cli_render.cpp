@@ -37,6 +37,25 @@ TEST_CASE("render: glyphs, metric fields and distance to a reference deck give P
                                      shell_quote(dist.string()));
   CHECK_MESSAGE(r.status == 0, r.err);
   CHECK(fs::exists(dist));
+  // The distance field maps the values' range by default (as --help says); --paper-range is the
+  // paper's 0.05 .. 1 display, where this small relaxation is all below the threshold.
+  const fs::path paper = dir / "distance-paper.png";
+  r = run_cli("render_distance_paper", "render " + noisy + " --field distance --reference " + clean +
+                                           " --view top --paper-range -o " + shell_quote(paper.string()));
+  CHECK_MESSAGE(r.status == 0, r.err);
+  CHECK(read_text(paper) != read_text(dist));
+  // JPEG by the extension; other extensions refused; the ID image only as PNG.
+  const fs::path jpg = dir / "glyphs.jpg";
+  r = run_cli("render_jpeg", "render " + noisy + " --size 320x240 -o " + shell_quote(jpg.string()));
+  CHECK_MESSAGE(r.status == 0, r.err);
+  CHECK(read_text(jpg).substr(0, 3) == "\xff\xd8\xff");
+  CHECK(run_cli("render_tiff", "render " + noisy + " -o " + shell_quote((dir / "x.tiff").string())).status == 2);
+  CHECK(run_cli("render_ids_jpg", "render " + noisy + " -o " + shell_quote((dir / "y.png").string()) + " --ids " +
+                                      shell_quote((dir / "ids.jpg").string()))
+            .status == 2);
+  CHECK(run_cli("render_same", "render " + noisy + " -o " + shell_quote((dir / "z.png").string()) + " --ids " +
+                                   shell_quote((dir / "z.png").string()))
+            .status == 2);
   // No temporary file is left beside the pictures.
   for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().string().find(".tmp-meshwright") == std::string::npos);
 }
