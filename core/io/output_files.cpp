@@ -232,6 +232,11 @@ Result<fs::path> OutputBatch::check_target(const fs::path& target) const {
                       "would replace a file this command read; write to another file or folder, or pass --in-place "
                       "to replace it",
                       final_target.string());
+  // Replacing goes by rename, which needs only the folder's permission: a file this user may
+  // not write (another user's 0644 file in a shared folder) is refused like a read-only one.
+  if (!policy_.force && ::geteuid() != 0 && ::faccessat(AT_FDCWD, final_target.c_str(), W_OK, AT_EACCESS) != 0)
+    return make_error(ErrorCode::kInvalidArgument, "is not writable by this user; pass --force to replace it",
+                      final_target.string());
   if ((st.st_mode & 0222) == 0 && !policy_.force) {
     char mode[8];
     std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
