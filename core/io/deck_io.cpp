@@ -336,6 +336,23 @@ Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs:
     case DeckFormat::kAbaqus: text = abaqus::export_text(model, options, report); break;
   }
   if (!text) return text.take_error();
+  // The export writes parts through their shells: a part without any (solids, beams, a
+  // dummy's rigid bodies) is not in the output, and the user hears of it.
+  std::vector<std::uint8_t> has_shells(model.parts.size(), 0);
+  for (std::size_t s = 0; s < model.shells.size(); ++s)
+    if (!(model.shells.flags[s] & kShellDeleted) && model.shells.part[s] < has_shells.size())
+      has_shells[model.shells.part[s]] = 1;
+  std::size_t dropped = 0;
+  std::string labels;
+  for (std::size_t p = 0; p < model.parts.size(); ++p) {
+    if (has_shells[p]) continue;
+    if (++dropped <= 10) labels += (labels.empty() ? "" : ", ") + std::to_string(model.parts[p].label);
+  }
+  if (dropped > 0)
+    report.warnings.push_back({Severity::kWarning, {}, 0, 0, "",
+                               std::to_string(dropped) + " of " + std::to_string(model.parts.size()) +
+                                   " parts have no shells and are not exported (only shells and their parts are): "
+                                   "parts " + labels + (dropped > 10 ? ", ..." : "")});
   Status w = write_output_file(path, *text, policy);
   if (!w) return w.take_error();
   report.files_written.push_back(path);

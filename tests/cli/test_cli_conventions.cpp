@@ -162,3 +162,14 @@ TEST_CASE("relax judges the positions it wrote: its failure count is what check 
   const std::string expect = ": " + std::to_string(after) + " failed,";
   CHECK_MESSAGE(c.out.find(expect) != std::string::npos, "relax said " << after << "; check printed:\n" << c.out.substr(0, 300));
 }
+
+TEST_CASE("an export names the parts it drops for having no shells (belted_dummy: 108 of 130), and --strict fails") {
+  const fs::path dir = output_dir("conv_dropped_parts");
+  CliRun r = run_cli("conv_dropped_parts_run",
+                     "convert " + q(model_path("lsdyna/belted_dummy.k")) + " " + q(dir / "dummy.inp"));
+  CHECK_MESSAGE(r.status == 0, r.err);
+  CHECK(r.err.find("108 of 130 parts have no shells and are not exported") != std::string::npos);
+  r = run_cli("conv_dropped_parts_strict",
+              "convert " + q(model_path("lsdyna/belted_dummy.k")) + " " + q(dir / "dummy2.inp") + " --strict");
+  CHECK(r.status == 1);
+}
