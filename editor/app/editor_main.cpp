@@ -93,6 +93,7 @@ std::optional<Document> load(const std::string& path) {
     std::cerr << d.error().to_string() << "\n";
     return std::nullopt;
   }
+  for (std::size_t i = 0; i < d->warnings.size() && i < 50; ++i) std::cerr << d->warnings[i].to_string() << "\n";
   Document doc;
   doc.path = path;
   doc.deck = std::move(*d);
@@ -270,6 +271,18 @@ void Editor::draw_panel() {
   ImGui::Text("%zu nodes, %zu shells, %zu parts", m.nodes.size(), m.shells.size(), m.parts.size());
   const auto& total = doc_->quality.total();
   ImGui::TextWrapped("crash criteria: %u shells failed, %u warned", unsigned(total.failed), unsigned(total.warned));
+  // What the reader noticed (missing sections, truncated files, unread keywords): kept in view,
+  // not only on the terminal.
+  const Diagnostics& warnings = doc_->deck.warnings;
+  if (!warnings.empty()) {
+    const std::string title = "Reader warnings (" + std::to_string(warnings.size()) + ")";
+    if (ImGui::CollapsingHeader(title.c_str())) {
+      ImGui::BeginChild("warnings", ImVec2(0, 160), true, ImGuiWindowFlags_HorizontalScrollbar);
+      for (std::size_t i = 0; i < warnings.size() && i < 500; ++i) ImGui::TextUnformatted(warnings[i].to_string().c_str());
+      if (warnings.size() > 500) ImGui::Text("... and %zu more", warnings.size() - 500);
+      ImGui::EndChild();
+    }
+  }
   ImGui::Separator();
   const char* fields[] = {"part colours", "quality status", "quality metric", "displacement (vs reference)"};
   int f = static_cast<int>(ui_.field);
