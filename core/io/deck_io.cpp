@@ -146,8 +146,6 @@ Result<Deck> read_deck_text(const fs::path& path, std::string text, DeckFormat f
   const ReadOptions o = with_budget(options, path, text.size(), admitted);
   if (!admitted) return admitted.take_error();
   if (Status le = check_line_ends(text, path); !le) return le.take_error();
-  // Kept for the empty-deck check only when the read gives nothing (a cheap copy then).
-  const std::string head = text.substr(0, std::min<std::size_t>(text.size(), 1 << 20));
   Result<Deck> d = make_error(ErrorCode::kInternal, "unknown deck format", path.string());
   switch (format) {
     case DeckFormat::kLsDyna: d = lsdyna::read(path, std::move(text), o); break;
@@ -155,8 +153,10 @@ Result<Deck> read_deck_text(const fs::path& path, std::string text, DeckFormat f
     case DeckFormat::kNastran: d = nastran::read(path, std::move(text), o); break;
     case DeckFormat::kAbaqus: d = abaqus::read(path, std::move(text), o); break;
   }
-  if (d && d->model.nodes.size() == 0 && d->model.shells.size() == 0 && d->model.others.size() == 0) {
-    const std::string_view main = d->source.files.empty() ? std::string_view(head) : d->source.files[0].view();
+  // The deck keeps its main file's text, so the empty-deck check needs no copy of it.
+  if (d && d->model.nodes.size() == 0 && d->model.shells.size() == 0 && d->model.others.size() == 0 &&
+      !d->source.files.empty()) {
+    const std::string_view main = d->source.files[0].view();
     return checked_not_empty(std::move(d), path, main, format);
   }
   return d;

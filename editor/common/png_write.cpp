@@ -27,29 +27,41 @@ extern "C" void append_png_bytes(void* context, void* data, int size) {
     out->clear();  // out of memory: the empty result is reported below
   }
 }
-}  // namespace
 
-bool write_png_atomic(const std::string& path, std::uint32_t width, std::uint32_t height,
-                      const std::vector<std::uint8_t>& rgba, std::string& error, const io::WritePolicy& policy) {
+// Checks the size, encodes with stb (`jpeg`: quality 92, else PNG) into memory, and writes the
+// bytes through an OutputBatch.
+bool encode_and_write(const std::string& path, std::uint32_t width, std::uint32_t height,
+                      const std::vector<std::uint8_t>& rgba, bool jpeg, std::string& error,
+                      const io::WritePolicy& policy) {
+  const char* what = jpeg ? "JPEG" : "PNG";
   if (width == 0 || height == 0 || width > 65535 || height > 65535) {
-    error = "image size " + std::to_string(width) + "x" + std::to_string(height) + " cannot be written as PNG";
+    error = "image size " + std::to_string(width) + "x" + std::to_string(height) + " cannot be written as " + what;
     return false;
   }
   if (rgba.size() < std::size_t(width) * height * 4) {
     error = "image data smaller than " + std::to_string(width) + "x" + std::to_string(height);
     return false;
   }
-  std::string png;
-  if (!stbi_write_png_to_func(append_png_bytes, &png, int(width), int(height), 4, rgba.data(), int(width) * 4) ||
-      png.empty()) {
-    error = "cannot encode the PNG image for " + path;
+  std::string bytes;
+  const int ok = jpeg ? stbi_write_jpg_to_func(append_png_bytes, &bytes, int(width), int(height), 4, rgba.data(), 92)
+                      : stbi_write_png_to_func(append_png_bytes, &bytes, int(width), int(height), 4, rgba.data(),
+                                               int(width) * 4);
+  if (!ok || bytes.empty()) {
+    error = std::string("cannot encode the ") + what + " image for " + path;
     return false;
   }
-  if (Status st = io::write_output_file(path, png, policy); !st) {
+  if (Status st = io::write_output_file(path, bytes, policy); !st) {
     error = st.error().to_string();
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool write_png_atomic(const std::string& path, std::uint32_t width, std::uint32_t height,
+                      const std::vector<std::uint8_t>& rgba, std::string& error, const io::WritePolicy& policy) {
+  return encode_and_write(path, width, height, rgba, false, error, policy);
 }
 
 const char* image_format_for(const std::string& path) {
@@ -67,21 +79,7 @@ bool write_image_atomic(const std::string& path, std::uint32_t width, std::uint3
     error = path + ": unknown image extension; name the file .png or .jpg";
     return false;
   }
-  if (std::string(format) == "png") return write_png_atomic(path, width, height, rgba, error, policy);
-  if (width == 0 || height == 0 || width > 65535 || height > 65535 || rgba.size() < std::size_t(width) * height * 4) {
-    error = "image size " + std::to_string(width) + "x" + std::to_string(height) + " cannot be written as JPEG";
-    return false;
-  }
-  std::string jpg;
-  if (!stbi_write_jpg_to_func(append_png_bytes, &jpg, int(width), int(height), 4, rgba.data(), 92) || jpg.empty()) {
-    error = "cannot encode the JPEG image for " + path;
-    return false;
-  }
-  if (Status st = io::write_output_file(path, jpg, policy); !st) {
-    error = st.error().to_string();
-    return false;
-  }
-  return true;
+  return encode_and_write(path, width, height, rgba, std::string(format) == "jpeg", error, policy);
 }
 
 }  // namespace mw::editor
