@@ -37,11 +37,13 @@ constexpr double kFoldMargin = 1e3;
 
 class ShellJudge {
  public:
-  // `base`: the input's failure bits per shell (the evaluator's). A criterion that most shells
-  // of a part fail in the input says something about the mesh size (unit-edge test meshes,
-  // fine meshes against a 3 mm minimum edge), not about where the nodes are: the judge
-  // ignores it for that part.
-  ShellJudge(const Model& model, const quality::Criteria& criteria, std::span<const std::uint32_t> base)
+  // `base`: the input's failure bits per shell (the evaluator's). With `ignore_part_wide`
+  // (opt-in, RelaxParams::guard_ignores_part_wide_failures), a criterion that most shells of a
+  // part fail in the input is taken to say something about the mesh size (unit-edge test
+  // meshes, fine meshes against a 3 mm minimum edge), not about where the nodes are, and the
+  // judge ignores it for that part. Off by default: the shells of such a part that passed it
+  // then newly fail unseen (bwb shell 2962: skew 17.8 -> 42.1 degrees).
+  ShellJudge(const Model& model, const quality::Criteria& criteria, std::span<const std::uint32_t> base, bool ignore_part_wide)
       : model_(model), resolved_(quality::resolve_criteria(criteria, model, nullptr)) {
     options_.time_step_length = criteria.time_step_length;
     options_.jacobian_sampling = criteria.jacobian_sampling;
@@ -55,6 +57,7 @@ class ShellJudge {
       for (int c = 0; c < quality::kCriterionCount; ++c) fails[b][static_cast<std::size_t>(c)] += (base[s] >> c) & 1u;
     }
     ignored_.assign(buckets, 0);
+    if (!ignore_part_wide) return;
     for (std::size_t b = 0; b < buckets; ++b)
       for (int c = 0; c < quality::kCriterionCount; ++c)
         if (2 * fails[b][static_cast<std::size_t>(c)] > shells[b]) ignored_[b] |= 1u << c;
@@ -334,8 +337,11 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
   cur.nodes.y = b.y;
   cur.nodes.z = b.z;
   q.evaluate(cur, topo, criteria);
-  const ShellJudge judge(model, criteria, base);
+  const ShellJudge judge(model, criteria, base, p.ignore_part_wide_failures);
   auto fails = [&](std::uint32_t s, std::uint32_t bits) { return judge.counted(s, bits) != 0; };
+  // Shells the guard holds: failing now, passing in the input. Without hold_passing (the user
+  // allows new failures) the guard undoes folds only.
+  auto newly_fails = [&](std::uint32_t s) { return p.hold_passing && fails(s, q.failed()[s]) && !fails(s, base[s]); };
   // Shells with a node the relaxation moved: a local (hierarchical or selected) relaxation
   // must not polish the rest of the model.
   auto touched = [&](std::uint32_t s) {
@@ -376,7 +382,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
   constexpr int kMaxRounds = 200;
   std::vector<std::uint32_t> bad;
   for (std::uint32_t s = 0; s < base.size(); ++s)
-    if ((fails(s, q.failed()[s]) && !fails(s, base[s])) || (touched(s) && folded_now(s))) bad.push_back(s);
+    if (newly_fails(s) || (touched(s) && folded_now(s))) bad.push_back(s);
   std::vector<std::uint8_t> level(sys.size(), 0), pulled(sys.size(), 0);
   std::vector<std::uint32_t> pull, changed;
   for (int round = 0; round < kMaxRounds && !bad.empty(); ++round) {
@@ -411,7 +417,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     bad.clear();
     for (std::uint32_t i : changed)
       for (std::uint32_t s : topo.node_shells.row(i))
-        if ((fails(s, q.failed()[s]) && !fails(s, base[s])) || folded_now(s)) bad.push_back(s);
+        if (newly_fails(s) || folded_now(s)) bad.push_back(s);
     std::sort(bad.begin(), bad.end());
     bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
   }
@@ -443,7 +449,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
       bool worse = false;
       for (std::uint32_t i : again)
         for (std::uint32_t s : topo.node_shells.row(i))
-          worse = worse || (fails(s, q.failed()[s]) && !fails(s, base[s])) || folded_now(s);
+          worse = worse || newly_fails(s) || folded_now(s);
       if (worse) {
         for (std::uint32_t i : again) place(b, cur, i, before[i]);
         std::copy(host_before.begin(), host_before.end(), b.host.begin());

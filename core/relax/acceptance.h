@@ -19,6 +19,8 @@ struct AcceptanceParams {
   bool guard = true;
   bool project = true;  // RelaxParams::project: moved nodes go back onto the surface or curve
   double polish_cap = kDefaultPolishCap;  // RelaxParams::polish_cap: the polish's cap, times Buffers::cap
+  bool ignore_part_wide_failures = false;  // RelaxParams::guard_ignores_part_wide_failures
+  bool hold_passing = true;                // RelaxParams::guard_holds_passing
   const quality::Criteria* criteria = nullptr;  // null: the `crash` preset
 };
 

@@ -91,12 +91,20 @@ Features detect_features(const Model& model, const Topology& topo, const Feature
   });
 
   // Pass 2: the paper's "in line" rule confirms crease candidates. Reads pass-1 bits only.
+  // A candidate with no candidate in line is still kept when both its ends lie on a free edge,
+  // a part border or a non-manifold edge: it crosses the sheet from border to border, which
+  // is a kink between large shells (a floor of two quads meeting its ramp), not a single node
+  // placed badly inside a sheet, which the rule is there to smooth away.
   const Csr incident = node_edges(topo, node_count);
+  constexpr std::uint8_t kTopologicalMask = kEdgeBoundary | kEdgeNonManifold | kEdgePartBorder;
+  std::vector<std::uint8_t> on_border(node_count, 0);
+  for (std::size_t e = 0; e < edge_count; ++e)
+    if (f.edge_bits[e] & kTopologicalMask) on_border[topo.edge_nodes[e][0]] = on_border[topo.edge_nodes[e][1]] = 1;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edge_count), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t e = r.begin(); e != r.end(); ++e) {
       if (!(f.edge_bits[e] & kEdgeCreaseCandidate)) continue;
       const auto [a, b] = topo.edge_nodes[e];
-      bool confirmed = false;
+      bool confirmed = on_border[a] && on_border[b];
       for (int end = 0; end < 2 && !confirmed; ++end) {
         const std::uint32_t from = end == 0 ? a : b, at = end == 0 ? b : a;
         const Vec3 dir = normalized(pos(x, y, z, at) - pos(x, y, z, from));

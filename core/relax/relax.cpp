@@ -145,6 +145,41 @@ std::vector<float> smallest_spring_weights(const SpringSystem& sys, std::vector<
   return w;
 }
 
+// Parts too coarse to fit a surface to: the surface is interpolated per interior node (a
+// quadric through its ring of neighbours) and a feature curve per line node (a parabola through
+// it and its two line neighbours). A part none of whose nodes is an interior surface node has
+// no surface fit at all: only three-node parabolas along its borders, which across a few large
+// shells are extrapolations (SEAT_ADYREL part 92, two quads: the nodes on the floor's kink slid
+// 88 mm and sagged 2.4 mm below the floor's plane). Such a part with a node that could move is
+// held fixed (its nodes cleared in `active`); returns those parts, ascending.
+std::vector<std::uint32_t> hold_coarse_parts(const Model& model, const Features& f, std::vector<std::uint8_t>& active) {
+  const std::size_t parts = model.parts.size();
+  std::vector<std::uint8_t> has_interior(parts, 0), has_active(parts, 0);
+  for (std::size_t s = 0; s < model.shells.size(); ++s) {
+    if (!model.shells.flags.empty() && (model.shells.flags[s] & kShellDeleted)) continue;
+    const std::uint32_t part = model.shells.part[s];
+    if (part >= parts) continue;
+    const int corners = model.shells.is_triangle(s) ? 3 : 4;
+    for (int c = 0; c < corners; ++c) {
+      const std::uint32_t i = model.shells.nodes[s][static_cast<std::size_t>(c)];
+      if (f.kind[i] == NodeKind::kSurface) has_interior[part] = 1;
+      if (active[i]) has_active[part] = 1;
+    }
+  }
+  std::vector<std::uint32_t> held;
+  for (std::uint32_t part = 0; part < parts; ++part)
+    if (has_active[part] && !has_interior[part]) held.push_back(part);
+  if (held.empty()) return held;
+  std::vector<std::uint8_t> coarse(parts, 0);
+  for (std::uint32_t part : held) coarse[part] = 1;
+  for (std::size_t s = 0; s < model.shells.size(); ++s) {
+    const std::uint32_t part = model.shells.part[s];
+    if (part >= parts || !coarse[part]) continue;
+    for (std::uint32_t i : model.shells.nodes[s]) active[i] = 0;
+  }
+  return held;
+}
+
 }  // namespace
 
 Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxParams& params,
@@ -156,6 +191,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
 
   const Features features = detect_features(model, topo, params.features);
   std::vector<std::uint8_t> active = movable_nodes(model, features, params);
+  if (!params.relax_coarse_parts) stats.coarse_parts_held = hold_coarse_parts(model, features, active);
   // Patches are needed where active surface nodes are and where their hosts may walk to.
   std::vector<std::uint8_t> want_patch(model.nodes.size(), 0);
   for (std::size_t i = 0; i < active.size(); ++i) {
@@ -233,7 +269,8 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     const AcceptanceStats a =
         accept(model, topo, sys, surface, buffers,
                {.polish = params.polish && !stats.cancelled, .guard = params.guard, .project = params.project,
-                .polish_cap = params.polish_cap, .criteria = params.criteria});
+                .polish_cap = params.polish_cap, .ignore_part_wide_failures = params.guard_ignores_part_wide_failures,
+                .hold_passing = params.guard_holds_passing, .criteria = params.criteria});
     stats.polished_nodes = a.polished_nodes;
     stats.guard_pulled_back = a.pulled_back;
     stats.guard_failures_left = a.failures_left;
@@ -248,6 +285,15 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   for (std::uint32_t i : sys.node) {
     if (buffers.x[i] == model.nodes.x[i] && buffers.y[i] == model.nodes.y[i] && buffers.z[i] == model.nodes.z[i])
       continue;
+    // The move against the node's mean input edge: what the move cap bounds.
+    const auto row = topo.node_edge_neighbours.row(i);
+    double edge_sum = 0;
+    for (std::uint32_t j : row) edge_sum += norm(surface.origin(j) - surface.origin(i));
+    const double move = norm(Vec3{buffers.x[i], buffers.y[i], buffers.z[i]} - surface.origin(i));
+    if (!row.empty() && edge_sum > 0 && move / (edge_sum / static_cast<double>(row.size())) > stats.max_move_ratio) {
+      stats.max_move_ratio = move / (edge_sum / static_cast<double>(row.size()));
+      stats.max_move_ratio_node = i;
+    }
     result.nodes.push_back(i);
     result.x.push_back(buffers.x[i]);
     result.y.push_back(buffers.y[i]);

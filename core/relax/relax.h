@@ -128,6 +128,18 @@ struct RelaxParams {
   // their input positions (half the way per round, after four halvings all the way) until no
   // shell that passed fails.
   bool guard = true;
+  // Guard: off by default, a criterion that most shells of a part fail in the input is still
+  // held for that part's other shells. On: it is not (the mesh size, e.g. a fine mesh against
+  // the 3 mm minimum edge, is taken to make it meaningless there), and those shells may newly
+  // fail (they are counted as such).
+  bool guard_ignores_part_wide_failures = false;
+  // Guard: a shell that passed in the input never fails after (on: the default). Off (the user
+  // allows new failures): the guard undoes folds only.
+  bool guard_holds_passing = true;
+  // Parts too coarse to fit a surface to (no node of the part is an interior surface node:
+  // every one lies on a border, a crease or is a corner, e.g. a floor of two large quads) are
+  // held fixed unless this is set (docs/relaxation.md, "Coarse parts"); RelaxStats names them.
+  bool relax_coarse_parts = false;
   // Quality polish, before the guard: the nodes around shells failing the `crash` preset (two
   // rings of shells) are moved one at a time (on their surface or curve, within move_cap *
   // polish_cap) to nearby positions that lower a penalty of their shells' criteria margins
@@ -166,6 +178,11 @@ struct RelaxStats {
   std::size_t corner_nodes = 0;          // corners found (all fixed)
   std::size_t feature_edges = 0;         // edges on feature lines
   double max_feature_drift = 0.0;        // line nodes: distance to the original feature polyline
+  std::vector<std::uint32_t> coarse_parts_held;  // part indices held fixed as too coarse (ascending)
+  // Largest final move of a node over its mean input edge (the edges of its shells); bounded by
+  // move_cap * polish_cap when move_cap > 0.
+  double max_move_ratio = 0.0;
+  std::uint32_t max_move_ratio_node = kNoIndex;
   double seconds = 0.0;                  // wall time of relax()
   double seconds_per_iteration = 0.0;    // full method: time of the integration loop / iterations
 };

@@ -77,6 +77,36 @@ NewlyFailing newly_failing(const Model& before, const Topology& before_topo, con
   return out;
 }
 
+std::size_t restore_newly_failing(const Model& before, const NewlyFailing& newly, RelaxResult& result) {
+  std::unordered_map<Label, std::uint32_t> shell_of;
+  shell_of.reserve(before.shells.size());
+  for (std::size_t s = 0; s < before.shells.size(); ++s) shell_of.emplace(before.shells.label[s], static_cast<std::uint32_t>(s));
+  std::vector<std::uint8_t> restore(before.nodes.size(), 0);
+  for (const auto& entry : newly.first) {
+    const auto it = shell_of.find(entry.first);
+    if (it == shell_of.end()) continue;
+    for (std::uint32_t i : before.shells.nodes[it->second])
+      if (i < restore.size()) restore[i] = 1;
+  }
+  std::size_t kept = 0, restored = 0;
+  for (std::size_t k = 0; k < result.nodes.size(); ++k) {
+    if (restore[result.nodes[k]]) {
+      ++restored;
+      continue;
+    }
+    result.nodes[kept] = result.nodes[k];
+    result.x[kept] = result.x[k];
+    result.y[kept] = result.y[k];
+    result.z[kept] = result.z[k];
+    ++kept;
+  }
+  result.nodes.resize(kept);
+  result.x.resize(kept);
+  result.y.resize(kept);
+  result.z.resize(kept);
+  return restored;
+}
+
 std::string criteria_names(std::uint32_t mask) {
   std::string s;
   for (int k = 0; k < quality::kCriterionCount; ++k)

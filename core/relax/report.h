@@ -57,6 +57,14 @@ struct NewlyFailing {
 };
 NewlyFailing newly_failing(const Model& before, const Topology& before_topo, const Model& after,
                            const Topology& after_topo, const quality::Criteria& criteria, std::size_t keep = 10);
+// The guard's last step, on the deck as written: coordinates rounded to the deck's field width
+// (8 columns in small-field Nastran) can fail a shell that the positions in memory passed.
+// Takes every node of the shells in `newly` (all of them: call newly_failing with keep = all)
+// out of `result`, so it stays at its input position, whose card is written unchanged; returns
+// how many nodes. Repeated until nothing newly fails, this ends: a shell whose nodes are all
+// back is its input shell, which passed.
+std::size_t restore_newly_failing(const Model& before, const NewlyFailing& newly, RelaxResult& result);
+
 // "skew, jacobian": the criteria of a mask, for messages.
 std::string criteria_names(std::uint32_t mask);
 

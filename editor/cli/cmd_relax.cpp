@@ -1,5 +1,5 @@
 // `meshwright relax DECK [--select EXPR] [--crease DEG] [--hierarchical] [--seed LABEL] [--max-iter N]
-// [--tol MM] [--move-cap F] [--polish-cap F] [--paper-rest-length] [--no-polish] [--no-guard] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
+// [--tol MM] [--move-cap F] [--polish-cap F] [--paper-rest-length] [--no-polish] [--no-guard] [--allow-new-failures] [--ignore-part-wide-failures] [--relax-coarse-parts] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
 // deck losslessly: only the moved nodes' cards change. The same mw::relax::relax() call the
 // editor makes, with the same parameters. Exit 1 when more shells fail the criteria after.
 #include <chrono>
@@ -34,6 +34,7 @@ struct RelaxArgs {
   double move_cap = relax::RelaxParams{}.move_cap;
   double polish_cap = relax::RelaxParams{}.polish_cap;
   bool paper_rest_length = false, no_polish = false, no_guard = false;
+  bool ignore_part_wide_failures = false, allow_new_failures = false, relax_coarse_parts = false;
 };
 
 int fail(const Error& e) {
@@ -68,6 +69,9 @@ int run_relax(const RelaxArgs& a) {
   if (a.paper_rest_length) params.rest_length = relax::RestLength::kAverage;
   params.polish = !a.no_polish;
   params.guard = !a.no_guard;
+  params.guard_ignores_part_wide_failures = a.ignore_part_wide_failures;
+  params.guard_holds_passing = !a.allow_new_failures;
+  params.relax_coarse_parts = a.relax_coarse_parts;
   std::vector<std::uint8_t> movable;
   if (!a.select.empty()) {
     Result<std::vector<std::uint8_t>> sel = select::select_nodes(a.select, model);
@@ -123,8 +127,8 @@ int run_relax(const RelaxArgs& a) {
   // Distances need the original surface: measure before applying.
   Result<relax::SurfaceDistance> original = relax::SurfaceDistance::build(model);
   if (!original) return fail(original.error());
-  const relax::NodeFields fields = relax::node_fields(*original, model, *result);
-  const relax::Deviation dev = relax::summarize(fields, *result);
+  relax::NodeFields fields = relax::node_fields(*original, model, *result);
+  relax::Deviation dev = relax::summarize(fields, *result);
   const Model before = model;
   relax::apply(model, *result);
   relax::CriteriaCounts quality_after = relax::criteria_counts(model, topo, *criteria);
@@ -146,15 +150,40 @@ int run_relax(const RelaxArgs& a) {
   // Judge what was written: coordinates rounded to the deck's field widths (8 columns in small
   // field Nastran) can fail a shell the positions in memory passed, and `check` on the output
   // must agree with this summary.
+  // The guard holds on the written deck too: nodes of shells that the rounding newly failed go
+  // back to their input positions (written unchanged) and the deck is written again, until
+  // none is left (each round puts at least one node back; a shell all of whose nodes are back
+  // is its input shell). Only in the deck's own format: an export rewrites every coordinate.
   relax::NewlyFailing newly;
   bool newly_known = false;
-  if (Result<io::Deck> back = io::read_deck(a.output); back) {
+  std::size_t restored_after_rounding = 0;
+  const bool hold_written = params.guard && params.guard_holds_passing && out_format == deck->source.format;
+  for (int round = 0;; ++round) {
+    Result<io::Deck> back = io::read_deck(a.output);
+    if (!back) {
+      std::cerr << "warning: the written deck could not be read back to judge it: " << back.error().to_string() << "\n";
+      newly_known = false;
+      break;
+    }
     const Topology back_topo = build_topology(back->model);
     quality_after = relax::criteria_counts(back->model, back_topo, *criteria);
-    newly = relax::newly_failing(before, topo, back->model, back_topo, *criteria);
+    newly = relax::newly_failing(before, topo, back->model, back_topo, *criteria, hold_written ? SIZE_MAX : 10);
     newly_known = true;
-  } else {
-    std::cerr << "warning: the written deck could not be read back to judge it: " << back.error().to_string() << "\n";
+    if (!hold_written || newly.count == 0 || round == 100) break;
+    const std::size_t restored = relax::restore_newly_failing(before, newly, *result);
+    if (restored == 0) break;
+    restored_after_rounding += restored;
+    model.nodes.x = before.nodes.x;
+    model.nodes.y = before.nodes.y;
+    model.nodes.z = before.nodes.z;
+    relax::apply(model, *result);
+    written = io::write_deck(*deck, a.output, policy);
+    if (!written) return fail(written.error());
+  }
+  if (newly.first.size() > 10) newly.first.resize(10);
+  if (restored_after_rounding > 0) {
+    fields = relax::node_fields(*original, before, *result);
+    dev = relax::summarize(fields, *result);
   }
   nlohmann::json report;
   if (!a.report.empty())
@@ -176,7 +205,14 @@ int run_relax(const RelaxArgs& a) {
             << "), max feature drift " << s.max_feature_drift << "; " << s.inversions_prevented
             << " node steps held back because a shell would have folded over"
             << "\n"
-            << "  polish moved " << s.polished_nodes << " nodes, the guard pulled back " << s.guard_pulled_back << "\n"
+            << "  largest move " << s.max_move_ratio << " of the node's mean edge (bound: --move-cap " << params.move_cap
+            << " x --polish-cap " << params.polish_cap << (params.move_cap > 0 ? "" : ", no bound") << ")\n"
+            << "  polish moved " << s.polished_nodes << " nodes, the guard pulled back " << s.guard_pulled_back
+            << (restored_after_rounding > 0
+                    ? ", and " + std::to_string(restored_after_rounding) +
+                          " more to their input positions where rounding to the deck's field width failed a shell"
+                    : std::string())
+            << "\n"
             << "  criteria " << a.preset << ": failed shells " << quality_before.failures << " -> "
             << quality_after.failures << ", warned " << quality_before.warnings << " -> " << quality_after.warnings
             << "\n";
@@ -187,6 +223,19 @@ int run_relax(const RelaxArgs& a) {
       std::cout << (i == 0 ? " (" : "; ") << "shell " << newly.first[i].first << ": "
                 << relax::criteria_names(newly.first[i].second);
     std::cout << (newly.first.empty() ? "" : newly.count > 5 ? "; ...)" : ")") << "\n";
+  }
+  if (!s.coarse_parts_held.empty()) {
+    std::cout << "warning: held fixed " << s.coarse_parts_held.size()
+              << " parts too coarse to fit a surface to (no interior node; relax them with --relax-coarse-parts):";
+    for (std::size_t k = 0; k < s.coarse_parts_held.size(); ++k) {
+      if (k == 10) {
+        std::cout << " ...";
+        break;
+      }
+      const Part& part = model.parts[s.coarse_parts_held[k]];
+      std::cout << " part " << part.label << " " << io::quote_excerpt(part.title, 40) << (k + 1 < s.coarse_parts_held.size() ? ";" : "");
+    }
+    std::cout << "\n";
   }
   if (!s.converged)
     std::cerr << "warning: relaxation stopped at the iteration limit (last largest step " << s.last_max_move
@@ -201,7 +250,9 @@ int run_relax(const RelaxArgs& a) {
   }
   // A relaxation that leaves more shells failing than before, or any shell failing that
   // passed before, is a problem to report.
-  return quality_after.failures > quality_before.failures || newly.count > 0 ? kExitProblem : kExitOk;
+  // --allow-new-failures: the user accepts them (they are still reported).
+  return quality_after.failures > quality_before.failures || (newly.count > 0 && !a.allow_new_failures) ? kExitProblem
+                                                                                                         : kExitOk;
 }
 
 }  // namespace
@@ -251,6 +302,14 @@ Command add_relax_command(CLI::App& root) {
   c.app->add_flag("--paper-rest-length", args->paper_rest_length, "The paper's average rest length (evens out grading)");
   c.app->add_flag("--no-polish", args->no_polish, "Skip the quality polish of failing shells");
   c.app->add_flag("--no-guard", args->no_guard, "Skip the guard that pulls back nodes of newly failing shells");
+  c.app->add_flag("--allow-new-failures", args->allow_new_failures,
+                  "Let shells that passed before fail after (the guard then undoes folds only; they are still "
+                  "reported, and do not make the exit status 1)");
+  c.app->add_flag("--ignore-part-wide-failures", args->ignore_part_wide_failures,
+                  "The guard ignores a criterion for a part when most of its shells fail it in the input (e.g. the "
+                  "minimum edge on a fine mesh); those shells may newly fail (off by default)");
+  c.app->add_flag("--relax-coarse-parts", args->relax_coarse_parts,
+                  "Relax parts too coarse to fit a surface to (no interior node), held fixed by default");
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args, app = c.app] {

@@ -1,0 +1,226 @@
+// Issue 13: the guard holds every shell that passed (on the deck as written), the part-wide
+// exclusion is opt-in, coarse parts keep their shape (kinks between large shells are features,
+// parts with no interior node are held fixed), and the move cap bounds every node's move.
+// Real decks from ../shared/models; each case runs in well under a second.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "core/io/deck_io.h"
+#include "core/quality/criteria.h"
+#include "core/relax/features.h"
+#include "core/relax/relax.h"
+#include "core/relax/report.h"
+#include "core/relax/vec3.h"
+#include "core/topology/topology.h"
+#include "tests/relax/test_meshes.h"
+#include "tests/support/test_paths.h"
+
+namespace {
+
+using mw::relax::Vec3;
+
+std::optional<mw::io::Deck> load(const std::string& rel) {
+  auto d = mw::io::read_deck(mw::test::model_path(rel));
+  if (!d) {
+    MESSAGE("skipped " << rel << ": " << d.error().message);
+    return std::nullopt;
+  }
+  return std::move(*d);
+}
+
+std::uint32_t node_index(const mw::Model& m, mw::Label label) {
+  for (std::uint32_t i = 0; i < m.nodes.size(); ++i)
+    if (m.nodes.label[i] == label) return i;
+  return mw::kNoIndex;
+}
+
+Vec3 at(const mw::Model& m, std::uint32_t i) { return {m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]}; }
+
+struct CliRun {
+  int status = -1;
+  std::string output;
+};
+
+// `meshwright relax DECK ARGS -o OUT`, stdout and stderr captured.
+CliRun relax_cli(const std::string& rel, const std::string& args, const std::filesystem::path& out) {
+  const std::filesystem::path log = out.parent_path() / (out.filename().string() + ".log");
+  const std::string cmd = mw::test::cli_path().string() + " relax " + mw::test::model_path(rel).string() + " " + args +
+                          " -o " + out.string() + " > " + log.string() + " 2>&1";
+  CliRun r;
+  const int raw = std::system(cmd.c_str());
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.output = ss.str();
+  return r;
+}
+
+// Two quads of `size` sharing the edge x = size, the second turned up by `kink_deg` about it:
+// a part of two shells with one kink.
+mw::Model two_quads(double kink_deg, double size) {
+  mw::Model m = mw::test::make_plane(2, 1, size);
+  const double c = std::cos(kink_deg * M_PI / 180), s = std::sin(kink_deg * M_PI / 180);
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    const double x = m.nodes.x[i] - size;  // from the shared edge
+    if (x > 0) {
+      m.nodes.x[i] = size + x * c;
+      m.nodes.z[i] = x * s;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("guard: a kink between two large shells is a feature, the in-line rule notwithstanding") {
+  for (const double kink : {20.0, 45.0, 90.0}) {
+    CAPTURE(kink);
+    const mw::Model m = two_quads(kink, 500.0);
+    const mw::Topology topo = mw::build_topology(m);
+    const mw::relax::Features f = mw::relax::detect_features(m, topo, {});
+    std::size_t creases = 0;
+    for (std::uint8_t bits : f.edge_bits) creases += (bits & mw::relax::kEdgeCrease) ? 1 : 0;
+    CHECK(creases == 1);
+    // Both ends of the kink meet the free border there: corners, never moved.
+    for (std::uint32_t i = 0; i < m.nodes.size(); ++i)
+      if (std::abs(m.nodes.x[i] - 500.0) < 1e-9) CHECK(f.kind[i] == mw::relax::NodeKind::kCorner);
+  }
+  // Below the crease angle the kink stays smooth (the threshold decides, not the mesh size).
+  const mw::Model flat = two_quads(10.0, 500.0);
+  const mw::relax::Features f = mw::relax::detect_features(flat, mw::build_topology(flat), {});
+  for (std::uint8_t bits : f.edge_bits) CHECK((bits & mw::relax::kEdgeCrease) == 0);
+}
+
+TEST_CASE("guard: a part of two shells with a kink keeps its kink, even relaxed as a coarse part") {
+  // Before the border-to-border rule the kink's two nodes were line nodes on the free border
+  // (a 30 degree turn is no corner) and slid along a parabola through the kink.
+  const mw::Model m = two_quads(30.0, 500.0);
+  const mw::Topology topo = mw::build_topology(m);
+  auto relaxed = mw::relax::relax(m, topo, {.relax_coarse_parts = true});
+  REQUIRE(relaxed.ok());
+  CHECK(relaxed->nodes.empty());
+  CHECK(relaxed->stats.corner_nodes == 6);
+}
+
+TEST_CASE("guard: a part with no interior node is held fixed by default and named, relaxed on request") {
+  // Four quads of 100 mm in a row, one node pulled 30 mm along the border: every node lies on
+  // the free border, so there is no surface to fit (the part's shape is only its border curves).
+  mw::Model m = mw::test::make_plane(4, 1, 100.0);
+  m.nodes.x[2] += 30.0;
+  const mw::Topology topo = mw::build_topology(m);
+  auto held = mw::relax::relax(m, topo, {});
+  REQUIRE(held.ok());
+  CHECK(held->nodes.empty());
+  REQUIRE(held->stats.coarse_parts_held.size() == 1);
+  CHECK(held->stats.coarse_parts_held[0] == 0);
+  auto relaxed = mw::relax::relax(m, topo, {.relax_coarse_parts = true});
+  REQUIRE(relaxed.ok());
+  CHECK(relaxed->stats.coarse_parts_held.empty());
+  CHECK(!relaxed->nodes.empty());
+  // A 5 x 5 plane has interior nodes: not coarse.
+  const mw::Model fine = mw::test::make_plane(5, 5, 100.0);
+  auto r = mw::relax::relax(fine, mw::build_topology(fine), {});
+  REQUIRE(r.ok());
+  CHECK(r->stats.coarse_parts_held.empty());
+}
+
+TEST_CASE("guard: SEAT_ADYREL part 92 'floor' keeps its shape: held by default, on its plane and capped when relaxed") {
+  std::optional<mw::io::Deck> deck = load("radioss/SEAT_ADYREL_0000.rad");
+  if (!deck) return;
+  const mw::Model& m = deck->model;
+  const mw::Topology topo = mw::build_topology(m);
+  const std::uint32_t a = node_index(m, 17160), b = node_index(m, 17161);
+  REQUIRE(a != mw::kNoIndex);
+  REQUIRE(b != mw::kNoIndex);
+  // The floor's plane z = -10.00005 (nodes 36, 100) and its ramp meet along 17160-17161.
+  const double floor_z = m.nodes.z[node_index(m, 100)];
+  std::uint32_t floor_part = mw::kNoIndex;
+  for (std::uint32_t p = 0; p < m.parts.size(); ++p)
+    if (m.parts[p].label == 92) floor_part = p;
+  REQUIRE(floor_part != mw::kNoIndex);
+  for (const bool relax_coarse : {false, true}) {
+    CAPTURE(relax_coarse);
+    auto r = mw::relax::relax(m, topo, {.max_iterations = 300, .relax_coarse_parts = relax_coarse});
+    REQUIRE(r.ok());
+    const auto& held = r->stats.coarse_parts_held;
+    CHECK((std::find(held.begin(), held.end(), floor_part) != held.end()) == !relax_coarse);
+    mw::Model after = m;
+    mw::relax::apply(after, *r);
+    for (const std::uint32_t i : {a, b}) {
+      // Held (default): on the floor's plane within 1e-3 mm (the deck's coordinates carry 1e-6
+      // mm; relaxed anyway, the 3-degree kink is below the crease angle and the border curve
+      // through it sags, which is why the part is held). Either way within the move cap: its
+      // mean edge times move_cap * polish_cap.
+      if (!relax_coarse) CHECK(std::abs(after.nodes.z[i] - floor_z) < 1e-3);
+      double sum = 0;
+      const auto row = topo.node_edge_neighbours.row(i);
+      for (std::uint32_t j : row) sum += norm(at(m, j) - at(m, i));
+      const mw::relax::RelaxParams defaults{};
+      CHECK(norm(at(after, i) - at(m, i)) <= defaults.move_cap * defaults.polish_cap * sum / static_cast<double>(row.size()) + 1e-9);
+      if (!relax_coarse) CHECK(norm(at(after, i) - at(m, i)) == 0.0);
+    }
+    CHECK(r->stats.max_move_ratio <= mw::relax::RelaxParams{}.move_cap * mw::relax::RelaxParams{}.polish_cap + 1e-9);
+  }
+}
+
+TEST_CASE("guard: the part-wide exclusion is off by default and on with the option") {
+  // bwb: the wing's skew that most shells of a part fail in the input. Default: no shell that
+  // passed fails after (in memory); with the exclusion the guard lets some through, as before.
+  std::optional<mw::io::Deck> deck = load("nastran/bwb_saero.bdf");
+  if (!deck) return;
+  const mw::Model& m = deck->model;
+  const mw::Topology topo = mw::build_topology(m);
+  const mw::quality::Criteria crash = mw::quality::crash_preset();
+  std::size_t newly[2] = {0, 0};
+  for (const bool exclusion : {false, true}) {
+    auto r = mw::relax::relax(m, topo, {.max_iterations = 200, .guard_ignores_part_wide_failures = exclusion});
+    REQUIRE(r.ok());
+    mw::Model after = m;
+    mw::relax::apply(after, *r);
+    newly[exclusion ? 1 : 0] = mw::relax::newly_failing(m, topo, after, topo, crash).count;
+  }
+  MESSAGE("bwb newly failing: " << newly[0] << " by default, " << newly[1] << " with the exclusion");
+  CHECK(newly[0] == 0);
+  CHECK(newly[1] > 0);
+}
+
+TEST_CASE("guard: meshwright relax ends with no newly failing shell on W1000BOstat, judged on the written deck") {
+  // Shell 18034's Jacobian fell 0.655 -> 0.598 once the moved GRIDs were rounded to 8 columns.
+  const std::filesystem::path out = mw::test::output_dir("relax_guard");
+  const CliRun def = relax_cli("nastran/W1000BOstat.dat", "", out / "W1000BOstat.dat");
+  if (def.output.find("error") != std::string::npos && def.status == 2) {
+    MESSAGE("skipped: " << def.output);
+    return;
+  }
+  INFO(def.output);
+  CHECK(def.output.find("newly failing: 0 ") != std::string::npos);
+  CHECK(def.status == 0);
+  auto back = mw::io::read_deck(out / "W1000BOstat.dat");
+  auto input = load("nastran/W1000BOstat.dat");
+  REQUIRE(back.ok());
+  REQUIRE(input);
+  const mw::Topology tb = mw::build_topology(back->model), ti = mw::build_topology(input->model);
+  CHECK(mw::relax::newly_failing(input->model, ti, back->model, tb, mw::quality::crash_preset()).count == 0);
+  // Allowed explicitly: the guard undoes folds only, new failures are reported, exit 0.
+  const CliRun allowed = relax_cli("nastran/W1000BOstat.dat", "--allow-new-failures", out / "allowed.dat");
+  INFO(allowed.output);
+  CHECK(allowed.status == 0);
+  CHECK(allowed.output.find("newly failing: 0 ") == std::string::npos);
+}
+
+TEST_CASE("guard: meshwright relax names the coarse parts it holds") {
+  const std::filesystem::path out = mw::test::output_dir("relax_guard_coarse");
+  // The floor is in a rigid body too (locked): unlocked, the coarse-part rule holds it.
+  const CliRun run =
+      relax_cli("radioss/SEAT_ADYREL_0000.rad", "--max-iter 100 --unlock \"part 92\"", out / "SEAT_ADYREL_0000.rad");
+  INFO(run.output);
+  CHECK(run.output.find("too coarse to fit a surface") != std::string::npos);
+  CHECK(run.output.find("part 92 'floor'") != std::string::npos);
+  CHECK(run.output.find("newly failing: 0 ") != std::string::npos);
+}
