@@ -2,6 +2,7 @@
 add_executable(meshwright
   cli/main.cpp
   cli/cli_common.cpp
+  cli/cli_json.cpp
   cli/cmd_info.cpp
   cli/cmd_convert.cpp
   cli/cmd_generate.cpp

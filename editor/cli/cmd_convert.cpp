@@ -5,20 +5,24 @@
 
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
+#include "editor/cli/cli_json.h"
 
 namespace mw::cli {
 
 namespace {
 
 struct ConvertArgs {
-  std::string input, output, from, to;
+  std::string input, output, from, to, json;
   bool strict = false;
 };
 
 int run_convert(const ConvertArgs& a) {
+  reserve_stdout_for_json(a.json);
   // The output's extension decides the format; --to must agree with it. Said before the load.
   const std::optional<io::DeckFormat> target = output_format(a.output, a.to, std::nullopt);
   if (!target) return kExitBadInput;
+  if (!distinct_outputs({{"OUT", a.output}, {"--json", json_to_stdout(a.json) ? std::string() : a.json}}))
+    return kExitBadInput;
   std::optional<io::Deck> deck = load_deck(a.input, a.from);
   if (!deck) return kExitBadInput;
   print_warnings(deck->warnings);
@@ -32,11 +36,35 @@ int run_convert(const ConvertArgs& a) {
     return kExitBadInput;
   }
   print_warnings(written->warnings);
+  const bool strict_failed = a.strict && !written->warnings.empty();
+  if (!a.json.empty()) {
+    nlohmann::ordered_json j;
+    j["command"] = "convert";
+    j["input"] = a.input;
+    j["output"] = a.output;
+    j["from"] = io::format_name(deck->source.format);
+    j["to"] = io::format_name(*target);
+    j["mode"] = same ? "lossless copy" : "export";
+    j["nodes"] = deck->model.nodes.size();
+    j["quads"] = deck->model.quad_count();
+    j["triangles"] = deck->model.triangle_count();
+    j["parts"] = deck->model.parts.size();
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (const auto& f : written->files_written) files.push_back(f.string());
+    j["files_written"] = std::move(files);
+    j["read_warnings"] = diagnostics_json(deck->warnings);
+    j["write_warnings"] = diagnostics_json(written->warnings);  // what the target did not receive
+    j["strict_failed"] = strict_failed;
+    io::WritePolicy json_policy = policy;  // nor over a file just written
+    for (const auto& f : written->files_written)
+      if (std::optional<io::FileId> id = io::file_id(f)) json_policy.inputs.push_back(*id);
+    if (!emit_json(a.json, j, json_policy)) return kExitBadInput;
+  }
   std::cout << (same ? "copied " : "exported ") << io::format_name(deck->source.format) << " -> "
             << io::format_name(*target) << ": " << deck->model.nodes.size() << " nodes, "
             << deck->model.quad_count() << " quads, " << deck->model.triangle_count() << " triangles\n";
   for (const auto& f : written->files_written) std::cout << "  wrote " << f.string() << "\n";
-  if (a.strict && !written->warnings.empty()) return kExitProblem;
+  if (strict_failed) return kExitProblem;
   return kExitOk;
 }
 
@@ -53,6 +81,7 @@ Command add_convert_command(CLI::App& root) {
   c.app->add_option("--format", args->from, "Input format (default: from extension or content)")->check(non_empty());
   c.app->add_option("--to", args->to, "Target format: lsdyna, radioss, nastran, abaqus")->check(non_empty());
   c.app->add_flag("--strict", args->strict, "Exit 1 when the target format drops something (warnings)");
+  add_json_option(c.app, args->json, "what was written and what the target did not receive");
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args] { return run_convert(*args); };

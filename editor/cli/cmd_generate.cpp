@@ -10,6 +10,7 @@
 #include "core/generate/generate.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
+#include "editor/cli/cli_json.h"
 
 namespace mw::cli {
 
@@ -28,6 +29,7 @@ struct GenerateArgs {
   bool move_creases = false;
   std::string format;
   std::string out;
+  std::string json;  // --json target ("-": stdout)
 };
 
 std::string human_bytes(std::uintmax_t b) {
@@ -45,6 +47,7 @@ std::string human_bytes(std::uintmax_t b) {
 }
 
 int run_generate(const GenerateArgs& a) {
+  reserve_stdout_for_json(a.json);
   const std::optional<generate::Preset> preset = generate::parse_preset(a.preset);
   if (!preset) {
     std::cerr << "meshwright: error: unknown preset '" << a.preset << "' (" << generate::preset_names() << ")\n";
@@ -53,6 +56,8 @@ int run_generate(const GenerateArgs& a) {
   const std::filesystem::path out = a.out;
   const std::optional<io::DeckFormat> format = output_format(a.out, a.format, std::nullopt, "--format");
   if (!format) return kExitBadInput;
+  if (!distinct_outputs({{"--output", a.out}, {"--json", json_to_stdout(a.json) ? std::string() : a.json}}))
+    return kExitBadInput;
   if (!(a.elements >= 0 && a.elements <= static_cast<double>(generate::kMaxElements)) ||
       a.elements != std::floor(a.elements)) {
     std::cerr << "meshwright: error: --elements must be a whole number from 0 to " << generate::kMaxElements << "\n";
@@ -97,6 +102,36 @@ int run_generate(const GenerateArgs& a) {
   }
   const double gen_s = std::chrono::duration<double>(t1 - t0).count();
   const double write_s = std::chrono::duration<double>(t2 - t1).count();
+  if (!a.json.empty()) {
+    nlohmann::ordered_json j;
+    j["command"] = "generate";
+    j["preset"] = generate::preset_name(*preset);
+    j["format"] = io::format_name(*format);
+    j["length_unit"] = "mm";
+    j["element_size_mm"] = g->element_size;
+    j["elements"] = m.shells.size();
+    j["quads"] = m.quad_count();
+    j["triangles"] = m.triangle_count();
+    j["nodes"] = m.nodes.size();
+    j["parts"] = m.parts.size();
+    j["copies"] = g->copies;
+    j["holes"] = g->holes;
+    j["penetration_mm"] = g->penetration;
+    j["noise"] = a.noise;
+    j["normal_noise"] = a.normal_noise;
+    j["seed"] = a.seed;
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (const auto& f : written->files_written) files.push_back(f.string());
+    j["files_written"] = std::move(files);
+    j["bytes"] = bytes;
+    j["generate_s"] = gen_s;
+    j["write_s"] = write_s;
+    j["warnings"] = diagnostics_json(written->warnings);
+    io::WritePolicy json_policy = output_policy({});
+    for (const auto& f : written->files_written)
+      if (std::optional<io::FileId> id = io::file_id(f)) json_policy.inputs.push_back(*id);
+    if (!emit_json(a.json, j, json_policy)) return kExitBadInput;
+  }
   std::cout << "wrote " << out.string() << " (" << io::format_name(*format) << "): " << m.shells.size()
             << " elements (" << m.quad_count() << " quads, " << m.triangle_count() << " triangles), "
             << m.nodes.size() << " nodes, " << m.parts.size() << " parts, " << human_bytes(bytes) << "\n";
@@ -150,6 +185,7 @@ Command add_generate_command(CLI::App& root) {
                  "Deck format: lsdyna, radioss, nastran, abaqus (default: from OUT)")
       ->check(non_empty());
   app.add_option("-o,--output", args->out, "Output deck")->required()->check(non_empty());
+  add_json_option(c.app, args->json, "what was generated and written");
   add_output_options(c.app);
   c.run = [args] { return run_generate(*args); };
   return c;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "core/base/json_text.h"
+#include "editor/cli/cli_json.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
@@ -28,7 +28,7 @@ namespace {
 struct InfoOptions {
   std::string deck;
   std::string format;
-  bool json = false;
+  std::string json;  // --json target: "-" is stdout, empty is the text summary
 };
 
 struct PartRow {
@@ -256,17 +256,15 @@ nlohmann::ordered_json to_json(const DeckSummary& s) {
 }
 
 int run_info(const InfoOptions& opt) {
+  reserve_stdout_for_json(opt.json);
   const auto t0 = std::chrono::steady_clock::now();
   std::optional<io::Deck> deck = load_deck(opt.deck, opt.format);
   if (!deck) return kExitBadInput;
   const DeckSummary s = summarize(opt.deck, *deck, ms_since(t0));
   print_warnings(s.warnings);
-  if (opt.json) {
-    // Deck titles are often Latin-1, not UTF-8: replace what JSON cannot carry instead of failing.
-    std::cout << json_text(to_json(s)) << "\n";
-  } else {
-    print_text(s, std::cout);
-  }
+  // Deck titles are often Latin-1, not UTF-8: emit_json replaces what JSON cannot carry.
+  if (!opt.json.empty() && !emit_json(opt.json, to_json(s), output_policy({&*deck}))) return kExitBadInput;
+  print_text(s, std::cout);
   return kExitOk;
 }
 
@@ -278,11 +276,12 @@ Command add_info_command(CLI::App& root) {
   c.app = root.add_subcommand("info",
                               "Summarise a deck: counts, parts, bounding box, free and non-manifold edges");
   c.app->add_option("deck", opt->deck, "Deck file (main file; includes are followed)")->required()->check(non_empty());
-  c.app->add_flag("--json", opt->json, "Write one JSON object to stdout instead of the text summary");
+  add_json_option(c.app, opt->json, "the summary");
   c.app->add_option("--format", opt->format,
                     "Deck format when the extension does not tell: lsdyna, radioss, nastran, abaqus")
       ->check(non_empty());
   add_input_options(c.app);
+  add_output_options(c.app);  // for --json=PATH
   c.run = [opt] { return run_info(*opt); };
   return c;
 }

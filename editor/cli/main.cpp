@@ -3,9 +3,11 @@
 #include <iostream>
 #include <new>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "editor/cli/cli_common.h"
+#include "editor/cli/cli_json.h"
 
 namespace {
 
@@ -59,8 +61,18 @@ int main(int argc, char** argv) {
       return mw::cli::kExitBadInput;
     }
   }
+  // `--json` alone means stdout in every command (editor/cli/cli_json.h).
+  std::vector<std::string> arguments;
   try {
-    app.parse(argc, argv);
+    arguments = mw::cli::normalize_json_arguments(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "meshwright: error: cannot read the command line: " << e.what() << "\n";
+    return mw::cli::kExitBadInput;
+  }
+  std::vector<char*> normalized;
+  for (std::string& a : arguments) normalized.push_back(a.data());
+  try {
+    app.parse(static_cast<int>(normalized.size()), normalized.data());
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     // One error style: "meshwright: error: message", the usage hint after it.

@@ -12,3 +12,5 @@ endif()
 mw_add_test(test_cli_hostile test_cli_hostile.cpp)
 # Command-line conventions: error style, formats from extensions, --mkdir, outputs that collide (issue 13).
 mw_add_test(test_cli_conventions test_cli_conventions.cpp)
+# --json the same in every command (issue 13).
+mw_add_test(test_cli_json test_cli_json.cpp)

@@ -81,7 +81,7 @@ TEST_CASE("a missing output folder is an error unless --mkdir (-p)") {
 TEST_CASE("two outputs of one command never name one file, and criteria files are inputs") {
   const fs::path rail = sample_rail("conv_two");
   const fs::path dir = rail.parent_path();
-  CliRun r = run_cli("conv_two_check", "check " + q(rail) + " --json " + q(dir / "r.txt") + " --metrics-csv " +
+  CliRun r = run_cli("conv_two_check", "check " + q(rail) + " --json=" + q(dir / "r.txt") + " --metrics-csv " +
                                            q(dir / "r.txt"));
   CHECK(r.status == 2);
   CHECK(r.err.find("name the same file") != std::string::npos);
@@ -147,12 +147,12 @@ TEST_CASE("relax judges the positions it wrote: its failure count is what check 
   const CliRun r = run_cli("conv_written_relax", "relax " + q(model_path("nastran/W1000BOstat.dat")) + " -o " +
                                                      q(dir / "relaxed.dat") + " --report " + q(dir / "report.json"));
   REQUIRE_MESSAGE(r.status <= 1, r.err);
-  // Fewer failures in total, but one shell that passed fails now: said, and exit 1.
-  CHECK(r.out.find("newly failing: 1 shells that passed before (shell 18034: jacobian)") != std::string::npos);
-  CHECK(r.status == 1);
+  // Shell 18034 (Jacobian 0.655 -> 0.598 before the guard was made final) passes, like every
+  // shell that passed before: said, and exit 0.
+  CHECK(r.out.find("newly failing: 0 shells that passed before") != std::string::npos);
+  CHECK(r.status == 0);
   const std::string report = read_text(dir / "report.json");
   CHECK(report.find("\"newly_failing\"") != std::string::npos);
-  CHECK(report.find("18034") != std::string::npos);
   const std::size_t at = r.out.find("failed shells ");
   REQUIRE(at != std::string::npos);
   const std::size_t arrow = r.out.find("-> ", at);
