@@ -11,6 +11,7 @@ add_library(mw_core STATIC
   model/rigid.cpp
   topology/topology.cpp
   topology/topology_reference.cpp
+  topology/solid_faces.cpp
   io/deck.cpp
   io/deck_io.cpp
   io/file_io.cpp
