@@ -142,6 +142,12 @@ nlohmann::json report_json(const ReportInput& in) {
       {"damping", in.params.damping},
       {"min_corner_sine", in.params.min_corner_sine},
       {"restricted", !in.params.movable.empty()},
+      {"move_cap", in.params.move_cap},
+      {"polish_cap", in.params.polish_cap},
+      {"guard", in.params.guard},
+      {"guard_holds_passing", in.params.guard_holds_passing},
+      {"guard_ignores_part_wide_failures", in.params.guard_ignores_part_wide_failures},
+      {"relax_coarse_parts", in.params.relax_coarse_parts},
   };
   j["statistics"] = {
       {"converged", s.converged},
@@ -153,7 +159,13 @@ nlohmann::json report_json(const ReportInput& in) {
       {"seconds", s.seconds},
       {"seconds_per_iteration", s.seconds_per_iteration},
       {"seed", label_or_null(in.before, s.seed)},
+      {"restored_after_rounding", in.restored_after_rounding},
   };
+  // Parts held fixed as too coarse to fit a surface to (RelaxParams::relax_coarse_parts).
+  nlohmann::json coarse = nlohmann::json::array();
+  for (std::uint32_t p : s.coarse_parts_held)
+    if (p < in.before.parts.size()) coarse.push_back({{"part", in.before.parts[p].label}, {"title", in.before.parts[p].title}});
+  j["coarse_parts_held"] = std::move(coarse);
   j["nodes"] = {
       {"movable", s.movable_nodes}, {"surface", s.surface_nodes}, {"line", s.line_nodes},
       {"corner", s.corner_nodes},   {"moved", d.moved},           {"feature_edges", s.feature_edges},
@@ -166,6 +178,10 @@ nlohmann::json report_json(const ReportInput& in) {
       {"max_displacement_node", label_or_null(in.before, d.max_displacement_node)},
       {"mean_displacement", d.mean_displacement},
       {"max_feature_drift", s.max_feature_drift},
+      // The largest move over the node's mean input edge, and its bound (null: no move cap).
+      {"max_move_ratio", s.max_move_ratio},
+      {"max_move_ratio_node", label_or_null(in.before, s.max_move_ratio_node)},
+      {"move_ratio_bound", in.params.move_cap > 0 ? nlohmann::json(in.params.move_cap * in.params.polish_cap) : nlohmann::json(nullptr)},
   };
   j["criteria"] = {{"before", criteria_json(in.quality_before)}, {"after", criteria_json(in.quality_after)}};
   if (in.newly_failing) {

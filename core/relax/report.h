@@ -77,6 +77,7 @@ struct ReportInput {
   CriteriaCounts quality_after = {};
   bool per_node = true;  // list every moved node (label, displacement, distance)
   const NewlyFailing* newly_failing = nullptr;  // when known: listed under criteria.newly_failing
+  std::size_t restored_after_rounding = 0;      // nodes put back where the written deck's rounding failed a shell
 };
 
 // The --report JSON: settings, statistics, deviation summary, criteria before/after and,

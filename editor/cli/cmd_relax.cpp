@@ -194,7 +194,8 @@ int run_relax(const RelaxArgs& a) {
                                  .quality_before = quality_before,
                                  .quality_after = quality_after,
                                  .per_node = a.per_node,
-                                 .newly_failing = newly_known ? &newly : nullptr});
+                                 .newly_failing = newly_known ? &newly : nullptr,
+                                 .restored_after_rounding = restored_after_rounding});
 
   const relax::RelaxStats& s = result->stats;
   std::cout << "relaxed " << s.movable_nodes << " movable nodes (" << s.surface_nodes << " on the surface, "

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -217,10 +218,19 @@ TEST_CASE("guard: meshwright relax ends with no newly failing shell on W1000BOst
 TEST_CASE("guard: meshwright relax names the coarse parts it holds") {
   const std::filesystem::path out = mw::test::output_dir("relax_guard_coarse");
   // The floor is in a rigid body too (locked): unlocked, the coarse-part rule holds it.
-  const CliRun run =
-      relax_cli("radioss/SEAT_ADYREL_0000.rad", "--max-iter 100 --unlock \"part 92\"", out / "SEAT_ADYREL_0000.rad");
+  const std::filesystem::path report = out / "report.json";
+  const CliRun run = relax_cli("radioss/SEAT_ADYREL_0000.rad",
+                               "--max-iter 100 --unlock \"part 92\" --report " + report.string(), out / "SEAT_ADYREL_0000.rad");
   INFO(run.output);
   CHECK(run.output.find("too coarse to fit a surface") != std::string::npos);
   CHECK(run.output.find("part 92 'floor'") != std::string::npos);
   CHECK(run.output.find("newly failing: 0 ") != std::string::npos);
+  std::ifstream in(report);
+  REQUIRE(in.good());
+  const nlohmann::json j = nlohmann::json::parse(in);
+  REQUIRE(j["coarse_parts_held"].size() == 1);
+  CHECK(j["coarse_parts_held"][0]["part"] == 92);
+  CHECK(j["coarse_parts_held"][0]["title"] == "floor");
+  CHECK(j["deviation"]["move_ratio_bound"].get<double>() == doctest::Approx(0.6));
+  CHECK(j["settings"]["relax_coarse_parts"] == false);
 }
