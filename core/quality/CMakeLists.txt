@@ -8,6 +8,7 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/criteria_json.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/evaluator.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/report.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/midside_metric.cpp
 )
 # The batch kernel (both files) is written to vectorise: sqrt must not set errno (a library call
 # otherwise) and guarded divisions must be if-convertible (Meshwright never enables FP exceptions).

@@ -27,6 +27,7 @@ const CriterionInfo& criterion_info(Criterion c) {
       {"verdict_scaled_jacobian", Metric::kScaledJacobian, kAllShells, "Verdict scaled jacobian"},
       {"verdict_warpage", Metric::kVerdictWarpage, kQuads, "Verdict warpage"},
       {"verdict_skew", Metric::kVerdictSkew, kQuads, "Verdict skew"},
+      {"midside_offset", Metric::kMidsideOffset, kAllShells, "mid-side offset"},
   };
   assert(static_cast<int>(c) < kCriterionCount);
   return kInfo[static_cast<int>(c)];
@@ -82,6 +83,11 @@ Criteria crash_preset(double target_size) {
   s[Criterion::kTriangleCluster] = limits(kTrias, kNoThreshold, 1.0);
   // Normals that flip across an edge: reported, the solver's contact treatment decides.
   s[Criterion::kOrientation] = limits(kAllShells, 0.0, kNoThreshold);
+  // Second-order shells only (others have offset 0): a mid-side node more than a tenth of its
+  // edge from the edge's midpoint fails, a twentieth warns. A circular edge has offset
+  // tan(arc / 4) / 2, so 0.05 / 0.1 are edges turning by 23 / 46 degrees, coarser than any crash
+  // mesh resolves a radius; a node slid a quarter of the edge makes the element singular.
+  s[Criterion::kMidsideOffset] = limits(kAllShells, 0.05, 0.1);
   s.triangle_share = TriangleShareRule{true, 0.10, 0.15};
   return c;
 }

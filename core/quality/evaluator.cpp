@@ -540,6 +540,8 @@ void QualityEvaluator::evaluate(const Model& model, const Topology& topology, co
   compute_metrics(shell_geometry(model), metric_options_, metrics_.spans());
   topology_checked_ = compute_topology_metrics(model, topology, metrics_.values[static_cast<int>(Metric::kTriangleNeighbours)],
                                                metrics_.values[static_cast<int>(Metric::kInconsistentEdges)]);
+  compute_midside_offsets(model, metrics_.values[static_cast<int>(Metric::kMidsideOffset)]);
+  midside_shells_ = midside_shells(model);
   build_order(model);
   build_active();
   refresh_all(model);
@@ -559,6 +561,7 @@ UpdateStats QualityEvaluator::update(const Model& model, const Topology& topolog
   if (topology.node_shells.rows() != model.nodes.size()) {
     // No node -> shell adjacency: recompute everything (still correct, not incremental).
     compute_metrics(shell_geometry(model), metric_options_, metrics_.spans());
+    compute_midside_offsets(model, metrics_.values[static_cast<int>(Metric::kMidsideOffset)]);
     refresh_all(model);
     positions_version_ = model.versions().positions;
     return UpdateStats{model.shells.size(), true};
@@ -566,6 +569,9 @@ UpdateStats QualityEvaluator::update(const Model& model, const Topology& topolog
   for (std::uint32_t node : changed_nodes) {
     assert(node < model.nodes.size());
     for (std::uint32_t s : topology.node_shells.row(node)) mark(s);
+    // Mid-side nodes are no corners, so the topology does not know their shells.
+    if (!midside_shells_.empty())
+      for (std::uint32_t k = midside_shells_.begin[node]; k < midside_shells_.begin[node + 1]; ++k) mark(midside_shells_.shells[k]);
   }
   take_marked(scratch_shells_);
   return update_list(model, scratch_shells_);
@@ -614,6 +620,7 @@ UpdateStats QualityEvaluator::update_list(const Model& model, std::span<const st
       old_warned_[k] = warned_[shells[k]];
     }
     compute_metrics(geometry, part, metric_options_, spans);
+    if (!midside_shells_.empty()) compute_midside_offsets(model, part, spans.values[static_cast<int>(Metric::kMidsideOffset)]);
     evaluate_shells(model, part);
   };
   if (shells.size() < kParallelShells) {

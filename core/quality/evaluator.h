@@ -18,6 +18,7 @@
 #include "core/model/model.h"
 #include "core/quality/criteria.h"
 #include "core/quality/metrics.h"
+#include "core/quality/midside_metric.h"
 #include "core/quality/quality_flags.h"
 #include "core/topology/topology.h"
 
@@ -171,6 +172,7 @@ class QualityEvaluator {
   std::vector<std::uint32_t> block_dirty_;  // block -> 1 + its index in dirty_blocks_, 0 when clean
   std::vector<std::uint32_t> group_worst_;  // group -> criterion bits whose worst is to be refreshed
   std::vector<std::uint8_t> group_dirty_, bucket_dirty_;
+  MidsideShells midside_shells_;  // mid-side node -> shells; empty for first-order models
   std::uint64_t topology_version_ = 0;
   std::uint64_t positions_version_ = 0;
   bool topology_checked_ = false;

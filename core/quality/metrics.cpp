@@ -25,6 +25,7 @@ const MetricInfo& metric_info(Metric m) {
       {"time_step", "s", false},
       {"triangle_neighbours", "count", true},
       {"inconsistent_edges", "count", true},
+      {"midside_offset", "", true},
   };
   assert(static_cast<int>(m) < kMetricCount);
   return kInfo[static_cast<int>(m)];

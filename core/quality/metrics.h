@@ -42,6 +42,8 @@ enum class Metric : std::uint8_t {
   // Computed from the topology (triangle clusters, orientation); node moves leave them unchanged.
   kTriangleNeighbours,    // triangles only: triangles sharing an edge with it
   kInconsistentEdges,     // edges along which the neighbour's normal is flipped
+  // Computed from the mid-side nodes of second-order shells (midside_metric.h); 0 for the others.
+  kMidsideOffset,         // worst mid-side node offset from its edge's midpoint / edge length
   kCount,
 };
 inline constexpr int kMetricCount = static_cast<int>(Metric::kCount);

@@ -29,7 +29,8 @@ enum class Criterion : std::uint8_t {
   kVerdictScaledJacobian = 15,
   kVerdictWarpage = 16,
   kVerdictSkew = 17,
-  kCount = 18,
+  kMidsideOffset = 18,      // second-order shells: mid-side node off its edge's midpoint
+  kCount = 19,
 };
 inline constexpr int kCriterionCount = static_cast<int>(Criterion::kCount);
 static_assert(kCriterionCount <= 32, "criteria must fit the uint32 masks");

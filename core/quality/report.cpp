@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/base/json_text.h"
+#include "core/quality/midside_metric.h"
 
 namespace mw::quality {
 namespace {
@@ -79,6 +80,7 @@ void criteria_rows(std::ostream& out, const PartSummary& s, const Model& model, 
     bool enabled = false;
     for (const ResolvedCriteria& r : resolved) enabled = enabled || r.thresholds[k].enabled;
     if (!enabled) continue;
+    if (c == Criterion::kMidsideOffset && !has_midside_nodes(model)) continue;  // first-order decks: nothing to judge
     const CriterionSummary& cs = s.criteria[k];
     if (only_violated && cs.failures == 0 && cs.warnings == 0) continue;
     const CriterionInfo& info = criterion_info(c);
@@ -232,6 +234,9 @@ void write_report_text(std::ostream& out, const Model& model, const QualityEvalu
 
 std::string report_json(const Model& model, const QualityEvaluator& ev, const CheckReport& r) {
   using Json = nlohmann::ordered_json;
+  // The mid-side offset appears only where there are mid-side nodes: a first-order deck's report
+  // stays as it was.
+  const bool second_order = has_midside_nodes(model);
   auto summary = [&](const PartSummary& p) {
     Json j;
     j["shells"] = p.shells;
@@ -244,6 +249,7 @@ std::string report_json(const Model& model, const QualityEvaluator& ev, const Ch
     j["warned"] = p.warned;
     Json crit = Json::object();
     for (int k = 0; k < kCriterionCount; ++k) {
+      if (k == static_cast<int>(Criterion::kMidsideOffset) && !second_order) continue;
       const CriterionSummary& c = p.criteria[k];
       Json cj;
       cj["failures"] = c.failures;
@@ -317,7 +323,10 @@ std::string report_json(const Model& model, const QualityEvaluator& ev, const Ch
     w["failed"] = failed;
     w["warned"] = warned;
     Json values;
-    for (int m = 0; m < kMetricCount; ++m) values[metric_info(static_cast<Metric>(m)).key] = stored_number(ev.metrics().values[m][e]);
+    for (int m = 0; m < kMetricCount; ++m) {
+      if (m == static_cast<int>(Metric::kMidsideOffset) && !has_midside_nodes(model, e)) continue;
+      values[metric_info(static_cast<Metric>(m)).key] = stored_number(ev.metrics().values[m][e]);
+    }
     w["metrics"] = values;
     worst.push_back(w);
   }
@@ -327,8 +336,12 @@ std::string report_json(const Model& model, const QualityEvaluator& ev, const Ch
 
 void write_metrics_csv(std::ostream& out, const Model& model, const QualityEvaluator& ev,
                        std::span<const std::uint32_t> part_indices) {
+  // The mid-side offset column only for decks with mid-side nodes (empty for first-order shells).
+  const bool second_order = has_midside_nodes(model);
+  auto listed = [&](int m) { return second_order || m != static_cast<int>(Metric::kMidsideOffset); };
   out << "label,type,part,status,failed,warned";
-  for (int m = 0; m < kMetricCount; ++m) out << ',' << metric_info(static_cast<Metric>(m)).key;
+  for (int m = 0; m < kMetricCount; ++m)
+    if (listed(m)) out << ',' << metric_info(static_cast<Metric>(m)).key;
   out << ",warp_diagonal,degenerate\n";
   std::string row;
   char num[32];
@@ -364,7 +377,12 @@ void write_metrics_csv(std::ostream& out, const Model& model, const QualityEvalu
     row += ',';
     append_mask(ev.warned()[e]);
     for (int m = 0; m < kMetricCount; ++m) {
+      if (!listed(m)) continue;
       row += ',';
+      if (m == static_cast<int>(Metric::kMidsideOffset)) {
+        if (has_midside_nodes(model, e)) append_number(midside_offset(model, e));  // full precision, as the kernel's
+        continue;
+      }
       append_number(m < kGeometricMetricCount ? exact.values[m][e] : static_cast<double>(ev.metrics().values[m][e]));
     }
     const std::uint8_t shape = ev.metrics().shape[e];

@@ -36,7 +36,8 @@ void write_report_text(std::ostream& out, const Model& model, const QualityEvalu
 // The report as JSON (summary per criterion for the model and each part, worst elements).
 std::string report_json(const Model& model, const QualityEvaluator& evaluator, const CheckReport& report);
 // One CSV row per shell of the listed parts (empty: all): label, type, part label, status, the
-// failed and warned criteria, every metric (17 significant digits), the diagonal that bends most (n1-n3 or
+// failed and warned criteria, every metric (17 significant digits; midside_offset only for decks with
+// mid-side nodes, empty for first-order shells), the diagonal that bends most (n1-n3 or
 // n2-n4 in the deck card's node order; empty for triangles), whether the shell is degenerate.
 void write_metrics_csv(std::ostream& out, const Model& model, const QualityEvaluator& evaluator,
                        std::span<const std::uint32_t> part_indices);

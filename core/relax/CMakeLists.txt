@@ -8,6 +8,7 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/hierarchical.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/acceptance.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/relax.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/midside.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distance.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/report.cpp
 )

@@ -12,6 +12,7 @@
 #include "core/relax/acceptance.h"
 #include "core/relax/features.h"
 #include "core/relax/hierarchical.h"
+#include "core/relax/midside.h"
 #include "core/relax/springs.h"
 #include "core/relax/surface.h"
 
@@ -299,6 +300,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     result.y.push_back(buffers.y[i]);
     result.z.push_back(buffers.z[i]);
   }
+  place_midside_nodes(model, params, result);  // second-order shells: mid-side nodes follow their moved edges
   stats.seconds = seconds_since(start);
   return result;
 }

@@ -90,6 +90,10 @@ void match_numeric_items(const std::vector<Item>& items, std::vector<Label>& hit
 
 void mark_shell_nodes(const Model& model, std::size_t s, Mask& out) {
   for (std::uint32_t n : model.shells.nodes[s]) out[n] = 1;
+  // A second-order shell's mid-side nodes are its nodes too (relax moves them with its edges).
+  if (s < model.shells.midside.size())
+    for (std::uint32_t n : model.shells.midside[s])
+      if (n != kNoIndex) out[n] = 1;
 }
 
 Result<Mask> eval_term(const Expression& expr, const ExprNode& t, const Model& model) {

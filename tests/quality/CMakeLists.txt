@@ -8,6 +8,7 @@ mw_add_test(test_quality
   test_check_cli.cpp
   test_time_step_material.cpp
 )
+mw_add_test(test_midside_metric test_midside_metric.cpp)
 
 # The VTK agreement test runs tests/quality/vtk_quality.py with a Python 3 that has VTK
 # (python3-vtk9). Debian's /usr/bin/python3 has it; a python3 earlier on PATH (pyenv, a venv)

@@ -90,12 +90,13 @@ TEST_CASE("the metrics CSV has one row per shell and every metric") {
   std::istringstream in(out.str());
   std::string header, line;
   std::getline(in, header);
-  CHECK(std::count(header.begin(), header.end(), ',') == 6 + kMetricCount + 2 - 1);
+  // A first-order model: every metric but the mid-side offset (listed for second-order decks only).
+  CHECK(std::count(header.begin(), header.end(), ',') == 6 + (kMetricCount - 1) + 2 - 1);
   CHECK(header.rfind("label,type,part,status,failed,warned,area,", 0) == 0);
   int rows = 0;
   while (std::getline(in, line)) {
     ++rows;
-    CHECK(std::count(line.begin(), line.end(), ',') == 6 + kMetricCount + 2 - 1);
+    CHECK(std::count(line.begin(), line.end(), ',') == 6 + (kMetricCount - 1) + 2 - 1);
   }
   CHECK(rows == 4);
   CHECK(out.str().find("1001,quad,100,failure,warpage") != std::string::npos);
