@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -67,6 +68,20 @@ inline ValueRange finite_range(std::span<const float> values) {
     if (std::isfinite(v) && std::abs(v) < 1e29f) lo = std::min(lo, v), hi = std::max(hi, v);
   if (!(lo <= hi)) return {};
   return {lo, hi > lo ? hi : lo + 1};
+}
+
+// Shells without a value (NaN: a part with unknown thickness, a metric a shell has none of) are
+// drawn in their own "undefined" colour, not as the top of the map: they get this value, below
+// every threshold, so the renderer paints them its plain below-threshold grey (shaders/shell.frag;
+// engine/legend.h kUndefinedColor). `threshold` (the field's, -inf: none) is raised just above
+// the stand-in when needed. Returns how many values were undefined.
+inline constexpr float kUndefinedFieldValue = -std::numeric_limits<float>::max();
+inline std::size_t mark_undefined(std::span<float> values, float& threshold) {
+  std::size_t n = 0;
+  for (float& v : values)
+    if (std::isnan(v)) v = kUndefinedFieldValue, ++n;
+  if (n > 0 && !(threshold > kUndefinedFieldValue)) threshold = std::nextafter(kUndefinedFieldValue, 0.0f);
+  return n;
 }
 
 }  // namespace mw::engine

@@ -73,10 +73,26 @@ void main() {
   vec3 centre = tria ? (c[0] + c[1] + c[2]) / 3.0 : 0.25 * (c[0] + c[1] + c[2] + c[3]);
   uint crit = g.y & 0xFFu;
   out_fail = g.y >> 8;
+  // The element's size on screen: its longer diagonal (a triangle: its longest edge), in pixels.
+  vec4 p0 = pc.view_proj * vec4(c[0], 1.0), p1 = pc.view_proj * vec4(c[1], 1.0);
+  vec4 p2 = pc.view_proj * vec4(c[2], 1.0), p3 = pc.view_proj * vec4(c[3], 1.0);
+  float elem_px = 1e6;
+  if (p0.w > 0.0 && p1.w > 0.0 && p2.w > 0.0 && p3.w > 0.0) {
+    vec2 s0 = p0.xy / p0.w * 0.5 * pc.light_dir.xy, s1 = p1.xy / p1.w * 0.5 * pc.light_dir.xy;
+    vec2 s2 = p2.xy / p2.w * 0.5 * pc.light_dir.xy, s3 = p3.xy / p3.w * 0.5 * pc.light_dir.xy;
+    elem_px = tria ? max(length(s0 - s1), max(length(s1 - s2), length(s2 - s0)))
+                   : max(length(s0 - s2), length(s1 - s3));
+  }
+  // Glyphs have a size in pixels (issue #13): an element smaller on screen than light_dir.w
+  // pixels gets the glyph of an element that size, drawn about its centre (it may reach over its
+  // neighbours; under a few pixels the level of detail's markers take over).
+  float grow = clamp(pc.light_dir.w / max(elem_px, 1e-3), 1.0, 64.0);
+  if (grow > 1.0) {
+    for (uint i = 0u; i < 4u; ++i) c[i] = centre + (c[i] - centre) * grow;
+    elem_px *= grow;
+  }
   // Glyph lines no wider than a quarter of the element on screen: on a dense far-away mesh the
   // glyphs must not paint over the elements they flag.
-  vec4 p0 = pc.view_proj * vec4(c[0], 1.0), p2 = pc.view_proj * vec4(c[2], 1.0);
-  float elem_px = (p0.w > 0.0 && p2.w > 0.0) ? length((p0.xy / p0.w - p2.xy / p2.w) * 0.5 * pc.light_dir.xy) : 1e6;
   float width = clamp(0.25 * elem_px, 1.0, pc.light_dir.z);
   if (crit == kWarpage || crit == kVerdictWarpage) {
     bool d13 = (shell_quality[g.x].z & MW_SHAPE_WARP_DIAGONAL_13) != 0u;
