@@ -61,6 +61,9 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const Context& ctx, VkRenderP
   r->pass_ = pass;
   if (Status s = r->build_pipelines(pass); !s) return s.take_error();
   if (Status s = r->create_color_map_image(); !s) return s.take_error();
+  Result<std::unique_ptr<OthersLayer>> others = OthersLayer::create(ctx, pass);
+  if (!others) return others.take_error();
+  r->others_ = std::move(*others);
   VkQueryPoolCreateInfo q{};
   q.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
   q.queryType = VK_QUERY_TYPE_TIMESTAMP;
@@ -415,7 +418,7 @@ Status Renderer::update(const Model& model, const Topology& topology, std::span<
   }
   model_ = &model;
   uploaded_ = v;
-  return ok_status();
+  return others_->update(model);
 }
 
 Result<std::size_t> Renderer::update_moved(const Model& model, const Topology& topology,
@@ -458,6 +461,7 @@ Result<std::size_t> Renderer::update_moved(const Model& model, const Topology& t
   }
   last_upload_bytes_ = moved_nodes.size() * 3 * sizeof(float);
   uploaded_ = v;
+  if (Status s = others_->update(model); !s) return s.take_error();  // solids sharing moved nodes
   return last_upload_bytes_;
 }
 
@@ -562,6 +566,12 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
       vkCmdBindIndexBuffer(cmd, tri_index_.buffer, 0, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cmd, shell_count_ * MW_VERTS_PER_SHELL_FILL, 1, 0, 0, 0);
     }
+  }
+  if (others_->drawn()) {  // solid faces, segments, points (renderer_others.cpp), in the fill's depth
+    DrawPush op{};
+    fill_push(op, t, camera, opt);
+    others_->record(cmd, t, op, {opt.edges, opt.edge_min_pixels, opt.line_width_pixels, 3.5f, op.edge_rgba});
+    if (draw_any) vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
   }
   vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 2);
   if (draw_any) {

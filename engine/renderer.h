@@ -22,6 +22,7 @@
 #include "engine/colormap.h"
 #include "engine/context.h"
 #include "engine/lod.h"
+#include "engine/renderer_others.h"
 #include "engine/target.h"
 
 namespace mw::engine {
@@ -102,6 +103,8 @@ class Renderer {
   Status draw(const TargetView& t, const Camera& camera, const DrawOptions& opt = {}) const;
 
   std::uint32_t shell_count() const { return shell_count_; }
+  // The non-shell elements drawn with the shells (solid faces, segments, points).
+  const OthersLayer& others() const { return *others_; }
 
   // The level of detail record() draws for this view (0: the shells themselves).
   int lod_level(const Camera& camera, std::uint32_t width, std::uint32_t height, const DrawOptions& opt) const;
@@ -207,6 +210,7 @@ class Renderer {
   mutable bool last_glyphs_ = false;       // whether the last record() drew glyphs
   glm::dvec3 box_lo_{0}, box_hi_{0};       // of the uploaded positions (level choice)
   Versions uploaded_{0, 0, 0};
+  std::unique_ptr<OthersLayer> others_;  // solids, beams, springs, masses (renderer_others.cpp)
   std::size_t last_upload_bytes_ = 0;
 };
 

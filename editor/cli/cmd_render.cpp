@@ -339,6 +339,9 @@ int run_render(const RenderArgs& a) {
       std::cout << "rendered " << model.shells.size() << " shells, " << w << "x" << h << " on "
                 << (*ctx)->device_name() << " -> " << a.out;
       if (a.glyphs) std::cout << " (" << (*renderer)->last_glyph_count() << " quality glyphs)";
+      if (const OtherGeometry& g = (*renderer)->others().geometry(); g.solids + g.lines + g.points > 0)
+        std::cout << "; also " << g.solids << " solids (" << g.face_nodes.size() << " boundary faces), " << g.lines
+                  << " beams/springs, " << g.points << " masses/points" << (f.location != engine::FieldLocation::kNone ? " in grey (shell field)" : "");
       std::cout << "\n";
     }
   }
