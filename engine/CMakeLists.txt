@@ -14,7 +14,7 @@ function(mw_add_shader file var)
   add_custom_command(OUTPUT ${out}
     COMMAND ${MW_GLSLANG} -V --target-env vulkan1.2 --vn ${var} -I${mw_shader_dir}
             -o ${out} ${mw_shader_dir}/${file}
-    DEPENDS ${mw_shader_dir}/${file} ${mw_shader_dir}/shared.h
+    DEPENDS ${mw_shader_dir}/${file} ${mw_shader_dir}/shared.h ${mw_shader_dir}/others_shared.h
     COMMENT "glslang ${file}" VERBATIM)
   set(mw_spirv_headers ${mw_spirv_headers} ${out} PARENT_SCOPE)
 endfunction()
@@ -29,6 +29,13 @@ mw_add_shader(glyph.frag kGlyphFrag)
 mw_add_shader(glyphs.comp kGlyphsComp)
 mw_add_shader(nodes.vert kNodesVert)
 mw_add_shader(nodes.frag kNodesFrag)
+# Solids, beams, springs and masses (renderer_others.cpp; their edges reuse edge.vert/edge.frag).
+mw_add_shader(others_face.vert kOthersFaceVert)
+mw_add_shader(others_face.frag kOthersFaceFrag)
+mw_add_shader(others_line.vert kOthersLineVert)
+mw_add_shader(others_line.frag kOthersLineFrag)
+mw_add_shader(others_point.vert kOthersPointVert)
+mw_add_shader(others_point.frag kOthersPointFrag)
 add_custom_target(mw_shaders DEPENDS ${mw_spirv_headers})
 
 add_library(mw_engine
@@ -36,6 +43,7 @@ add_library(mw_engine
   target.cpp
   renderer.cpp
   renderer_lod.cpp
+  renderer_others.cpp
   lod.cpp
   legend.cpp
   swapchain.cpp

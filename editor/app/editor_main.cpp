@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -114,6 +115,13 @@ class Editor {
   void pick(double px, double py);
   engine::DrawOptions draw_options() const;
   void relax_once();
+  // Width / height of one view for a framebuffer of fb_w x fb_h: two views (reference | edited)
+  // share the width beside the panel, so each fits the model to its own half.
+  double view_aspect(int fb_w, int fb_h) const;
+  // The camera of `preset` fitting the edited deck and, with two views, the reference too.
+  Camera fit_view(ViewPreset preset) const;
+  // "reference" and "edited" over the two views (ImGui foreground, window coordinates).
+  void draw_view_labels() const;
 
   GLFWwindow* window_ = nullptr;
   std::unique_ptr<engine::Context> ctx_;
@@ -125,6 +133,7 @@ class Editor {
   Camera camera_;
   UiState ui_;
   bool dirty_field_ = true;
+  ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)
   double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;
   bool dragging_ = false, moved_ = false;
 };
@@ -214,6 +223,52 @@ engine::DrawOptions Editor::draw_options() const {
   return opt;
 }
 
+double Editor::view_aspect(int fb_w, int fb_h) const {
+  const int nviews = ui_.dual && ref_ ? 2 : 1;
+  const double w = std::max(16, (fb_w > kPanelWidth ? fb_w - kPanelWidth : 16) / nviews);
+  return w / std::max(fb_h, 16);
+}
+
+Camera Editor::fit_view(ViewPreset preset) const {
+  int fw = 1, fh = 1;
+  if (window_) glfwGetFramebufferSize(window_, &fw, &fh);
+  BoundingBox box = doc_->deck.model.bounding_box();
+  if (ui_.dual && ref_) {
+    const BoundingBox r = ref_->deck.model.bounding_box();
+    for (int a = 0; a < 3 && !r.empty; ++a) {
+      box.min[a] = box.empty ? r.min[a] : std::min(box.min[a], r.min[a]);
+      box.max[a] = box.empty ? r.max[a] : std::max(box.max[a], r.max[a]);
+    }
+    box.empty = box.empty && r.empty;
+  }
+  return fit_camera(box, preset, view_aspect(fw, fh), ui_.perspective);
+}
+
+void Editor::draw_view_labels() const {
+  if (!(ui_.dual && ref_) || !window_) return;
+  int fw = 0, fh = 0, ww = 0, wh = 0;
+  glfwGetFramebufferSize(window_, &fw, &fh);
+  glfwGetWindowSize(window_, &ww, &wh);
+  const double to_window = fw > 0 ? double(ww) / fw : 1.0;  // ImGui draws in window coordinates
+  const int vw = std::max(16, (fw > kPanelWidth ? fw - kPanelWidth : 16) / 2);
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const char* labels[2] = {"reference", "edited"};
+  const std::string files[2] = {std::filesystem::path(ref_->path).filename().string(),
+                                std::filesystem::path(doc_->path).filename().string()};
+  for (int i = 0; i < 2; ++i) {
+    const std::string text = std::string(labels[i]) + "   " + files[i];
+    const ImVec2 at(float((kPanelWidth + i * vw) * to_window + 10), 8.0f);
+    const ImVec2 size = ImGui::CalcTextSize(text.c_str());
+    dl->AddRectFilled(ImVec2(at.x - 6, at.y - 3), ImVec2(at.x + size.x + 6, at.y + size.y + 3), IM_COL32(255, 255, 255, 220), 4.0f);
+    dl->AddText(at, IM_COL32(20, 20, 30, 255), text.c_str());
+    // The seam between the two views.
+    if (i == 1) {
+      const float x = float((kPanelWidth + vw) * to_window);
+      dl->AddLine(ImVec2(x, 0), ImVec2(x, float(fh * to_window)), IM_COL32(90, 90, 100, 255), 2.0f);
+    }
+  }
+}
+
 void Editor::pick(double px, double py) {
   for (View& v : views_) {
     if (!v.target) continue;
@@ -269,6 +324,11 @@ void Editor::draw_panel() {
   const Model& m = doc_->deck.model;
   ImGui::TextWrapped("%s", doc_->path.c_str());
   ImGui::Text("%zu nodes, %zu shells, %zu parts", m.nodes.size(), m.shells.size(), m.parts.size());
+  const View& edited = views_[1].target ? views_[1] : views_[0];
+  if (edited.renderer && m.others.size() > 0) {  // drawn, but never in the shell quality check
+    const OtherGeometry& g = edited.renderer->others().geometry();
+    ImGui::TextWrapped("%zu solids, %zu beams/springs, %zu masses drawn (not judged)", g.solids, g.lines, g.points);
+  }
   const auto& total = doc_->quality.total();
   ImGui::TextWrapped("crash criteria: %u shells failed, %u warned", unsigned(total.failed), unsigned(total.warned));
   // What the reader noticed (missing sections, truncated files, unread keywords): kept in view,
@@ -305,13 +365,13 @@ void Editor::draw_panel() {
   ImGui::Checkbox("level of detail in far views", &ui_.lod);
   if (ref_ && ImGui::Checkbox("two views: reference | edited", &ui_.dual)) dirty_field_ = true;
   if (ImGui::Checkbox("perspective (P)", &ui_.perspective)) camera_.perspective = ui_.perspective;
-  if (ImGui::Button("iso")) camera_ = fit_camera(m.bounding_box(), ViewPreset::kIso, 1.3, ui_.perspective);
+  if (ImGui::Button("iso")) camera_ = fit_view(preset_ = ViewPreset::kIso);
   ImGui::SameLine();
-  if (ImGui::Button("front")) camera_ = fit_camera(m.bounding_box(), ViewPreset::kFront, 1.3, ui_.perspective);
+  if (ImGui::Button("front")) camera_ = fit_view(preset_ = ViewPreset::kFront);
   ImGui::SameLine();
-  if (ImGui::Button("top")) camera_ = fit_camera(m.bounding_box(), ViewPreset::kTop, 1.3, ui_.perspective);
+  if (ImGui::Button("top")) camera_ = fit_view(preset_ = ViewPreset::kTop);
   ImGui::SameLine();
-  if (ImGui::Button("side")) camera_ = fit_camera(m.bounding_box(), ViewPreset::kSide, 1.3, ui_.perspective);
+  if (ImGui::Button("side")) camera_ = fit_view(preset_ = ViewPreset::kSide);
   if (ImGui::Button("relax (R)")) relax_once();
   ImGui::Separator();
   ImGui::TextWrapped("%s", ui_.pick_text.c_str());
@@ -350,13 +410,11 @@ void Editor::handle_input() {
     if (io.MouseWheel != 0) zoom(camera_, std::pow(1.15, double(io.MouseWheel)));
   }
   if (!io.WantCaptureKeyboard) {
-    const Model& m = doc_->deck.model;
-    const double aspect = views_[0].target ? double(views_[0].target->width()) / views_[0].target->height() : 1.3;
-    if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) camera_ = fit_camera(m.bounding_box(), ViewPreset::kIso, aspect, ui_.perspective);
-    if (ImGui::IsKeyPressed(GLFW_KEY_1, false)) camera_ = fit_camera(m.bounding_box(), ViewPreset::kIso, aspect, ui_.perspective);
-    if (ImGui::IsKeyPressed(GLFW_KEY_2, false)) camera_ = fit_camera(m.bounding_box(), ViewPreset::kFront, aspect, ui_.perspective);
-    if (ImGui::IsKeyPressed(GLFW_KEY_3, false)) camera_ = fit_camera(m.bounding_box(), ViewPreset::kTop, aspect, ui_.perspective);
-    if (ImGui::IsKeyPressed(GLFW_KEY_4, false)) camera_ = fit_camera(m.bounding_box(), ViewPreset::kSide, aspect, ui_.perspective);
+    if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) camera_ = fit_view(preset_);
+    if (ImGui::IsKeyPressed(GLFW_KEY_1, false)) camera_ = fit_view(preset_ = ViewPreset::kIso);
+    if (ImGui::IsKeyPressed(GLFW_KEY_2, false)) camera_ = fit_view(preset_ = ViewPreset::kFront);
+    if (ImGui::IsKeyPressed(GLFW_KEY_3, false)) camera_ = fit_view(preset_ = ViewPreset::kTop);
+    if (ImGui::IsKeyPressed(GLFW_KEY_4, false)) camera_ = fit_view(preset_ = ViewPreset::kSide);
     if (ImGui::IsKeyPressed(GLFW_KEY_P, false)) camera_.perspective = ui_.perspective = !ui_.perspective;
     if (ImGui::IsKeyPressed(GLFW_KEY_G, false)) ui_.glyphs = !ui_.glyphs;
     if (ImGui::IsKeyPressed(GLFW_KEY_E, false)) ui_.edges = !ui_.edges;
@@ -429,8 +487,7 @@ int Editor::run(const std::string& deck, const std::string& reference, const std
   (void)ctx_->submit_and_wait([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
   ImGui_ImplVulkan_DestroyFontUploadObjects();
 
-  camera_ = fit_camera(doc_->deck.model.bounding_box(), ViewPreset::kIso,
-                               double(std::max(fw - kPanelWidth, 1)) / std::max(fh, 1), true);
+  camera_ = fit_view(ViewPreset::kIso);  // for the half-width views when a reference is given
   int rc = 0;
   bool rebuild = true;
   for (int frame = 0; !glfwWindowShouldClose(window_); ++frame) {
@@ -448,6 +505,8 @@ int Editor::run(const std::string& deck, const std::string& reference, const std
     const bool was_dual = ui_.dual;
     draw_panel();
     handle_input();
+    if (was_dual != ui_.dual) camera_ = fit_view(preset_);  // the views' aspect ratio changed
+    draw_view_labels();
     ImGui::Render();
     if (dirty_field_ || was_dual != ui_.dual) {
       if (Status s = make_views(swapchain_->width(), swapchain_->height()); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
