@@ -606,6 +606,7 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
   } else if (draw_any && glyphs) {
     pc.mode = MW_MODE_GLYPH;
+    pc.light_dir.w = opt.glyph_min_pixels;  // the glyph mode reads its minimum size here
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, glyph_);
     vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
     vkCmdDrawIndirect(cmd, glyph_draw_.buffer, 0, 1, sizeof(VkDrawIndirectCommand));

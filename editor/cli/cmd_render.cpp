@@ -43,7 +43,7 @@ bool write_png_atomic(const std::string& path, std::uint32_t w, std::uint32_t h,
 }
 
 struct RenderArgs {
-  std::string deck, format, view = "iso", size = "1024x768", field = "part", ids, out, reference, colormap,
+  std::string deck, format, view, size = "1024x768", field = "part", ids, out, reference, colormap,
       preset, criteria_file, select;
   std::vector<double> range;
   double threshold = std::numeric_limits<double>::quiet_NaN();
@@ -140,8 +140,9 @@ int run_render(const RenderArgs& a) {
     std::cerr << "meshwright: error: --size " << io::quote_excerpt(a.size, 40) << ": " << why << "\n";
     return kExitBadInput;
   }
-  const auto view = parse_view_preset(a.view);
-  if (!view) {
+  // No --view: the iso view, or a flat model's normal (shape_view_axes).
+  const auto view = a.view.empty() ? std::optional<ViewPreset>() : parse_view_preset(a.view);
+  if (!a.view.empty() && !view) {
     std::cerr << "meshwright: error: --view must be iso, front, top or side\n";
     return kExitBadInput;
   }
@@ -272,8 +273,8 @@ int run_render(const RenderArgs& a) {
     f.threshold = float(a.threshold);
   }
   if (cmap) f.map = *cmap;
-  for (float& v : f.values)
-    if (!std::isfinite(v)) v = f.hi;  // undefined (e.g. unknown thickness): drawn as the top colour
+  // Undefined values (unknown thickness) in their own grey, not as the top colour.
+  const std::size_t undefined = engine::mark_undefined(f.values, f.threshold);
 
   auto ctx = engine::Context::create();
   if (!ctx) { print_error(ctx.error()); return kExitBadInput; }
@@ -300,7 +301,33 @@ int run_render(const RenderArgs& a) {
     }
     if (s && a.glyphs) s = (*renderer)->set_quality(quality.failed(), quality.warned(), quality.metrics().shape);
     if (s && !selected.empty()) s = (*renderer)->set_selected_nodes(selected);
-    const Camera cam = fit_camera(model.bounding_box(), *view, double(w) / h, !a.ortho);
+    // The legend is laid out first, so the model is framed in the space it leaves; the view is
+    // fitted to the nodes' projected bounds there.
+    engine::Legend legend;
+    if (f.location == engine::FieldLocation::kNone) {
+      legend.gradient = false;
+      legend.keys.push_back(engine::part_key(model));
+    } else if (a.field == "quality") {
+      legend.title = "quality (" + criteria->name + "), shells";
+      legend.gradient = false;
+      legend.map = f.map;
+      legend.classes = engine::quality_classes(quality.status(), f.map);
+    } else {
+      legend = {.title = f.title, .range_min = f.lo, .range_max = f.hi, .map = f.map, .threshold = f.threshold,
+                .ticks = f.map == engine::ColorMap::kTraffic ? 3 : 5};
+    }
+    if (undefined > 0)
+      legend.classes.push_back({engine::kUndefinedColor, a.field == "thickness" ? "undefined (no section), shells" : "undefined, shells",
+                                static_cast<long long>(undefined)});
+    if (a.glyphs) legend.keys.push_back(engine::glyph_key(quality.failed(), quality.warned()));
+    legend.keys.push_back(engine::edge_key(features.edge_bits, a.crease));
+    const engine::LegendLayout legend_layout = a.no_legend ? engine::LegendLayout{} : engine::layout_legend(legend, w, h);
+    const std::vector<glm::dvec3> frame_pts = framing_points(model);
+    const PixelRect region = engine::model_region(legend_layout, w, h);
+    glm::dvec3 forward, up;
+    if (view) preset_axes(*view, forward, up);
+    const Camera cam = view ? frame_points(frame_pts, forward, up, int(w), int(h), region, !a.ortho)
+                            : frame_default_view(frame_pts, int(w), int(h), region, !a.ortho);
     engine::DrawOptions opt;
     opt.edges = !a.no_edges;
     opt.lod_pixels = a.lod_pixels;
@@ -313,8 +340,7 @@ int run_render(const RenderArgs& a) {
       auto rgba = (*target)->read_color();
       if (!rgba) { print_error(rgba.error()); rc = kExitBadInput; }
       else {
-        if (f.location != engine::FieldLocation::kNone && !a.no_legend)
-          engine::draw_legend(*rgba, w, h, {f.title, f.lo, f.hi, f.map, f.threshold, f.map == engine::ColorMap::kTraffic ? 3 : 5});
+        if (!a.no_legend) engine::draw_legend(*rgba, w, h, legend);
         if (!write_png_atomic(a.out, w, h, *rgba, policy)) rc = kExitBadInput;
       }
     }
@@ -357,7 +383,9 @@ Command add_render_command(CLI::App& root) {
   c.app = root.add_subcommand("render", "Render a deck headless to a PNG (Vulkan, lavapipe without a GPU)");
   c.app->add_option("deck", args->deck, "Deck file")->required()->check(non_empty());
   c.app->add_option("--format", args->format, "Deck format (default: from the file)")->check(non_empty());
-  c.app->add_option("--view", args->view, "View preset: iso, front, top, side")->default_val("iso");
+  c.app->add_option("--view", args->view,
+                    "View preset: iso, front, top, side (default: iso, or a flat model seen from its normal, tilted "
+                    "25 degrees)");
   c.app->add_option("--size", args->size,
                     "Image size WxH, each side 1.." + std::to_string(kMaxImageSide) + ", at most " +
                         std::to_string(kMaxImagePixels / (1024 * 1024)) + " Mpixel")
@@ -394,7 +422,9 @@ Command add_render_command(CLI::App& root) {
       ->check(non_empty());
   c.app->add_flag("--ortho", args->ortho, "Orthographic projection (default perspective)");
   c.app->add_flag("--no-edges", args->no_edges, "No element-edge wireframe");
-  c.app->add_flag("--no-legend", args->no_legend, "No colour legend on field images");
+  c.app->add_flag("--no-legend", args->no_legend,
+                  "No legend (colour bar or swatches with counts, part, glyph and edge keys); the model then fills the "
+                  "whole picture");
   c.app->add_option("--lod-pixels", args->lod_pixels,
                     "Level of detail: where shells are smaller on screen, draw cell clusters of at most this many "
                     "pixels (0: every shell; default 4)")

@@ -21,9 +21,6 @@ set_tests_properties(test_engine_lod PROPERTIES LABELS engine ENVIRONMENT "VK_IC
 mw_add_test(test_engine_others test_render_others.cpp)
 target_link_libraries(test_engine_others PRIVATE mw::engine)
 set_tests_properties(test_engine_others PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")
-mw_add_test(test_engine_others test_render_others.cpp)
-target_link_libraries(test_engine_others PRIVATE mw::engine)
-set_tests_properties(test_engine_others PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")
 mw_add_test(test_engine_pictures test_pictures.cpp)
 target_link_libraries(test_engine_pictures PRIVATE mw::engine)
 set_tests_properties(test_engine_pictures PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")
@@ -33,9 +30,6 @@ if(TARGET meshwright-editor)
   target_compile_definitions(test_engine_editor PRIVATE MW_EDITOR_PATH="$<TARGET_FILE:meshwright-editor>"
                                                         MW_LVP_ICD="${MW_LVP_ICD}")
   set_tests_properties(test_engine_editor PROPERTIES LABELS engine TIMEOUT 300)
-  add_dependencies(test_engine_others meshwright-editor)
-  target_compile_definitions(test_engine_others PRIVATE MW_EDITOR_PATH="$<TARGET_FILE:meshwright-editor>"
-                                                        MW_LVP_ICD="${MW_LVP_ICD}")
   add_dependencies(test_engine_others meshwright-editor)
   target_compile_definitions(test_engine_others PRIVATE MW_EDITOR_PATH="$<TARGET_FILE:meshwright-editor>"
                                                         MW_LVP_ICD="${MW_LVP_ICD}")
