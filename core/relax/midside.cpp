@@ -122,4 +122,27 @@ std::size_t place_midside_nodes(const Model& model, const RelaxParams& params, R
   return placed.size();
 }
 
+std::size_t refresh_midside_nodes(const Model& model, const RelaxParams& params, RelaxResult& result) {
+  const Shells& sh = model.shells;
+  if (sh.midside.empty()) return 0;
+  std::vector<std::uint8_t> corner(model.nodes.size(), 0);
+  for (const auto& q : sh.nodes)
+    for (std::uint32_t i : q)
+      if (i < corner.size()) corner[i] = 1;
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < result.nodes.size(); ++k) {
+    if (!corner[result.nodes[k]]) continue;  // a mid-side node: placed again below
+    result.nodes[kept] = result.nodes[k];
+    result.x[kept] = result.x[k];
+    result.y[kept] = result.y[k];
+    result.z[kept] = result.z[k];
+    ++kept;
+  }
+  result.nodes.resize(kept);
+  result.x.resize(kept);
+  result.y.resize(kept);
+  result.z.resize(kept);
+  return place_midside_nodes(model, params, result);
+}
+
 }  // namespace mw::relax

@@ -23,4 +23,10 @@ namespace mw::relax {
 // shell's corner (relax() moved or held it) stay as they are. Returns the number placed.
 std::size_t place_midside_nodes(const Model& model, const RelaxParams& params, RelaxResult& result);
 
+// After corners were taken out of a result again (cmd_relax puts back the corners of shells that
+// the deck's field-width rounding made fail): drops the result's mid-side nodes and places them
+// anew for the corners that remain moved, so none is left at an edge that went back. Returns the
+// number placed.
+std::size_t refresh_midside_nodes(const Model& model, const RelaxParams& params, RelaxResult& result);
+
 }  // namespace mw::relax

@@ -8,6 +8,7 @@
 
 #include "core/base/json_text.h"
 #include "core/quality/criteria.h"
+#include "core/relax/midside.h"
 #include "core/relax/relax.h"
 #include "core/relax/report.h"
 #include "core/select/selection.h"
@@ -172,6 +173,7 @@ int run_relax(const RelaxArgs& a) {
     if (!hold_written || newly.count == 0 || round == 100) break;
     const std::size_t restored = relax::restore_newly_failing(before, newly, *result);
     if (restored == 0) break;
+    relax::refresh_midside_nodes(before, params, *result);  // mid-side nodes follow the corners put back
     restored_after_rounding += restored;
     model.nodes.x = before.nodes.x;
     model.nodes.y = before.nodes.y;

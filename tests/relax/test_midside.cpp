@@ -10,6 +10,7 @@
 
 #include "core/io/deck_io.h"
 #include "core/quality/midside_metric.h"
+#include "core/relax/midside.h"
 #include "core/relax/relax.h"
 #include "core/select/selection.h"
 #include "core/topology/topology.h"
@@ -202,4 +203,43 @@ TEST_CASE("midside: selecting a part's shells selects their mid-side nodes, whic
   const Outcome o = relax_and_check(m, {.max_iterations = 200, .movable = *sel});
   CHECK(o.moved_edges > 0);
   CHECK(o.worst_after <= o.worst_before + kOffsetGrowth);
+}
+
+TEST_CASE("midside: corners put back after relaxation take their edges' mid-side nodes back with them") {
+  std::optional<mw::io::Deck> deck = load("abaqus/shell4.inp");
+  if (!deck) return;
+  const mw::Model& m = deck->model;
+  const mw::Topology topo = mw::build_topology(m);
+  auto r = mw::relax::relax(m, topo, {.max_iterations = 200});
+  REQUIRE(r.ok());
+  // Put every other moved corner back (as cmd_relax does for shells the rounding failed).
+  std::vector<std::uint8_t> corner(m.nodes.size(), 0);
+  for (const auto& q : m.shells.nodes)
+    for (std::uint32_t i : q) corner[i] = 1;
+  mw::relax::RelaxResult back = *r;
+  std::size_t kept = 0, seen = 0;
+  for (std::size_t k = 0; k < back.nodes.size(); ++k) {
+    if (corner[back.nodes[k]] && seen++ % 2 == 0) continue;
+    back.nodes[kept] = back.nodes[k];
+    back.x[kept] = back.x[k];
+    back.y[kept] = back.y[k];
+    back.z[kept] = back.z[k];
+    ++kept;
+  }
+  back.nodes.resize(kept);
+  back.x.resize(kept);
+  back.y.resize(kept);
+  back.z.resize(kept);
+  REQUIRE(mw::relax::refresh_midside_nodes(m, {}, back) > 0);
+  std::vector<std::uint8_t> moved(m.nodes.size(), 0);
+  for (std::uint32_t i : back.nodes) moved[i] = 1;
+  mw::Model after = m;
+  mw::relax::apply(after, back);
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    for (int j = 0; j < 3; ++j) {
+      const std::uint32_t a = m.shells.nodes[s][static_cast<std::size_t>(j)], b = m.shells.nodes[s][static_cast<std::size_t>((j + 1) % 3)];
+      const double before = mw::quality::midside_edge_offset(m, s, j), now = mw::quality::midside_edge_offset(after, s, j);
+      CHECK(now <= before + kOffsetGrowth);
+      if (!moved[a] && !moved[b]) CHECK(!moved[m.shells.midside[s][static_cast<std::size_t>(j)]]);
+    }
 }
