@@ -148,14 +148,22 @@ std::vector<float> smallest_spring_weights(const SpringSystem& sys, std::vector<
 
 // Parts too coarse to fit a surface to: the surface is interpolated per interior node (a
 // quadric through its ring of neighbours) and a feature curve per line node (a parabola through
-// it and its two line neighbours). A part none of whose nodes is an interior surface node has
-// no surface fit at all: only three-node parabolas along its borders, which across a few large
-// shells are extrapolations (SEAT_ADYREL part 92, two quads: the nodes on the floor's kink slid
-// 88 mm and sagged 2.4 mm below the floor's plane). Such a part with a node that could move is
-// held fixed (its nodes cleared in `active`); returns those parts, ascending.
+// it and its two line neighbours, blended with theirs). A part with no interior surface node
+// has no surface fit, and where no two of its line nodes are neighbours on a line, every
+// curve is the one parabola through a node and the two corners beside it: three points, so
+// nothing checks the guess between them (SEAT_ADYREL part 92, two quads: the nodes on the
+// floor's 3-degree kink slid 88 mm and sagged 2.4 mm below the floor's plane). Such a part with
+// a node that could move is held fixed (its nodes cleared in `active`); returns those parts,
+// ascending. A strip of shells has runs of line nodes along its borders and is relaxed.
 std::vector<std::uint32_t> hold_coarse_parts(const Model& model, const Features& f, std::vector<std::uint8_t>& active) {
   const std::size_t parts = model.parts.size();
   std::vector<std::uint8_t> has_interior(parts, 0), has_active(parts, 0);
+  auto in_line_run = [&](std::uint32_t i) {
+    if (f.kind[i] != NodeKind::kLine) return false;
+    for (std::uint32_t j : f.line_neighbours.row(i))
+      if (f.kind[j] == NodeKind::kLine) return true;
+    return false;
+  };
   for (std::size_t s = 0; s < model.shells.size(); ++s) {
     if (!model.shells.flags.empty() && (model.shells.flags[s] & kShellDeleted)) continue;
     const std::uint32_t part = model.shells.part[s];
@@ -163,7 +171,7 @@ std::vector<std::uint32_t> hold_coarse_parts(const Model& model, const Features&
     const int corners = model.shells.is_triangle(s) ? 3 : 4;
     for (int c = 0; c < corners; ++c) {
       const std::uint32_t i = model.shells.nodes[s][static_cast<std::size_t>(c)];
-      if (f.kind[i] == NodeKind::kSurface) has_interior[part] = 1;
+      if (f.kind[i] == NodeKind::kSurface || in_line_run(i)) has_interior[part] = 1;
       if (active[i]) has_active[part] = 1;
     }
   }

@@ -136,9 +136,10 @@ struct RelaxParams {
   // Guard: a shell that passed in the input never fails after (on: the default). Off (the user
   // allows new failures): the guard undoes folds only.
   bool guard_holds_passing = true;
-  // Parts too coarse to fit a surface to (no node of the part is an interior surface node:
-  // every one lies on a border, a crease or is a corner, e.g. a floor of two large quads) are
-  // held fixed unless this is set (docs/relaxation.md, "Coarse parts"); RelaxStats names them.
+  // Parts too coarse to fit a surface to (no node of the part is an interior surface node, and
+  // no two of its line nodes are neighbours on a line: every curve runs through one node and
+  // two corners, e.g. a floor of two large quads) are held fixed unless this is set
+  // (docs/relaxation.md, "Coarse parts"); RelaxStats names them.
   bool relax_coarse_parts = false;
   // Quality polish, before the guard: the nodes around shells failing the `crash` preset (two
   // rings of shells) are moved one at a time (on their surface or curve, within move_cap *

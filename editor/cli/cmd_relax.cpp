@@ -229,7 +229,8 @@ int run_relax(const RelaxArgs& a) {
   }
   if (!s.coarse_parts_held.empty()) {
     std::cout << "warning: held fixed " << s.coarse_parts_held.size()
-              << " parts too coarse to fit a surface to (no interior node; relax them with --relax-coarse-parts):";
+              << " parts too coarse to fit a surface to (no interior node, no two neighbouring line nodes; relax them "
+                 "with --relax-coarse-parts):";
     for (std::size_t k = 0; k < s.coarse_parts_held.size(); ++k) {
       if (k == 10) {
         std::cout << " ...";

@@ -109,11 +109,12 @@ TEST_CASE("guard: a part of two shells with a kink keeps its kink, even relaxed 
   CHECK(relaxed->stats.corner_nodes == 6);
 }
 
-TEST_CASE("guard: a part with no interior node is held fixed by default and named, relaxed on request") {
-  // Four quads of 100 mm in a row, one node pulled 30 mm along the border: every node lies on
-  // the free border, so there is no surface to fit (the part's shape is only its border curves).
-  mw::Model m = mw::test::make_plane(4, 1, 100.0);
-  m.nodes.x[2] += 30.0;
+TEST_CASE("guard: a part too coarse to fit a surface to is held fixed by default and named, relaxed on request") {
+  // Two quads of 100 mm, the middle nodes pulled 30 mm along the border: every node lies on the
+  // free border and each middle node's curve runs through it and two corners only.
+  mw::Model m = mw::test::make_plane(2, 1, 100.0);
+  m.nodes.x[1] += 30.0;
+  m.nodes.x[4] += 30.0;
   const mw::Topology topo = mw::build_topology(m);
   auto held = mw::relax::relax(m, topo, {});
   REQUIRE(held.ok());
@@ -124,11 +125,12 @@ TEST_CASE("guard: a part with no interior node is held fixed by default and name
   REQUIRE(relaxed.ok());
   CHECK(relaxed->stats.coarse_parts_held.empty());
   CHECK(!relaxed->nodes.empty());
-  // A 5 x 5 plane has interior nodes: not coarse.
-  const mw::Model fine = mw::test::make_plane(5, 5, 100.0);
-  auto r = mw::relax::relax(fine, mw::build_topology(fine), {});
-  REQUIRE(r.ok());
-  CHECK(r->stats.coarse_parts_held.empty());
+  // A 5 x 5 plane has interior nodes, a strip of four quads runs of line nodes: not coarse.
+  for (const mw::Model& fine : {mw::test::make_plane(5, 5, 100.0), mw::test::make_plane(4, 1, 100.0)}) {
+    auto r = mw::relax::relax(fine, mw::build_topology(fine), {});
+    REQUIRE(r.ok());
+    CHECK(r->stats.coarse_parts_held.empty());
+  }
 }
 
 TEST_CASE("guard: SEAT_ADYREL part 92 'floor' keeps its shape: held by default, on its plane and capped when relaxed") {
