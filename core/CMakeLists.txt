@@ -9,6 +9,7 @@ add_library(mw_core STATIC
   model/labels.cpp
   model/compare.cpp
   model/rigid.cpp
+  model/units.cpp
   topology/topology.cpp
   topology/topology_reference.cpp
   topology/solid_faces.cpp

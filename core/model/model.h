@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "core/model/units.h"
+
 namespace mw {
 
 using Label = std::int64_t;  // deck label (node id, element id, part id); 10 digits need 64 bits
@@ -123,6 +125,21 @@ struct OtherElements {
                     std::span<const std::uint32_t> node_indices);
 };
 
+// Rigid bodies a deck defines over node sets (Radioss /RBODY, Abaqus *RIGID BODY): the solver
+// moves their nodes as one body, so edits lock them (core/model/rigid.h).
+struct RigidBodies {
+  std::vector<std::string> name;             // as the deck names it: "/RBODY 15000000 \"NECK\""
+  std::vector<std::uint32_t> node_begin{0};  // CSR offsets into `nodes`, size() + 1 entries
+  std::vector<std::uint32_t> nodes;          // node indices (main node included)
+
+  std::size_t size() const { return name.size(); }
+  void add(std::string body_name, std::span<const std::uint32_t> node_indices) {
+    name.push_back(std::move(body_name));
+    nodes.insert(nodes.end(), node_indices.begin(), node_indices.end());
+    node_begin.push_back(static_cast<std::uint32_t>(nodes.size()));
+  }
+};
+
 // Sets Part::material_index from Part::material (the first material with that label) for every
 // part; parts without a label or whose label names no material get kNoIndex.
 class Model;
@@ -147,6 +164,9 @@ class Model {
   std::vector<Part> parts;
   OtherElements others;
   Materials materials;
+  // Length unit as the deck states it (kStated) or not known (kNone: see units.h to infer it).
+  DeckUnits units;
+  RigidBodies rigid_bodies;
 
   const Versions& versions() const { return versions_; }
   void touch_positions() { ++versions_.positions; }

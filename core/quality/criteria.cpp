@@ -109,6 +109,20 @@ void set_target_size(Criteria& criteria, double target_size) {
   for (PartCriteria& p : criteria.parts) p.set.target_size = target_size;
 }
 
+void scale_lengths(Criteria& criteria, double factor) {
+  assert(factor > 0.0);
+  auto scale_set = [factor](CriteriaSet& s) {
+    s.target_size *= factor;
+    Threshold& edge = s[Criterion::kMinEdgeLength];
+    if (!edge.relative_to_target) {  // an absolute length; a relative one follows the target size
+      edge.warning *= factor;
+      edge.failure *= factor;
+    }
+  };
+  scale_set(criteria.defaults);
+  for (PartCriteria& p : criteria.parts) scale_set(p.set);
+}
+
 namespace {
 
 ResolvedCriteria resolve_set(const CriteriaSet& s) {

@@ -106,6 +106,12 @@ std::string criteria_to_json(const Criteria& criteria);
 // Sets the target size of the defaults and of every part override (the --target-size option).
 void set_target_size(Criteria& criteria, double target_size);
 
+// Multiplies every length threshold by `factor` (> 0): the target size of the defaults and of
+// every part override (the minimum edge length follows as its factor) and absolute minimum edge
+// lengths. The presets state lengths in mm; a deck in metres takes factor 1 / mm_per_unit = 0.001
+// (core/model/units.h). Angles, ratios and the time step are unit-free here and stay as they are.
+void scale_lengths(Criteria& criteria, double factor);
+
 // One criterion resolved for one part: absolute thresholds, applicability as flags.
 struct ResolvedThreshold {
   bool enabled = false;

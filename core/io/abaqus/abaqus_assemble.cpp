@@ -67,6 +67,7 @@ class Builder {
       if (Status s = resolve(src.scope); !s) return s.take_error();
     if (Status s = place(deck); !s) return s.take_error();
     add_unsectioned_part(deck.model);
+    add_rigid_bodies(deck.model);
     deck.source.format = DeckFormat::kAbaqus;
     deck.source.files = std::move(files_);
     deck.warnings = resolve_warnings(deck.source.files, st_.warnings);
@@ -77,6 +78,76 @@ class Builder {
  private:
   void warn(std::uint32_t file, std::uint64_t offset, std::string keyword, std::string msg) {
     st_.warnings.push_back({file, offset, std::move(keyword), std::move(msg)});
+  }
+
+  // *RIGID BODY: the nodes of its ELSET's elements, its PIN NSET and TIE NSET and its REF NODE
+  // become one Model::rigid_bodies entry. Read where the sets and the mesh share labels: a flat
+  // model, or a *RIGID BODY inside a *PART placed once without renumbering. One in an assembly
+  // (sets naming instance members) warns that its nodes are not locked.
+  void add_rigid_bodies(Model& m) {
+    if (st_.rigid_bodies.empty()) return;
+    LabelMap nodes, shells, others;
+    nodes.build(m.nodes.label);
+    shells.build(m.shells.label);
+    others.build(m.others.label);
+    std::vector<std::uint32_t> body;
+    for (const ReadState::RigidBodyDef& rb : st_.rigid_bodies) {
+      bool placed_as_written = false;
+      for (const Source& src : sources_) placed_as_written = placed_as_written || (src.scope == rb.scope && src.offset == 0);
+      if (!placed_as_written || rb.scope >= st_.scopes.size() || (rb.scope == 0 && !st_.instances.empty())) {
+        warn(rb.file, rb.offset, rb.keyword, "a rigid body of an assembly is not read: its nodes are not locked");
+        continue;
+      }
+      const Scope& sc = st_.scopes[rb.scope];
+      body.clear();
+      // Members of a set that exist, by label, expanded only over the labels the model has.
+      // A range longer than the model is matched by one pass over the model's labels, so a
+      // hostile GENERATE range costs no more than the mesh.
+      auto members = [&](const std::unordered_map<std::string, std::uint32_t>& index, const std::vector<LabelSet>& sets,
+                         const std::string& key, const std::vector<Label>& labels, const LabelMap& map, auto&& add) {
+        if (key.empty()) return true;
+        const auto it = index.find(key);
+        if (it == index.end()) return false;
+        for (const SetRange& rg : sets[it->second].ranges) {
+          if (rg.first < 1 || rg.last < rg.first || rg.step < 1) continue;
+          const auto span = static_cast<unsigned long long>(rg.last - rg.first) / static_cast<unsigned long long>(rg.step);
+          if (span >= labels.size()) {
+            for (std::uint32_t i = 0; i < labels.size(); ++i)
+              if (labels[i] >= rg.first && labels[i] <= rg.last && (labels[i] - rg.first) % rg.step == 0) add(i);
+            continue;
+          }
+          for (unsigned long long k = 0; k <= span; ++k)
+            if (const std::uint32_t i = map.find(rg.first + static_cast<Label>(k) * rg.step); i != kNoIndex) add(i);
+        }
+        return true;
+      };
+      auto add_node = [&](std::uint32_t n) { body.push_back(n); };
+      auto add_shell = [&](std::uint32_t e) {
+        for (std::uint32_t n : m.shells.nodes[e]) body.push_back(n);
+        if (e < m.shells.midside.size())
+          for (std::uint32_t n : m.shells.midside[e])
+            if (n != kNoIndex) body.push_back(n);
+      };
+      auto add_other = [&](std::uint32_t o) {
+        for (std::uint32_t k = m.others.node_begin[o]; k < m.others.node_begin[o + 1]; ++k) body.push_back(m.others.nodes[k]);
+      };
+      std::string missing;
+      if (!members(sc.elset_index, sc.elsets, rb.elset, m.shells.label, shells, add_shell) ||
+          !members(sc.elset_index, sc.elsets, rb.elset, m.others.label, others, add_other))
+        missing = "element set " + quote_excerpt(rb.elset);
+      for (const std::string* nset : {&rb.pin_nset, &rb.tie_nset})
+        if (!members(sc.nset_index, sc.nsets, *nset, m.nodes.label, nodes, add_node)) missing = "node set " + quote_excerpt(*nset);
+      if (rb.ref_node > 0)
+        if (const std::uint32_t n = nodes.find(rb.ref_node); n != kNoIndex) body.push_back(n);
+      if (!missing.empty()) warn(rb.file, rb.offset, rb.keyword, missing + " is not defined; its nodes are not locked");
+      std::sort(body.begin(), body.end());
+      body.erase(std::unique(body.begin(), body.end()), body.end());
+      std::string name = "*RIGID BODY";
+      if (!rb.elset.empty()) name += " ELSET=" + rb.elset;
+      if (!rb.pin_nset.empty()) name += " PIN NSET=" + rb.pin_nset;
+      if (!rb.tie_nset.empty()) name += " TIE NSET=" + rb.tie_nset;
+      m.rigid_bodies.add(std::move(name), body);
+    }
   }
 
   static bool has_mesh(const Scope& sc) { return sc.nodes.size() + sc.shells.size() + sc.others.size() > 0; }

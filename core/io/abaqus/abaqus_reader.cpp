@@ -240,6 +240,19 @@ class Reader {
       sec.scope = scope_;
       st_.sections.push_back(std::move(sec));
       block_ = Block::kSection;
+    } else if (n == "RIGIDBODY") {
+      // The solver moves these sets as one body: relax locks them (core/model/rigid.h).
+      ReadState::RigidBodyDef rb;
+      rb.elset = normalize_name(kw.value("ELSET"));
+      rb.pin_nset = normalize_name(kw.value("PINNSET"));
+      rb.tie_nset = normalize_name(kw.value("TIENSET"));
+      Label ref = 0;
+      if (parse_int(kw.value("REFNODE"), ref) && ref > 0) rb.ref_node = ref;
+      rb.scope = scope_;
+      rb.file = file;
+      rb.offset = kw.begin;
+      rb.keyword = kw.display;
+      st_.rigid_bodies.push_back(std::move(rb));
     } else if (n == "MATERIAL") {
       const std::string name(kw.value("NAME"));
       const std::string key = normalize_name(name);

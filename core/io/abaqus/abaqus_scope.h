@@ -99,6 +99,17 @@ struct ReadState {
   };
   std::vector<MaterialValues> material_values;
   std::vector<std::string> kind_names;  // other element types
+  // *RIGID BODY definitions: the sets whose nodes move as one body (normalized names; empty =
+  // not given), resolved against the placed model (abaqus_assemble.cpp).
+  struct RigidBodyDef {
+    std::string elset, pin_nset, tie_nset;
+    Label ref_node = 0;  // REF NODE=, 0 = none
+    std::uint32_t scope = 0;
+    std::uint32_t file = 0;
+    std::uint64_t offset = 0;  // keyword line
+    std::string keyword;       // as written
+  };
+  std::vector<RigidBodyDef> rigid_bodies;
   std::vector<PendingWarning> warnings;
   bool any_second_order = false;
   // Work budget for set member ranges (a set that names itself doubles at every line).

@@ -10,10 +10,12 @@
 
 #include "core/base/fresh_storage.h"
 #include "core/io/format_api.h"
+#include "core/io/lsdyna/lsdyna_elements.h"
 #include "core/io/lsdyna/lsdyna_read.h"
 #include "core/io/lsdyna/lsdyna_scan.h"
 #include "core/io/text_fields.h"
 #include "core/model/labels.h"
+#include "core/model/units.h"
 
 namespace mw::io::lsdyna {
 
@@ -423,6 +425,37 @@ Diagnostics to_diagnostics(const ReadContext& ctx) {
   return out;
 }
 
+// *CONTROL_UNITS: card 1 is LENGTH, TIME, MASS, TEMP (A10 each); LENGTH is m, mm, cm, inch,
+// ft or a factor. The deck's length unit when named; a factor or a name Meshwright does not
+// know warns and leaves the unit unstated (the commands then infer it).
+void read_control_units(ReadContext& ctx, const Block& b) {
+  static constexpr FieldSpec kUnitsCard[] = {
+      {10, false, "length"}, {10, false, "time"}, {10, false, "mass"}, {10, false, "temp"}};
+  const std::string_view text = ctx.text(b.file);
+  const std::vector<std::uint64_t> cards = card_lines(text, b.body, b.end);
+  if (cards.empty()) return;
+  CardFields f;
+  const LineSpan card = line_at(text, cards[0]);
+  split_card(text.substr(card.begin, card.end - card.begin), kUnitsCard, b.format, f);
+  const std::string_view length = trim(field_text(f, 0));
+  if (length.empty()) return;  // blank: no statement
+  if (const std::optional<LengthUnit> unit = parse_length_unit(length)) {
+    const LineColumn lc = line_column_at(text, cards[0]);
+    ctx.deck.model.units = DeckUnits{*unit, UnitSource::kStated,
+                                     "*CONTROL_UNITS, " + ctx.deck.source.files[b.file].path.filename().string() +
+                                         ":" + std::to_string(lc.line)};
+    return;
+  }
+  Issue is;
+  is.file = b.file;
+  is.offset = cards[0];
+  is.column = f.column[0];
+  is.keyword = keyword_label(b);
+  is.message = "LENGTH " + quote_excerpt(length) +
+               " is not a unit Meshwright reads (mm, cm, m, inch, ft); the length unit is inferred from the mesh";
+  ctx.warn(std::move(is));
+}
+
 }  // namespace
 
 namespace {
@@ -464,6 +497,7 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
       case BlockKind::kSectionShell: st = read_section_block(ctx, b); break;
       case BlockKind::kOther:
         if (is_material_keyword(b.name)) st = read_material_block(ctx, b);
+        else if (b.name == "CONTROL_UNITS") read_control_units(ctx, b);
         break;
       default: break;
     }

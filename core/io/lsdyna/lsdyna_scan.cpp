@@ -265,7 +265,9 @@ class Scanner {
   bool listed(const Block& b) {
     if (b.kind == BlockKind::kKeyword || b.kind == BlockKind::kInclude || b.kind == BlockKind::kIncludePath) return false;
     const bool material = b.kind == BlockKind::kOther && b.name.rfind("MAT_", 0) == 0;
-    if (b.kind == BlockKind::kOther && !material) return false;
+    // *CONTROL_UNITS states the deck's length unit (read by the reader, kept as text).
+    const bool units = b.kind == BlockKind::kOther && b.name == "CONTROL_UNITS";
+    if (b.kind == BlockKind::kOther && !material && !units) return false;
     if (has_card(files_[b.file].view(), b.body, b.end)) return true;
     return material && empty_listed_++ < kMaxEmptyListed;
   }

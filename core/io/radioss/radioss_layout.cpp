@@ -103,6 +103,17 @@ bool parse_keyword(std::string_view line, Block& b, CardError& err) {
     if (comp(2) != nullptr && parse_int(comp(2)->text, v) && v > 0) b.id = v;
     if (comp(3) != nullptr && parse_int(comp(3)->text, v) && v > 0) b.unit = v;
     return true;
+  } else if (iequals(name, "GRNOD")) {
+    // Read for rigid bodies only: a group with a bad id is simply not found.
+    if (n < 3) return true;
+    b.kind = BlockKind::kNodeGroup;
+    b.family = iequals(comps[1].text, "NODE") ? kGroupNode
+               : iequals(comps[1].text, "PART") ? kGroupPart
+               : iequals(comps[1].text, "GRNOD") ? kGroupGrnod
+                                                  : -1;
+    std::int64_t v = 0;
+    if (parse_int(comps[2].text, v) && v > 0) b.id = v;
+    return true;
   } else if (iequals(name, "UNIT")) {
     b.kind = BlockKind::kUnit;
     return required_id(1, "unit_ID");

@@ -33,7 +33,13 @@ enum class BlockKind : std::uint8_t {
   kProp,     // /PROP/type/prop_ID[/unit_ID]
   kUnit,     // /UNIT/unit_ID
   kMaterial,  // /MAT/law/mat_ID[/unit_ID]; id kNoLabel when mat_ID is not a positive integer
+  kNodeGroup,  // /GRNOD/type/grnod_ID (the node sets of rigid bodies); family: kGroupNode, ...
 };
+
+// /GRNOD types the reader resolves (Block::family of a kNodeGroup); -1 for any other type.
+inline constexpr std::int16_t kGroupNode = 0;   // /GRNOD/NODE: node ids
+inline constexpr std::int16_t kGroupPart = 1;   // /GRNOD/PART: the nodes of these parts
+inline constexpr std::int16_t kGroupGrnod = 2;  // /GRNOD/GRNOD: the union of these groups
 
 struct Block {
   BlockKind kind = BlockKind::kOther;

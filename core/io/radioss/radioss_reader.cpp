@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -129,6 +130,8 @@ struct Reader {
   }
   Status read_parts(std::unordered_map<Label, std::uint32_t>& part_index);
   void read_materials();
+  void read_stated_units();
+  void read_rigid_bodies();
   std::uint32_t part_for_block(std::unordered_map<Label, std::uint32_t>& part_index, const Block& b);
 };
 
@@ -176,6 +179,7 @@ Status Reader::load_and_scan(std::string text) {
   if (layout.main_end == kNoOffset) truncation_warning();
 
   const LengthUnits units = read_length_units(files(), layout, &deck.warnings);
+  read_stated_units();
   block_factor.resize(layout.blocks.size(), 1.0);
   for (std::size_t i = 0; i < layout.blocks.size(); ++i) {
     const Block& b = layout.blocks[i];
@@ -187,6 +191,152 @@ Status Reader::load_and_scan(std::string text) {
                  "unit_ID " + std::to_string(b.unit) + " is not defined by a /UNIT; lengths kept as written");
   }
   return ok_status();
+}
+
+// The deck's length unit where /BEGIN names it by a code ("mm", "m", "in") on the input-units
+// card (card 3; blank: the work units of card 4). A real factor such as "1" only says how input
+// converts to work units (decks write "1 1 1" for no conversion, whatever their unit), so it
+// states no unit and the commands infer one. The first /BEGIN is the main deck's: an included
+// dummy carries its own.
+void Reader::read_stated_units() {
+  const std::vector<SourceFile>& fl = files();
+  for (const Block& b : layout.blocks) {
+    if (b.kind != BlockKind::kBegin) continue;
+    CardCursor cur(fl, layout, b);
+    std::uint32_t f = 0;
+    Line l;
+    std::string_view code;
+    std::uint32_t code_file = 0;
+    std::uint64_t code_at = 0;
+    for (int card = 1; card <= 4 && cur.next(f, l); ++card) {
+      if (card < 3) continue;
+      const std::string_view v = trim(fixed_field(line_text(fl[f].text, l), kRealWidth, kRealWidth).text);
+      if (v.empty()) continue;
+      code = v;
+      code_file = f;
+      code_at = l.begin;
+      break;
+    }
+    double metres = 0;
+    if (code.empty() || !std::isalpha(static_cast<unsigned char>(code[0])) || !length_unit_metres(code, metres)) return;
+    constexpr std::pair<double, LengthUnit> kUnits[] = {{1e-3, LengthUnit::kMillimetre},
+                                                        {1e-2, LengthUnit::kCentimetre},
+                                                        {1.0, LengthUnit::kMetre},
+                                                        {0.0254, LengthUnit::kInch},
+                                                        {0.3048, LengthUnit::kFoot}};
+    for (const auto& [m, unit] : kUnits)
+      if (std::abs(metres / m - 1.0) < 1e-9)
+        deck.model.units = DeckUnits{unit, UnitSource::kStated, "/BEGIN, " + place(fl, code_file, code_at)};
+    return;  // a code such as "km" that has no LengthUnit stays unstated: inferred
+  }
+}
+
+// /RBODY blocks into Model::rigid_bodies: card 2 names the main node (RBID, columns 1-10) and
+// the node group of its secondary nodes (Gnod_id, columns 61-70), a /GRNOD/NODE, /PART or
+// /GRNOD of those (nested at most kMaxGroupDepth deep). A group of another type (/GRNOD/SURF,
+// /GRNOD/GENE ...) or one that is not defined warns: those nodes are not locked.
+void Reader::read_rigid_bodies() {
+  constexpr int kMaxGroupDepth = 16;
+  constexpr std::size_t kGnodColumn = 60;  // RBID, ISENS, NSKEW, ISPHER (10 each), MASS (20)
+  const std::vector<SourceFile>& fl = files();
+  Model& m = deck.model;
+  std::unordered_map<Label, std::uint32_t> group_block;
+  bool any_body = false;
+  for (std::uint32_t bi = 0; bi < layout.blocks.size(); ++bi) {
+    const Block& b = layout.blocks[bi];
+    if (b.kind == BlockKind::kNodeGroup && b.id != kNoLabel) group_block.emplace(b.id, bi);
+    any_body = any_body || (b.kind == BlockKind::kRigid && rigid_family_name(b.family) == "RBODY");
+  }
+  if (!any_body) return;
+  LabelMap node_map;
+  node_map.build(m.nodes.label);
+  std::unordered_map<Label, std::uint32_t> part_index;
+  for (std::uint32_t p = 0; p < m.parts.size(); ++p) part_index.emplace(m.parts[p].label, p);
+  // Nodes per part, built on the first /GRNOD/PART.
+  std::vector<std::vector<std::uint32_t>> part_nodes;
+  auto nodes_of_parts = [&]() -> const std::vector<std::vector<std::uint32_t>>& {
+    if (!part_nodes.empty() || m.parts.empty()) return part_nodes;
+    part_nodes.resize(m.parts.size());
+    for (std::size_t e = 0; e < m.shells.size(); ++e)
+      if (m.shells.part[e] < part_nodes.size())
+        for (std::uint32_t n : m.shells.nodes[e]) part_nodes[m.shells.part[e]].push_back(n);
+    for (std::size_t o = 0; o < m.others.size(); ++o)
+      if (m.others.part[o] < part_nodes.size())
+        for (std::uint32_t k = m.others.node_begin[o]; k < m.others.node_begin[o + 1]; ++k)
+          part_nodes[m.others.part[o]].push_back(m.others.nodes[k]);
+    return part_nodes;
+  };
+  // The ids on a group's data lines (ten fields of ten columns), title line skipped.
+  auto group_ids = [&](const Block& g, std::vector<Label>& ids) {
+    CardCursor cur(fl, layout, g);
+    std::uint32_t f = 0;
+    Line l;
+    if (!cur.next(f, l)) return;
+    while (cur.next(f, l)) {
+      const std::string_view s = line_text(fl[f].text, l);
+      for (std::size_t col = 0; col < s.size(); col += 10) {
+        Label v = 0;
+        CardError err;
+        if (read_optional_int(s, col, "id", v, err) && v > 0) ids.push_back(v);
+      }
+    }
+  };
+  std::vector<std::uint32_t> nodes;
+  std::vector<Label> ids;
+  std::string problem;  // the first group that could not be read, for the warning
+  auto collect = [&](auto&& self, Label group, int depth) -> void {
+    const auto it = group_block.find(group);
+    if (it == group_block.end() || depth > kMaxGroupDepth) {
+      if (problem.empty())
+        problem = it == group_block.end() ? "node group " + std::to_string(group) + " is not defined"
+                                          : "node groups nest deeper than " + std::to_string(kMaxGroupDepth);
+      return;
+    }
+    const Block& g = layout.blocks[it->second];
+    ids.clear();
+    if (g.family < 0) {
+      if (problem.empty()) problem = "node group " + std::to_string(group) + " is " + block_keyword(fl, g) +
+                                     ", a type Meshwright does not read";
+      return;
+    }
+    group_ids(g, ids);
+    const std::vector<Label> members = ids;
+    for (Label id : members) {
+      if (g.family == kGroupNode) {
+        if (const std::uint32_t n = node_map.find(id); n != kNoIndex) nodes.push_back(n);
+      } else if (g.family == kGroupPart) {
+        if (const auto p = part_index.find(id); p != part_index.end()) {
+          const auto& pn = nodes_of_parts()[p->second];
+          nodes.insert(nodes.end(), pn.begin(), pn.end());
+        }
+      } else {
+        self(self, id, depth + 1);
+      }
+    }
+  };
+  for (const Block& b : layout.blocks) {
+    if (b.kind != BlockKind::kRigid || rigid_family_name(b.family) != "RBODY") continue;
+    CardCursor cur(fl, layout, b);
+    std::uint32_t f = 0;
+    Line l;
+    std::string title;
+    if (cur.next(f, l)) title = std::string(trim(line_text(fl[f].text, l)));
+    if (!cur.next(f, l)) continue;
+    const std::string_view card = line_text(fl[f].text, l);
+    Label main = 0, group = 0;
+    CardError err;
+    nodes.clear();
+    problem.clear();
+    if (read_optional_int(card, 0, "RBID", main, err) && main > 0)
+      if (const std::uint32_t n = node_map.find(main); n != kNoIndex) nodes.push_back(n);
+    if (read_optional_int(card, kGnodColumn, "Gnod_id", group, err) && group > 0) collect(collect, group, 0);
+    std::sort(nodes.begin(), nodes.end());
+    nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+    const std::string name = "/RBODY " + std::to_string(b.id) + (title.empty() ? "" : " " + quote_excerpt(title, 40));
+    if (!problem.empty())
+      warn_block(b, "rigid body " + std::to_string(b.id) + ": " + problem + "; those nodes are not locked");
+    m.rigid_bodies.add(name, nodes);
+  }
 }
 
 std::vector<Chunk> Reader::make_chunks() const {
@@ -698,6 +848,7 @@ Result<Deck> read(const std::filesystem::path& path, std::string text, const Rea
   st = r.assemble(chunks, outs);
   if (!st) return st.take_error();
   link_part_materials(r.deck.model);
+  r.read_rigid_bodies();
   return std::move(r.deck);
 }
 
