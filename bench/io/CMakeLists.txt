@@ -6,3 +6,7 @@ target_link_libraries(bench_io PRIVATE mw::core CLI11::CLI11 nlohmann_json::nloh
 add_executable(bench_abaqus_io bench_abaqus_io.cpp)
 target_link_libraries(bench_abaqus_io PRIVATE mw::core mw::warnings)
 target_include_directories(bench_abaqus_io PRIVATE ${PROJECT_SOURCE_DIR})
+
+# The floor of a Nastran read on this machine: the deck into a string, its lines, its numbers.
+add_executable(bench_nastran_floor bench_nastran_floor.cpp)
+target_link_libraries(bench_nastran_floor PRIVATE mw::core mw::warnings)

@@ -6,7 +6,9 @@
 // build_topology after the read (load time = read + topology), the lossless io::write_deck of
 // the deck just read (MB/s written), and the resident memory the loaded deck and its topology
 // add (RSS before/after, with the model / source / topology breakdown). Prints a table and the
-// issue's goals beside the numbers; --json prints one JSON object instead.
+// issue's goals beside the numbers; --json prints one JSON object instead. Nastran is measured
+// in three field forms of the same mesh: the export (large field GRID*, as meshio writes it),
+// small field and free field (written by write_nastran_form below).
 #include <malloc.h>
 #include <sys/resource.h>
 #include <tbb/global_control.h>
@@ -26,6 +28,7 @@
 
 #include "core/generate/generate.h"
 #include "core/io/deck_io.h"
+#include "core/io/nastran/nastran_format.h"
 #include "core/topology/topology.h"
 
 namespace {
@@ -38,6 +41,7 @@ using mw::io::DeckFormat;
 constexpr double kGoalReadMBps = 400;         // LS-DYNA keyword read
 constexpr double kGoalLoad1e6Seconds = 0.25;  // 1e6 shells read + topology
 constexpr double kGoalBytesPerElement = 250;  // resident, deck + topology
+constexpr double kGoalNastranReadMBps = 400;  // issue #13: each Nastran field form
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -123,8 +127,56 @@ const char* not_built_or_failed(const mw::Error& e) {
   return e.code == mw::ErrorCode::kUnsupported ? "not built" : "failed";
 }
 
+// Nastran field forms measured: the exported deck (GRID* in large field with '*'
+// continuation lines and small-field shells, the layout meshio writes) and the same mesh in
+// small (8-column) and free (comma) field, written here.
+enum class NastranForm : std::uint8_t { kLarge, kSmall, kFree };
+
+const char* form_name(NastranForm f) {
+  switch (f) {
+    case NastranForm::kLarge:
+      return "large";
+    case NastranForm::kSmall:
+      return "small";
+    case NastranForm::kFree:
+      return "free";
+  }
+  return "?";
+}
+
+// The generated mesh as a Nastran deck in small or free field: GRID, CQUAD4/CTRIA3, PSHELL.
+// Small field rounds coordinates to 8 columns (format_real's shortest text that fits).
+mw::Result<std::uintmax_t> write_nastran_form(const mw::Model& model, NastranForm form, const fs::path& path) {
+  namespace nas = mw::io::nastran;
+  const nas::FieldFormat f = form == NastranForm::kSmall ? nas::FieldFormat::kSmall : nas::FieldFormat::kFree;
+  const int width = form == NastranForm::kSmall ? 8 : 16;
+  std::string out = "$ bench_io: generated assembly, " + std::string(form_name(form)) + " field\nBEGIN BULK\n";
+  out.reserve(model.nodes.size() * 60 + model.shells.size() * 50);
+  for (std::size_t i = 0; i < model.nodes.size(); ++i)
+    out += nas::build_card("GRID",
+                           {std::to_string(model.nodes.label[i]), "", nas::format_real(model.nodes.x[i], width),
+                            nas::format_real(model.nodes.y[i], width), nas::format_real(model.nodes.z[i], width)},
+                           f, "\n");
+  for (std::size_t e = 0; e < model.shells.size(); ++e) {
+    const auto& n = model.shells.nodes[e];
+    const bool tria = n[3] == n[2];
+    std::vector<std::string> fields = {std::to_string(model.shells.label[e]),
+                                       std::to_string(model.parts[model.shells.part[e]].label)};
+    for (int j = 0; j < (tria ? 3 : 4); ++j) fields.push_back(std::to_string(model.nodes.label[n[j]]));
+    out += nas::build_card(tria ? "CTRIA3" : "CQUAD4", fields, f, "\n");
+  }
+  for (const mw::Part& p : model.parts)
+    out += nas::build_card("PSHELL", {std::to_string(p.label), "1", nas::format_real(p.thickness, width)}, f, "\n");
+  out += "ENDDATA\n";
+  std::ofstream file(path, std::ios::binary);
+  file.write(out.data(), static_cast<std::streamsize>(out.size()));
+  if (!file) return mw::make_error(mw::ErrorCode::kIo, "cannot write", path.string());
+  return static_cast<std::uintmax_t>(out.size());
+}
+
 struct Row {
   DeckFormat format = DeckFormat::kLsDyna;
+  NastranForm form = NastranForm::kLarge;  // Nastran rows only
   std::size_t elements = 0, nodes = 0, parts = 0;
   std::uintmax_t file_bytes = 0;
   double generate_s = 0, export_s = 0, read_s = 0, topology_s = 0, load_s = 0, write_s = 0;
@@ -159,11 +211,14 @@ bool run_again(const Config& cfg, const std::vector<double>& times) {
 }
 
 // One size and format: generate, export, read, topology, lossless write.
-Row measure(const Config& cfg, std::size_t size, DeckFormat format) {
+Row measure(const Config& cfg, std::size_t size, DeckFormat format, NastranForm form = NastranForm::kLarge) {
   Row row;
   row.format = format;
-  const fs::path deck_path = cfg.dir / ("assembly_" + std::to_string(size) + extension(format));
-  const fs::path copy_path = cfg.dir / ("roundtrip_" + std::to_string(size) + extension(format));
+  row.form = form;
+  const std::string stem =
+      std::to_string(size) + (format == DeckFormat::kNastran ? std::string("_") + form_name(form) : std::string());
+  const fs::path deck_path = cfg.dir / ("assembly_" + stem + extension(format));
+  const fs::path copy_path = cfg.dir / ("roundtrip_" + stem + extension(format));
   {
     const auto t0 = Clock::now();
     mw::Result<mw::generate::Generated> g =
@@ -177,7 +232,15 @@ Row measure(const Config& cfg, std::size_t size, DeckFormat format) {
     row.nodes = g->model.nodes.size();
     row.parts = g->model.parts.size();
     std::vector<double> times, cpu;
-    while (run_again(cfg, times)) {
+    if (format == DeckFormat::kNastran && form != NastranForm::kLarge) {  // not an export: no export figures
+      mw::Result<std::uintmax_t> w = write_nastran_form(g->model, form, deck_path);
+      if (!w) {
+        row.problems.push_back("writing the " + std::string(form_name(form)) + " field deck: " + w.error().to_string());
+        return row;
+      }
+      row.file_bytes = *w;
+    }
+    while (format != DeckFormat::kNastran || form == NastranForm::kLarge ? run_again(cfg, times) : false) {
       const auto t1 = Clock::now();
       const double c1 = cpu_seconds();
       mw::Result<mw::io::WriteReport> w = mw::io::export_deck(g->model, format, deck_path);
@@ -193,7 +256,7 @@ Row measure(const Config& cfg, std::size_t size, DeckFormat format) {
     row.export_s = median(times);
     row.export_cpu_s = median(cpu);
     row.export_runs = static_cast<int>(times.size());
-    row.export_mbps = static_cast<double>(row.file_bytes) / 1e6 / row.export_s;
+    row.export_mbps = row.export_s > 0 ? static_cast<double>(row.file_bytes) / 1e6 / row.export_s : 0;
   }  // the generated model is freed before reading
 
   std::vector<double> read_t, topo_t, load_t, rss, read_cpu, topo_cpu;
@@ -279,6 +342,13 @@ Row measure(const Config& cfg, std::size_t size, DeckFormat format) {
   return row;
 }
 
+// "LS-DYNA", "Nastran large", ...: the format and, for Nastran, the field form.
+std::string row_name(const Row& r) {
+  std::string s = pretty(r.format);
+  if (r.format == DeckFormat::kNastran) s += std::string(" ") + form_name(r.form);
+  return s;
+}
+
 std::string fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -286,12 +356,12 @@ std::string fixed(double v, int digits) {
 }
 
 void print_table(const std::vector<Row>& rows, int repeat) {
-  std::printf("%-11s %10s %10s %8s %9s %9s %9s %9s %8s %8s %8s %7s %7s %7s %7s %8s\n", "format", "elements",
+  std::printf("%-13s %10s %10s %8s %9s %9s %9s %9s %8s %8s %8s %7s %7s %7s %7s %8s\n", "format", "elements",
               "nodes", "file MB", "gen Mel/s", "exp MB/s", "read MB/s", "read Mel/s", "load s", "topo s",
               "write MB/s", "RSS B/e", "model", "source", "topo", "peak GiB");
   for (const Row& r : rows) {
     const auto opt = [](bool ok, double v, int d) { return ok ? fixed(v, d) : std::string("-"); };
-    std::printf("%-11s %10zu %10zu %8s %9s %9s %9s %9s %8s %8s %8s %7s %7s %7s %7s %8s\n", pretty(r.format),
+    std::printf("%-13s %10zu %10zu %8s %9s %9s %9s %9s %8s %8s %8s %7s %7s %7s %7s %8s\n", row_name(r).c_str(),
                 r.elements, r.nodes, fixed(static_cast<double>(r.file_bytes) / 1e6, 1).c_str(),
                 fixed(static_cast<double>(r.elements) / 1e6 / std::max(r.generate_s, 1e-9), 1).c_str(),
                 opt(r.export_s > 0, r.export_mbps, 0).c_str(), opt(r.read_ok, r.read_mbps, 0).c_str(),
@@ -330,6 +400,15 @@ void print_table(const std::vector<Row>& rows, int repeat) {
                 verdict(r.rss_per_element <= kGoalBytesPerElement));
   }
   if (!any) std::printf("  (no LS-DYNA deck was written and read back: nothing to compare)\n");
+  bool any_nastran = false;
+  for (const Row& r : rows) {
+    if (r.format != DeckFormat::kNastran || !r.read_ok) continue;
+    if (!any_nastran) std::printf("goal (issue #13), Nastran rows: read >= %.0f MB/s in small, large and free field\n", kGoalNastranReadMBps);
+    any_nastran = true;
+    std::printf("  %-5s %8zu shells: read %6.0f MB/s (%.0f MB per cpu-s): %s\n", form_name(r.form), r.elements,
+                r.read_mbps, static_cast<double>(r.file_bytes) / 1e6 / std::max(r.read_cpu_s, 1e-9),
+                r.read_mbps >= kGoalNastranReadMBps ? "met" : "NOT met");
+  }
 }
 
 nlohmann::json to_json(const Config& cfg, const std::vector<Row>& rows) {
@@ -344,6 +423,7 @@ nlohmann::json to_json(const Config& cfg, const std::vector<Row>& rows) {
   j["results"] = nlohmann::json::array();
   for (const Row& r : rows) {
     nlohmann::json o{{"format", mw::io::format_name(r.format)},
+                     {"nastran_field", r.format == DeckFormat::kNastran ? form_name(r.form) : ""},
                      {"elements", r.elements},
                      {"nodes", r.nodes},
                      {"parts", r.parts},
@@ -446,14 +526,20 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   bool failed = false;
   for (DeckFormat f : cfg.formats) {
-    for (std::size_t n : cfg.sizes) {
-      if (!cfg.json) std::fprintf(stderr, "  %s %zu ...\n", pretty(f), n);
-      rows.push_back(measure(cfg, n, f));
-      Row& r = rows.back();
-      r.peak_rss = peak_resident_bytes();  // of the process so far: the largest size dominates
-      if (!r.read_ok || !r.write_ok) {
-        failed = true;
-        if (r.export_s == 0 || !r.read_ok) break;  // the format does not work: skip its larger sizes
+    std::vector<NastranForm> forms = {NastranForm::kLarge};
+    if (f == DeckFormat::kNastran) forms = {NastranForm::kLarge, NastranForm::kSmall, NastranForm::kFree};
+    for (NastranForm form : forms) {
+      for (std::size_t n : cfg.sizes) {
+        if (!cfg.json)
+          std::fprintf(stderr, "  %s%s%s %zu ...\n", pretty(f), f == DeckFormat::kNastran ? " " : "",
+                       f == DeckFormat::kNastran ? form_name(form) : "", n);
+        rows.push_back(measure(cfg, n, f, form));
+        Row& r = rows.back();
+        r.peak_rss = peak_resident_bytes();  // of the process so far: the largest size dominates
+        if (!r.read_ok || !r.write_ok) {
+          failed = true;
+          if (r.file_bytes == 0 || !r.read_ok) break;  // the format does not work: skip its larger sizes
+        }
       }
     }
   }
@@ -464,6 +550,6 @@ int main(int argc, char** argv) {
     print_table(rows, cfg.repeat);
   for (const Row& r : rows)
     for (const std::string& p : r.problems)
-      std::fprintf(stderr, "bench_io: %s %zu: %s\n", pretty(r.format), r.elements, p.c_str());
+      std::fprintf(stderr, "bench_io: %s %zu: %s\n", row_name(r).c_str(), r.elements, p.c_str());
   return failed ? 1 : 0;
 }

@@ -54,8 +54,7 @@ LineKind classify_line(std::string_view line) {
   return LineKind::kStart;
 }
 
-// Old-style continuation: the line's field 1 repeats the previous line's field-10 marker.
-static bool marker_matches(std::string_view prev, std::string_view line) {
+bool continues_by_marker(std::string_view prev, std::string_view line) {
   if (prev.size() <= 72 || prev.find(',') != std::string_view::npos ||
       prev.find('\t') != std::string_view::npos)
     return false;
@@ -78,7 +77,7 @@ CardExtent card_extent(std::string_view text, std::uint64_t begin) {
   while (pos < text.size()) {
     const TextLine l = line_at(text, pos);
     const LineKind kind = classify_line(l.text);
-    if (kind == LineKind::kStart && !marker_matches(prev, l.text)) {
+    if (kind == LineKind::kStart && !continues_by_marker(prev, l.text)) {
       x.next = l.begin;
       break;
     }

@@ -37,6 +37,10 @@ enum class LineKind : std::uint8_t {
 };
 LineKind classify_line(std::string_view line);
 
+// Old-style continuation: `line` (a start line) repeats in field 1 the field-10 marker of
+// `prev`, the card's last line with fields.
+bool continues_by_marker(std::string_view prev, std::string_view line);
+
 // End of the card whose first line starts at `begin`: after the last continuation line
 // (comment and blank lines between continuation lines belong to the card). `lines` gets the
 // number of physical lines of the card. Continuation lines start with '+', '*', ',' or a

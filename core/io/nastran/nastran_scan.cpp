@@ -1,5 +1,8 @@
 #include "core/io/nastran/nastran_scan.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <limits>
@@ -16,6 +19,10 @@ namespace {
 
 constexpr std::size_t kMaxIncludeLines = 64;  // a quoted include name spans at most this many lines
 constexpr std::size_t kMaxOrphanWarnings = 20;
+// Bulk data longer than two pieces is scanned in pieces on TBB workers. The cut points
+// depend on the text only, so the cards are the same for any thread count.
+constexpr std::uint64_t kScanPieceBytes = std::uint64_t{4} << 20;
+constexpr std::size_t kMaxScanPieces = 1024;
 
 std::string_view ltrim(std::string_view s) {
   std::size_t i = 0;
@@ -100,6 +107,101 @@ fs::path canonical_or_normal(const fs::path& p) {
   return c;
 }
 
+// What the scan does with the bulk data line at `pos`: the in-bulk step of Scanner::scan for
+// every line that needs no state (blank lines and cards). kSpecial: an INCLUDE, ENDDATA,
+// BEGIN ..., a continuation line without a card or a card too long: the serial scan handles it.
+enum class BulkStep : std::uint8_t { kBlank, kCard, kSpecial };
+
+struct BulkLine {
+  BulkStep step = BulkStep::kSpecial;
+  std::uint64_t next = 0;     // where the scan goes on
+  std::uint32_t skipped = 1;  // physical lines up to `next`
+  std::uint32_t length = 0;   // kCard: bytes of the card
+  std::uint16_t code = 0;     // kCard: the classifier's code (0 without a classifier)
+};
+
+BulkLine bulk_line(std::string_view text, std::uint64_t pos, CardClassifier classify) {
+  BulkLine b;
+  const TextLine l = line_at(text, pos);
+  const LineKind kind = classify_line(l.text);
+  if (kind == LineKind::kBlank) {
+    b.step = BulkStep::kBlank;
+    b.next = l.next;
+    return b;
+  }
+  if (kind == LineKind::kContinuation || is_include_line(l.text)) return b;
+  char buf[16];
+  const std::string_view name = card_name_of(l.text, buf);
+  if (name == "ENDDATA" || is_begin_bulk(l.text)) return b;
+  const CardExtent x = card_extent(text, pos);
+  if (x.end - pos > std::numeric_limits<std::uint32_t>::max()) return b;
+  b.step = BulkStep::kCard;
+  b.next = x.next;  // blank and comment lines after the card are done with too
+  b.skipped = x.skipped;
+  b.length = static_cast<std::uint32_t>(x.end - pos);
+  b.code = classify ? classify(name) : std::uint16_t{0};
+  return b;
+}
+
+// Cards of bulk data text [begin, end) scanned on their own, up to the first special line.
+struct ScanPiece {
+  std::uint64_t begin = 0, end = 0;
+  std::vector<CardSpan> cards;  // line: counted from the piece's first line (0)
+  std::uint64_t stop = 0;       // `end`, or the special line the serial scan takes over at
+  std::uint32_t lines = 0;      // physical lines from `begin` to `stop`
+};
+
+void scan_piece(std::string_view text, std::uint32_t fi, CardClassifier classify, ScanPiece& piece) {
+  std::uint64_t pos = piece.begin;
+  std::uint32_t line = 0;
+  piece.cards.reserve((piece.end - piece.begin) / 48);  // short cards: GRID in 8 columns is ~45 bytes
+  while (pos < piece.end) {
+    const BulkLine b = bulk_line(text, pos, classify);
+    if (b.step == BulkStep::kSpecial) break;
+    if (b.step == BulkStep::kCard && (b.code != 0 || !classify))
+      piece.cards.push_back(CardSpan{pos, b.length, fi, line, b.code});
+    pos = b.next;
+    line += b.skipped;
+  }
+  piece.stop = pos;
+  piece.lines = line;
+}
+
+// True when a card starts at line start `p` whatever came before: the line starts with a card
+// name and the line above holds fields and does not carry the marker it repeats.
+bool starts_card(std::string_view text, std::uint64_t p) {
+  if (p == 0 || p >= text.size() || text[p - 1] != '\n') return false;
+  const TextLine l = line_at(text, p);
+  if (classify_line(l.text) != LineKind::kStart) return false;
+  const std::size_t above_nl = p >= 2 ? text.rfind('\n', p - 2) : std::string_view::npos;
+  const std::uint64_t above = above_nl == std::string_view::npos ? 0 : above_nl + 1;
+  std::string_view prev = text.substr(above, p - 1 - above);
+  if (!prev.empty() && prev.back() == '\r') prev.remove_suffix(1);
+  if (classify_line(prev) == LineKind::kBlank) return false;
+  return !continues_by_marker(prev, l.text);
+}
+
+// Pieces of about kScanPieceBytes covering [begin, text.size()), each starting at a card.
+std::vector<ScanPiece> cut_pieces(std::string_view text, std::uint64_t begin) {
+  const std::uint64_t size = text.size() - begin;
+  const std::uint64_t n = std::min<std::uint64_t>(kMaxScanPieces, size / kScanPieceBytes);
+  std::vector<ScanPiece> pieces;
+  std::uint64_t start = begin;
+  for (std::uint64_t k = 1; k < n; ++k) {
+    std::uint64_t p = begin + size / n * k;
+    if (p <= start) continue;
+    // The next line start, then the first line that surely starts a card (within a piece).
+    p = text.find('\n', p - 1);
+    const std::uint64_t limit = std::min<std::uint64_t>(text.size(), p + kScanPieceBytes / 2);
+    while (p != std::string_view::npos && p + 1 < limit && !starts_card(text, p + 1)) p = text.find('\n', p + 1);
+    if (p == std::string_view::npos || p + 1 >= limit) continue;
+    pieces.push_back(ScanPiece{start, p + 1, {}, 0, 0});
+    start = p + 1;
+  }
+  pieces.push_back(ScanPiece{start, text.size(), {}, 0, 0});
+  return pieces;
+}
+
 class Scanner {
  public:
   Scanner(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
@@ -127,9 +229,37 @@ class Scanner {
   Status scan(std::uint32_t fi, int depth) {
     std::uint64_t pos = 0;
     std::uint32_t line = 1;
+    std::vector<ScanPiece> pieces;  // of this file's bulk data, once in bulk data
+    std::size_t next_piece = 0;
     while (!ended_) {
       const std::string_view text = files_[fi].text;  // re-read: includes may grow `files_`
       if (pos >= text.size()) break;
+      if (in_bulk_ && pieces.empty() && options_.parallel && text.size() - pos >= 2 * kScanPieceBytes) {
+        pieces = cut_pieces(text, pos);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), 1),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                            for (std::size_t i = r.begin(); i < r.end(); ++i) scan_piece(text, fi, classify_, pieces[i]);
+                          });
+      }
+      // A piece holds what the loop below would find from its start up to its stop: taken
+      // when the loop arrives at its start (a statement over several lines may step past it).
+      while (next_piece < pieces.size() && pieces[next_piece].begin < pos) ++next_piece;
+      if (next_piece < pieces.size() && pieces[next_piece].begin == pos) {
+        ScanPiece& p = pieces[next_piece++];
+        if (next_piece == 1) {
+          std::size_t total = cards_.size();
+          for (const ScanPiece& q : pieces) total += q.cards.size();
+          cards_.reserve(total);
+        }
+        for (CardSpan c : p.cards) {
+          c.line += line;
+          cards_.push_back(c);
+        }
+        std::vector<CardSpan>().swap(p.cards);
+        pos = p.stop;
+        line += p.lines;
+        continue;
+      }
       const TextLine l = line_at(text, pos);
       if (!in_bulk_) {
         if (is_begin_bulk(l.text)) {
