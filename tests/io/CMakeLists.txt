@@ -6,3 +6,5 @@ add_subdirectory(abaqus)
 mw_add_test(test_conversion test_conversion.cpp)
 mw_add_test(test_conversion_calculix test_conversion_calculix.cpp abaqus/calculix_harness.cpp)
 mw_add_test(test_safe_io test_safe_io.cpp)
+# Nastran small / large / free field forms of one mesh and the block-parallel scan (issue 13).
+mw_add_test(test_nastran_forms test_nastran_forms.cpp)
