@@ -63,8 +63,12 @@ class ShellJudge {
         if (2 * fails[b][static_cast<std::size_t>(c)] > shells[b]) ignored_[b] |= 1u << c;
   }
 
-  // The input's failure bits that count (those of ignored criteria cleared).
-  std::uint32_t counted(std::uint32_t s, std::uint32_t bits) const { return bits & ~ignored_[bucket(s)]; }
+  // The input's failure bits that count (those of ignored criteria cleared). Never the mid-side
+  // offset: mid-side nodes are placed on their edges after the guard (midside.h), so here they
+  // still sit where the corners left them and would pull back every second-order shell's move.
+  std::uint32_t counted(std::uint32_t s, std::uint32_t bits) const {
+    return bits & ~ignored_[bucket(s)] & ~quality::criterion_bit(quality::Criterion::kMidsideOffset);
+  }
 
   // True when a corner of shell s at the positions x, y, z turns against the shell's normal in
   // the input (the criteria alone miss a flipped triangle: its metrics are those of its mirror).

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/io/deck_io.h"
+#include "core/quality/criteria.h"
 #include "core/quality/midside_metric.h"
 #include "core/relax/midside.h"
 #include "core/relax/relax.h"
@@ -242,4 +243,23 @@ TEST_CASE("midside: corners put back after relaxation take their edges' mid-side
       CHECK(now <= before + kOffsetGrowth);
       if (!moved[a] && !moved[b]) CHECK(!moved[m.shells.midside[s][static_cast<std::size_t>(j)]]);
     }
+}
+
+TEST_CASE("midside: the acceptance guard does not pull corners back for mid-side nodes it has not placed yet") {
+  std::optional<mw::io::Deck> deck = load("nastran/dummy_wing_metallic.bdf");
+  if (!deck) return;
+  const mw::Model& m = deck->model;
+  const mw::Topology topo = mw::build_topology(m);
+  // The guard runs before the mid-side nodes follow their edges: with the mid-side criterion on
+  // (the preset) or off it must decide alike.
+  const mw::quality::Criteria with = mw::quality::crash_preset();
+  mw::quality::Criteria without = with;
+  without.defaults[mw::quality::Criterion::kMidsideOffset].enabled = false;
+  auto a = mw::relax::relax(m, topo, {.max_iterations = 100, .relax_coarse_parts = true, .criteria = &with});
+  auto b = mw::relax::relax(m, topo, {.max_iterations = 100, .relax_coarse_parts = true, .criteria = &without});
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  CHECK(a->stats.guard_pulled_back == b->stats.guard_pulled_back);
+  CHECK(a->nodes == b->nodes);
+  CHECK(a->x == b->x);
 }
