@@ -27,6 +27,7 @@
 
 #include "core/io/deck_io.h"
 #include "core/model/compare.h"
+#include "core/model/rigid.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/quality/metrics.h"
@@ -308,12 +309,18 @@ void Editor::pick(double px, double py) {
 
 void Editor::relax_once() {
   Document& d = *doc_;
-  auto r = relax::relax(d.deck.model, d.topo, relax::RelaxParams{});
+  // Rigid parts and bodies keep their shape, as in `meshwright relax` (core/model/rigid.h).
+  std::size_t rigid_locked = 0;
+  const std::vector<std::uint8_t> movable = nodes_outside_rigid(d.deck.model, &rigid_locked);
+  relax::RelaxParams params;
+  if (rigid_locked > 0) params.movable = movable;
+  auto r = relax::relax(d.deck.model, d.topo, params);
   if (!r) { ui_.status = r.error().to_string(); return; }
   relax::apply(d.deck.model, *r);
   d.quality.evaluate(d.deck.model, d.topo, d.criteria);
   ui_.status = "relaxed: " + std::to_string(r->stats.iterations) + " iterations, " +
-               std::to_string(r->stats.inversions_prevented) + " folding steps refused";
+               std::to_string(r->stats.inversions_prevented) + " folding steps refused" +
+               (rigid_locked > 0 ? ", " + std::to_string(rigid_locked) + " nodes of rigid parts locked" : "");
   dirty_field_ = true;
 }
 

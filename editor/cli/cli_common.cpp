@@ -2,6 +2,7 @@
 #include "editor/cli/cli_checks.h"
 
 #include <iostream>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -166,6 +167,41 @@ std::optional<quality::Criteria> criteria_from_args(const std::string& preset, c
     quality::set_target_size(criteria, target_size);
   }
   return criteria;
+}
+
+void add_unit_option(CLI::App* app, std::string& unit) {
+  app->add_option("--unit", unit,
+                  "The deck's length unit: mm, cm, m, in, ft (default: as the deck states, else inferred from its "
+                  "shell edge lengths); the preset's lengths (stated in mm) are scaled to it")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            return parse_length_unit(text) ? std::string() : io::quote_excerpt(text, 20) + " is not mm, cm, m, in or ft";
+          },
+          "UNIT"));
+}
+
+DeckUnits apply_units(const Model& model, const std::string& unit_option, bool from_preset, double target_size_option,
+                      quality::Criteria& criteria) {
+  const DeckUnits units = resolve_length_unit(model, parse_length_unit(unit_option));
+  if (from_preset && target_size_option == 0.0) quality::scale_lengths(criteria, 1.0 / mm_per_unit(units.length));
+  return units;
+}
+
+std::string units_line(const DeckUnits& units, double target_size) {
+  std::ostringstream s;
+  s << "unit " << unit_name(units.length) << " (" << unit_source_name(units.source);
+  if (!units.where.empty()) s << ": " << units.where;
+  s << ")";
+  if (target_size > 0.0) s << ", target size " << target_size << " " << unit_name(units.length);
+  return s.str();
+}
+
+nlohmann::ordered_json units_json(const DeckUnits& units, double target_size) {
+  return nlohmann::ordered_json{{"length", unit_name(units.length)},
+                        {"source", unit_source_name(units.source)},
+                        {"where", units.where},
+                        {"mm_per_unit", mm_per_unit(units.length)},
+                        {"target_size", target_size}};
 }
 
 }  // namespace mw::cli

@@ -7,8 +7,11 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "core/base/result.h"
 #include "core/io/deck_io.h"
+#include "core/model/units.h"
 #include "core/quality/criteria.h"
 
 namespace mw::cli {
@@ -62,6 +65,21 @@ std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::
 // or a size that is not positive.
 std::optional<quality::Criteria> criteria_from_args(const std::string& preset, const std::string& criteria_file,
                                                     double target_size);
+
+// --unit mm|cm|m|in|ft (the deck's length unit, overriding what the deck states or what is
+// inferred), stored in `unit`.
+void add_unit_option(CLI::App* app, std::string& unit);
+// The deck's length unit for a command that judges lengths: --unit when given, else what the deck
+// states, else inferred from its shell edges (core/model/units.h). Criteria from a preset
+// (`from_preset`) without --target-size (`target_size_option` 0) have their mm lengths scaled to
+// that unit; a criteria file and --target-size are taken as given, in the deck's unit.
+DeckUnits apply_units(const Model& model, const std::string& unit_option, bool from_preset,
+                      double target_size_option, quality::Criteria& criteria);
+// "unit m (stated: /BEGIN, deck.rad:24), target size 0.005 m": what a summary prints (no target
+// size when target_size <= 0).
+std::string units_line(const DeckUnits& units, double target_size);
+// {"length": "m", "source": "stated", "where": ..., "mm_per_unit": 1000, "target_size": 0.005}.
+nlohmann::ordered_json units_json(const DeckUnits& units, double target_size);
 
 // Each subcommand registers itself; `run` is set to the function main calls when it is chosen.
 struct Command {

@@ -19,7 +19,7 @@ namespace mw::cli {
 namespace {
 
 struct CheckArgs {
-  std::string deck, format, preset, criteria_file, parts, json_file, csv_file;
+  std::string deck, format, preset, criteria_file, parts, json_file, csv_file, unit;
   double target_size = 0.0;
   std::size_t worst = 10;
 };
@@ -45,6 +45,14 @@ bool parse_labels(const std::string& text, std::vector<Label>& out) {
   return !out.empty();
 }
 
+// The report with the length unit and target size it was judged with.
+nlohmann::ordered_json with_units(const std::string& report_text, const DeckUnits& units,
+                                  const quality::Criteria& criteria) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(report_text);
+  j["units"] = units_json(units, criteria.defaults.target_size);
+  return j;
+}
+
 int run_check(const CheckArgs& a) {
   // Criteria first: a bad criteria file is reported before a long deck load.
   if (!distinct_outputs({{"--json", a.json_file}, {"--metrics-csv", a.csv_file}})) return kExitBadInput;
@@ -56,6 +64,8 @@ int run_check(const CheckArgs& a) {
   if (!deck) return kExitBadInput;
   print_warnings(deck->warnings);
   const Model& model = deck->model;
+  // The preset's lengths are in mm: scaled to the deck's unit (stated, inferred or --unit).
+  const DeckUnits units = apply_units(model, a.unit, a.criteria_file.empty(), a.target_size, criteria);
 
   std::vector<std::uint32_t> part_indices;
   if (!a.parts.empty()) {
@@ -81,7 +91,7 @@ int run_check(const CheckArgs& a) {
   print_warnings(warnings);
   const quality::CheckReport report = quality::make_report(model, evaluator, criteria.name, part_indices, a.worst);
 
-  std::cout << a.deck << "\n";
+  std::cout << a.deck << "\n" << units_line(units, criteria.defaults.target_size) << "\n";
   quality::write_report_text(std::cout, model, evaluator, report);
 
   // Reports are built in memory and written atomically (never a truncated report), under the
@@ -89,7 +99,7 @@ int run_check(const CheckArgs& a) {
   const io::WritePolicy policy = output_policy({&*deck}, {a.criteria_file});
   if (!a.json_file.empty()) {
     std::ostringstream out;
-    out << quality::report_json(model, evaluator, report);
+    out << with_units(quality::report_json(model, evaluator, report), units, criteria).dump(1) << "\n";
     if (!write_output(a.json_file, out.str(), policy)) return kExitBadInput;
   }
   if (!a.csv_file.empty()) {
@@ -113,13 +123,14 @@ Command add_check_command(CLI::App& root) {
   c.app->add_option("--criteria", args->criteria_file, "Criteria file (JSON, see docs/quality-metrics.md)")
       ->check(CLI::ExistingFile)
       ->excludes(preset);
-  c.app->add_option("--target-size", args->target_size, "Target element size in the deck's length unit (default 5)")
+  c.app->add_option("--target-size", args->target_size, "Target element size in the deck's length unit (default 5 mm in that unit)")
       ->check(finite_positive());
   c.app->add_option("--part", args->parts, "Check only these part labels, e.g. 10,12,20-25")->check(non_empty());
   c.app->add_option("--json", args->json_file, "Write the report as JSON to this file")->check(non_empty());
   c.app->add_option("--metrics-csv", args->csv_file, "Write every metric of every element to this CSV file")
       ->check(non_empty());
   c.app->add_option("--worst", args->worst, "List the N worst elements (default 10)")->check(whole_in(0, 1'000'000));
+  add_unit_option(c.app, args->unit);
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args] { return run_check(*args); };

@@ -23,7 +23,8 @@ namespace mw::cli {
 namespace {
 
 struct RelaxArgs {
-  std::string input, output, format, select, unlock, report, preset = "crash";
+  std::string input, output, format, select, unlock, report, preset = "crash", unit;
+  double target_size = 0.0;  // --target-size, deck length unit; 0 = the preset's 5 mm in that unit
   double crease = relax::FeatureParams{}.crease_angle_deg;
   double corner = relax::FeatureParams{}.corner_angle_deg;
   bool hierarchical = false;
@@ -94,10 +95,23 @@ int run_relax(const RelaxArgs& a) {
     for (std::size_t i = 0; i < locked.size(); ++i)
       if (locked[i]) movable[i] = 0;
     std::cout << "locked " << locked_count << " nodes of rigid parts (relax them with --unlock EXPR):";
-    for (std::uint32_t p = 0; p < model.parts.size(); ++p)
-      if (rigid[p])
-        std::cout << " part " << model.parts[p].label << " " << io::quote_excerpt(model.parts[p].title, 40) << " "
-                  << rigid_reason(model, p) << ";";
+    const std::vector<std::string> reasons = rigid_reasons(model);
+    constexpr std::size_t kPartsNamed = 10;
+    std::size_t named = 0, rigid_count = 0;
+    for (std::uint32_t p = 0; p < model.parts.size(); ++p) {
+      if (!rigid[p]) continue;
+      if (++rigid_count > kPartsNamed) continue;
+      std::cout << " part " << model.parts[p].label << " " << io::quote_excerpt(model.parts[p].title, 40) << " "
+                << reasons[p] << ";";
+      ++named;
+    }
+    if (rigid_count > named) std::cout << " and " << rigid_count - named << " more rigid parts;";
+    // Rigid bodies also hold nodes of parts they cover only in part.
+    if (model.rigid_bodies.size() > 0) {
+      std::size_t body_nodes = 0;
+      for (std::uint32_t b : rigid_body_of_nodes(model)) body_nodes += b != kNoIndex;
+      std::cout << " the deck's " << model.rigid_bodies.size() << " rigid bodies hold " << body_nodes << " nodes;";
+    }
     std::cout << "\n";
   }
   if (!movable.empty()) params.movable = movable;
@@ -119,6 +133,10 @@ int run_relax(const RelaxArgs& a) {
   std::optional<quality::Criteria> criteria = quality::preset_criteria(a.preset);
   if (!criteria)
     return fail(make_error(ErrorCode::kInvalidArgument, "unknown criteria preset '" + a.preset + "' (crash, crash-openradioss)"));
+  // The preset's lengths are in mm: scaled to the deck's unit (stated, inferred or --unit).
+  const DeckUnits units = apply_units(model, a.unit, true, a.target_size, *criteria);
+  if (a.target_size > 0.0) quality::set_target_size(*criteria, a.target_size);
+  std::cout << units_line(units, criteria->defaults.target_size) << "\n";
   const relax::CriteriaCounts quality_before = relax::criteria_counts(model, topo, *criteria);
 
   params.criteria = &*criteria;  // the guard and the polish judge by the preset asked for
@@ -198,6 +216,7 @@ int run_relax(const RelaxArgs& a) {
                                  .per_node = a.per_node,
                                  .newly_failing = newly_known ? &newly : nullptr,
                                  .restored_after_rounding = restored_after_rounding});
+  if (!a.report.empty()) report["units"] = nlohmann::json(units_json(units, criteria->defaults.target_size));
 
   const relax::RelaxStats& s = result->stats;
   std::cout << "relaxed " << s.movable_nodes << " movable nodes (" << s.surface_nodes << " on the surface, "
@@ -294,6 +313,10 @@ Command add_relax_command(CLI::App& root) {
       ->check(non_empty());
   c.app->add_option("--preset", args->preset, "Criteria preset counted before and after, and judged by the polish and the guard (crash, crash-openradioss)")
       ->check(non_empty());
+  c.app->add_option("--target-size", args->target_size,
+                    "Target element size for the criteria, in the deck's length unit (default 5 mm in that unit)")
+      ->check(finite_positive());
+  add_unit_option(c.app, args->unit);
   c.app->add_flag("--no-part-borders", args->no_part_borders, "Let nodes cross part borders (not feature lines)");
   c.app->add_option("--move-cap", args->move_cap,
                     "Largest move of a node by the springs, in its mean edge lengths (default 0.5; 0 = none, for large "

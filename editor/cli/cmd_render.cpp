@@ -48,6 +48,7 @@ struct RenderArgs {
   std::vector<double> range;
   double threshold = std::numeric_limits<double>::quiet_NaN();
   double target_size = 0.0, crease = 15.0;
+  std::string unit;  // --unit
   bool ortho = false, no_edges = false, glyphs = false, no_legend = false, paper_range = false;
   float lod_pixels = engine::DrawOptions{}.lod_pixels;
 };
@@ -179,6 +180,11 @@ int run_render(const RenderArgs& a) {
   if (!deck) return kExitBadInput;
   print_warnings(deck->warnings);
   const Model& model = deck->model;
+  // The preset's lengths are in mm: scaled to the deck's unit (stated, inferred or --unit).
+  quality::Criteria unused_criteria;
+  const DeckUnits units =
+      apply_units(model, a.unit, a.criteria_file.empty(), a.target_size, criteria ? *criteria : unused_criteria);
+  std::cout << units_line(units, criteria ? criteria->defaults.target_size : 0.0) << "\n";
   std::optional<io::Deck> ref;
   if (needs_reference) {
     ref = load_deck(a.reference, "");
@@ -413,8 +419,9 @@ Command add_render_command(CLI::App& root) {
   c.app->add_option("--criteria", args->criteria_file, "Criteria file (JSON) instead of a preset")
       ->check(CLI::ExistingFile)
       ->excludes(preset);
-  c.app->add_option("--target-size", args->target_size, "Target element size for the criteria (default 5)")
+  c.app->add_option("--target-size", args->target_size, "Target element size for the criteria, in the deck's length unit (default 5 mm in that unit)")
       ->check(finite_positive());
+  add_unit_option(c.app, args->unit);
   c.app->add_option("--crease", args->crease, "Crease angle for the emphasised feature lines, degrees")
       ->default_val(15.0)
       ->check(finite_in(0.0, 180.0));
