@@ -332,7 +332,12 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
 AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
                        const AcceptanceParams& p) {
   AcceptanceStats stats;
-  const quality::Criteria criteria = p.criteria ? *p.criteria : quality::crash_preset();
+  quality::Criteria criteria = p.criteria ? *p.criteria : quality::crash_preset();
+  // Mid-side nodes follow their edges after the guard (midside.h): judged here, before they
+  // are placed, they would sit off every moved edge and the guard would pull the corners back.
+  // The written deck, mid-side nodes placed, is judged by every criterion (cmd_relax).
+  criteria.defaults[quality::Criterion::kMidsideOffset].enabled = false;
+  for (quality::PartCriteria& pc : criteria.parts) pc.set[quality::Criterion::kMidsideOffset].enabled = false;
   quality::QualityEvaluator q;
   q.evaluate(model, topo, criteria);
   const std::vector<std::uint32_t> base(q.failed().begin(), q.failed().end());
