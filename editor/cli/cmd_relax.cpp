@@ -336,7 +336,8 @@ Command add_relax_command(CLI::App& root) {
                   "The guard ignores a criterion for a part when most of its shells fail it in the input (e.g. the "
                   "minimum edge on a fine mesh); those shells may newly fail (off by default)");
   c.app->add_flag("--relax-coarse-parts", args->relax_coarse_parts,
-                  "Relax parts too coarse to fit a surface to (no interior node), held fixed by default");
+                  "Relax parts too coarse to fit a surface to (no interior node, no two neighbouring line nodes), held "
+                  "fixed by default");
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args, app = c.app] {
