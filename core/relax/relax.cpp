@@ -230,7 +230,9 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   if (params.method == Method::kHierarchical && sys.size() > 0) {
     std::uint32_t seed = params.seed != kNoIndex ? sys.active_of[params.seed] : worst_element_seed(model, topo, sys, buffers, params.criteria);
     if (seed == kNoIndex)
-      return make_error(ErrorCode::kInvalidArgument, "the hierarchical seed node is not movable (fixed, locked, a corner or unselected)",
+      return make_error(ErrorCode::kInvalidArgument,
+                        "the hierarchical seed node is not movable (fixed, locked, a corner, unselected or in a part held "
+                        "as too coarse)",
                         {}, 0, 0, "relax");
     stats.seed = sys.node[seed];
     run_hierarchical(sys, surface, buffers, params, seed, control, stats);
