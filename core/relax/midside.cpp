@@ -48,8 +48,9 @@ std::size_t place_midside_nodes(const Model& model, const RelaxParams& params, R
   }
   // A node that is some shell's corner belongs to relax(): if it did not move, it was held.
   for (std::size_t s = 0; s < sh.size(); ++s)
-    for (std::uint32_t i : sh.nodes[s])
-      if (i < count) decided[i] = 1;
+    if (sh.flags.empty() || !(sh.flags[s] & kShellDeleted))
+      for (std::uint32_t i : sh.nodes[s])
+        if (i < count) decided[i] = 1;
   if (params.features.fix_other_element_nodes)
     for (std::uint32_t i : model.others.nodes)
       if (i < count) decided[i] = 1;
@@ -126,9 +127,10 @@ std::size_t refresh_midside_nodes(const Model& model, const RelaxParams& params,
   const Shells& sh = model.shells;
   if (sh.midside.empty()) return 0;
   std::vector<std::uint8_t> corner(model.nodes.size(), 0);
-  for (const auto& q : sh.nodes)
-    for (std::uint32_t i : q)
-      if (i < corner.size()) corner[i] = 1;
+  for (std::size_t s = 0; s < sh.size(); ++s)
+    if (sh.flags.empty() || !(sh.flags[s] & kShellDeleted))
+      for (std::uint32_t i : sh.nodes[s])
+        if (i < corner.size()) corner[i] = 1;
   std::size_t kept = 0;
   for (std::size_t k = 0; k < result.nodes.size(); ++k) {
     if (!corner[result.nodes[k]]) continue;  // a mid-side node: placed again below
