@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -211,4 +212,35 @@ TEST_CASE("a deck scanned in pieces reads as on one thread: cards, warnings, inc
   CHECK(ep.error().to_string() == es.error().to_string());
   CHECK(ep.error().line == bad_line);
   CHECK(ep.error().column == 17);
+}
+
+TEST_CASE("corner thicknesses, offsets and mid-side grids of one shell late in a deck of many") {
+  // 80 x 80 quads: four parse blocks of 2048 cards; only shell 5000 (a CQUAD8 with ZOFFS and
+  // T1..T4) has the rare fields, which each block keeps rows of only once it meets them.
+  std::string d = sheet_deck(Form::kSmall, 80, 80);
+  const std::size_t at = d.find("CQUAD4  5000    ");
+  REQUIRE(at != std::string::npos);
+  const std::size_t eol = d.find('\n', at);
+  std::string g = d.substr(at + 16, eol - at - 16);  // PID and G1..G4 as written
+  g.resize(40, ' ');
+  std::string continuation = row8({"+", "3", "4", "1.", "1.1", "1.2", "1.3", "", "0.5"});  // G7 G8 T1..T4 THETA ZOFFS
+  continuation.pop_back();  // the replaced line keeps its own line end
+  d.replace(at, eol - at, "CQUAD8  5000    " + g + "1       2       \n" + continuation);
+  mw::Result<Deck> r = read_text(d, "rare.bdf");
+  REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+  const mw::Shells& sh = r->model.shells;
+  REQUIRE(sh.size() == 6400);
+  REQUIRE(sh.thickness.size() == sh.size());
+  REQUIRE(sh.offset.size() == sh.size());
+  REQUIRE(sh.midside.size() == sh.size());
+  const std::size_t e = 4999;
+  CHECK(sh.label[e] == 5000);
+  CHECK(sh.thickness[e] == std::array<double, 4>{1.0, 1.1, 1.2, 1.3});
+  CHECK(sh.offset[e] == 0.5);
+  CHECK(sh.midside[e] == std::array<std::uint32_t, 4>{0, 1, 2, 3});
+  for (std::size_t k : {std::size_t{0}, std::size_t{2047}, std::size_t{4998}, std::size_t{5000}, std::size_t{6399}}) {
+    CHECK(std::isnan(sh.thickness[k][0]));
+    CHECK(std::isnan(sh.offset[k]));
+    CHECK(sh.midside[k][0] == mw::kNoIndex);
+  }
 }

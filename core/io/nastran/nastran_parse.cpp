@@ -289,18 +289,30 @@ bool parse_shell(CardReader& r, const ShellLayout& layout, ParsedBlock& out, std
                      t[static_cast<std::size_t>(i)]))
         return false;
   if (layout.corners == 3) t[3] = t[2];
+  // Corner thicknesses, offsets and mid-side grids are rare: their rows start once a shell of
+  // the block has one, the shells before it filled with blanks (64 bytes a shell otherwise).
+  const std::size_t before = out.shell_label.size();
+  if (!out.any_t && (!std::isnan(t[0]) || !std::isnan(t[1]) || !std::isnan(t[2]) || !std::isnan(t[3]))) {
+    out.shell_t.assign(before, {kNaN, kNaN, kNaN, kNaN});
+    out.any_t = true;
+  }
+  if (!out.any_zoffs && !std::isnan(zoffs)) {
+    out.shell_zoffs.assign(before, kNaN);
+    out.any_zoffs = true;
+  }
+  if (!out.any_mid && (mid[0] != 0 || mid[1] != 0 || mid[2] != 0 || mid[3] != 0)) {
+    out.shell_mid.assign(before, {0, 0, 0, 0});
+    out.any_mid = true;
+  }
   out.shell_label.push_back(eid);
   out.shell_pid.push_back(pid);
   out.shell_nodes.push_back(n);
-  out.shell_mid.push_back(mid);
+  if (out.any_mid) out.shell_mid.push_back(mid);
   out.shell_type.push_back(layout.type);
-  out.shell_t.push_back(t);
-  out.shell_zoffs.push_back(zoffs);
+  if (out.any_t) out.shell_t.push_back(t);
+  if (out.any_zoffs) out.shell_zoffs.push_back(zoffs);
   out.shell_tflag.push_back(static_cast<std::uint8_t>(tflag == 1 ? 1 : 0));
   out.shell_card.push_back(index);
-  out.any_t = out.any_t || !std::isnan(t[0]) || !std::isnan(t[1]) || !std::isnan(t[2]) || !std::isnan(t[3]);
-  out.any_zoffs = out.any_zoffs || !std::isnan(zoffs);
-  out.any_mid = out.any_mid || mid[0] != 0 || mid[1] != 0 || mid[2] != 0 || mid[3] != 0;
   return true;
 }
 
@@ -615,11 +627,24 @@ void parse_cards(const std::vector<SourceFile>& files, const std::vector<CardSpa
                  std::size_t end, ParsedBlock& out) {
   const std::vector<CardInfo>& table = card_table();
   LexedCard card;
-  const std::size_t n = end - begin;
-  out.node_label.reserve(n);
-  out.node_cp.reserve(n);
-  out.node_xyz.reserve(n);
-  out.node_card.reserve(n);
+  // Rows sized to the block's GRID and shell cards: no regrowth, no memory for the other kind.
+  std::size_t grids = 0, shells = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::uint16_t c = cards[i].code;
+    if (c == 0 || c > table.size()) continue;
+    grids += table[c - 1u].kind == CardKind::kGrid;
+    shells += table[c - 1u].kind == CardKind::kShell;
+  }
+  out.node_label.reserve(grids);
+  out.node_cp.reserve(grids);
+  out.node_xyz.reserve(grids);
+  out.node_card.reserve(grids);
+  out.shell_label.reserve(shells);
+  out.shell_pid.reserve(shells);
+  out.shell_nodes.reserve(shells);
+  out.shell_type.reserve(shells);
+  out.shell_tflag.reserve(shells);
+  out.shell_card.reserve(shells);
   for (std::size_t i = begin; i < end && !out.error; ++i) {
     const CardSpan& span = cards[i];
     if (span.code == 0 || span.code > table.size()) continue;  // kept verbatim

@@ -44,6 +44,8 @@ struct ParsedBlock {
   std::vector<std::uint32_t> node_card;  // index into the card list
 
   // Shells; corner labels, mid-side labels (0 = none), T1..T4 (NaN = blank), ZOFFS (NaN = blank).
+  // shell_mid, shell_t and shell_zoffs are empty unless any_mid, any_t, any_zoffs (then one row
+  // per shell).
   std::vector<Label> shell_label, shell_pid;
   std::vector<std::array<Label, 4>> shell_nodes, shell_mid;
   std::vector<ShellType> shell_type;

@@ -265,9 +265,20 @@ class Assembler {
       sh.type.insert(sh.type.end(), b.shell_type.begin(), b.shell_type.end());
       shell_card_.insert(shell_card_.end(), b.shell_card.begin(), b.shell_card.end());
       corner_labels.insert(corner_labels.end(), b.shell_nodes.begin(), b.shell_nodes.end());
-      if (any_mid) mid_labels.insert(mid_labels.end(), b.shell_mid.begin(), b.shell_mid.end());
-      if (any_t) sh.thickness.insert(sh.thickness.end(), b.shell_t.begin(), b.shell_t.end());
-      if (any_z) sh.offset.insert(sh.offset.end(), b.shell_zoffs.begin(), b.shell_zoffs.end());
+      // A block without mid-side grids, corner thicknesses or offsets has no rows of them.
+      const std::size_t bn = b.shell_label.size();
+      if (any_mid) {
+        if (b.any_mid) mid_labels.insert(mid_labels.end(), b.shell_mid.begin(), b.shell_mid.end());
+        else mid_labels.insert(mid_labels.end(), bn, std::array<Label, 4>{0, 0, 0, 0});
+      }
+      if (any_t) {
+        if (b.any_t) sh.thickness.insert(sh.thickness.end(), b.shell_t.begin(), b.shell_t.end());
+        else sh.thickness.insert(sh.thickness.end(), bn, std::array<double, 4>{kNaN, kNaN, kNaN, kNaN});
+      }
+      if (any_z) {
+        if (b.any_zoffs) sh.offset.insert(sh.offset.end(), b.shell_zoffs.begin(), b.shell_zoffs.end());
+        else sh.offset.insert(sh.offset.end(), bn, kNaN);
+      }
       tflag.insert(tflag.end(), b.shell_tflag.begin(), b.shell_tflag.end());
       release(b.shell_label, b.shell_pid, b.shell_nodes, b.shell_mid, b.shell_type, b.shell_t, b.shell_zoffs,
               b.shell_tflag, b.shell_card);
