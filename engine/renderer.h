@@ -58,8 +58,9 @@ struct DrawOptions {
   float edge_min_pixels = 2.0f;
   float line_width_pixels = 2.0f;  // width of emphasised edges and glyph lines
   // Glyphs of an element smaller than this on screen (its longer diagonal, pixels) are drawn as
-  // for an element this size, centred on it: at 1024x768 a car's glyphs stay readable.
-  float glyph_min_pixels = 14.0f;
+  // for an element this size (at most twice its own), centred on it, so a flagged small shell
+  // stays visible; kept small so that on a dense mesh the glyphs do not paint over their neighbours.
+  float glyph_min_pixels = 8.0f;
   // Level of detail (engine/lod.h): where the shells are smaller than this on screen, a vertex
   // clustering whose cells are at most this many pixels is drawn instead, with one marker per
   // cluster holding flagged shells in place of their glyphs (0: always draw the shells). The

@@ -84,9 +84,9 @@ void main() {
                    : max(length(s0 - s2), length(s1 - s3));
   }
   // Glyphs have a size in pixels (issue #13): an element smaller on screen than light_dir.w
-  // pixels gets the glyph of an element that size, drawn about its centre (it may reach over its
-  // neighbours; under a few pixels the level of detail's markers take over).
-  float grow = clamp(pc.light_dir.w / max(elem_px, 1e-3), 1.0, 64.0);
+  // pixels gets the glyph of an element that size, drawn about its centre, at most twice its
+  // own size (it may reach over its neighbours; on a dense mesh not over all of them).
+  float grow = clamp(pc.light_dir.w / max(elem_px, 1e-3), 1.0, 2.0);
   if (grow > 1.0) {
     for (uint i = 0u; i < 4u; ++i) c[i] = centre + (c[i] - centre) * grow;
     elem_px *= grow;
@@ -128,7 +128,9 @@ void main() {
     vec3 w[3] = vec3[3](mix(c[0], centre, 0.45), mix(c[1], centre, 0.45), mix(c[2], centre, 0.45));
     gl_Position = pc.view_proj * vec4(k < 3u ? w[k] : w[0], 1.0);
   } else {
-    vec3 u = 0.22 * (0.5 * (c[0] + c[1]) - centre), v = 0.22 * (0.5 * (c[1] + c[2]) - centre);
+    // At least about 4 pixels from the centre to a tip, up to 45 % of the way to the edge.
+    float reach = clamp(4.0 / max(0.35 * elem_px, 1e-3), 0.22, 0.45);
+    vec3 u = reach * (0.5 * (c[0] + c[1]) - centre), v = reach * (0.5 * (c[1] + c[2]) - centre);
     vec3 w[6] = vec3[6](centre + u, centre + v, centre - u, centre + u, centre - u, centre - v);
     gl_Position = pc.view_proj * vec4(w[k], 1.0);
   }

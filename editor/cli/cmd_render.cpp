@@ -323,8 +323,9 @@ int run_render(const RenderArgs& a) {
                 .ticks = f.map == engine::ColorMap::kTraffic ? 3 : 5};
     }
     if (undefined > 0)
-      legend.classes.push_back({engine::kUndefinedColor, a.field == "thickness" ? "undefined (no section), shells" : "undefined, shells",
+      legend.classes.push_back({engine::kUndefinedColor, a.field == "thickness" ? "no thickness" : "undefined",
                                 static_cast<long long>(undefined)});
+    if (undefined > 0 && undefined == f.values.size()) legend.gradient = false;  // no value to scale
     if (a.glyphs) legend.keys.push_back(engine::glyph_key(quality.failed(), quality.warned()));
     legend.keys.push_back(engine::edge_key(features.edge_bits, a.crease));
     const engine::LegendLayout legend_layout = a.no_legend ? engine::LegendLayout{} : engine::layout_legend(legend, w, h);

@@ -292,7 +292,7 @@ TEST_CASE("pictures: undefined thickness is drawn in the undefined grey, not as 
 TEST_CASE("pictures: glyphs of small elements keep the minimum size in pixels at 1024x768") {
   generate::Options o;
   o.preset = generate::Preset::kPlate;
-  o.element_size = 1.5;  // 133 x 133 shells over 200 mm: about 5 pixels each across the frame
+  o.element_size = 1.0;  // 200 x 200 shells over 200 mm: about 3.6 pixels each across the frame
   auto g = generate::generate(o);
   REQUIRE(g.ok());
   const Model& m = g->model;
@@ -306,6 +306,7 @@ TEST_CASE("pictures: glyphs of small elements keep the minimum size in pixels at
   glm::dvec3 forward, up;
   preset_axes(ViewPreset::kTop, forward, up);
   const Camera cam = frame_points(framing_points(m), forward, up, int(kW), int(kH), {0, 0, double(kW), double(kH)}, false);
+  // The glyph's length on screen: the largest distance between two of its red pixels (centres).
   auto glyph_extent = [&](float min_pixels) {
     DrawOptions opt = every_shell();
     opt.edges = false, opt.features = false;
@@ -313,20 +314,24 @@ TEST_CASE("pictures: glyphs of small elements keep the minimum size in pixels at
     REQUIRE(s.renderer->draw(s.target->view(), cam, opt).ok());
     auto color = s.target->read_color();
     REQUIRE(color.ok());
-    int x0 = kW, y0 = kH, x1 = -1, y1 = -1;
+    std::vector<glm::dvec2> red;
     for (int y = 0; y < int(kH); ++y)
       for (int x = 0; x < int(kW); ++x) {
         const std::uint8_t* p = &(*color)[4 * (std::size_t(y) * kW + std::size_t(x))];
-        if (p[0] > 200 && p[1] < 40 && p[2] < 40) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        if (p[0] > 200 && p[1] < 40 && p[2] < 40) red.push_back({x, y});
       }
-    return x1 < 0 ? 0.0 : std::hypot(double(x1 - x0 + 1), double(y1 - y0 + 1));
+    double longest = 0;
+    for (const glm::dvec2& a : red)
+      for (const glm::dvec2& b : red) longest = std::max(longest, glm::length(a - b));
+    return red.empty() ? 0.0 : longest + 1.0;  // pixel centres to pixel edges
   };
   const float min_px = DrawOptions{}.glyph_min_pixels;
   const double plain = glyph_extent(0.0f), sized = glyph_extent(min_px);
   MESSAGE("warpage glyph extent: " << plain << " px as the element, " << sized << " px with the minimum " << min_px);
   CHECK(plain > 0);
-  CHECK(plain < min_px);    // the element alone is smaller than the minimum
-  CHECK(sized >= min_px);   // the glyph is not
+  CHECK(plain < min_px);         // the element alone is smaller than the minimum
+  CHECK(sized >= min_px - 1.0);  // the glyph is not (to a pixel of rasterisation)
+  CHECK(sized > 1.3 * plain);
   CHECK(sized < 2 * min_px);
 }
 
