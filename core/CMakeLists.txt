@@ -15,6 +15,7 @@ add_library(mw_core STATIC
   topology/solid_faces.cpp
   io/deck.cpp
   io/deck_io.cpp
+  io/export_materials.cpp
   io/file_io.cpp
   io/input_files.cpp
   io/output_files.cpp

@@ -94,7 +94,13 @@ void fill_model(const Layout& layout, Generated& g) {
     p.thickness = layout.instances[i].thickness;
     p.section = p.label;
     p.material = 1;  // one steel for the whole model
+    p.material_index = 0;
   }
+  // That steel, linear elastic in tonne, mm, s (MPa): what exports write as the material.
+  const std::uint32_t steel = m.materials.add(1, "*MAT_ELASTIC", "steel");
+  m.materials.density[steel] = 7.85e-9;
+  m.materials.youngs_modulus[steel] = 210000.0;
+  m.materials.poisson_ratio[steel] = 0.3;
   for_each_chunk(make_chunks(layout, false), [&](const Chunk& c) {
     const Instance& inst = layout.instances[c.instance];
     const Shape& s = *layout.shapes[inst.shape];

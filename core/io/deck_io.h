@@ -77,10 +77,17 @@ struct ExportOptions {
   std::string title = "Meshwright export";
   // Text appended to the exported deck before its end (e.g. an analysis step for tests).
   std::string trailer;
+  // true: nodes and shells through the plain one-card-at-a-time formatter on this thread, the
+  // reference the block-parallel fast path must match byte for byte (tests, bench_io).
+  bool reference_formatting = false;
 };
 
 // Writes `model` as a fresh deck of another format (conversion). Only what the model holds is
-// written: nodes, shells, parts with thickness; other elements are reported in the warnings.
+// written: nodes, shells, parts with thickness, and the parts' materials where the target has
+// the same model (core/io/export_materials.h). Every loss is a warning in the report, the same
+// in every format: parts without shells, other elements, materials not carried or only in part,
+// mid-side nodes, offsets or corner thicknesses the target cannot hold. `convert --strict`
+// fails on any.
 Result<WriteReport> export_deck(const Model& model, DeckFormat format, const std::filesystem::path& path,
                                 const ExportOptions& options = {}, const WritePolicy& policy = {});
 

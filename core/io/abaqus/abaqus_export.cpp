@@ -9,6 +9,8 @@
 #include <set>
 
 #include "core/io/abaqus/abaqus_syntax.h"
+#include "core/io/export_format.h"
+#include "core/io/export_materials.h"
 #include "core/io/format_api.h"
 #include "core/io/text_fields.h"
 #include "core/model/labels.h"
@@ -55,23 +57,58 @@ bool valid_label(Label l) { return l >= 1 && l <= std::numeric_limits<std::int32
 }  // namespace
 
 std::string export_material_name(const Part& part) {
-  if (part.material == kNoLabel) return "MW_MATERIAL";
-  return part.material < 0 ? "MATM" + std::to_string(-part.material) : "MAT" + std::to_string(part.material);
+  return part.material == kNoLabel ? std::string(kUnnamedMaterial) : abaqus_material_name(part.material);
 }
 
-std::vector<std::string> export_material_names(const Model& model) {
-  std::vector<std::string> live = export_elset_names(model);
-  std::vector<std::string> names;
-  for (std::size_t p = 0; p < model.parts.size(); ++p) {
-    if (live[p].empty()) continue;
-    const std::string n = export_material_name(model.parts[p]);
-    if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
-  }
-  // Shells whose part index names no part go to a set with the default material.
+namespace {
+
+// The materials of the parts the export writes (parts with live shells, plus the shells
+// naming no part): what export_text writes and export_material_names reports.
+ExportMaterialPlan plan_materials(const Model& model, Diagnostics& warnings) {
   bool orphan = false;
   for (std::size_t e = 0; e < model.shells.size() && !orphan; ++e)
     orphan = !(model.shells.flags[e] & kShellDeleted) && model.shells.part[e] >= model.parts.size();
-  if (orphan && std::find(names.begin(), names.end(), "MW_MATERIAL") == names.end()) names.push_back("MW_MATERIAL");
+  return plan_export_materials(model, parts_with_shells(model), orphan, "Abaqus", false, warnings);
+}
+
+std::string material_name(const ExportMaterialPlan& plan, std::uint32_t i) {
+  return i == plan.unnamed ? std::string(kUnnamedMaterial) : abaqus_material_name(plan.materials[i].id);
+}
+
+// A comment line: no line breaks inside.
+std::string comment_text(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::replace(s.begin(), s.end(), '\r', ' ');
+  return s;
+}
+
+// Upper-case names of the materials the caller's trailer defines (*MATERIAL, NAME=...): the
+// export leaves those to it instead of writing them twice.
+std::set<std::string> trailer_materials(std::string_view trailer) {
+  std::set<std::string> names;
+  std::size_t at = 0;
+  while (at < trailer.size()) {
+    const std::size_t end = std::min(trailer.find('\n', at), trailer.size());
+    std::string line = upper_key(trailer.substr(at, end - at));
+    line.erase(std::remove(line.begin(), line.end(), ' '), line.end());
+    const std::size_t name = line.find("NAME=");
+    if (line.rfind("*MATERIAL", 0) == 0 && name != std::string::npos) {
+      const std::size_t stop = line.find_first_of(",\r", name + 5);
+      names.insert(line.substr(name + 5, stop == std::string::npos ? std::string::npos : stop - name - 5));
+    }
+    at = end + 1;
+  }
+  return names;
+}
+
+}  // namespace
+
+std::vector<std::string> export_material_names(const Model& model) {
+  Diagnostics ignored;
+  const ExportMaterialPlan plan = plan_materials(model, ignored);
+  std::vector<std::string> names;
+  for (std::uint32_t i = 0; i < plan.materials.size(); ++i)
+    if (plan.materials[i].carry == MaterialCarry::kNotCarried) names.push_back(material_name(plan, i));
   return names;
 }
 
@@ -150,25 +187,26 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   while (!title.empty() && title.front() == '*') title.erase(title.begin());  // not a keyword line
   out += "*HEADING\n" + title + "\n** Written by Meshwright\n";
   out += std::string("*NODE, NSET=") + kAllNodesSet + "\n";
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    append_int(out, node_label[i]);
+  append_in_blocks(out, nodes.size(), 64, [&](std::string& text, std::size_t i) {
+    append_int(text, node_label[i]);
     for (double v : {nodes.x[i], nodes.y[i], nodes.z[i]}) {
-      out += ", ";
-      append_real(out, v);
+      text += ", ";
+      append_real(text, v);
     }
-    out += '\n';
-  }
+    text += '\n';
+  }, !options.reference_formatting);
 
   // Shells grouped by part, quads then triangles.
   const std::size_t groups = model.parts.size() + 1;  // last: shells naming no part
   std::vector<std::vector<std::uint32_t>> quads(groups), trias(groups);
-  std::size_t midside_dropped = 0, own_thickness = 0;
+  std::size_t midside_dropped = 0, own_thickness = 0, offsets = 0;
   for (std::size_t e = 0; e < shells.size(); ++e) {
     if (shells.flags[e] & kShellDeleted) continue;
     const std::size_t g = shells.part[e] < model.parts.size() ? shells.part[e] : model.parts.size();
     (shells.is_triangle(e) ? trias : quads)[g].push_back(static_cast<std::uint32_t>(e));
     if (is_second_order(shells.type[e])) ++midside_dropped;
     if (!shells.thickness.empty() && e < shells.thickness.size() && !std::isnan(shells.thickness[e][0])) ++own_thickness;
+    if (e < shells.offset.size() && std::isfinite(shells.offset[e])) ++offsets;
   }
   std::vector<std::string> written_sets;
   for (std::size_t g = 0; g < groups; ++g) {
@@ -177,14 +215,15 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
       const auto& list = tri ? trias[g] : quads[g];
       if (list.empty()) continue;
       out += std::string("*ELEMENT, TYPE=") + (tri ? "S3" : "S4") + ", ELSET=" + name + "\n";
-      for (std::uint32_t e : list) {
-        append_int(out, shell_label[e]);
+      append_in_blocks(out, list.size(), 48, [&](std::string& text, std::size_t j) {
+        const std::uint32_t e = list[j];
+        append_int(text, shell_label[e]);
         for (int k = 0; k < (tri ? 3 : 4); ++k) {
-          out += ", ";
-          append_int(out, node_label[shells.nodes[e][static_cast<std::size_t>(k)]]);
+          text += ", ";
+          append_int(text, node_label[shells.nodes[e][static_cast<std::size_t>(k)]]);
         }
-        out += '\n';
-      }
+        text += '\n';
+      }, !options.reference_formatting);
     }
     if (!quads[g].empty() || !trias[g].empty()) written_sets.push_back(name);
   }
@@ -203,8 +242,35 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
       t = kDefaultThickness;
     }
     out += "*SHELL SECTION, ELSET=" + (p ? elset[g] : orphan_set) +
-           ", MATERIAL=" + (p ? export_material_name(*p) : std::string("MW_MATERIAL")) + "\n" + shortest_real(t) + "\n";
+           ", MATERIAL=" + (p ? export_material_name(*p) : std::string(kUnnamedMaterial)) + "\n" + shortest_real(t) + "\n";
   }
+  // Every MATERIAL= above is defined here: the source's elastic constants as read (its units),
+  // or, where the model holds none, the name alone (warned: to be defined before a run).
+  Diagnostics material_warnings;
+  const ExportMaterialPlan plan = plan_materials(model, material_warnings);
+  const std::set<std::string> in_trailer = trailer_materials(options.trailer);
+  for (std::uint32_t i = 0; i < plan.materials.size(); ++i) {
+    const ExportMaterial& m = plan.materials[i];
+    if (in_trailer.count(upper_key(material_name(plan, i)))) continue;  // the trailer defines it
+    out += "*MATERIAL, NAME=" + material_name(plan, i) + "\n";
+    if (!m.keyword.empty() || !m.title.empty())
+      out += comment_text("** from " + m.keyword + (m.title.empty() ? "" : " " + m.title)) + "\n";
+    if (m.carry == MaterialCarry::kNotCarried) {
+      out += "** no elastic constants in the source model: define this material before a run\n";
+      continue;
+    }
+    if (m.carry == MaterialCarry::kElasticOnly) out += "** elastic part only: the rest of the source model is dropped\n";
+    out += "*ELASTIC\n" + shortest_real(m.youngs_modulus) + ", " + shortest_real(m.poisson_ratio) + "\n";
+    if (std::isfinite(m.density)) out += "*DENSITY\n" + shortest_real(m.density) + "\n";
+  }
+  // A material without values that the trailer defines is complete: no warning for it.
+  std::vector<std::uint8_t> completed(material_warnings.size(), 0);
+  for (std::uint32_t i = 0; i < plan.materials.size(); ++i)
+    if (plan.materials[i].warning < completed.size() && plan.materials[i].carry == MaterialCarry::kNotCarried &&
+        in_trailer.count(upper_key(material_name(plan, i))))
+      completed[plan.materials[i].warning] = 1;
+  for (std::size_t k = 0; k < material_warnings.size(); ++k)
+    if (!completed[k]) report.warnings.push_back(std::move(material_warnings[k]));
   if (!no_thickness.empty()) {
     std::string list;
     for (std::size_t i = 0; i < no_thickness.size() && i < 10; ++i) list += (i ? ", " : "") + no_thickness[i];
@@ -221,6 +287,8 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   if (own_thickness > 0)
     warn("*SHELL SECTION", std::to_string(own_thickness) +
                                " shell(s) have their own thickness; the exported deck uses the part thickness");
+  if (offsets > 0)
+    warn("*SHELL SECTION", std::to_string(offsets) + " shell(s) have a mid-surface offset; it is not exported");
   if (model.others.size() > 0)
     warn("*ELEMENT", std::to_string(model.others.size()) +
                          " non-shell element(s) (solids, beams, springs, ...) are not exported");

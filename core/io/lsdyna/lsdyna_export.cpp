@@ -1,13 +1,16 @@
 // A fresh LS-DYNA keyword deck for a model from any format: *PART + *SECTION_SHELL per part
-// (thickness from the part), *NODE, *ELEMENT_SHELL (the _THICKNESS / _OFFSET variants when
-// shells carry their own), standard fixed columns unless labels need the long format.
+// with shells (thickness from the part), a *MAT_ELASTIC per material those parts name (the
+// source's E, nu, rho: core/io/export_materials.h), *NODE, *ELEMENT_SHELL (the _THICKNESS /
+// _OFFSET variants when shells carry their own), standard fixed columns unless labels need the
+// long format.
 #include <algorithm>
 #include <cmath>
 #include <map>
 
+#include "core/io/export_format.h"
+#include "core/io/export_materials.h"
 #include "core/io/format_api.h"
 #include "core/io/lsdyna/lsdyna_format.h"
-#include "core/io/lsdyna/lsdyna_parallel.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io::lsdyna {
@@ -21,31 +24,6 @@ std::string card_text(std::string_view s, std::size_t max_len) {
   if (t.size() > max_len) t.resize(max_len);
   if (!t.empty() && (t[0] == '$' || t[0] == '*')) t.insert(0, " ");
   return t;
-}
-
-// Items per task of the card loops: enough work to hide the task overhead.
-constexpr std::size_t kCardsPerTask = 8192;
-
-// Appends the cards of items [0, n) to `out`, card(text, i) appending item i's. Chunks of
-// kCardsPerTask items are formatted on TBB workers into their own buffers and joined in
-// order, so the text does not depend on the thread count.
-template <class CardFn>
-void append_cards(std::string& out, std::size_t n, const CardFn& card) {
-  const std::size_t tasks = (n + kCardsPerTask - 1) / kCardsPerTask;
-  std::vector<std::string> pieces(tasks);
-  for_each_chunk(tasks, true, [&](std::size_t t) {
-    std::string& s = pieces[t];
-    const std::size_t i0 = t * kCardsPerTask, i1 = std::min(n, i0 + kCardsPerTask);
-    s.reserve((i1 - i0) * 72);  // a standard node card is 57 bytes, a shell card 49
-    for (std::size_t i = i0; i < i1; ++i) card(s, i);
-  });
-  std::size_t total = out.size();
-  for (const std::string& s : pieces) total += s.size();
-  out.reserve(total);
-  for (std::string& s : pieces) {
-    out += s;
-    std::string().swap(s);
-  }
 }
 
 Label max_of(Label a, Label b) { return b == kNoLabel ? a : std::max(a, b); }
@@ -63,12 +41,44 @@ std::string section_thickness_card(double t) {
   return exact + "," + exact + "," + exact + "," + exact;
 }
 
+// "*MAT_ELASTIC" cards of one material: the 10-column card when every value reads back
+// exactly from 10 columns, else the free (comma) format with the exact texts.
+std::string elastic_material_cards(const ExportMaterial& m, Label mid) {
+  std::string out;
+  if (m.carry == MaterialCarry::kNotCarried)
+    out += "$ material " + std::to_string(m.id) + ": no elastic constants in the source model, define before a run\n";
+  else if (m.carry == MaterialCarry::kElasticOnly)
+    out += "$ material " + std::to_string(m.id) + ": elastic part only of " + card_text(m.keyword, 80) + "\n";
+  const bool titled = !m.title.empty();
+  out += titled ? "*MAT_ELASTIC_TITLE\n" + card_text(m.title, 80) + "\n" : std::string("*MAT_ELASTIC\n");
+  out += "$#     mid        ro         e        pr\n";
+  const double values[3] = {m.density, m.youngs_modulus, m.poisson_ratio};
+  bool fixed = label_fits(mid, 10);
+  std::string texts[3];
+  for (int k = 0; k < 3; ++k) {
+    if (!std::isfinite(values[k])) continue;
+    texts[k] = real_text(values[k], 10);
+    double back = 0;
+    fixed = fixed && parse_real(texts[k], back) && back == values[k];
+  }
+  if (fixed) {
+    append_right(out, label_text(mid), 10);
+    for (const std::string& t : texts) append_right(out, t, 10);
+  } else {
+    out += label_text(mid);
+    for (int k = 0; k < 3; ++k) out += "," + (std::isfinite(values[k]) ? real_text_exact(values[k]) : std::string());
+  }
+  out += "\n";
+  return out;
+}
+
 }  // namespace
 
 Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report) {
   if (Status st = check_model_arrays(model); !st) return st.take_error();
   const std::string_view eol = "\n";
   std::string out;
+  out.reserve(model.nodes.size() * 64 + model.shells.size() * 56 + model.parts.size() * 400 + 4096);
   out += "$# LS-DYNA keyword deck written by Meshwright\n*KEYWORD\n*TITLE\n";
   out += card_text(options.title, 80);
   out += eol;
@@ -78,6 +88,10 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   for (const Part& p : model.parts) max_part = max_of(max_part, p.label);
   for (Label l : model.nodes.label) max_node = max_of(max_node, l);
   for (Label l : model.shells.label) max_shell = max_of(max_shell, l);
+  // Every part is written (as before: a part of only other elements keeps its *PART), and
+  // with it its material.
+  const std::vector<std::uint8_t> written(model.parts.size(), 1);
+  const ExportMaterialPlan plan = plan_export_materials(model, written, false, "LS-DYNA", true, report.warnings);
   std::vector<Label> part_label(model.parts.size()), node_label(model.nodes.size());
   for (std::size_t p = 0; p < model.parts.size(); ++p)
     part_label[p] = model.parts[p].label == kNoLabel ? ++max_part : model.parts[p].label;
@@ -92,6 +106,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   std::vector<Label> part_section(model.parts.size(), 0);
   std::size_t no_thickness = 0;
   for (std::size_t p = 0; p < model.parts.size(); ++p) {
+    if (!written[p]) continue;
     const double t = model.parts[p].thickness;
     if (!std::isfinite(t)) {
       ++no_thickness;
@@ -104,9 +119,10 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     part_section[p] = s;
   }
   for (std::size_t p = 0; p < model.parts.size(); ++p) {
+    if (!written[p]) continue;
     const Part& part = model.parts[p];
-    const CardFormat fmt = label_fits(part_label[p], 10) && label_fits(part_section[p], 10) &&
-                                   (part.material == kNoLabel || label_fits(part.material, 10))
+    const Label mid = plan.materials[plan.of_part[p]].id;
+    const CardFormat fmt = label_fits(part_label[p], 10) && label_fits(part_section[p], 10) && label_fits(mid, 10)
                                ? CardFormat::kStandard
                                : CardFormat::kLong;
     const int w = fmt == CardFormat::kLong ? 20 : 10;
@@ -121,9 +137,10 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     out += eol;
     append_right(out, label_text(part_label[p]), w);
     append_right(out, label_text(part_section[p]), w);
-    append_right(out, label_text(part.material == kNoLabel ? 0 : part.material), w);
+    append_right(out, label_text(mid), w);
     out += eol;
   }
+  for (const ExportMaterial& m : plan.materials) out += elastic_material_cards(m, m.id);
   for (const auto& [secid, t] : sections) {
     const bool wide = !label_fits(secid, 10);
     out += wide ? "*SECTION_SHELL +" : "*SECTION_SHELL";
@@ -158,9 +175,9 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     const Nodes& nd = model.nodes;
     for (std::size_t i = 0; i < nd.size(); ++i)
       nonfinite += !std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]);
-    append_cards(out, nd.size(), [&](std::string& text, std::size_t i) {
+    append_in_blocks(out, nd.size(), 64, [&](std::string& text, std::size_t i) {
       append_node_card(text, node_label[i], nd.x[i], nd.y[i], nd.z[i], node_fmt, eol);
-    });
+    }, !options.reference_formatting);
     if (nonfinite > 0)
       report.warnings.push_back({Severity::kWarning, {}, 0, 0, "*NODE",
                                  std::to_string(nonfinite) + " nodes have unknown coordinates, written as 0"});
@@ -194,7 +211,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     out += format_suffix(shell_fmt, CardFormat::kStandard);
     out += eol;
     out += shell_comment(shell_fmt, eol);
-    append_cards(out, sh.size(), [&](std::string& text, std::size_t e) {
+    append_in_blocks(out, sh.size(), 56, [&](std::string& text, std::size_t e) {
       if (sh.flags[e] & kShellDeleted) return;
       const auto& n = sh.nodes[e];
       const std::uint32_t p = sh.part[e];
@@ -207,7 +224,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
         const double o = sh.offset[e];
         append_real_card(text, std::span<const double>(&o, 1), shell_fmt, eol);
       }
-    });
+    }, !options.reference_formatting);
   }
   if (second_order > 0)
     report.warnings.push_back({Severity::kWarning, {}, 0, 0, "*ELEMENT_SHELL",

@@ -1,11 +1,16 @@
 // A fresh Nastran bulk data deck from a model (conversion from another format): GRID in large
 // field (16 significant characters), shell cards of the model's types, one PSHELL per part
-// and a MAT1 for every material the parts name (placeholder steel values, since the model
-// holds no material data), then ENDDATA.
+// with shells and one MAT1 per material those parts name (E, NU, RHO as the source deck has
+// them, core/io/export_materials.h), then ENDDATA. Node and shell cards are formatted in
+// blocks on TBB workers (core/io/export_format.h); the plain card builder is the reference.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <set>
 
+#include "core/io/export_format.h"
+#include "core/io/export_materials.h"
 #include "core/io/format_api.h"
 #include "core/io/nastran/nastran_format.h"
 #include "core/io/nastran/nastran_parse.h"
@@ -16,20 +21,59 @@ namespace mw::io::nastran {
 
 namespace {
 
-
-// Placeholder linear-elastic steel in the tonne-mm-s system crash decks use.
-constexpr const char* kPlaceholderE = "210000.";
-constexpr const char* kPlaceholderNu = ".3";
-constexpr const char* kPlaceholderRho = "7.85-9";
-
 Label next_above(Label current_max) { return current_max < 0 ? 1 : current_max + 1; }
+
+// Appends `n` bytes right-aligned in `width` columns (n <= width).
+void put_right(std::string& out, const char* text, std::size_t n, std::size_t width) {
+  if (n < width) out.append(width - n, ' ');
+  out.append(text, n);
+}
+
+void put_int_right(std::string& out, Label v, std::size_t width) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  put_right(out, buf, static_cast<std::size_t>(r.ptr - buf), width);
+}
+
+void put_real_right16(std::string& out, double v) {
+  char buf[32];
+  const int n = format_real_fit(v, 16, buf, false);
+  for (int k = 0; k < n; ++k)
+    if (buf[k] == 'e') buf[k] = 'E';  // as format_real writes large fields
+  put_right(out, buf, static_cast<std::size_t>(n), 16);
+}
+
+// The GRID card build_card("GRID", {id, "", x, y, z}, kLarge, eol) writes, without its
+// temporaries: "GRID*", id, a blank CP, x, y on the first line, z on the continuation.
+void append_grid_large(std::string& out, Label id, double x, double y, double z, std::string_view eol) {
+  out += "GRID*   ";
+  put_int_right(out, id, 16);
+  out.append(16, ' ');
+  put_real_right16(out, x);
+  put_real_right16(out, y);
+  out += eol;
+  out += "*       ";
+  put_real_right16(out, z);
+  out += eol;
+}
+
+// A small-field CQUAD4 / CTRIA3 of ids, pid and corners only, as build_card writes it
+// (blank trailing fields dropped).
+void append_plain_shell_small(std::string& out, bool tri, Label eid, Label pid, const std::array<Label, 4>& c,
+                              std::string_view eol) {
+  out += tri ? "CTRIA3  " : "CQUAD4  ";
+  put_int_right(out, eid, 8);
+  put_int_right(out, pid, 8);
+  for (int k = 0; k < (tri ? 3 : 4); ++k) put_int_right(out, c[static_cast<std::size_t>(k)], 8);
+  out += eol;
+}
 
 }  // namespace
 
 Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report) {
   const std::string eol = "\n";
   std::string out;
-  out.reserve(model.nodes.size() * 90 + model.shells.size() * 60 + 256);
+  out.reserve(model.nodes.size() * 100 + model.shells.size() * 64 + model.parts.size() * 160 + 4096);
   out += "$ " + options.title + eol;
   out += "BEGIN BULK" + eol;
 
@@ -53,66 +97,110 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
       return make_error(ErrorCode::kInvalidArgument,
                         "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number (" +
                             non_finite_axes(p) + ")");
-    out += build_card("GRID",
-                      {std::to_string(node_label[i]), "", format_real(p[0], 16), format_real(p[1], 16),
-                       format_real(p[2], 16)},
-                      FieldFormat::kLarge, eol);
+  }
+  if (options.reference_formatting) {
+    for (std::size_t i = 0; i < model.nodes.size(); ++i)
+      out += build_card("GRID",
+                        {std::to_string(node_label[i]), "", format_real(model.nodes.x[i], 16),
+                         format_real(model.nodes.y[i], 16), format_real(model.nodes.z[i], 16)},
+                        FieldFormat::kLarge, eol);
+  } else {
+    append_in_blocks(out, model.nodes.size(), 96, [&](std::string& text, std::size_t i) {
+      append_grid_large(text, node_label[i], model.nodes.x[i], model.nodes.y[i], model.nodes.z[i], eol);
+    });
   }
 
-  for (std::size_t e = 0; e < model.shells.size(); ++e) {
-    if (model.shells.flags[e] & kShellDeleted) continue;
-    const std::uint32_t part = model.shells.part[e];
-    if (part >= model.parts.size())
-      return make_error(ErrorCode::kInvalidArgument,
-                        "shell " + std::to_string(model.shells.label[e]) + " has no part");
-    ShellValues v;
-    v.type = model.shells.type[e];
-    v.eid = model.shells.label[e] == kNoLabel ? (max_shell = next_above(max_shell)) : model.shells.label[e];
-    v.pid = part_label[part];
-    for (int j = 0; j < 4; ++j) {
-      const std::uint32_t n = model.shells.nodes[e][j];
+  // Shells: labels and checks first (in order), then the cards in blocks.
+  const Shells& sh = model.shells;
+  std::vector<Label> eid(sh.size(), 0);
+  for (std::size_t e = 0; e < sh.size(); ++e) {
+    if (sh.flags[e] & kShellDeleted) continue;
+    if (sh.part[e] >= model.parts.size())
+      return make_error(ErrorCode::kInvalidArgument, "shell " + std::to_string(sh.label[e]) + " has no part");
+    eid[e] = sh.label[e] == kNoLabel ? (max_shell = next_above(max_shell)) : sh.label[e];
+    for (std::uint32_t n : sh.nodes[e])
       if (n >= model.nodes.size())
         return make_error(ErrorCode::kInvalidArgument,
-                          "shell " + std::to_string(v.eid) + " names a node that does not exist");
-      v.corners[j] = node_label[n];
-    }
-    if (e < model.shells.midside.size())
+                          "shell " + std::to_string(eid[e]) + " names a node that does not exist");
+  }
+  const auto shell_values = [&](std::size_t e) {
+    ShellValues v;
+    v.type = sh.type[e];
+    v.eid = eid[e];
+    v.pid = part_label[sh.part[e]];
+    for (int j = 0; j < 4; ++j) v.corners[j] = node_label[sh.nodes[e][j]];
+    if (e < sh.midside.size())
       for (int j = 0; j < 4; ++j) {
-        const std::uint32_t n = model.shells.midside[e][j];
+        const std::uint32_t n = sh.midside[e][j];
         v.mid[j] = n < model.nodes.size() ? node_label[n] : 0;
       }
-    if (e < model.shells.offset.size()) v.zoffs = model.shells.offset[e];
-    if (e < model.shells.thickness.size()) v.t = model.shells.thickness[e];
+    if (e < sh.offset.size()) v.zoffs = sh.offset[e];
+    if (e < sh.thickness.size()) v.t = sh.thickness[e];
+    return v;
+  };
+  const auto reference_card = [&](std::string& text, std::size_t e) {
+    const ShellValues v = shell_values(e);
     const FieldFormat f = fits_small_field(v) ? FieldFormat::kSmall : FieldFormat::kLarge;
     const ShellType type = fitting_shell_type(v);
-    out += build_card(shell_card_name(type), shell_fields(v, type, f), f, eol);
+    text += build_card(shell_card_name(type), shell_fields(v, type, f), f, eol);
+  };
+  if (options.reference_formatting) {
+    for (std::size_t e = 0; e < sh.size(); ++e)
+      if (!(sh.flags[e] & kShellDeleted)) reference_card(out, e);
+  } else {
+    append_in_blocks(out, sh.size(), 64, [&](std::string& text, std::size_t e) {
+      if (sh.flags[e] & kShellDeleted) return;
+      const ShellValues v = shell_values(e);
+      const ShellType type = fitting_shell_type(v);
+      // The common card (first order, no offset, no corner thickness) without temporaries.
+      const bool plain = (type == ShellType::kQuad4 || type == ShellType::kTria3) && std::isnan(v.zoffs) &&
+                         std::isnan(v.t[0]) && std::isnan(v.t[1]) && std::isnan(v.t[2]) && std::isnan(v.t[3]) &&
+                         fits_small_field(v);
+      if (plain) append_plain_shell_small(text, type == ShellType::kTria3, v.eid, v.pid, v.corners, eol);
+      else reference_card(text, e);
+    });
   }
 
-  // Every part gets a PSHELL; parts without a material share one placeholder MAT1.
-  std::set<Label> materials;
-  Label max_mat = 0;
-  bool need_placeholder = false;
-  for (const Part& p : model.parts) {
-    if (p.material == kNoLabel) {
-      need_placeholder = true;
-    } else {
-      materials.insert(p.material);
-      max_mat = std::max(max_mat, p.material);
-    }
-  }
-  const Label placeholder = next_above(max_mat);
+  // A PSHELL per part (as before, parts of other elements too), each naming a MAT1 written
+  // below: the source's E, NU, RHO as read (its units), or the MID alone where the model holds
+  // no elastic constants.
+  const std::vector<std::uint8_t> written(model.parts.size(), 1);
+  const ExportMaterialPlan plan = plan_export_materials(model, written, false, "Nastran", false, report.warnings);
+  std::size_t no_thickness = 0;
   for (std::size_t i = 0; i < model.parts.size(); ++i) {
+    if (!written[i]) continue;
     const Part& p = model.parts[i];
-    const Label mid = p.material == kNoLabel ? placeholder : p.material;
+    if (!std::isfinite(p.thickness)) ++no_thickness;
     out += build_card("PSHELL",
-                      {std::to_string(part_label[i]), std::to_string(mid),
+                      {std::to_string(part_label[i]), std::to_string(plan.materials[plan.of_part[i]].id),
                        std::isfinite(p.thickness) ? format_real(p.thickness, 16) : std::string()},
                       FieldFormat::kLarge, eol);
   }
-  if (need_placeholder) materials.insert(placeholder);
-  for (Label m : materials)
-    out += build_card("MAT1", {std::to_string(m), kPlaceholderE, "", kPlaceholderNu, kPlaceholderRho},
-                      FieldFormat::kSmall, eol);
+  for (const ExportMaterial& m : plan.materials) {
+    const auto real = [](double v) { return std::isfinite(v) ? format_real(v, 8) : std::string(); };
+    const auto exact = [](double v) {
+      double back = 0;
+      return !std::isfinite(v) || (parse_real(format_real(v, 8), back, true) && back == v);
+    };
+    const bool small = exact(m.youngs_modulus) && exact(m.poisson_ratio) && exact(m.density) &&
+                       m.id >= 0 && m.id <= 99999999;
+    if (m.carry == MaterialCarry::kNotCarried)
+      out += "$ material " + std::to_string(m.id) + ": no elastic constants in the source model, define before a run" + eol;
+    else if (m.carry == MaterialCarry::kElasticOnly)
+      out += "$ material " + std::to_string(m.id) + ": elastic part only of " + m.keyword + eol;
+    if (small)
+      out += build_card("MAT1", {std::to_string(m.id), real(m.youngs_modulus), "", real(m.poisson_ratio), real(m.density)},
+                        FieldFormat::kSmall, eol);
+    else
+      out += build_card("MAT1",
+                        {std::to_string(m.id), std::isfinite(m.youngs_modulus) ? format_real(m.youngs_modulus, 16) : "", "",
+                         std::isfinite(m.poisson_ratio) ? format_real(m.poisson_ratio, 16) : "",
+                         std::isfinite(m.density) ? format_real(m.density, 16) : ""},
+                        FieldFormat::kLarge, eol);
+  }
+  if (no_thickness > 0)
+    report.warnings.push_back({Severity::kWarning, {}, 0, 0, "PSHELL",
+                               std::to_string(no_thickness) + " part(s) have no known thickness; their PSHELL T is blank"});
 
   if (model.others.size() > 0)
     report.warnings.push_back(

@@ -1,11 +1,14 @@
 // A fresh OpenRadioss starter deck for a model from any format (conversion). It holds what the
 // model holds: nodes, 3- and 4-node shells, their parts with a /PROP/SHELL for the thickness,
-// and one placeholder elastic material per material id so that the starter can read the
-// deck. Loads, boundary conditions, contacts and the real materials are the user's to add.
+// and one /MAT/ELAST per material those parts name, with the source's E, nu and rho
+// (core/io/export_materials.h). Loads, boundary conditions and contacts are the user's to add.
+// Node and shell cards are formatted in blocks on TBB workers (core/io/export_format.h).
 #include <algorithm>
 #include <cmath>
 #include <map>
 
+#include "core/io/export_format.h"
+#include "core/io/export_materials.h"
 #include "core/io/format_api.h"
 #include "core/io/radioss/radioss_cards.h"
 
@@ -70,7 +73,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
 
   // Which parts hold shells, and which only other elements (those are not exported).
   std::vector<std::uint8_t> has_shells(model.parts.size(), 0), has_others(model.parts.size(), 0);
-  std::size_t second_order = 0;
+  std::size_t second_order = 0, offsets = 0, averaged_thickness = 0;
   for (std::size_t e = 0; e < sh.size(); ++e) {
     if (sh.flags[e] & kShellDeleted) continue;
     if (sh.part[e] >= model.parts.size())
@@ -82,11 +85,24 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
                                                            " names a node index beyond the node arrays");
     has_shells[sh.part[e]] = 1;
     if (is_second_order(sh.type[e])) ++second_order;
+    if (e < sh.offset.size() && std::isfinite(sh.offset[e])) ++offsets;
+    if (e < sh.thickness.size()) {
+      const auto& t = sh.thickness[e];
+      const int corners = sh.is_triangle(e) ? 3 : 4;
+      for (int k = 1; k < corners; ++k)
+        if (!(t[static_cast<std::size_t>(k)] == t[0]) &&
+            !(std::isnan(t[static_cast<std::size_t>(k)]) && std::isnan(t[0]))) {
+          ++averaged_thickness;
+          break;
+        }
+    }
   }
   for (std::uint32_t p : model.others.part)
     if (p < model.parts.size()) has_others[p] = 1;
+  // Parts holding only other elements are not written (export_deck names them).
   std::vector<std::uint8_t> exported(model.parts.size(), 0);
   for (std::size_t p = 0; p < model.parts.size(); ++p) exported[p] = has_shells[p] || !has_others[p];
+  const ExportMaterialPlan plan = plan_export_materials(model, exported, false, "Radioss", true, report.warnings);
 
   // Property ids: the part's section where all parts sharing it have the same thickness.
   Label max_prop = 0, max_mat = 0;
@@ -107,19 +123,20 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     section_ok[pt.section] = (fresh || section_ok[pt.section]) && same;
   }
   std::vector<Label> prop_of(model.parts.size(), 0), mat_of(model.parts.size(), 0);
-  Label placeholder_mat = 0;
   std::size_t no_thickness = 0;
+  // Radioss mat_IDs are positive: a material id that is not gets a fresh one above the rest.
+  std::vector<Label> mat_id(plan.materials.size());
+  for (std::size_t i = 0; i < plan.materials.size(); ++i) {
+    const Label id = plan.materials[i].id;
+    mat_id[i] = id > 0 && id <= kMaxId ? id : ++max_mat;
+    max_mat = std::max(max_mat, mat_id[i]);
+  }
   for (std::size_t p = 0; p < model.parts.size(); ++p) {
     if (!exported[p]) continue;
     const Part& pt = model.parts[p];
     const bool reuse = pt.section != kNoLabel && section_ok.count(pt.section) && section_ok[pt.section];
     prop_of[p] = reuse ? pt.section : ++max_prop;
-    if (pt.material != kNoLabel && pt.material > 0 && pt.material <= kMaxId) {
-      mat_of[p] = pt.material;
-    } else {
-      if (placeholder_mat == 0) placeholder_mat = ++max_mat;
-      mat_of[p] = placeholder_mat;
-    }
+    mat_of[p] = mat_id[plan.of_part[p]];
     if (!std::isfinite(pt.thickness)) ++no_thickness;
   }
   if (max_prop > kMaxId || max_mat > kMaxId)
@@ -132,8 +149,10 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   out += "# Units: the coordinates and thicknesses are the model's own numbers. /BEGIN declares them as\n";
   out += "# mm with mass in Mg (tonne) and time in s, the consistent crash system of most decks; if the\n";
   out += "# model used other units, change the two unit lines (the numbers are never rescaled).\n";
-  out += "# Before running: replace the placeholder /MAT/ELAST cards by the real materials, and add\n";
-  out += "# boundary conditions, loads, contacts, the element formulations you want and an engine file.\n";
+  out += "# Materials: the source's elastic constants (E, nu, rho) as /MAT/ELAST in the same numbers;\n";
+  out += "# the export's warnings name each material not carried or carried only in part. Before\n";
+  out += "# running, add boundary conditions, loads, contacts, the element formulations you want and an\n";
+  out += "# engine file.\n";
   out += "/BEGIN\n";
   out += title_line(options.title, 80) + "\n";
   add_int_line(out, {2022, 0});
@@ -141,19 +160,19 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   out += "                  Mg                  mm                   s\n";
 
   out += "/NODE\n";
-  for (std::size_t i = 0; i < nd.size(); ++i) {
-    std::string line;
-    put_int(line, 0, kIntWidth, (*node_labels)[i]);
-    const double xyz[3] = {nd.x[i], nd.y[i], nd.z[i]};
-    for (int k = 0; k < 3; ++k) {
-      if (!std::isfinite(xyz[k]))
-        return make_error(ErrorCode::kInvalidArgument,
-                          "node " + std::to_string((*node_labels)[i]) + " has a non-finite coordinate");
-      put_real(line, kNodeCoordColumn + kRealWidth * static_cast<std::size_t>(k), xyz[k]);
-    }
-    out += line;
-    out += '\n';
-  }
+  for (std::size_t i = 0; i < nd.size(); ++i)
+    if (!std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]))
+      return make_error(ErrorCode::kInvalidArgument,
+                        "node " + std::to_string((*node_labels)[i]) + " has a non-finite coordinate");
+  // Each card is formatted in place at the end of its block's text (columns from `base`).
+  append_in_blocks(out, nd.size(), 72, [&](std::string& text, std::size_t i) {
+    const std::size_t base = text.size();
+    put_int(text, base, kIntWidth, (*node_labels)[i]);
+    put_real(text, base + kNodeCoordColumn, nd.x[i]);
+    put_real(text, base + kNodeCoordColumn + kRealWidth, nd.y[i]);
+    put_real(text, base + kNodeCoordColumn + 2 * kRealWidth, nd.z[i]);
+    text += '\n';
+  }, !options.reference_formatting);
 
   // Shells grouped per part, quads before triangles, in model order (a counting sort).
   std::vector<std::size_t> bucket_begin(model.parts.size() * 2 + 1, 0);
@@ -195,24 +214,34 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     }
     if (!mat_written[mat_of[p]]) {
       mat_written[mat_of[p]] = true;
-      // Placeholder steel in Mg, mm, s: density 7.85e-9 Mg/mm^3, E 210000 MPa, nu 0.3.
+      // The source's values in its own units (the /BEGIN lines above declare them).
+      const ExportMaterial& m = plan.materials[plan.of_part[p]];
       out += "/MAT/ELAST/" + std::to_string(mat_of[p]) + "\n";
-      out += "PLACEHOLDER steel (Meshwright export): replace with the real material\n";
+      std::string title = m.title.empty() ? "material " + std::to_string(m.id) : m.title;
+      if (m.carry == MaterialCarry::kNotCarried) title = "UNDEFINED " + title + ": no elastic constants in the source model";
+      if (m.carry == MaterialCarry::kElasticOnly) title = "ELASTIC PART of " + title + " (" + m.keyword + ")";
+      out += title_line(title, 100) + "\n";
       out += "#              RHO_I\n";
-      out += "             7.85E-9\n";
+      std::string line;
+      if (std::isfinite(m.density)) put_real(line, 0, m.density);
+      out += line + "\n";
       out += "#                  E                  nu\n";
-      out += "              210000                  .3\n";
+      line.clear();
+      if (std::isfinite(m.youngs_modulus)) put_real(line, 0, m.youngs_modulus);
+      if (std::isfinite(m.poisson_ratio)) put_real(line, kRealWidth, m.poisson_ratio);
+      out += line + "\n";
     }
     for (int tria = 0; tria < 2; ++tria) {
       const std::size_t key = p * 2 + static_cast<std::size_t>(tria);
       if (bucket_begin[key] == bucket_begin[key + 1]) continue;
       out += (tria ? "/SH3N/" : "/SHELL/") + std::to_string(pl) + "\n";
-      for (std::size_t j = bucket_begin[key]; j < bucket_begin[key + 1]; ++j) {
-        const std::size_t e = order[j];
-        std::string line;
-        put_int(line, 0, kIntWidth, (*shell_labels)[e]);
+      const std::size_t first = bucket_begin[key];
+      append_in_blocks(out, bucket_begin[key + 1] - first, 64, [&](std::string& text, std::size_t j) {
+        const std::size_t e = order[first + j];
+        const std::size_t base = text.size();
+        put_int(text, base, kIntWidth, (*shell_labels)[e]);
         for (int k = 0; k < (tria ? 3 : 4); ++k)
-          put_int(line, kIntWidth * static_cast<std::size_t>(k + 1), kIntWidth,
+          put_int(text, base + kIntWidth * static_cast<std::size_t>(k + 1), kIntWidth,
                   (*node_labels)[sh.nodes[e][static_cast<std::size_t>(k)]]);
         if (!sh.thickness.empty()) {
           double sum = 0;
@@ -223,11 +252,10 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
               ++n;
             }
           // Radioss has one thickness per shell: the mean of the corner thicknesses.
-          if (n > 0) put_real(line, kShellThickColumn, sum / n);
+          if (n > 0) put_real(text, base + kShellThickColumn, sum / n);
         }
-        out += line;
-        out += '\n';
-      }
+        text += '\n';
+      }, !options.reference_formatting);
     }
   }
   if (!options.trailer.empty()) {
@@ -247,6 +275,10 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     warn(std::to_string(second_order) + " second-order shells are written with their corner nodes only");
   if (no_thickness > 0)
     warn(std::to_string(no_thickness) + " parts have no thickness; their /PROP/SHELL Thick is left blank");
+  if (offsets > 0) warn(std::to_string(offsets) + " shells have a mid-surface offset; it is not exported");
+  if (averaged_thickness > 0)
+    warn(std::to_string(averaged_thickness) +
+         " shells have corner thicknesses that differ; Radioss has one per shell, written as their mean");
   return out;
 }
 

@@ -65,7 +65,8 @@ TEST_CASE("an exported deck of every shell card type reads back as the same mode
   const std::string text = slurp(out);
   CHECK(text.rfind("$ Meshwright export\nBEGIN BULK\n", 0) == 0);
   CHECK(text.find("\nENDDATA\n") != std::string::npos);
-  CHECK(text.find("\nMAT1           1 210000.") != std::string::npos);
+  CHECK(text.find("\nMAT1           1 ") != std::string::npos);  // the deck's own MAT1 values, no placeholder steel
+  CHECK(text.find(" 210000.") == std::string::npos);
 }
 
 TEST_CASE("export warns once about the elements it does not write") {

@@ -257,7 +257,7 @@ TEST_CASE("export_text writes a deck that reads back as the same model") {
   io::WriteReport report;
   Result<std::string> text = io::radioss::export_text(m, opt, report);
   REQUIRE_MESSAGE(text.ok(), (text.ok() ? "" : text.error().to_string()));
-  CHECK(report.warnings.size() == 2);  // one other element; one part without thickness
+  CHECK(report.warnings.size() == 3);  // one other element; one part without thickness; no material named
   Result<io::Deck> back = read_text(*text);
   REQUIRE_MESSAGE(back.ok(), (back.ok() ? "" : back.error().to_string()));
   const Model& b = back->model;
