@@ -56,8 +56,13 @@ struct Document {
   relax::Features features;
   quality::QualityEvaluator quality;
   quality::Criteria criteria = quality::crash_preset();
+  DeckUnits units;  // the deck's length unit, as the commands resolve it (core/model/units.h)
 
   void analyse() {
+    // The crash preset's lengths are in mm: scaled to the deck's unit, as check and relax do.
+    units = resolve_length_unit(deck.model, std::nullopt);
+    criteria = quality::crash_preset();
+    quality::scale_lengths(criteria, 1.0 / mm_per_unit(units.length));
     topo = build_topology(deck.model);
     features = relax::detect_features(deck.model, topo, relax::FeatureParams{});
     quality.evaluate(deck.model, topo, criteria);
@@ -337,7 +342,9 @@ void Editor::draw_panel() {
     ImGui::TextWrapped("%zu solids, %zu beams/springs, %zu masses drawn (not judged)", g.solids, g.lines, g.points);
   }
   const auto& total = doc_->quality.total();
-  ImGui::TextWrapped("crash criteria: %u shells failed, %u warned", unsigned(total.failed), unsigned(total.warned));
+  ImGui::TextWrapped("crash criteria (unit %s %s, target size %g): %u shells failed, %u warned",
+                     unit_name(doc_->units.length), unit_source_name(doc_->units.source),
+                     doc_->criteria.defaults.target_size, unsigned(total.failed), unsigned(total.warned));
   // What the reader noticed (missing sections, truncated files, unread keywords): kept in view,
   // not only on the terminal.
   const Diagnostics& warnings = doc_->deck.warnings;
