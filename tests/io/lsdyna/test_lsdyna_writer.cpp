@@ -249,7 +249,7 @@ TEST_CASE("export_text writes long cards for wide labels, _THICKNESS when shells
   REQUIRE(text.ok());
   CHECK(text->find("*NODE +\n") != std::string::npos);
   CHECK(text->find("*ELEMENT_SHELL_THICKNESS +\n") != std::string::npos);
-  CHECK(rep.warnings.size() == 2);  // part 8 without thickness; one other element
+  CHECK(rep.warnings.size() == 3);  // part 8 without thickness; one other element; no material named
   auto r = read_text("w_export", *text);
   REQUIRE_MESSAGE(r.ok(), (r.ok() ? "" : r.error().to_string()));
   const Model& rm = r->model;
