@@ -42,7 +42,7 @@ class Model;
 // The median length of the shells' corner edges (deck length unit), from at most `max_shells`
 // shells taken evenly over the deck (deleted shells skipped); 0 when the model has no shell.
 // A 1e6-shell model costs well under a millisecond with the default sample.
-double median_shell_edge(const Model& model, std::size_t max_shells = 1u << 15);
+double median_shell_edge(const Model& model, std::size_t max_shells = 1u << 13);
 
 // The unit a deck that does not state one is most likely in, from its median shell edge length
 // L. Structural shell meshes (car bodies, dummies, aircraft and ship panels) are meshed at
