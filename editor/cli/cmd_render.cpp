@@ -22,6 +22,7 @@
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
+#include "editor/cli/cli_json.h"
 #include "editor/common/png_write.h"
 #include "core/camera/camera.h"
 #include "engine/context.h"
@@ -44,7 +45,7 @@ bool write_png_atomic(const std::string& path, std::uint32_t w, std::uint32_t h,
 
 struct RenderArgs {
   std::string deck, format, view, size = "1024x768", field = "part", ids, out, reference, colormap,
-      preset, criteria_file, select;
+      preset, criteria_file, select, json;
   std::vector<double> range;
   double threshold = std::numeric_limits<double>::quiet_NaN();
   double target_size = 0.0, crease = 15.0;
@@ -135,7 +136,17 @@ bool reference_fields(const Model& m, const Model& ref, const std::string& field
   return true;
 }
 
+// One legend row as JSON: what the picture's key says, for scripts.
+nlohmann::ordered_json legend_entry_json(const engine::LegendEntry& e) {
+  nlohmann::ordered_json j;
+  j["label"] = e.label;
+  if (e.count >= 0) j["count"] = e.count;
+  j["color"] = {e.color[0], e.color[1], e.color[2], e.color[3]};
+  return j;
+}
+
 int run_render(const RenderArgs& a) {
+  reserve_stdout_for_json(a.json);
   std::uint32_t w = 0, h = 0;
   if (std::string why; !parse_size(a.size, w, h, why)) {
     std::cerr << "meshwright: error: --size " << io::quote_excerpt(a.size, 40) << ": " << why << "\n";
@@ -192,7 +203,8 @@ int run_render(const RenderArgs& a) {
   }
   // The pictures may not replace the decks read, devices or read-only files: said before rendering.
   const io::WritePolicy policy = output_policy({&*deck, ref ? &*ref : nullptr}, {a.criteria_file});
-  if (!distinct_outputs({{"-o", a.out}, {"--ids", a.ids}})) return kExitBadInput;
+  if (!distinct_outputs({{"-o", a.out}, {"--ids", a.ids}, {"--json", json_to_stdout(a.json) ? std::string() : a.json}}))
+    return kExitBadInput;
   if (!editor::image_format_for(a.out)) {
     print_error(make_error(ErrorCode::kInvalidArgument, "unknown image extension; name the picture .png or .jpg", a.out));
     return kExitBadInput;
@@ -377,6 +389,45 @@ int run_render(const RenderArgs& a) {
                   << " beams/springs, " << g.points << " masses/points" << (f.location != engine::FieldLocation::kNone ? " in grey (shell field)" : "");
       std::cout << "\n";
     }
+    if (rc == kExitOk && !a.json.empty()) {
+      nlohmann::ordered_json j;
+      j["command"] = "render";
+      j["deck"] = a.deck;
+      j["output"] = a.out;
+      if (!a.ids.empty()) j["ids"] = a.ids;
+      j["width"] = w;
+      j["height"] = h;
+      j["device"] = (*ctx)->device_name();
+      j["view"] = a.view.empty() ? "default (from the model's shape)" : a.view;
+      j["units"] = units_json(units, criteria ? criteria->defaults.target_size : 0.0);
+      j["field"] = a.field;
+      if (f.location != engine::FieldLocation::kNone && legend.gradient) j["range"] = {f.lo, f.hi};
+      j["shells"] = model.shells.size();
+      if (a.glyphs) j["glyphs"] = (*renderer)->last_glyph_count();
+      const OtherGeometry& g = (*renderer)->others().geometry();
+      j["solids"] = g.solids;
+      j["solid_boundary_faces"] = g.face_nodes.size();
+      j["beams_springs"] = g.lines;
+      j["masses_points"] = g.points;
+      nlohmann::ordered_json lj;
+      lj["title"] = legend.title;
+      lj["classes"] = nlohmann::ordered_json::array();
+      for (const engine::LegendEntry& e : legend.classes) lj["classes"].push_back(legend_entry_json(e));
+      lj["keys"] = nlohmann::ordered_json::array();
+      for (const engine::LegendKey& k : legend.keys) {
+        nlohmann::ordered_json kj;
+        kj["title"] = k.title;
+        kj["entries"] = nlohmann::ordered_json::array();
+        for (const engine::LegendEntry& e : k.entries) kj["entries"].push_back(legend_entry_json(e));
+        lj["keys"].push_back(std::move(kj));
+      }
+      j["legend"] = std::move(lj);
+      io::WritePolicy json_policy = policy;  // nor over the pictures just written
+      for (const std::string& written : {a.out, a.ids})
+        if (!written.empty())
+          if (std::optional<io::FileId> id = io::file_id(written)) json_policy.inputs.push_back(*id);
+      if (!emit_json(a.json, j, json_policy)) rc = kExitBadInput;
+    }
   }
   vkDestroyRenderPass((*ctx)->device(), *pass, nullptr);
   return rc;
@@ -438,6 +489,7 @@ Command add_render_command(CLI::App& root) {
                     "pixels (0: every shell; default 4)")
       ->check(finite_in(0.0, 64.0));
   c.app->add_option("-o,--output", args->out, "Output picture: .png, or .jpg for JPEG")->required()->check(non_empty());
+  add_json_option(c.app, args->json, "what was drawn (size, view, unit, field range, legend rows with counts)");
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args] { return run_render(*args); };

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/cli/cli_runner.h"
 
 namespace mw::test {
@@ -124,4 +126,27 @@ TEST_CASE("render: sizes are WxH strictly, within the side limit and the pixel b
 }
 
 }  // namespace
+TEST_CASE("render --json: alone, one JSON object on stdout with the legend's rows and counts") {
+  const fs::path dir = make_decks();
+  const std::string noisy = shell_quote((dir / "rail-noisy.k").string());
+  const auto r = run_cli("render_json", "render " + noisy + " --field quality --size 320x240 -o " +
+                                            shell_quote((dir / "q.png").string()) + " --json");
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  nlohmann::json j;
+  REQUIRE_NOTHROW(j = nlohmann::json::parse(r.out));  // nothing but the object on stdout
+  CHECK(j["command"] == "render");
+  CHECK(j["width"] == 320);
+  CHECK(j["units"]["length"] == "mm");
+  long long sum = 0;
+  for (const auto& c : j["legend"]["classes"]) sum += c.value("count", 0LL);
+  CHECK(sum == j["shells"].get<long long>());  // passed + warning + failed = every shell
+  CHECK(fs::exists(dir / "q.png"));
+  // To a file: the text summary stays on stdout.
+  const auto f = run_cli("render_json_file", "render " + noisy + " --size 320x240 -o " + shell_quote((dir / "p.png").string()) +
+                                                 " --json=" + shell_quote((dir / "p.txt").string()));
+  REQUIRE_MESSAGE(f.status == 0, f.err);
+  CHECK(f.out.find("rendered") != std::string::npos);
+  CHECK(nlohmann::json::parse(read_text(dir / "p.txt"))["field"] == "part");
+}
+
 }  // namespace mw::test
