@@ -10,6 +10,7 @@
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/quality/report.h"
+#include "editor/cli/cli_json.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
@@ -54,8 +55,11 @@ nlohmann::ordered_json with_units(const std::string& report_text, const DeckUnit
 }
 
 int run_check(const CheckArgs& a) {
+  reserve_stdout_for_json(a.json_file);
   // Criteria first: a bad criteria file is reported before a long deck load.
-  if (!distinct_outputs({{"--json", a.json_file}, {"--metrics-csv", a.csv_file}})) return kExitBadInput;
+  if (!distinct_outputs({{"--json", json_to_stdout(a.json_file) ? std::string() : a.json_file},
+                         {"--metrics-csv", a.csv_file}}))
+    return kExitBadInput;
   std::optional<quality::Criteria> loaded = criteria_from_args(a.preset, a.criteria_file, a.target_size);
   if (!loaded) return kExitBadInput;
   quality::Criteria criteria = std::move(*loaded);
@@ -97,11 +101,8 @@ int run_check(const CheckArgs& a) {
   // Reports are built in memory and written atomically (never a truncated report), under the
   // rules of every output: not over the deck read, a device or a read-only file.
   const io::WritePolicy policy = output_policy({&*deck}, {a.criteria_file});
-  if (!a.json_file.empty()) {
-    std::ostringstream out;
-    out << with_units(quality::report_json(model, evaluator, report), units, criteria).dump(1) << "\n";
-    if (!write_output(a.json_file, out.str(), policy)) return kExitBadInput;
-  }
+  if (!a.json_file.empty() && !emit_json(a.json_file, with_units(quality::report_json(model, evaluator, report), units, criteria), policy))
+    return kExitBadInput;
   if (!a.csv_file.empty()) {
     std::ostringstream out;
     quality::write_metrics_csv(out, model, evaluator, part_indices);
@@ -126,7 +127,7 @@ Command add_check_command(CLI::App& root) {
   c.app->add_option("--target-size", args->target_size, "Target element size in the deck's length unit (default 5 mm in that unit)")
       ->check(finite_positive());
   c.app->add_option("--part", args->parts, "Check only these part labels, e.g. 10,12,20-25")->check(non_empty());
-  c.app->add_option("--json", args->json_file, "Write the report as JSON to this file")->check(non_empty());
+  add_json_option(c.app, args->json_file, "the report");
   c.app->add_option("--metrics-csv", args->csv_file, "Write every metric of every element to this CSV file")
       ->check(non_empty());
   c.app->add_option("--worst", args->worst, "List the N worst elements (default 10)")->check(whole_in(0, 1'000'000));

@@ -11,6 +11,7 @@
 #include "core/relax/midside.h"
 #include "core/relax/relax.h"
 #include "core/relax/report.h"
+#include "editor/cli/cli_json.h"
 #include "core/select/selection.h"
 #include "core/io/text_fields.h"
 #include "core/model/rigid.h"
@@ -45,6 +46,7 @@ int fail(const Error& e) {
 }
 
 int run_relax(const RelaxArgs& a) {
+  reserve_stdout_for_json(a.report);  // --json alone: the report is stdout's one JSON object
   // The report and the deck are two outputs: one must not replace the other.
   if (!a.report.empty() && std::filesystem::absolute(a.report).lexically_normal() ==
                                std::filesystem::absolute(a.output).lexically_normal())
@@ -159,7 +161,7 @@ int run_relax(const RelaxArgs& a) {
     std::cerr << "note: " << a.output << " names " << io::format_name(out_format) << ", the deck is "
               << io::format_name(deck->source.format)
               << ": the relaxed model is exported (nodes, shells, parts; not a lossless copy)\n";
-  if (!a.report.empty())  // a report that cannot be written is said before the deck is written
+  if (!a.report.empty() && !json_to_stdout(a.report))  // an unwritable report is said before the deck is written
     if (Result<std::filesystem::path> t = io::OutputBatch(policy).check_target(a.report); !t) return fail(t.error());
   Result<io::WriteReport> written = out_format == deck->source.format
                                         ? io::write_deck(*deck, a.output, policy)
@@ -268,8 +270,8 @@ int run_relax(const RelaxArgs& a) {
     io::WritePolicy report_policy = policy;  // nor over a file of the deck just written
     for (const std::filesystem::path& f : written->files_written)
       if (std::optional<io::FileId> id = io::file_id(f)) report_policy.inputs.push_back(*id);
-    if (!write_output(a.report, json_text(report, 1) + "\n", report_policy)) return kExitBadInput;
-    std::cout << "  wrote " << a.report << "\n";
+    if (!emit_json_text(a.report, json_text(report, 1), report_policy)) return kExitBadInput;
+    if (!json_to_stdout(a.report)) std::cout << "  wrote " << a.report << "\n";
   }
   // A relaxation that leaves more shells failing than before, or any shell failing that
   // passed before, is a problem to report.
@@ -309,8 +311,8 @@ Command add_relax_command(CLI::App& root) {
       ->check(whole_in(0, std::numeric_limits<int>::max()));
   c.app->add_option("--tol", args->tol, "Converged when no node moves further in a step (model unit, default 0.001)")
       ->check(finite_positive());
-  c.app->add_option("--report", args->report, "Write a JSON report (statistics, deviation, per-node fields)")
-      ->check(non_empty());
+  CLI::Option* json = add_json_option(c.app, args->report, "the report (statistics, deviation, per-node fields)");
+  c.app->add_option("--report", args->report, "The same as --json=FILE")->check(non_empty())->excludes(json);
   c.app->add_option("--preset", args->preset, "Criteria preset counted before and after, and judged by the polish and the guard (crash, crash-openradioss)")
       ->check(non_empty());
   c.app->add_option("--target-size", args->target_size,
