@@ -64,7 +64,13 @@ int run_convert(const ConvertArgs& a) {
             << io::format_name(*target) << ": " << deck->model.nodes.size() << " nodes, "
             << deck->model.quad_count() << " quads, " << deck->model.triangle_count() << " triangles\n";
   for (const auto& f : written->files_written) std::cout << "  wrote " << f.string() << "\n";
-  if (strict_failed) return kExitProblem;
+  if (strict_failed) {
+    // Every loss is one of the warnings above: parts or elements dropped, materials not
+    // carried or only their elastic part, anything else the target cannot hold.
+    std::cerr << "meshwright: error: --strict: the " << (same ? "copy" : "export") << " lost or approximated what the "
+              << written->warnings.size() << " warning(s) above name\n";
+    return kExitProblem;
+  }
   return kExitOk;
 }
 
@@ -80,7 +86,7 @@ Command add_convert_command(CLI::App& root) {
       ->check(non_empty());
   c.app->add_option("--format", args->from, "Input format (default: from extension or content)")->check(non_empty());
   c.app->add_option("--to", args->to, "Target format: lsdyna, radioss, nastran, abaqus")->check(non_empty());
-  c.app->add_flag("--strict", args->strict, "Exit 1 when the target format drops something (warnings)");
+  c.app->add_flag("--strict", args->strict, "Exit 1 on any loss (each is a warning): parts or elements dropped, materials not carried or only in part");
   add_json_option(c.app, args->json, "what was written and what the target did not receive");
   add_input_options(c.app);
   add_output_options(c.app);
