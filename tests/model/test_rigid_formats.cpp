@@ -9,6 +9,7 @@
 #include "core/io/deck_io.h"
 #include "core/model/rigid.h"
 #include "tests/cli/cli_runner.h"
+#include "tests/io/radioss/radioss_test_support.h"
 #include "tests/support/test_paths.h"
 
 using namespace mw;
@@ -144,4 +145,25 @@ TEST_CASE("Abaqus *RIGID BODY: ELSET, PIN NSET and REF NODE make rigid bodies; a
   };
   for (Label l : {2, 3, 5, 6, 7, 100}) CHECK_MESSAGE(is_held(l), l);
   for (Label l : {1, 4}) CHECK_FALSE_MESSAGE(is_held(l), l);
+}
+
+TEST_CASE("Radioss /RBODY node groups that nest into themselves or are missing: read once, warned") {
+  using namespace mw::test::rad;
+  const std::string units = real20("kg") + real20("mm") + real20("ms") + "\n";
+  const std::string deck = "/BEGIN\nhostile\n" + ints({2022, 0}) + "\n" + units + units + "/NODE\n" +
+                           node(1, "0", "0", "0") + "\n" + node(2, "1", "0", "0") + "\n" + node(3, "1", "1", "0") +
+                           "\n/SHELL/1\n" + ints({10, 1, 2, 3, 3}) + "\n/RBODY/5\nbody\n" + ints({1, 0, 0, 0}) +
+                           real20("0") + ints({7}) + "\n/RBODY/6\nlost\n" + ints({1, 0, 0, 0}) + real20("0") +
+                           ints({99}) + "\n/GRNOD/GRNOD/7\nloop\n" + ints({7, 8, 7, 8, 7}) + "\n/GRNOD/NODE/8\nnodes\n" +
+                           ints({2, 3, 2}) + "\n/END\n";
+  Result<io::Deck> d = read_text(deck);
+  REQUIRE(d);
+  const RigidBodies& rb = d->model.rigid_bodies;
+  REQUIRE(rb.size() == 2);
+  CHECK(rb.node_begin[1] - rb.node_begin[0] == 3);  // main node 1, group nodes 2 and 3
+  CHECK(rb.node_begin[2] - rb.node_begin[1] == 1);  // only its main node
+  bool warned = false;
+  for (const Diagnostic& w : d->warnings) warned = warned || w.message.find("node group 99 is not defined") != std::string::npos;
+  CHECK(warned);
+  CHECK(rigid_reasons(d->model)[0].find("in rigid body /RBODY 5") == 0);
 }

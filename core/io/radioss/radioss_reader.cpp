@@ -15,6 +15,7 @@
 #include <cstring>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "core/io/format_api.h"
 #include "core/io/radioss/radioss_cards.h"
@@ -284,7 +285,15 @@ void Reader::read_rigid_bodies() {
   std::vector<std::uint32_t> nodes;
   std::vector<Label> ids;
   std::string problem;  // the first group that could not be read, for the warning
+  // Hostile decks: each group and part is expanded once per body (a group naming itself, or a
+  // part listed a million times, costs nothing more), and all bodies together read at most
+  // `budget` ids and node references, a multiple of the deck's size.
+  std::unordered_set<Label> seen_groups, seen_parts;
+  const std::size_t budget = 16 * (m.nodes.size() + 4 * m.shells.size() + m.others.nodes.size()) + (1u << 20);
+  std::size_t spent = 0;
+  bool over_budget = false;
   auto collect = [&](auto&& self, Label group, int depth) -> void {
+    if (over_budget || !seen_groups.insert(group).second) return;
     const auto it = group_block.find(group);
     if (it == group_block.end() || depth > kMaxGroupDepth) {
       if (problem.empty())
@@ -302,11 +311,14 @@ void Reader::read_rigid_bodies() {
     group_ids(g, ids);
     const std::vector<Label> members = ids;
     for (Label id : members) {
+      if (++spent > budget) over_budget = true;
+      if (over_budget) return;
       if (g.family == kGroupNode) {
         if (const std::uint32_t n = node_map.find(id); n != kNoIndex) nodes.push_back(n);
       } else if (g.family == kGroupPart) {
-        if (const auto p = part_index.find(id); p != part_index.end()) {
+        if (const auto p = part_index.find(id); p != part_index.end() && seen_parts.insert(id).second) {
           const auto& pn = nodes_of_parts()[p->second];
+          spent += pn.size();
           nodes.insert(nodes.end(), pn.begin(), pn.end());
         }
       } else {
@@ -327,12 +339,15 @@ void Reader::read_rigid_bodies() {
     CardError err;
     nodes.clear();
     problem.clear();
+    seen_groups.clear();
+    seen_parts.clear();
     if (read_optional_int(card, 0, "RBID", main, err) && main > 0)
       if (const std::uint32_t n = node_map.find(main); n != kNoIndex) nodes.push_back(n);
     if (read_optional_int(card, kGnodColumn, "Gnod_id", group, err) && group > 0) collect(collect, group, 0);
     std::sort(nodes.begin(), nodes.end());
     nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
     const std::string name = "/RBODY " + std::to_string(b.id) + (title.empty() ? "" : " " + quote_excerpt(title, 40));
+    if (over_budget && problem.empty()) problem = "node groups hold more members than the deck has nodes and elements many times over";
     if (!problem.empty())
       warn_block(b, "rigid body " + std::to_string(b.id) + ": " + problem + "; those nodes are not locked");
     m.rigid_bodies.add(name, nodes);
