@@ -91,6 +91,10 @@ class Builder {
     shells.build(m.shells.label);
     others.build(m.others.label);
     std::vector<std::uint32_t> body;
+    // Hostile decks: all rigid bodies together look at most this many labels, a multiple of the
+    // model's size; beyond it the remaining sets are not read (and warned).
+    const std::size_t budget = 16 * (m.nodes.size() + m.shells.size() + m.others.size()) + (1u << 20);
+    std::size_t spent = 0;
     for (const ReadState::RigidBodyDef& rb : st_.rigid_bodies) {
       bool placed_as_written = false;
       for (const Source& src : sources_) placed_as_written = placed_as_written || (src.scope == rb.scope && src.offset == 0);
@@ -111,6 +115,8 @@ class Builder {
         for (const SetRange& rg : sets[it->second].ranges) {
           if (rg.first < 1 || rg.last < rg.first || rg.step < 1) continue;
           const auto span = static_cast<unsigned long long>(rg.last - rg.first) / static_cast<unsigned long long>(rg.step);
+          spent += std::min<std::size_t>(span, labels.size()) + 1;
+          if (spent > budget) return false;
           if (span >= labels.size()) {
             for (std::uint32_t i = 0; i < labels.size(); ++i)
               if (labels[i] >= rg.first && labels[i] <= rg.last && (labels[i] - rg.first) % rg.step == 0) add(i);
@@ -134,12 +140,16 @@ class Builder {
       std::string missing;
       if (!members(sc.elset_index, sc.elsets, rb.elset, m.shells.label, shells, add_shell) ||
           !members(sc.elset_index, sc.elsets, rb.elset, m.others.label, others, add_other))
-        missing = "element set " + quote_excerpt(rb.elset);
+        missing = spent > budget ? "the rigid bodies' sets" : "element set " + quote_excerpt(rb.elset);
       for (const std::string* nset : {&rb.pin_nset, &rb.tie_nset})
-        if (!members(sc.nset_index, sc.nsets, *nset, m.nodes.label, nodes, add_node)) missing = "node set " + quote_excerpt(*nset);
+        if (!members(sc.nset_index, sc.nsets, *nset, m.nodes.label, nodes, add_node))
+          missing = spent > budget ? "the rigid bodies' sets" : "node set " + quote_excerpt(*nset);
       if (rb.ref_node > 0)
         if (const std::uint32_t n = nodes.find(rb.ref_node); n != kNoIndex) body.push_back(n);
-      if (!missing.empty()) warn(rb.file, rb.offset, rb.keyword, missing + " is not defined; its nodes are not locked");
+      if (!missing.empty())
+        warn(rb.file, rb.offset, rb.keyword,
+             missing + (spent > budget ? " hold more members than the model has many times over" : " is not defined") +
+                 "; its nodes are not locked");
       std::sort(body.begin(), body.end());
       body.erase(std::unique(body.begin(), body.end()), body.end());
       std::string name = "*RIGID BODY";
