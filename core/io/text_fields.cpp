@@ -1,6 +1,7 @@
 #include "core/io/text_fields.h"
 
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -283,7 +284,7 @@ int fixed_length(const ShortestDigits& sd, bool negative, bool power_of_two, int
 
 }  // namespace
 
-int format_real_fit(double value, int width, char* out, bool implicit_exponent) {
+int format_real_fit_reference(double value, int width, char* out, bool implicit_exponent) {
   if (value == 0.0) value = 0.0;  // no "-0."
   char buf[64];
   char best[72];
@@ -349,6 +350,114 @@ int format_real_fit(double value, int width, char* out, bool implicit_exponent) 
   const std::size_t n = std::min(best_n, w);
   std::memcpy(out, best, n);
   return static_cast<int>(n);
+}
+
+namespace {
+
+// tighten() for a to_chars text without an exponent (fixed form), without memchr: "0.5" ->
+// ".5", "-0.5" -> "-.5", a point added where there is none ("12" -> "12."). Same bytes as
+// tighten(s, n, any, out) for such a text.
+inline std::size_t tighten_fixed(const char* s, std::size_t n, char* out) {
+  const std::size_t lead = s[0] == '-' ? 1 : 0;
+  if (n - lead >= 2 && s[lead] == '0' && s[lead + 1] == '.' && (lead == 0 ? n > 2 : n > 3)) {
+    out[0] = '-';
+    std::memcpy(out + lead, s + lead + 1, n - lead - 1);
+    return n - 1;
+  }
+  bool has_point = false;
+  for (std::size_t i = lead; i < n; ++i) has_point |= s[i] == '.';
+  std::memcpy(out, s, n);
+  if (!has_point) out[n++] = '.';
+  return n;
+}
+
+// floor(log10(|v|)) is the weight exp10 of the first shortest digit unless |v| lies close to a
+// power of ten: leading digits 9999 (just below 10^(exp10 + 1)) or 1000 (just above 10^exp10).
+// Elsewhere |log10(|v|) - integer| > 4e-5, far beyond log10's error of a few ulps.
+inline bool magnitude_is_exp10(const ShortestDigits& sd) {
+  char lead[4];
+  for (int i = 0; i < 4; ++i) lead[i] = i < sd.k ? sd.d[i] : '0';
+  const bool nines = lead[0] == '9' && lead[1] == '9' && lead[2] == '9' && lead[3] == '9';
+  const bool one = lead[0] == '1' && lead[1] == '0' && lead[2] == '0' && lead[3] == '0';
+  return !nines && !one;
+}
+
+}  // namespace
+
+// The common cases of format_real_fit_reference without its temporaries, log10 and
+// scientific candidates: a shortest text that fits, or (fixed form, no exponent) the fixed
+// text of the most digits that fit when no scientific text can compete at that precision.
+// Anything else -- a scientific shortest text too wide, a power of two, a value near a power of
+// ten, a tie the shortest digits cannot settle, a scientific candidate that could be shorter --
+// is handed to the reference whole, so the bytes are its bytes
+// (tests/io/test_format_fast.cpp compares the two on millions of values and every width).
+int format_real_fit(double value, int width, char* out, bool implicit_exponent) {
+  if (value == 0.0) value = 0.0;  // no "-0."
+  if (width < 1 || width > 64 || !std::isfinite(value))
+    return format_real_fit_reference(value, width, out, implicit_exponent);
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  const std::size_t len = static_cast<std::size_t>(r.ptr - buf);
+  bool has_exponent = false;
+  for (std::size_t i = 0; i < len; ++i) has_exponent |= buf[i] == 'e';
+  const auto w = static_cast<std::size_t>(width);
+  char t[72];
+  if (has_exponent) {
+    const std::size_t n = tighten(buf, len, implicit_exponent, t);
+    if (n > w) return format_real_fit_reference(value, width, out, implicit_exponent);
+    std::memcpy(out, t, n);
+    return static_cast<int>(n);
+  }
+  const std::size_t shortest_n = tighten_fixed(buf, len, t);
+  if (shortest_n <= w) {
+    std::memcpy(out, t, shortest_n);
+    return static_cast<int>(shortest_n);
+  }
+  // Lossy, fixed-form shortest text.
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  const bool power_of_two = (bits & ((std::uint64_t{1} << 52) - 1)) == 0;
+  const bool subnormal = ((bits >> 52) & 0x7ff) == 0;
+  ShortestDigits sd;
+  if (power_of_two || subnormal || !shortest_digits(buf, len, sd) || !magnitude_is_exp10(sd))
+    return format_real_fit_reference(value, width, out, implicit_exponent);
+  const bool negative = value < 0;
+  const int mag = sd.exp10;
+  // Significant digits of v's exact decimal expansion: v = odd * 2^e2 with e2 < 0 ends at the
+  // digit of weight 10^e2 (a power of two beyond the point ends in 5). Integers: unknown (0).
+  const std::uint64_t significand = (bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1} << 52);
+  const int e2 = static_cast<int>((bits >> 52) & 0x7ff) - 1075 + std::countr_zero(significand);
+  const int exact_digits = e2 < 0 ? mag + 1 - e2 : 0;
+  for (int p = 16; p >= 1; --p) {
+    // The reference's fixed candidate of this precision, built the same way.
+    const int fixed_prec = std::max(0, p - 1 - mag);
+    const int fixed_len = fixed_length(sd, negative, false, fixed_prec);
+    const std::size_t sci_min = (negative ? 1u : 0u) + static_cast<std::size_t>(p) + 2;
+    if (fixed_len > width && sci_min > w) continue;  // neither form fits this precision
+    if (fixed_len == 0 && sd.exp10 + 1 + fixed_prec == sd.k && exact_digits >= sd.k + 3) {
+      // As many digits as the shortest text: the closest k-digit decimal, which is the shortest
+      // digits (no tie: v's exact expansion is longer than k + 1 digits), so the fixed text is
+      // the shortest text, too wide already.
+      if (sci_min <= w) break;
+      continue;
+    }
+    char fixed[72];
+    std::size_t fixed_n = fixed_len != 0 ? fixed_from_shortest(sd, negative, false, fixed_prec, fixed) : 0;
+    if (fixed_n == 0) {
+      const auto rf = std::to_chars(fixed, fixed + 64, value, std::chars_format::fixed, fixed_prec);
+      if (rf.ec != std::errc()) break;
+      fixed_n = static_cast<std::size_t>(rf.ptr - fixed);
+    }
+    std::size_t n = tighten_fixed(fixed, fixed_n, t);
+    while (n > 1 && t[n - 1] == '0') --n;  // fixed text: a point, no exponent, no inner '-'
+    const bool fits = n <= w;
+    if (sci_min <= w && (!fits || sci_min < n)) break;  // a scientific text might win: the reference decides
+    if (fits) {
+      std::memcpy(out, t, n);
+      return static_cast<int>(n);
+    }
+  }
+  return format_real_fit_reference(value, width, out, implicit_exponent);
 }
 
 }  // namespace mw::io

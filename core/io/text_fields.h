@@ -44,5 +44,8 @@ bool istarts_with(std::string_view s, std::string_view prefix);
 // cards. implicit_exponent: Nastran style "1.234-5" for the tightest fit in 8 columns.
 // Returns the number of characters written to `out` (<= width, out has room for width).
 int format_real_fit(double value, int width, char* out, bool implicit_exponent = false);
+// The plain twin of format_real_fit (same bytes for every input): the loop over precisions
+// that builds every candidate. format_real_fit hands it the cases its fast path does not cover.
+int format_real_fit_reference(double value, int width, char* out, bool implicit_exponent = false);
 
 }  // namespace mw::io

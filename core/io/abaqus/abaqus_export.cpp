@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <set>
 
@@ -53,6 +55,48 @@ std::string unique_name(std::string base, std::set<std::string>& used) {
 }
 
 bool valid_label(Label l) { return l >= 1 && l <= std::numeric_limits<std::int32_t>::max(); }
+
+// Node and element lines built on the stack and appended once: the bytes of append_int and
+// append_real (abaqus_syntax.h) with ", " between them.
+char* put_int(char* p, Label v) { return std::to_chars(p, p + 24, v).ptr; }
+
+char* put_real(char* p, double v) {
+  if (v == 0.0) {  // also turns -0 into 0
+    *p = '0';
+    return p + 1;
+  }
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::size_t n = static_cast<std::size_t>(r.ptr - buf);
+  if (n > static_cast<std::size_t>(kMaxRealChars))  // too wide for CalculiX: the most significant digits that fit
+    n = static_cast<std::size_t>(format_real_fit(v, kMaxRealChars, buf));
+  std::memcpy(p, buf, n);
+  return p + n;
+}
+
+void append_node_line(std::string& out, Label label, double x, double y, double z) {
+  char line[24 + 3 * (2 + 64) + 1];
+  char* p = put_int(line, label);
+  for (double v : {x, y, z}) {
+    p[0] = ',';
+    p[1] = ' ';
+    p = put_real(p + 2, v);
+  }
+  *p++ = '\n';
+  out.append(line, static_cast<std::size_t>(p - line));
+}
+
+void append_element_line(std::string& out, Label label, const Label* nodes, int count) {
+  char line[5 * (2 + 24) + 1];
+  char* p = put_int(line, label);
+  for (int k = 0; k < count; ++k) {
+    p[0] = ',';
+    p[1] = ' ';
+    p = put_int(p + 2, nodes[k]);
+  }
+  *p++ = '\n';
+  out.append(line, static_cast<std::size_t>(p - line));
+}
 
 }  // namespace
 
@@ -188,12 +232,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   out += "*HEADING\n" + title + "\n** Written by Meshwright\n";
   out += std::string("*NODE, NSET=") + kAllNodesSet + "\n";
   append_in_blocks(out, nodes.size(), 64, [&](std::string& text, std::size_t i) {
-    append_int(text, node_label[i]);
-    for (double v : {nodes.x[i], nodes.y[i], nodes.z[i]}) {
-      text += ", ";
-      append_real(text, v);
-    }
-    text += '\n';
+    append_node_line(text, node_label[i], nodes.x[i], nodes.y[i], nodes.z[i]);
   }, !options.reference_formatting);
 
   // Shells grouped by part, quads then triangles.
@@ -217,12 +256,9 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
       out += std::string("*ELEMENT, TYPE=") + (tri ? "S3" : "S4") + ", ELSET=" + name + "\n";
       append_in_blocks(out, list.size(), 48, [&](std::string& text, std::size_t j) {
         const std::uint32_t e = list[j];
-        append_int(text, shell_label[e]);
-        for (int k = 0; k < (tri ? 3 : 4); ++k) {
-          text += ", ";
-          append_int(text, node_label[shells.nodes[e][static_cast<std::size_t>(k)]]);
-        }
-        text += '\n';
+        Label corners[4];
+        for (int k = 0; k < 4; ++k) corners[k] = node_label[shells.nodes[e][static_cast<std::size_t>(k)]];
+        append_element_line(text, shell_label[e], corners, tri ? 3 : 4);
       }, !options.reference_formatting);
     }
     if (!quads[g].empty() || !trias[g].empty()) written_sets.push_back(name);

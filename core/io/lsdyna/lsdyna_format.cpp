@@ -141,17 +141,38 @@ int coordinate_width(CardFormat format) { return format == CardFormat::kLong ? 2
 
 namespace {
 
-// Fields of fresh cards, formatted on the stack (the exporter writes millions of them).
-void append_label(std::string& out, Label v, int width) {
-  char buf[24];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  append_right(out, std::string_view(buf, static_cast<std::size_t>(r.ptr - buf)), width);
+// Fields of fresh cards, formatted on the stack (the exporter writes millions of them): each
+// card goes into a local buffer, right-aligned field by field, and is appended once.
+// kCardRoom holds the widest card: ten labels of 20 columns, or reals of up to 48.
+constexpr std::size_t kCardRoom = 512;
+
+// Writes `n` bytes of `s` right-aligned in `width` columns at p (wider text as it is, as
+// append_right does); returns the end.
+inline char* put_right(char* p, const char* s, std::size_t n, int width) {
+  if (static_cast<int>(n) < width) {
+    const std::size_t pad = static_cast<std::size_t>(width) - n;
+    std::memset(p, ' ', pad);
+    p += pad;
+  }
+  std::memcpy(p, s, n);
+  return p + n;
 }
 
-void append_real(std::string& out, double v, int width) {
+inline char* put_label(char* p, Label v, int width) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return put_right(p, buf, static_cast<std::size_t>(r.ptr - buf), width);
+}
+
+inline char* put_real(char* p, double v, int width) {
   char buf[64];
   const int n = format_real_fit(std::isfinite(v) ? v : 0.0, std::clamp(width, 1, 48), buf);
-  append_right(out, std::string_view(buf, static_cast<std::size_t>(n)), width);
+  return put_right(p, buf, static_cast<std::size_t>(n), width);
+}
+
+inline void append_line(std::string& out, const char* line, char* end, std::string_view eol) {
+  out.append(line, static_cast<std::size_t>(end - line));
+  out.append(eol);
 }
 
 }  // namespace
@@ -159,28 +180,38 @@ void append_real(std::string& out, double v, int width) {
 void append_node_card(std::string& out, Label label, double x, double y, double z, CardFormat format,
                       std::string_view eol) {
   const int wi = id_width(format), wr = coordinate_width(format);
-  append_label(out, label, wi);
-  append_real(out, x, wr);
-  append_real(out, y, wr);
-  append_real(out, z, wr);
-  out += eol;
+  char line[kCardRoom];
+  char* p = put_label(line, label, wi);
+  p = put_real(p, x, wr);
+  p = put_real(p, y, wr);
+  p = put_real(p, z, wr);
+  append_line(out, line, p, eol);
 }
 
 void append_shell_card(std::string& out, Label eid, Label pid, const std::array<Label, 4>& nodes,
                        const std::array<Label, 4>* midside, CardFormat format, std::string_view eol) {
   const int w = id_width(format);
-  append_label(out, eid, w);
-  append_label(out, pid, w);
-  for (Label n : nodes) append_label(out, n, w);
+  char line[kCardRoom];
+  char* p = put_label(line, eid, w);
+  p = put_label(p, pid, w);
+  for (Label n : nodes) p = put_label(p, n, w);
   if (midside != nullptr)
-    for (Label n : *midside) append_label(out, n, w);
-  out += eol;
+    for (Label n : *midside) p = put_label(p, n, w);
+  append_line(out, line, p, eol);
 }
 
 void append_real_card(std::string& out, std::span<const double> values, CardFormat format, std::string_view eol) {
   const int w = coordinate_width(format);
-  for (double v : values) append_real(out, v, w);
-  out += eol;
+  char line[kCardRoom];
+  char* p = line;
+  for (double v : values) {
+    if (static_cast<std::size_t>(p - line) + 64 > sizeof line) {  // more values than a card holds
+      out.append(line, static_cast<std::size_t>(p - line));
+      p = line;
+    }
+    p = put_real(p, v, w);
+  }
+  append_line(out, line, p, eol);
 }
 
 std::string node_comment(CardFormat format, std::string_view eol) {

@@ -23,37 +23,45 @@ namespace {
 
 Label next_above(Label current_max) { return current_max < 0 ? 1 : current_max + 1; }
 
-// Appends `n` bytes right-aligned in `width` columns (n <= width).
-void put_right(std::string& out, const char* text, std::size_t n, std::size_t width) {
-  if (n < width) out.append(width - n, ' ');
-  out.append(text, n);
+// Writes `n` bytes right-aligned in `width` columns at p (n <= width); returns the end. The
+// cards below are built on the stack and appended once.
+char* put_right(char* p, const char* text, std::size_t n, std::size_t width) {
+  if (n < width) {
+    std::memset(p, ' ', width - n);
+    p += width - n;
+  }
+  std::memcpy(p, text, n);
+  return p + n;
 }
 
-void put_int_right(std::string& out, Label v, std::size_t width) {
+char* put_int_right(char* p, Label v, std::size_t width) {
   char buf[24];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  put_right(out, buf, static_cast<std::size_t>(r.ptr - buf), width);
+  return put_right(p, buf, static_cast<std::size_t>(r.ptr - buf), width);
 }
 
-void put_real_right16(std::string& out, double v) {
+char* put_real_right16(char* p, double v) {
   char buf[32];
   const int n = format_real_fit(v, 16, buf, false);
   for (int k = 0; k < n; ++k)
     if (buf[k] == 'e') buf[k] = 'E';  // as format_real writes large fields
-  put_right(out, buf, static_cast<std::size_t>(n), 16);
+  return put_right(p, buf, static_cast<std::size_t>(n), 16);
 }
 
 // The GRID card build_card("GRID", {id, "", x, y, z}, kLarge, eol) writes, without its
 // temporaries: "GRID*", id, a blank CP, x, y on the first line, z on the continuation.
 void append_grid_large(std::string& out, Label id, double x, double y, double z, std::string_view eol) {
-  out += "GRID*   ";
-  put_int_right(out, id, 16);
-  out.append(16, ' ');
-  put_real_right16(out, x);
-  put_real_right16(out, y);
+  char line[128];
+  std::memcpy(line, "GRID*   ", 8);
+  char* p = put_int_right(line + 8, id, 16);
+  std::memset(p, ' ', 16);
+  p = put_real_right16(p + 16, x);
+  p = put_real_right16(p, y);
+  out.append(line, static_cast<std::size_t>(p - line));
   out += eol;
-  out += "*       ";
-  put_real_right16(out, z);
+  std::memcpy(line, "*       ", 8);
+  p = put_real_right16(line + 8, z);
+  out.append(line, static_cast<std::size_t>(p - line));
   out += eol;
 }
 
@@ -61,10 +69,12 @@ void append_grid_large(std::string& out, Label id, double x, double y, double z,
 // (blank trailing fields dropped).
 void append_plain_shell_small(std::string& out, bool tri, Label eid, Label pid, const std::array<Label, 4>& c,
                               std::string_view eol) {
-  out += tri ? "CTRIA3  " : "CQUAD4  ";
-  put_int_right(out, eid, 8);
-  put_int_right(out, pid, 8);
-  for (int k = 0; k < (tri ? 3 : 4); ++k) put_int_right(out, c[static_cast<std::size_t>(k)], 8);
+  char line[160];
+  std::memcpy(line, tri ? "CTRIA3  " : "CQUAD4  ", 8);
+  char* p = put_int_right(line + 8, eid, 8);
+  p = put_int_right(p, pid, 8);
+  for (int k = 0; k < (tri ? 3 : 4); ++k) p = put_int_right(p, c[static_cast<std::size_t>(k)], 8);
+  out.append(line, static_cast<std::size_t>(p - line));
   out += eol;
 }
 

@@ -4,13 +4,16 @@
 // (core/io/export_materials.h). Loads, boundary conditions and contacts are the user's to add.
 // Node and shell cards are formatted in blocks on TBB workers (core/io/export_format.h).
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include "core/io/export_format.h"
 #include "core/io/export_materials.h"
 #include "core/io/format_api.h"
 #include "core/io/radioss/radioss_cards.h"
+#include "core/io/text_fields.h"
 
 namespace mw::io::radioss {
 
@@ -53,6 +56,41 @@ void add_int_line(std::string& out, std::initializer_list<Label> values) {
   out += line;
   out += '\n';
 }
+
+// A node or shell card built on the stack and appended once: put_int / put_real of
+// radioss_cards.h (right-aligned fields, blanks up to each field's column) without resizing
+// the block's text field by field.
+class CardLine {
+ public:
+  void put_int(std::size_t col, std::size_t width, Label value) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, value);
+    const std::size_t n = static_cast<std::size_t>(r.ptr - buf);
+    if (n > width) return;  // as put_int: a label too wide writes nothing
+    put(col, width, buf, n);
+  }
+  void put_real(std::size_t col, double value) {
+    char buf[kRealWidth];
+    const std::size_t n = static_cast<std::size_t>(format_real_fit(value, static_cast<int>(kRealWidth), buf));
+    put(col, kRealWidth, buf, n);
+  }
+  void append_to(std::string& out) {
+    text_[size_++] = '\n';
+    out.append(text_, size_);
+  }
+
+ private:
+  void put(std::size_t col, std::size_t width, const char* s, std::size_t n) {
+    if (size_ < col + width) {
+      std::memset(text_ + size_, ' ', col + width - size_);
+      size_ = col + width;
+    }
+    std::memset(text_ + col, ' ', width - n);
+    std::memcpy(text_ + col + width - n, s, n);
+  }
+  char text_[128];  // the widest card: 10 + 3 x 20 columns (nodes), 6 x 10 + 20 (shells)
+  std::size_t size_ = 0;
+};
 
 }  // namespace
 
@@ -166,12 +204,12 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
                         "node " + std::to_string((*node_labels)[i]) + " has a non-finite coordinate");
   // Each card is formatted in place at the end of its block's text (columns from `base`).
   append_in_blocks(out, nd.size(), 72, [&](std::string& text, std::size_t i) {
-    const std::size_t base = text.size();
-    put_int(text, base, kIntWidth, (*node_labels)[i]);
-    put_real(text, base + kNodeCoordColumn, nd.x[i]);
-    put_real(text, base + kNodeCoordColumn + kRealWidth, nd.y[i]);
-    put_real(text, base + kNodeCoordColumn + 2 * kRealWidth, nd.z[i]);
-    text += '\n';
+    CardLine line;
+    line.put_int(0, kIntWidth, (*node_labels)[i]);
+    line.put_real(kNodeCoordColumn, nd.x[i]);
+    line.put_real(kNodeCoordColumn + kRealWidth, nd.y[i]);
+    line.put_real(kNodeCoordColumn + 2 * kRealWidth, nd.z[i]);
+    line.append_to(text);
   }, !options.reference_formatting);
 
   // Shells grouped per part, quads before triangles, in model order (a counting sort).
@@ -238,11 +276,11 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
       const std::size_t first = bucket_begin[key];
       append_in_blocks(out, bucket_begin[key + 1] - first, 64, [&](std::string& text, std::size_t j) {
         const std::size_t e = order[first + j];
-        const std::size_t base = text.size();
-        put_int(text, base, kIntWidth, (*shell_labels)[e]);
+        CardLine line;
+        line.put_int(0, kIntWidth, (*shell_labels)[e]);
         for (int k = 0; k < (tria ? 3 : 4); ++k)
-          put_int(text, base + kIntWidth * static_cast<std::size_t>(k + 1), kIntWidth,
-                  (*node_labels)[sh.nodes[e][static_cast<std::size_t>(k)]]);
+          line.put_int(kIntWidth * static_cast<std::size_t>(k + 1), kIntWidth,
+                       (*node_labels)[sh.nodes[e][static_cast<std::size_t>(k)]]);
         if (!sh.thickness.empty()) {
           double sum = 0;
           int n = 0;
@@ -252,9 +290,9 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
               ++n;
             }
           // Radioss has one thickness per shell: the mean of the corner thicknesses.
-          if (n > 0) put_real(text, base + kShellThickColumn, sum / n);
+          if (n > 0) line.put_real(kShellThickColumn, sum / n);
         }
-        text += '\n';
+        line.append_to(text);
       }, !options.reference_formatting);
     }
   }
