@@ -6,13 +6,33 @@
 
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace mw::io {
+
+// Reserves `out` for `bytes` more and asks the kernel to back the fresh part with huge pages
+// (Linux transparent huge pages in "madvise" mode): an export touches every byte of its text
+// once, and a 4 KiB page fault per page cost more than formatting the bytes in it. A hint only:
+// where it is refused, nothing changes.
+inline void reserve_text(std::string& out, std::size_t bytes) {
+  if (out.capacity() >= out.size() + bytes) return;
+  out.reserve(out.size() + bytes);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(out.data() + out.size());
+  const auto end = reinterpret_cast<std::uintptr_t>(out.data() + out.capacity());
+  const std::uintptr_t b = (begin + kHuge - 1) & ~(kHuge - 1), e = end & ~(kHuge - 1);
+  if (e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+#endif
+}
 
 // Items per block: enough work to hide a task's overhead, small enough to balance 2 cores.
 inline constexpr std::size_t kExportItemsPerBlock = 8192;
@@ -25,7 +45,7 @@ template <class CardFn>
 void append_in_blocks(std::string& out, std::size_t n, std::size_t bytes_per_item, const CardFn& card,
                       bool parallel = true) {
   const std::size_t blocks = (n + kExportItemsPerBlock - 1) / kExportItemsPerBlock;
-  if (out.capacity() < out.size() + n * bytes_per_item) out.reserve(out.size() + n * bytes_per_item);
+  reserve_text(out, n * bytes_per_item);
   if (blocks <= 1 || !parallel) {
     for (std::size_t i = 0; i < n; ++i) card(out, i);
     return;

@@ -224,7 +224,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   const std::string orphan_set = unique_name("MW_UNASSIGNED", used);
 
   std::string out;
-  out.reserve(nodes.size() * 64 + shells.size() * 48 + options.trailer.size() + 1024);
+  reserve_text(out, nodes.size() * 64 + shells.size() * 48 + options.trailer.size() + 1024);
   std::string title = options.title;
   std::replace(title.begin(), title.end(), '\n', ' ');
   std::replace(title.begin(), title.end(), '\r', ' ');

@@ -78,7 +78,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   if (Status st = check_model_arrays(model); !st) return st.take_error();
   const std::string_view eol = "\n";
   std::string out;
-  out.reserve(model.nodes.size() * 64 + model.shells.size() * 56 + model.parts.size() * 400 + 4096);
+  reserve_text(out, model.nodes.size() * 64 + model.shells.size() * 56 + model.parts.size() * 400 + 4096);
   out += "$# LS-DYNA keyword deck written by Meshwright\n*KEYWORD\n*TITLE\n";
   out += card_text(options.title, 80);
   out += eol;

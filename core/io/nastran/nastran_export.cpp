@@ -83,7 +83,7 @@ void append_plain_shell_small(std::string& out, bool tri, Label eid, Label pid, 
 Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report) {
   const std::string eol = "\n";
   std::string out;
-  out.reserve(model.nodes.size() * 100 + model.shells.size() * 64 + model.parts.size() * 160 + 4096);
+  reserve_text(out, model.nodes.size() * 100 + model.shells.size() * 64 + model.parts.size() * 160 + 4096);
   out += "$ " + options.title + eol;
   out += "BEGIN BULK" + eol;
 

@@ -181,7 +181,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     return make_error(ErrorCode::kUnsupported, "property or material ids exceed 10 digits");
 
   std::string out;
-  out.reserve(nd.size() * 72 + sh.size() * 52 + model.parts.size() * 600 + 2048);
+  reserve_text(out, nd.size() * 72 + sh.size() * 52 + model.parts.size() * 600 + 2048);
   out += "#RADIOSS STARTER\n";
   out += "# Written by Meshwright: nodes, shells, parts and their shell thickness only.\n";
   out += "# Units: the coordinates and thicknesses are the model's own numbers. /BEGIN declares them as\n";
