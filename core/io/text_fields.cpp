@@ -354,6 +354,24 @@ int format_real_fit_reference(double value, int width, char* out, bool implicit_
 
 namespace {
 
+// n bytes (n <= 32) as two overlapping fixed-size copies the compiler inlines; longer: memcpy.
+inline void copy_short(char* d, const char* s, std::size_t n) {
+  if (n > 32) {
+    std::memcpy(d, s, n);
+  } else if (n >= 16) {
+    std::memcpy(d, s, 16);
+    std::memcpy(d + n - 16, s + n - 16, 16);
+  } else if (n >= 8) {
+    std::memcpy(d, s, 8);
+    std::memcpy(d + n - 8, s + n - 8, 8);
+  } else if (n >= 4) {
+    std::memcpy(d, s, 4);
+    std::memcpy(d + n - 4, s + n - 4, 4);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
+  }
+}
+
 // tighten() for a to_chars text without an exponent (fixed form), without memchr: "0.5" ->
 // ".5", "-0.5" -> "-.5", a point added where there is none ("12" -> "12."). Same bytes as
 // tighten(s, n, any, out) for such a text.
@@ -361,12 +379,12 @@ inline std::size_t tighten_fixed(const char* s, std::size_t n, char* out) {
   const std::size_t lead = s[0] == '-' ? 1 : 0;
   if (n - lead >= 2 && s[lead] == '0' && s[lead + 1] == '.' && (lead == 0 ? n > 2 : n > 3)) {
     out[0] = '-';
-    std::memcpy(out + lead, s + lead + 1, n - lead - 1);
+    copy_short(out + lead, s + lead + 1, n - lead - 1);
     return n - 1;
   }
   bool has_point = false;
   for (std::size_t i = lead; i < n; ++i) has_point |= s[i] == '.';
-  std::memcpy(out, s, n);
+  copy_short(out, s, n);
   if (!has_point) out[n++] = '.';
   return n;
 }
@@ -398,19 +416,19 @@ int format_real_fit(double value, int width, char* out, bool implicit_exponent) 
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, value);
   const std::size_t len = static_cast<std::size_t>(r.ptr - buf);
-  bool has_exponent = false;
-  for (std::size_t i = 0; i < len; ++i) has_exponent |= buf[i] == 'e';
+  // A scientific shortest text ends in "e+XX" or "e-XXX" (two or three exponent digits).
+  const bool has_exponent = len >= 4 && (buf[len - 4] == 'e' || (len >= 5 && buf[len - 5] == 'e'));
   const auto w = static_cast<std::size_t>(width);
   char t[72];
   if (has_exponent) {
     const std::size_t n = tighten(buf, len, implicit_exponent, t);
     if (n > w) return format_real_fit_reference(value, width, out, implicit_exponent);
-    std::memcpy(out, t, n);
+    copy_short(out, t, n);
     return static_cast<int>(n);
   }
   const std::size_t shortest_n = tighten_fixed(buf, len, t);
   if (shortest_n <= w) {
-    std::memcpy(out, t, shortest_n);
+    copy_short(out, t, shortest_n);
     return static_cast<int>(shortest_n);
   }
   // Lossy, fixed-form shortest text.
@@ -453,7 +471,7 @@ int format_real_fit(double value, int width, char* out, bool implicit_exponent) 
     const bool fits = n <= w;
     if (sci_min <= w && (!fits || sci_min < n)) break;  // a scientific text might win: the reference decides
     if (fits) {
-      std::memcpy(out, t, n);
+      copy_short(out, t, n);
       return static_cast<int>(n);
     }
   }

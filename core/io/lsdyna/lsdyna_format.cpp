@@ -148,7 +148,30 @@ constexpr std::size_t kCardRoom = 512;
 
 // Writes `n` bytes of `s` right-aligned in `width` columns at p (wider text as it is, as
 // append_right does); returns the end.
+// n bytes from s to d (n <= 32) as two overlapping fixed-size copies, which the compiler
+// inlines: the fields are a few bytes each, a library call per field costs more.
+inline void copy_short(char* d, const char* s, std::size_t n) {
+  if (n >= 16) {
+    std::memcpy(d, s, 16);
+    std::memcpy(d + n - 16, s + n - 16, 16);
+  } else if (n >= 8) {
+    std::memcpy(d, s, 8);
+    std::memcpy(d + n - 8, s + n - 8, 8);
+  } else if (n >= 4) {
+    std::memcpy(d, s, 4);
+    std::memcpy(d + n - 4, s + n - 4, 4);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
+  }
+}
+
 inline char* put_right(char* p, const char* s, std::size_t n, int width) {
+  if (n <= 32 && static_cast<int>(n) <= width && width <= 32) {
+    // Blanks over 32 columns (the card buffer has room; later fields overwrite the excess).
+    std::memset(p, ' ', 32);
+    copy_short(p + width - n, s, n);
+    return p + width;
+  }
   if (static_cast<int>(n) < width) {
     const std::size_t pad = static_cast<std::size_t>(width) - n;
     std::memset(p, ' ', pad);
@@ -159,6 +182,17 @@ inline char* put_right(char* p, const char* s, std::size_t n, int width) {
 }
 
 inline char* put_label(char* p, Label v, int width) {
+  if (v >= 0 && width >= 1 && width <= 18 && label_fits(v, width)) {
+    // Digits written backwards from the field's end, blanks before them: no copy.
+    char* end = p + width;
+    std::memset(p, ' ', 32);  // as put_right: the card buffer has room
+    auto u = static_cast<std::uint64_t>(v);
+    do {
+      *--end = static_cast<char>('0' + u % 10);
+      u /= 10;
+    } while (u != 0);
+    return p + width;
+  }
   char buf[24];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return put_right(p, buf, static_cast<std::size_t>(r.ptr - buf), width);
@@ -205,7 +239,7 @@ void append_real_card(std::string& out, std::span<const double> values, CardForm
   char line[kCardRoom];
   char* p = line;
   for (double v : values) {
-    if (static_cast<std::size_t>(p - line) + 64 > sizeof line) {  // more values than a card holds
+    if (static_cast<std::size_t>(p - line) + 96 > sizeof line) {  // more values than a card holds
       out.append(line, static_cast<std::size_t>(p - line));
       p = line;
     }
