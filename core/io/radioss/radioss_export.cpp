@@ -57,6 +57,22 @@ void add_int_line(std::string& out, std::initializer_list<Label> values) {
   out += '\n';
 }
 
+// n bytes (n <= 32) as two overlapping fixed-size copies the compiler inlines.
+void copy_short(char* d, const char* s, std::size_t n) {
+  if (n >= 16) {
+    std::memcpy(d, s, 16);
+    std::memcpy(d + n - 16, s + n - 16, 16);
+  } else if (n >= 8) {
+    std::memcpy(d, s, 8);
+    std::memcpy(d + n - 8, s + n - 8, 8);
+  } else if (n >= 4) {
+    std::memcpy(d, s, 4);
+    std::memcpy(d + n - 4, s + n - 4, 4);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
+  }
+}
+
 // A node or shell card built on the stack and appended once: put_int / put_real of
 // radioss_cards.h (right-aligned fields, blanks up to each field's column) without resizing
 // the block's text field by field.
@@ -81,6 +97,18 @@ class CardLine {
 
  private:
   void put(std::size_t col, std::size_t width, const char* s, std::size_t n) {
+    if (size_ == col && width == kRealWidth && n <= kRealWidth) {  // the next field, 20 columns
+      std::memset(text_ + col, ' ', kRealWidth);
+      copy_short(text_ + col + width - n, s, n);
+      size_ = col + width;
+      return;
+    }
+    if (size_ == col && width == kIntWidth && n <= kIntWidth) {  // the next field, 10 columns
+      std::memset(text_ + col, ' ', kIntWidth);
+      copy_short(text_ + col + width - n, s, n);
+      size_ = col + width;
+      return;
+    }
     if (size_ < col + width) {
       std::memset(text_ + size_, ' ', col + width - size_);
       size_ = col + width;
