@@ -389,6 +389,23 @@ inline std::size_t tighten_fixed(const char* s, std::size_t n, char* out) {
   return n;
 }
 
+// shortest_digits() of a fixed-form shortest text of |v| >= 1 ("[-]I.F", the first digit not
+// 0, the fraction without trailing zeros, as to_chars writes it) by two copies; other texts
+// go through shortest_digits().
+inline bool fixed_shortest_digits(const char* s, std::size_t n, ShortestDigits& out) {
+  const std::size_t lead = s[0] == '-' ? 1 : 0;
+  std::size_t dot = lead;
+  while (dot < n && s[dot] != '.') ++dot;
+  if (dot + 1 >= n || dot == lead || s[lead] == '0' || s[n - 1] == '0' || n - lead - 1 > 40)
+    return shortest_digits(s, n, out);
+  const std::size_t int_len = dot - lead, frac_len = n - dot - 1;
+  std::memcpy(out.d, s + lead, int_len);
+  std::memcpy(out.d + int_len, s + dot + 1, frac_len);
+  out.k = static_cast<int>(int_len + frac_len);
+  out.exp10 = static_cast<int>(int_len) - 1;
+  return true;
+}
+
 // floor(log10(|v|)) is the weight exp10 of the first shortest digit unless |v| lies close to a
 // power of ten: leading digits 9999 (just below 10^(exp10 + 1)) or 1000 (just above 10^exp10).
 // Elsewhere |log10(|v|) - integer| > 4e-5, far beyond log10's error of a few ulps.
@@ -437,7 +454,7 @@ int format_real_fit(double value, int width, char* out, bool implicit_exponent) 
   const bool power_of_two = (bits & ((std::uint64_t{1} << 52) - 1)) == 0;
   const bool subnormal = ((bits >> 52) & 0x7ff) == 0;
   ShortestDigits sd;
-  if (power_of_two || subnormal || !shortest_digits(buf, len, sd) || !magnitude_is_exp10(sd))
+  if (power_of_two || subnormal || !fixed_shortest_digits(buf, len, sd) || !magnitude_is_exp10(sd))
     return format_real_fit_reference(value, width, out, implicit_exponent);
   const bool negative = value < 0;
   const int mag = sd.exp10;
