@@ -295,7 +295,8 @@ int format_real_fit_reference(double value, int width, char* out, bool implicit_
     // Lossy: the most significant digits that fit, in fixed or scientific form (the shorter;
     // fixed on a tie).
     const bool negative = std::signbit(value);
-    const double mag = value == 0 ? 0 : std::floor(std::log10(std::fabs(value)));
+    // Non-finite values have no decimal exponent (log10(inf) is inf, which no int can hold).
+    const double mag = value == 0 || !std::isfinite(value) ? 0 : std::floor(std::log10(std::fabs(value)));
     // The shortest digits give most fixed texts without another (much slower) to_chars.
     ShortestDigits sd;
     const bool have_digits =
