@@ -355,23 +355,6 @@ int format_real_fit_reference(double value, int width, char* out, bool implicit_
 
 namespace {
 
-// n bytes (n <= 32) as two overlapping fixed-size copies the compiler inlines; longer: memcpy.
-inline void copy_short(char* d, const char* s, std::size_t n) {
-  if (n > 32) {
-    std::memcpy(d, s, n);
-  } else if (n >= 16) {
-    std::memcpy(d, s, 16);
-    std::memcpy(d + n - 16, s + n - 16, 16);
-  } else if (n >= 8) {
-    std::memcpy(d, s, 8);
-    std::memcpy(d + n - 8, s + n - 8, 8);
-  } else if (n >= 4) {
-    std::memcpy(d, s, 4);
-    std::memcpy(d + n - 4, s + n - 4, 4);
-  } else {
-    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
-  }
-}
 
 // tighten() for a to_chars text without an exponent (fixed form), without memchr: "0.5" ->
 // ".5", "-0.5" -> "-.5", a point added where there is none ("12" -> "12."). Same bytes as

@@ -2,6 +2,9 @@
 // a field parses completely or the caller gets false and reports file, line and column.
 #pragma once
 
+#include <cstddef>
+#include <cstring>
+
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -47,5 +50,25 @@ int format_real_fit(double value, int width, char* out, bool implicit_exponent =
 // The plain twin of format_real_fit (same bytes for every input): the loop over precisions
 // that builds every candidate. format_real_fit hands it the cases its fast path does not cover.
 int format_real_fit_reference(double value, int width, char* out, bool implicit_exponent = false);
+
+// n bytes from s to d for the short fields of deck cards: up to 32 bytes as two overlapping
+// fixed-size copies the compiler inlines (a library call per field costs more than the
+// field), longer ones by memcpy. The export writers and format_real_fit share it.
+inline void copy_short(char* d, const char* s, std::size_t n) {
+  if (n > 32) {
+    std::memcpy(d, s, n);
+  } else if (n >= 16) {
+    std::memcpy(d, s, 16);
+    std::memcpy(d + n - 16, s + n - 16, 16);
+  } else if (n >= 8) {
+    std::memcpy(d, s, 8);
+    std::memcpy(d + n - 8, s + n - 8, 8);
+  } else if (n >= 4) {
+    std::memcpy(d, s, 4);
+    std::memcpy(d + n - 4, s + n - 4, 4);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
+  }
+}
 
 }  // namespace mw::io

@@ -148,23 +148,6 @@ constexpr std::size_t kCardRoom = 512;
 
 // Writes `n` bytes of `s` right-aligned in `width` columns at p (wider text as it is, as
 // append_right does); returns the end.
-// n bytes from s to d (n <= 32) as two overlapping fixed-size copies, which the compiler
-// inlines: the fields are a few bytes each, a library call per field costs more.
-inline void copy_short(char* d, const char* s, std::size_t n) {
-  if (n >= 16) {
-    std::memcpy(d, s, 16);
-    std::memcpy(d + n - 16, s + n - 16, 16);
-  } else if (n >= 8) {
-    std::memcpy(d, s, 8);
-    std::memcpy(d + n - 8, s + n - 8, 8);
-  } else if (n >= 4) {
-    std::memcpy(d, s, 4);
-    std::memcpy(d + n - 4, s + n - 4, 4);
-  } else {
-    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
-  }
-}
-
 inline char* put_right(char* p, const char* s, std::size_t n, int width) {
   if (n <= 32 && static_cast<int>(n) <= width && width <= 32) {
     // Blanks over 32 columns (the card buffer has room; later fields overwrite the excess).

@@ -25,22 +25,6 @@ Label next_above(Label current_max) { return current_max < 0 ? 1 : current_max +
 
 // Writes `n` bytes right-aligned in `width` columns at p (n <= width); returns the end. The
 // cards below are built on the stack and appended once.
-// n bytes (n <= 32) as two overlapping fixed-size copies the compiler inlines.
-void copy_short(char* d, const char* s, std::size_t n) {
-  if (n >= 16) {
-    std::memcpy(d, s, 16);
-    std::memcpy(d + n - 16, s + n - 16, 16);
-  } else if (n >= 8) {
-    std::memcpy(d, s, 8);
-    std::memcpy(d + n - 8, s + n - 8, 8);
-  } else if (n >= 4) {
-    std::memcpy(d, s, 4);
-    std::memcpy(d + n - 4, s + n - 4, 4);
-  } else {
-    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
-  }
-}
-
 char* put_right(char* p, const char* text, std::size_t n, std::size_t width) {
   if (n <= width && width <= 16) {  // blanks over 16 columns, the text at the field's end
     std::memset(p, ' ', 16);

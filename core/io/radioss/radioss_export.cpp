@@ -57,21 +57,6 @@ void add_int_line(std::string& out, std::initializer_list<Label> values) {
   out += '\n';
 }
 
-// n bytes (n <= 32) as two overlapping fixed-size copies the compiler inlines.
-void copy_short(char* d, const char* s, std::size_t n) {
-  if (n >= 16) {
-    std::memcpy(d, s, 16);
-    std::memcpy(d + n - 16, s + n - 16, 16);
-  } else if (n >= 8) {
-    std::memcpy(d, s, 8);
-    std::memcpy(d + n - 8, s + n - 8, 8);
-  } else if (n >= 4) {
-    std::memcpy(d, s, 4);
-    std::memcpy(d + n - 4, s + n - 4, 4);
-  } else {
-    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
-  }
-}
 
 // A node or shell card built on the stack and appended once: put_int / put_real of
 // radioss_cards.h (right-aligned fields, blanks up to each field's column) without resizing
