@@ -109,7 +109,7 @@ LegendKey part_key(const Model& model, std::size_t max_rows = 8);
 // shell fails (failure) or only warns on (warning); no rows when no shell is flagged.
 LegendKey glyph_key(std::span<const std::uint32_t> failed, std::span<const std::uint32_t> warned);
 
-// The emphasised edges, classified as the renderer draws them from relax::FeatureEdge bits per
+// The emphasised edges, classified as the renderer draws them from features::FeatureEdge bits per
 // topology edge (non-manifold 2, free 1, part border 4 or crease 8): one row per class present.
 LegendKey edge_key(std::span<const std::uint8_t> edge_bits, double crease_angle_deg);
 

@@ -279,7 +279,7 @@ Status Renderer::upload_topology(const Model& model, const Topology& topology,
     destroy_buffer(ctx_, *b);
   const std::size_t ns = model.shells.size(), nn = model.nodes.size();
   const std::size_t ne = topology.edge_nodes.size();
-  // Edge classes: relax::FeatureEdge bits when given, else what the topology alone knows.
+  // Edge classes: features::FeatureEdge bits when given, else what the topology alone knows.
   std::vector<std::uint8_t> cls(ne, 0);
   if (edge_bits.size() == ne) {
     for (std::size_t e = 0; e < ne; ++e) {

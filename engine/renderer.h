@@ -88,7 +88,7 @@ class Renderer {
   // Uploads what changed since the last call (positions after a positions stamp change; all
   // buffers after a topology change or a different model). Deleted shells are drawn as nothing.
   // `topology` is built from `model`; `edge_bits` (optional) holds per topology edge the
-  // relax::FeatureEdge bits (core/relax/features.h: boundary 1, non-manifold 2, part border 4,
+  // features::FeatureEdge bits (core/features/features.h: boundary 1, non-manifold 2, part border 4,
   // crease 8), else free and non-manifold edges come from the topology alone.
   // Not thread-safe; the model must not change during the call.
   Status update(const Model& model, const Topology& topology, std::span<const std::uint8_t> edge_bits = {});

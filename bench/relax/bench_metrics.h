@@ -10,15 +10,15 @@
 #include <numbers>
 #include <vector>
 
+#include "core/base/vec3.h"
+#include "core/features/features.h"
 #include "core/model/model.h"
 #include "core/relax/distance.h"
-#include "core/relax/features.h"
 #include "core/topology/topology.h"
-#include "core/relax/vec3.h"
 
 namespace mw::bench {
 
-using relax::Vec3;
+using mw::Vec3;
 
 struct ShapeStats {
   std::size_t failed = 0;    // shells failing an angle, aspect or warpage criterion (a quick subset
@@ -42,25 +42,25 @@ inline ShapeStats shape_stats(const Model& m) {
     const int c = tri ? 3 : 4;
     Vec3 p[4];
     for (int k = 0; k < c; ++k) p[k] = at(q[static_cast<std::size_t>(k)]);
-    const Vec3 normal = relax::normalized(tri ? relax::cross(p[1] - p[0], p[2] - p[0]) : relax::cross(p[2] - p[0], p[3] - p[1]));
+    const Vec3 normal = mw::normalized(tri ? mw::cross(p[1] - p[0], p[2] - p[0]) : mw::cross(p[2] - p[0], p[3] - p[1]));
     double amin = 180, amax = 0, emin = 1e300, emax = 0;
     bool inv = false;
     for (int k = 0; k < c; ++k) {
       const Vec3 a = p[(k + 1) % c] - p[k], b = p[(k + c - 1) % c] - p[k];
-      const double ang = std::atan2(relax::norm(relax::cross(a, b)), relax::dot(a, b)) * deg;
-      if (relax::dot(relax::cross(a, b), normal) <= 0) inv = true;
+      const double ang = std::atan2(mw::norm(mw::cross(a, b)), mw::dot(a, b)) * deg;
+      if (mw::dot(mw::cross(a, b), normal) <= 0) inv = true;
       amin = std::min(amin, ang);
       amax = std::max(amax, ang);
-      emin = std::min(emin, relax::norm(a));
-      emax = std::max(emax, relax::norm(a));
+      emin = std::min(emin, mw::norm(a));
+      emax = std::max(emax, mw::norm(a));
     }
     double warp = 0;
     if (!tri) {
       // Larger of the two diagonal splits' angles between the triangle normals.
       for (int d = 0; d < 2; ++d) {
-        const Vec3 n1 = relax::normalized(relax::cross(p[d + 1] - p[d], p[(d + 3) % 4] - p[d]));
-        const Vec3 n2 = relax::normalized(relax::cross(p[(d + 3) % 4] - p[(d + 2) % 4], p[d + 1] - p[(d + 2) % 4]));
-        warp = std::max(warp, std::acos(std::clamp(relax::dot(n1, n2), -1.0, 1.0)) * deg);
+        const Vec3 n1 = mw::normalized(mw::cross(p[d + 1] - p[d], p[(d + 3) % 4] - p[d]));
+        const Vec3 n2 = mw::normalized(mw::cross(p[(d + 3) % 4] - p[(d + 2) % 4], p[d + 1] - p[(d + 2) % 4]));
+        warp = std::max(warp, std::acos(std::clamp(mw::dot(n1, n2), -1.0, 1.0)) * deg);
       }
     }
     const bool fail = tri ? (amin < 30 || amax > 120) : (amin < 40 || amax > 140 || warp > 15);
@@ -93,7 +93,7 @@ inline Deviation deviation(const Model& original, const std::vector<double>& xyz
   std::vector<double> r(n), out(n), rf;
   for (std::size_t i = 0; i < n; ++i) {
     p[i] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
-    r[i] = relax::norm(p[i] - Vec3{original.nodes.x[i], original.nodes.y[i], original.nodes.z[i]});
+    r[i] = mw::norm(p[i] - Vec3{original.nodes.x[i], original.nodes.y[i], original.nodes.z[i]});
     if (feature[i]) {
       pf.push_back(p[i]);
       rf.push_back(r[i]);
@@ -131,15 +131,15 @@ inline Deviation deviation(const Model& original, const std::vector<double>& xyz
 // a free end) the missing neighbour is taken on the parabola through the last three nodes
 // (phantom p = 3a - 3b + c, which makes the end segment that parabola); a line of one chord is
 // straight. Sampling 16 times leaves a sag of 1/256 of the spline's own, i.e. < 1e-3 mm.
-inline Model feature_line_model(const Model& m, const Topology& t, const relax::Features& f, int samples) {
+inline Model feature_line_model(const Model& m, const Topology& t, const features::Features& f, int samples) {
   Model lines;
   lines.nodes = m.nodes;
   lines.parts.push_back(Part{.label = 1, .title = "feature lines"});
-  constexpr std::uint8_t kLine = relax::kEdgeBoundary | relax::kEdgeNonManifold | relax::kEdgePartBorder | relax::kEdgeCrease;
+  constexpr std::uint8_t kLine = features::kEdgeBoundary | features::kEdgeNonManifold | features::kEdgePartBorder | features::kEdgeCrease;
   auto at = [&](std::uint32_t i) { return Vec3{m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]}; };
   // The line neighbour of `node` other than `from`, when node is an inner line node.
   auto beyond = [&](std::uint32_t node, std::uint32_t from) -> std::uint32_t {
-    if (f.kind[node] != relax::NodeKind::kLine) return kNoIndex;
+    if (f.kind[node] != features::NodeKind::kLine) return kNoIndex;
     const auto row = f.line_neighbours.row(node);
     if (row.size() != 2) return kNoIndex;
     return row[0] == from ? row[1] : row[0];
@@ -182,7 +182,7 @@ inline Model feature_line_model(const Model& m, const Topology& t, const relax::
 inline Model perturb_deck(const Model& clean, double noise, std::uint64_t seed) {
   Model m = clean;
   const Topology t = build_topology(m);
-  const relax::Features f = relax::detect_features(m, t, {});
+  const features::Features f = features::detect_features(m, t, {});
   auto at = [&](std::uint32_t i) { return Vec3{m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]}; };
   auto at0 = [&](std::uint32_t i) { return Vec3{clean.nodes.x[i], clean.nodes.y[i], clean.nodes.z[i]}; };
   std::uint64_t state = seed * 0x9E3779B97F4A7C15ull + 1;
@@ -201,12 +201,12 @@ inline Model perturb_deck(const Model& clean, double noise, std::uint64_t seed) 
         before[k] = at(q[static_cast<std::size_t>(k)]);
         after[k] = q[static_cast<std::size_t>(k)] == i ? moved : before[k];
       }
-      const Vec3 n = c == 3 ? relax::cross(before[1] - before[0], before[2] - before[0])
-                            : relax::cross(before[2] - before[0], before[3] - before[1]);
+      const Vec3 n = c == 3 ? mw::cross(before[1] - before[0], before[2] - before[0])
+                            : mw::cross(before[2] - before[0], before[3] - before[1]);
       for (int k = 0; k < c; ++k) {
         const int nx = (k + 1) % c, pv = (k + c - 1) % c;
-        const double a0 = relax::dot(relax::cross(before[nx] - before[k], before[pv] - before[k]), n);
-        const double a1 = relax::dot(relax::cross(after[nx] - after[k], after[pv] - after[k]), n);
+        const double a0 = mw::dot(mw::cross(before[nx] - before[k], before[pv] - before[k]), n);
+        const double a1 = mw::dot(mw::cross(after[nx] - after[k], after[pv] - after[k]), n);
         if (a0 > 0) worst = std::min(worst, a1 / a0);
       }
     }
@@ -214,15 +214,15 @@ inline Model perturb_deck(const Model& clean, double noise, std::uint64_t seed) 
   };
   for (std::uint32_t i = 0; i < m.nodes.size(); ++i) {
     const double r1 = uniform(), r2 = uniform();
-    if (f.kind[i] != relax::NodeKind::kSurface || (m.nodes.flags[i] & kNodeLocked)) continue;
+    if (f.kind[i] != features::NodeKind::kSurface || (m.nodes.flags[i] & kNodeLocked)) continue;
     Vec3 normal{};
     double shortest = 1e300;
-    for (std::uint32_t s : t.node_shells.row(i)) normal += relax::shell_normal(m, m.nodes.x, m.nodes.y, m.nodes.z, s);
-    for (std::uint32_t j : t.node_edge_neighbours.row(i)) shortest = std::min(shortest, relax::norm(at(j) - at(i)));
-    normal = relax::normalized(normal);
-    if (relax::norm2(normal) == 0 || !(shortest < 1e300)) continue;
+    for (std::uint32_t s : t.node_shells.row(i)) normal += features::shell_normal(m, m.nodes.x, m.nodes.y, m.nodes.z, s);
+    for (std::uint32_t j : t.node_edge_neighbours.row(i)) shortest = std::min(shortest, mw::norm(at(j) - at(i)));
+    normal = mw::normalized(normal);
+    if (mw::norm2(normal) == 0 || !(shortest < 1e300)) continue;
     const Vec3 axis = std::abs(normal.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-    const Vec3 e1 = relax::normalized(relax::cross(normal, axis)), e2 = relax::cross(normal, e1);
+    const Vec3 e1 = mw::normalized(mw::cross(normal, axis)), e2 = mw::cross(normal, e1);
     const double radius = noise * shortest * std::sqrt(r1), angle = 2 * std::numbers::pi * r2;
     Vec3 d = e1 * (radius * std::cos(angle)) + e2 * (radius * std::sin(angle));
     // Back onto the deck's surface: the closest point of the node's shells (a move of under
@@ -237,8 +237,8 @@ inline Model perturb_deck(const Model& clean, double noise, std::uint64_t seed) 
         const std::array<std::array<std::uint32_t, 3>, 2> one = {{{c[0], c[1], c[2]}, {c[0], c[1], c[2]}}};
         for (const auto& tr : tri ? one : split) {
           const Vec3 cp = relax::closest_point_on_triangle(q, at0(tr[0]), at0(tr[1]), at0(tr[2]));
-          if (relax::norm2(cp - q) < best2) {
-            best2 = relax::norm2(cp - q);
+          if (mw::norm2(cp - q) < best2) {
+            best2 = mw::norm2(cp - q);
             best = cp;
           }
         }

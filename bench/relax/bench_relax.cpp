@@ -25,9 +25,9 @@
 
 #include "bench/relax/bench_metrics.h"
 #include "bench/relax/exchange.h"
+#include "core/features/features.h"
 #include "core/generate/generate.h"
 #include "core/io/deck_io.h"
-#include "core/relax/features.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/relax/relax.h"
@@ -277,14 +277,14 @@ int main(int argc, char** argv) {
   auto run_case = [&](const std::string& name, const Model& clean_model, const Model& input, const Model* fine) -> bool {
     if (!o.json) std::printf("%s\n", name.c_str());
     const Topology topo = topology(input);
-    const relax::Features feats = relax::detect_features(input, topo, {});
+    const features::Features feats = features::detect_features(input, topo, {});
     auto surface = relax::SurfaceDistance::build(input);
     auto curves = relax::SurfaceDistance::build(bench::feature_line_model(input, topo, feats, 16));
     auto chords = relax::SurfaceDistance::build(bench::feature_line_model(input, topo, feats, 1));
     auto clean_facets = relax::SurfaceDistance::build(clean_model);
     if (!surface || !curves || !chords || !clean_facets) return false;
     std::vector<std::uint8_t> feature_nodes(input.nodes.size());
-    for (std::size_t i = 0; i < feature_nodes.size(); ++i) feature_nodes[i] = feats.kind[i] == relax::NodeKind::kLine;
+    for (std::size_t i = 0; i < feature_nodes.size(); ++i) feature_nodes[i] = feats.kind[i] == features::NodeKind::kLine;
     std::vector<Row> rows;
     const quality::Criteria crash = quality::crash_preset();
     // Shells failing the crash preset (issue #3) at given positions.
@@ -392,7 +392,7 @@ int main(int argc, char** argv) {
           for (std::size_t c = 0; c < 4; ++c) {
             const std::uint32_t a = qn4[c], bn = qn4[(c + 1) % 4];
             auto len = [&](const Model& mm) {
-              return relax::norm(relax::Vec3{mm.nodes.x[bn] - mm.nodes.x[a], mm.nodes.y[bn] - mm.nodes.y[a], mm.nodes.z[bn] - mm.nodes.z[a]});
+              return mw::norm(mw::Vec3{mm.nodes.x[bn] - mm.nodes.x[a], mm.nodes.y[bn] - mm.nodes.y[a], mm.nodes.z[bn] - mm.nodes.z[a]});
             };
             std::printf(" %c edge %.2f/%.2f/%.2f", "usLc"[static_cast<int>(feats.kind[a])], len(clean_model), len(input), len(relaxed));
           }
@@ -400,11 +400,11 @@ int main(int argc, char** argv) {
         }
       }
       const std::size_t n = input.nodes.size();
-      std::vector<relax::Vec3> p(n);
+      std::vector<mw::Vec3> p(n);
       std::vector<double> r(n), d(n);
       for (std::size_t i = 0; i < n; ++i) {
         p[i] = {relaxed.nodes.x[i], relaxed.nodes.y[i], relaxed.nodes.z[i]};
-        r[i] = relax::norm(p[i] - relax::Vec3{input.nodes.x[i], input.nodes.y[i], input.nodes.z[i]});
+        r[i] = mw::norm(p[i] - mw::Vec3{input.nodes.x[i], input.nodes.y[i], input.nodes.z[i]});
       }
       surface->distances(p, r, d);
       // The same nodes against the clean mesh's facets (another facet approximation of the
@@ -416,7 +416,7 @@ int main(int argc, char** argv) {
         auto fine_facets = relax::SurfaceDistance::build(*fine);
         if (fine_facets) {
           // Clean nodes lie on the exact surface: their distance is the reference's own error.
-          std::vector<relax::Vec3> pc(n);
+          std::vector<mw::Vec3> pc(n);
           for (std::size_t i = 0; i < n; ++i) pc[i] = {clean_model.nodes.x[i], clean_model.nodes.y[i], clean_model.nodes.z[i]};
           std::vector<double> df(n), dfc(n), rf(n, 5.0);
           fine_facets->distances(p, rc, df);
@@ -435,12 +435,12 @@ int main(int argc, char** argv) {
             worst_clean = std::max(worst_clean, dfc[i]);
           }
           // How far the noisy input's own facets lie from the exact surface: their centres.
-          std::vector<relax::Vec3> centres;
+          std::vector<mw::Vec3> centres;
           for (std::size_t sh = 0; sh < input.shells.size(); ++sh) {
             const auto& corners = input.shells.nodes[sh];
             if (std::any_of(corners.begin(), corners.end(), [&](std::uint32_t i) { return dfc[i] > kReferenceTol; })) continue;
-            relax::Vec3 c{};
-            for (std::uint32_t i : corners) c += relax::Vec3{input.nodes.x[i], input.nodes.y[i], input.nodes.z[i]};
+            mw::Vec3 c{};
+            for (std::uint32_t i : corners) c += mw::Vec3{input.nodes.x[i], input.nodes.y[i], input.nodes.z[i]};
             centres.push_back(c * 0.25);
           }
           std::vector<double> rcen(centres.size(), 5.0), dcen(centres.size());
@@ -462,11 +462,11 @@ int main(int argc, char** argv) {
         const auto shells = topo.node_shells.row(i);
         for (std::uint32_t sa : shells)
           for (std::uint32_t sb : shells) {
-            const relax::Vec3 na = relax::shell_normal(input, input.nodes.x, input.nodes.y, input.nodes.z, sa);
-            const relax::Vec3 nb = relax::shell_normal(input, input.nodes.x, input.nodes.y, input.nodes.z, sb);
-            const double theta = std::acos(std::clamp(std::abs(relax::dot(na, nb)), 0.0, 1.0));
+            const mw::Vec3 na = features::shell_normal(input, input.nodes.x, input.nodes.y, input.nodes.z, sa);
+            const mw::Vec3 nb = features::shell_normal(input, input.nodes.x, input.nodes.y, input.nodes.z, sb);
+            const double theta = std::acos(std::clamp(std::abs(mw::dot(na, nb)), 0.0, 1.0));
             for (std::uint32_t j : topo.node_edge_neighbours.row(i)) {
-              const double h = relax::norm(relax::Vec3{input.nodes.x[j] - input.nodes.x[i], input.nodes.y[j] - input.nodes.y[i],
+              const double h = mw::norm(mw::Vec3{input.nodes.x[j] - input.nodes.x[i], input.nodes.y[j] - input.nodes.y[i],
                                                        input.nodes.z[j] - input.nodes.z[i]});
               sag = std::max(sag, h * theta / 8);
             }
@@ -482,12 +482,12 @@ int main(int argc, char** argv) {
       pin.xyz = positions(input);
       pin.flags.resize(input.nodes.size());
       for (std::size_t i = 0; i < pin.flags.size(); ++i) {
-        const relax::NodeKind kind = feats.kind[i];
-        pin.flags[i] = (kind == relax::NodeKind::kCorner || kind == relax::NodeKind::kUnused ? bench::kPeerFixed : 0) |
-                       (kind == relax::NodeKind::kLine ? bench::kPeerFeature : 0);
+        const features::NodeKind kind = feats.kind[i];
+        pin.flags[i] = (kind == features::NodeKind::kCorner || kind == features::NodeKind::kUnused ? bench::kPeerFixed : 0) |
+                       (kind == features::NodeKind::kLine ? bench::kPeerFeature : 0);
       }
       pin.quads = input.shells.nodes;
-      constexpr std::uint8_t kLine = relax::kEdgeBoundary | relax::kEdgeNonManifold | relax::kEdgePartBorder | relax::kEdgeCrease;
+      constexpr std::uint8_t kLine = features::kEdgeBoundary | features::kEdgeNonManifold | features::kEdgePartBorder | features::kEdgeCrease;
       for (std::size_t e = 0; e < topo.edge_nodes.size(); ++e)
         if (feats.edge_bits[e] & kLine) pin.feature_edges.push_back(topo.edge_nodes[e]);
       pin.max_iterations = static_cast<std::uint32_t>(o.max_iter);

@@ -1,6 +1,5 @@
 # relaxation, feature detection, surface projection (core/relax)
 target_sources(mw_core PRIVATE
-  ${CMAKE_CURRENT_SOURCE_DIR}/features.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/surface.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/springs.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/step_kernel.cpp

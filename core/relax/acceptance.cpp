@@ -142,7 +142,7 @@ void place(Buffers& b, Model& cur, std::uint32_t i, const Vec3& p) {
 Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint32_t k, std::uint32_t& host, const Vec3& p,
                   bool project) {
   if (!project) return p;
-  return sys.kind[k] == NodeKind::kLine ? project_to_curve(os, host, p) : project_to_surface(os, host, p);
+  return sys.kind[k] == features::NodeKind::kLine ? project_to_curve(os, host, p) : project_to_surface(os, host, p);
 }
 
 // Penalty of a shell for the polish: how far its margin lies below kTargetMargin, squared.
@@ -252,7 +252,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
           std::array<Vec3, 8> dirs{};
           int dir_count = 0;
           const std::uint32_t host0 = b.host[k];
-          if (sys.kind[k] == NodeKind::kLine) {
+          if (sys.kind[k] == features::NodeKind::kLine) {
             const float* t = os.curve[host0].tangent;
             dirs[0] = normalized(Vec3{t[0], t[1], t[2]});
             dirs[1] = dirs[0] * -1.0;

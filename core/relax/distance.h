@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "core/base/result.h"
+#include "core/base/vec3.h"
 #include "core/model/model.h"
-#include "core/relax/vec3.h"
 
 namespace mw::relax {
 

@@ -12,8 +12,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/base/vec3.h"
 #include "core/relax/kernel_inline.h"
-#include "core/relax/vec3.h"
 
 namespace mw::relax {
 

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <limits>
 
+#include "core/base/vec3.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
-#include "core/relax/vec3.h"
 
 namespace mw::relax {
 

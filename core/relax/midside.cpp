@@ -5,8 +5,8 @@
 #include <numeric>
 #include <vector>
 
-#include "core/relax/features.h"
-#include "core/relax/vec3.h"
+#include "core/base/vec3.h"
+#include "core/features/features.h"
 
 namespace mw::relax {
 
@@ -75,8 +75,8 @@ std::size_t place_midside_nodes(const Model& model, const RelaxParams& params, R
       // holds their mid-side nodes, select_nodes).
       if (!params.movable.empty() && !params.movable[m]) continue;
       if (!normals_known) {
-        n0 = shell_normal(model, model.nodes.x, model.nodes.y, model.nodes.z, s);
-        n1 = shell_normal(model, x, y, z, s);
+        n0 = features::shell_normal(model, model.nodes.x, model.nodes.y, model.nodes.z, s);
+        n1 = features::shell_normal(model, x, y, z, s);
         normals_known = true;
       }
       const Vec3 a0 = before(a), b0 = before(b), a1 = after(a), b1 = after(b);

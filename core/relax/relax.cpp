@@ -9,8 +9,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/features/features.h"
 #include "core/relax/acceptance.h"
-#include "core/relax/features.h"
 #include "core/relax/hierarchical.h"
 #include "core/relax/midside.h"
 #include "core/relax/springs.h"
@@ -46,11 +46,11 @@ Status validate(const Model& model, const Topology& topo, const RelaxParams& p) 
 
 // Nodes that may move: movable, not locked, on a surface or a feature line, not tied to other
 // elements when that is asked for.
-std::vector<std::uint8_t> movable_nodes(const Model& model, const Features& f, const RelaxParams& p) {
+std::vector<std::uint8_t> movable_nodes(const Model& model, const features::Features& f, const RelaxParams& p) {
   const std::size_t count = model.nodes.size();
   std::vector<std::uint8_t> m(count, 0);
   for (std::size_t i = 0; i < count; ++i) {
-    const bool kind_moves = f.kind[i] == NodeKind::kSurface || f.kind[i] == NodeKind::kLine;
+    const bool kind_moves = f.kind[i] == features::NodeKind::kSurface || f.kind[i] == features::NodeKind::kLine;
     m[i] = kind_moves && (p.movable.empty() || p.movable[i]) && !(model.nodes.flags[i] & kNodeLocked) ? 1 : 0;
   }
   if (p.features.fix_other_element_nodes)
@@ -155,13 +155,13 @@ std::vector<float> smallest_spring_weights(const SpringSystem& sys, std::vector<
 // floor's 3-degree kink slid 88 mm and sagged 2.4 mm below the floor's plane). Such a part with
 // a node that could move is held fixed (its nodes cleared in `active`); returns those parts,
 // ascending. A strip of shells has runs of line nodes along its borders and is relaxed.
-std::vector<std::uint32_t> hold_coarse_parts(const Model& model, const Features& f, std::vector<std::uint8_t>& active) {
+std::vector<std::uint32_t> hold_coarse_parts(const Model& model, const features::Features& f, std::vector<std::uint8_t>& active) {
   const std::size_t parts = model.parts.size();
   std::vector<std::uint8_t> has_interior(parts, 0), has_active(parts, 0);
   auto in_line_run = [&](std::uint32_t i) {
-    if (f.kind[i] != NodeKind::kLine) return false;
+    if (f.kind[i] != features::NodeKind::kLine) return false;
     for (std::uint32_t j : f.line_neighbours.row(i))
-      if (f.kind[j] == NodeKind::kLine) return true;
+      if (f.kind[j] == features::NodeKind::kLine) return true;
     return false;
   };
   for (std::size_t s = 0; s < model.shells.size(); ++s) {
@@ -171,7 +171,7 @@ std::vector<std::uint32_t> hold_coarse_parts(const Model& model, const Features&
     const int corners = model.shells.is_triangle(s) ? 3 : 4;
     for (int c = 0; c < corners; ++c) {
       const std::uint32_t i = model.shells.nodes[s][static_cast<std::size_t>(c)];
-      if (f.kind[i] == NodeKind::kSurface || in_line_run(i)) has_interior[part] = 1;
+      if (f.kind[i] == features::NodeKind::kSurface || in_line_run(i)) has_interior[part] = 1;
       if (active[i]) has_active[part] = 1;
     }
   }
@@ -198,19 +198,19 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   RelaxResult result;
   RelaxStats& stats = result.stats;
 
-  const Features features = detect_features(model, topo, params.features);
+  const features::Features features = features::detect_features(model, topo, params.features);
   std::vector<std::uint8_t> active = movable_nodes(model, features, params);
   if (!params.relax_coarse_parts) stats.coarse_parts_held = hold_coarse_parts(model, features, active);
   // Patches are needed where active surface nodes are and where their hosts may walk to.
   std::vector<std::uint8_t> want_patch(model.nodes.size(), 0);
   for (std::size_t i = 0; i < active.size(); ++i) {
-    if (!active[i] || features.kind[i] != NodeKind::kSurface) continue;
+    if (!active[i] || features.kind[i] != features::NodeKind::kSurface) continue;
     want_patch[i] = 1;
     for (std::uint32_t j : topo.node_edge_neighbours.row(i)) want_patch[j] = 1;
   }
   const OriginalSurface surface = fit_original_surface(model, topo, features, want_patch);
   for (std::size_t i = 0; i < active.size(); ++i)
-    if (active[i] && features.kind[i] == NodeKind::kSurface && !surface.has_patch(static_cast<std::uint32_t>(i))) active[i] = 0;
+    if (active[i] && features.kind[i] == features::NodeKind::kSurface && !surface.has_patch(static_cast<std::uint32_t>(i))) active[i] = 0;
   const SpringSystem sys = build_spring_system(model, topo, features.kind, active);
   Buffers buffers = make_buffers(model, sys);
   if (params.move_cap > 0) buffers.cap = move_caps(sys, surface, topo, params.move_cap);
@@ -223,7 +223,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     buffers.rest0 = directional_rest_lengths(sys, model.nodes.x, model.nodes.y, model.nodes.z);
 
   stats.movable_nodes = sys.size();
-  for (NodeKind k : sys.kind) (k == NodeKind::kLine ? stats.line_nodes : stats.surface_nodes) += 1;
+  for (features::NodeKind k : sys.kind) (k == features::NodeKind::kLine ? stats.line_nodes : stats.surface_nodes) += 1;
   stats.corner_nodes = features.corners;
   stats.feature_edges = features.feature_edges;
 
@@ -288,7 +288,7 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     stats.polish_seconds = a.polish_seconds;
   }
   for (std::size_t k = 0; k < sys.size(); ++k) {
-    if (sys.kind[k] != NodeKind::kLine) continue;
+    if (sys.kind[k] != features::NodeKind::kLine) continue;
     const std::uint32_t i = sys.node[k];
     const double drift = distance_to_feature_polyline(surface, buffers.host[k], {buffers.x[i], buffers.y[i], buffers.z[i]});
     stats.max_feature_drift = std::max(stats.max_feature_drift, drift);

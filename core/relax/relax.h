@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/base/result.h"
+#include "core/features/features.h"
 #include "core/model/model.h"
 #include "core/relax/defaults.h"
 #include "core/topology/topology.h"
@@ -28,24 +29,6 @@ struct Criteria;  // core/quality/criteria.h
 }
 
 namespace mw::relax {
-
-// How feature lines and corners are found (paper, section 4.2: crease angle with the "in line"
-// neighbour rule; borders are feature lines; where lines meet, corners).
-struct FeatureParams {
-  // An edge is a crease candidate when the normals of its two shells differ by more than this.
-  // 15 degrees: crash parts carry kinks and character lines from about 15-20 degrees (the
-  // generated rail's kink is 20), while a smooth surface meshed at 5 mm turns by less unless
-  // its radius is under ~19 mm, i.e. a fillet, whose element rows then stay rows.
-  double crease_angle_deg = 15.0;
-  // A crease candidate is a visible edge only if a neighbouring edge that continues it within
-  // this turn angle is a candidate too (the paper's "in line" check).
-  double in_line_turn_deg = 60.0;
-  // A feature-line node whose two feature edges turn by more than this is a corner (fixed).
-  // 45 degrees pins holes of eight or fewer segments; finer holes slide along their curve.
-  double corner_angle_deg = 45.0;
-  bool part_borders = true;             // edges between shells of different parts are feature lines
-  bool fix_other_element_nodes = true;  // nodes of beams, springs, solids, welds never move
-};
 
 enum class Method : std::uint8_t {
   kFull,          // damped spring-mass ODE over every movable node until converged
@@ -66,7 +49,7 @@ enum class RestLength : std::uint8_t {
 };
 
 struct RelaxParams {
-  FeatureParams features = {};
+  features::FeatureParams features = {};
   Method method = Method::kFull;
   RestLength rest_length = RestLength::kDirectional;
   // kDirectional: weight of each spring's rest length in the input mesh, blended into the

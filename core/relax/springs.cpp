@@ -53,7 +53,7 @@ void build_lane_blocks(SpringSystem& sys) {
 
 }  // namespace
 
-SpringSystem build_spring_system(const Model& model, const Topology& topo, std::span<const NodeKind> kind,
+SpringSystem build_spring_system(const Model& model, const Topology& topo, std::span<const features::NodeKind> kind,
                                  std::span<const std::uint8_t> active) {
   const std::size_t count = model.nodes.size();
   SpringSystem sys;
@@ -69,7 +69,7 @@ SpringSystem build_spring_system(const Model& model, const Topology& topo, std::
   sys.row_begin.assign(n + 1, 0);
   sys.fan_begin.assign(n + 1, 0);
   sys.edge_count.assign(n, 0);
-  sys.kind.assign(n, NodeKind::kSurface);
+  sys.kind.assign(n, features::NodeKind::kSurface);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t i = sys.node[k];
     sys.row_begin[k + 1] = sys.row_begin[k] + static_cast<std::uint32_t>(topo.node_edge_neighbours.row(i).size() +

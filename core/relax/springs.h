@@ -10,8 +10,9 @@
 #include <span>
 #include <vector>
 
+#include "core/features/features.h"
 #include "core/model/model.h"
-#include "core/relax/features.h"
+#include "core/relax/relax.h"
 #include "core/relax/surface.h"
 #include "core/topology/topology.h"
 
@@ -36,7 +37,7 @@ struct SpringSystem {
   std::vector<std::uint8_t> edge_count;  // edge neighbours per row
   std::vector<std::uint32_t> fan_begin;  // size() + 1 offsets into fan
   std::vector<Fan> fan;
-  std::vector<NodeKind> kind;            // kSurface or kLine per active node
+  std::vector<features::NodeKind> kind;            // kSurface or kLine per active node
   // The rows again, by blocks of kBlockLanes consecutive active nodes and slot-major, for the
   // force pass that puts one node in each vector lane (step_kernel.cpp): slot j of lane t of
   // block g is block_nbr[block_begin[g] + j * kBlockLanes + t], the block's slot count being
@@ -55,7 +56,7 @@ struct SpringSystem {
 
 // Builds the system for the nodes whose `active` byte is set (one byte per model node); only
 // surface and line nodes should be active. Nodes with more than kMaxRow neighbours are left out.
-SpringSystem build_spring_system(const Model& model, const Topology& topo, std::span<const NodeKind> kind,
+SpringSystem build_spring_system(const Model& model, const Topology& topo, std::span<const features::NodeKind> kind,
                                  std::span<const std::uint8_t> active);
 
 // Fold-check guard of one node: a lower bound of the smallest corner sine its steps can

@@ -231,7 +231,7 @@ struct Sweep {
   const std::uint8_t* edge_count;
   const std::uint32_t* fan_begin;
   const Fan* fan;
-  const NodeKind* kind;
+  const features::NodeKind* kind;
   const double *x, *y, *z;
   double *nx, *ny, *nz;
   std::uint32_t* host;
@@ -513,7 +513,7 @@ MW_RELAX_INLINE NodeStep node_move(const Sweep& s, std::uint32_t k, const Force&
     target = pos + accel * s.omega;
   }
   std::uint32_t host = s.host[k];
-  const bool line = s.kind[k] == NodeKind::kLine;
+  const bool line = s.kind[k] == features::NodeKind::kLine;
   auto project = [&](const Vec3& t) MW_RELAX_LAMBDA_INLINE { return line ? project_to_curve(*s.os, host, t) : project_to_surface(*s.os, host, t); };
   if (s.project) target = project(target);
   if (s.cap != nullptr) {
@@ -728,7 +728,7 @@ __attribute__((target("avx"))) MoveLanes move_lanes_avx(const Sweep& s, std::uin
   const int fast_mask = _mm256_movemask_pd(fast);
   for (std::uint32_t t = 0; t < 4; ++t) {
     const std::uint32_t k = k0 + t;
-    out.other[t] = !(fast_mask >> t & 1) || s.kind[k] == NodeKind::kLine;
+    out.other[t] = !(fast_mask >> t & 1) || s.kind[k] == features::NodeKind::kLine;
     if (out.other[t]) continue;
     const std::uint32_t node = i[t];
     s.nx[node] = nxs[t];

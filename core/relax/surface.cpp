@@ -165,7 +165,7 @@ void fit_patch(const Model& model, const Topology& topo, const OriginalSurface& 
   out.reach2 = static_cast<float>(reach * reach);
 }
 
-void fit_curve(const OriginalSurface& os, const Features& f, std::uint32_t i, CurvePiece& out) {
+void fit_curve(const OriginalSurface& os, const features::Features& f, std::uint32_t i, CurvePiece& out) {
   const auto line = f.line_neighbours.row(i);
   if (line.size() != 2) return;
   out.prev = line[0];
@@ -186,7 +186,7 @@ void fit_curve(const OriginalSurface& os, const Features& f, std::uint32_t i, Cu
 
 }  // namespace
 
-OriginalSurface fit_original_surface(const Model& model, const Topology& topo, const Features& features,
+OriginalSurface fit_original_surface(const Model& model, const Topology& topo, const features::Features& features,
                                      std::span<const std::uint8_t> want_patch) {
   const std::size_t count = model.nodes.size();
   OriginalSurface os;
@@ -200,9 +200,9 @@ OriginalSurface fit_original_surface(const Model& model, const Topology& topo, c
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const auto node = static_cast<std::uint32_t>(i);
-      if (os.kind[i] == NodeKind::kSurface && (want_patch.empty() || want_patch[i]))
+      if (os.kind[i] == features::NodeKind::kSurface && (want_patch.empty() || want_patch[i]))
         fit_patch(model, topo, os, node, os.frame[i]);
-      else if (os.kind[i] == NodeKind::kLine)
+      else if (os.kind[i] == features::NodeKind::kLine)
         fit_curve(os, features, node, os.curve[i]);
     }
   });

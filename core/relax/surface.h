@@ -20,8 +20,8 @@
 #include <span>
 #include <vector>
 
-#include "core/relax/features.h"
-#include "core/relax/vec3.h"
+#include "core/base/vec3.h"
+#include "core/features/features.h"
 
 namespace mw::relax {
 
@@ -52,7 +52,7 @@ struct OriginalSurface {
   std::vector<double> x, y, z;             // original positions, all nodes
   std::vector<SurfaceFrame> frame;         // per node; a patch where reach2 >= 0
   std::vector<CurvePiece> curve;           // per node; valid for NodeKind::kLine and kCorner
-  std::vector<NodeKind> kind;              // per node (copy of Features::kind)
+  std::vector<features::NodeKind> kind;              // per node (copy of Features::kind)
   const Csr* walk = nullptr;               // node -> edge neighbours, for host walks
 
   Vec3 origin(std::uint32_t i) const { return {x[i], y[i], z[i]}; }
@@ -62,7 +62,7 @@ struct OriginalSurface {
 // Copies the original positions and fits a patch for every surface node whose byte in
 // `want_patch` is set (one byte per node; empty = every surface node) and a curve piece for
 // every line and corner node. TBB-parallel per node; deterministic.
-OriginalSurface fit_original_surface(const Model& model, const Topology& topo, const Features& features,
+OriginalSurface fit_original_surface(const Model& model, const Topology& topo, const features::Features& features,
                                      std::span<const std::uint8_t> want_patch = {});
 
 // Inline and forced so: the step kernel's sweeps (step_kernel.cpp) compile them into each of
@@ -141,7 +141,7 @@ MW_RELAX_FORCE_INLINE Vec3 project_to_curve(const OriginalSurface& s, std::uint3
       }
     }
     if (g == kNoIndex) return s.origin(f);
-    if (t > 1.0 && s.kind[g] == NodeKind::kLine) {
+    if (t > 1.0 && s.kind[g] == features::NodeKind::kLine) {
       f = g;  // p has passed g: g becomes the host
       continue;
     }
@@ -151,7 +151,7 @@ MW_RELAX_FORCE_INLINE Vec3 project_to_curve(const OriginalSurface& s, std::uint3
   t = std::clamp(t, 0.0, 1.0);
   const Vec3 c = s.origin(f) + (s.origin(g) - s.origin(f)) * t;
   const Vec3 pf = detail::eval_parabola(s, f, c);
-  if (s.kind[g] != NodeKind::kLine) return pf;  // g ends the line: f's parabola runs through it
+  if (s.kind[g] != features::NodeKind::kLine) return pf;  // g ends the line: f's parabola runs through it
   return pf * (1.0 - t) + detail::eval_parabola(s, g, c) * t;
 }
 

@@ -25,13 +25,13 @@
 #include <string>
 #include <vector>
 
+#include "core/features/features.h"
 #include "core/io/deck_io.h"
 #include "core/model/compare.h"
 #include "core/model/rigid.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/quality/metrics.h"
-#include "core/relax/features.h"
 #include "core/relax/relax.h"
 #include "core/topology/topology.h"
 #include "core/camera/camera.h"
@@ -53,7 +53,7 @@ struct Document {
   std::string path;
   io::Deck deck;
   Topology topo;
-  relax::Features features;
+  features::Features features;
   quality::QualityEvaluator quality;
   quality::Criteria criteria = quality::crash_preset();
   DeckUnits units;  // the deck's length unit, as the commands resolve it (core/model/units.h)
@@ -64,7 +64,7 @@ struct Document {
     criteria = quality::crash_preset();
     quality::scale_lengths(criteria, 1.0 / mm_per_unit(units.length));
     topo = build_topology(deck.model);
-    features = relax::detect_features(deck.model, topo, relax::FeatureParams{});
+    features = features::detect_features(deck.model, topo, features::FeatureParams{});
     quality.evaluate(deck.model, topo, criteria);
   }
 };

@@ -26,8 +26,8 @@ namespace {
 struct RelaxArgs {
   std::string input, output, format, select, unlock, report, preset = "crash", unit;
   double target_size = 0.0;  // --target-size, deck length unit; 0 = the preset's 5 mm in that unit
-  double crease = relax::FeatureParams{}.crease_angle_deg;
-  double corner = relax::FeatureParams{}.corner_angle_deg;
+  double crease = features::FeatureParams{}.crease_angle_deg;
+  double corner = features::FeatureParams{}.corner_angle_deg;
   bool hierarchical = false;
   std::string seed;  // node label, empty = the worst element's node
   int max_iter = relax::RelaxParams{}.max_iterations;

@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "core/features/features.h"
 #include "core/io/text_fields.h"
 #include "core/model/compare.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/quality/metrics.h"
 #include "core/relax/distance.h"
-#include "core/relax/features.h"
 #include "core/select/selection.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
@@ -127,7 +127,7 @@ bool reference_fields(const Model& m, const Model& ref, const std::string& field
   const auto box = ref.bounding_box();
   const double diag = std::sqrt(std::pow(box.max[0] - box.min[0], 2) + std::pow(box.max[1] - box.min[1], 2) +
                                 std::pow(box.max[2] - box.min[2], 2));
-  std::vector<relax::Vec3> pts(m.nodes.size());
+  std::vector<mw::Vec3> pts(m.nodes.size());
   for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = {m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]};
   std::vector<double> radius(pts.size(), diag > 0 ? diag : 1.0), d(pts.size());
   surface->distances(pts, radius, d);
@@ -233,9 +233,9 @@ int run_render(const RenderArgs& a) {
     selected = select::mask_indices(*mask);
   }
   const Topology topo = build_topology(model);
-  relax::FeatureParams fp;
+  features::FeatureParams fp;
   fp.crease_angle_deg = a.crease;
-  const relax::Features features = relax::detect_features(model, topo, fp);
+  const features::Features features = features::detect_features(model, topo, fp);
   quality::QualityEvaluator quality;
   if (criteria) quality.evaluate(model, topo, *criteria);
 

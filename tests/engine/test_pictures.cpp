@@ -10,11 +10,11 @@
 #include <string>
 
 #include "core/camera/camera.h"
+#include "core/features/features.h"
 #include "core/generate/generate.h"
 #include "core/io/deck_io.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
-#include "core/relax/features.h"
 #include "engine/legend.h"
 #include "tests/engine/scene.h"
 #include "tests/support/test_paths.h"
@@ -57,7 +57,7 @@ Legend picture_legend(const Model& m, const Topology& topo, bool quality_field) 
   } else {
     legend.keys.push_back(part_key(m));
   }
-  const relax::Features f = relax::detect_features(m, topo, {});
+  const features::Features f = features::detect_features(m, topo, {});
   legend.keys.push_back(edge_key(f.edge_bits, 15.0));
   return legend;
 }

@@ -10,7 +10,7 @@
 
 namespace {
 
-using mw::relax::Vec3;
+using mw::Vec3;
 
 double brute_force(const mw::Model& m, const Vec3& p) {
   double best = 1e300;
@@ -19,7 +19,7 @@ double brute_force(const mw::Model& m, const Vec3& p) {
     const auto& q = m.shells.nodes[s];
     const Vec3 c1 = mw::relax::closest_point_on_triangle(p, at(q[0]), at(q[1]), at(q[3]));
     const Vec3 c2 = mw::relax::closest_point_on_triangle(p, at(q[2]), at(q[3]), at(q[1]));
-    best = std::min({best, mw::relax::norm(c1 - p), mw::relax::norm(c2 - p)});
+    best = std::min({best, mw::norm(c1 - p), mw::norm(c2 - p)});
   }
   return best;
 }
@@ -29,11 +29,11 @@ double brute_force(const mw::Model& m, const Vec3& p) {
 TEST_CASE("distance: closest points on a triangle in every Voronoi region") {
   const Vec3 a{0, 0, 0}, b{2, 0, 0}, c{0, 2, 0};
   auto cp = [&](Vec3 p) { return mw::relax::closest_point_on_triangle(p, a, b, c); };
-  CHECK(mw::relax::norm(cp({0.5, 0.5, 3}) - Vec3{0.5, 0.5, 0}) < 1e-15);  // face
-  CHECK(mw::relax::norm(cp({-1, -1, 0}) - a) < 1e-15);                    // vertex a
-  CHECK(mw::relax::norm(cp({3, -1, 1}) - b) < 1e-15);                     // vertex b
-  CHECK(mw::relax::norm(cp({1, -2, 0}) - Vec3{1, 0, 0}) < 1e-15);         // edge ab
-  CHECK(mw::relax::norm(cp({2, 2, 0}) - Vec3{1, 1, 0}) < 1e-15);          // edge bc
+  CHECK(mw::norm(cp({0.5, 0.5, 3}) - Vec3{0.5, 0.5, 0}) < 1e-15);  // face
+  CHECK(mw::norm(cp({-1, -1, 0}) - a) < 1e-15);                    // vertex a
+  CHECK(mw::norm(cp({3, -1, 1}) - b) < 1e-15);                     // vertex b
+  CHECK(mw::norm(cp({1, -2, 0}) - Vec3{1, 0, 0}) < 1e-15);         // edge ab
+  CHECK(mw::norm(cp({2, 2, 0}) - Vec3{1, 1, 0}) < 1e-15);          // edge bc
 }
 
 TEST_CASE("distance: Embree point queries agree with brute force on a curved mesh far from the origin") {

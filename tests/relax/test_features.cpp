@@ -2,13 +2,14 @@
 // corners; and the fold safety of the relaxation.
 #include <doctest/doctest.h>
 
-#include "core/relax/features.h"
+#include "core/features/features.h"
 #include "core/relax/relax.h"
 #include "tests/relax/test_meshes.h"
 #include "core/topology/topology.h"
 
 namespace {
 
+using namespace mw::features;
 using namespace mw::relax;
 
 std::size_t count_bits(const Features& f, std::uint8_t bit) {

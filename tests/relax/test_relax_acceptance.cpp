@@ -2,9 +2,9 @@
 // hand-made "relaxed" positions.
 #include <doctest/doctest.h>
 
+#include "core/features/features.h"
 #include "core/quality/criteria.h"
 #include "core/relax/acceptance.h"
-#include "core/relax/features.h"
 #include "core/relax/report.h"
 #include "core/relax/springs.h"
 #include "core/relax/surface.h"
@@ -34,10 +34,10 @@ Model strip() {
 TEST_CASE("the polish lifts a short edge that only moving two nodes together can lengthen") {
   const Model m = strip();
   const Topology topo = build_topology(m);
-  const relax::Features f = relax::detect_features(m, topo, {});
+  const features::Features f = features::detect_features(m, topo, {});
   std::vector<std::uint8_t> active(m.nodes.size(), 0);
   for (std::size_t i = 0; i < active.size(); ++i)
-    active[i] = f.kind[i] == relax::NodeKind::kSurface || f.kind[i] == relax::NodeKind::kLine ? 1 : 0;
+    active[i] = f.kind[i] == features::NodeKind::kSurface || f.kind[i] == features::NodeKind::kLine ? 1 : 0;
   const relax::OriginalSurface os = relax::fit_original_surface(m, topo, f);
   const relax::SpringSystem sys = relax::build_spring_system(m, topo, f.kind, active);
   relax::Buffers b = relax::make_buffers(m, sys);

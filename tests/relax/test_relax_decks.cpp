@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/base/vec3.h"
 #include "core/io/deck_io.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/relax/relax.h"
-#include "core/relax/vec3.h"
 #include "core/select/selection.h"
 #include "core/topology/topology.h"
 #include "tests/relax/relax_tolerances.h"
@@ -21,7 +21,7 @@
 
 namespace {
 
-using mw::relax::Vec3;
+using mw::Vec3;
 
 const char* const kDecks[] = {
     "lsdyna/car6_crash.k",          "lsdyna/bracket.k",        "lsdyna/wheel.k",

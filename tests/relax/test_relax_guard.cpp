@@ -11,19 +11,19 @@
 #include <sstream>
 #include <string>
 
+#include "core/base/vec3.h"
+#include "core/features/features.h"
 #include "core/io/deck_io.h"
 #include "core/quality/criteria.h"
-#include "core/relax/features.h"
 #include "core/relax/relax.h"
 #include "core/relax/report.h"
-#include "core/relax/vec3.h"
 #include "core/topology/topology.h"
 #include "tests/relax/test_meshes.h"
 #include "tests/support/test_paths.h"
 
 namespace {
 
-using mw::relax::Vec3;
+using mw::Vec3;
 
 std::optional<mw::io::Deck> load(const std::string& rel) {
   auto d = mw::io::read_deck(mw::test::model_path(rel));
@@ -84,18 +84,18 @@ TEST_CASE("guard: a kink between two large shells is a feature, the in-line rule
     CAPTURE(kink);
     const mw::Model m = two_quads(kink, 500.0);
     const mw::Topology topo = mw::build_topology(m);
-    const mw::relax::Features f = mw::relax::detect_features(m, topo, {});
+    const mw::features::Features f = mw::features::detect_features(m, topo, {});
     std::size_t creases = 0;
-    for (std::uint8_t bits : f.edge_bits) creases += (bits & mw::relax::kEdgeCrease) ? 1 : 0;
+    for (std::uint8_t bits : f.edge_bits) creases += (bits & mw::features::kEdgeCrease) ? 1 : 0;
     CHECK(creases == 1);
     // Both ends of the kink meet the free border there: corners, never moved.
     for (std::uint32_t i = 0; i < m.nodes.size(); ++i)
-      if (std::abs(m.nodes.x[i] - 500.0) < 1e-9) CHECK(f.kind[i] == mw::relax::NodeKind::kCorner);
+      if (std::abs(m.nodes.x[i] - 500.0) < 1e-9) CHECK(f.kind[i] == mw::features::NodeKind::kCorner);
   }
   // Below the crease angle the kink stays smooth (the threshold decides, not the mesh size).
   const mw::Model flat = two_quads(10.0, 500.0);
-  const mw::relax::Features f = mw::relax::detect_features(flat, mw::build_topology(flat), {});
-  for (std::uint8_t bits : f.edge_bits) CHECK((bits & mw::relax::kEdgeCrease) == 0);
+  const mw::features::Features f = mw::features::detect_features(flat, mw::build_topology(flat), {});
+  for (std::uint8_t bits : f.edge_bits) CHECK((bits & mw::features::kEdgeCrease) == 0);
 }
 
 TEST_CASE("guard: a part of two shells with a kink keeps its kink, even relaxed as a coarse part") {

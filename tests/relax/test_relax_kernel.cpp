@@ -6,7 +6,7 @@
 #include <cstring>
 #include <random>
 
-#include "core/relax/features.h"
+#include "core/features/features.h"
 #include "core/relax/relax.h"
 #include "core/relax/springs.h"
 #include "core/relax/surface.h"
@@ -15,6 +15,7 @@
 
 namespace {
 
+using namespace mw::features;
 using namespace mw::relax;
 
 // A 40 x 40 plate with a bump (curved, so projections matter), triangles in one corner, and

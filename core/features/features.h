@@ -1,18 +1,36 @@
 // Feature lines and corners of a shell mesh (paper, section 4.2): free boundaries, part
 // borders, non-manifold edges and visible edges (creases) found with the crease angle and the
 // "in line" neighbour rule. Nodes where two or more feature lines meet, where a line ends or
-// where it turns sharply are corners. The renderer may draw the same lines.
+// where it turns sharply are corners. Relaxation, the renderer and selection (feature regions)
+// share them.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
+#include "core/base/vec3.h"
 #include "core/model/model.h"
-#include "core/relax/relax.h"
-#include "core/relax/vec3.h"
 #include "core/topology/topology.h"
 
-namespace mw::relax {
+namespace mw::features {
+
+// How feature lines and corners are found (paper, section 4.2: crease angle with the "in line"
+// neighbour rule; borders are feature lines; where lines meet, corners).
+struct FeatureParams {
+  // An edge is a crease candidate when the normals of its two shells differ by more than this.
+  // 15 degrees: crash parts carry kinks and character lines from about 15-20 degrees (the
+  // generated rail's kink is 20), while a smooth surface meshed at 5 mm turns by less unless
+  // its radius is under ~19 mm, i.e. a fillet, whose element rows then stay rows.
+  double crease_angle_deg = 15.0;
+  // A crease candidate is a visible edge only if a neighbouring edge that continues it within
+  // this turn angle is a candidate too (the paper's "in line" check).
+  double in_line_turn_deg = 60.0;
+  // A feature-line node whose two feature edges turn by more than this is a corner (fixed).
+  // 45 degrees pins holes of eight or fewer segments; finer holes slide along their curve.
+  double corner_angle_deg = 45.0;
+  bool part_borders = true;             // edges between shells of different parts are feature lines
+  bool fix_other_element_nodes = true;  // nodes of beams, springs, solids, welds never move
+};
 
 enum class NodeKind : std::uint8_t {
   kUnused,   // no shell uses the node
@@ -48,4 +66,4 @@ Vec3 shell_normal(const Model& model, std::span<const double> x, std::span<const
 // from the model. TBB-parallel per edge and node; deterministic.
 Features detect_features(const Model& model, const Topology& topo, const FeatureParams& params);
 
-}  // namespace mw::relax
+}  // namespace mw::features

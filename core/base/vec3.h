@@ -1,10 +1,10 @@
-// A small double 3-vector for the relaxation kernels (kept header-only so the compiler
-// inlines everything in the per-node loops).
+// A small double 3-vector for geometry kernels (relaxation, feature detection, selection); kept
+// header-only so the compiler inlines everything in the per-node loops.
 #pragma once
 
 #include <cmath>
 
-namespace mw::relax {
+namespace mw {
 
 struct Vec3 {
   double x = 0, y = 0, z = 0;
@@ -38,4 +38,4 @@ inline Vec3 normalized(const Vec3& a, double eps = 1e-300) {
   return n > eps ? a * (1.0 / n) : Vec3{};
 }
 
-}  // namespace mw::relax
+}  // namespace mw

@@ -2,7 +2,7 @@
 // the crease angle is only a candidate: the paper keeps it as a visible edge when one of the
 // edges continuing it "in line" is a candidate too, so a single sharp edge made by a badly
 // placed node is smoothed away instead of frozen.
-#include "core/relax/features.h"
+#include "core/features/features.h"
 
 #include <tbb/parallel_for.h>
 
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace mw::relax {
+namespace mw::features {
 
 namespace {
 
@@ -169,4 +169,4 @@ Features detect_features(const Model& model, const Topology& topo, const Feature
   return f;
 }
 
-}  // namespace mw::relax
+}  // namespace mw::features
