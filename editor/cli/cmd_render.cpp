@@ -25,6 +25,7 @@
 #include "editor/cli/cli_json.h"
 #include "editor/common/png_write.h"
 #include "core/camera/camera.h"
+#include "core/camera/image_size.h"
 #include "engine/context.h"
 #include "engine/legend.h"
 #include "engine/renderer.h"
@@ -53,41 +54,6 @@ struct RenderArgs {
   bool ortho = false, no_edges = false, glyphs = false, no_legend = false, paper_range = false;
   float lod_pixels = engine::DrawOptions{}.lod_pixels;
 };
-
-// Image size limits, checked before anything is allocated. A side is at most what Vulkan 1.2
-// guarantees every device supports for 2D images (maxImageDimension2D >= 4096 is the minimum;
-// lavapipe and desktop GPUs give 16384), and the device's own limit is checked again once it is
-// open. The pixel budget bounds memory: an offscreen render holds about 32 bytes per pixel
-// (colour, ID and depth images, two read-back buffers, the PNG rows), so 64 Mpixel is about 2 GiB.
-constexpr std::uint32_t kMaxImageSide = 16384;
-constexpr std::uint64_t kMaxImagePixels = std::uint64_t{8192} * 8192;
-
-// "WxH" (or "WXH"): two whole numbers of digits only, nothing before, between or after.
-bool parse_size(const std::string& s, std::uint32_t& w, std::uint32_t& h, std::string& why) {
-  const std::size_t x = s.find_first_of("xX");
-  auto side = [](std::string_view t, std::uint64_t& v) {
-    if (t.empty() || t.size() > 12 || t.find_first_not_of("0123456789") != std::string_view::npos) return false;
-    return std::from_chars(t.data(), t.data() + t.size(), v).ec == std::errc();
-  };
-  std::uint64_t a = 0, b = 0;
-  if (x == std::string::npos || !side(std::string_view(s).substr(0, x), a) ||
-      !side(std::string_view(s).substr(x + 1), b)) {
-    why = "must be WxH with whole numbers, e.g. 1024x768";
-    return false;
-  }
-  if (a == 0 || b == 0 || a > kMaxImageSide || b > kMaxImageSide) {
-    why = "each side must be from 1 to " + std::to_string(kMaxImageSide);
-    return false;
-  }
-  if (a * b > kMaxImagePixels) {
-    why = "at most " + std::to_string(kMaxImagePixels) + " pixels (" + std::to_string(kMaxImagePixels / (1024 * 1024)) +
-          " Mpixel, e.g. 8192x8192) fit the render's memory budget";
-    return false;
-  }
-  w = static_cast<std::uint32_t>(a);
-  h = static_cast<std::uint32_t>(b);
-  return true;
-}
 
 // A scalar field ready for the renderer, with what its legend says.
 struct Field {
@@ -148,7 +114,7 @@ nlohmann::ordered_json legend_entry_json(const engine::LegendEntry& e) {
 int run_render(const RenderArgs& a) {
   reserve_stdout_for_json(a.json);
   std::uint32_t w = 0, h = 0;
-  if (std::string why; !parse_size(a.size, w, h, why)) {
+  if (std::string why; !parse_image_size(a.size, w, h, why)) {
     std::cerr << "meshwright: error: --size " << io::quote_excerpt(a.size, 40) << ": " << why << "\n";
     return kExitBadInput;
   }
