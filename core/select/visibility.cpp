@@ -1,0 +1,585 @@
+// Visible-only selection: the Embree scene, its ID image and the node tests (visibility.h).
+#include "core/select/visibility.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+namespace mw::select {
+
+struct VisibilityScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  RTCGeometry geom = nullptr;  // the one quad geometry (kept for refits)
+  float* vertices = nullptr;   // Embree's vertex buffer: node positions - centre, as float
+  std::size_t node_count = 0;
+  std::vector<std::array<std::uint32_t, 4>> prim_nodes;  // corners in the model's order
+  std::vector<std::uint32_t> prim_shell;                 // primitive -> shell index
+  glm::dvec3 centre{0};
+  double diagonal = 0;
+  std::uint64_t topology_version = 0, positions_version = 0;
+  int packet = 1;  // primary ray packet width Embree runs natively (16, 8, 4 or 1)
+
+  ~Impl() {
+    if (geom) rtcReleaseGeometry(geom);
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  void write_vertex(const Model& m, std::size_t i) {
+    vertices[3 * i] = static_cast<float>(m.nodes.x[i] - centre.x);
+    vertices[3 * i + 1] = static_cast<float>(m.nodes.y[i] - centre.y);
+    vertices[3 * i + 2] = static_cast<float>(m.nodes.z[i] - centre.z);
+  }
+};
+
+namespace {
+
+// Occlusion rays carry the node they start from, so the filter can skip its own shells.
+struct NodeRayContext {
+  RTCIntersectContext ctx;  // first member: Embree hands the filter a pointer to it
+  const std::array<std::uint32_t, 4>* prim_nodes = nullptr;
+  std::uint32_t node = kNoIndex;
+};
+
+void reject_own_shells(const RTCFilterFunctionNArguments* args) {
+  const auto* c = reinterpret_cast<const NodeRayContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const auto& q = c->prim_nodes[RTCHitN_primID(args->hit, args->N, i)];
+    if (q[0] == c->node || q[1] == c->node || q[2] == c->node || q[3] == c->node) args->valid[i] = 0;
+  }
+}
+
+Error embree_error(const char* what) { return make_error(ErrorCode::kInternal, what, {}, 0, 0, "visibility"); }
+
+// The camera's maths in the form rays need: the lookAt basis of camera.h's view(), and the
+// projection's scales. Pixel (px, py) (y down) <-> ndc = 2 * p / size - 1.
+struct Frame {
+  bool perspective = true;
+  glm::dvec3 eye{0}, forward{0}, right{0}, up{0};
+  double sx = 1, sy = 1;  // perspective: view x, y at depth 1 per ndc unit; ortho: world half extents
+  double near_plane = 0, far_plane = 0;
+  double w = 1, h = 1;
+  glm::dmat4 view_proj{1.0};
+
+  explicit Frame(const View& v) {
+    const Camera& c = v.camera;
+    perspective = c.perspective;
+    eye = c.eye();
+    forward = glm::normalize(c.target - eye);
+    if (!(glm::length(c.target - eye) > 0)) forward = glm::normalize(c.forward);
+    right = glm::normalize(glm::cross(forward, c.up));
+    up = glm::cross(right, forward);
+    w = v.width, h = v.height;
+    const double aspect = w / h;
+    if (perspective) {
+      sy = std::tan(0.5 * c.fov_y);
+      sx = sy * aspect;
+    } else {
+      sy = 0.5 * c.ortho_height;
+      sx = sy * aspect;
+    }
+    near_plane = c.near_plane, far_plane = c.far_plane;
+    view_proj = c.view_projection(aspect);
+  }
+
+  // Primary ray through pixel centre (px, py): origin, direction with dot(dir, forward) = 1, so
+  // the ray parameter is the view depth and near/far bound it directly.
+  void pixel_ray(double px, double py, glm::dvec3& org, glm::dvec3& dir) const {
+    const double nx = 2 * px / w - 1, ny = 2 * py / h - 1;
+    if (perspective) {
+      org = eye;
+      dir = forward + right * (nx * sx) - up * (ny * sy);
+    } else {
+      org = eye + right * (nx * sx) - up * (ny * sy);
+      dir = forward;
+    }
+  }
+};
+
+// Where a node is on screen and the segment its occlusion ray tests.
+struct NodeRay {
+  double px = 0, py = 0;  // pixel coordinates (y down)
+  glm::dvec3 dir{0};      // unit, towards the eye (perspective) or -forward
+  double length = 0;      // from the node to the near plane along dir
+};
+
+// False when the node is outside the frustum (or its position is not finite).
+bool node_ray(const Frame& f, const glm::dvec3& p, NodeRay& r) {
+  const double depth = glm::dot(p - f.eye, f.forward);
+  if (!(depth >= f.near_plane && depth <= f.far_plane)) return false;
+  const glm::dvec4 clip = f.view_proj * glm::dvec4(p, 1.0);
+  if (!(clip.w > 0)) return false;
+  r.px = (clip.x / clip.w * 0.5 + 0.5) * f.w;
+  r.py = (clip.y / clip.w * 0.5 + 0.5) * f.h;
+  if (!(r.px >= 0 && r.px < f.w && r.py >= 0 && r.py < f.h)) return false;
+  if (f.perspective) {
+    const glm::dvec3 to_eye = f.eye - p;
+    const double len = glm::length(to_eye);
+    if (!(len > 0)) return false;
+    r.dir = to_eye / len;
+    r.length = len * (1 - f.near_plane / depth);
+  } else {
+    r.dir = -f.forward;
+    r.length = depth - f.near_plane;
+  }
+  return true;
+}
+
+glm::dvec3 position(const Model& m, std::uint32_t n) { return {m.nodes.x[n], m.nodes.y[n], m.nodes.z[n]}; }
+
+// Start offset of node n's ray (visibility.h): kOffsetDiagonal * diagonal + kOffsetEdge * mean edge.
+double ray_offset(const Model& m, const Topology& topo, std::uint32_t n, double diagonal) {
+  double sum = 0;
+  std::size_t k = 0;
+  if (n < topo.node_edge_neighbours.rows()) {
+    const glm::dvec3 p = position(m, n);
+    for (std::uint32_t q : topo.node_edge_neighbours.row(n)) {
+      const double l = glm::length(position(m, q) - p);
+      if (std::isfinite(l)) sum += l, ++k;
+    }
+  }
+  return kOffsetDiagonal * diagonal + (k ? kOffsetEdge * sum / double(k) : 0.0);
+}
+
+// The reference's test: does the segment [offset, r.length] from p along r.dir cross a shell
+// other than n's own? Embree float, centred coordinates.
+bool occluded(const VisibilityScene::Impl& s, std::uint32_t n, const glm::dvec3& p, const NodeRay& r, double offset) {
+  if (!(r.length > offset)) return false;
+  NodeRayContext c;
+  rtcInitIntersectContext(&c.ctx);
+  c.prim_nodes = s.prim_nodes.data();
+  c.node = n;
+  const glm::dvec3 o = p + r.dir * offset - s.centre;
+  RTCRay ray;
+  ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
+  ray.dir_x = float(r.dir.x), ray.dir_y = float(r.dir.y), ray.dir_z = float(r.dir.z);
+  ray.tnear = 0.0f;
+  ray.tfar = float(r.length - offset);
+  ray.time = 0.0f;
+  ray.mask = ~0u;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(s.scene, &c.ctx, &ray);
+  return ray.tfar < 0;  // Embree marks an occluded ray with tfar = -inf
+}
+
+// A proof that a triangle (a, b, c) crosses the node's segment: the hit lies at least `margin`
+// (world units, divided by the sine of the ray's angle to the plane) inside every edge and
+// inside [offset, length], in double, so Embree's float test of the same segment hits too.
+bool triangle_hides(const glm::dvec3& p, const NodeRay& r, double offset, double margin, const glm::dvec3& a,
+                    const glm::dvec3& b, const glm::dvec3& c) {
+  const glm::dvec3 e1 = b - a, e2 = c - a;
+  const glm::dvec3 nrm = glm::cross(e1, e2);
+  const double twice_area = glm::length(nrm);
+  if (!(twice_area > 0)) return false;
+  const double cos_angle = glm::dot(r.dir, nrm) / twice_area;
+  const double sine = std::abs(cos_angle);  // sine of the ray's angle to the plane
+  if (!(sine > 1e-6)) return false;
+  const double m = margin / sine;
+  // Plane hit: t = dot(a - p, n) / dot(dir, n).
+  const double t = glm::dot(a - p, nrm) / glm::dot(r.dir, nrm);
+  if (!(t >= offset + m && t <= r.length - m)) return false;
+  const glm::dvec3 q = p + r.dir * t;
+  // Signed distances from q to the three edge lines, within the plane: 2 * area(sub) / |edge|.
+  const glm::dvec3 nh = nrm / twice_area;
+  auto edge_distance = [&](const glm::dvec3& u, const glm::dvec3& v) {
+    const glm::dvec3 e = v - u;
+    const double len = glm::length(e);
+    return len > 0 ? glm::dot(glm::cross(e, q - u), nh) / len : -1.0;
+  };
+  return edge_distance(a, b) >= m && edge_distance(b, c) >= m && edge_distance(c, a) >= m;
+}
+
+// Shell s (two triangles (0,1,2), (0,2,3), as drawn) proved to hide node n.
+bool shell_hides(const Model& m, std::uint32_t s, const glm::dvec3& p, const NodeRay& r, double offset, double margin) {
+  const auto& q = m.shells.nodes[s];
+  const glm::dvec3 a = position(m, q[0]), b = position(m, q[1]), c = position(m, q[2]);
+  if (triangle_hides(p, r, offset, margin, a, b, c)) return true;
+  if (q[3] == q[2]) return false;
+  return triangle_hides(p, r, offset, margin, a, c, position(m, q[3]));
+}
+
+bool row_contains(std::span<const std::uint32_t> row, std::uint32_t v) {
+  for (std::uint32_t x : row)
+    if (x == v) return true;
+  return false;
+}
+
+enum class Decision : std::uint8_t { kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden };
+
+struct Tester {
+  const VisibilityScene::Impl& s;
+  const Model& m;
+  const Topology& topo;
+  Frame f;
+  std::span<const std::uint32_t> ids;
+  std::uint32_t w, h;
+  double margin;
+
+  Decision reference(std::uint32_t n) const {
+    const glm::dvec3 p = position(m, n);
+    NodeRay r;
+    if (!node_ray(f, p, r)) return Decision::kOutside;
+    const double off = ray_offset(m, topo, n, s.diagonal);
+    return occluded(s, n, p, r, off) ? Decision::kRayHidden : Decision::kRayVisible;
+  }
+
+  Decision fast(std::uint32_t n) const {
+    const glm::dvec3 p = position(m, n);
+    NodeRay r;
+    if (!node_ray(f, p, r)) return Decision::kOutside;
+    const std::span<const std::uint32_t> own =
+        n < topo.node_shells.rows() ? topo.node_shells.row(n) : std::span<const std::uint32_t>();
+    // The 2 x 2 pixels whose centres surround the projection start at (x0, y0); the hidden
+    // proofs also try the ring around them (a 4 x 4 block).
+    const long x0 = long(std::floor(r.px - 0.5)), y0 = long(std::floor(r.py - 0.5));
+    double off = -1;
+    int own_inner = 0;
+    std::uint32_t tried[16];
+    int n_tried = 0;
+    for (long dy = -1; dy <= 2; ++dy) {
+      const long y = y0 + dy;
+      if (y < 0 || y >= long(h)) continue;
+      for (long dx = -1; dx <= 2; ++dx) {
+        const long x = x0 + dx;
+        if (x < 0 || x >= long(w)) continue;
+        const bool inner = dx >= 0 && dx <= 1 && dy >= 0 && dy <= 1;
+        const std::uint32_t id = ids[std::size_t(y) * w + std::size_t(x)];
+        if (id == 0 || id > m.shells.size()) continue;
+        const std::uint32_t shell = id - 1;
+        if (row_contains(own, shell)) {
+          own_inner += inner;
+          continue;
+        }
+        if (std::find(tried, tried + n_tried, shell) != tried + n_tried) continue;
+        tried[n_tried++] = shell;
+        if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;
+        if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
+        if (shell_hides(m, shell, p, r, off, margin)) return Decision::kImageHidden;
+      }
+    }
+    // All four surrounding centres inside the image and on own shells.
+    if (own_inner == 4) return Decision::kImageVisible;
+    if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
+    return occluded(s, n, p, r, off) ? Decision::kRayHidden : Decision::kRayVisible;
+  }
+};
+
+bool is_visible(Decision d) { return d == Decision::kImageVisible || d == Decision::kRayVisible; }
+
+struct Counts {
+  std::atomic<std::size_t> c[5] = {};
+  void add(const std::size_t (&local)[5]) {
+    for (int k = 0; k < 5; ++k) c[k].fetch_add(local[k], std::memory_order_relaxed);
+  }
+  void fill(VisibilityStats* st, std::size_t candidates) const {
+    if (!st) return;
+    st->candidates = candidates;
+    st->outside = c[0];
+    st->image_visible = c[1];
+    st->image_hidden = c[2];
+    st->rays = c[3] + c[4];
+    st->visible = c[1] + c[3];
+  }
+};
+
+void check_inputs(const VisibilityScene& scene, const Model& model, const Topology& topo, const View& view,
+                  std::span<const std::uint32_t> ids) {
+  (void)scene, (void)model, (void)topo, (void)view, (void)ids;
+  assert(scene.topology_version() == model.versions().topology);
+  assert(scene.positions_version() == model.versions().positions);
+  assert(topo.built_from_version == model.versions().topology);
+  assert(ids.size() == std::size_t(view.width) * view.height);
+}
+
+}  // namespace
+
+VisibilityScene::VisibilityScene(std::unique_ptr<Impl> s) : impl_(std::move(s)) {}
+VisibilityScene::VisibilityScene(VisibilityScene&&) noexcept = default;
+VisibilityScene& VisibilityScene::operator=(VisibilityScene&&) noexcept = default;
+VisibilityScene::~VisibilityScene() = default;
+
+Result<VisibilityScene> VisibilityScene::build(const Model& model) {
+  auto s = std::make_unique<Impl>();
+  const std::size_t ns = model.shells.size(), nn = model.nodes.size();
+  s->prim_nodes.reserve(ns);
+  s->prim_shell.reserve(ns);
+  for (std::size_t e = 0; e < ns; ++e) {
+    if (e < model.shells.flags.size() && (model.shells.flags[e] & kShellDeleted)) continue;
+    const auto& q = model.shells.nodes[e];
+    if (q[0] >= nn || q[1] >= nn || q[2] >= nn || q[3] >= nn) continue;  // not a valid shell
+    s->prim_nodes.push_back(q);
+    s->prim_shell.push_back(static_cast<std::uint32_t>(e));
+  }
+  const BoundingBox box = model.bounding_box();
+  if (!box.empty) {
+    s->centre = {0.5 * (box.min[0] + box.max[0]), 0.5 * (box.min[1] + box.max[1]), 0.5 * (box.min[2] + box.max[2])};
+    s->diagonal = std::hypot(box.max[0] - box.min[0], box.max[1] - box.min[1], box.max[2] - box.min[2]);
+  }
+  if (!std::isfinite(s->diagonal)) s->diagonal = 0;
+  s->node_count = nn;
+  s->topology_version = model.versions().topology;
+  s->positions_version = model.versions().positions;
+
+  s->device = rtcNewDevice(nullptr);
+  if (!s->device) return embree_error("Embree device could not be created");
+  if (rtcGetDeviceProperty(s->device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED)) s->packet = 16;
+  else if (rtcGetDeviceProperty(s->device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED)) s->packet = 8;
+  else if (rtcGetDeviceProperty(s->device, RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED)) s->packet = 4;
+  s->scene = rtcNewScene(s->device);
+  if (!s->scene) return embree_error("Embree scene could not be created");
+  // Watertight ray tests: a ray through a shared edge or corner (a symmetric view of a regular
+  // grid hits them exactly) finds one of the shells there instead of slipping between them.
+  rtcSetSceneFlags(s->scene, RTC_SCENE_FLAG_ROBUST);
+  if (!s->prim_nodes.empty()) {
+    s->geom = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_QUAD);
+    if (!s->geom) return embree_error("Embree geometry could not be created");
+    rtcSetGeometryBuildQuality(s->geom, RTC_BUILD_QUALITY_REFIT);
+    s->vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(s->geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nn));
+    auto* ix = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(s->geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                                                                   4 * sizeof(std::uint32_t), s->prim_nodes.size()));
+    if (!s->vertices || !ix) return embree_error("Embree could not allocate the visibility scene");
+    Impl* sp = s.get();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nn, 16384), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) sp->write_vertex(model, i);
+    });
+    // Embree splits quad (v0, v1, v2, v3) into (v0, v1, v3) and (v2, v3, v1): starting at
+    // corner 1 makes that diagonal the renderer's 0 - 2. A triangle (n3 == n2) stays as it is:
+    // (n0, n1, n2) and a degenerate one.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sp->prim_nodes.size(), 16384),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                          const auto& q = sp->prim_nodes[i];
+                          const std::array<std::uint32_t, 4> v =
+                              q[3] == q[2] ? q : std::array<std::uint32_t, 4>{q[1], q[2], q[3], q[0]};
+                          std::copy(v.begin(), v.end(), ix + 4 * i);
+                        }
+                      });
+    rtcSetGeometryOccludedFilterFunction(s->geom, reject_own_shells);
+    rtcCommitGeometry(s->geom);
+    rtcAttachGeometry(s->scene, s->geom);
+  }
+  rtcCommitScene(s->scene);
+  if (rtcGetDeviceError(s->device) != RTC_ERROR_NONE) return embree_error("Embree failed to build the visibility scene");
+  return VisibilityScene(std::move(s));
+}
+
+Status VisibilityScene::refit(const Model& model, std::span<const NodeIndex> moved) {
+  Impl& s = *impl_;
+  if (model.versions().topology != s.topology_version || model.nodes.size() != s.node_count)
+    return make_error(ErrorCode::kInvalidArgument, "the model's topology changed since the visibility scene was built",
+                      {}, 0, 0, "visibility");
+  for (NodeIndex n : moved)
+    if (n.value >= s.node_count)
+      return make_error(ErrorCode::kInvalidArgument, "moved node index out of range", {}, 0, 0, "visibility");
+  if (s.geom) {
+    if (moved.empty()) {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.node_count, 16384),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) s.write_vertex(model, i);
+                        });
+    } else {
+      for (NodeIndex n : moved) s.write_vertex(model, n.value);
+    }
+    rtcUpdateGeometryBuffer(s.geom, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(s.geom);
+    rtcCommitScene(s.scene);
+    if (rtcGetDeviceError(s.device) != RTC_ERROR_NONE) return embree_error("Embree failed to refit the visibility scene");
+  }
+  s.positions_version = model.versions().positions;
+  return ok_status();
+}
+
+Status VisibilityScene::update(const Model& model) {
+  if (model.versions().topology != impl_->topology_version || model.nodes.size() != impl_->node_count) {
+    Result<VisibilityScene> fresh = build(model);
+    if (!fresh) return fresh.error();
+    *this = std::move(*fresh);
+    return ok_status();
+  }
+  if (model.versions().positions == impl_->positions_version) return ok_status();
+  return refit(model);
+}
+
+std::uint64_t VisibilityScene::topology_version() const { return impl_->topology_version; }
+std::uint64_t VisibilityScene::positions_version() const { return impl_->positions_version; }
+std::size_t VisibilityScene::primitive_count() const { return impl_->prim_shell.size(); }
+ShellIndex VisibilityScene::shell_of_primitive(std::uint32_t prim) const {
+  return prim < impl_->prim_shell.size() ? ShellIndex(impl_->prim_shell[prim]) : ShellIndex();
+}
+double VisibilityScene::diagonal() const { return impl_->diagonal; }
+
+namespace {
+
+// One packet of up to N primary rays (N = 1, 4, 8 or 16), pixels (x0 + k, y) for k < count.
+template <int N, class RayHitN>
+void trace_row(const VisibilityScene::Impl& s, const Frame& f, std::uint32_t x0, std::uint32_t y, int count,
+               std::span<std::uint32_t> out, std::uint32_t w) {
+  alignas(64) RayHitN rh;
+  alignas(64) int valid[N];
+  for (int k = 0; k < N; ++k) {
+    valid[k] = k < count ? -1 : 0;
+    glm::dvec3 o, d;
+    f.pixel_ray(double(x0 + std::uint32_t(std::min(k, count - 1))) + 0.5, double(y) + 0.5, o, d);
+    o -= s.centre;
+    rh.ray.org_x[k] = float(o.x), rh.ray.org_y[k] = float(o.y), rh.ray.org_z[k] = float(o.z);
+    rh.ray.dir_x[k] = float(d.x), rh.ray.dir_y[k] = float(d.y), rh.ray.dir_z[k] = float(d.z);
+    rh.ray.tnear[k] = float(f.near_plane);
+    rh.ray.tfar[k] = float(f.far_plane);
+    rh.ray.time[k] = 0.0f;
+    rh.ray.mask[k] = ~0u;
+    rh.ray.id[k] = unsigned(k);
+    rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  if constexpr (N == 16) rtcIntersect16(valid, s.scene, &ctx, &rh);
+  else if constexpr (N == 8) rtcIntersect8(valid, s.scene, &ctx, &rh);
+  else rtcIntersect4(valid, s.scene, &ctx, &rh);
+  for (int k = 0; k < count; ++k)
+    out[std::size_t(y) * w + x0 + std::uint32_t(k)] =
+        rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? 0u : s.prim_shell[rh.hit.primID[k]] + 1;
+}
+
+void trace_single(const VisibilityScene::Impl& s, const Frame& f, std::uint32_t x, std::uint32_t y,
+                  std::span<std::uint32_t> out, std::uint32_t w) {
+  glm::dvec3 o, d;
+  f.pixel_ray(double(x) + 0.5, double(y) + 0.5, o, d);
+  o -= s.centre;
+  RTCRayHit rh;
+  rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
+  rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
+  rh.ray.tnear = float(f.near_plane);
+  rh.ray.tfar = float(f.far_plane);
+  rh.ray.time = 0.0f;
+  rh.ray.mask = ~0u;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  rtcIntersect1(s.scene, &ctx, &rh);
+  out[std::size_t(y) * w + x] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0u : s.prim_shell[rh.hit.primID] + 1;
+}
+
+}  // namespace
+
+void VisibilityScene::render_ids(const View& view, std::span<std::uint32_t> out) const {
+  const std::uint32_t w = view.width, h = view.height;
+  assert(out.size() == std::size_t(w) * h);
+  const Impl& s = *impl_;
+  if (!s.geom) {
+    std::fill(out.begin(), out.end(), 0u);
+    return;
+  }
+  const Frame f(view);
+  constexpr std::uint32_t kTile = 8;
+  tbb::parallel_for(tbb::blocked_range2d<std::uint32_t>(0, h, kTile, 0, w, kTile),
+                    [&](const tbb::blocked_range2d<std::uint32_t>& r) {
+                      for (std::uint32_t y = r.rows().begin(); y != r.rows().end(); ++y) {
+                        for (std::uint32_t x = r.cols().begin(); x < r.cols().end();) {
+                          const int count = int(std::min<std::uint32_t>(r.cols().end() - x, std::uint32_t(s.packet)));
+                          if (s.packet == 16) trace_row<16, RTCRayHit16>(s, f, x, y, count, out, w);
+                          else if (s.packet == 8) trace_row<8, RTCRayHit8>(s, f, x, y, count, out, w);
+                          else if (s.packet == 4) trace_row<4, RTCRayHit4>(s, f, x, y, count, out, w);
+                          else trace_single(s, f, x, y, out, w);
+                          x += std::uint32_t(count);
+                        }
+                      }
+                    });
+}
+
+std::vector<std::uint32_t> VisibilityScene::render_ids(const View& view) const {
+  std::vector<std::uint32_t> out(std::size_t(view.width) * view.height);
+  render_ids(view, out);
+  return out;
+}
+
+std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                        const View& view, std::span<const std::uint32_t> ids,
+                                        std::span<const std::uint8_t> candidates, VisibilityStats* stats) {
+  check_inputs(scene, model, topo, view, ids);
+  assert(candidates.size() == model.nodes.size());
+  const Tester t{scene.impl(), model, topo, Frame(view), ids, view.width, view.height,
+                 kProofMargin * std::max(scene.diagonal(), 1e-300)};
+  std::vector<std::uint8_t> out(model.nodes.size(), 0);
+  Counts counts;
+  std::atomic<std::size_t> n_candidates{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.nodes.size(), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::size_t local[5] = {}, cand = 0;
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        if (!candidates[i]) continue;
+                        ++cand;
+                        const Decision d = t.fast(std::uint32_t(i));
+                        ++local[int(d)];
+                        out[i] = is_visible(d);
+                      }
+                      counts.add(local);
+                      n_candidates.fetch_add(cand, std::memory_order_relaxed);
+                    });
+  counts.fill(stats, n_candidates);
+  return out;
+}
+
+std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                     const View& view, std::span<const std::uint32_t> ids,
+                                     std::span<const NodeIndex> candidates, VisibilityStats* stats) {
+  check_inputs(scene, model, topo, view, ids);
+  std::vector<NodeIndex> list;
+  list.reserve(candidates.size());
+  for (NodeIndex n : candidates)
+    if (n.value < model.nodes.size()) list.push_back(n);
+  std::sort(list.begin(), list.end());
+  list.erase(std::unique(list.begin(), list.end()), list.end());
+  const Tester t{scene.impl(), model, topo, Frame(view), ids, view.width, view.height,
+                 kProofMargin * std::max(scene.diagonal(), 1e-300)};
+  std::vector<std::uint8_t> keep(list.size(), 0);
+  Counts counts;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::size_t local[5] = {};
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Decision d = t.fast(list[i].value);
+      ++local[int(d)];
+      keep[i] = is_visible(d);
+    }
+    counts.add(local);
+  });
+  counts.fill(stats, list.size());
+  std::vector<NodeIndex> out;
+  for (std::size_t i = 0; i < list.size(); ++i)
+    if (keep[i]) out.push_back(list[i]);
+  return out;
+}
+
+std::vector<std::uint8_t> visible_nodes_reference(const VisibilityScene& scene, const Model& model,
+                                                  const Topology& topo, const View& view,
+                                                  std::span<const std::uint8_t> candidates) {
+  assert(candidates.size() == model.nodes.size());
+  assert(topo.built_from_version == model.versions().topology);
+  const Tester t{scene.impl(), model, topo, Frame(view), {}, view.width, view.height, 0.0};
+  std::vector<std::uint8_t> out(model.nodes.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.nodes.size(), 1024),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        if (candidates[i]) out[i] = is_visible(t.reference(std::uint32_t(i)));
+                    });
+  return out;
+}
+
+}  // namespace mw::select

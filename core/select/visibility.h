@@ -1,0 +1,123 @@
+// Visible-only selection (issue 14): which nodes are not hidden behind the model from a camera.
+//
+// A VisibilityScene is an Embree 3 BVH over the model's live shells (one Embree quad per shell,
+// second-order shells by their corners; a triangle is a quad repeating its third corner), built
+// once per document and refitted after node moves. Its quads are split along the diagonal
+// corner 0 - corner 2, as the renderer splits them (engine/renderer.cpp), so its ID image and
+// the renderer's name the same shells. Float copies of the positions, shifted to the bounding
+// box centre; the model's doubles stay the truth.
+//
+// A node n is visible from camera C in a w x h viewport when
+//   - it lies in the view frustum: its projection (core/camera/camera.h, pixel units, y down)
+//     is inside [0, w) x [0, h) and its view depth inside [near, far]; and
+//   - the segment from n towards the eye (perspective) or along -forward (orthographic), from
+//     n + offset to the near plane, crosses no shell except n's own (the shells that have n as
+//     a corner). offset = kOffsetDiagonal * (bounding box diagonal) + kOffsetEdge * (mean
+//     length of n's edges) skips coincident nodes of other parts (T-joints, contact); it is
+//     in the model's length unit (1e-5 * diagonal: 0.04 mm on a 4 m car, 1e-2 of a 5 mm edge).
+// visible_nodes_reference() decides every node by that occlusion ray (rtcOccluded1, own shells
+// rejected by a filter function). visible_nodes() decides most nodes from an ID image
+// (engine's OffscreenTarget::read_ids after an exact draw, or VisibilityScene::render_ids):
+//   - hidden, exactly: a pixel of the 4 x 4 block around the projection shows a shell s that is
+//     not n's own, and n's own ray crosses s (double precision, at least kProofMargin * diagonal
+//     inside s and inside the segment, so Embree's float test finds the same hit);
+//   - visible: each of the 2 x 2 pixels whose centres surround the projection shows one of n's
+//     own shells. (Any straight occluder edge that covers the projection covers one of those
+//     centres, so only an occluder corner or sliver narrower than a pixel poking in between
+//     them can hide the node: the one known class where the two disagree, counted in the tests.)
+//   - anything else (mixed pixels, background, near the image border): the reference's ray.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "core/base/index.h"
+#include "core/base/result.h"
+#include "core/camera/camera.h"
+#include "core/model/model.h"
+#include "core/topology/topology.h"
+
+namespace mw::select {
+
+inline constexpr double kOffsetDiagonal = 1e-5;  // ray start offset, share of the box diagonal
+inline constexpr double kOffsetEdge = 1e-2;      // plus this share of the node's mean edge
+inline constexpr double kProofMargin = 1e-6;     // hidden proofs: margin, share of the diagonal
+
+// A viewport seen through a camera: pixels w x h, the camera's maths (camera.h).
+struct View {
+  Camera camera;
+  std::uint32_t width = 1, height = 1;
+};
+
+class VisibilityScene {
+ public:
+  // Builds the BVH over the live (not kShellDeleted) shells of `model` at its current
+  // positions. kInternal when Embree cannot start or allocate. Remembers the model's version
+  // stamps. Memory: about 60 bytes per shell plus 12 per node, besides Embree's BVH.
+  static Result<VisibilityScene> build(const Model& model);
+
+  VisibilityScene(VisibilityScene&&) noexcept;
+  VisibilityScene& operator=(VisibilityScene&&) noexcept;
+  ~VisibilityScene();
+
+  // After a position-only change: copies the positions of `moved` (all nodes when empty) and
+  // refits the BVH (RTC_BUILD_QUALITY_REFIT). kInvalidArgument when the model's topology
+  // changed since build (call build again) or a moved index is out of range.
+  Status refit(const Model& model, std::span<const NodeIndex> moved = {});
+  // Refits when only positions changed since, rebuilds after a topology change, nothing when
+  // the model's stamps are those the scene was made from.
+  Status update(const Model& model);
+
+  std::uint64_t topology_version() const;   // Model::versions().topology at build
+  std::uint64_t positions_version() const;  // Model::versions().positions at the last build/refit
+  std::size_t primitive_count() const;      // live shells
+  ShellIndex shell_of_primitive(std::uint32_t prim) const;
+  double diagonal() const;  // bounding box diagonal at build (model length unit)
+
+  // The ID image of `view` by Embree primary rays through the pixel centres (row-major, y
+  // down, width * height entries): shell index + 1 of the first shell hit between the near and
+  // far planes, 0 = nothing; the renderer's convention (engine/pick.h). `out` is caller-sized.
+  // TBB-parallel over 8 x 8 tiles, ray packets where Embree offers them. Thread-safe.
+  void render_ids(const View& view, std::span<std::uint32_t> out) const;
+  std::vector<std::uint32_t> render_ids(const View& view) const;
+
+  struct Impl;  // Embree device, scene, per-primitive arrays (visibility.cpp)
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  explicit VisibilityScene(std::unique_ptr<Impl> s);
+  std::unique_ptr<Impl> impl_;
+};
+
+// How visible_nodes decided (for benches and tests).
+struct VisibilityStats {
+  std::size_t candidates = 0;
+  std::size_t outside = 0;         // outside the frustum
+  std::size_t image_visible = 0;   // decided visible by the ID image
+  std::size_t image_hidden = 0;    // decided hidden by a proof on a shell of the ID image
+  std::size_t rays = 0;            // left to an occlusion ray
+  std::size_t visible = 0;         // in the result
+};
+
+// Visible candidates: `candidates` has one byte per model node (non-zero = test it); the result
+// likewise, 1 = visible. `ids` is the ID image of `view` (width * height entries, shell index
+// + 1, 0 = nothing: an exact one, not a level of detail). Preconditions: `scene` is up to date
+// with `model` (same stamps) and `topo` is built from its current topology. An ID naming no
+// live shell is treated as background. TBB-parallel; thread-safe.
+std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                        const View& view, std::span<const std::uint32_t> ids,
+                                        std::span<const std::uint8_t> candidates, VisibilityStats* stats = nullptr);
+// The same for a list of candidates (any order, repeats allowed): the visible ones, sorted,
+// each once.
+std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                     const View& view, std::span<const std::uint32_t> ids,
+                                     std::span<const NodeIndex> candidates, VisibilityStats* stats = nullptr);
+
+// The brute-force twin: the frustum test and an occlusion ray for every candidate, no ID image.
+std::vector<std::uint8_t> visible_nodes_reference(const VisibilityScene& scene, const Model& model,
+                                                  const Topology& topo, const View& view,
+                                                  std::span<const std::uint8_t> candidates);
+
+}  // namespace mw::select
