@@ -1,4 +1,8 @@
-# the edit layer (core/edit)
+# the edit layer (core/edit): edits as values, the document and its derived data, the history,
+# edit scripts
 target_sources(mw_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/edit.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/history.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/document.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script.cpp
 )

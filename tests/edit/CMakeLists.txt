@@ -1,0 +1,2 @@
+# tests/edit: the edit layer (edits, history, document)
+mw_add_test(test_edit test_edit.cpp test_history.cpp test_document.cpp)
