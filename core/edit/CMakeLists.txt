@@ -5,4 +5,5 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/history.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/document.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/journal.cpp
 )

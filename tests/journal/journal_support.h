@@ -1,0 +1,285 @@
+// Shared by test_journal and journal_crash_child: a minimal stand-in for edit::Document (moves
+// and flag changes, unlimited undo/redo, a journal hook), the seeded generator of random steps
+// both processes replay identically, and bitwise comparison of edits and models.
+#pragma once
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <random>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "core/edit/edit.h"
+#include "core/edit/journal.h"
+#include "core/model/model.h"
+
+namespace mw::test {
+
+inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+inline bool same_change(const edit::Change& a, const edit::Change& b) {
+  using namespace edit;
+  if (a.index() != b.index()) return false;
+  if (const auto* m = std::get_if<MoveNodes>(&a)) {
+    const auto& n = std::get<MoveNodes>(b);
+    return same_bytes(m->nodes, n.nodes) && same_bits(m->old_x, n.old_x) && same_bits(m->old_y, n.old_y) &&
+           same_bits(m->old_z, n.old_z) && same_bits(m->new_x, n.new_x) && same_bits(m->new_y, n.new_y) &&
+           same_bits(m->new_z, n.new_z);
+  }
+  if (const auto* f = std::get_if<SetNodeFlags>(&a)) {
+    const auto& g = std::get<SetNodeFlags>(b);
+    return same_bytes(f->nodes, g.nodes) && f->old_flags == g.old_flags && f->new_flags == g.new_flags;
+  }
+  if (const auto* f = std::get_if<SetShellFlags>(&a)) {
+    const auto& g = std::get<SetShellFlags>(b);
+    return same_bytes(f->shells, g.shells) && f->old_flags == g.old_flags && f->new_flags == g.new_flags;
+  }
+  if (const auto* p = std::get_if<AppendNodes>(&a)) {
+    const auto& q = std::get<AppendNodes>(b);
+    return p->first == q.first && p->remove == q.remove && p->label == q.label && same_bits(p->x, q.x) &&
+           same_bits(p->y, q.y) && same_bits(p->z, q.z) && p->flags == q.flags;
+  }
+  if (const auto* p = std::get_if<AppendShells>(&a)) {
+    const auto& q = std::get<AppendShells>(b);
+    return p->first == q.first && p->remove == q.remove && same_bytes(p->nodes, q.nodes) && p->label == q.label &&
+           p->part == q.part && p->type == q.type && p->flags == q.flags && same_bytes(p->thickness, q.thickness) &&
+           same_bits(p->offset, q.offset) && same_bytes(p->midside, q.midside);
+  }
+  const auto& s = std::get<SetNamedSet>(a);
+  const auto& t = std::get<SetNamedSet>(b);
+  return s.name == t.name && s.kind == t.kind && s.existed_before == t.existed_before &&
+         s.exists_after == t.exists_after && s.old_members == t.old_members && s.new_members == t.new_members;
+}
+
+inline bool same_edit(const edit::Edit& a, const edit::Edit& b) {
+  if (a.description != b.description || a.changes.size() != b.changes.size()) return false;
+  for (std::size_t k = 0; k < a.changes.size(); ++k)
+    if (!same_change(a.changes[k], b.changes[k])) return false;
+  return true;
+}
+
+// Positions (bits), node flags and shell flags equal.
+inline bool same_state(const Model& a, const Model& b) {
+  return same_bits(a.nodes.x, b.nodes.x) && same_bits(a.nodes.y, b.nodes.y) && same_bits(a.nodes.z, b.nodes.z) &&
+         a.nodes.flags == b.nodes.flags && a.shells.flags == b.shells.flags;
+}
+
+// The inverse of an edit of moves and flag changes (what the stand-in supports).
+inline edit::Edit invert(const edit::Edit& e) {
+  using namespace edit;
+  Edit inv;
+  inv.description = "undo " + e.description;
+  for (auto it = e.changes.rbegin(); it != e.changes.rend(); ++it) {
+    Change c = *it;
+    if (auto* m = std::get_if<MoveNodes>(&c)) {
+      std::swap(m->old_x, m->new_x);
+      std::swap(m->old_y, m->new_y);
+      std::swap(m->old_z, m->new_z);
+    } else if (auto* f = std::get_if<SetNodeFlags>(&c)) {
+      std::swap(f->old_flags, f->new_flags);
+    } else if (auto* s = std::get_if<SetShellFlags>(&c)) {
+      std::swap(s->old_flags, s->new_flags);
+    }
+    inv.changes.push_back(std::move(c));
+  }
+  return inv;
+}
+
+// Stand-in for edit::Document until the doc helper's lands on main: the same apply / undo /
+// redo contract (validate the old sides, one undo step per edit, redo cleared by apply) for
+// moves and flag changes, journaling each step after it is applied.
+class StandInDocument {
+ public:
+  explicit StandInDocument(Model m) : model_(std::move(m)) {}
+
+  const Model& model() const { return model_; }
+  bool can_undo() const { return !undo_.empty(); }
+  bool can_redo() const { return !redo_.empty(); }
+  std::size_t undo_depth() const { return undo_.size(); }
+  std::size_t redo_depth() const { return redo_.size(); }
+  void attach(edit::Journal* j) { journal_ = j; }
+
+  Result<edit::Edit> apply(const edit::Edit& e) {
+    if (Status s = check(e); !s) return s.take_error();
+    write(e);
+    undo_.push_back(e);
+    redo_.clear();
+    if (journal_)
+      if (Status s = journal_->append(edit::RecordKind::kApply, e); !s) return s.take_error();
+    return invert(e);
+  }
+  Status undo() {
+    if (undo_.empty()) return make_error(ErrorCode::kInvalidArgument, "nothing to undo");
+    edit::Edit inv = invert(undo_.back());
+    write(inv);
+    redo_.push_back(std::move(undo_.back()));
+    undo_.pop_back();
+    if (journal_) return journal_->append(edit::RecordKind::kUndo, inv);
+    return ok_status();
+  }
+  Status redo() {
+    if (redo_.empty()) return make_error(ErrorCode::kInvalidArgument, "nothing to redo");
+    write(redo_.back());
+    undo_.push_back(std::move(redo_.back()));
+    redo_.pop_back();
+    if (journal_) return journal_->append(edit::RecordKind::kRedo, undo_.back());
+    return ok_status();
+  }
+
+ private:
+  Status check(const edit::Edit& e) const {
+    for (const edit::Change& c : e.changes) {
+      if (const auto* m = std::get_if<edit::MoveNodes>(&c)) {
+        for (std::size_t k = 0; k < m->nodes.size(); ++k) {
+          const std::uint32_t n = m->nodes[k].value;
+          if (n >= model_.nodes.size()) return make_error(ErrorCode::kInvalidArgument, "node out of range");
+          if (std::bit_cast<std::uint64_t>(model_.nodes.x[n]) != std::bit_cast<std::uint64_t>(m->old_x[k]) ||
+              std::bit_cast<std::uint64_t>(model_.nodes.y[n]) != std::bit_cast<std::uint64_t>(m->old_y[k]) ||
+              std::bit_cast<std::uint64_t>(model_.nodes.z[n]) != std::bit_cast<std::uint64_t>(m->old_z[k]))
+            return make_error(ErrorCode::kInvalidArgument, "old position differs");
+        }
+      } else if (const auto* f = std::get_if<edit::SetNodeFlags>(&c)) {
+        for (std::size_t k = 0; k < f->nodes.size(); ++k)
+          if (f->nodes[k].value >= model_.nodes.size() || model_.nodes.flags[f->nodes[k].value] != f->old_flags[k])
+            return make_error(ErrorCode::kInvalidArgument, "old node flags differ");
+      } else if (const auto* s = std::get_if<edit::SetShellFlags>(&c)) {
+        for (std::size_t k = 0; k < s->shells.size(); ++k)
+          if (s->shells[k].value >= model_.shells.size() || model_.shells.flags[s->shells[k].value] != s->old_flags[k])
+            return make_error(ErrorCode::kInvalidArgument, "old shell flags differ");
+      } else {
+        return make_error(ErrorCode::kUnsupported, "the stand-in document takes moves and flag changes only");
+      }
+    }
+    return ok_status();
+  }
+  void write(const edit::Edit& e) {
+    for (const edit::Change& c : e.changes) {
+      if (const auto* m = std::get_if<edit::MoveNodes>(&c)) {
+        for (std::size_t k = 0; k < m->nodes.size(); ++k) {
+          const std::uint32_t n = m->nodes[k].value;
+          model_.nodes.x[n] = m->new_x[k];
+          model_.nodes.y[n] = m->new_y[k];
+          model_.nodes.z[n] = m->new_z[k];
+        }
+      } else if (const auto* f = std::get_if<edit::SetNodeFlags>(&c)) {
+        for (std::size_t k = 0; k < f->nodes.size(); ++k) model_.nodes.flags[f->nodes[k].value] = f->new_flags[k];
+      } else if (const auto* s = std::get_if<edit::SetShellFlags>(&c)) {
+        for (std::size_t k = 0; k < s->shells.size(); ++k) model_.shells.flags[s->shells[k].value] = s->new_flags[k];
+      }
+    }
+  }
+
+  Model model_;
+  std::vector<edit::Edit> undo_, redo_;
+  edit::Journal* journal_ = nullptr;
+};
+
+// One step of a random editing session: an edit to apply, or an undo, or a redo.
+struct Step {
+  edit::RecordKind kind = edit::RecordKind::kApply;
+  edit::Edit edit;  // for kApply
+};
+
+// Seeded random steps: moves of random node sets (old sides from the document, new ones random
+// offsets, so the bits are arbitrary), node and shell flag changes, composites, undo and redo
+// mixed in. The same seed over the same document state gives the same steps.
+class StepGenerator {
+ public:
+  explicit StepGenerator(std::uint64_t seed) : rng_(seed) {}
+
+  template <class Doc>
+  Step next(const Doc& doc) {
+    Step s;
+    const std::uint64_t r = rng_() % 100;
+    if (r < 20 && doc.can_undo()) {
+      s.kind = edit::RecordKind::kUndo;
+      return s;
+    }
+    if (r < 30 && doc.can_redo()) {
+      s.kind = edit::RecordKind::kRedo;
+      return s;
+    }
+    const Model& m = doc.model();
+    const std::uint64_t what = rng_() % 10;
+    s.edit.description = "random step " + std::to_string(counter_++);
+    if (what < 6 || what == 9) s.edit.changes.emplace_back(random_move(m));
+    if (what >= 6 && what <= 8) s.edit.changes.emplace_back(node_flags(m));
+    if (what == 8 || what == 9) s.edit.changes.emplace_back(shell_flags(m));
+    return s;
+  }
+
+ private:
+  std::vector<std::uint32_t> pick(std::size_t n, std::size_t max_count) {
+    const std::size_t count = 1 + rng_() % std::max<std::size_t>(1, std::min(n, max_count));
+    std::unordered_set<std::uint32_t> seen;
+    std::vector<std::uint32_t> out;
+    while (out.size() < count) {
+      const auto k = static_cast<std::uint32_t>(rng_() % n);
+      if (seen.insert(k).second) out.push_back(k);
+    }
+    return out;
+  }
+  edit::MoveNodes random_move(const Model& m) {
+    edit::MoveNodes mv;
+    std::uniform_real_distribution<double> d(-0.5, 0.5);
+    for (std::uint32_t k : pick(m.nodes.size(), std::max<std::size_t>(1, m.nodes.size() / 20))) {
+      mv.nodes.push_back(NodeIndex(k));
+      mv.old_x.push_back(m.nodes.x[k]);
+      mv.old_y.push_back(m.nodes.y[k]);
+      mv.old_z.push_back(m.nodes.z[k]);
+      mv.new_x.push_back(m.nodes.x[k] + d(rng_));
+      mv.new_y.push_back(m.nodes.y[k] + d(rng_));
+      mv.new_z.push_back(m.nodes.z[k] + d(rng_));
+    }
+    return mv;
+  }
+  edit::SetNodeFlags node_flags(const Model& m) {
+    edit::SetNodeFlags f;
+    for (std::uint32_t k : pick(m.nodes.size(), 500)) {
+      f.nodes.push_back(NodeIndex(k));
+      f.old_flags.push_back(m.nodes.flags[k]);
+      f.new_flags.push_back(static_cast<std::uint8_t>(m.nodes.flags[k] ^ (1 + rng_() % 3)));  // selection/lock bits
+    }
+    return f;
+  }
+  edit::SetShellFlags shell_flags(const Model& m) {
+    edit::SetShellFlags f;
+    for (std::uint32_t k : pick(m.shells.size(), 500)) {
+      f.shells.push_back(ShellIndex(k));
+      f.old_flags.push_back(m.shells.flags[k]);
+      f.new_flags.push_back(static_cast<std::uint8_t>(m.shells.flags[k] ^ kShellSelected));
+    }
+    return f;
+  }
+
+  std::mt19937_64 rng_;
+  std::uint64_t counter_ = 0;
+};
+
+// Takes one step on a document; the error of apply/undo/redo otherwise.
+template <class Doc>
+Status take_step(Doc& doc, const Step& s) {
+  switch (s.kind) {
+    case edit::RecordKind::kApply: {
+      auto r = doc.apply(s.edit);
+      if (!r) return r.take_error();
+      return ok_status();
+    }
+    case edit::RecordKind::kUndo: return doc.undo();
+    case edit::RecordKind::kRedo: return doc.redo();
+  }
+  return make_error(ErrorCode::kInternal, "bad step");
+}
+
+}  // namespace mw::test
