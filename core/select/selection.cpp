@@ -157,6 +157,18 @@ Result<Mask> eval_term(const Expression& expr, const ExprNode& t, const Model& m
   return out;
 }
 
+// A registered mask as 0 / 1 bytes, or kInvalidArgument naming the column when its size is wrong.
+Result<Mask> copy_named(const Expression& expr, const ExprNode& n, std::span<const std::uint8_t> mask,
+                        std::size_t count, const char* origin) {
+  if (mask.size() != count)
+    return detail::expression_error(ErrorCode::kInvalidArgument, expr.text, n.column,
+                                    std::string(origin) + " '" + n.name + "' has " + std::to_string(mask.size()) +
+                                        " entries, the model " + std::to_string(count) + " nodes");
+  Mask out(count, 0);
+  for (std::size_t i = 0; i < count; ++i) out[i] = mask[i] ? 1 : 0;
+  return out;
+}
+
 Result<Mask> eval_name(const Expression& expr, const ExprNode& n, const Model& model, const Sources& sources) {
   const std::size_t count = model.nodes.size();
   if (n.name == "all") return Mask(count, 1);
@@ -167,18 +179,33 @@ Result<Mask> eval_name(const Expression& expr, const ExprNode& n, const Model& m
     for (std::size_t i = 0; i < count; ++i) out[i] = (model.nodes.flags[i] & bit) ? 1 : 0;
     return out;
   }
-  for (const NamedSet& set : sources.sets) {
-    if (lower(set.name) != n.name) continue;
-    if (set.mask.size() != count)
-      return make_error(ErrorCode::kInvalidArgument,
-                        "named set '" + set.name + "' has " + std::to_string(set.mask.size()) + " entries, the model " +
-                            std::to_string(count) + " nodes");
+  if (n.name == "selected_shells") {
     Mask out(count, 0);
-    for (std::size_t i = 0; i < count; ++i) out[i] = set.mask[i] ? 1 : 0;
+    for (std::size_t s = 0; s < model.shells.size(); ++s) {
+      const std::uint8_t f = model.shells.flags[s];
+      if ((f & kShellSelected) && !(f & kShellDeleted)) mark_shell_nodes(model, s, out);
+    }
     return out;
   }
-  return reference_error(expr, n.column, "unknown name '" + n.name + "' (all, none, selected, locked" +
-                                             std::string(sources.sets.empty() ? "" : " or a registered set") + ")");
+  for (const NamedSet& set : sources.sets)
+    if (lower(set.name) == n.name) return copy_named(expr, n, set.mask, count, "named set");
+  if (sources.resolve) {
+    Result<std::optional<Mask>> r = sources.resolve(n.name);
+    if (!r) return r.take_error();
+    if (r->has_value()) {
+      if ((*r)->size() != count) return copy_named(expr, n, **r, count, "resolved set");
+      Mask out = std::move(**r);
+      for (std::uint8_t& v : out) v = v ? 1 : 0;
+      return out;
+    }
+  }
+  // Say who would provide the well-known tool names, so a script author knows what is missing.
+  std::string why;
+  if (n.name == "lasso") why = ": no lasso has been drawn (the lasso tool registers it)";
+  else if (n.name == "visible") why = ": no visible-only set is registered (the visible tool provides it)";
+  else if (n.name.rfind("feature:", 0) == 0) why = ": no feature region of that name is available";
+  else why = " (built in: all, none, selected, selected_shells, locked; others are registered sets)";
+  return reference_error(expr, n.column, "unknown name '" + n.name + "'" + why);
 }
 
 // What one evaluation carries: the work budget spent so far.
@@ -281,6 +308,11 @@ std::vector<std::uint32_t> mask_indices(std::span<const std::uint8_t> mask) {
 
 std::size_t mask_count(std::span<const std::uint8_t> mask) {
   return static_cast<std::size_t>(std::count_if(mask.begin(), mask.end(), [](std::uint8_t v) { return v != 0; }));
+}
+
+bool is_reserved_name(std::string_view name) {
+  const std::string w = lower(name);
+  return w == "all" || w == "none" || w == "selected" || w == "selected_shells" || w == "locked";
 }
 
 namespace detail {

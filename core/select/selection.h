@@ -16,8 +16,22 @@
 //              operator; bare items are node labels; a comma ends a term: "part 3, 4" is part 3
 //              plus node 4)
 //   item    := LABEL | LABEL "-" LABEL | "quoted title" (parts only)
-//   name    := "all" | "none" | "selected" | "locked" | a word the caller registers
-//              (letters, digits, "_", ":", "."; starts with a letter: "lasso", "feature:2")
+//   name    := a word (letters, digits, "_", ":", "."; starts with a letter), see Names below
+//
+// Names (case-insensitive; each is a node set):
+//   all, none          every node / no node
+//   selected           nodes flagged kNodeSelected (the document's node selection)
+//   selected_shells    all nodes (corners and mid-side) of the non-deleted shells flagged
+//                      kShellSelected (the document's element selection, as nodes)
+//   locked             nodes flagged kNodeLocked
+//   lasso, visible     the last lasso / the visible-only set: registered by the caller (the
+//                      document or a script) in Sources, as the tools produce them
+//   feature:N          feature region N: computed on demand by Sources::resolve (the "region"
+//                      tool); any other word with ":" likewise ("set:doors", "region:12")
+//   any other word     a named selection set registered in Sources (sets or resolve)
+// The built-in words (all, none, selected, selected_shells, locked) cannot be redefined: a
+// registered set of that name is never consulted (is_reserved_name). A name nobody provides is
+// a kReference error naming its column.
 //
 // Limits (hostile input): "(" and "not" nest at most kMaxNesting deep (deeper is a kParse error
 // naming the column); chains of ",", "or", "and", "except" may be as long as the text, and the
@@ -27,12 +41,14 @@
 // per node or shell tested; about 2 s at most), else kInvalidArgument naming the column where
 // it ran out: a 1e7-node model allows some 40 terms that do not merge.
 //
-// Later selection tools (lasso, visible-only, feature regions) feed the same expressions by
-// registering named node sets in a Sources object ("lasso", "visible", "feature:2" ...), so a
-// batch script and the editor speak one language.
+// The selection tools (lasso.h, visible-only, feature regions) and the document's named sets
+// feed the same expressions through a Sources object, so a batch script and the editor speak
+// one language.
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -88,9 +104,29 @@ struct NamedSet {
   std::span<const std::uint8_t> mask;
 };
 
+// Computes the node mask of a name on demand (e.g. "feature:3", or a named set the document
+// keeps as shells). Called with the lower-case name, once per occurrence in an expression, only
+// for names that are not built in and not in Sources::sets. Returns the mask (one byte per node,
+// non-zero = in), std::nullopt when the resolver does not know the name (then evaluation reports
+// kReference naming the column), or an Error, which evaluation returns as it is (say what is
+// wrong: "feature:99: no region 99, the model has 12"). Must be safe to call from the thread that
+// evaluates.
+using NameResolver =
+    std::function<Result<std::optional<std::vector<std::uint8_t>>>(std::string_view name)>;
+
 struct Sources {
-  std::vector<NamedSet> sets;
+  std::vector<NamedSet> sets;  // fixed sets, looked up first
+  NameResolver resolve = {};   // optional, for names the fixed sets do not hold
 };
+
+// Whether `name` (any case) is a built-in name of the language (all, none, selected,
+// selected_shells, locked), which registered sets cannot shadow.
+bool is_reserved_name(std::string_view name);
+
+// Whether `name` can be written as a name in an expression: a word of letters, digits, "_",
+// ":" and "." that starts with a letter and is not a keyword of the grammar (node, shell,
+// element, part, and, or, not, except). For the document to check set names when they are made.
+bool is_valid_set_name(std::string_view name);
 
 // Parses `text`. A syntax error returns ErrorCode::kParse with the 1-based column and what was
 // expected. Thread-safe (no shared state).
@@ -98,9 +134,12 @@ Result<Expression> parse(std::string_view text);
 
 // Evaluates `expr` (from parse()) on `model` into a node mask (one byte per node, 1 = selected).
 // A label or range that matches nothing, an unknown part or an unknown name returns kReference
-// naming the column; an expression over the work budget returns kInvalidArgument; a hand-built
-// tree with bad indices or cycles returns kInternal. Nodes of deleted shells are not selected through shell or part terms. Reads the
-// model only; safe to call from several threads on the same model.
+// naming the column; a registered set or resolved mask of the wrong size returns
+// kInvalidArgument naming the column; a resolver's error is returned as it is; an expression
+// over the work budget returns kInvalidArgument; a hand-built tree with bad indices or cycles
+// returns kInternal. Nodes of deleted shells are not selected through shell or part terms, nor
+// through selected_shells. Reads the model only; safe to call from several threads on the same
+// model when the resolver is.
 Result<std::vector<std::uint8_t>> evaluate(const Expression& expr, const Model& model,
                                            const Sources& sources = {});
 

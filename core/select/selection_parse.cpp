@@ -287,4 +287,18 @@ class Parser {
 
 Result<Expression> parse(std::string_view text) { return Parser(text).run(); }
 
+bool is_valid_set_name(std::string_view name) {
+  if (name.empty() || !is_word_start(name.front())) return false;
+  for (char c : name)
+    if (!is_word_char(c)) return false;
+  // The words parse_primary takes as an entity keyword or an operator.
+  static constexpr std::string_view kKeywords[] = {"node",     "nodes", "n",    "shell", "shells", "element",
+                                                   "elements", "elem",  "e",    "part",  "parts",  "p",
+                                                   "except",   "or",    "and",  "not"};
+  const std::string w = lower(name);
+  for (std::string_view k : kKeywords)
+    if (w == k) return false;
+  return true;
+}
+
 }  // namespace mw::select
