@@ -30,7 +30,7 @@
 //
 // Which nodes are candidates: by default the nodes used by non-deleted shells (corners and
 // second-order mid-side nodes); optionally all nodes; optionally only those in a candidate mask.
-// Visible-only selection is the "visible" tool (core/select/visibility.h); the caller combines it
+// Visible-only selection is core/select/visibility.h (visible_nodes); the caller combines it
 // with the lasso result (intersect, sets.h), or passes it as the candidate mask.
 //
 // Hostile input: fewer than three points, or a polygon of no area, selects nothing (not an
