@@ -91,7 +91,7 @@ inline double safe_inverse(double v) {
 // the angle functions assume the common case |cos| <= 1/2, which needs no root; lanes outside it
 // are listed in `fix` and finished by fix_angles().
 template <bool kGauss, bool kDiagonal>
-MW_QUALITY_CLONES void quad_lanes(const BlockInput& in, int n, BlockOutput& out) {
+MW_KERNEL_CLONES void quad_lanes(const BlockInput& in, int n, BlockOutput& out) {
   constexpr double tol = kDegenerateRelTol;
   MW_IVDEP
   for (int i = 0; i < n; ++i) {
@@ -270,7 +270,7 @@ MW_QUALITY_CLONES void quad_lanes(const BlockInput& in, int n, BlockOutput& out)
 // fix_angles() as for quad_lanes(). Divisions and square roots are as few as in quad_lanes(): on
 // the reference machine each costs as much as about ten other vector instructions.
 template <bool kGauss, bool kDiagonal>
-MW_QUALITY_CLONES void quad_fast_lanes(const BlockInput& in, BlockOutput& out) {
+MW_KERNEL_CLONES void quad_fast_lanes(const BlockInput& in, BlockOutput& out) {
   constexpr double tol = kDegenerateRelTol;
   MW_IVDEP
   for (int i = 0; i < kLanes; ++i) {
@@ -419,7 +419,7 @@ void fix_angles(int count, const BlockInput& in, const MetricOptions& options, B
 }
 
 // Triangle metrics of the first `n` lanes (corners 0..2).
-MW_QUALITY_CLONES void tria_lanes(const BlockInput& in, int n, BlockOutput& out) {
+MW_KERNEL_CLONES void tria_lanes(const BlockInput& in, int n, BlockOutput& out) {
   constexpr double tol = kDegenerateRelTol;
   constexpr double kSqrt3 = 1.7320508075688772935;
   MW_IVDEP
@@ -601,7 +601,7 @@ inline void gather_lane(const Context& c, std::uint32_t shell, int corners, Bloc
 // each edge once, as floats, where a gather of the double coordinates would store them, read them
 // again to form the edges and store those. An AVX2 clone beside the baseline one: the same SSE2
 // code in three-operand form needs no register copies. Returns the triangles, bit i for shell[i].
-MW_QUALITY_CLONES std::uint64_t gather_edge_lanes(const double* const (&coord)[3], const std::array<std::uint32_t, 4>* nodes,
+MW_KERNEL_CLONES std::uint64_t gather_edge_lanes(const double* const (&coord)[3], const std::array<std::uint32_t, 4>* nodes,
                                                   const std::uint32_t* shell, BlockEdgesF& in) {
   static_assert(kLanes % 4 == 0 && kLanes <= 64);
   std::uint64_t tri = 0;
@@ -683,11 +683,11 @@ inline void take_lanes(const BlockOutput& from, const int* lane, int n, BlockOut
   }
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(MW_HAVE_TARGET_AVX)
 // 32-byte non-temporal stores where the CPU has AVX. The float pass writes 61 bytes per shell;
 // a stream test on this machine wrote 60 MB in 4 ms of one core with 32-byte stores against
 // 9-10 ms with 16-byte ones. `to` is 16-byte aligned (the caller checks).
-__attribute__((target("avx"))) void stream_floats_avx(const float* from, int count, float* to) {
+MW_TARGET_AVX void stream_floats_avx(const float* from, int count, float* to) {
   int i = 0;
   if ((reinterpret_cast<std::uintptr_t>(to) & 31) != 0 && count >= 4) {
     _mm_stream_ps(to, _mm_loadu_ps(from));
@@ -701,7 +701,7 @@ __attribute__((target("avx"))) void stream_floats_avx(const float* from, int cou
 #endif
 
 inline void store_block(const float* from, int count, bool stream, float* to) {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(MW_HAVE_TARGET_AVX)
   if (stream && (reinterpret_cast<std::uintptr_t>(to) & 15) == 0 && cpu_has_avx()) {
     stream_floats_avx(from, count, to);
     return;

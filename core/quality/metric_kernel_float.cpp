@@ -46,7 +46,7 @@ inline float asin_deg_f(float x) {
 
 // quad_fast_lanes() in float on scaled edges, with the stricter shape conditions above.
 template <bool kGauss, bool kDiagonal>
-MW_QUALITY_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out) {
+MW_KERNEL_CLONES void quad_float_lanes(const BlockEdgesF& in, BlockOutputF& out) {
   constexpr float kMinRatio = 1.0f / 1024.0f;  // lmin / lmax and area / lmax^2 at least this
   MW_IVDEP
   for (int i = 0; i < kLanes; ++i) {

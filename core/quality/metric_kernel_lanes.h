@@ -5,24 +5,14 @@
 #include <bit>
 #include <cstdint>
 
+#include "core/base/compiler.h"
 #include "core/quality/metrics.h"
 
 namespace mw::quality::kernel {
 
-// x86-64: an AVX2 + FMA clone of the lane loops beside the baseline one, chosen at load time (the
-// baseline SSE2 build cannot vectorise the quad loop's selects).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define MW_QUALITY_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define MW_QUALITY_CLONES
-#endif
-// The lane loops carry no dependences between lanes. (clang: no pragma; its vectorize(enable)
-// turns into an error where the loop cannot vectorise, as under the sanitizers.)
-#if defined(__GNUC__) && !defined(__clang__)
-#define MW_IVDEP _Pragma("GCC ivdep")
-#else
-#define MW_IVDEP
-#endif
+// The lane loops (MW_KERNEL_CLONES) get an AVX2 + FMA clone beside the baseline one: the baseline
+// SSE2 build cannot vectorise the quad loop's selects. They carry no dependences between lanes
+// (MW_IVDEP).
 
 constexpr int kLanes = 64;
 constexpr int kM = kGeometricMetricCount;

@@ -12,8 +12,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/base/compiler.h"
 #include "core/base/vec3.h"
-#include "core/relax/kernel_inline.h"
 
 namespace mw::relax {
 
@@ -32,7 +32,7 @@ namespace {
 // One corner of a shell: edge vectors a, b (squared lengths a2, b2) from the corner about the
 // reference normal r. Its signed squared sine sign(A) A^2 / (|a|^2 |b|^2 |r|^2),
 // A = (a x b) . r, needs no roots.
-MW_RELAX_INLINE double signed_sine2(const Vec3& a, const Vec3& b, double a2, double b2, const Vec3& r, double r2) {
+MW_ALWAYS_INLINE double signed_sine2(const Vec3& a, const Vec3& b, double a2, double b2, const Vec3& r, double r2) {
   const double area = dot(cross(a, b), r);
   const double l2 = a2 * b2 * r2;
   if (!(l2 > 0)) return -1.0;  // a zero-length edge: as bad as it gets
@@ -58,7 +58,7 @@ struct Offsets {
 // and `was` are the row offsets after and before (every node of the row may have moved).
 // Corners are measured about the shell's normal before the step, so an inversion (a sign
 // change) always fails. The paper asks that relaxation make elements better, never fold them.
-MW_RELAX_INLINE FoldCheck check_fold(std::span<const Fan> fans, const Offsets& now, const Offsets& was, double min_sine2) {
+MW_ALWAYS_INLINE FoldCheck check_fold(std::span<const Fan> fans, const Offsets& now, const Offsets& was, double min_sine2) {
   FoldCheck out;
   auto visit = [&](const Vec3& a_new, const Vec3& b_new, const Vec3& a_old, const Vec3& b_old, const Vec3& r,
                    double r2) {
@@ -95,7 +95,7 @@ MW_RELAX_INLINE FoldCheck check_fold(std::span<const Fan> fans, const Offsets& n
 // Fold safety, part 2: the full check of node k's step against the new positions of every
 // node (all have moved, Jacobi). Returns false when the step must be taken back; updates the
 // guard from the exact corner sines otherwise.
-MW_RELAX_INLINE bool verify_node(const SpringSystem& sys, Buffers& b, double min_sine, std::uint32_t k) {
+MW_ALWAYS_INLINE bool verify_node(const SpringSystem& sys, Buffers& b, double min_sine, std::uint32_t k) {
   const std::uint32_t i = sys.node[k];
   const std::uint32_t r0 = sys.row_begin[k], cnt = sys.row_begin[k + 1] - r0;
   double nx[kMaxRow], ny[kMaxRow], nz[kMaxRow], ox[kMaxRow], oy[kMaxRow], oz[kMaxRow];
@@ -138,7 +138,7 @@ void for_each_index(std::size_t n, Fn&& fn) {
 
 // Largest step of node k's row neighbours (maxima: order-free, so four at a time, which
 // halves the loop's instructions on the usual eight-slot row).
-MW_RELAX_INLINE float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
+MW_ALWAYS_INLINE float row_max_step(const SpringSystem& sys, const Buffers& b, std::uint32_t k) {
   const std::uint32_t* row = sys.nbr.data() + sys.row_begin[k];
   const std::uint32_t cnt = sys.row_begin[k + 1] - sys.row_begin[k];
   const float* step = b.node_step.data();
@@ -160,7 +160,7 @@ struct Counts {
 // kPlain: every active node, none resting (the full method's usual sweep), so no list lookup
 // or rest test per node.
 template <bool kPlain>
-MW_RELAX_INLINE Counts guard_nodes(const SpringSystem& sys, Buffers& b, const StepParams& p,
+MW_ALWAYS_INLINE Counts guard_nodes(const SpringSystem& sys, Buffers& b, const StepParams& p,
                                    std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
   Counts c;
   Guard* guard = b.guard.data();
@@ -186,7 +186,7 @@ MW_RELAX_INLINE Counts guard_nodes(const SpringSystem& sys, Buffers& b, const St
   return c;
 }
 
-MW_RELAX_CLONES Counts guard_range(const SpringSystem& sys, Buffers& b, const StepParams& p,
+MW_KERNEL_CLONES Counts guard_range(const SpringSystem& sys, Buffers& b, const StepParams& p,
                                    std::span<const std::uint32_t> list, std::size_t begin, std::size_t end) {
   return plain_sweep(b, list) ? guard_nodes<true>(sys, b, p, list, begin, end)
                                         : guard_nodes<false>(sys, b, p, list, begin, end);

@@ -27,9 +27,9 @@
 #include <cstring>
 #include <numbers>
 
+#include "core/base/compiler.h"
 #include "core/base/cpu_features.h"
 #include "core/relax/fold_guard.h"
-#include "core/relax/kernel_inline.h"
 #include "core/relax/springs.h"
 
 #if defined(__SSE2__)
@@ -150,15 +150,15 @@ Force spring_force_scalar(Local& l, std::span<const Fan> fans, std::uint32_t cnt
 }
 
 #if defined(__SSE2__)
-MW_RELAX_INLINE float hsum(__m128 a) {
+MW_ALWAYS_INLINE float hsum(__m128 a) {
   const __m128 t = _mm_add_ps(a, _mm_movehl_ps(a, a));               // (a0 + a2, a1 + a3, ...)
   return _mm_cvtss_f32(_mm_add_ss(t, _mm_shuffle_ps(t, t, 0x55)));  // (a0 + a2) + (a1 + a3)
 }
-MW_RELAX_INLINE float hmin(__m128 a) {
+MW_ALWAYS_INLINE float hmin(__m128 a) {
   const __m128 t = _mm_min_ps(a, _mm_movehl_ps(a, a));
   return _mm_cvtss_f32(_mm_min_ss(t, _mm_shuffle_ps(t, t, 0x55)));
 }
-MW_RELAX_INLINE __m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
+MW_ALWAYS_INLINE __m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
 
 // Per-lane constants of the group at slot j as one unaligned load instead of lane compares and
 // selects: read from kMaxRow - ne + j, the scales are 1 for edges (slots below ne) and 1/sqrt2
@@ -179,7 +179,7 @@ constexpr LaneTables kLaneTables;
 
 // The same arithmetic, four springs per operation (the padding lanes have zero offsets, so
 // zero lengths and no force).
-MW_RELAX_INLINE Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
+MW_ALWAYS_INLINE Force spring_force_simd(Local& l, std::span<const Fan> fans, std::uint32_t cnt, std::uint32_t ne, RestLength model,
                         const float* anchor, float anchor_weight, float paper_weight, const float* spring_weight) {
   const std::uint32_t groups = (cnt + kLanes - 1) / kLanes;
   const float* edge_weight = kLaneTables.inv_scale + (kMaxRow - ne);
@@ -301,7 +301,7 @@ Sweep make_sweep(const SpringSystem& sys, const OriginalSurface& os, Buffers& b,
 // same subtraction and rounding as the scalar loop, so the same bits), with the indices read
 // as scalars (the compiler's own vectorisation extracts them from a vector, which costs more).
 // Returns the first slot it did not fill.
-MW_RELAX_INLINE std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Sweep& s, const Vec3& pos,
+MW_ALWAYS_INLINE std::uint32_t gather_pairs(const std::uint32_t* row, std::uint32_t cnt, const Sweep& s, const Vec3& pos,
                                            Local& l) {
   const __m128d px = _mm_set1_pd(pos.x), py = _mm_set1_pd(pos.y), pz = _mm_set1_pd(pos.z);
   const double *x = s.x, *y = s.y, *z = s.z;
@@ -330,7 +330,7 @@ constexpr InverseCounts kInverseCounts;
 
 // Part 1 of a node update: the spring force at node k (reads the current positions only).
 template <bool kSimd>
-MW_RELAX_INLINE Force node_force(const Sweep& s, std::uint32_t k) {
+MW_ALWAYS_INLINE Force node_force(const Sweep& s, std::uint32_t k) {
   const std::uint32_t i = s.node[k];
   const Vec3 pos{s.x[i], s.y[i], s.z[i]};
   const std::uint32_t r0 = s.row_begin[k], cnt = s.row_begin[k + 1] - r0;
@@ -370,11 +370,11 @@ MW_RELAX_INLINE Force node_force(const Sweep& s, std::uint32_t k) {
 //   F  = sum_j o_j (1 - r_j l0 / |o_j|),  r_j = 1 or sqrt2,  a zero-length spring pulls nowhere
 // over the block's slots (padding slots have zero offsets and add zeros). lane_force is the
 // plain scalar form of one lane, the reference the vector form must match bit for bit.
-MW_RELAX_INLINE bool uniform_node(const Sweep& s, std::uint32_t k) {
+MW_ALWAYS_INLINE bool uniform_node(const Sweep& s, std::uint32_t k) {
   return paper_rest_only(s.rest_length, s.paper_weight == nullptr ? 0.0f : s.paper_weight[k]);
 }
 
-MW_RELAX_INLINE Force lane_force(const Sweep& s, std::uint32_t k) {
+MW_ALWAYS_INLINE Force lane_force(const Sweep& s, std::uint32_t k) {
   const std::uint32_t g = k / kBlockLanes, t = k % kBlockLanes;
   const std::uint32_t* row = s.block_nbr + s.block_begin[g] + t;
   const std::uint32_t slots = (s.block_begin[g + 1] - s.block_begin[g]) / kBlockLanes;
@@ -405,30 +405,29 @@ MW_RELAX_INLINE Force lane_force(const Sweep& s, std::uint32_t k) {
   return {fx, fy, fz, min_len};
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(MW_HAVE_TARGET_AVX)
 #define MW_RELAX_HAVE_AVX_BLOCK 1
-#define MW_AVX_INLINE __attribute__((target("avx"), always_inline)) inline
 // One block, eight lanes in AVX (chosen at run time, cpu_has_avx). The offsets are formed in
 // double and rounded, as in lane_force; no FMA (the file is compiled without contraction and
 // the target is plain AVX), so every lane rounds like lane_force.
 struct Double8 {
   __m256d lo, hi;
 };
-MW_AVX_INLINE Double8 gather8(const double* a, const std::uint32_t* q) {
+MW_TARGET_AVX_INLINE Double8 gather8(const double* a, const std::uint32_t* q) {
   return {_mm256_setr_pd(a[q[0]], a[q[1]], a[q[2]], a[q[3]]), _mm256_setr_pd(a[q[4]], a[q[5]], a[q[6]], a[q[7]])};
 }
 // float(q - p) per lane.
-MW_AVX_INLINE __m256 offset8(const Double8& q, const Double8& p) {
+MW_TARGET_AVX_INLINE __m256 offset8(const Double8& q, const Double8& p) {
   return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(_mm256_sub_pd(q.lo, p.lo))),
                               _mm256_cvtpd_ps(_mm256_sub_pd(q.hi, p.hi)), 1);
 }
 
 // mask ? a : b with bitwise operations (GCC turned blendv into per-lane branches here).
-MW_AVX_INLINE __m256 select8(__m256 mask, __m256 a, __m256 b) {
+MW_TARGET_AVX_INLINE __m256 select8(__m256 mask, __m256 a, __m256 b) {
   return _mm256_or_ps(_mm256_and_ps(mask, a), _mm256_andnot_ps(mask, b));
 }
 
-__attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_t g, Force* out) {
+MW_TARGET_AVX void block_force_avx(const Sweep& s, std::uint32_t g, Force* out) {
   const std::uint32_t* row = s.block_nbr + s.block_begin[g];
   const std::uint32_t slots = (s.block_begin[g + 1] - s.block_begin[g]) / kBlockLanes;
   const std::uint32_t* self = s.lane_node + g * kBlockLanes;
@@ -477,7 +476,7 @@ __attribute__((target("avx"))) void block_force_avx(const Sweep& s, std::uint32_
 
 // Forces of the nodes [g * kBlockLanes, end) of block g in the plain sweep: eight lanes at once
 // where the CPU has AVX (the same bits as lane_force), node_force for non-uniform nodes.
-MW_RELAX_INLINE void block_forces(const Sweep& s, std::uint32_t g, std::uint32_t end, bool avx, Force* out) {
+MW_ALWAYS_INLINE void block_forces(const Sweep& s, std::uint32_t g, std::uint32_t end, bool avx, Force* out) {
   const std::uint32_t k0 = g * kBlockLanes;
   unsigned uniform = 0;  // bit t: lane t has uniform rest lengths
   for (std::uint32_t k = k0; k < end; ++k) uniform |= (uniform_node(s, k) ? 1u : 0u) << (k - k0);
@@ -495,7 +494,7 @@ MW_RELAX_INLINE void block_forces(const Sweep& s, std::uint32_t g, std::uint32_t
 }
 
 // Part 2: integration, projection, move cap and the stores of node k's step under force f.
-MW_RELAX_INLINE NodeStep node_move(const Sweep& s, std::uint32_t k, const Force& f) {
+MW_ALWAYS_INLINE NodeStep node_move(const Sweep& s, std::uint32_t k, const Force& f) {
   const std::uint32_t i = s.node[k];
   const Vec3 pos{s.x[i], s.y[i], s.z[i]};
   const std::uint32_t cnt = s.row_begin[k + 1] - s.row_begin[k];
@@ -514,7 +513,7 @@ MW_RELAX_INLINE NodeStep node_move(const Sweep& s, std::uint32_t k, const Force&
   }
   std::uint32_t host = s.host[k];
   const bool line = s.kind[k] == features::NodeKind::kLine;
-  auto project = [&](const Vec3& t) MW_RELAX_LAMBDA_INLINE { return line ? project_to_curve(*s.os, host, t) : project_to_surface(*s.os, host, t); };
+  auto project = [&](const Vec3& t) MW_ALWAYS_INLINE_LAMBDA { return line ? project_to_curve(*s.os, host, t) : project_to_surface(*s.os, host, t); };
   if (s.project) target = project(target);
   if (s.cap != nullptr) {
     // Move cap (RelaxParams::move_cap): back onto the sphere of the cap around the original
@@ -547,7 +546,7 @@ MW_RELAX_INLINE NodeStep node_move(const Sweep& s, std::uint32_t k, const Force&
 // Resting nodes (springs.h): true when node k takes no step now. A node coming to rest drops
 // its velocity here (its next position is its current one) and will be checked in full when
 // it moves again (its guard stopped following its neighbours' moves).
-MW_RELAX_INLINE bool skip_resting(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
+MW_ALWAYS_INLINE bool skip_resting(const SpringSystem& sys, Buffers& b, std::uint32_t k) {
   if (b.rest.empty() || b.rest[k] >= kMoving) return false;
   if (b.rest[k] == kComingToRest) {
     stay(sys, b, k);
@@ -616,7 +615,7 @@ namespace {
 // for the out-of-order window to overlap consecutive nodes; one node's whole update is not.
 constexpr std::size_t kBatch = 8;
 
-MW_RELAX_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
+MW_KERNEL_CLONES Acc update_range(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                                  std::span<const std::uint32_t> list, std::size_t begin, std::size_t end, Acc a) {
   const Sweep s = make_sweep(sys, os, b, p);
   std::uint32_t nodes[kBatch];
@@ -644,13 +643,13 @@ struct MoveLanes {
   bool other[4];
 };
 
-MW_AVX_INLINE __m256d gather4(const double* a, const std::uint32_t* q) {
+MW_TARGET_AVX_INLINE __m256d gather4(const double* a, const std::uint32_t* q) {
   return _mm256_setr_pd(a[q[0]], a[q[1]], a[q[2]], a[q[3]]);
 }
 // The float field at byte offset `at` of four SurfaceFrames, widened to double.
-MW_AVX_INLINE __m256d frame_field(const SurfaceFrame* f, const std::uint32_t* h,
+MW_TARGET_AVX_INLINE __m256d frame_field(const SurfaceFrame* f, const std::uint32_t* h,
                                                                           std::size_t at) {
-  auto get = [&](std::uint32_t q) __attribute__((always_inline)) {
+  auto get = [&](std::uint32_t q) MW_ALWAYS_INLINE_LAMBDA {
     float v;
     std::memcpy(&v, reinterpret_cast<const char*>(f + q) + at, sizeof v);
     return v;
@@ -658,19 +657,19 @@ MW_AVX_INLINE __m256d frame_field(const SurfaceFrame* f, const std::uint32_t* h,
   return _mm256_cvtps_pd(_mm_setr_ps(get(h[0]), get(h[1]), get(h[2]), get(h[3])));
 }
 
-MW_AVX_INLINE __m256d dot4x3(__m256d a0, __m256d a1, __m256d a2, __m256d b0, __m256d b1, __m256d b2) {
+MW_TARGET_AVX_INLINE __m256d dot4x3(__m256d a0, __m256d a1, __m256d a2, __m256d b0, __m256d b1, __m256d b2) {
   return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, b0), _mm256_mul_pd(a1, b1)), _mm256_mul_pd(a2, b2));
 }
 // p + ((p - q) + a dt^2) beta: node_move's dynamic step, q the previous position.
-MW_AVX_INLINE __m256d integrate4(__m256d p, __m256d q, __m256d a, __m256d dt2, __m256d beta) {
+MW_TARGET_AVX_INLINE __m256d integrate4(__m256d p, __m256d q, __m256d a, __m256d dt2, __m256d beta) {
   return _mm256_add_pd(p, _mm256_mul_pd(_mm256_add_pd(_mm256_sub_pd(p, q), _mm256_mul_pd(a, dt2)), beta));
 }
 // o + t u + b v + n w, left to right (project_to_surface's point).
-MW_AVX_INLINE __m256d patch_point4(__m256d o, __m256d t, __m256d b, __m256d n, __m256d u, __m256d v, __m256d w) {
+MW_TARGET_AVX_INLINE __m256d patch_point4(__m256d o, __m256d t, __m256d b, __m256d n, __m256d u, __m256d v, __m256d w) {
   return _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(o, _mm256_mul_pd(t, u)), _mm256_mul_pd(b, v)), _mm256_mul_pd(n, w));
 }
 
-__attribute__((target("avx"))) MoveLanes move_lanes_avx(const Sweep& s, std::uint32_t k0, const Force* f) {
+MW_TARGET_AVX MoveLanes move_lanes_avx(const Sweep& s, std::uint32_t k0, const Force* f) {
   MoveLanes out{};
   const std::uint32_t* i = s.lane_node + k0;
   const std::uint32_t* h = s.host + k0;
@@ -749,7 +748,7 @@ __attribute__((target("avx"))) MoveLanes move_lanes_avx(const Sweep& s, std::uin
 // Returns the block's largest squared move (every node of the block is updated). The caller
 // keeps its totals in registers: accumulated through Acc in memory, every update waited for
 // the last one's store (store forwarding).
-MW_RELAX_INLINE double block_moves(const Sweep& s, std::uint32_t k0, std::uint32_t k1, bool avx, const Force* f) {
+MW_ALWAYS_INLINE double block_moves(const Sweep& s, std::uint32_t k0, std::uint32_t k1, bool avx, const Force* f) {
   double max2 = 0;
   std::uint32_t k = k0;
 #if defined(MW_RELAX_HAVE_AVX_BLOCK)
@@ -768,7 +767,7 @@ MW_RELAX_INLINE double block_moves(const Sweep& s, std::uint32_t k0, std::uint32
 
 // The plain sweep (every active node, none resting) over blocks [begin, end): the forces of a
 // block with one node per lane (block_forces), then the block's moves.
-MW_RELAX_CLONES Acc update_blocks(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
+MW_KERNEL_CLONES Acc update_blocks(const SpringSystem& sys, const OriginalSurface& os, Buffers& b, const StepParams& p,
                                   std::size_t begin, std::size_t end, bool avx, Acc a) {
   const Sweep s = make_sweep(sys, os, b, p);
   const auto n = static_cast<std::uint32_t>(sys.size());

@@ -20,6 +20,7 @@
 #include <span>
 #include <vector>
 
+#include "core/base/compiler.h"
 #include "core/base/vec3.h"
 #include "core/features/features.h"
 
@@ -68,11 +69,6 @@ OriginalSurface fit_original_surface(const Model& model, const Topology& topo, c
 // Inline and forced so: the step kernel's sweeps (step_kernel.cpp) compile them into each of
 // their target clones. Left to the inliner, one of the two projections was called out of line
 // (1e4 benchmark, callgrind: 9 % more instructions per step).
-#if defined(__GNUC__)
-#define MW_RELAX_FORCE_INLINE __attribute__((always_inline)) inline
-#else
-#define MW_RELAX_FORCE_INLINE inline
-#endif
 namespace detail {
 
 inline constexpr int kMaxWalkSteps = 8;  // host walks are short: nodes move a fraction of an edge per step
@@ -80,7 +76,7 @@ inline constexpr int kMaxWalkSteps = 8;  // host walks are short: nodes move a f
 inline Vec3 to_vec(const float v[3]) { return {v[0], v[1], v[2]}; }
 
 // Point of node f's parabola at the parameter of c.
-MW_RELAX_FORCE_INLINE Vec3 eval_parabola(const OriginalSurface& os, std::uint32_t f, const Vec3& c) {
+MW_ALWAYS_INLINE Vec3 eval_parabola(const OriginalSurface& os, std::uint32_t f, const Vec3& c) {
   const CurvePiece& cp = os.curve[f];
   const Vec3 o = os.origin(f), t = to_vec(cp.tangent), n = to_vec(cp.normal);
   const double s = dot(c - o, t);
@@ -92,7 +88,7 @@ MW_RELAX_FORCE_INLINE Vec3 eval_parabola(const OriginalSurface& os, std::uint32_
 // The point of the host's patch above or below p (along the patch normal). `host` is updated
 // by a walk to the nearest original surface node when p has left the host's reach. Reads
 // `s` only: safe to call from many threads.
-MW_RELAX_FORCE_INLINE Vec3 project_to_surface(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
+MW_ALWAYS_INLINE Vec3 project_to_surface(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
   std::uint32_t h = host;
   auto origin = [&](std::uint32_t j) {
     const SurfaceFrame& f = s.frame[j];
@@ -124,7 +120,7 @@ MW_RELAX_FORCE_INLINE Vec3 project_to_surface(const OriginalSurface& s, std::uin
 
 // The point of the feature curve through host and its line neighbours nearest p along the
 // chord; `host` follows p along the line (never onto a corner). Thread-safe like the above.
-MW_RELAX_FORCE_INLINE Vec3 project_to_curve(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
+MW_ALWAYS_INLINE Vec3 project_to_curve(const OriginalSurface& s, std::uint32_t& host, const Vec3& p) {
   std::uint32_t f = host, g = kNoIndex;
   double t = 0;
   for (int step = 0; step < detail::kMaxWalkSteps; ++step) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/base/compiler.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io::radioss {
@@ -46,13 +47,12 @@ Field fixed_field(std::string_view line, std::size_t col, std::size_t width) {
 namespace {
 
 // The field scanners run several times per card line; keep them inlined into the card parsers.
-#define MW_HOT_INLINE [[gnu::always_inline]] inline
 
-MW_HOT_INLINE bool blank_char(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+MW_ALWAYS_INLINE bool blank_char(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
 // First non-blank byte of [b, e). Fixed-format fields are right-aligned, so most of a card
 // is leading blanks: skip them eight at a time.
-MW_HOT_INLINE const char* skip_blanks(const char* b, const char* e) {
+MW_ALWAYS_INLINE const char* skip_blanks(const char* b, const char* e) {
   constexpr std::uint64_t kEightBlanks = 0x2020202020202020ull;
   while (e - b >= 8) {
     std::uint64_t w;
@@ -64,7 +64,7 @@ MW_HOT_INLINE const char* skip_blanks(const char* b, const char* e) {
   return b;
 }
 
-MW_HOT_INLINE const char* trim_end(const char* b, const char* e) {
+MW_ALWAYS_INLINE const char* trim_end(const char* b, const char* e) {
   while (e > b && blank_char(e[-1])) --e;
   return e;
 }
@@ -74,7 +74,7 @@ enum class Num : std::uint8_t { kBlank, kOk, kBad };
 // One trim and one conversion per field. Integer fields hold at most 10 digits, so a plain
 // digit loop cannot overflow; the rare real forms std::from_chars does not take ("+1.",
 // "1.0D-3") go through parse_real.
-MW_HOT_INLINE Num scan_int(std::string_view f, std::int64_t& out) {
+MW_ALWAYS_INLINE Num scan_int(std::string_view f, std::int64_t& out) {
   const char* b = skip_blanks(f.data(), f.data() + f.size());
   const char* e = trim_end(b, f.data() + f.size());
   if (b == e) return Num::kBlank;
@@ -91,7 +91,7 @@ MW_HOT_INLINE Num scan_int(std::string_view f, std::int64_t& out) {
   return Num::kOk;
 }
 
-MW_HOT_INLINE Num scan_real(std::string_view f, double& out) {
+MW_ALWAYS_INLINE Num scan_real(std::string_view f, double& out) {
   const char* b = skip_blanks(f.data(), f.data() + f.size());
   const char* e = trim_end(b, f.data() + f.size());
   if (b == e) return Num::kBlank;
@@ -121,7 +121,6 @@ std::string columns(std::size_t col, std::size_t width) {
   return " (columns " + std::to_string(col + 1) + "-" + std::to_string(col + width) + ")";
 }
 
-#undef MW_HOT_INLINE
 
 }  // namespace
 
