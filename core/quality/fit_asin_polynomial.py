@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Derives the coefficients of asin_core() in fast_angles.h (needs mpmath).
+"""Derives the coefficients of asin_core() in detail/fast_angles.h (needs mpmath).
 
 asin(x) = x + x t P(t) with t = x^2 on |x| <= 1/2; P is the Chebyshev interpolant of degree 12
 of (asin(sqrt(t)) / sqrt(t) - 1) / t on [0, 1/4], computed in 50-digit arithmetic. The script

@@ -23,8 +23,8 @@
 #include <tbb/parallel_for.h>
 
 #include "core/base/cpu_features.h"
-#include "core/quality/fast_angles.h"
-#include "core/quality/metric_kernel_lanes.h"
+#include "core/quality/detail/fast_angles.h"
+#include "core/quality/detail/metric_kernel_lanes.h"
 #include "core/quality/metrics.h"
 
 namespace mw::quality {

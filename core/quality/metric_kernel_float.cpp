@@ -18,8 +18,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "core/quality/fast_angles.h"
-#include "core/quality/metric_kernel_lanes.h"
+#include "core/quality/detail/fast_angles.h"
+#include "core/quality/detail/metric_kernel_lanes.h"
 
 namespace mw::quality::kernel {
 namespace {

@@ -2,7 +2,7 @@
 // know shapes, not the criteria: they cannot tell a marginal element of a good mesh (a Jacobian
 // of 0.605 against the 0.6 limit) from noise, so these two steps judge every result by the
 // criteria themselves, but only where a shell fails, which keeps them cheap.
-#include "core/relax/acceptance.h"
+#include "core/relax/detail/acceptance.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -2,7 +2,7 @@
 // them): the guard's bound, the full corner check of a node's step, and the rounds that take
 // steps back. spring_step and its scalar twin (step_kernel.cpp) call verify_folds after their
 // node sweep. Compiled without FMA contraction like the sweep, so the guard's clones round alike.
-#include "core/relax/fold_guard.h"
+#include "core/relax/detail/fold_guard.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,7 +1,7 @@
 // Hierarchical relaxation, the paper's interactive variant of section 4.2. Each ring is one
 // Jacobi step of its nodes (parallel, deterministic); rings follow each other outward, so a
 // ring sees the inner ring's new positions, as the paper's "in circles around that center".
-#include "core/relax/hierarchical.h"
+#include "core/relax/detail/hierarchical.h"
 
 #include <algorithm>
 #include <bit>

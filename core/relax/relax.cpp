@@ -10,10 +10,10 @@
 #include <cmath>
 
 #include "core/features/features.h"
-#include "core/relax/acceptance.h"
-#include "core/relax/hierarchical.h"
+#include "core/relax/detail/acceptance.h"
+#include "core/relax/detail/hierarchical.h"
 #include "core/relax/midside.h"
-#include "core/relax/springs.h"
+#include "core/relax/detail/springs.h"
 #include "core/relax/surface.h"
 
 namespace mw::relax {

@@ -1,6 +1,6 @@
 // Building the spring system of the paper's section 4.2 (edge and diagonal springs per node,
 // fans for the fold check) and the working buffers. The per-node step is in step_kernel.cpp.
-#include "core/relax/springs.h"
+#include "core/relax/detail/springs.h"
 
 #include <tbb/parallel_for.h>
 

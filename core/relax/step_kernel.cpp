@@ -29,8 +29,8 @@
 
 #include "core/base/compiler.h"
 #include "core/base/cpu_features.h"
-#include "core/relax/fold_guard.h"
-#include "core/relax/springs.h"
+#include "core/relax/detail/fold_guard.h"
+#include "core/relax/detail/springs.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>

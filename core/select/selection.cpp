@@ -12,7 +12,7 @@
 #include <utility>
 
 #include "core/io/text_fields.h"
-#include "core/select/selection_detail.h"
+#include "core/select/detail/expression_error.h"
 
 namespace mw::select {
 

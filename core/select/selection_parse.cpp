@@ -9,7 +9,7 @@
 
 #include "core/io/text_fields.h"
 #include "core/select/selection.h"
-#include "core/select/selection_detail.h"
+#include "core/select/detail/expression_error.h"
 
 namespace mw::select {
 

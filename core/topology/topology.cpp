@@ -24,7 +24,7 @@
 #include <cassert>
 
 #include "core/base/fresh_storage.h"
-#include "core/topology/topology_detail.h"
+#include "core/topology/detail/build_helpers.h"
 
 namespace mw {
 

@@ -10,7 +10,7 @@
 
 #include <tbb/global_control.h>
 
-#include "core/quality/fast_angles.h"
+#include "core/quality/detail/fast_angles.h"
 #include "core/quality/metrics.h"
 #include "tests/quality/quality_test_support.h"
 

@@ -1,12 +1,12 @@
-// The quality polish and the acceptance guard (core/relax/acceptance.h), driven directly on
+// The quality polish and the acceptance guard (core/relax/detail/acceptance.h), driven directly on
 // hand-made "relaxed" positions.
 #include <doctest/doctest.h>
 
 #include "core/features/features.h"
 #include "core/quality/criteria.h"
-#include "core/relax/acceptance.h"
+#include "core/relax/detail/acceptance.h"
 #include "core/relax/report.h"
-#include "core/relax/springs.h"
+#include "core/relax/detail/springs.h"
 #include "core/relax/surface.h"
 #include "core/topology/topology.h"
 #include "tests/relax/test_meshes.h"

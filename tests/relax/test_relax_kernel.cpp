@@ -8,7 +8,7 @@
 
 #include "core/features/features.h"
 #include "core/relax/relax.h"
-#include "core/relax/springs.h"
+#include "core/relax/detail/springs.h"
 #include "core/relax/surface.h"
 #include "tests/relax/test_meshes.h"
 #include "core/topology/topology.h"

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "core/topology/topology.h"
-#include "core/topology/topology_detail.h"
+#include "core/topology/detail/build_helpers.h"
 #include "core/topology/topology_reference.h"
 #include "tests/topology/mesh_builders.h"
 

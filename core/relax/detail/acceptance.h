@@ -7,7 +7,7 @@
 
 #include "core/model/model.h"
 #include "core/relax/defaults.h"
-#include "core/relax/springs.h"
+#include "core/relax/detail/springs.h"
 #include "core/relax/surface.h"
 #include "core/quality/criteria.h"
 #include "core/topology/topology.h"

@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "core/relax/relax.h"
-#include "core/relax/springs.h"
+#include "core/relax/detail/springs.h"
 
 namespace mw::relax {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <span>
 
-#include "core/relax/springs.h"
+#include "core/relax/detail/springs.h"
 
 namespace mw::relax {
 
