@@ -39,3 +39,14 @@ if(MW_BUILD_ENGINE)
 endif()
 add_subdirectory(edit_script)
 add_subdirectory(cli)
+
+# The #include lines against the layers (core never includes engine/ or editor/, engine never
+# editor/, a module's detail/ headers stay inside it and its tests), and the checker's own test
+# on temporary trees with bad includes, so that the first check is known to be able to fail.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME check_layers COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME check_layers_self_test COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_layers.py --self-test)
+else()
+  message(WARNING "python3 not found: the check_layers tests are not registered")
+endif()
