@@ -59,14 +59,37 @@ Vec3 shell_normal(const Model& model, std::span<const double> x, std::span<const
   return normalized(cross(p2 - p0, p3 - p1));
 }
 
+double crease_cosine(const FeatureParams& params) { return std::cos(params.crease_angle_deg * std::numbers::pi / 180.0); }
+double in_line_cosine(const FeatureParams& params) { return std::cos(params.in_line_turn_deg * std::numbers::pi / 180.0); }
+
+bool is_crease_candidate(const Model& model, const Topology& topo, std::size_t edge, double cos_crease,
+                         const Vec3& normal0, const Vec3& normal1) {
+  const auto shells = topo.edge_shells.row(edge);
+  if (shells.size() != 2) return false;
+  const auto [a, b] = topo.edge_nodes[edge];
+  Vec3 n1 = normal1;
+  // Shells that run along the edge the same way have opposite orientation: compare their
+  // normals as if one were flipped, so the test does not depend on orientation.
+  if (edge_direction(model, shells[0], a, b) == edge_direction(model, shells[1], a, b)) n1 = n1 * -1.0;
+  return dot(normal0, n1) < cos_crease && norm2(normal0) > 0 && norm2(n1) > 0;
+}
+
+bool is_crease_candidate(const Model& model, const Topology& topo, std::size_t edge, double cos_crease) {
+  const auto shells = topo.edge_shells.row(edge);
+  if (shells.size() != 2) return false;
+  const std::span<const double> x = model.nodes.x, y = model.nodes.y, z = model.nodes.z;
+  return is_crease_candidate(model, topo, edge, cos_crease, shell_normal(model, x, y, z, shells[0]),
+                             shell_normal(model, x, y, z, shells[1]));
+}
+
 Features detect_features(const Model& model, const Topology& topo, const FeatureParams& params) {
   const std::size_t node_count = model.nodes.size();
   const std::size_t edge_count = topo.edge_nodes.size();
   const std::span<const double> x = model.nodes.x, y = model.nodes.y, z = model.nodes.z;
   Features f;
   f.edge_bits.assign(edge_count, 0);
-  const double cos_crease = std::cos(params.crease_angle_deg * std::numbers::pi / 180.0);
-  const double cos_in_line = std::cos(params.in_line_turn_deg * std::numbers::pi / 180.0);
+  const double cos_crease = crease_cosine(params);
+  const double cos_in_line = in_line_cosine(params);
   const double cos_corner = std::cos(params.corner_angle_deg * std::numbers::pi / 180.0);
 
   // Pass 1: per edge, topological features and crease candidates.
@@ -79,12 +102,7 @@ Features detect_features(const Model& model, const Topology& topo, const Feature
       if (shells.size() == 2) {
         const std::uint32_t s0 = shells[0], s1 = shells[1];
         if (params.part_borders && model.shells.part[s0] != model.shells.part[s1]) bits |= kEdgePartBorder;
-        const auto [a, b] = topo.edge_nodes[e];
-        Vec3 n0 = shell_normal(model, x, y, z, s0), n1 = shell_normal(model, x, y, z, s1);
-        // Shells that run along the edge the same way have opposite orientation: compare
-        // their normals as if one were flipped, so the test does not depend on orientation.
-        if (edge_direction(model, s0, a, b) == edge_direction(model, s1, a, b)) n1 = n1 * -1.0;
-        if (dot(n0, n1) < cos_crease && norm2(n0) > 0 && norm2(n1) > 0) bits |= kEdgeCreaseCandidate;
+        if (is_crease_candidate(model, topo, e, cos_crease)) bits |= kEdgeCreaseCandidate;
       }
       f.edge_bits[e] = bits;
     }

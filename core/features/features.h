@@ -62,6 +62,21 @@ struct Features {
 Vec3 shell_normal(const Model& model, std::span<const double> x, std::span<const double> y,
                   std::span<const double> z, std::size_t s);
 
+// cos(crease_angle_deg) and cos(in_line_turn_deg), computed as detect_features computes them
+// (lazy callers that compare with a full pass must use the same cosines).
+double crease_cosine(const FeatureParams& params);
+double in_line_cosine(const FeatureParams& params);
+
+// The crease-candidate test of one topology edge alone, the arithmetic of detect_features'
+// first pass (a lazy caller gets its answer bit for bit): the edge has exactly two shells,
+// both normals are non-zero and, compared as if both shells ran the same way round, their dot
+// product is below `cos_crease` (crease_cosine()). `topo` must be built from the model.
+bool is_crease_candidate(const Model& model, const Topology& topo, std::size_t edge, double cos_crease);
+// The same test with the normals of the edge's two shells given (shell_normal() of
+// edge_shells.row(edge)[0] and [1], in that order), for callers that have them already.
+bool is_crease_candidate(const Model& model, const Topology& topo, std::size_t edge, double cos_crease,
+                         const Vec3& normal0, const Vec3& normal1);
+
 // Finds the features of `model`'s shells at their current positions. `topo` must be built
 // from the model. TBB-parallel per edge and node; deterministic.
 Features detect_features(const Model& model, const Topology& topo, const FeatureParams& params);

@@ -1,0 +1,2 @@
+# tests/features: feature lines shared by relaxation, drawing and selection; feature regions.
+mw_add_test(test_feature_region test_feature_region.cpp)
