@@ -295,4 +295,13 @@ Result<std::vector<std::uint8_t>> feature_region_node_mask(const Model& model, c
   return mask;
 }
 
+Result<std::optional<std::vector<std::uint8_t>>> resolve_feature_region_name(const Model& model, const Topology& topo,
+                                                                            std::string_view name,
+                                                                            const features::FeatureParams& params) {
+  if (!parse_feature_region_name(name)) return std::optional<std::vector<std::uint8_t>>{};
+  auto mask = feature_region_node_mask(model, topo, name, params);
+  if (!mask) return mask.take_error();
+  return std::optional<std::vector<std::uint8_t>>{std::move(*mask)};
+}
+
 }  // namespace mw::select

@@ -74,4 +74,12 @@ Result<std::vector<std::uint8_t>> feature_region_node_mask(const Model& model, c
                                                            std::string_view name,
                                                            const features::FeatureParams& params);
 
+// The same as a select::NameResolver step (selection.h): std::nullopt when `name` is not of the
+// form "feature:N" (another resolver may know it), else the mask or the kReference error.
+// A Sources::resolve can try it first: [&](std::string_view n) { return
+// resolve_feature_region_name(model, topo, n, params); }.
+Result<std::optional<std::vector<std::uint8_t>>> resolve_feature_region_name(const Model& model, const Topology& topo,
+                                                                            std::string_view name,
+                                                                            const features::FeatureParams& params);
+
 }  // namespace mw::select

@@ -352,4 +352,14 @@ TEST_CASE("feature region: the name feature:N is the region of the shell labelle
   REQUIRE(!missing);
   CHECK(missing.error().code == ErrorCode::kReference);
   CHECK(missing.error().message.find("999") != std::string::npos);
+
+  // As a name resolver: other names are left to other resolvers, feature names resolve.
+  auto other = select::resolve_feature_region_name(m, t, "doors", {});
+  REQUIRE(other);
+  CHECK(!other->has_value());
+  auto resolved = select::resolve_feature_region_name(m, t, "feature:10", {});
+  REQUIRE(resolved);
+  REQUIRE(resolved->has_value());
+  CHECK(**resolved == *mask);
+  CHECK(!select::resolve_feature_region_name(m, t, "feature:999", {}));
 }
