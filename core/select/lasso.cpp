@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <string>
 
 #include "core/select/sets.h"
@@ -86,9 +87,11 @@ Result<LassoRaster> rasterise_lasso(std::span<const glm::dvec2> polygon, int wid
   // Only samples with centres in [lo, hi) can be inside (lasso.h: none crosses outside).
   const std::int64_t row_begin = first_at_or_above(lo.y, 0, grid_rows);
   const std::int64_t row_end = first_at_or_above(hi.y, 0, grid_rows);
-  const std::int64_t col_begin = first_at_or_above(lo.x, 0, grid_cols);
-  const std::int64_t col_end = first_at_or_above(hi.x, 0, grid_cols);
-  if (row_begin >= row_end || col_begin >= col_end) return r;
+  if (row_begin >= row_end || !(lo.x < hi.x)) return r;
+  // One column of slack each side: a crossing may round an ulp outside [lo.x, hi.x].
+  const std::int64_t col_begin = std::max<std::int64_t>(first_at_or_above(lo.x, 0, grid_cols) - 1, 0);
+  const std::int64_t col_end = std::min<std::int64_t>(first_at_or_above(hi.x, 0, grid_cols) + 1, grid_cols);
+  if (col_begin >= col_end) return r;
   const auto rows = static_cast<std::size_t>(row_end - row_begin);
 
   // Pass 1: crossings per row (each edge crosses the rows whose centres lie in [min y, max y)).
@@ -141,6 +144,8 @@ Result<LassoRaster> rasterise_lasso(std::span<const glm::dvec2> polygon, int wid
 
   r.c0_ = col_begin, r.r0_ = row_begin;
   r.cols_ = col_end - col_begin, r.rows_ = row_end - row_begin;
+  r.x0_ = static_cast<double>(col_begin), r.x1_ = static_cast<double>(col_end);
+  r.y0_ = static_cast<double>(row_begin), r.y1_ = static_cast<double>(row_end);
   r.words_ = (static_cast<std::size_t>(r.cols_) + 63) / 64;
   r.crossings_ = total;
   r.bits_.assign(r.words_ * rows, 0);
@@ -201,6 +206,30 @@ bool lasso_contains_reference(std::span<const glm::dvec2> polygon, double x, dou
 
 namespace {
 
+// Rows of the view-projection with the viewport transform folded in (lasso_nodes).
+struct Projection {
+  double rx[4], ry[4], rz[4], rw[4];
+};
+
+// Cell coordinates of `len` nodes, and the clip w and z that say whether each is in front of
+// the near plane. Straight-line arithmetic, so it vectorises (AVX2 + FMA where the CPU has
+// them, chosen at load time; FMA changes the last bits only).
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void project_block(const Projection& p, const double* __restrict x, const double* __restrict y,
+                   const double* __restrict z, std::size_t len, double* __restrict cx, double* __restrict cy,
+                   double* __restrict cw, double* __restrict cz) {
+  for (std::size_t k = 0; k < len; ++k) {
+    const double w = p.rw[0] * x[k] + p.rw[1] * y[k] + p.rw[2] * z[k] + p.rw[3];
+    const double inv = 1.0 / w;
+    cw[k] = w;
+    cz[k] = p.rz[0] * x[k] + p.rz[1] * y[k] + p.rz[2] * z[k] + p.rz[3];
+    cx[k] = (p.rx[0] * x[k] + p.rx[1] * y[k] + p.rx[2] * z[k] + p.rx[3]) * inv;
+    cy[k] = (p.ry[0] * x[k] + p.ry[1] * y[k] + p.ry[2] * z[k] + p.ry[3]) * inv;
+  }
+}
+
 Status check_node_mask(std::span<const std::uint8_t> mask, std::size_t nodes, const char* what) {
   if (mask.empty() || mask.size() == nodes) return ok_status();
   return invalid(std::string("lasso ") + what + " mask has " + std::to_string(mask.size()) + " entries, the model " +
@@ -209,15 +238,19 @@ Status check_node_mask(std::span<const std::uint8_t> mask, std::size_t nodes, co
 
 }  // namespace
 
-Result<LassoResult> lasso_nodes(const LassoRaster& raster, const Model& model, const Camera& camera, int width,
-                                int height, const LassoOptions& options) {
+Result<std::size_t> lasso_nodes_into(const LassoRaster& raster, const Model& model, const Camera& camera, int width,
+                                     int height, const LassoOptions& options, std::span<std::uint8_t> mask) {
   if (Status s = check_viewport(width, height); !s) return s.take_error();
   const std::size_t n = model.nodes.size();
   if (Status s = check_node_mask(options.candidates, n, "candidate"); !s) return s.take_error();
   if (Status s = check_node_mask(options.used_nodes, n, "used-node"); !s) return s.take_error();
-  LassoResult out;
-  out.mask.assign(n, 0);
-  if (raster.empty() || n == 0) return out;
+  if (mask.size() != n)
+    return invalid("lasso output mask has " + std::to_string(mask.size()) + " entries, the model " + std::to_string(n) +
+                   " nodes");
+  if (raster.empty() || n == 0) {
+    std::fill(mask.begin(), mask.end(), std::uint8_t{0});
+    return std::size_t{0};
+  }
 
   std::vector<std::uint8_t> used_here;
   std::span<const std::uint8_t> used;
@@ -228,41 +261,60 @@ Result<LassoResult> lasso_nodes(const LassoRaster& raster, const Model& model, c
       used = used_here;
     }
   }
-  const std::span<const std::uint8_t> cand = options.candidates;
 
+  // The view-projection with the viewport transform folded in: cell x = X / W with
+  // X = (row 0 + row 3) * (width * subsamples / 2) . p, as project_to_pixel's
+  // (ndc * 0.5 + 0.5) * width, times the subsamples; rounding differs from it by a few ulps.
   const glm::dmat4 m = camera.view_projection(static_cast<double>(width) / height);
-  const double hw = 0.5 * width, hh = 0.5 * height;
+  const double sx = 0.5 * width * raster.subsamples(), sy = 0.5 * height * raster.subsamples();
+  Projection proj;
+  for (int c = 0; c < 4; ++c) {
+    proj.rx[c] = (m[c][0] + m[c][3]) * sx;
+    proj.ry[c] = (m[c][1] + m[c][3]) * sy;
+    proj.rz[c] = m[c][2];
+    proj.rw[c] = m[c][3];
+  }
   const double* xs = model.nodes.x.data();
   const double* ys = model.nodes.y.data();
   const double* zs = model.nodes.z.data();
-  std::uint8_t* dst = out.mask.data();
+  const std::uint8_t* use = used.empty() ? nullptr : used.data();
+  const std::uint8_t* can = options.candidates.empty() ? nullptr : options.candidates.data();
+  std::uint8_t* dst = mask.data();
+  constexpr std::size_t kBlock = 256;
 
-  out.count = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, 8192), std::size_t{0},
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 16384), std::size_t{0},
       [&](const tbb::blocked_range<std::size_t>& range, std::size_t count) {
-        for (std::size_t i = range.begin(); i != range.end(); ++i) {
-          if (!used.empty() && !used[i]) continue;
-          if (!cand.empty() && !cand[i]) continue;
-          const double x = xs[i], y = ys[i], z = zs[i];
-          // Same order of operations as glm's matrix * vector (project_to_pixel).
-          const double cw = (m[0][3] * x + m[1][3] * y) + (m[2][3] * z + m[3][3]);
-          const double cz = (m[0][2] * x + m[1][2] * y) + (m[2][2] * z + m[3][2]);
-          if (!(cw > 0 && cz >= 0)) continue;  // behind the near plane (or NaN)
-          const double cx = (m[0][0] * x + m[1][0] * y) + (m[2][0] * z + m[3][0]);
-          const double cy = (m[0][1] * x + m[1][1] * y) + (m[2][1] * z + m[3][1]);
-          const double px = (cx / cw * 0.5 + 0.5) * (2 * hw), py = (cy / cw * 0.5 + 0.5) * (2 * hh);
-          const bool in = raster.contains(px, py);
-          dst[i] = in ? 1 : 0;
-          count += in ? 1 : 0;
+        // Per block: a straight-line projection loop (vectorised), then the mask lookups.
+        double cx[kBlock], cy[kBlock], cw[kBlock], cz[kBlock];
+        for (std::size_t b0 = range.begin(); b0 < range.end(); b0 += kBlock) {
+          const std::size_t len = std::min(kBlock, range.end() - b0);
+          project_block(proj, xs + b0, ys + b0, zs + b0, len, cx, cy, cw, cz);
+          for (std::size_t k = 0; k < len; ++k) {
+            const std::size_t i = b0 + k;
+            const bool candidate = (!use || use[i]) && (!can || can[i]);
+            // Behind the near plane (clip w <= 0 or z < 0; NaN compares false): never inside.
+            const bool in = candidate && cw[k] > 0 && cz[k] >= 0 && raster.contains_cell(cx[k], cy[k]);
+            dst[i] = in ? 1 : 0;
+            count += in ? 1 : 0;
+          }
         }
         return count;
       },
       [](std::size_t a, std::size_t b) { return a + b; });
+}
 
+Result<LassoResult> lasso_nodes(const LassoRaster& raster, const Model& model, const Camera& camera, int width,
+                                int height, const LassoOptions& options) {
+  LassoResult out;
+  out.mask.resize(model.nodes.size());
+  Result<std::size_t> count = lasso_nodes_into(raster, model, camera, width, height, options, out.mask);
+  if (!count) return count.take_error();
+  out.count = *count;
   if (options.want_list) {
     out.nodes.reserve(out.count);
-    for (std::size_t i = 0; i < n; ++i)
-      if (dst[i]) out.nodes.emplace_back(static_cast<std::uint32_t>(i));
+    for (std::size_t i = 0; i < out.mask.size(); ++i)
+      if (out.mask[i]) out.nodes.emplace_back(static_cast<std::uint32_t>(i));
   }
   return out;
 }

@@ -23,7 +23,10 @@
 // reference only when the polygon's boundary passes within half a cell diagonal of it:
 // kLassoTolerancePx(subsamples) = sqrt(2) / (2 * subsamples) pixels (0.354 px by default).
 //
-// Projection: in double, with Camera::view_projection(width / height), as project_to_pixel does.
+// Projection: in double, with Camera::view_projection(width / height) as project_to_pixel, the
+// viewport transform folded into the matrix and one reciprocal per node: a few ulps from
+// project_to_pixel, far inside the tolerance (float would cost a pixel's 1e-4 on a 4 m car
+// seen whole, and the positions are read as doubles anyway).
 // A node is never inside when it is behind the camera's near plane (clip w <= 0 or clip z < 0;
 // the far plane does not cut, so a stale far plane hides nothing), outside the viewport, or has
 // a non-finite position.
@@ -79,10 +82,12 @@ class LassoRaster {
 
   // Whether pixel position (x, y) lies in an inside cell. Positions outside the viewport (or
   // non-finite) are outside.
-  bool contains(double x, double y) const {
-    const double cx = x * subsamples_, cy = y * subsamples_;
+  bool contains(double x, double y) const { return contains_cell(x * subsamples_, y * subsamples_); }
+
+  // The same for a position in cell units (pixels * subsamples()).
+  bool contains_cell(double cx, double cy) const {
     // Written so that NaN compares false and falls out.
-    if (!(cx >= c0_ && cx < c0_ + cols_ && cy >= r0_ && cy < r0_ + rows_)) return false;
+    if (!(cx >= x0_ && cx < x1_ && cy >= y0_ && cy < y1_)) return false;
     const auto c = static_cast<std::size_t>(static_cast<std::int64_t>(cx) - c0_);
     const auto r = static_cast<std::size_t>(static_cast<std::int64_t>(cy) - r0_);
     return (bits_[r * words_ + (c >> 6)] >> (c & 63)) & 1u;
@@ -92,6 +97,7 @@ class LassoRaster {
   friend Result<LassoRaster> rasterise_lasso(std::span<const glm::dvec2>, int, int, int);
   int subsamples_ = 1;
   std::int64_t c0_ = 0, r0_ = 0, cols_ = 0, rows_ = 0;  // in cells
+  double x0_ = 0, x1_ = 0, y0_ = 0, y1_ = 0;            // the same as doubles: [c0, c0 + cols) ...
   std::size_t words_ = 0;                               // 64-bit words per mask row
   std::size_t crossings_ = 0;
   std::vector<std::uint64_t> bits_;
@@ -131,6 +137,13 @@ struct LassoResult {
 // candidate or used-node mask does not have one byte per node, or the viewport is bad.
 Result<LassoResult> lasso_nodes(const LassoRaster& raster, const Model& model, const Camera& camera, int width,
                                 int height, const LassoOptions& options = {});
+
+// The same into a caller's mask of one byte per node (every byte written), returning the number
+// of nodes inside: no allocation, so a caller that keeps its buffer pays for no fresh pages
+// (first-touch page faults cost more than the test itself at 1e6 nodes on a loaded machine).
+// want_list is ignored. Errors as lasso_nodes, and kInvalidArgument for a mask of the wrong size.
+Result<std::size_t> lasso_nodes_into(const LassoRaster& raster, const Model& model, const Camera& camera, int width,
+                                     int height, const LassoOptions& options, std::span<std::uint8_t> mask);
 
 // rasterise_lasso + lasso_nodes.
 Result<LassoResult> lasso_select(std::span<const glm::dvec2> polygon, const Model& model, const Camera& camera,
