@@ -3,6 +3,7 @@
 // boundary; fill rule, closing, boundary rule, hostile polygons; a generated model and a real
 // deck from the standard views.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <limits>
@@ -406,4 +407,35 @@ TEST_CASE("lasso: node scope, candidate mask and the sorted list") {
   CHECK(!mw::select::lasso_select(all_view, m, cam, w, h, {.candidates = short_mask}).ok());
   CHECK(!mw::select::lasso_select(all_view, m, cam, w, h, {.used_nodes = short_mask}).ok());
   CHECK(!mw::select::lasso_select(all_view, m, cam, 0, h).ok());
+}
+
+TEST_CASE("lasso: into a caller's mask, with threading on and off, and a broken camera") {
+  const mw::Model m = wavy_model(400, 300);  // 120701 nodes: several parallel chunks
+  const int w = 640, h = 480;
+  const mw::Camera cam = mw::fit_camera(m.bounding_box(), mw::ViewPreset::kIso, double(w) / h, true);
+  std::mt19937 rng(21);
+  const Poly poly = star_polygon(rng, 200, 320, 240, 220);
+  auto raster = rasterise_lasso(poly, w, h);
+  REQUIRE(raster.ok());
+  auto whole = mw::select::lasso_nodes(*raster, m, cam, w, h);
+  REQUIRE(whole.ok());
+  std::vector<std::uint8_t> mask(m.nodes.size(), 7);  // every byte gets written
+  auto count = mw::select::lasso_nodes_into(*raster, m, cam, w, h, {}, mask);
+  REQUIRE(count.ok());
+  CHECK(*count == whole->count);
+  CHECK(mask == whole->mask);
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    auto serial = mw::select::lasso_nodes(*raster, m, cam, w, h);
+    REQUIRE(serial.ok());
+    CHECK(serial->mask == whole->mask);
+  }
+  std::vector<std::uint8_t> wrong(3);
+  CHECK(!mw::select::lasso_nodes_into(*raster, m, cam, w, h, {}, wrong).ok());
+  // A camera with NaN in it selects nothing (no error, no crash).
+  mw::Camera bad = cam;
+  bad.target.x = std::numeric_limits<double>::quiet_NaN();
+  auto none = mw::select::lasso_nodes(*raster, m, bad, w, h);
+  REQUIRE(none.ok());
+  CHECK(none->count == 0);
 }

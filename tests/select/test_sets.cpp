@@ -1,6 +1,7 @@
 // Selection sets (core/select/sets.h): conversions and set operations against brute force,
 // grow / shrink rings on a grid with exact counts and against the serial twins.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <random>
 #include <vector>
@@ -270,6 +271,14 @@ TEST_CASE("sets: grow and shrink agree with the serial twins on random sets") {
         mw::select::shrink(m, topo, s, rings);
         mw::select::shrink_reference(m, sr, rings);
         CHECK(s == sr);
+        if (big) {  // threading off gives the same sets
+          const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+          NodeMask g1 = start, s1 = start;
+          mw::select::grow(m, topo, g1, rings);
+          mw::select::shrink(m, topo, s1, rings);
+          CHECK(g1 == g);
+          CHECK(s1 == s);
+        }
       }
     }
   }
@@ -284,4 +293,48 @@ TEST_CASE("sets: grow of a set holding only a mid-side node takes its shell") {
   NodeMask expect(m.nodes.size());
   for (std::uint32_t v : shell_nodes(m, 2)) expect.bytes[v] = 1;
   CHECK(s == expect);
+}
+
+TEST_CASE("sets: shell rings agree with brute force on random sets") {
+  for (bool big : {false, true}) {
+    CAPTURE(big);
+    mw::Model m = big ? mw::test::grid_model(250, 200) : mixed_model();
+    if (big)
+      for (std::size_t s = 0; s < m.shells.size(); s += 89) m.shells.flags[s] |= mw::kShellDeleted;
+    const mw::Topology topo = mw::build_topology(m);
+    std::mt19937 rng(big ? 12 : 13);
+    // One ring by brute force: node -> is used by a set shell / a live non-set shell.
+    auto ring = [&](const ShellMask& set, bool grow) {
+      std::vector<std::uint8_t> by_in(m.nodes.size(), 0), by_out(m.nodes.size(), 0);
+      for (std::size_t s = 0; s < m.shells.size(); ++s) {
+        if (dead(m, s)) continue;
+        for (std::uint32_t v : m.shells.nodes[s]) (set.bytes[s] ? by_in : by_out)[v] = 1;
+      }
+      ShellMask next = set;
+      for (std::size_t s = 0; s < m.shells.size(); ++s) {
+        if (dead(m, s)) {
+          next.bytes[s] = 0;
+          continue;
+        }
+        bool touch_in = false, touch_out = false;
+        for (std::uint32_t v : m.shells.nodes[s]) touch_in = touch_in || by_in[v], touch_out = touch_out || by_out[v];
+        if (grow && touch_in) next.bytes[s] = 1;
+        if (!grow && set.bytes[s] && touch_out) next.bytes[s] = 0;
+      }
+      return next;
+    };
+    for (double p : {0.02, 0.4}) {
+      for (int rings : {1, 3}) {
+        CAPTURE(p);
+        CAPTURE(rings);
+        const ShellMask start = random_mask<ShellMask>(rng, m.shells.size(), p);
+        ShellMask g = start, s = start, gr = start, sr = start;
+        mw::select::grow(m, topo, g, rings);
+        mw::select::shrink(m, topo, s, rings);
+        for (int k = 0; k < rings; ++k) gr = ring(gr, true), sr = ring(sr, false);
+        CHECK(g == gr);
+        CHECK(s == sr);
+      }
+    }
+  }
 }
