@@ -34,3 +34,7 @@ if(TARGET meshwright-editor)
   target_compile_definitions(test_engine_others PRIVATE MW_EDITOR_PATH="$<TARGET_FILE:meshwright-editor>"
                                                         MW_LVP_ICD="${MW_LVP_ICD}")
 endif()
+# The renderer's ID image against Embree's (core/select/visibility.h).
+mw_add_test(test_engine_visibility test_visibility_ids.cpp)
+target_link_libraries(test_engine_visibility PRIVATE mw::engine)
+set_tests_properties(test_engine_visibility PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")

@@ -22,11 +22,16 @@ inline constexpr std::size_t kMaxDisagreeAbs = 16;
 // Refit against a fresh build: the BVHs differ, so a ray exactly through an edge shared by two
 // shells may name the other one (a tie in depth); at most this share of pixels.
 inline constexpr double kRefitIdTieShare = 1e-3;
-// Renderer ID image against Embree's: rasterisation (top-left rule, float vertices not
-// centred) and ray tests disagree only on pixel centres within about a pixel of a shell edge:
-// at most this share of the pixels differ, and each differing pixel finds the other image's
-// value within kIdEdgePixels pixels.
-inline constexpr double kIdDifferShare = 0.03;
+// Renderer ID image against Embree's (tests/engine/test_visibility_ids.cpp, 320 x 240, lavapipe):
+// rasterisation (top-left rule, snapped float vertices) and ray tests disagree on pixel centres
+// by a shell edge: the two shells share a corner, or each image shows the other's shell within
+// kIdEdgePixels. The rest are slivers: shells seen nearly edge-on (a rail's web from the top,
+// 0.45 pixel wide), which the renderer's slope-scaled depth bias (the fill is pushed back for
+// the wireframe) puts behind a surface a millimetre further. Measured: at most 1.8 % of the
+// drawn pixels differ, 1.5 % not at an edge (the generated sample from the top).
+// Bounds: kIdDifferShare of the drawn pixels differ, kIdSliverShare not at an edge.
+inline constexpr double kIdDifferShare = 0.025;
+inline constexpr double kIdSliverShare = 0.02;
 inline constexpr int kIdEdgePixels = 1;
 
 // The camera of `meshwright render --view V --no-legend` for a w x h picture (the legend only
