@@ -173,40 +173,48 @@ bool occluded(const VisibilityScene::Impl& s, std::uint32_t n, const glm::dvec3&
   return ray.tfar < 0;  // Embree marks an occluded ray with tfar = -inf
 }
 
-// A proof that a triangle (a, b, c) crosses the node's segment: the hit lies at least `margin`
-// (world units, divided by the sine of the ray's angle to the plane) inside every edge and
-// inside [offset, length], in double, so Embree's float test of the same segment hits too.
-bool triangle_hides(const glm::dvec3& p, const NodeRay& r, double offset, double margin, const glm::dvec3& a,
-                    const glm::dvec3& b, const glm::dvec3& c) {
+// A proof that triangle (a, b, c) (positions relative to the node) crosses the node's segment:
+// the crossing lies at least `margin` (world units, divided by the sine of the ray's angle to
+// the plane) inside every edge and inside [offset, length], in double, so Embree's float test
+// of the same segment hits too. Moller-Trumbore first (no square root); the margins only for
+// a crossing. `offset` is computed on demand (it reads the node's neighbours).
+template <class Offset>
+bool triangle_hides(const NodeRay& r, const Offset& offset, double margin, const glm::dvec3& a, const glm::dvec3& b,
+                    const glm::dvec3& c) {
   const glm::dvec3 e1 = b - a, e2 = c - a;
-  const glm::dvec3 nrm = glm::cross(e1, e2);
-  const double twice_area = glm::length(nrm);
-  if (!(twice_area > 0)) return false;
-  const double cos_angle = glm::dot(r.dir, nrm) / twice_area;
-  const double sine = std::abs(cos_angle);  // sine of the ray's angle to the plane
-  if (!(sine > 1e-6)) return false;
-  const double m = margin / sine;
-  // Plane hit: t = dot(a - p, n) / dot(dir, n).
-  const double t = glm::dot(a - p, nrm) / glm::dot(r.dir, nrm);
-  if (!(t >= offset + m && t <= r.length - m)) return false;
-  const glm::dvec3 q = p + r.dir * t;
-  // Signed distances from q to the three edge lines, within the plane: 2 * area(sub) / |edge|.
-  const glm::dvec3 nh = nrm / twice_area;
-  auto edge_distance = [&](const glm::dvec3& u, const glm::dvec3& v) {
-    const glm::dvec3 e = v - u;
-    const double len = glm::length(e);
-    return len > 0 ? glm::dot(glm::cross(e, q - u), nh) / len : -1.0;
-  };
-  return edge_distance(a, b) >= m && edge_distance(b, c) >= m && edge_distance(c, a) >= m;
+  const glm::dvec3 pv = glm::cross(r.dir, e2);
+  const double det = glm::dot(e1, pv);
+  if (!(det != 0)) return false;
+  const double inv = 1 / det;
+  const glm::dvec3 tv = -a;  // node (origin) - a
+  const double u = glm::dot(tv, pv) * inv;
+  if (!(u > 0 && u < 1)) return false;
+  const glm::dvec3 qv = glm::cross(tv, e1);
+  const double v = glm::dot(r.dir, qv) * inv;
+  if (!(v > 0 && u + v < 1)) return false;
+  const double t = glm::dot(e2, qv) * inv;
+  if (!(t > 0 && t < r.length)) return false;
+  // det = -dot(dir, e1 x e2): the sine of the ray's angle to the plane is |det| / |e1 x e2|.
+  const double twice_area = glm::length(glm::cross(e1, e2));
+  const double m = margin * twice_area / std::abs(det);
+  if (!(t <= r.length - m)) return false;
+  // Distance to an edge = barycentric weight of the opposite corner * that corner's height.
+  const double w = 1 - u - v;
+  if (!(w * twice_area >= m * glm::length(c - b) && u * twice_area >= m * glm::length(c - a) &&
+        v * twice_area >= m * glm::length(b - a)))
+    return false;
+  return t >= offset() + m;
 }
 
-// Shell s (two triangles (0,1,2), (0,2,3), as drawn) proved to hide node n.
-bool shell_hides(const Model& m, std::uint32_t s, const glm::dvec3& p, const NodeRay& r, double offset, double margin) {
+// Shell s (two triangles (0,1,2), (0,2,3), as drawn) proved to hide the node at p.
+template <class Offset>
+bool shell_hides(const Model& m, std::uint32_t s, const glm::dvec3& p, const NodeRay& r, const Offset& offset,
+                 double margin) {
   const auto& q = m.shells.nodes[s];
-  const glm::dvec3 a = position(m, q[0]), b = position(m, q[1]), c = position(m, q[2]);
-  if (triangle_hides(p, r, offset, margin, a, b, c)) return true;
+  const glm::dvec3 a = position(m, q[0]) - p, b = position(m, q[1]) - p, c = position(m, q[2]) - p;
+  if (triangle_hides(r, offset, margin, a, b, c)) return true;
   if (q[3] == q[2]) return false;
-  return triangle_hides(p, r, offset, margin, a, c, position(m, q[3]));
+  return triangle_hides(r, offset, margin, a, c, position(m, q[3]) - p);
 }
 
 bool row_contains(std::span<const std::uint32_t> row, std::uint32_t v) {
@@ -240,38 +248,44 @@ struct Tester {
     if (!node_ray(f, p, r)) return Decision::kOutside;
     const std::span<const std::uint32_t> own =
         n < topo.node_shells.rows() ? topo.node_shells.row(n) : std::span<const std::uint32_t>();
-    // The 2 x 2 pixels whose centres surround the projection start at (x0, y0); the hidden
-    // proofs also try the ring around them (a 4 x 4 block).
+    // The 2 x 2 pixels whose centres surround the projection start at (x0, y0).
     const long x0 = long(std::floor(r.px - 0.5)), y0 = long(std::floor(r.py - 0.5));
-    double off = -1;
+    const bool inner_inside = x0 >= 0 && y0 >= 0 && x0 + 1 < long(w) && y0 + 1 < long(h);
+    std::uint32_t others[16];  // shells seen near the projection that are not n's own
+    int n_others = 0;
+    auto consider = [&](long x, long y) {
+      if (x < 0 || y < 0 || x >= long(w) || y >= long(h)) return false;
+      const std::uint32_t id = ids[std::size_t(y) * w + std::size_t(x)];
+      if (id == 0 || id > m.shells.size()) return false;
+      if (row_contains(own, id - 1)) return true;
+      if (std::find(others, others + n_others, id - 1) == others + n_others) others[n_others++] = id - 1;
+      return false;
+    };
     int own_inner = 0;
-    std::uint32_t tried[16];
-    int n_tried = 0;
-    for (long dy = -1; dy <= 2; ++dy) {
-      const long y = y0 + dy;
-      if (y < 0 || y >= long(h)) continue;
-      for (long dx = -1; dx <= 2; ++dx) {
-        const long x = x0 + dx;
-        if (x < 0 || x >= long(w)) continue;
-        const bool inner = dx >= 0 && dx <= 1 && dy >= 0 && dy <= 1;
-        const std::uint32_t id = ids[std::size_t(y) * w + std::size_t(x)];
-        if (id == 0 || id > m.shells.size()) continue;
-        const std::uint32_t shell = id - 1;
-        if (row_contains(own, shell)) {
-          own_inner += inner;
-          continue;
-        }
-        if (std::find(tried, tried + n_tried, shell) != tried + n_tried) continue;
-        tried[n_tried++] = shell;
+    for (long dy = 0; dy <= 1; ++dy)
+      for (long dx = 0; dx <= 1; ++dx) own_inner += consider(x0 + dx, y0 + dy);
+    if (inner_inside && own_inner == 4) return Decision::kImageVisible;
+    double off = -1;
+    auto offset = [&] {
+      if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
+      return off;
+    };
+    // Hidden proofs: the shells of the inner pixels first, then of the ring around them.
+    int tried = 0;
+    auto prove = [&] {
+      for (; tried < n_others; ++tried) {
+        const std::uint32_t shell = others[tried];
         if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;
-        if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
-        if (shell_hides(m, shell, p, r, off, margin)) return Decision::kImageHidden;
+        if (shell_hides(m, shell, p, r, offset, margin)) return true;
       }
-    }
-    // All four surrounding centres inside the image and on own shells.
-    if (own_inner == 4) return Decision::kImageVisible;
-    if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
-    return occluded(s, n, p, r, off) ? Decision::kRayHidden : Decision::kRayVisible;
+      return false;
+    };
+    if (prove()) return Decision::kImageHidden;
+    for (long dy = -1; dy <= 2; ++dy)
+      for (long dx = -1; dx <= 2; ++dx)
+        if (dx < 0 || dx > 1 || dy < 0 || dy > 1) consider(x0 + dx, y0 + dy);
+    if (prove()) return Decision::kImageHidden;
+    return occluded(s, n, p, r, offset()) ? Decision::kRayHidden : Decision::kRayVisible;
   }
 };
 
@@ -340,7 +354,11 @@ Result<VisibilityScene> VisibilityScene::build(const Model& model) {
   if (!s->scene) return embree_error("Embree scene could not be created");
   // Watertight ray tests: a ray through a shared edge or corner (a symmetric view of a regular
   // grid hits them exactly) finds one of the shells there instead of slipping between them.
-  rtcSetSceneFlags(s->scene, RTC_SCENE_FLAG_ROBUST);
+  // Embree honours the geometry's RTC_BUILD_QUALITY_REFIT (a refit instead of a rebuild after
+  // vertex updates) only in a dynamic scene of low build quality (its two-level structure):
+  // measured on 1e6 quads, a refit then takes 1/20 of a build, else about as long as one.
+  rtcSetSceneFlags(s->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
+  rtcSetSceneBuildQuality(s->scene, RTC_BUILD_QUALITY_LOW);
   if (!s->prim_nodes.empty()) {
     s->geom = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_QUAD);
     if (!s->geom) return embree_error("Embree geometry could not be created");
