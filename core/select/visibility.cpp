@@ -47,15 +47,17 @@ namespace {
 struct NodeRayContext {
   RTCIntersectContext ctx;  // first member: Embree hands the filter a pointer to it
   const std::array<std::uint32_t, 4>* prim_nodes = nullptr;
-  std::uint32_t node = kNoIndex;
+  std::uint32_t node = kNoIndex;         // single rays
+  const std::uint32_t* lane_node = nullptr;  // packets: the node of the ray with id k
 };
 
 void reject_own_shells(const RTCFilterFunctionNArguments* args) {
   const auto* c = reinterpret_cast<const NodeRayContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
+    const std::uint32_t node = c->lane_node ? c->lane_node[RTCRayN_id(args->ray, args->N, i)] : c->node;
     const auto& q = c->prim_nodes[RTCHitN_primID(args->hit, args->N, i)];
-    if (q[0] == c->node || q[1] == c->node || q[2] == c->node || q[3] == c->node) args->valid[i] = 0;
+    if (q[0] == node || q[1] == node || q[2] == node || q[3] == node) args->valid[i] = 0;
   }
 }
 
@@ -206,15 +208,22 @@ bool triangle_hides(const NodeRay& r, const Offset& offset, double margin, const
   return t >= offset() + m;
 }
 
-// Shell s (two triangles (0,1,2), (0,2,3), as drawn) proved to hide the node at p.
+// Shell s (two triangles (0,1,2), (0,2,3), as drawn) proved to hide the node at p. The proof
+// runs on the very float positions Embree holds (its vertex buffer, promoted to double: one
+// cache line a corner, and exactly the geometry the reference's ray sees).
 template <class Offset>
-bool shell_hides(const Model& m, std::uint32_t s, const glm::dvec3& p, const NodeRay& r, const Offset& offset,
-                 double margin) {
+bool shell_hides(const VisibilityScene::Impl& vs, const Model& m, std::uint32_t s, const glm::dvec3& p,
+                 const NodeRay& r, const Offset& offset, double margin) {
+  if (!vs.vertices) return false;
   const auto& q = m.shells.nodes[s];
-  const glm::dvec3 a = position(m, q[0]) - p, b = position(m, q[1]) - p, c = position(m, q[2]) - p;
-  if (triangle_hides(r, offset, margin, a, b, c)) return true;
+  const glm::dvec3 pc = p - vs.centre;
+  auto corner = [&](std::uint32_t i) {
+    return glm::dvec3(vs.vertices[3 * i], vs.vertices[3 * i + 1], vs.vertices[3 * i + 2]) - pc;
+  };
+  const glm::dvec3 a = corner(q[0]), c = corner(q[2]);
+  if (triangle_hides(r, offset, margin, a, corner(q[1]), c)) return true;
   if (q[3] == q[2]) return false;
-  return triangle_hides(r, offset, margin, a, c, position(m, q[3]) - p);
+  return triangle_hides(r, offset, margin, a, c, corner(q[3]));
 }
 
 bool row_contains(std::span<const std::uint32_t> row, std::uint32_t v) {
@@ -223,7 +232,71 @@ bool row_contains(std::span<const std::uint32_t> row, std::uint32_t v) {
   return false;
 }
 
-enum class Decision : std::uint8_t { kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden };
+enum class Decision : std::uint8_t { kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden, kPending };
+
+// An occlusion ray the fast path left for a packet: the same segment occluded() tests.
+struct PendingRay {
+  std::size_t slot;  // where its answer goes
+  std::uint32_t node;
+  float org[3], dir[3], tfar;
+};
+
+void make_pending(const VisibilityScene::Impl& s, std::size_t slot, std::uint32_t n, const glm::dvec3& p,
+                  const NodeRay& r, double offset, PendingRay& out) {
+  const glm::dvec3 o = p + r.dir * offset - s.centre;
+  out.slot = slot;
+  out.node = n;
+  out.org[0] = float(o.x), out.org[1] = float(o.y), out.org[2] = float(o.z);
+  out.dir[0] = float(r.dir.x), out.dir[1] = float(r.dir.y), out.dir[2] = float(r.dir.z);
+  out.tfar = r.length > offset ? float(r.length - offset) : -1.0f;  // -1: nothing to test, visible
+}
+
+// Traces `rays` in packets of 16 (rtcOccluded16, or single rays where Embree has no native
+// 16-wide packets) and calls done(ray, occluded) for each.
+template <class Done>
+void trace_pending(const VisibilityScene::Impl& s, std::span<const PendingRay> rays, const Done& done) {
+  for (std::size_t b = 0; b < rays.size(); b += 16) {
+    const std::size_t count = std::min<std::size_t>(16, rays.size() - b);
+    if (s.packet < 16) {
+      for (std::size_t k = 0; k < count; ++k) {
+        const PendingRay& pr = rays[b + k];
+        if (!(pr.tfar > 0)) {
+          done(pr, false);
+          continue;
+        }
+        NodeRayContext c;
+        rtcInitIntersectContext(&c.ctx);
+        c.prim_nodes = s.prim_nodes.data();
+        c.node = pr.node;
+        RTCRay ray;
+        ray.org_x = pr.org[0], ray.org_y = pr.org[1], ray.org_z = pr.org[2];
+        ray.dir_x = pr.dir[0], ray.dir_y = pr.dir[1], ray.dir_z = pr.dir[2];
+        ray.tnear = 0.0f, ray.tfar = pr.tfar, ray.time = 0.0f, ray.mask = ~0u, ray.id = 0, ray.flags = 0;
+        rtcOccluded1(s.scene, &c.ctx, &ray);
+        done(pr, ray.tfar < 0);
+      }
+      continue;
+    }
+    alignas(64) RTCRay16 ray;
+    alignas(64) int valid[16];
+    std::uint32_t lane_node[16];
+    for (int k = 0; k < 16; ++k) {
+      const PendingRay& pr = rays[b + std::min<std::size_t>(std::size_t(k), count - 1)];
+      valid[k] = std::size_t(k) < count && pr.tfar > 0 ? -1 : 0;
+      ray.org_x[k] = pr.org[0], ray.org_y[k] = pr.org[1], ray.org_z[k] = pr.org[2];
+      ray.dir_x[k] = pr.dir[0], ray.dir_y[k] = pr.dir[1], ray.dir_z[k] = pr.dir[2];
+      ray.tnear[k] = 0.0f, ray.tfar[k] = pr.tfar > 0 ? pr.tfar : 0.0f, ray.time[k] = 0.0f;
+      ray.mask[k] = ~0u, ray.id[k] = unsigned(k), ray.flags[k] = 0;
+      lane_node[k] = pr.node;
+    }
+    NodeRayContext c;
+    rtcInitIntersectContext(&c.ctx);
+    c.prim_nodes = s.prim_nodes.data();
+    c.lane_node = lane_node;
+    rtcOccluded16(valid, s.scene, &c.ctx, &ray);
+    for (std::size_t k = 0; k < count; ++k) done(rays[b + k], valid[k] != 0 && ray.tfar[k] < 0);
+  }
+}
 
 struct Tester {
   const VisibilityScene::Impl& s;
@@ -242,16 +315,47 @@ struct Tester {
     return occluded(s, n, p, r, off) ? Decision::kRayHidden : Decision::kRayVisible;
   }
 
-  Decision fast(std::uint32_t n) const {
-    const glm::dvec3 p = position(m, n);
+  // The fast path in two steps, so that a batch of nodes can be projected (and their pixels
+  // fetched ahead) before any is decided: the ID image reads were a fifth of the time.
+  struct Projected {
+    std::uint32_t n = 0;
+    std::size_t slot = 0;
+    bool inside = false;
+    glm::dvec3 p{0};
     NodeRay r;
-    if (!node_ray(f, p, r)) return Decision::kOutside;
+    long x0 = 0, y0 = 0;  // the 2 x 2 pixels whose centres surround the projection start here
+  };
+
+  void project(std::uint32_t n, std::size_t slot, Projected& j) const {
+    j.n = n, j.slot = slot;
+    j.p = position(m, n);
+    j.inside = node_ray(f, j.p, j.r);
+    if (!j.inside) return;
+    j.x0 = long(std::floor(j.r.px - 0.5)), j.y0 = long(std::floor(j.r.py - 0.5));
+    if (j.x0 >= 0 && j.y0 >= 0 && j.x0 + 1 < long(w) && j.y0 + 1 < long(h)) {
+      const std::uint32_t* px = ids.data() + std::size_t(j.y0) * w + std::size_t(j.x0);
+      __builtin_prefetch(px);
+      __builtin_prefetch(px + w);
+    }
+  }
+
+  Decision fast(std::uint32_t n, std::size_t slot = 0, PendingRay* pending = nullptr) const {
+    Projected j;
+    project(n, slot, j);
+    return decide(j, pending);
+  }
+
+  Decision decide(const Projected& j, PendingRay* pending) const {
+    if (!j.inside) return Decision::kOutside;
+    const std::uint32_t n = j.n;
+    const std::size_t slot = j.slot;
+    const glm::dvec3& p = j.p;
+    const NodeRay& r = j.r;
+    const long x0 = j.x0, y0 = j.y0;
     const std::span<const std::uint32_t> own =
         n < topo.node_shells.rows() ? topo.node_shells.row(n) : std::span<const std::uint32_t>();
-    // The 2 x 2 pixels whose centres surround the projection start at (x0, y0).
-    const long x0 = long(std::floor(r.px - 0.5)), y0 = long(std::floor(r.py - 0.5));
     const bool inner_inside = x0 >= 0 && y0 >= 0 && x0 + 1 < long(w) && y0 + 1 < long(h);
-    std::uint32_t others[16];  // shells seen near the projection that are not n's own
+    std::uint32_t others[4];  // shells seen at those pixels that are not n's own
     int n_others = 0;
     auto consider = [&](long x, long y) {
       if (x < 0 || y < 0 || x >= long(w) || y >= long(h)) return false;
@@ -270,24 +374,24 @@ struct Tester {
       if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
       return off;
     };
-    // Hidden proofs: the shells of the inner pixels first, then of the ring around them.
-    int tried = 0;
-    auto prove = [&] {
-      for (; tried < n_others; ++tried) {
-        const std::uint32_t shell = others[tried];
-        if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;
-        if (shell_hides(m, shell, p, r, offset, margin)) return true;
-      }
-      return false;
-    };
-    if (prove()) return Decision::kImageHidden;
-    for (long dy = -1; dy <= 2; ++dy)
-      for (long dx = -1; dx <= 2; ++dx)
-        if (dx < 0 || dx > 1 || dy < 0 || dy > 1) consider(x0 + dx, y0 + dy);
-    if (prove()) return Decision::kImageHidden;
+    // Hidden proofs on the shells of those pixels. (The ring of 12 pixels around them as well
+    // proved 0.7 % more of the real decks' nodes at twice the cost of the query.)
+    for (int k = 0; k < n_others; ++k) {
+      const std::uint32_t shell = others[k];
+      if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;
+      if (shell_hides(s, m, shell, p, r, offset, margin)) return Decision::kImageHidden;
+    }
+    // `pending`: where a node the image leaves undecided gets its ray (kPending), instead of
+    // tracing it at once.
+    if (pending) {
+      make_pending(s, slot, n, p, r, offset(), *pending);
+      return Decision::kPending;
+    }
     return occluded(s, n, p, r, offset()) ? Decision::kRayHidden : Decision::kRayVisible;
   }
 };
+
+constexpr int kBatch = 32;  // nodes projected ahead of their decisions
 
 bool is_visible(Decision d) { return d == Decision::kImageVisible || d == Decision::kRayVisible; }
 
@@ -541,13 +645,33 @@ std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Mode
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.nodes.size(), 4096),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       std::size_t local[5] = {}, cand = 0;
+                      std::vector<PendingRay> pending;
+                      PendingRay pr;
+                      Tester::Projected batch[kBatch];
+                      int nb = 0;
+                      auto flush = [&] {
+                        for (int k = 0; k < nb; ++k) {
+                          const Decision d = t.decide(batch[k], &pr);
+                          if (d == Decision::kPending) {
+                            pending.push_back(pr);
+                            continue;
+                          }
+                          ++local[int(d)];
+                          out[batch[k].slot] = is_visible(d);
+                        }
+                        nb = 0;
+                      };
                       for (std::size_t i = r.begin(); i != r.end(); ++i) {
                         if (!candidates[i]) continue;
                         ++cand;
-                        const Decision d = t.fast(std::uint32_t(i));
-                        ++local[int(d)];
-                        out[i] = is_visible(d);
+                        t.project(std::uint32_t(i), i, batch[nb++]);
+                        if (nb == kBatch) flush();
                       }
+                      flush();
+                      trace_pending(t.s, pending, [&](const PendingRay& q, bool hidden) {
+                        ++local[int(hidden ? Decision::kRayHidden : Decision::kRayVisible)];
+                        out[q.slot] = !hidden;
+                      });
                       counts.add(local);
                       n_candidates.fetch_add(cand, std::memory_order_relaxed);
                     });
@@ -571,11 +695,31 @@ std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& 
   Counts counts;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
     std::size_t local[5] = {};
+    std::vector<PendingRay> pending;
+    PendingRay pr;
+    Tester::Projected batch[kBatch];
+    int nb = 0;
+    auto flush = [&] {
+      for (int k = 0; k < nb; ++k) {
+        const Decision d = t.decide(batch[k], &pr);
+        if (d == Decision::kPending) {
+          pending.push_back(pr);
+          continue;
+        }
+        ++local[int(d)];
+        keep[batch[k].slot] = is_visible(d);
+      }
+      nb = 0;
+    };
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const Decision d = t.fast(list[i].value);
-      ++local[int(d)];
-      keep[i] = is_visible(d);
+      t.project(list[i].value, i, batch[nb++]);
+      if (nb == kBatch) flush();
     }
+    flush();
+    trace_pending(t.s, pending, [&](const PendingRay& q, bool hidden) {
+      ++local[int(hidden ? Decision::kRayHidden : Decision::kRayVisible)];
+      keep[q.slot] = !hidden;
+    });
     counts.add(local);
   });
   counts.fill(stats, list.size());

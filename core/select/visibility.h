@@ -18,14 +18,16 @@
 // visible_nodes_reference() decides every node by that occlusion ray (rtcOccluded1, own shells
 // rejected by a filter function). visible_nodes() decides most nodes from an ID image
 // (engine's OffscreenTarget::read_ids after an exact draw, or VisibilityScene::render_ids):
-//   - hidden, exactly: a pixel of the 4 x 4 block around the projection shows a shell s that is
-//     not n's own, and n's own ray crosses s (double precision, at least kProofMargin * diagonal
-//     inside s and inside the segment, so Embree's float test finds the same hit);
-//   - visible: each of the 2 x 2 pixels whose centres surround the projection shows one of n's
-//     own shells. (Any straight occluder edge that covers the projection covers one of those
-//     centres, so only an occluder corner or sliver narrower than a pixel poking in between
-//     them can hide the node: the one known class where the two disagree, counted in the tests.)
-//   - anything else (mixed pixels, background, near the image border): the reference's ray.
+//   - hidden, exactly: one of the 2 x 2 pixels whose centres surround the projection shows a
+//     shell s that is not n's own, and n's own ray crosses s (double precision, at least
+//     kProofMargin * diagonal inside s and inside the segment, so Embree's float test finds
+//     the same hit);
+//   - visible: each of those 2 x 2 pixels shows one of n's own shells. (Any straight occluder
+//     edge that covers the projection covers one of those centres, so only an occluder corner
+//     or sliver narrower than a pixel poking in between them can hide the node: the one known
+//     class where the two disagree, counted in the tests.)
+//   - anything else (mixed pixels, background, near the image border): the reference's ray,
+//     traced in packets of 16 (rtcOccluded16) where Embree runs them natively.
 #pragma once
 
 #include <cstdint>
