@@ -5,7 +5,9 @@ CMake's include paths alone cannot enforce these, since every target sees the re
   1. core/ includes nothing from engine/ or editor/ (core stands alone: the CLI and tests drive it);
   2. engine/ includes nothing from editor/;
   3. a module's detail/ headers (M/detail/...) are included only by M itself and by its own tests
-     and benchmarks (tests/R/..., bench/R/..., where R is M without a leading "core/").
+     and benchmarks (tests/R/..., bench/R/..., where R is M without a leading "core/");
+  4. core/ and engine/ spell kernel attributes (forced inlining, target clones, target("avx"))
+     only through core/base/compiler.h's macros, so the compiler checks stay in one place.
 
 Usage: check_layers.py [ROOT]     checks the tree at ROOT (default: this script's repository);
        check_layers.py --self-test  runs the checker on temporary trees with bad includes and
@@ -24,6 +26,8 @@ SOURCE_SUFFIXES = (".h", ".hpp", ".inl", ".c", ".cc", ".cpp", ".cxx", ".glsl", "
 INCLUDE = re.compile(r'^\s*#\s*include\s*["<]([^">]+)[">]')
 # Folders a layer must not include from.
 FORBIDDEN = {"core": ("engine", "editor"), "engine": ("editor",)}
+ATTRIBUTE_HOME = "core/base/compiler.h"
+RAW_ATTRIBUTE = re.compile(r"always_inline|target_clones|__attribute__\s*\(\(\s*target\s*\(|\[\[\s*gnu::target")
 
 
 def source_files(root):
@@ -74,6 +78,12 @@ def check(root):
             problems.append(f"{path}: cannot read: {e.strerror}")
             continue
         for number, line in enumerate(lines, 1):
+            if layer in ("core", "engine") and path != ATTRIBUTE_HOME:
+                code = line.split("//", 1)[0]
+                raw = RAW_ATTRIBUTE.search(code)
+                if raw:
+                    problems.append(f"{path}:{number}: spells the kernel attribute '{raw.group(0)}' itself; "
+                                    f"use the macros of {ATTRIBUTE_HOME} (MW_ALWAYS_INLINE, MW_KERNEL_CLONES, MW_TARGET_AVX...)")
             m = INCLUDE.match(line)
             if not m:
                 continue
@@ -102,7 +112,7 @@ def main(argv):
     for p in problems:
         print(p)
     if problems:
-        print(f"check_layers: {len(problems)} include(s) break the layers", file=sys.stderr)
+        print(f"check_layers: {len(problems)} line(s) break the layers or the attribute rule", file=sys.stderr)
         return 1
     return 0
 
@@ -114,7 +124,9 @@ def self_test():
         "core/a/a.h": '#include "core/a/detail/impl.h"\n',
         "core/a/detail/impl.h": "#include <vector>\n",
         "core/a/a.cpp": '#include "detail/impl.h"\n#include "core/a/a.h"\n',
-        "core/b/b.cpp": '#include "core/a/a.h"\n// #include "engine/e.h" (a comment, not an include)\n',
+        "core/b/b.cpp": '#include "core/a/a.h"\n// #include "engine/e.h" (a comment, not an include)\n'
+                        "MW_ALWAYS_INLINE int f() { return 1; }  // not [[gnu::always_inline]] here\n",
+        "core/base/compiler.h": "#define MW_ALWAYS_INLINE __attribute__((always_inline)) inline\n",
         "engine/e.h": '#include "core/a/a.h"\n',
         "engine/detail/x.h": "",
         "engine/e.cpp": '#include "detail/x.h"\n#include "e.vert.h"\n',
@@ -132,6 +144,9 @@ def self_test():
         ("editor/app/main.cpp", '#include "engine/detail/x.h"\n', "internal to engine"),
         ("tests/b/test_b.cpp", '#include "core/a/detail/impl.h"\n', "tests/b/test_b.cpp:1:"),
         ("bench/ab/bench.cpp", '#include "core/a/detail/impl.h"\n', "internal to core/a"),
+        ("core/b/k.cpp", "[[gnu::always_inline]] inline int f() { return 1; }\n", "core/b/k.cpp:1: spells the kernel attribute"),
+        ("engine/k.cpp", '__attribute__((target_clones("arch=x86-64-v3", "default"))) void f() {}\n', "'target_clones'"),
+        ("core/b/k.cpp", '\n__attribute__((target("avx"))) void f() {}\n', "core/b/k.cpp:2: spells"),
     ]
     script = os.path.abspath(__file__)
 

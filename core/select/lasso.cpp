@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 
+#include "core/base/compiler.h"
 #include "core/select/sets.h"
 
 namespace mw::select {
@@ -214,10 +215,7 @@ struct Projection {
 // Cell coordinates of `len` nodes, and the clip w and z that say whether each is in front of
 // the near plane. Straight-line arithmetic, so it vectorises (AVX2 + FMA where the CPU has
 // them, chosen at load time; FMA changes the last bits only).
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
-#endif
-void project_block(const Projection& p, const double* __restrict x, const double* __restrict y,
+MW_KERNEL_CLONES void project_block(const Projection& p, const double* __restrict x, const double* __restrict y,
                    const double* __restrict z, std::size_t len, double* __restrict cx, double* __restrict cy,
                    double* __restrict cw, double* __restrict cz) {
   for (std::size_t k = 0; k < len; ++k) {
