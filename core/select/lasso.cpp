@@ -39,7 +39,8 @@ Error invalid(std::string message) { return make_error(ErrorCode::kInvalidArgume
 Status check_viewport(int width, int height) {
   if (width < 1 || height < 1)
     return invalid("lasso viewport " + std::to_string(width) + " x " + std::to_string(height) + " pixels is empty");
-  if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > kMaxLassoCells)
+  if (width > kMaxLassoViewportSide || height > kMaxLassoViewportSide ||
+      static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > kMaxLassoCells)
     return invalid("lasso viewport " + std::to_string(width) + " x " + std::to_string(height) + " pixels is larger than " +
                    std::to_string(kMaxLassoCells) + " pixels");
   return ok_status();
@@ -68,6 +69,7 @@ Result<LassoRaster> rasterise_lasso(std::span<const glm::dvec2> polygon, int wid
 
   LassoRaster r;
   r.subsamples_ = subsamples;
+  r.width_ = width, r.height_ = height;
   if (polygon.size() < 3) return r;
   const double s = subsamples;
   const std::int64_t grid_cols = std::int64_t{width} * subsamples, grid_rows = std::int64_t{height} * subsamples;
@@ -239,6 +241,9 @@ Status check_node_mask(std::span<const std::uint8_t> mask, std::size_t nodes, co
 Result<std::size_t> lasso_nodes_into(const LassoRaster& raster, const Model& model, const Camera& camera, int width,
                                      int height, const LassoOptions& options, std::span<std::uint8_t> mask) {
   if (Status s = check_viewport(width, height); !s) return s.take_error();
+  if (width != raster.width() || height != raster.height())
+    return invalid("lasso rasterised for " + std::to_string(raster.width()) + " x " + std::to_string(raster.height()) +
+                   " pixels, tested for " + std::to_string(width) + " x " + std::to_string(height));
   const std::size_t n = model.nodes.size();
   if (Status s = check_node_mask(options.candidates, n, "candidate"); !s) return s.take_error();
   if (Status s = check_node_mask(options.used_nodes, n, "used-node"); !s) return s.take_error();

@@ -41,8 +41,9 @@
 // kInvalidArgument naming the point's index. Work is bounded: O(points) to scan the edges, and the
 // number of scanline crossings (the sum over edges of the sample rows they span, inside the
 // viewport) may not exceed kMaxLassoCrossings (kInvalidArgument otherwise: about 16 bytes each);
-// the mask is at most viewport cells (a viewport over kMaxLassoCells cells is kInvalidArgument,
-// and subsamples are reduced until the mask fits). A hand-drawn lasso of 1e4 points has some
+// the mask is at most viewport cells (a viewport over kMaxLassoCells pixels or wider or taller
+// than kMaxLassoViewportSide is kInvalidArgument, and subsamples are reduced until the mask
+// fits kMaxLassoCells). A hand-drawn lasso of 1e4 points has some
 // 1e4 - 1e5 crossings.
 //
 // Threads: the node test runs in parallel (TBB); everything reads its inputs only.
@@ -64,7 +65,8 @@ namespace mw::select {
 
 inline constexpr double kMaxLassoCoordinate = 1e15;  // pixels; beyond 2^50 a double resolves less than 1/8 px
 inline constexpr std::size_t kMaxLassoCrossings = std::size_t{1} << 23;
-inline constexpr std::uint64_t kMaxLassoCells = std::uint64_t{1} << 30;  // 128 MiB of mask bits
+inline constexpr std::uint64_t kMaxLassoCells = std::uint64_t{1} << 28;  // 32 MiB of mask bits
+inline constexpr int kMaxLassoViewportSide = 1 << 16;                    // pixels
 inline constexpr int kDefaultLassoSubsamples = 2;
 
 // Largest distance (pixels) from the polygon's boundary at which a node's answer may differ
@@ -76,6 +78,8 @@ constexpr double lasso_tolerance_px(int subsamples) { return 0.70710678118654752
 class LassoRaster {
  public:
   int subsamples() const { return subsamples_; }
+  int width() const { return width_; }  // the viewport it was made for, pixels
+  int height() const { return height_; }
   bool empty() const { return rows_ == 0 || cols_ == 0; }
   std::size_t crossings() const { return crossings_; }
   std::size_t memory_bytes() const { return bits_.capacity() * sizeof(std::uint64_t); }
@@ -96,6 +100,7 @@ class LassoRaster {
  private:
   friend Result<LassoRaster> rasterise_lasso(std::span<const glm::dvec2>, int, int, int);
   int subsamples_ = 1;
+  int width_ = 0, height_ = 0;
   std::int64_t c0_ = 0, r0_ = 0, cols_ = 0, rows_ = 0;  // in cells
   double x0_ = 0, x1_ = 0, y0_ = 0, y1_ = 0;            // the same as doubles: [c0, c0 + cols) ...
   std::size_t words_ = 0;                               // 64-bit words per mask row
@@ -133,8 +138,8 @@ struct LassoResult {
 };
 
 // Tests the nodes of `model` against an already rasterised lasso (`raster` from
-// rasterise_lasso with the same width and height). Errors: kInvalidArgument when a given
-// candidate or used-node mask does not have one byte per node, or the viewport is bad.
+// rasterise_lasso). Errors: kInvalidArgument when a given candidate or used-node mask does not
+// have one byte per node, or width and height are not the raster's.
 Result<LassoResult> lasso_nodes(const LassoRaster& raster, const Model& model, const Camera& camera, int width,
                                 int height, const LassoOptions& options = {});
 

@@ -250,7 +250,8 @@ TEST_CASE("lasso: degenerate and hostile polygons") {
   CHECK(!rasterise_lasso(tri, 10, 10, 3).ok());
   CHECK(!rasterise_lasso(tri, 10, 10, 0).ok());
   // A large viewport lowers the subsamples until the mask fits.
-  auto big = rasterise_lasso(tri, 30000, 30000, 4);
+  CHECK(!rasterise_lasso(tri, 1, 1 << 20).ok());  // a sliver viewport too tall: its rows would cost memory
+  auto big = rasterise_lasso(tri, 12000, 12000, 4);
   REQUIRE(big.ok());
   CHECK(big->subsamples() == 1);
   // Millions of points on a circle: fine (the crossings are few per row).
@@ -430,6 +431,7 @@ TEST_CASE("lasso: into a caller's mask, with threading on and off, and a broken 
     REQUIRE(serial.ok());
     CHECK(serial->mask == whole->mask);
   }
+  CHECK(!mw::select::lasso_nodes(*raster, m, cam, w + 1, h).ok());  // not the raster's viewport
   std::vector<std::uint8_t> wrong(3);
   CHECK(!mw::select::lasso_nodes_into(*raster, m, cam, w, h, {}, wrong).ok());
   // A camera with NaN in it selects nothing (no error, no crash).
