@@ -20,9 +20,10 @@ constexpr std::size_t kGrain = 1 << 12;
 bool deleted(const Model& m, std::size_t s) { return (m.shells.flags[s] & kShellDeleted) != 0; }
 
 // Calls f(node) for each node of shell s (corners, then mid-side nodes), skipping indices out
-// of range.
+// of range (and shells out of range: a topology built from another model).
 template <class F>
 void for_each_shell_node(const Model& m, std::size_t s, std::size_t node_count, F&& f) {
+  if (s >= m.shells.size()) return;
   for (std::uint32_t v : m.shells.nodes[s])
     if (v < node_count) f(v);
   if (s < m.shells.midside.size())

@@ -13,7 +13,8 @@
 // - Masks of the wrong size are programmer errors (asserted); in release builds the functions
 //   then work on the common prefix and never read or write out of range.
 // - Topology arguments come from build_topology(model) (core/topology/topology.h), whose
-//   node_shells lists only non-deleted shells.
+//   node_shells lists only non-deleted shells. A stale topology gives wrong rings, never an
+//   access out of range.
 // - Results are deterministic (independent of the thread count). Functions read their inputs
 //   only; those that take a mask by non-const reference change it in place.
 #pragma once
@@ -104,9 +105,10 @@ void invert(const Model& model, ShellMask& a);
 // grow (nodes): `rings` times, add every node of every shell that has a node in the set.
 // shrink (nodes): `rings` times, remove the set's boundary ring: the nodes that belong to a shell
 //   having a node outside the set. Nodes of the set that no shell uses stay.
-// grow (shells): `rings` times, add every shell that shares a node with a shell of the set.
-// shrink (shells): `rings` times, remove every shell of the set that shares a node with a
-//   non-deleted shell outside it.
+// grow (shells): `rings` times, add every shell that shares a corner node with a shell of the
+//   set (mid-side nodes are shared only along shared edges, so corners suffice).
+// shrink (shells): `rings` times, remove every shell of the set that shares a corner node with
+//   a non-deleted shell outside it.
 // Each ring costs O(members touched x shells per node), not a pass over the model: a frontier of
 // the last ring's changes drives the next. Parallel (TBB) over the frontier when it is large.
 // rings <= 0 leaves the set as it is; growth stops early once a ring adds nothing.
