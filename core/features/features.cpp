@@ -18,15 +18,14 @@ Vec3 pos(std::span<const double> x, std::span<const double> y, std::span<const d
   return {x[i], y[i], z[i]};
 }
 
-// +1 when shell `s` runs from a to b, -1 when from b to a, 0 when the edge is not in it.
-int edge_direction(const Model& model, std::size_t s, std::uint32_t a, std::uint32_t b) {
-  const auto& n = model.shells.nodes[s];
-  const int corners = model.shells.is_triangle(s) ? 3 : 4;
-  for (int k = 0; k < corners; ++k) {
-    const std::uint32_t p = n[static_cast<std::size_t>(k)], q = n[static_cast<std::size_t>((k + 1) % corners)];
-    if (p == a && q == b) return 1;
-    if (p == b && q == a) return -1;
-  }
+// +1 when shell `s` runs along topology edge `edge` from edge_nodes[edge][0] to [1], -1 when the
+// other way, 0 when the edge is not in it. Side k of a shell runs from corner k to the next
+// (triangles: 0-1, 1-2, 2-0) and shell_edges[s][k] is its edge, so with a shell that has the
+// edge twice (a degenerate one) the first side in corner order decides.
+int edge_direction(const Model& model, const Topology& topo, std::uint32_t s, std::size_t edge) {
+  const auto& sides = topo.shell_edges[s];
+  for (std::size_t k = 0; k < 4; ++k)
+    if (sides[k] == edge) return model.shells.nodes[s][k] == topo.edge_nodes[edge][0] ? 1 : -1;
   return 0;
 }
 
@@ -66,11 +65,10 @@ bool is_crease_candidate(const Model& model, const Topology& topo, std::size_t e
                          const Vec3& normal0, const Vec3& normal1) {
   const auto shells = topo.edge_shells.row(edge);
   if (shells.size() != 2) return false;
-  const auto [a, b] = topo.edge_nodes[edge];
   Vec3 n1 = normal1;
   // Shells that run along the edge the same way have opposite orientation: compare their
   // normals as if one were flipped, so the test does not depend on orientation.
-  if (edge_direction(model, shells[0], a, b) == edge_direction(model, shells[1], a, b)) n1 = n1 * -1.0;
+  if (edge_direction(model, topo, shells[0], edge) == edge_direction(model, topo, shells[1], edge)) n1 = n1 * -1.0;
   return dot(normal0, n1) < cos_crease && norm2(normal0) > 0 && norm2(n1) > 0;
 }
 
