@@ -514,6 +514,11 @@ void QualityEvaluator::refresh_total() {
 
 void QualityEvaluator::evaluate(const Model& model, const Topology& topology, const Criteria& criteria,
                                 Diagnostics* warnings) {
+  evaluate(model, NodePositions{}, topology, criteria, warnings);
+}
+
+void QualityEvaluator::evaluate(const Model& model, NodePositions positions, const Topology& topology, const Criteria& criteria,
+                                Diagnostics* warnings) {
   const auto n = static_cast<std::uint32_t>(model.shells.size());
   resolved_ = resolve_criteria(criteria, model, warnings);
   part_wave_speed_.resize(model.parts.size());
@@ -537,10 +542,10 @@ void QualityEvaluator::evaluate(const Model& model, const Topology& topology, co
   marked_min_ = std::numeric_limits<std::uint32_t>::max();
   marked_max_ = 0;
 
-  compute_metrics(shell_geometry(model), metric_options_, metrics_.spans());
+  compute_metrics(shell_geometry(model, positions), metric_options_, metrics_.spans());
   topology_checked_ = compute_topology_metrics(model, topology, metrics_.values[static_cast<int>(Metric::kTriangleNeighbours)],
                                                metrics_.values[static_cast<int>(Metric::kInconsistentEdges)]);
-  compute_midside_offsets(model, metrics_.values[static_cast<int>(Metric::kMidsideOffset)]);
+  compute_midside_offsets(model, positions, metrics_.values[static_cast<int>(Metric::kMidsideOffset)]);
   midside_shells_ = midside_shells(model);
   build_order(model);
   build_active();
@@ -557,11 +562,16 @@ void QualityEvaluator::refresh_all(const Model& model) {
 }
 
 UpdateStats QualityEvaluator::update(const Model& model, const Topology& topology, std::span<const std::uint32_t> changed_nodes) {
+  return update(model, NodePositions{}, topology, changed_nodes);
+}
+
+UpdateStats QualityEvaluator::update(const Model& model, NodePositions positions, const Topology& topology,
+                                     std::span<const std::uint32_t> changed_nodes) {
   assert(model.shells.size() == order_.size() && model.versions().topology == topology_version_);
   if (topology.node_shells.rows() != model.nodes.size()) {
     // No node -> shell adjacency: recompute everything (still correct, not incremental).
-    compute_metrics(shell_geometry(model), metric_options_, metrics_.spans());
-    compute_midside_offsets(model, metrics_.values[static_cast<int>(Metric::kMidsideOffset)]);
+    compute_metrics(shell_geometry(model, positions), metric_options_, metrics_.spans());
+    compute_midside_offsets(model, positions, metrics_.values[static_cast<int>(Metric::kMidsideOffset)]);
     refresh_all(model);
     positions_version_ = model.versions().positions;
     return UpdateStats{model.shells.size(), true};
@@ -574,7 +584,7 @@ UpdateStats QualityEvaluator::update(const Model& model, const Topology& topolog
       for (std::uint32_t k = midside_shells_.begin[node]; k < midside_shells_.begin[node + 1]; ++k) mark(midside_shells_.shells[k]);
   }
   take_marked(scratch_shells_);
-  return update_list(model, scratch_shells_);
+  return update_list(model, positions, scratch_shells_);
 }
 
 UpdateStats QualityEvaluator::update_shells(const Model& model, std::span<const std::uint32_t> shells) {
@@ -584,7 +594,7 @@ UpdateStats QualityEvaluator::update_shells(const Model& model, std::span<const 
     mark(s);
   }
   take_marked(scratch_shells_);
-  return update_list(model, scratch_shells_);
+  return update_list(model, NodePositions{}, scratch_shells_);
 }
 
 void QualityEvaluator::mark(std::uint32_t shell) {
@@ -607,9 +617,9 @@ void QualityEvaluator::take_marked(std::vector<std::uint32_t>& out) {
   marked_max_ = 0;
 }
 
-UpdateStats QualityEvaluator::update_list(const Model& model, std::span<const std::uint32_t> shells) {
+UpdateStats QualityEvaluator::update_list(const Model& model, NodePositions positions, std::span<const std::uint32_t> shells) {
   // Metrics and criteria chunk by chunk, while a chunk's values are still in cache.
-  const ShellGeometry geometry = shell_geometry(model);
+  const ShellGeometry geometry = shell_geometry(model, positions);
   const FloatMetricSpans spans = metrics_.spans();
   old_failed_.resize(shells.size());
   old_warned_.resize(shells.size());
@@ -620,7 +630,8 @@ UpdateStats QualityEvaluator::update_list(const Model& model, std::span<const st
       old_warned_[k] = warned_[shells[k]];
     }
     compute_metrics(geometry, part, metric_options_, spans);
-    if (!midside_shells_.empty()) compute_midside_offsets(model, part, spans.values[static_cast<int>(Metric::kMidsideOffset)]);
+    if (!midside_shells_.empty())
+      compute_midside_offsets(model, positions, part, spans.values[static_cast<int>(Metric::kMidsideOffset)]);
     evaluate_shells(model, part);
   };
   if (shells.size() < kParallelShells) {

@@ -68,6 +68,14 @@ class QualityEvaluator {
   // topology is unchanged since (same Model::versions().topology) and given again here; node
   // indices < node count. Without topology.node_shells it falls back to a full evaluation.
   UpdateStats update(const Model& model, const Topology& topology, std::span<const std::uint32_t> changed_nodes);
+  // Both with the node positions read from `positions` (node count entries each) instead of
+  // model.nodes: candidate positions (relax's acceptance guard) are judged without a copy of the
+  // model. Same results as a model holding those positions. positions_version() is then the
+  // model's (the spans carry no version); the spans are read during the call only.
+  void evaluate(const Model& model, NodePositions positions, const Topology& topology, const Criteria& criteria,
+                Diagnostics* warnings = nullptr);
+  UpdateStats update(const Model& model, NodePositions positions, const Topology& topology,
+                     std::span<const std::uint32_t> changed_nodes);
   // Same for an explicit list of shells (indices < shell count; duplicates allowed).
   UpdateStats update_shells(const Model& model, std::span<const std::uint32_t> shells);
 
@@ -133,7 +141,7 @@ class QualityEvaluator {
   void refresh_total();
   void refresh_all(const Model& model);
   std::uint32_t bucket_of(const Model& model, std::uint32_t shell) const;
-  UpdateStats update_list(const Model& model, std::span<const std::uint32_t> shells);
+  UpdateStats update_list(const Model& model, NodePositions positions, std::span<const std::uint32_t> shells);
 
   MetricOptions metric_options_;
   std::vector<double> part_wave_speed_;

@@ -64,4 +64,11 @@ ShellGeometry shell_geometry(const Model& model) {
   return ShellGeometry{model.nodes.x, model.nodes.y, model.nodes.z, model.shells.nodes, model.shells.part};
 }
 
+ShellGeometry shell_geometry(const Model& model, NodePositions positions) {
+  if (positions.empty()) return shell_geometry(model);
+  assert(positions.x.size() == model.nodes.size() && positions.y.size() == model.nodes.size() &&
+         positions.z.size() == model.nodes.size());
+  return ShellGeometry{positions.x, positions.y, positions.z, model.shells.nodes, model.shells.part};
+}
+
 }  // namespace mw::quality

@@ -104,6 +104,14 @@ struct ShellGeometry {
 };
 ShellGeometry shell_geometry(const Model& model);
 
+// Node positions judged in place of Model::nodes (one entry per node each, deck length unit):
+// candidate positions are evaluated without a copy of the model. Empty = the model's.
+struct NodePositions {
+  std::span<const double> x, y, z;
+  bool empty() const { return x.empty(); }
+};
+ShellGeometry shell_geometry(const Model& model, NodePositions positions);
+
 // Caller-sized outputs: every span has one entry per shell of the geometry.
 struct MetricSpans {
   std::array<std::span<double>, kMetricCount> values;

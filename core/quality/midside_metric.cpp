@@ -24,36 +24,47 @@ bool has_midside_nodes(const Model& model) {
   return false;
 }
 
-double midside_edge_offset(const Model& model, std::size_t e, int j) {
+namespace {
+
+double edge_offset(const Model& model, NodePositions p, std::size_t e, int j) {
   if (e >= model.shells.midside.size()) return 0.0;
   const std::uint32_t m = model.shells.midside[e][static_cast<std::size_t>(j)];
   const int corners = model.shells.is_triangle(e) ? 3 : 4;
   if (m == kNoIndex || j >= corners || m >= model.nodes.size()) return 0.0;
   const auto& q = model.shells.nodes[e];
   const std::uint32_t a = q[static_cast<std::size_t>(j)], b = q[static_cast<std::size_t>((j + 1) % corners)];
-  const Nodes& n = model.nodes;
-  const double ex = n.x[b] - n.x[a], ey = n.y[b] - n.y[a], ez = n.z[b] - n.z[a];
-  const double dx = n.x[m] - 0.5 * (n.x[a] + n.x[b]), dy = n.y[m] - 0.5 * (n.y[a] + n.y[b]),
-               dz = n.z[m] - 0.5 * (n.z[a] + n.z[b]);
+  const double ex = p.x[b] - p.x[a], ey = p.y[b] - p.y[a], ez = p.z[b] - p.z[a];
+  const double dx = p.x[m] - 0.5 * (p.x[a] + p.x[b]), dy = p.y[m] - 0.5 * (p.y[a] + p.y[b]),
+               dz = p.z[m] - 0.5 * (p.z[a] + p.z[b]);
   const double length = std::sqrt(ex * ex + ey * ey + ez * ez), off = std::sqrt(dx * dx + dy * dy + dz * dz);
   if (off == 0.0) return 0.0;
   return off < kHuge * length ? off / length : kHuge;
 }
 
-double midside_offset(const Model& model, std::size_t e) {
+NodePositions model_positions(const Model& model, NodePositions p) {
+  return p.empty() ? NodePositions{model.nodes.x, model.nodes.y, model.nodes.z} : p;
+}
+
+double shell_offset(const Model& model, NodePositions p, std::size_t e) {
   double worst = 0.0;
   if (!has_midside_nodes(model, e)) return worst;
-  for (int j = 0; j < 4; ++j) worst = std::max(worst, midside_edge_offset(model, e, j));
+  for (int j = 0; j < 4; ++j) worst = std::max(worst, edge_offset(model, p, e, j));
   return worst;
 }
+
+}  // namespace
+
+double midside_edge_offset(const Model& model, std::size_t e, int j) { return edge_offset(model, model_positions(model, {}), e, j); }
+
+double midside_offset(const Model& model, std::size_t e) { return shell_offset(model, model_positions(model, {}), e); }
 
 namespace {
 
 template <class ShellAt>
-void offsets_of(const Model& model, std::size_t count, ShellAt shell_at, std::span<float> out) {
+void offsets_of(const Model& model, NodePositions p, std::size_t count, ShellAt shell_at, std::span<float> out) {
   auto one = [&](std::size_t k) {
     const std::size_t e = shell_at(k);
-    out[e] = static_cast<float>(midside_offset(model, e));
+    out[e] = static_cast<float>(shell_offset(model, p, e));
   };
   if (count < 4096) {
     for (std::size_t k = 0; k < count; ++k) one(k);
@@ -66,22 +77,29 @@ void offsets_of(const Model& model, std::size_t count, ShellAt shell_at, std::sp
 
 }  // namespace
 
-void compute_midside_offsets(const Model& model, std::span<float> out) {
+void compute_midside_offsets(const Model& model, std::span<float> out) { compute_midside_offsets(model, NodePositions{}, out); }
+
+void compute_midside_offsets(const Model& model, std::span<const std::uint32_t> shells, std::span<float> out) {
+  compute_midside_offsets(model, NodePositions{}, shells, out);
+}
+
+void compute_midside_offsets(const Model& model, NodePositions positions, std::span<float> out) {
   assert(out.size() == model.shells.size());
   if (model.shells.midside.empty()) {  // a first-order deck: nothing to measure
     std::fill(out.begin(), out.end(), 0.0f);
     return;
   }
-  offsets_of(model, model.shells.size(), [](std::size_t k) { return k; }, out);
+  offsets_of(model, model_positions(model, positions), model.shells.size(), [](std::size_t k) { return k; }, out);
 }
 
-void compute_midside_offsets(const Model& model, std::span<const std::uint32_t> shells, std::span<float> out) {
+void compute_midside_offsets(const Model& model, NodePositions positions, std::span<const std::uint32_t> shells,
+                             std::span<float> out) {
   assert(out.size() == model.shells.size());
   if (model.shells.midside.empty()) {
     for (std::uint32_t e : shells) out[e] = 0.0f;
     return;
   }
-  offsets_of(model, shells.size(), [&](std::size_t k) { return std::size_t{shells[k]}; }, out);
+  offsets_of(model, model_positions(model, positions), shells.size(), [&](std::size_t k) { return std::size_t{shells[k]}; }, out);
 }
 
 MidsideShells midside_shells(const Model& model) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/model/model.h"
+#include "core/quality/metrics.h"
 
 namespace mw::quality {
 
@@ -36,6 +37,10 @@ double midside_offset(const Model& model, std::size_t e);
 void compute_midside_offsets(const Model& model, std::span<float> out);
 // Same for the listed shells only: writes out[shells[i]].
 void compute_midside_offsets(const Model& model, std::span<const std::uint32_t> shells, std::span<float> out);
+// Both with the node positions taken from `positions` (empty: the model's).
+void compute_midside_offsets(const Model& model, NodePositions positions, std::span<float> out);
+void compute_midside_offsets(const Model& model, NodePositions positions, std::span<const std::uint32_t> shells,
+                             std::span<float> out);
 
 // Mid-side node -> shells that use it, CSR (begin has node count + 1 entries; both empty when the
 // model has no mid-side nodes): the shells to re-evaluate when a mid-side node alone moves.

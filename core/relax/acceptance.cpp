@@ -133,11 +133,19 @@ class ShellJudge {
   std::vector<std::uint32_t> ignored_;  // per part bucket: criteria bits the judge ignores
 };
 
-void place(Buffers& b, Model& cur, std::uint32_t i, const Vec3& p) {
-  b.x[i] = b.nx[i] = cur.nodes.x[i] = p.x;
-  b.y[i] = b.ny[i] = cur.nodes.y[i] = p.y;
-  b.z[i] = b.nz[i] = cur.nodes.z[i] = p.z;
+void place(Buffers& b, std::uint32_t i, const Vec3& p) {
+  b.x[i] = b.nx[i] = p.x;
+  b.y[i] = b.ny[i] = p.y;
+  b.z[i] = b.nz[i] = p.z;
 }
+
+// The relaxation's input position of node i: where the guard pulls back to and what the polish's
+// cap is measured from (the model as relax() read it; the original surface may be older, e.g.
+// the document's, fitted when the deck was opened).
+Vec3 input_position(const Model& model, std::uint32_t i) { return {model.nodes.x[i], model.nodes.y[i], model.nodes.z[i]}; }
+
+// The evaluator reads the candidate positions straight from the buffers: no copy of the model.
+quality::NodePositions candidate(const Buffers& b) { return {b.x, b.y, b.z}; }
 
 Vec3 project_node(const SpringSystem& sys, const OriginalSurface& os, std::uint32_t k, std::uint32_t& host, const Vec3& p,
                   bool project) {
@@ -165,7 +173,7 @@ double penalty(double margin) {
 // nodes of its shells for the next sweep. Nodes whose `frozen` byte is set (per active node;
 // empty: none) stay. Returns the model nodes moved, ascending.
 std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, const SpringSystem& sys, const OriginalSurface& os,
-                                  Buffers& b, Model& cur, const ShellJudge& judge, std::span<const std::uint32_t> failing,
+                                  Buffers& b, const ShellJudge& judge, std::span<const std::uint32_t> failing,
                                   std::span<const std::uint8_t> touched, std::span<const std::uint8_t> frozen,
                                   const AcceptanceParams& params) {
   const bool project = params.project;
@@ -268,7 +276,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
             }
             dir_count = 8;
           }
-          const Vec3 origin = os.origin(i);
+          const Vec3 origin = input_position(model, i);
           const double cap = b.cap.empty() ? INFINITY : b.cap[k] * cap_factor;
           Vec3 best = pos;
           std::uint32_t best_host = host0;
@@ -304,7 +312,7 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
           b.y[i] = pos.y;
           b.z[i] = pos.z;
           if (best_energy == energy) continue;
-          place(b, cur, i, best);
+          place(b, i, best);
           b.host[k] = best_host;
           if (!moved[k]) out.push_back(i);
           moved[k] = 1;
@@ -341,11 +349,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
   quality::QualityEvaluator q;
   q.evaluate(model, topo, criteria);
   const std::vector<std::uint32_t> base(q.failed().begin(), q.failed().end());
-  Model cur = model;
-  cur.nodes.x = b.x;
-  cur.nodes.y = b.y;
-  cur.nodes.z = b.z;
-  q.evaluate(cur, topo, criteria);
+  q.evaluate(model, candidate(b), topo, criteria);
   const ShellJudge judge(model, criteria, base, p.ignore_part_wide_failures);
   auto fails = [&](std::uint32_t s, std::uint32_t bits) { return judge.counted(s, bits) != 0; };
   // Shells the guard holds: failing now, passing in the input. Without hold_passing (the user
@@ -374,10 +378,10 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
       touched_shell[s] = touched(s) ? 1 : 0;
       if (fails(s, q.failed()[s]) && touched_shell[s]) failing.push_back(s);
     }
-    polished = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, {}, p);
+    polished = polish(model, topo, sys, os, b, judge, failing, touched_shell, {}, p);
     stats.polished_nodes = polished.size();
     stats.polish_seconds = seconds_since(start);
-    if (!polished.empty()) q.update(cur, topo, polished);
+    if (!polished.empty()) q.update(model, candidate(b), topo, polished);
   }
   if (!p.guard) return stats;
   // Acceptance guard: shells that fail now and passed in the input, or that folded, have their
@@ -407,7 +411,7 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     changed.clear();
     for (std::uint32_t k : pull) {
       const std::uint32_t i = sys.node[k];
-      const Vec3 o = os.origin(i);
+      const Vec3 o = input_position(model, i);
       Vec3 pos{b.x[i], b.y[i], b.z[i]};
       if (++level[k] > kHalvings) {
         pos = o;
@@ -417,12 +421,12 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
         pos = project_node(sys, os, k, host, o + (pos - o) * 0.5, p.project);
         b.host[k] = host;
       }
-      place(b, cur, i, pos);
+      place(b, i, pos);
       stats.pulled_back += pulled[k] ? 0 : 1;
       pulled[k] = 1;
       changed.push_back(i);
     }
-    q.update(cur, topo, changed);
+    q.update(model, candidate(b), topo, changed);
     bad.clear();
     for (std::uint32_t i : changed)
       for (std::uint32_t s : topo.node_shells.row(i))
@@ -452,17 +456,17 @@ AcceptanceStats accept(const Model& model, const Topology& topo, const SpringSys
     std::vector<Vec3> before(model.nodes.size());
     for (std::uint32_t k = 0; k < sys.size(); ++k) before[sys.node[k]] = {b.x[sys.node[k]], b.y[sys.node[k]], b.z[sys.node[k]]};
     std::vector<std::uint32_t> host_before(b.host.begin(), b.host.end());
-    std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, cur, judge, failing, touched_shell, pulled, p);
+    std::vector<std::uint32_t> again = polish(model, topo, sys, os, b, judge, failing, touched_shell, pulled, p);
     if (!again.empty()) {
-      q.update(cur, topo, again);
+      q.update(model, candidate(b), topo, again);
       bool worse = false;
       for (std::uint32_t i : again)
         for (std::uint32_t s : topo.node_shells.row(i))
           worse = worse || newly_fails(s) || folded_now(s);
       if (worse) {
-        for (std::uint32_t i : again) place(b, cur, i, before[i]);
+        for (std::uint32_t i : again) place(b, i, before[i]);
         std::copy(host_before.begin(), host_before.end(), b.host.begin());
-        q.update(cur, topo, again);
+        q.update(model, candidate(b), topo, again);
         again.clear();
         stats.second_polish_undone = true;
       }

@@ -33,7 +33,10 @@ struct AcceptanceStats {
 };
 
 // Reads the input positions from `model` and the relaxed ones from b.x/y/z, and writes the
-// accepted positions back into both buffers (and the hosts). The polish works only on shells
+// accepted positions back into both buffers (and the hosts). The guard pulls back toward the
+// input positions (the model's, not the surface's origins, which may be older: a document
+// keeps the surface as opened). Candidates are judged in place from the buffers (the
+// evaluator's NodePositions overloads), never on a copy of the model. The polish works only on shells
 // with a node the relaxation moved (a local edit stays local). Cost: two evaluations of every
 // shell (TBB inside the evaluator, O(N) per call), then the polish on the few nodes
 // concerned (its separate patches in parallel); deterministic.
