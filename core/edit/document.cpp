@@ -77,6 +77,7 @@ struct Document::Impl {
 
   std::unique_ptr<quality::QualityEvaluator> quality;
   std::string quality_key;  // the criteria as JSON, to notice other criteria
+  std::uint64_t quality_topology = 0;  // topology version of the last full evaluation
   quality::UpdateStats last_quality;
   Diagnostics quality_warnings;
 
@@ -123,6 +124,10 @@ struct Document::Impl {
   // Indices in range and unique; marks are cleared again before returning.
   template <class Index>
   std::optional<std::string> check_indices(const std::vector<Index>& idx, std::size_t count, const char* what) {
+    // Strictly ascending lists (relax's, the selection helpers') need no marks.
+    bool ascending = true;
+    for (std::size_t k = 1; k < idx.size() && ascending; ++k) ascending = idx[k - 1].value < idx[k].value;
+    if (ascending && (idx.empty() || idx.back().value < count)) return std::nullopt;
     if (mark.size() < count) mark.resize(count, 0);
     std::optional<std::string> err;
     std::size_t k = 0;
@@ -428,7 +433,10 @@ struct Document::Impl {
       }
   }
 
-  bool surface_current() const { return surface && surface_topology == deck.model.versions().topology; }
+  bool surface_current() const {
+    return surface && surface_topology == deck.model.versions().topology &&
+           (options.keep_original_surface || surface_positions == deck.model.versions().positions);
+  }
 
   const Topology& topology() {
     if (topo.built_from_version != deck.model.versions().topology) rebuild_topology(deck.model, topo);
@@ -520,6 +528,7 @@ Result<Document> Document::open(const std::filesystem::path& path, std::optional
 const io::Deck& Document::deck() const { return impl_->deck; }
 const Model& Document::model() const { return impl_->deck.model; }
 const std::filesystem::path& Document::path() const { return impl_->path; }
+const DocumentOptions& Document::options() const { return impl_->options; }
 
 const Topology& Document::topology() { return impl_->topology(); }
 
@@ -529,7 +538,7 @@ const quality::QualityEvaluator& Document::quality(const quality::Criteria& crit
   std::string key = quality::criteria_to_json(criteria);
   const Model& m = d.deck.model;
   d.last_quality = {};
-  const bool fresh = !d.quality || key != d.quality_key || tp.built_from_version != m.versions().topology ||
+  const bool fresh = !d.quality || key != d.quality_key || d.quality_topology != m.versions().topology ||
                      d.quality->resolved().empty() || d.quality->status().size() != m.shells.size();
   if (!fresh && d.quality->positions_version() == m.versions().positions) return *d.quality;
   if (!fresh) {
@@ -542,11 +551,13 @@ const quality::QualityEvaluator& Document::quality(const quality::Criteria& crit
   d.quality_warnings.clear();
   d.quality->evaluate(m, tp, criteria, &d.quality_warnings);
   d.quality_key = std::move(key);
+  d.quality_topology = m.versions().topology;
   d.last_quality = {.shells = m.shells.size(), .full = true};
   return *d.quality;
 }
 
 quality::UpdateStats Document::last_quality_update() const { return impl_->last_quality; }
+const Diagnostics& Document::quality_warnings() const { return impl_->quality_warnings; }
 
 const features::Features& Document::features() {
   if (!impl_->surface_current()) impl_->fit_surface();

@@ -112,6 +112,7 @@ class Document {
   const io::Deck& deck() const;
   const Model& model() const;
   const Versions& versions() const { return model().versions(); }
+  const DocumentOptions& options() const;
   // The path the deck was opened from or last saved to; empty for a deck built in code.
   const std::filesystem::path& path() const;
 
@@ -124,8 +125,11 @@ class Document {
   // How the last quality() call brought the results up to date (shells re-evaluated, full or not;
   // shells = 0 and full = false when they were current).
   quality::UpdateStats last_quality_update() const;
+  // Warnings of the last full evaluation (part labels in the criteria that the model lacks).
+  const Diagnostics& quality_warnings() const;
   // Features and the original surface (DocumentOptions::keep_original_surface): fitted from the
-  // positions as opened (or as after the last topology change). Every node gets a patch.
+  // positions as opened (or as after the last topology change). Every surface node gets a
+  // patch. Without keep_original_surface: from the current positions, refitted after moves.
   const features::Features& features();
   const relax::OriginalSurface& original_surface();
   const features::FeatureParams& feature_params() const;

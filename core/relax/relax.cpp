@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "core/features/features.h"
 #include "core/relax/detail/acceptance.h"
@@ -192,23 +193,38 @@ std::vector<std::uint32_t> hold_coarse_parts(const Model& model, const features:
 }  // namespace
 
 Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxParams& params,
-                          const RelaxControl& control) {
+                          const RelaxControl& control, const PreparedSurface& prepared) {
   if (Status s = validate(model, topo, params); !s) return s.take_error();
+  if ((prepared.features == nullptr) != (prepared.surface == nullptr))
+    return make_error(ErrorCode::kInvalidArgument, "a prepared surface needs its features and the other way round", {}, 0, 0,
+                      "relax");
+  if (prepared.features && (prepared.features->kind.size() != model.nodes.size() ||
+                            prepared.features->edge_bits.size() != topo.edge_count() ||
+                            prepared.surface->x.size() != model.nodes.size() || prepared.surface->frame.size() != model.nodes.size() ||
+                            prepared.surface->walk != &topo.node_edge_neighbours))
+    return make_error(ErrorCode::kInvalidArgument, "the prepared features and surface were not built on this model's topology", {},
+                      0, 0, "relax");
   const Clock::time_point start = Clock::now();
   RelaxResult result;
   RelaxStats& stats = result.stats;
 
-  const features::Features features = features::detect_features(model, topo, params.features);
+  std::optional<features::Features> own_features;
+  const features::Features& features =
+      prepared.features ? *prepared.features : own_features.emplace(features::detect_features(model, topo, params.features));
   std::vector<std::uint8_t> active = movable_nodes(model, features, params);
   if (!params.relax_coarse_parts) stats.coarse_parts_held = hold_coarse_parts(model, features, active);
-  // Patches are needed where active surface nodes are and where their hosts may walk to.
-  std::vector<std::uint8_t> want_patch(model.nodes.size(), 0);
-  for (std::size_t i = 0; i < active.size(); ++i) {
-    if (!active[i] || features.kind[i] != features::NodeKind::kSurface) continue;
-    want_patch[i] = 1;
-    for (std::uint32_t j : topo.node_edge_neighbours.row(i)) want_patch[j] = 1;
+  std::optional<OriginalSurface> own_surface;
+  if (!prepared.surface) {
+    // Patches are needed where active surface nodes are and where their hosts may walk to.
+    std::vector<std::uint8_t> want_patch(model.nodes.size(), 0);
+    for (std::size_t i = 0; i < active.size(); ++i) {
+      if (!active[i] || features.kind[i] != features::NodeKind::kSurface) continue;
+      want_patch[i] = 1;
+      for (std::uint32_t j : topo.node_edge_neighbours.row(i)) want_patch[j] = 1;
+    }
+    own_surface.emplace(fit_original_surface(model, topo, features, want_patch));
   }
-  const OriginalSurface surface = fit_original_surface(model, topo, features, want_patch);
+  const OriginalSurface& surface = prepared.surface ? *prepared.surface : *own_surface;
   for (std::size_t i = 0; i < active.size(); ++i)
     if (active[i] && features.kind[i] == features::NodeKind::kSurface && !surface.has_patch(static_cast<std::uint32_t>(i))) active[i] = 0;
   const SpringSystem sys = build_spring_system(model, topo, features.kind, active);

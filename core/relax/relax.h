@@ -177,13 +177,29 @@ struct RelaxResult {
   RelaxStats stats;
 };
 
+struct OriginalSurface;  // core/relax/surface.h
+
+// Features and original surface prepared by the caller instead of found and fitted from the
+// model's current positions: the Document keeps them from the positions as opened, so relaxing
+// after several edits still projects onto where CAD put the surface. Both must be built on
+// `topo` (features.edge_bits per edge, one entry per node; the surface fitted with every
+// surface node's patch, surface.walk = &topo.node_edge_neighbours) with the same
+// FeatureParams as RelaxParams::features. The move cap of the springs and
+// RelaxStats::max_move_ratio are then measured from the surface's original positions (a bound
+// on the distance from CAD across any number of relaxations); the polish's cap and the
+// acceptance guard still from the model's (the input). Both null: detected and fitted here.
+struct PreparedSurface {
+  const features::Features* features = nullptr;
+  const OriginalSurface* surface = nullptr;
+};
+
 // Relaxes the shells of `model` using `topo` (built from the same topology version; topo must
 // not be empty). Reads the model only: run it off the UI thread and apply the result as one
 // command. Invalid parameters (non-positive tolerance or step, a `movable` span of the wrong
 // size, a seed that is no movable node) return kInvalidArgument. TBB-parallel; the result is
 // identical for any thread count.
 Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxParams& params = {},
-                          const RelaxControl& control = {});
+                          const RelaxControl& control = {}, const PreparedSurface& prepared = {});
 
 // Writes the result's positions into `model` and bumps its position version. The model must
 // be the one relax() read (same node count).

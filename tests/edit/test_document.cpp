@@ -2,10 +2,12 @@
 // the original surface), selections as edits, the observer hook, saving.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 
 #include "core/edit/document.h"
+#include "core/edit/relax_operation.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/relax/surface.h"
@@ -260,6 +262,87 @@ TEST_CASE("document: save after edits writes what the lossless writer writes and
     // Saving over the deck it was read from needs in_place, like every output.
     CHECK(!doc->save(deck_path).ok());
   }
+}
+
+}  // namespace
+}  // namespace mw
+
+namespace mw {
+namespace {
+
+// Real decks: relax through the document, undo, and the positions are the deck's again bit for
+// bit; redo gives the relaxed ones. The Nastran deck has second-order shells (mid-side nodes
+// move with their edges and are part of the edit).
+TEST_CASE("document: relax_edit on real decks, undone bit for bit") {
+  for (const char* rel : {"lsdyna/car6_crash.k", "nastran/wingbox-L2-Order2.bdf"}) {
+    CAPTURE(rel);
+    const auto path = test::model_path(rel);
+    if (!std::filesystem::exists(path)) {
+      MESSAGE("skipped " << rel << ": not in ../shared/models");
+      continue;
+    }
+    auto doc = edit::Document::open(path);
+    REQUIRE_MESSAGE(doc.ok(), doc.error().to_string());
+    const test::Snapshot opened = test::snapshot(*doc);
+    relax::RelaxStats stats;
+    auto e = edit::relax_edit(*doc, relax::RelaxParams{}, {}, &stats);
+    REQUIRE_MESSAGE(e.ok(), e.error().to_string());
+    CHECK(test::snapshot(*doc) == opened);  // reading only
+    REQUIRE(e->changes.size() == 1);
+    const auto& move = std::get<edit::MoveNodes>(e->changes[0]);
+    CHECK(move.nodes.size() > 10);
+    CHECK(stats.guard_failures_left == 0);
+    if (doc->model().shells.midside.empty() == false) {
+      // Some mid-side node moved with its edge.
+      std::vector<std::uint8_t> mid(doc->model().nodes.size(), 0);
+      for (const auto& m : doc->model().shells.midside)
+        for (std::uint32_t i : m)
+          if (i != kNoIndex) mid[i] = 1;
+      std::size_t moved_mid = 0;
+      for (NodeIndex i : move.nodes) moved_mid += mid[i.value];
+      CHECK(moved_mid > 0);
+    }
+    REQUIRE(doc->apply(*e).ok());
+    const test::Snapshot relaxed = test::snapshot(*doc);
+    CHECK(relaxed != opened);
+    REQUIRE(doc->undo().ok());
+    CHECK(test::snapshot(*doc) == opened);
+    REQUIRE(doc->redo().ok());
+    CHECK(test::snapshot(*doc) == relaxed);
+  }
+}
+
+// After an edit bumps nodes off a flat plate, relax_edit projects them back onto the plate as
+// opened; a relaxation that fits the surface to the current positions keeps the bumps.
+TEST_CASE("document: relax after edits projects onto the surface as opened") {
+  auto bumped = [](edit::Document& doc) {
+    std::vector<NodeIndex> idx;
+    std::vector<double> x, y, z;
+    const Nodes& n = doc.model().nodes;
+    const auto& kind = doc.features().kind;
+    for (std::uint32_t i = 0; i < n.size(); ++i)
+      if (kind[i] == features::NodeKind::kSurface && i % 9 == 0) {
+        idx.push_back(NodeIndex(i));
+        x.push_back(n.x[i]);
+        y.push_back(n.y[i]);
+        z.push_back(n.z[i] + 0.3);
+      }
+    REQUIRE(idx.size() > 5);
+    REQUIRE(doc.apply(*edit::move_nodes_edit(doc, idx, x, y, z, "bump")).ok());
+    relax::RelaxParams p;
+    p.guard = false;  // judge the projection alone
+    p.polish = false;
+    auto e = edit::relax_edit(doc, p);
+    REQUIRE_MESSAGE(e.ok(), e.error().to_string());
+    REQUIRE(doc.apply(*e).ok());
+    double worst = 0;
+    for (NodeIndex i : idx) worst = std::max(worst, std::abs(doc.model().nodes.z[i.value]));
+    return worst;
+  };
+  edit::Document kept = test::small_document({}, generate::Preset::kPlate);
+  CHECK(bumped(kept) < 1e-6);
+  edit::Document refit = test::small_document({.keep_original_surface = false}, generate::Preset::kPlate);
+  CHECK(bumped(refit) > 0.1);
 }
 
 }  // namespace
