@@ -32,13 +32,15 @@ class BitSet {
   bool test(std::uint32_t i) const { return (words_[i >> 6] >> (i & 63)) & 1u; }
   void set(std::uint32_t i) { words_[i >> 6] |= std::uint64_t{1} << (i & 63); }
 
+  // The set indices, ascending; `count` = how many bits are set.
   template <class Index>
-  std::vector<Index> indices(std::size_t count_hint) const {
-    std::vector<Index> out;
-    out.reserve(count_hint);
+  std::vector<Index> indices(std::size_t count) const {
+    std::vector<Index> out(count);
+    Index* o = out.data();
     for (std::size_t w = 0; w < words_.size(); ++w)
       for (std::uint64_t bits = words_[w]; bits != 0; bits &= bits - 1)
-        out.push_back(Index{static_cast<std::uint32_t>(w * 64 + static_cast<std::size_t>(std::countr_zero(bits)))});
+        *o++ = Index{static_cast<std::uint32_t>(w * 64 + static_cast<std::size_t>(std::countr_zero(bits)))};
+    assert(o == out.data() + out.size());
     return out;
   }
 
@@ -55,20 +57,22 @@ class Ring {
   bool empty() const { return head_ == tail_; }
   void push(const T& v) {
     if (tail_ - head_ == slots_.size()) grow();
-    slots_[tail_++ & (slots_.size() - 1)] = v;
+    slots_[tail_++ & mask_] = v;
   }
-  T pop() { return slots_[head_++ & (slots_.size() - 1)]; }
+  T pop() { return slots_[head_++ & mask_]; }
 
  private:
   void grow() {
     std::vector<T> bigger(std::max<std::size_t>(64, slots_.size() * 2));
-    for (std::size_t i = head_; i != tail_; ++i) bigger[i - head_] = slots_[i & (slots_.size() - 1)];
+    for (std::size_t i = head_; i != tail_; ++i) bigger[i - head_] = slots_[i & mask_];
     tail_ -= head_;
     head_ = 0;
     slots_ = std::move(bigger);
+    mask_ = slots_.size() - 1;
   }
 
   std::vector<T> slots_;
+  std::size_t mask_ = 0;  // slots_.size() - 1: the size is a power of two
   std::size_t head_ = 0, tail_ = 0;
 };
 
@@ -117,11 +121,12 @@ class EdgeJudge {
     return features::shell_normal(model_, model_.nodes.x, model_.nodes.y, model_.nodes.z, s);
   }
 
-  // Whether the growth may cross manifold edge `e` from shell s to shell t (normals ns, nt).
-  bool crossable(std::uint32_t e, std::uint32_t s, const Vec3& ns, std::uint32_t t, const Vec3& nt) const {
-    if (topological_bits(e) != 0) return false;
-    const bool s_first = topo_.edge_shells.row(e)[0] == s;
-    (void)t;
+  // Whether the growth may cross manifold edge `e` (its two shells `shells`) from shell s to
+  // shell t, with their normals ns and nt.
+  bool crossable(std::uint32_t e, std::span<const std::uint32_t> shells, std::uint32_t s, const Vec3& ns,
+                 const Vec3& nt) const {
+    if (part_borders_ && model_.shells.part[shells[0]] != model_.shells.part[shells[1]]) return false;
+    const bool s_first = shells[0] == s;
     const bool candidate = features::is_crease_candidate(model_, topo_, e, cos_crease_, s_first ? ns : nt,
                                                          s_first ? nt : ns);
     return !(candidate && confirmed(e));
@@ -161,8 +166,10 @@ class EdgeJudge {
   bool part_borders_;
 };
 
+// A topology of another shell count is stale (built before shells were added or removed):
+// growing over it would read past the model's arrays, so it gives an empty region.
 bool live_seed(const Model& model, const Topology& topo, ShellIndex seed) {
-  return seed.valid() && seed.value < model.shells.size() && seed.value < topo.shell_edges.size() &&
+  return seed.valid() && seed.value < model.shells.size() && topo.shell_edges.size() == model.shells.size() &&
          !(model.shells.flags[seed.value] & kShellDeleted);
 }
 
@@ -171,7 +178,7 @@ class PassJudge {
  public:
   explicit PassJudge(const features::Features& f) : f_(f) {}
   Vec3 normal(std::uint32_t) const { return {}; }
-  bool crossable(std::uint32_t e, std::uint32_t, const Vec3&, std::uint32_t, const Vec3&) const {
+  bool crossable(std::uint32_t e, std::span<const std::uint32_t>, std::uint32_t, const Vec3&, const Vec3&) const {
     return !(f_.edge_bits[e] & kFeatureMask);
   }
   std::uint8_t bits(std::uint32_t e) const { return f_.edge_bits[e]; }
@@ -212,7 +219,7 @@ FeatureRegion grow(const Model& model, const Topology& topo, ShellIndex seed, co
       const std::uint32_t t = shells[0] == p.shell ? shells[1] : shells[0];
       if (done.test(t)) continue;  // judged from t's side
       const Vec3 nt = judge.normal(t);
-      if (!judge.crossable(e, p.shell, p.normal, t, nt)) {
+      if (!judge.crossable(e, shells, p.shell, p.normal, nt)) {
         borders.emplace_back(e, judge.bits(e));
       } else if (!reached.test(t)) {
         reached.set(t);
@@ -245,13 +252,12 @@ FeatureRegion grow(const Model& model, const Topology& topo, ShellIndex seed, co
 
 FeatureRegion feature_region(const Model& model, const Topology& topo, ShellIndex seed,
                              const features::FeatureParams& params) {
-  assert(topo.shell_edges.size() == model.shells.size());
   return grow(model, topo, seed, EdgeJudge(model, topo, params));
 }
 
 FeatureRegion feature_region_from_features(const Model& model, const Topology& topo, const features::Features& f,
                                            ShellIndex seed) {
-  assert(f.edge_bits.size() == topo.edge_nodes.size());
+  if (f.edge_bits.size() != topo.edge_nodes.size()) return {};  // a pass over another topology
   return grow(model, topo, seed, PassJudge(f));
 }
 

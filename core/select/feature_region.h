@@ -48,8 +48,8 @@ struct FeatureRegion {
 
 // Grows the feature region of `seed` with `params` (crease_angle_deg, in_line_turn_deg,
 // part_borders; the corner angle does not matter here). `topo` must be built from `model`'s
-// current topology; positions are read as they are now. A seed out of range or deleted gives an
-// empty region. Single-threaded, reads the model only: safe to call from several threads.
+// current topology; positions are read as they are now. A seed out of range or deleted, or a
+// topology of another shell count (stale), gives an empty region. Single-threaded, reads the model only: safe to call from several threads.
 FeatureRegion feature_region(const Model& model, const Topology& topo, ShellIndex seed,
                              const features::FeatureParams& params);
 

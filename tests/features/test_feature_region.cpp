@@ -317,6 +317,10 @@ TEST_CASE("feature region: a deleted or missing seed gives an empty region") {
   CHECK(select::feature_region(m, t, ShellIndex{4}, {}).shells.empty());
   CHECK(select::feature_region(m, t, ShellIndex{9}, {}).shells.empty());
   CHECK(select::feature_region(m, t, ShellIndex{}, {}).shells.empty());
+  // A topology built before a shell was added is stale: nothing is read past the model.
+  Model grown = m;
+  grown.shells.add(100, 0, {0, 1, 5, 4}, ShellType::kQuad4);
+  CHECK(select::feature_region(grown, build_topology(m), ShellIndex{0}, {}).shells.empty());
   const FeatureRegion ring = select::feature_region(m, t, ShellIndex{0}, {});
   CHECK(ring.shells.size() == 8);  // around the hole the deleted shell left
   CHECK(std::count(ring.border_bits.begin(), ring.border_bits.end(), features::kEdgeBoundary) == 12 + 4);
