@@ -9,12 +9,19 @@
 // there and against the deck's node and shell counts before anything is allocated, and reading
 // any file ends (no loop depends on a value read from it without a bound).
 //
-// Flow, as the Document uses it:
+// Flow (DocumentJournal below does all of it as the Document's observer):
 //   open deck -> probe_recovery(deck) -> (user agrees) replay(doc, journal, fingerprint)
 //             -> Journal::open_append(journal, fingerprint)   (keeps the records, drops a torn tail)
 //   or        -> Journal::create(journal, fingerprint)        (starts empty, replacing an old one)
 //   each step -> journal.append(RecordKind::kApply / kUndo / kRedo, edit)
 //   save      -> after the atomic rename succeeded: journal.on_saved(new path, new fingerprint)
+//
+// In code:
+//   Result<Document> doc = Document::open(deck_path);
+//   RecoveryProbe p = probe_recovery(doc->deck());
+//   auto journal = p.state == RecoveryProbe::State::kRecoverable && user_agrees
+//                      ? DocumentJournal::recover(*doc) : DocumentJournal::start(*doc);
+//   ... doc->apply(edit) ... doc->save(out) ...   // journaled, cleared after the save
 //
 // Not thread-safe: one Journal is driven by one thread (the Document's).
 #pragma once
@@ -22,12 +29,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/base/result.h"
+#include "core/edit/document.h"
 #include "core/edit/edit.h"
 #include "core/io/deck.h"
 
@@ -63,8 +72,11 @@ std::string fingerprint_difference(const DeckFingerprint& journal, const DeckFin
 // The journal beside a deck: DECK + ".mwjournal" (car.k -> car.k.mwjournal).
 std::filesystem::path journal_path_for(const std::filesystem::path& deck_path);
 
-enum class RecordKind : std::uint8_t { kApply = 1, kUndo = 2, kRedo = 3 };
-const char* record_kind_name(RecordKind k);  // "apply", "undo", "redo"
+// kBase: only as record 0 of a journal started after a save: the document state the saved deck
+// does not hold (node and shell flags: selections, locks, deleted shells; named sets), in the
+// session's indices, with the session's node and shell counts (docs/journal.md).
+enum class RecordKind : std::uint8_t { kApply = 1, kUndo = 2, kRedo = 3, kBase = 4 };
+const char* record_kind_name(RecordKind k);  // "apply", "undo", "redo", "base"
 
 // An open journal, appending. Move-only; closes its file when destroyed (the file stays).
 class Journal {
@@ -95,8 +107,11 @@ class Journal {
   Status clear();
   // After a save, once the saved deck's atomic rename succeeded: removes this journal's file and
   // starts a fresh one at `new_path` (journal_path_for(saved deck), or an explicit path) for the
-  // saved deck's fingerprint. On an error the old journal is left as it was.
-  Status on_saved(const std::filesystem::path& new_path, const DeckFingerprint& saved);
+  // saved deck's fingerprint. `base`, when given and not empty (or when the session's counts
+  // differ from the saved deck's), is written as record 0 (RecordKind::kBase) with the session's
+  // node and shell counts. On an error the old journal is left as it was.
+  Status on_saved(const std::filesystem::path& new_path, const DeckFingerprint& saved, const Edit* base = nullptr,
+                  std::uint64_t session_nodes = 0, std::uint64_t session_shells = 0);
 
   const std::filesystem::path& path() const { return path_; }
   const DeckFingerprint& deck() const { return fp_; }
@@ -106,6 +121,7 @@ class Journal {
  private:
   Journal() = default;
   void close_fd();
+  Status append_record(RecordKind kind, const Edit& e, const std::uint64_t* base_counts);
 
   int fd_ = -1;
   std::filesystem::path path_;
@@ -133,7 +149,8 @@ struct Recovered {
 struct JournalSummary {
   DeckFingerprint deck;              // as the header states it
   std::uint64_t records = 0;         // committed records
-  std::uint64_t apply = 0, undo = 0, redo = 0;
+  std::uint64_t apply = 0, undo = 0, redo = 0;  // steps (a base record is none of them)
+  std::uint64_t steps() const { return apply + undo + redo; }
   bool torn_tail_dropped = false;
   std::uint64_t torn_bytes = 0;
   std::uint64_t valid_bytes = 0;     // header + committed records (where appending resumes)
@@ -164,7 +181,7 @@ struct RecoveryProbe {
   enum class State : std::uint8_t {
     kNone,         // no journal file
     kEmpty,        // a journal with no committed step (nothing to recover)
-    kRecoverable,  // matches the deck; `steps` committed steps to replay
+    kRecoverable,  // matches the deck; `steps` committed steps to replay (a base record not counted)
     kMismatch,     // written for other deck bytes (edited or replaced since): not to be applied
     kUnreadable,   // not a journal, corrupt in the middle, unreadable: `message` says why
   };
@@ -181,14 +198,60 @@ const char* recovery_state_name(RecoveryProbe::State s);  // "none", "empty", "r
 
 // Re-applies the journal's steps to `doc` through its apply()/undo()/redo(), so that the
 // model and the undo/redo history end as they were when the last committed step was written.
-// `doc` must be the deck as opened (no steps taken) with no journal attached (or replay would
-// journal the steps again). Undo/redo records that carry an edit are checked against the model
-// after the step (the positions and flags it sets are bit for bit the model's): a difference
-// means the history diverged (kInternal naming the record). On an error the document is in a
-// partial state: discard it. Works for any type with Result<Edit> apply(const Edit&),
-// Status undo(), Status redo() and const Model& model() (the Document, test stand-ins).
-template <class Doc>
-Result<JournalSummary> replay(Doc& doc, const std::filesystem::path& path, const DeckFingerprint& expected);
+// `doc` must be the deck as opened (no steps taken) with no observer attached (or replay would
+// journal the steps again). Undo/redo records carry the edit the session applied: after the
+// document's undo/redo it is checked against the model (positions and flags bit for bit; a
+// difference is kInternal naming the record). A journal started after a save begins with a base
+// record (RecordKind::kBase): its flags and named sets are applied as one first step, shells the
+// session had deleted are mapped out of every later record, and steps the recovered history does
+// not hold (undo past the save) are applied as new steps from their edits: positions and flags
+// come back exactly, the history back to the save. On an error the document is in a partial
+// state: discard it.
+Result<JournalSummary> replay(Document& doc, const std::filesystem::path& path, const DeckFingerprint& expected);
+
+// The journal as the Document's observer (document.h): appends each applied step (fdatasync
+// before apply/undo/redo return; a failed append makes the Document take the step back), and
+// after a save starts a fresh journal beside the saved deck for the saved bytes. Attach with
+// start() or recover(); it must stay alive while attached (doc.set_observer(nullptr) detaches),
+// and the document must not move while it is attached (both hold a pointer to the other).
+class DocumentJournal final : public DocumentObserver {
+ public:
+  // Starts an empty journal for `doc` as it is now (opened, nothing unsaved) at `journal`
+  // (default journal_path_for(doc.path()); a document built in code has no path: give one) and
+  // attaches it. An existing journal there is replaced: call probe_recovery first.
+  static Result<std::unique_ptr<DocumentJournal>> start(Document& doc,
+                                                        const std::optional<std::filesystem::path>& journal = {});
+  // Replays the journal into `doc` (as opened, no steps taken, no observer attached), then
+  // attaches it for appending after the recovered steps (a torn tail truncated). `summary`, when
+  // given, receives what was replayed. On an error nothing is attached; discard `doc` when the
+  // error came from replaying (kInternal or an apply error naming the record).
+  static Result<std::unique_ptr<DocumentJournal>> recover(Document& doc,
+                                                          const std::optional<std::filesystem::path>& journal = {},
+                                                          JournalSummary* summary = nullptr);
+
+  Status on_applied(const Edit& applied, ApplyKind kind) override;
+  // `written`: the saved main file. The saved deck's fingerprint is read from the files as
+  // written (io::deck_output_paths; counts: the model's nodes and its shells not deleted); the
+  // new journal is journal_path_for(written), or the same explicit path when one was given, and
+  // starts with a base record of the flags and named sets (what the deck file does not keep).
+  Status on_saved(const std::filesystem::path& written) override;
+
+  const Journal& journal() const { return journal_; }
+
+ private:
+  DocumentJournal(Document& doc, Journal j, bool explicit_path, std::uint64_t positions_at_open);
+
+  Document* doc_ = nullptr;
+  Journal journal_;
+  io::DeckSource layout_;  // the deck's files (paths, include names; no text) as last opened or saved
+  bool explicit_path_ = false;
+  std::uint64_t positions_at_open_ = 0;  // the model's position version when the deck was opened
+};
+
+// The same as probe_recovery(deck) for a deck on disk: reads it (io::read_deck, default options)
+// to fingerprint it. Errors: the deck cannot be read.
+Result<RecoveryProbe> probe_recovery_at(const std::filesystem::path& deck_path,
+                                        const std::optional<std::filesystem::path>& journal = {});
 
 // Whether the model holds the values `e` sets (new positions bit for bit, new flags); changes
 // other than moves and flags are not checked. The first difference is the error.
@@ -202,36 +265,5 @@ Status encode_edit(const Edit& e, std::vector<std::uint8_t>& out);
 // plus what earlier records appended); they grow by what this edit appends. Errors name the
 // field and its byte offset within the payload.
 Result<Edit> decode_edit(std::span<const std::uint8_t> payload, std::uint64_t& max_nodes, std::uint64_t& max_shells);
-
-// --- template definition ----------------------------------------------------------------------
-template <class Doc>
-Result<JournalSummary> replay(Doc& doc, const std::filesystem::path& path, const DeckFingerprint& expected) {
-  const std::string file = path.string();
-  auto fail = [&](std::uint64_t index, RecordKind kind, const Error& why) -> Status {
-    Error e = make_error(why.code == ErrorCode::kInternal ? ErrorCode::kInternal : why.code,
-                         "replaying record " + std::to_string(index) + " (" + record_kind_name(kind) +
-                             ") failed: " + why.message,
-                         file);
-    e.details = why.details;
-    return e;
-  };
-  return read_journal(path, expected, [&](std::uint64_t index, RecordKind kind, Edit&& e) -> Status {
-    switch (kind) {
-      case RecordKind::kApply: {
-        auto r = doc.apply(e);
-        if (!r) return fail(index, kind, r.error());
-        return ok_status();
-      }
-      case RecordKind::kUndo:
-      case RecordKind::kRedo: {
-        Status s = kind == RecordKind::kUndo ? doc.undo() : doc.redo();
-        if (!s) return fail(index, kind, s.error());
-        if (Status c = check_edit_result(doc.model(), e); !c) return fail(index, kind, c.error());
-        return ok_status();
-      }
-    }
-    return fail(index, kind, make_error(ErrorCode::kInternal, "unknown record kind"));
-  });
-}
 
 }  // namespace mw::edit

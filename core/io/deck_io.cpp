@@ -359,4 +359,13 @@ Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs:
   return report;
 }
 
+std::vector<fs::path> deck_output_paths(const DeckSource& src, const fs::path& main_path) {
+  std::vector<fs::path> out(src.files.size());
+  for (std::size_t i = 0; i < src.files.size(); ++i) {
+    out[i] = output_path_for(src, i, main_path);
+    if (i > 0 && !out[i].empty() && !inside_tree(out[i], main_path.parent_path())) out[i].clear();
+  }
+  return out;
+}
+
 }  // namespace mw::io

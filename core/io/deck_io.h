@@ -72,6 +72,11 @@ Result<WriteReport> write_deck(const Deck& deck, const std::filesystem::path& ma
                                const WritePolicy& policy = {});
 // `policy` with the identities of every file of `src` added to its inputs.
 WritePolicy with_deck_inputs(const DeckSource& src, WritePolicy policy);
+// Where write_deck(deck, main_path) puts each file of `src`, parallel to src.files: the main
+// file at main_path, includes at their place relative to it; empty for an include that lies
+// outside the main file's folder tree and stays where it is (the edit journal fingerprints the
+// saved deck from these).
+std::vector<std::filesystem::path> deck_output_paths(const DeckSource& src, const std::filesystem::path& main_path);
 
 struct ExportOptions {
   std::string title = "Meshwright export";

@@ -1,5 +1,5 @@
 // The process test_journal's crash test kills: opens a deck, attaches a fresh journal and takes
-// random steps (tests/journal/journal_support.h) until it is killed, writing the number of
+// random steps on an edit::Document (tests/journal/journal_support.h) until it is killed, writing the number of
 // committed steps (a little-endian u64) to stdout after each append returned.
 //
 //   journal_crash_child DECK JOURNAL SEED
@@ -45,18 +45,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   using namespace mw;
-  Result<io::Deck> deck = io::read_deck(argv[1]);
-  if (!deck) return fail(deck.error());
-  const edit::DeckFingerprint fp = edit::fingerprint(deck->source);
-  Result<edit::Journal> journal = edit::Journal::create(argv[2], fp);
+  // The original surface is not needed for moves; fitting it would only delay the first step.
+  Result<edit::Document> doc = edit::Document::open(argv[1], {}, {}, {.keep_original_surface = false});
+  if (!doc) return fail(doc.error());
+  Result<std::unique_ptr<edit::DocumentJournal>> journal = edit::DocumentJournal::start(*doc, std::filesystem::path(argv[2]));
   if (!journal) return fail(journal.error());
-  test::StandInDocument doc(std::move(deck->model));
-  doc.attach(&*journal);
   test::StepGenerator gen(std::strtoull(argv[3], nullptr, 10));
   if (!write_u64(~std::uint64_t{0})) return 1;
   for (std::uint64_t committed = 1;; ++committed) {
-    const test::Step s = gen.next(doc);
-    if (Status st = test::take_step(doc, s); !st) return fail(st.error());
+    const test::Step s = gen.next(*doc);
+    if (Status st = test::take_step(*doc, s); !st) return fail(st.error());
     if (!write_u64(committed)) return 1;
   }
 }

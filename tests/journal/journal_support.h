@@ -1,6 +1,5 @@
-// Shared by test_journal and journal_crash_child: a minimal stand-in for edit::Document (moves
-// and flag changes, unlimited undo/redo, a journal hook), the seeded generator of random steps
-// both processes replay identically, and bitwise comparison of edits and models.
+// Shared by test_journal and journal_crash_child: the seeded generator of random steps both
+// processes take identically on an edit::Document, and bitwise comparison of edits and models.
 #pragma once
 
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "core/edit/document.h"
 #include "core/edit/edit.h"
 #include "core/edit/journal.h"
 #include "core/model/model.h"
@@ -74,116 +74,6 @@ inline bool same_state(const Model& a, const Model& b) {
   return same_bits(a.nodes.x, b.nodes.x) && same_bits(a.nodes.y, b.nodes.y) && same_bits(a.nodes.z, b.nodes.z) &&
          a.nodes.flags == b.nodes.flags && a.shells.flags == b.shells.flags;
 }
-
-// The inverse of an edit of moves and flag changes (what the stand-in supports).
-inline edit::Edit invert(const edit::Edit& e) {
-  using namespace edit;
-  Edit inv;
-  inv.description = "undo " + e.description;
-  for (auto it = e.changes.rbegin(); it != e.changes.rend(); ++it) {
-    Change c = *it;
-    if (auto* m = std::get_if<MoveNodes>(&c)) {
-      std::swap(m->old_x, m->new_x);
-      std::swap(m->old_y, m->new_y);
-      std::swap(m->old_z, m->new_z);
-    } else if (auto* f = std::get_if<SetNodeFlags>(&c)) {
-      std::swap(f->old_flags, f->new_flags);
-    } else if (auto* s = std::get_if<SetShellFlags>(&c)) {
-      std::swap(s->old_flags, s->new_flags);
-    }
-    inv.changes.push_back(std::move(c));
-  }
-  return inv;
-}
-
-// Stand-in for edit::Document until the doc helper's lands on main: the same apply / undo /
-// redo contract (validate the old sides, one undo step per edit, redo cleared by apply) for
-// moves and flag changes, journaling each step after it is applied.
-class StandInDocument {
- public:
-  explicit StandInDocument(Model m) : model_(std::move(m)) {}
-
-  const Model& model() const { return model_; }
-  bool can_undo() const { return !undo_.empty(); }
-  bool can_redo() const { return !redo_.empty(); }
-  std::size_t undo_depth() const { return undo_.size(); }
-  std::size_t redo_depth() const { return redo_.size(); }
-  void attach(edit::Journal* j) { journal_ = j; }
-
-  Result<edit::Edit> apply(const edit::Edit& e) {
-    if (Status s = check(e); !s) return s.take_error();
-    write(e);
-    undo_.push_back(e);
-    redo_.clear();
-    if (journal_)
-      if (Status s = journal_->append(edit::RecordKind::kApply, e); !s) return s.take_error();
-    return invert(e);
-  }
-  Status undo() {
-    if (undo_.empty()) return make_error(ErrorCode::kInvalidArgument, "nothing to undo");
-    edit::Edit inv = invert(undo_.back());
-    write(inv);
-    redo_.push_back(std::move(undo_.back()));
-    undo_.pop_back();
-    if (journal_) return journal_->append(edit::RecordKind::kUndo, inv);
-    return ok_status();
-  }
-  Status redo() {
-    if (redo_.empty()) return make_error(ErrorCode::kInvalidArgument, "nothing to redo");
-    write(redo_.back());
-    undo_.push_back(std::move(redo_.back()));
-    redo_.pop_back();
-    if (journal_) return journal_->append(edit::RecordKind::kRedo, undo_.back());
-    return ok_status();
-  }
-
- private:
-  Status check(const edit::Edit& e) const {
-    for (const edit::Change& c : e.changes) {
-      if (const auto* m = std::get_if<edit::MoveNodes>(&c)) {
-        for (std::size_t k = 0; k < m->nodes.size(); ++k) {
-          const std::uint32_t n = m->nodes[k].value;
-          if (n >= model_.nodes.size()) return make_error(ErrorCode::kInvalidArgument, "node out of range");
-          if (std::bit_cast<std::uint64_t>(model_.nodes.x[n]) != std::bit_cast<std::uint64_t>(m->old_x[k]) ||
-              std::bit_cast<std::uint64_t>(model_.nodes.y[n]) != std::bit_cast<std::uint64_t>(m->old_y[k]) ||
-              std::bit_cast<std::uint64_t>(model_.nodes.z[n]) != std::bit_cast<std::uint64_t>(m->old_z[k]))
-            return make_error(ErrorCode::kInvalidArgument, "old position differs");
-        }
-      } else if (const auto* f = std::get_if<edit::SetNodeFlags>(&c)) {
-        for (std::size_t k = 0; k < f->nodes.size(); ++k)
-          if (f->nodes[k].value >= model_.nodes.size() || model_.nodes.flags[f->nodes[k].value] != f->old_flags[k])
-            return make_error(ErrorCode::kInvalidArgument, "old node flags differ");
-      } else if (const auto* s = std::get_if<edit::SetShellFlags>(&c)) {
-        for (std::size_t k = 0; k < s->shells.size(); ++k)
-          if (s->shells[k].value >= model_.shells.size() || model_.shells.flags[s->shells[k].value] != s->old_flags[k])
-            return make_error(ErrorCode::kInvalidArgument, "old shell flags differ");
-      } else {
-        return make_error(ErrorCode::kUnsupported, "the stand-in document takes moves and flag changes only");
-      }
-    }
-    return ok_status();
-  }
-  void write(const edit::Edit& e) {
-    for (const edit::Change& c : e.changes) {
-      if (const auto* m = std::get_if<edit::MoveNodes>(&c)) {
-        for (std::size_t k = 0; k < m->nodes.size(); ++k) {
-          const std::uint32_t n = m->nodes[k].value;
-          model_.nodes.x[n] = m->new_x[k];
-          model_.nodes.y[n] = m->new_y[k];
-          model_.nodes.z[n] = m->new_z[k];
-        }
-      } else if (const auto* f = std::get_if<edit::SetNodeFlags>(&c)) {
-        for (std::size_t k = 0; k < f->nodes.size(); ++k) model_.nodes.flags[f->nodes[k].value] = f->new_flags[k];
-      } else if (const auto* s = std::get_if<edit::SetShellFlags>(&c)) {
-        for (std::size_t k = 0; k < s->shells.size(); ++k) model_.shells.flags[s->shells[k].value] = s->new_flags[k];
-      }
-    }
-  }
-
-  Model model_;
-  std::vector<edit::Edit> undo_, redo_;
-  edit::Journal* journal_ = nullptr;
-};
 
 // One step of a random editing session: an edit to apply, or an undo, or a redo.
 struct Step {
@@ -278,6 +168,7 @@ Status take_step(Doc& doc, const Step& s) {
     }
     case edit::RecordKind::kUndo: return doc.undo();
     case edit::RecordKind::kRedo: return doc.redo();
+    case edit::RecordKind::kBase: break;
   }
   return make_error(ErrorCode::kInternal, "bad step");
 }

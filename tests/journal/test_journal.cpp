@@ -66,6 +66,12 @@ void spit(const fs::path& p, const std::string& bytes) {
   f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
+// The error of a failed result, for assertion messages (doctest may format them on success too).
+template <class R>
+std::string why(const R& r) {
+  return r.ok() ? std::string() : r.error().to_string();
+}
+
 double bits(std::uint64_t b) { return std::bit_cast<double>(b); }
 
 // One edit holding every change kind, with doubles whose bits a text round trip would lose.
@@ -180,20 +186,20 @@ TEST_CASE("every change kind round-trips through the journal bit for bit") {
     Result<Journal> j = Journal::create(path, test_fingerprint());
     REQUIRE(j.ok());
     REQUIRE(j->append(RecordKind::kApply, e).ok());
-    REQUIRE(j->append(RecordKind::kUndo, test::invert(e)).ok());
+    REQUIRE(j->append(RecordKind::kUndo, inverse(e)).ok());
     REQUIRE(j->append(RecordKind::kRedo, empty_edit).ok());
     CHECK(j->records() == 3);
     CHECK(j->file_bytes() == fs::file_size(path));
   }
   Result<Recovered> r = read_journal(path, test_fingerprint());
-  REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+  REQUIRE_MESSAGE(r.ok(), why(r));
   REQUIRE(r->committed() == 3);
   CHECK_FALSE(r->torn_tail_dropped);
   CHECK(r->steps[0].kind == RecordKind::kApply);
   CHECK(r->steps[1].kind == RecordKind::kUndo);
   CHECK(r->steps[2].kind == RecordKind::kRedo);
   CHECK(test::same_edit(r->steps[0].edit, e));
-  CHECK(test::same_edit(r->steps[1].edit, test::invert(e)));
+  CHECK(test::same_edit(r->steps[1].edit, inverse(e)));
   CHECK(test::same_edit(r->steps[2].edit, empty_edit));
 
   // The codec alone, and the bounds it updates.
@@ -201,7 +207,7 @@ TEST_CASE("every change kind round-trips through the journal bit for bit") {
   REQUIRE(encode_edit(e, bytes).ok());
   std::uint64_t nodes = 1000, shells = 800;
   Result<Edit> d = decode_edit(bytes, nodes, shells);
-  REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+  REQUIRE_MESSAGE(d.ok(), why(d));
   CHECK(test::same_edit(*d, e));
   CHECK(nodes == 1002);
   CHECK(shells == 802);
@@ -248,7 +254,7 @@ TEST_CASE("a torn last record is dropped at every byte offset and nothing else i
     CAPTURE(len);
     spit(cut, bytes.substr(0, len));
     Result<Recovered> r = read_journal(cut, test_fingerprint());
-    REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+    REQUIRE_MESSAGE(r.ok(), why(r));
     CHECK(r->committed() == 2);
     CHECK(r->torn_tail_dropped == (len > at[2]));
     CHECK(r->torn_bytes == len - at[2]);
@@ -261,7 +267,7 @@ TEST_CASE("a torn last record is dropped at every byte offset and nothing else i
     bad[k] = static_cast<char>(bad[k] ^ 0x20);
     spit(cut, bad);
     Result<Recovered> r = read_journal(cut, test_fingerprint());
-    REQUIRE_MESSAGE(r.ok(), r.error().to_string());
+    REQUIRE_MESSAGE(r.ok(), why(r));
     CHECK(r->committed() == 2);
     CHECK(r->torn_tail_dropped);
   }
@@ -282,7 +288,7 @@ TEST_CASE("reopening a journal with a torn tail for appending truncates it and a
   spit(path, bytes.substr(0, at[2] + 13));
   {
     Result<Journal> j = Journal::open_append(path, test_fingerprint());
-    REQUIRE_MESSAGE(j.ok(), j.error().to_string());
+    REQUIRE_MESSAGE(j.ok(), why(j));
     CHECK(j->records() == 2);
     CHECK(fs::file_size(path) == at[2]);
     REQUIRE(j->append(RecordKind::kRedo, small_move(7, 7, 8)).ok());
@@ -315,7 +321,7 @@ TEST_CASE("a corrupt record in the middle is an error naming its index and byte 
     Result<Recovered> r = read_journal(bad_path, test_fingerprint());
     REQUIRE_FALSE(r.ok());
     CHECK(r.error().code == ErrorCode::kParse);
-    CHECK_MESSAGE(r.error().message.find(where) != std::string::npos, r.error().message);
+    CHECK_MESSAGE(r.error().message.find(where) != std::string::npos, why(r));
     CHECK(r.error().file == bad_path.string());
     Result<Journal> j = Journal::open_append(bad_path, test_fingerprint());
     CHECK_FALSE(j.ok());
@@ -407,7 +413,7 @@ TEST_CASE("hostile counts and lengths give errors without allocating their size"
     const std::size_t largest = g_largest_allocation;
     REQUIRE_FALSE(r.ok());
     CHECK(r.error().code == ErrorCode::kParse);
-    CHECK_MESSAGE(r.error().message.find(expect) != std::string::npos, r.error().message);
+    CHECK_MESSAGE(r.error().message.find(expect) != std::string::npos, why(r));
     CHECK(r.error().message.find("record 0 at byte " + std::to_string(kHeaderBytes2)) != std::string::npos);
     CHECK(largest < payload.size() + (1u << 20));  // the record's bytes and a read chunk, nothing of the counts
   }
@@ -543,28 +549,36 @@ TEST_CASE("replay restores positions, flags and the undo history; probe_recovery
   deck.source.shell_cards.resize(deck.model.shells.size());
   const DeckFingerprint fp = fingerprint(deck.source);
   const fs::path path = journal_path_for(dir / "plate.k");
+  const DocumentOptions opt{.keep_original_surface = false};
 
   CHECK(probe_recovery(deck).state == RecoveryProbe::State::kNone);
-  test::StandInDocument live(deck.model);
-  Result<Journal> j = Journal::create(path, fp);
+  Document live(deck, opt);
+  Result<std::unique_ptr<DocumentJournal>> j = DocumentJournal::start(live, path);  // built in code: no path of its own
   REQUIRE(j.ok());
   CHECK(probe_recovery(deck).state == RecoveryProbe::State::kEmpty);
-  live.attach(&*j);
   test::StepGenerator gen(7);
   for (int k = 0; k < 60; ++k) REQUIRE(test::take_step(live, gen.next(live)).ok());
+  CHECK((*j)->journal().records() == 60);
   const RecoveryProbe probe = probe_recovery(deck);
   CHECK(probe.state == RecoveryProbe::State::kRecoverable);
   CHECK(probe.steps == 60);
   CHECK(probe.journal == path);
   CHECK(probe.message.find("60 steps to recover") != std::string::npos);
 
-  test::StandInDocument back(deck.model);
-  Result<JournalSummary> s = replay(back, path, fp);
-  REQUIRE_MESSAGE(s.ok(), s.error().to_string());
-  CHECK(s->records == 60);
+  Document back(deck, opt);
+  JournalSummary summary;
+  Result<std::unique_ptr<DocumentJournal>> bj = DocumentJournal::recover(back, path, &summary);
+  REQUIRE_MESSAGE(bj.ok(), why(bj));
+  CHECK(summary.records == 60);
   CHECK(test::same_state(back.model(), live.model()));
-  CHECK(back.undo_depth() == live.undo_depth());
-  CHECK(back.redo_depth() == live.redo_depth());
+  CHECK(back.history().undo_count() == live.history().undo_count());
+  CHECK(back.history().redo_count() == live.history().redo_count());
+  live.set_observer(nullptr);
+  // The recovered document journals on after the recovered steps.
+  REQUIRE(test::take_step(back, gen.next(back)).ok());
+  CHECK(scan_journal(path)->records == 61);
+  back.set_observer(nullptr);
+  REQUIRE(back.undo().ok());
   while (live.can_undo()) {  // the history too: every undo lands on the same state
     REQUIRE(live.undo().ok());
     REQUIRE(back.undo().ok());
@@ -576,9 +590,12 @@ TEST_CASE("replay restores positions, flags and the undo history; probe_recovery
   io::Deck changed = deck;
   changed.source.files[0].text += "$ comment\n";
   CHECK(probe_recovery(changed).state == RecoveryProbe::State::kMismatch);
-  test::StandInDocument other(deck.model);
-  CHECK(replay(other, path, fingerprint(changed.source)).error().code == ErrorCode::kChangedOnDisk);
-  CHECK(test::same_state(other.model(), Model(deck.model)));
+  Document other(changed, opt);
+  Result<std::unique_ptr<DocumentJournal>> oj = DocumentJournal::recover(other, path);
+  REQUIRE_FALSE(oj.ok());
+  CHECK(oj.error().code == ErrorCode::kChangedOnDisk);
+  CHECK(test::same_state(other.model(), deck.model));
+  CHECK_FALSE(other.can_undo());
   // An explicit journal path, and one that is not a journal.
   spit(dir / "garbage", "not a journal at all, not at all, not at all, not at all");
   CHECK(probe_recovery(deck, dir / "garbage").state == RecoveryProbe::State::kUnreadable);
@@ -588,8 +605,8 @@ TEST_CASE("replay restores positions, flags and the undo history; probe_recovery
 TEST_CASE("replay reports an undo record that does not match what the history undoes") {
   const fs::path dir = test::output_dir("journal_diverged");
   const fs::path path = dir / "j";
-  Model m;
-  for (int k = 0; k < 4; ++k) m.nodes.add(k + 1, k, k, k);
+  io::Deck deck;
+  for (int k = 0; k < 4; ++k) deck.model.nodes.add(k + 1, k, k, k);
   const DeckFingerprint fp{4, 0, {{1, 2}}};
   {
     Result<Journal> j = Journal::create(path, fp);
@@ -597,10 +614,123 @@ TEST_CASE("replay reports an undo record that does not match what the history un
     REQUIRE(j->append(RecordKind::kApply, small_move(1, 1, 5)).ok());
     REQUIRE(j->append(RecordKind::kUndo, small_move(1, 5, 4)).ok());  // claims it went to 4, not back to 1
   }
-  test::StandInDocument doc(m);
+  Document doc(std::move(deck));
   Result<JournalSummary> s = replay(doc, path, fp);
   REQUIRE_FALSE(s.ok());
-  CHECK_MESSAGE(s.error().message.find("replaying record 1 (undo) failed") != std::string::npos, s.error().message);
+  CHECK_MESSAGE(s.error().message.find("replaying record 1 (undo) failed") != std::string::npos, why(s));
+}
+
+// Moves `count` nodes from `first` by `d` (deck units), as a one-change edit of the document.
+Edit move_edit(const Document& doc, std::uint32_t first, std::uint32_t count, double d) {
+  const Model& m = doc.model();
+  MoveNodes mv;
+  for (std::uint32_t k = first; k < first + count; ++k) {
+    mv.nodes.push_back(NodeIndex(k));
+    mv.old_x.push_back(m.nodes.x[k]);
+    mv.old_y.push_back(m.nodes.y[k]);
+    mv.old_z.push_back(m.nodes.z[k]);
+    mv.new_x.push_back(m.nodes.x[k] + d);
+    mv.new_y.push_back(m.nodes.y[k] - d / 3);
+    mv.new_z.push_back(m.nodes.z[k] + d / 7);
+  }
+  Edit e;
+  e.description = "move";
+  e.changes.emplace_back(std::move(mv));
+  return e;
+}
+
+Edit shell_flag_edit(const Document& doc, std::uint32_t shell, std::uint8_t bits) {
+  const std::uint8_t old = doc.model().shells.flags[shell];
+  Edit e;
+  e.changes.emplace_back(SetShellFlags{{ShellIndex(shell)}, {old}, {static_cast<std::uint8_t>(old ^ bits)}});
+  return e;
+}
+
+TEST_CASE("after a save the journal starts afresh beside the saved deck, and a reopened deck recovers from it") {
+  const fs::path dir = test::output_dir("journal_save_reopen");
+  Result<generate::Generated> g = generate::generate({.preset = generate::Preset::kRail, .target_elements = 3000});
+  REQUIRE(g.ok());
+  const fs::path deck_path = dir / "rail.k";
+  REQUIRE(io::export_deck(g->model, io::DeckFormat::kLsDyna, deck_path).ok());
+  const DocumentOptions opt{.keep_original_surface = false};
+  Result<Document> doc = Document::open(deck_path, {}, {}, opt);
+  REQUIRE(doc.ok());
+  Result<std::unique_ptr<DocumentJournal>> j = DocumentJournal::start(*doc);
+  REQUIRE(j.ok());
+  CHECK((*j)->journal().path() == journal_path_for(deck_path));
+  test::StepGenerator gen(3);
+  for (int k = 0; k < 10; ++k) REQUIRE(test::take_step(*doc, gen.next(*doc)).ok());
+  // Before the save: a node added, shell 5 deleted (the writer leaves it out, so later shells
+  // move down one in the saved deck), a named set, and a move last.
+  const Model& m = doc->model();
+  Edit add_node;
+  AppendNodes an;
+  an.first = NodeIndex(static_cast<std::uint32_t>(m.nodes.size()));
+  an.label = {99999999};
+  an.x = {1.25};
+  an.y = {2.5};
+  an.z = {-3.75};
+  an.flags = {0};
+  add_node.changes.emplace_back(an);
+  REQUIRE(doc->apply(add_node).ok());
+  REQUIRE(doc->apply(shell_flag_edit(*doc, 5, kShellDeleted)).ok());
+  const std::uint32_t members[] = {4, 9, 20};
+  Result<Edit> set = set_named_set_edit(*doc, "flange", SetKind::kShells, members);
+  REQUIRE(set.ok());
+  REQUIRE(doc->apply(*set).ok());
+  REQUIRE(doc->apply(move_edit(*doc, 100, 50, 0.125)).ok());
+  CHECK(scan_journal(journal_path_for(deck_path))->steps() == 14);
+
+  const fs::path saved = dir / "rail_v2.k";
+  Result<io::WriteReport> w = doc->save(saved);
+  REQUIRE_MESSAGE(w.ok(), why(w));
+  CHECK_FALSE(fs::exists(journal_path_for(deck_path)));  // its steps are in the saved deck now
+  REQUIRE(fs::exists(journal_path_for(saved)));
+  CHECK(scan_journal(journal_path_for(saved))->steps() == 0);  // a base record only
+  CHECK(scan_journal(journal_path_for(saved))->records == 1);
+
+  // After the save: steps of its own (one on shell 10, which is shell 9 in the saved deck), undo
+  // and redo of them, and one undo past the save (the move before it).
+  REQUIRE(doc->apply(move_edit(*doc, 10, 30, -0.5)).ok());
+  REQUIRE(doc->apply(shell_flag_edit(*doc, 10, kShellSelected)).ok());
+  REQUIRE(doc->undo().ok());
+  REQUIRE(doc->redo().ok());
+  REQUIRE(doc->apply(move_edit(*doc, 400, 5, 1.0)).ok());
+  REQUIRE(doc->undo().ok());
+  REQUIRE(doc->undo().ok());
+  REQUIRE(doc->undo().ok());
+  REQUIRE(doc->undo().ok());  // the move before the save
+  doc->set_observer(nullptr);
+
+  // Reopening the saved deck: the journal matches it (fingerprint read from the written files),
+  // and recovery lands on the session's positions and flags.
+  Result<RecoveryProbe> p = probe_recovery_at(saved);
+  REQUIRE(p.ok());
+  CHECK_MESSAGE(p->state == RecoveryProbe::State::kRecoverable, p->message);
+  CHECK(p->steps == 9);
+  Result<Document> reopened = Document::open(saved, {}, {}, opt);
+  REQUIRE(reopened.ok());
+  Result<std::unique_ptr<DocumentJournal>> rj = DocumentJournal::recover(*reopened);
+  REQUIRE_MESSAGE(rj.ok(), why(rj));
+  const Model& a = reopened->model();
+  const Model& b = doc->model();
+  CHECK(a.nodes.size() == b.nodes.size());
+  CHECK(a.shells.size() + 1 == b.shells.size());
+  CHECK(test::same_bits(a.nodes.x, b.nodes.x));
+  CHECK(test::same_bits(a.nodes.y, b.nodes.y));
+  CHECK(test::same_bits(a.nodes.z, b.nodes.z));
+  CHECK(a.nodes.flags == b.nodes.flags);
+  std::vector<std::uint8_t> session_shell_flags;
+  for (std::size_t k = 0; k < b.shells.size(); ++k)
+    if (k != 5) session_shell_flags.push_back(b.shells.flags[k]);
+  CHECK(a.shells.flags == session_shell_flags);
+  REQUIRE(reopened->named_set("flange") != nullptr);
+  CHECK(reopened->named_set("flange")->members == std::vector<std::uint32_t>{4, 8, 19});
+  // The undo past the save came back as a step of its own (the recovered history starts at the
+  // save), so the redo list it would have had is gone.
+  CHECK(reopened->can_undo());
+  CHECK_FALSE(reopened->can_redo());
+  reopened->set_observer(nullptr);
 }
 
 // THE crash test: a child process takes random steps with a journal attached and is killed with
@@ -679,7 +809,7 @@ TEST_CASE("after SIGKILL at random moments every committed step comes back and n
       if (!fs::exists(journal)) continue;
     }
     Result<Recovered> rec = read_journal(journal, fp);
-    REQUIRE_MESSAGE(rec.ok(), rec.error().to_string());
+    REQUIRE_MESSAGE(rec.ok(), why(rec));
     const std::uint64_t got = rec->committed();
     CHECK(got >= acked);      // every acknowledged step
     CHECK(got <= acked + 1);  // at most the one in flight
@@ -688,7 +818,8 @@ TEST_CASE("after SIGKILL at random moments every committed step comes back and n
     most_steps = std::max(most_steps, got);
 
     // Nothing else: the records are exactly the steps the child took, in order.
-    test::StandInDocument reference(deck->model);
+    const DocumentOptions opt{.keep_original_surface = false};
+    Document reference(*deck, opt);
     test::StepGenerator gen(seed);
     for (std::uint64_t k = 0; k < got; ++k) {
       const test::Step s = gen.next(reference);
@@ -697,12 +828,12 @@ TEST_CASE("after SIGKILL at random moments every committed step comes back and n
       REQUIRE(test::take_step(reference, s).ok());
     }
     // Recovery into a fresh document: positions, flags and the undo history as the reference's.
-    test::StandInDocument recovered(deck->model);
+    Document recovered(*deck, opt);
     Result<JournalSummary> rs = replay(recovered, journal, fp);
-    REQUIRE_MESSAGE(rs.ok(), rs.error().to_string());
+    REQUIRE_MESSAGE(rs.ok(), why(rs));
     CHECK(test::same_state(recovered.model(), reference.model()));
-    CHECK(recovered.undo_depth() == reference.undo_depth());
-    CHECK(recovered.redo_depth() == reference.redo_depth());
+    CHECK(recovered.history().undo_count() == reference.history().undo_count());
+    CHECK(recovered.history().redo_count() == reference.history().redo_count());
     for (int k = 0; k < 5 && reference.can_undo(); ++k) {
       REQUIRE(reference.undo().ok());
       REQUIRE(recovered.undo().ok());
@@ -710,7 +841,7 @@ TEST_CASE("after SIGKILL at random moments every committed step comes back and n
     }
     // And the journal takes further steps after the recovered ones.
     Result<Journal> again = Journal::open_append(journal, fp);
-    REQUIRE_MESSAGE(again.ok(), again.error().to_string());
+    REQUIRE_MESSAGE(again.ok(), why(again));
     CHECK(again->records() == got);
     CHECK(fs::file_size(journal) == again->file_bytes());
   }
