@@ -328,23 +328,29 @@ TEST_CASE("lasso: generated model from the standard views agrees with brute forc
   }
 }
 
-TEST_CASE("lasso: a real deck from the standard views agrees with brute force") {
-  auto deck = mw::io::read_deck(mw::test::model_path("lsdyna/car6_crash.k"));
-  if (!deck.ok()) {
-    MESSAGE("skipped: " << deck.error().to_string());
-    return;
-  }
-  const mw::Model& m = deck->model;
-  const int w = 1024, h = 768;
-  std::mt19937 rng(5);
-  const std::vector<glm::dvec3> pts = mw::framing_points(m);
-  for (mw::ViewPreset v : {mw::ViewPreset::kIso, mw::ViewPreset::kFront, mw::ViewPreset::kTop, mw::ViewPreset::kSide}) {
-    CAPTURE(static_cast<int>(v));
-    glm::dvec3 forward, up;
-    mw::preset_axes(v, forward, up);
-    const mw::Camera cam = mw::frame_points(pts, forward, up, w, h, {0, 0, double(w), double(h)}, true);
-    check_model_lasso(m, cam, w, h, star_polygon(rng, 500, 512, 384, 350));
-    check_model_lasso(m, cam, w, h, random_walk(rng, 30, w, h), {.scope = mw::select::NodeScope::kAll});
+TEST_CASE("lasso: real decks from the standard views agree with brute force") {
+  // A crash part set, a sled with solids and a dummy (their nodes are not shell nodes), a
+  // second-order wing box (mid-side nodes) and the largest Nastran shell mesh.
+  for (const char* rel : {"lsdyna/car6_crash.k", "radioss/example_h305_sled_0000.rad", "nastran/wingbox-L2-Order2.bdf",
+                          "nastran/blade_2dv.bdf"}) {
+    CAPTURE(rel);
+    auto deck = mw::io::read_deck(mw::test::model_path(rel));
+    if (!deck.ok()) {
+      MESSAGE("skipped: " << deck.error().to_string());
+      continue;
+    }
+    const mw::Model& m = deck->model;
+    const int w = 1024, h = 768;
+    std::mt19937 rng(5);
+    const std::vector<glm::dvec3> pts = mw::framing_points(m);
+    for (mw::ViewPreset v : {mw::ViewPreset::kIso, mw::ViewPreset::kFront, mw::ViewPreset::kTop, mw::ViewPreset::kSide}) {
+      CAPTURE(static_cast<int>(v));
+      glm::dvec3 forward, up;
+      mw::preset_axes(v, forward, up);
+      const mw::Camera cam = mw::frame_points(pts, forward, up, w, h, {0, 0, double(w), double(h)}, true);
+      check_model_lasso(m, cam, w, h, star_polygon(rng, 500, 512, 384, 350));
+      check_model_lasso(m, cam, w, h, random_walk(rng, 30, w, h), {.scope = mw::select::NodeScope::kAll});
+    }
   }
 }
 
