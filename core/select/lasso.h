@@ -21,12 +21,13 @@
 // (the same crossing arithmetic, and the sample centres are exact binary fractions). A node
 // takes the answer of the cell its projection falls in, so it can disagree with the exact
 // reference only when the polygon's boundary passes within half a cell diagonal of it:
-// kLassoTolerancePx(subsamples) = sqrt(2) / (2 * subsamples) pixels (0.354 px by default).
+// lasso_tolerance_px(subsamples) = sqrt(2) / (2 * subsamples) pixels (0.354 px by default).
 //
 // Projection: in double, with Camera::view_projection(width / height) as project_to_pixel, the
 // viewport transform folded into the matrix and one reciprocal per node: a few ulps from
-// project_to_pixel, far inside the tolerance (float would cost a pixel's 1e-4 on a 4 m car
-// seen whole, and the positions are read as doubles anyway).
+// project_to_pixel, far inside the tolerance. Float would do as well (its rounding is about
+// 1e-4 px for a 4 m car seen whole), but the positions are doubles in memory and reading them
+// costs the same either way.
 // A node is never inside when it is behind the camera's near plane (clip w <= 0 or clip z < 0;
 // the far plane does not cut, so a stale far plane hides nothing), outside the viewport, or has
 // a non-finite position.
@@ -37,14 +38,14 @@
 // with the lasso result (intersect, sets.h), or passes it as the candidate mask.
 //
 // Hostile input: fewer than three points, or a polygon of no area, selects nothing (not an
-// error). A non-finite point, or a coordinate beyond kMaxLassoCoordinate pixels, is
+// error; up to rounding: a slanted zero-area polygon may keep a sliver some 1e-13 px wide, which
+// only a point exactly on it can hit, identically in the mask and the reference). A non-finite point, or a coordinate beyond kMaxLassoCoordinate pixels, is
 // kInvalidArgument naming the point's index. Work is bounded: O(points) to scan the edges, and the
 // number of scanline crossings (the sum over edges of the sample rows they span, inside the
 // viewport) may not exceed kMaxLassoCrossings (kInvalidArgument otherwise: about 16 bytes each);
 // the mask is at most viewport cells (a viewport over kMaxLassoCells pixels or wider or taller
 // than kMaxLassoViewportSide is kInvalidArgument, and subsamples are reduced until the mask
-// fits kMaxLassoCells). A hand-drawn lasso of 1e4 points has some
-// 1e4 - 1e5 crossings.
+// fits kMaxLassoCells). A hand-drawn lasso of 1e4 points has some 1e4 - 1e5 crossings.
 //
 // Threads: the node test runs in parallel (TBB); everything reads its inputs only.
 #pragma once
