@@ -255,13 +255,15 @@ Result<std::size_t> lasso_nodes_into(const LassoRaster& raster, const Model& mod
     return std::size_t{0};
   }
 
-  std::vector<std::uint8_t> used_here;
   std::span<const std::uint8_t> used;
   if (options.scope == NodeScope::kUsedByShells) {
     used = options.used_nodes;
     if (used.empty()) {
-      used_here = used_node_mask(model).bytes;
-      used = used_here;
+      // The output doubles as the used-node mask: each node's byte is read before it is
+      // written, by the one thread that owns it, and no fresh 1-byte-per-node buffer (with its
+      // first-touch page faults) is needed.
+      used_node_mask_into(model, mask);
+      used = mask;
     }
   }
 

@@ -134,12 +134,18 @@ ShellMask shell_mask_of(std::span<const ShellIndex> list, std::size_t size) {
 }
 
 NodeMask used_node_mask(const Model& model) {
-  const std::size_t n = model.nodes.size();
-  NodeMask out(n);
-  for_range(model.shells.size(), [&](std::size_t s) {
-    if (!deleted(model, s)) for_each_shell_node(model, s, n, [&](std::uint32_t v) { mark(out.bytes[v]); });
-  });
+  NodeMask out(model.nodes.size());
+  used_node_mask_into(model, out.bytes);
   return out;
+}
+
+void used_node_mask_into(const Model& model, std::span<std::uint8_t> out) {
+  assert(out.size() == model.nodes.size());
+  const std::size_t n = std::min(out.size(), model.nodes.size());
+  std::fill(out.begin(), out.end(), std::uint8_t{0});
+  for_range(model.shells.size(), [&](std::size_t s) {
+    if (!deleted(model, s)) for_each_shell_node(model, s, n, [&](std::uint32_t v) { mark(out[v]); });
+  });
 }
 
 ShellMask live_shell_mask(const Model& model) {

@@ -66,6 +66,9 @@ ShellMask shell_mask_of(std::span<const ShellIndex> list, std::size_t size);
 
 // Nodes that non-deleted shells use (corners and mid-side nodes).
 NodeMask used_node_mask(const Model& model);
+// The same into a caller's buffer of one byte per node (every byte written; a buffer of another
+// size is asserted and only its common prefix written).
+void used_node_mask_into(const Model& model, std::span<std::uint8_t> out);
 // Shells not deleted.
 ShellMask live_shell_mask(const Model& model);
 
