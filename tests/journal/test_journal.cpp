@@ -646,6 +646,26 @@ Edit shell_flag_edit(const Document& doc, std::uint32_t shell, std::uint8_t bits
   return e;
 }
 
+// The session's document and one reopened from `saved` and recovered from its journal agree.
+void check_recovered_like(const Document& session, const fs::path& saved, std::uint64_t steps) {
+  Result<RecoveryProbe> p = probe_recovery_at(saved);
+  REQUIRE(p.ok());
+  CHECK_MESSAGE(p->state == RecoveryProbe::State::kRecoverable, p->message);
+  CHECK(p->steps == steps);
+  Result<Document> reopened = Document::open(saved, {}, {}, {.keep_original_surface = false});
+  REQUIRE(reopened.ok());
+  Result<std::unique_ptr<DocumentJournal>> rj = DocumentJournal::recover(*reopened);
+  REQUIRE_MESSAGE(rj.ok(), why(rj));
+  CHECK(test::same_state(reopened->model(), session.model()));
+  for (const auto& [name, set] : session.named_sets()) {
+    CAPTURE(name);
+    REQUIRE(reopened->named_set(name) != nullptr);
+    CHECK(reopened->named_set(name)->members == set.members);
+  }
+  CHECK(reopened->named_sets().size() == session.named_sets().size());
+  reopened->set_observer(nullptr);
+}
+
 TEST_CASE("after a save the journal starts afresh beside the saved deck, and a reopened deck recovers from it") {
   const fs::path dir = test::output_dir("journal_save_reopen");
   Result<generate::Generated> g = generate::generate({.preset = generate::Preset::kRail, .target_elements = 3000});
@@ -660,77 +680,60 @@ TEST_CASE("after a save the journal starts afresh beside the saved deck, and a r
   CHECK((*j)->journal().path() == journal_path_for(deck_path));
   test::StepGenerator gen(3);
   for (int k = 0; k < 10; ++k) REQUIRE(test::take_step(*doc, gen.next(*doc)).ok());
-  // Before the save: a node added, shell 5 deleted (the writer leaves it out, so later shells
-  // move down one in the saved deck), a named set, and a move last.
-  const Model& m = doc->model();
-  Edit add_node;
-  AppendNodes an;
-  an.first = NodeIndex(static_cast<std::uint32_t>(m.nodes.size()));
-  an.label = {99999999};
-  an.x = {1.25};
-  an.y = {2.5};
-  an.z = {-3.75};
-  an.flags = {0};
-  add_node.changes.emplace_back(an);
-  REQUIRE(doc->apply(add_node).ok());
-  REQUIRE(doc->apply(shell_flag_edit(*doc, 5, kShellDeleted)).ok());
+  // Before the save: random moves and flags, a named set, and a move last. The deck's number
+  // fields may round moved positions: the base record keeps their bits.
   const std::uint32_t members[] = {4, 9, 20};
   Result<Edit> set = set_named_set_edit(*doc, "flange", SetKind::kShells, members);
   REQUIRE(set.ok());
   REQUIRE(doc->apply(*set).ok());
-  REQUIRE(doc->apply(move_edit(*doc, 100, 50, 0.125)).ok());
-  CHECK(scan_journal(journal_path_for(deck_path))->steps() == 14);
+  REQUIRE(doc->apply(move_edit(*doc, 100, 50, 0.1)).ok());
+  CHECK(scan_journal(journal_path_for(deck_path))->steps() == 12);
 
-  const fs::path saved = dir / "rail_v2.k";
-  Result<io::WriteReport> w = doc->save(saved);
-  REQUIRE_MESSAGE(w.ok(), why(w));
-  CHECK_FALSE(fs::exists(journal_path_for(deck_path)));  // its steps are in the saved deck now
-  REQUIRE(fs::exists(journal_path_for(saved)));
-  CHECK(scan_journal(journal_path_for(saved))->steps() == 0);  // a base record only
-  CHECK(scan_journal(journal_path_for(saved))->records == 1);
-
-  // After the save: steps of its own (one on shell 10, which is shell 9 in the saved deck), undo
-  // and redo of them, and one undo past the save (the move before it).
-  REQUIRE(doc->apply(move_edit(*doc, 10, 30, -0.5)).ok());
-  REQUIRE(doc->apply(shell_flag_edit(*doc, 10, kShellSelected)).ok());
-  REQUIRE(doc->undo().ok());
-  REQUIRE(doc->redo().ok());
-  REQUIRE(doc->apply(move_edit(*doc, 400, 5, 1.0)).ok());
-  REQUIRE(doc->undo().ok());
-  REQUIRE(doc->undo().ok());
-  REQUIRE(doc->undo().ok());
-  REQUIRE(doc->undo().ok());  // the move before the save
-  doc->set_observer(nullptr);
-
-  // Reopening the saved deck: the journal matches it (fingerprint read from the written files),
-  // and recovery lands on the session's positions and flags.
-  Result<RecoveryProbe> p = probe_recovery_at(saved);
-  REQUIRE(p.ok());
-  CHECK_MESSAGE(p->state == RecoveryProbe::State::kRecoverable, p->message);
-  CHECK(p->steps == 9);
-  Result<Document> reopened = Document::open(saved, {}, {}, opt);
-  REQUIRE(reopened.ok());
-  Result<std::unique_ptr<DocumentJournal>> rj = DocumentJournal::recover(*reopened);
-  REQUIRE_MESSAGE(rj.ok(), why(rj));
-  const Model& a = reopened->model();
-  const Model& b = doc->model();
-  CHECK(a.nodes.size() == b.nodes.size());
-  CHECK(a.shells.size() + 1 == b.shells.size());
-  CHECK(test::same_bits(a.nodes.x, b.nodes.x));
-  CHECK(test::same_bits(a.nodes.y, b.nodes.y));
-  CHECK(test::same_bits(a.nodes.z, b.nodes.z));
-  CHECK(a.nodes.flags == b.nodes.flags);
-  std::vector<std::uint8_t> session_shell_flags;
-  for (std::size_t k = 0; k < b.shells.size(); ++k)
-    if (k != 5) session_shell_flags.push_back(b.shells.flags[k]);
-  CHECK(a.shells.flags == session_shell_flags);
-  REQUIRE(reopened->named_set("flange") != nullptr);
-  CHECK(reopened->named_set("flange")->members == std::vector<std::uint32_t>{4, 8, 19});
-  // The undo past the save came back as a step of its own (the recovered history starts at the
-  // save), so the redo list it would have had is gone.
-  CHECK(reopened->can_undo());
-  CHECK_FALSE(reopened->can_redo());
-  reopened->set_observer(nullptr);
+  SUBCASE("a save that keeps the numbering: history goes on, undo past the save is recovered") {
+    const fs::path saved = dir / "rail_v2.k";
+    Result<io::WriteReport> w = doc->save(saved);
+    REQUIRE_MESSAGE(w.ok(), why(w));
+    CHECK_FALSE(fs::exists(journal_path_for(deck_path)));  // its steps are in the saved deck now
+    REQUIRE(fs::exists(journal_path_for(saved)));
+    CHECK(scan_journal(journal_path_for(saved))->steps() == 0);  // a base record only
+    CHECK(scan_journal(journal_path_for(saved))->records == 1);
+    REQUIRE(doc->apply(move_edit(*doc, 10, 30, -0.3)).ok());
+    REQUIRE(doc->apply(shell_flag_edit(*doc, 10, kShellSelected)).ok());
+    REQUIRE(doc->undo().ok());
+    REQUIRE(doc->redo().ok());
+    REQUIRE(doc->apply(move_edit(*doc, 400, 5, 1.0 / 3.0)).ok());
+    REQUIRE(doc->undo().ok());
+    REQUIRE(doc->undo().ok());
+    REQUIRE(doc->undo().ok());
+    REQUIRE(doc->undo().ok());  // the move before the save
+    REQUIRE(doc->undo().ok());  // and the named set
+    doc->set_observer(nullptr);
+    check_recovered_like(*doc, saved, 10);
+  }
+  SUBCASE("a save that renumbers (a shell deleted, a node added): the document reopens, the journal follows") {
+    REQUIRE(doc->apply(shell_flag_edit(*doc, 5, kShellDeleted)).ok());
+    const Model& m = doc->model();
+    Edit add_node;
+    AppendNodes an;
+    an.first = NodeIndex(static_cast<std::uint32_t>(m.nodes.size()));
+    an.label = {99999999};
+    an.x = {1.25};
+    an.y = {2.5};
+    an.z = {-3.75};
+    an.flags = {0};
+    add_node.changes.emplace_back(an);
+    REQUIRE(doc->apply(add_node).ok());
+    const fs::path saved = dir / "rail_v3.k";
+    Result<io::WriteReport> w = doc->save(saved);
+    REQUIRE_MESSAGE(w.ok(), why(w));
+    CHECK_FALSE(doc->can_undo());  // reopened from the saved deck
+    REQUIRE(doc->apply(move_edit(*doc, 10, 30, -0.3)).ok());
+    REQUIRE(doc->apply(shell_flag_edit(*doc, 10, kShellSelected)).ok());
+    REQUIRE(doc->undo().ok());
+    REQUIRE(doc->redo().ok());
+    doc->set_observer(nullptr);
+    check_recovered_like(*doc, saved, 4);
+  }
 }
 
 // THE crash test: a child process takes random steps with a journal attached and is killed with
