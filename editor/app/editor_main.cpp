@@ -3,11 +3,19 @@
 // window blits them and draws the ImGui panels on top. Two synchronized views show the
 // reference deck and the edited one side by side (the paper's multi-view mode).
 //
-//   meshwright-editor DECK [--reference DECK] [--screenshot PNG [--frames N]]
+// The edited deck is an edit::Document (core/edit/document.h): it owns the model and its derived
+// data (topology, features, incremental quality), and every change is an Edit applied through it,
+// so relaxing is one undo step, journaled beside the deck (core/edit/journal.h). After an edit
+// the views upload only the moved nodes' positions (Renderer::update_moved with
+// Document::nodes_moved_since) and the glyphs of the incrementally updated quality.
+//
+//   meshwright-editor DECK [--reference DECK] [--recover ask|yes|no] [--actions LIST]
+//                          [--screenshot PNG [--frames N]]
 //
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
 // nearest node). Keys: F fit, 1-4 views (iso, front, top, side), P perspective/orthographic,
-// G glyphs, E edges, R relax the model once (the `meshwright relax` defaults).
+// G glyphs, E edges, R relax the model once (the `meshwright relax` defaults), Ctrl+Z undo,
+// Ctrl+Y or Ctrl+Shift+Z redo.
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE
 #define GLFW_INCLUDE_VULKAN
@@ -25,7 +33,8 @@
 #include <string>
 #include <vector>
 
-#include "core/features/features.h"
+#include "core/edit/document.h"
+#include "core/edit/journal.h"
 #include "core/io/deck_io.h"
 #include "core/model/compare.h"
 #include "core/model/rigid.h"
@@ -48,33 +57,62 @@ namespace {
 
 constexpr int kPanelWidth = 330;  // pixels of the ImGui side panel; the views get the rest
 
-// One model shown in one view: the deck, its topology, features and quality, and the GPU side.
-struct Document {
+// One deck shown in a view: its document (model, derived data, undo history) and the criteria
+// its quality is judged by.
+struct Shown {
   std::string path;
-  io::Deck deck;
-  Topology topo;
-  features::Features features;
-  quality::QualityEvaluator quality;
+  edit::Document doc;
   quality::Criteria criteria = quality::crash_preset();
   DeckUnits units;  // the deck's length unit, as the commands resolve it (core/model/units.h)
 
-  void analyse() {
+  explicit Shown(std::string p, edit::Document d) : path(std::move(p)), doc(std::move(d)) {
     // The crash preset's lengths are in mm: scaled to the deck's unit, as check and relax do.
-    units = resolve_length_unit(deck.model, std::nullopt);
-    criteria = quality::crash_preset();
+    units = resolve_length_unit(doc.model(), std::nullopt);
     quality::scale_lengths(criteria, 1.0 / mm_per_unit(units.length));
-    topo = build_topology(deck.model);
-    features = features::detect_features(deck.model, topo, features::FeatureParams{});
-    quality.evaluate(deck.model, topo, criteria);
   }
+  const Model& model() const { return doc.model(); }
+  // Up to date with the model: a full evaluation at first, then only the moved nodes' shells.
+  const quality::QualityEvaluator& quality() { return doc.quality(criteria); }
+};
+
+// Appends every step the document takes to the journal beside the deck (fsynced before the step
+// counts as done; an error makes the document take the step back).
+class JournalLink final : public edit::DocumentObserver {
+ public:
+  explicit JournalLink(edit::Journal journal) : journal_(std::move(journal)) {}
+  const edit::Journal& journal() const { return journal_; }
+
+  Status on_applied(const edit::Edit& applied, edit::ApplyKind kind) override {
+    const edit::RecordKind record = kind == edit::ApplyKind::kUndo   ? edit::RecordKind::kUndo
+                                    : kind == edit::ApplyKind::kRedo ? edit::RecordKind::kRedo
+                                                                     : edit::RecordKind::kApply;
+    return journal_.append(record, applied);
+  }
+  // After a save: a fresh journal for the written deck, whose bytes are fingerprinted by
+  // reading it back (the document keeps the source it was opened from).
+  Status on_saved(const std::filesystem::path& written) override {
+    Result<io::Deck> saved = io::read_deck(written);
+    if (!saved) return saved.take_error();
+    return journal_.on_saved(edit::journal_path_for(written), edit::fingerprint(saved->source));
+  }
+
+ private:
+  edit::Journal journal_;
 };
 
 struct View {
   std::unique_ptr<engine::OffscreenTarget> target;
   std::unique_ptr<engine::Renderer> renderer;
-  Document* doc = nullptr;
+  Shown* shown = nullptr;
   int x = 0;  // left edge in the window, pixels
+  // What the renderer holds: the document's versions at the last upload, and the quality
+  // results' positions version behind its glyphs (0 = nothing uploaded yet).
+  const Shown* uploaded = nullptr;
+  std::uint64_t positions = 0, topology = 0, quality = 0;
 };
+
+// What to do with a journal found beside the deck at open (--recover).
+enum class RecoverChoice { kAsk, kYes, kNo };
 
 enum class FieldChoice { kPart, kQuality, kMetric, kDisplacement };
 
@@ -94,33 +132,49 @@ void check_vk(VkResult r) {
   if (r != VK_SUCCESS) std::fprintf(stderr, "ImGui Vulkan backend: VkResult %d\n", int(r));
 }
 
-std::optional<Document> load(const std::string& path) {
-  Result<io::Deck> d = io::read_deck(path);
+std::optional<Shown> load(const std::string& path) {
+  Result<edit::Document> d = edit::Document::open(path);
   if (!d) {
     std::cerr << d.error().to_string() << "\n";
     return std::nullopt;
   }
-  for (std::size_t i = 0; i < d->warnings.size() && i < 50; ++i) std::cerr << d->warnings[i].to_string() << "\n";
-  Document doc;
-  doc.path = path;
-  doc.deck = std::move(*d);
-  doc.analyse();
-  return doc;
+  const Diagnostics& warnings = d->deck().warnings;
+  for (std::size_t i = 0; i < warnings.size() && i < 50; ++i) std::cerr << warnings[i].to_string() << "\n";
+  return std::optional<Shown>(std::in_place, path, std::move(*d));
 }
 
 class Editor {
  public:
-  int run(const std::string& deck, const std::string& reference, const std::string& screenshot, int frames);
+  struct Options {
+    std::string deck, reference, screenshot;
+    int frames = 3;
+    RecoverChoice recover = RecoverChoice::kAsk;
+    // Steps run one per frame before the screenshot (tests, reports): relax, undo, redo.
+    std::vector<std::string> actions;
+  };
+  int run(const Options& o);
+  ~Editor();
 
  private:
   Status make_views(std::uint32_t w, std::uint32_t h);
+  // Brings the view's renderer up to date with its document (see View).
   Status upload(View& v);
-  void field_of(const View& v, std::vector<float>& values, engine::FieldLocation& loc) const;
+  void field_of(View& v, std::vector<float>& values, engine::FieldLocation& loc);
   void draw_panel();
   void handle_input();
   void pick(double px, double py);
   engine::DrawOptions draw_options() const;
   void relax_once();
+  void undo();
+  void redo();
+  // Journal at open: starts one, or (choice kYes) replays the one found; `probe_` says which.
+  void start_journal(bool recover);
+  void draw_recovery_question();
+  bool editing_blocked();
+  // One of Options::actions; false for an unknown name.
+  bool run_action(const std::string& action);
+  // "quality: N shells failed, M warned" for the edited deck (stdout, for tests and reports).
+  std::string quality_line();
   // Width / height of one view for a framebuffer of fb_w x fb_h: two views (reference | edited)
   // share the width beside the panel, so each fits the model to its own half.
   double view_aspect(int fb_w, int fb_h) const;
@@ -134,7 +188,10 @@ class Editor {
   std::unique_ptr<engine::Swapchain> swapchain_;
   VkRenderPass scene_pass_ = VK_NULL_HANDLE;
   VkDescriptorPool imgui_pool_ = VK_NULL_HANDLE;
-  std::optional<Document> doc_, ref_;
+  std::optional<Shown> doc_, ref_;
+  std::unique_ptr<JournalLink> journal_;  // attached to doc_ while it exists
+  edit::RecoveryProbe probe_;
+  bool asking_recovery_ = false;  // the question is open; no edits until it is answered
   View views_[2];
   Camera camera_;
   UiState ui_;
@@ -153,7 +210,7 @@ Status Editor::make_views(std::uint32_t w, std::uint32_t h) {
       v.target.reset();
       continue;
     }
-    v.doc = nviews == 2 && i == 0 ? &*ref_ : &*doc_;
+    v.shown = nviews == 2 && i == 0 ? &*ref_ : &*doc_;
     v.x = kPanelWidth + i * int(vw);
     if (!v.target || v.target->width() != vw || v.target->height() != h) {
       auto t = engine::OffscreenTarget::create(*ctx_, scene_pass_, vw, std::max<std::uint32_t>(h, 16));
@@ -170,29 +227,49 @@ Status Editor::make_views(std::uint32_t w, std::uint32_t h) {
   return ok_status();
 }
 
-void Editor::field_of(const View& v, std::vector<float>& values, engine::FieldLocation& loc) const {
-  const Document& d = *v.doc;
-  const Model& m = d.deck.model;
+void Editor::field_of(View& v, std::vector<float>& values, engine::FieldLocation& loc) {
+  Shown& d = *v.shown;
+  const Model& m = d.model();
   values.clear();
   loc = engine::FieldLocation::kNone;
   if (ui_.field == FieldChoice::kQuality) {
     loc = engine::FieldLocation::kShell;
-    for (auto s : d.quality.status()) values.push_back(float(s));
+    for (auto s : d.quality().status()) values.push_back(float(s));
   } else if (ui_.field == FieldChoice::kMetric) {
     loc = engine::FieldLocation::kShell;
-    for (std::size_t e = 0; e < m.shells.size(); ++e)
-      values.push_back(float(d.quality.metrics().value(quality::Metric(ui_.metric), e)));
+    const quality::FloatMetricArrays& metrics = d.quality().metrics();
+    for (std::size_t e = 0; e < m.shells.size(); ++e) values.push_back(float(metrics.value(quality::Metric(ui_.metric), e)));
   } else if (ui_.field == FieldChoice::kDisplacement && ref_) {
     loc = engine::FieldLocation::kNode;
-    for (double moved : displacement_by_label(m, ref_->deck.model).value) values.push_back(float(moved));
+    for (double moved : displacement_by_label(m, ref_->model()).value) values.push_back(float(moved));
   }
 }
 
 Status Editor::upload(View& v) {
-  Document& d = *v.doc;
-  if (Status s = v.renderer->update(d.deck.model, d.topo, d.features.edge_bits); !s) return s;
-  if (Status s = v.renderer->set_quality(d.quality.failed(), d.quality.warned(), d.quality.metrics().shape); !s)
-    return s;
+  Shown& d = *v.shown;
+  const Model& m = d.model();
+  const Versions now = d.doc.versions();
+  const Topology& topo = d.doc.topology();
+  if (v.uploaded != &d || now.topology != v.topology) {
+    if (Status s = v.renderer->update(m, topo, d.doc.features().edge_bits); !s) return s;
+  } else if (now.positions != v.positions) {
+    // A position-only edit (relax, undo, redo): only the moved nodes' positions.
+    const std::optional<std::vector<std::uint32_t>> moved = d.doc.nodes_moved_since(v.positions);
+    if (moved) {
+      if (auto r = v.renderer->update_moved(m, topo, *moved); !r) return r.take_error();
+    } else if (Status s = v.renderer->update(m, topo, d.doc.features().edge_bits); !s) {
+      return s;
+    }
+  }
+  // The glyphs follow the quality results, updated over the moved nodes' shells only.
+  const quality::QualityEvaluator& q = d.quality();
+  if (v.uploaded != &d || now.topology != v.topology || q.positions_version() != v.quality) {
+    if (Status s = v.renderer->set_quality(q.failed(), q.warned(), q.metrics().shape); !s) return s;
+    v.quality = q.positions_version();
+  }
+  v.uploaded = &d;
+  v.positions = now.positions;
+  v.topology = now.topology;
   std::vector<float> values;
   engine::FieldLocation loc;
   field_of(v, values, loc);
@@ -238,9 +315,9 @@ double Editor::view_aspect(int fb_w, int fb_h) const {
 Camera Editor::fit_view(ViewPreset preset) const {
   int fw = 1, fh = 1;
   if (window_) glfwGetFramebufferSize(window_, &fw, &fh);
-  BoundingBox box = doc_->deck.model.bounding_box();
+  BoundingBox box = doc_->model().bounding_box();
   if (ui_.dual && ref_) {
-    const BoundingBox r = ref_->deck.model.bounding_box();
+    const BoundingBox r = ref_->model().bounding_box();
     for (int a = 0; a < 3 && !r.empty; ++a) {
       box.min[a] = box.empty ? r.min[a] : std::min(box.min[a], r.min[a]);
       box.max[a] = box.empty ? r.max[a] : std::max(box.max[a], r.max[a]);
@@ -292,9 +369,9 @@ void Editor::pick(double px, double py) {
     if (!id) { ui_.pick_text = id.error().to_string(); return; }
     const std::uint32_t e = engine::element_from_id((*id)[0]);
     if (e == kNoIndex) { ui_.pick_text = "nothing under the cursor"; return; }
-    const Model& m = v.doc->deck.model;
+    const Model& m = v.shown->model();
     const std::uint32_t n = engine::nearest_node(m, camera_, int(v.target->width()), int(v.target->height()), e, lx, py);
-    const auto& q = v.doc->quality;
+    const auto& q = v.shown->quality();
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "shell %lld (part %lld)\nnearest node %lld\nwarpage %.2f deg, aspect %.2f\nmin/max angle %.1f / %.1f deg\n"
@@ -312,28 +389,151 @@ void Editor::pick(double px, double py) {
   }
 }
 
+// Relaxation as an edit of the document: relax() reads the model and the document's topology,
+// and its new positions become one MoveNodes edit (old positions the current ones).
+Result<edit::Edit> relax_as_edit(edit::Document& d, const relax::RelaxParams& params, relax::RelaxStats& stats) {
+  Result<relax::RelaxResult> r = relax::relax(d.model(), d.topology(), params);
+  if (!r) return r.take_error();
+  stats = r->stats;
+  std::vector<NodeIndex> nodes;
+  nodes.reserve(r->nodes.size());
+  for (const std::uint32_t i : r->nodes) nodes.push_back(NodeIndex(i));
+  return edit::move_nodes_edit(d, nodes, r->x, r->y, r->z, "relax");
+}
+
+bool Editor::editing_blocked() {
+  if (!asking_recovery_) return false;
+  ui_.status = "answer the journal question first";
+  return true;
+}
+
 void Editor::relax_once() {
-  Document& d = *doc_;
-  // Rigid parts and bodies keep their shape, as in `meshwright relax` (core/model/rigid.h).
+  if (editing_blocked()) return;
+  edit::Document& d = doc_->doc;
+  // Rigid parts and bodies keep their shape, as in `meshwright relax` (core/model/rigid.h);
+  // locked nodes (kNodeLocked) are kept by relax itself.
   std::size_t rigid_locked = 0;
-  const std::vector<std::uint8_t> movable = nodes_outside_rigid(d.deck.model, &rigid_locked);
+  const std::vector<std::uint8_t> movable = nodes_outside_rigid(d.model(), &rigid_locked);
   relax::RelaxParams params;
+  params.features = d.feature_params();  // project onto the document's features and original surface
   if (rigid_locked > 0) params.movable = movable;
-  auto r = relax::relax(d.deck.model, d.topo, params);
-  if (!r) { ui_.status = r.error().to_string(); return; }
-  relax::apply(d.deck.model, *r);
-  d.quality.evaluate(d.deck.model, d.topo, d.criteria);
-  ui_.status = "relaxed: " + std::to_string(r->stats.iterations) + " iterations, " +
-               std::to_string(r->stats.inversions_prevented) + " folding steps refused" +
-               (rigid_locked > 0 ? ", " + std::to_string(rigid_locked) + " nodes of rigid parts locked" : "");
+  relax::RelaxStats stats;
+  Result<edit::Edit> e = relax_as_edit(d, params, stats);
+  if (!e) { ui_.status = e.error().to_string(); return; }
+  const std::size_t moved = edit::moved_nodes(*e).size();
+  Result<edit::ApplyReport> applied = d.apply_step(std::move(*e));
+  if (!applied) { ui_.status = applied.error().to_string(); return; }
+  ui_.status = "relaxed: " + std::to_string(moved) + " nodes moved, " + std::to_string(stats.iterations) + " iterations, " +
+               std::to_string(stats.inversions_prevented) + " folding steps refused" +
+               (rigid_locked > 0 ? ", " + std::to_string(rigid_locked) + " nodes of rigid parts locked" : "") +
+               " (Ctrl+Z undoes)";
+  if (!applied->message.empty()) ui_.status += "\n" + applied->message;
   dirty_field_ = true;
+}
+
+void Editor::undo() {
+  if (editing_blocked()) return;
+  edit::Document& d = doc_->doc;
+  if (!d.can_undo()) { ui_.status = "nothing to undo"; return; }
+  const std::string what = d.history().undo_step().edit.description;
+  if (Status s = d.undo(); !s) { ui_.status = s.error().to_string(); return; }
+  ui_.status = "undone: " + what;
+  dirty_field_ = true;
+}
+
+void Editor::redo() {
+  if (editing_blocked()) return;
+  edit::Document& d = doc_->doc;
+  if (!d.can_redo()) { ui_.status = "nothing to redo"; return; }
+  const std::string what = d.history().redo_step().edit.description;
+  if (Status s = d.redo(); !s) { ui_.status = s.error().to_string(); return; }
+  ui_.status = "redone: " + what;
+  dirty_field_ = true;
+}
+
+bool Editor::run_action(const std::string& action) {
+  if (action == "relax") relax_once();
+  else if (action == "undo") undo();
+  else if (action == "redo") redo();
+  else return false;
+  std::cout << action << ": " << ui_.status << "\n" << quality_line() << "\n";
+  return true;
+}
+
+std::string Editor::quality_line() {
+  const quality::PartSummary& total = doc_->quality().total();
+  return "quality: " + std::to_string(total.failed) + " shells failed, " + std::to_string(total.warned) + " warned";
+}
+
+void Editor::start_journal(bool recover) {
+  asking_recovery_ = false;
+  edit::Document& d = doc_->doc;
+  const edit::DeckFingerprint fp = edit::fingerprint(d.deck().source);
+  const std::filesystem::path path = probe_.journal.empty() ? edit::journal_path_for(doc_->path) : probe_.journal;
+  using State = edit::RecoveryProbe::State;
+  if (probe_.state == State::kMismatch || probe_.state == State::kUnreadable) {
+    if (!recover) {  // the user keeps the old file: edits are not journaled this session
+      ui_.status = "edits are not journaled (the journal " + path.string() + " was kept): " + probe_.message;
+      return;
+    }
+    // The user agreed to replace it (no way to recover from it).
+  }
+  Result<edit::Journal> journal = make_error(ErrorCode::kInternal, "no journal");
+  if (recover && probe_.state == State::kRecoverable) {
+    Result<edit::JournalSummary> replayed = edit::replay(d, path, fp);
+    if (!replayed) {
+      // The document is partly replayed: open the deck again, as it is on disk, and keep the
+      // journal file for another try.
+      ui_.status = "recovery failed, the deck is shown as saved and edits are not journaled: " + replayed.error().to_string();
+      if (std::optional<Shown> fresh = load(doc_->path)) doc_.emplace(std::move(*fresh));
+      for (View& v : views_) v.uploaded = nullptr;
+      dirty_field_ = true;
+      return;
+    }
+    journal = edit::Journal::open_append(path, fp);
+    ui_.status = "recovered " + std::to_string(replayed->records) + " journaled steps from " + path.string() +
+                 (replayed->torn_tail_dropped ? " (an incomplete last step was dropped)" : "");
+    dirty_field_ = true;
+  } else {
+    journal = edit::Journal::create(path, fp);
+    if (probe_.state == State::kRecoverable) ui_.status = "the journal's " + std::to_string(probe_.steps) + " steps were discarded";
+  }
+  if (!journal) {
+    ui_.status += (ui_.status.empty() ? "" : "\n") + std::string("edits are not journaled: ") + journal.error().to_string();
+    return;
+  }
+  journal_ = std::make_unique<JournalLink>(std::move(*journal));
+  d.set_observer(journal_.get());
+}
+
+// Asked once at open when a journal lies beside the deck: recover its steps, or start afresh.
+void Editor::draw_recovery_question() {
+  if (!asking_recovery_) return;
+  ImGui::OpenPopup("Journal found");
+  ImGui::SetNextWindowPos(ImGui::GetMainViewport()->GetCenter(), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  if (!ImGui::BeginPopupModal("Journal found", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  const bool recoverable = probe_.state == edit::RecoveryProbe::State::kRecoverable;
+  ImGui::TextUnformatted(probe_.message.c_str());
+  if (recoverable) {
+    ImGui::TextUnformatted("Recover the edits made after the deck was last saved?");
+    if (ImGui::Button("Recover")) start_journal(true);
+    ImGui::SameLine();
+    if (ImGui::Button("Discard them")) start_journal(false);
+  } else {
+    ImGui::TextUnformatted("It cannot be applied to this deck.");
+    if (ImGui::Button("Replace it with a new journal")) start_journal(true);
+    ImGui::SameLine();
+    if (ImGui::Button("Keep it; edit without a journal")) start_journal(false);
+  }
+  if (!asking_recovery_) ImGui::CloseCurrentPopup();
+  ImGui::EndPopup();
 }
 
 void Editor::draw_panel() {
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), ImGui::GetIO().DisplaySize.y));
   ImGui::Begin("Meshwright", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  const Model& m = doc_->deck.model;
+  const Model& m = doc_->model();
   ImGui::TextWrapped("%s", doc_->path.c_str());
   ImGui::Text("%zu nodes, %zu shells, %zu parts", m.nodes.size(), m.shells.size(), m.parts.size());
   const View& edited = views_[1].target ? views_[1] : views_[0];
@@ -341,13 +541,13 @@ void Editor::draw_panel() {
     const OtherGeometry& g = edited.renderer->others().geometry();
     ImGui::TextWrapped("%zu solids, %zu beams/springs, %zu masses drawn (not judged)", g.solids, g.lines, g.points);
   }
-  const auto& total = doc_->quality.total();
+  const auto& total = doc_->quality().total();
   ImGui::TextWrapped("crash criteria (unit %s %s, target size %g): %u shells failed, %u warned",
                      unit_name(doc_->units.length), unit_source_name(doc_->units.source),
                      doc_->criteria.defaults.target_size, unsigned(total.failed), unsigned(total.warned));
   // What the reader noticed (missing sections, truncated files, unread keywords): kept in view,
   // not only on the terminal.
-  const Diagnostics& warnings = doc_->deck.warnings;
+  const Diagnostics& warnings = doc_->doc.deck().warnings;
   if (!warnings.empty()) {
     const std::string title = "Reader warnings (" + std::to_string(warnings.size()) + ")";
     if (ImGui::CollapsingHeader(title.c_str())) {
@@ -387,6 +587,17 @@ void Editor::draw_panel() {
   ImGui::SameLine();
   if (ImGui::Button("side")) camera_ = fit_view(preset_ = ViewPreset::kSide);
   if (ImGui::Button("relax (R)")) relax_once();
+  const edit::Document& d = doc_->doc;
+  ImGui::BeginDisabled(!d.can_undo());
+  if (ImGui::Button("undo (Ctrl+Z)")) undo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!d.can_redo());
+  if (ImGui::Button("redo (Ctrl+Y)")) redo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::Text("%zu / %zu steps", d.history().undo_count(), d.history().undo_count() + d.history().redo_count());
+  if (journal_) ImGui::TextWrapped("journal: %s", journal_->journal().path().filename().string().c_str());
   ImGui::Separator();
   ImGui::TextWrapped("%s", ui_.pick_text.c_str());
   if (!ui_.status.empty()) ImGui::TextWrapped("%s", ui_.status.c_str());
@@ -432,15 +643,24 @@ void Editor::handle_input() {
     if (ImGui::IsKeyPressed(GLFW_KEY_P, false)) camera_.perspective = ui_.perspective = !ui_.perspective;
     if (ImGui::IsKeyPressed(GLFW_KEY_G, false)) ui_.glyphs = !ui_.glyphs;
     if (ImGui::IsKeyPressed(GLFW_KEY_E, false)) ui_.edges = !ui_.edges;
-    if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) relax_once();
+    if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) relax_once();
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) io.KeyShift ? redo() : undo();
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) redo();
   }
 }
 
-int Editor::run(const std::string& deck, const std::string& reference, const std::string& screenshot, int frames) {
+Editor::~Editor() {
+  if (doc_) doc_->doc.set_observer(nullptr);
+}
+
+int Editor::run(const Options& o) {
+  const std::string& deck = o.deck;
+  const std::string& screenshot = o.screenshot;
+  const int frames = o.frames;
   doc_ = load(deck);
   if (!doc_) return 2;
-  if (!reference.empty()) {
-    ref_ = load(reference);
+  if (!o.reference.empty()) {
+    ref_ = load(o.reference);
     if (!ref_) return 2;
     ui_.dual = true;
   }
@@ -502,6 +722,20 @@ int Editor::run(const std::string& deck, const std::string& reference, const std
   ImGui_ImplVulkan_DestroyFontUploadObjects();
 
   camera_ = fit_view(ViewPreset::kIso);  // for the half-width views when a reference is given
+  // A journal beside the deck holds edits made after it was last saved (a crash, or closing
+  // without saving): recovered only when the user says so. Asked after the camera is fitted, so
+  // that it frames the deck as opened whether the answer comes from the dialog or --recover.
+  probe_ = edit::probe_recovery(doc_->doc.deck());
+  using State = edit::RecoveryProbe::State;
+  if (probe_.state == State::kRecoverable || probe_.state == State::kMismatch || probe_.state == State::kUnreadable) {
+    std::cout << "journal " << edit::recovery_state_name(probe_.state) << ": " << probe_.message << "\n";
+    if (o.recover == RecoverChoice::kAsk) asking_recovery_ = true;
+    else start_journal(o.recover == RecoverChoice::kYes);
+  } else {
+    start_journal(false);
+  }
+  if (!ui_.status.empty()) std::cout << ui_.status << "\n";
+  std::cout << "opened: " << quality_line() << "\n";
   int rc = 0;
   bool rebuild = true;
   for (int frame = 0; !glfwWindowShouldClose(window_); ++frame) {
@@ -518,7 +752,13 @@ int Editor::run(const std::string& deck, const std::string& reference, const std
     ImGui::NewFrame();
     const bool was_dual = ui_.dual;
     draw_panel();
+    draw_recovery_question();
     handle_input();
+    if (std::size_t(frame) < o.actions.size() && !run_action(o.actions[std::size_t(frame)])) {
+      std::cerr << "error: unknown action '" << o.actions[std::size_t(frame)] << "' (relax, undo, redo)\n";
+      rc = 2;
+      break;
+    }
     if (was_dual != ui_.dual) camera_ = fit_view(preset_);  // the views' aspect ratio changed
     draw_view_labels();
     ImGui::Render();
@@ -526,9 +766,10 @@ int Editor::run(const std::string& deck, const std::string& reference, const std
       if (Status s = make_views(swapchain_->width(), swapchain_->height()); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
       dirty_field_ = false;
     }
-    fit_depth(camera_, doc_->deck.model.bounding_box());
+    fit_depth(camera_, doc_->model().bounding_box());
     const engine::DrawOptions opt = draw_options();
-    const bool shoot = !screenshot.empty() && frame + 1 >= frames;
+    // The screenshot waits for the actions, each on its own frame.
+    const bool shoot = !screenshot.empty() && frame + 1 >= std::max<int>(frames, int(o.actions.size()) + 1);
     std::vector<std::uint8_t> shot;
     auto ok = swapchain_->frame(
         [&](const engine::Swapchain::FrameContext& f) {
@@ -586,13 +827,25 @@ int Editor::run(const std::string& deck, const std::string& reference, const std
 
 int main(int argc, char** argv) {
   CLI::App app{"meshwright-editor: edit finite-element shell meshes in a window"};
-  std::string deck, reference, screenshot;
-  int frames = 3;
-  app.add_option("deck", deck, "Deck to open")->required();
-  app.add_option("--reference", reference, "Deck to compare with (second view, displacement field)");
-  app.add_option("--screenshot", screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
-  app.add_option("--frames", frames, "Frames before the screenshot")->default_val(3);
+  mw::editor::Editor::Options o;
+  std::string recover = "ask", actions;
+  app.add_option("deck", o.deck, "Deck to open")->required();
+  app.add_option("--reference", o.reference, "Deck to compare with (second view, displacement field)");
+  app.add_option("--recover", recover, "A journal of unsaved edits beside the deck: ask, yes (recover them), no (discard them)")
+      ->check(CLI::IsMember({"ask", "yes", "no"}))
+      ->default_val("ask");
+  app.add_option("--actions", actions, "Comma-separated steps run one per frame before the screenshot: relax, undo, redo");
+  app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
+  app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);
+  o.recover = recover == "yes" ? mw::editor::RecoverChoice::kYes
+              : recover == "no" ? mw::editor::RecoverChoice::kNo
+                                : mw::editor::RecoverChoice::kAsk;
+  for (std::size_t b = 0; b < actions.size();) {
+    const std::size_t e = std::min(actions.find(',', b), actions.size());
+    if (e > b) o.actions.push_back(actions.substr(b, e - b));
+    b = e + 1;
+  }
   mw::editor::Editor editor;
-  return editor.run(deck, reference, screenshot, frames);
+  return editor.run(o);
 }

@@ -1,11 +1,15 @@
 // The windowed editor end to end: under a virtual X display (xvfb-run) it opens a generated
-// rail, draws the ImGui panel and the Vulkan view through the swapchain, and saves a screenshot.
-// Skipped (with a message) where xvfb-run is not installed.
+// rail, draws the ImGui panel and the Vulkan view through the swapchain, and saves a screenshot;
+// relax, undo and redo (--actions) go through the document, and a journal left beside the deck
+// is recovered or discarded (--recover). Skipped (with a message) where xvfb-run is not installed.
 #include <doctest/doctest.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "core/generate/generate.h"
 #include "core/io/deck_io.h"
@@ -64,6 +68,156 @@ TEST_CASE("editor: opens a deck in a window and its screenshot shows panel and m
   CHECK(differs(0, 330) > 500);        // text and widgets
   CHECK(differs(330, w) > 20000);      // the rail covers a good part of the view
   stbi_image_free(px);
+}
+
+constexpr int kPanel = 330;  // the editor's side panel, pixels; the view is right of it
+
+bool have_xvfb() {
+  if (std::system("command -v xvfb-run > /dev/null 2>&1") == 0) return true;
+  MESSAGE("xvfb-run not installed: editor window test skipped");
+  return false;
+}
+
+// A generated noisy rail in its own folder, without a journal beside it.
+std::filesystem::path rail_deck(const std::string& folder) {
+  const auto dir = std::filesystem::path(MW_TEST_OUTPUT_DIR) / folder;
+  std::filesystem::create_directories(dir);
+  generate::Options o;
+  o.preset = generate::Preset::kRail;
+  o.noise = 0.3;
+  auto g = generate::generate(o);
+  REQUIRE(g.ok());
+  const auto deck = dir / "rail.k";
+  REQUIRE(io::export_deck(g->model, io::DeckFormat::kLsDyna, deck).ok());
+  std::filesystem::remove(dir / "rail.k.mwjournal");
+  return deck;
+}
+
+struct Run {
+  int rc = -1;
+  std::string log;
+  // The editor's "quality: ..." lines: after opening (and recovering), then after each action.
+  std::vector<std::string> quality() const {
+    std::vector<std::string> lines;
+    for (std::size_t at = log.find("quality: "); at != std::string::npos; at = log.find("quality: ", at + 1))
+      lines.push_back(log.substr(at, log.find('\n', at) - at));
+    return lines;
+  }
+};
+
+// Runs the editor on `deck` with `args` and a screenshot to `shot`; its stdout and stderr in log.
+Run run_editor(const std::filesystem::path& deck, const std::string& args, const std::filesystem::path& shot) {
+  std::filesystem::remove(shot);
+  const auto log = shot.string() + ".log";
+  const std::string cmd = "VK_ICD_FILENAMES=" MW_LVP_ICD " xvfb-run -a -s '-screen 0 1400x820x24' '" MW_EDITOR_PATH "' '" +
+                          deck.string() + "' " + args + " --screenshot '" + shot.string() + "' > '" + log + "' 2>&1";
+  Run r;
+  r.rc = std::system(cmd.c_str());
+  std::ifstream in(log);
+  r.log.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return r;
+}
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> rgba;
+};
+
+Image load_png(const std::filesystem::path& path) {
+  Image im;
+  int n = 0;
+  unsigned char* px = stbi_load(path.string().c_str(), &im.w, &im.h, &n, 4);
+  REQUIRE_MESSAGE(px != nullptr, "no screenshot " << path.string());
+  im.rgba.assign(px, px + std::size_t(im.w) * std::size_t(im.h) * 4);
+  stbi_image_free(px);
+  return im;
+}
+
+// Pixels of the model view (right of the panel, whose status text differs between runs) whose
+// colour differs between two screenshots by more than 30 (sum over the channels).
+std::size_t view_pixels_differing(const Image& a, const Image& b) {
+  REQUIRE(a.w == b.w);
+  REQUIRE(a.h == b.h);
+  std::size_t k = 0;
+  for (int y = 0; y < a.h; ++y)
+    for (int x = kPanel; x < a.w; ++x) {
+      const std::size_t i = 4 * (std::size_t(y) * std::size_t(a.w) + std::size_t(x));
+      k += std::abs(a.rgba[i] - b.rgba[i]) + std::abs(a.rgba[i + 1] - b.rgba[i + 1]) + std::abs(a.rgba[i + 2] - b.rgba[i + 2]) > 30;
+    }
+  return k;
+}
+
+TEST_CASE("editor: relax is one undo step; Ctrl+Z/Ctrl+Y's undo and redo bring the view back exactly") {
+  if (!have_xvfb()) return;
+  const auto deck = rail_deck("editor_undo");
+  const auto dir = deck.parent_path();
+  const Run opened = run_editor(deck, "--recover no", dir / "opened.png");
+  REQUIRE_MESSAGE(opened.rc == 0, opened.log);
+  const Run relaxed = run_editor(deck, "--recover no --actions relax", dir / "relaxed.png");
+  REQUIRE_MESSAGE(relaxed.rc == 0, relaxed.log);
+  CHECK_MESSAGE(relaxed.log.find("relax: relaxed: ") != std::string::npos, relaxed.log);
+  const Run undone = run_editor(deck, "--recover no --actions relax,undo", dir / "undone.png");
+  REQUIRE_MESSAGE(undone.rc == 0, undone.log);
+  CHECK_MESSAGE(undone.log.find("undo: undone: relax") != std::string::npos, undone.log);
+  const Run redone = run_editor(deck, "--recover no --actions relax,undo,redo", dir / "redone.png");
+  REQUIRE_MESSAGE(redone.rc == 0, redone.log);
+  CHECK_MESSAGE(redone.log.find("redo: redone: relax") != std::string::npos, redone.log);
+  const Run nothing = run_editor(deck, "--recover no --actions undo", dir / "nothing.png");
+  REQUIRE_MESSAGE(nothing.rc == 0, nothing.log);
+  CHECK_MESSAGE(nothing.log.find("undo: nothing to undo") != std::string::npos, nothing.log);
+
+  // The quality results (incremental after each step) as opened, relaxed, undone, redone.
+  const std::vector<std::string> q = redone.quality();
+  REQUIRE(q.size() == 4);
+  CHECK(q[0] != q[1]);
+  CHECK(q[2] == q[0]);
+  CHECK(q[3] == q[1]);
+  CHECK(opened.quality().at(0) == q[0]);
+
+  const Image a = load_png(dir / "opened.png"), b = load_png(dir / "relaxed.png");
+  const Image c = load_png(dir / "undone.png"), d = load_png(dir / "redone.png");
+  const std::size_t ab = view_pixels_differing(a, b), ac = view_pixels_differing(a, c), bd = view_pixels_differing(b, d);
+  MESSAGE("view pixels differing: opened/relaxed " << ab << ", opened/undone " << ac << ", relaxed/redone " << bd);
+  // Overlapping glyphs are drawn in the order the compute pass appends them, which varies from
+  // run to run (atomicAdd in shaders/glyphs.comp): a few pixels of the same state may differ
+  // (up to 2 seen in ten runs).
+  constexpr std::size_t kSameState = 50;
+  CHECK(ab > 5000);          // relaxing the noisy rail shows: most failure and warning glyphs go
+  CHECK(ac <= kSameState);   // undo: positions and quality glyphs as opened
+  CHECK(bd <= kSameState);   // redo: as relaxed
+}
+
+TEST_CASE("editor: a journal left beside the deck is recovered on request, or discarded") {
+  if (!have_xvfb()) return;
+  const auto deck = rail_deck("editor_journal");
+  const auto dir = deck.parent_path();
+  const auto journal = dir / "rail.k.mwjournal";
+  // A session that relaxes and ends without saving leaves its step in the journal.
+  const Run session = run_editor(deck, "--recover no --actions relax", dir / "session.png");
+  REQUIRE_MESSAGE(session.rc == 0, session.log);
+  REQUIRE(std::filesystem::exists(journal));
+
+  const Run recovered = run_editor(deck, "--recover yes", dir / "recovered.png");
+  REQUIRE_MESSAGE(recovered.rc == 0, recovered.log);
+  CHECK_MESSAGE(recovered.log.find("recoverable") != std::string::npos, recovered.log);
+  CHECK_MESSAGE(recovered.log.find("recovered 1 journaled steps") != std::string::npos, recovered.log);
+  CHECK(recovered.quality().at(0) == session.quality().at(1));  // opened, then after relax
+  CHECK(view_pixels_differing(load_png(dir / "session.png"), load_png(dir / "recovered.png")) <= 50);
+
+  // The recovered session appends to the same journal: undoing there is journaled too.
+  const Run undone = run_editor(deck, "--recover yes --actions undo", dir / "recovered_undone.png");
+  REQUIRE_MESSAGE(undone.rc == 0, undone.log);
+  CHECK_MESSAGE(undone.log.find("undo: undone: relax") != std::string::npos, undone.log);
+  const Run again = run_editor(deck, "--recover yes", dir / "again.png");
+  REQUIRE_MESSAGE(again.rc == 0, again.log);
+  CHECK_MESSAGE(again.log.find("recovered 2 journaled steps") != std::string::npos, again.log);
+
+  const Run discarded = run_editor(deck, "--recover no", dir / "discarded.png");
+  REQUIRE_MESSAGE(discarded.rc == 0, discarded.log);
+  CHECK_MESSAGE(discarded.log.find("discarded") != std::string::npos, discarded.log);
+  CHECK(again.quality().at(0) == discarded.quality().at(0));
+  CHECK(view_pixels_differing(load_png(dir / "again.png"), load_png(dir / "discarded.png")) <= 50);  // both as saved
+  CHECK(view_pixels_differing(load_png(dir / "session.png"), load_png(dir / "discarded.png")) > 100);
 }
 
 }  // namespace
