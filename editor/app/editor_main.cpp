@@ -35,6 +35,7 @@
 
 #include "core/edit/document.h"
 #include "core/edit/journal.h"
+#include "core/edit/relax_operation.h"
 #include "core/io/deck_io.h"
 #include "core/model/compare.h"
 #include "core/model/rigid.h"
@@ -389,18 +390,6 @@ void Editor::pick(double px, double py) {
   }
 }
 
-// Relaxation as an edit of the document: relax() reads the model and the document's topology,
-// and its new positions become one MoveNodes edit (old positions the current ones).
-Result<edit::Edit> relax_as_edit(edit::Document& d, const relax::RelaxParams& params, relax::RelaxStats& stats) {
-  Result<relax::RelaxResult> r = relax::relax(d.model(), d.topology(), params);
-  if (!r) return r.take_error();
-  stats = r->stats;
-  std::vector<NodeIndex> nodes;
-  nodes.reserve(r->nodes.size());
-  for (const std::uint32_t i : r->nodes) nodes.push_back(NodeIndex(i));
-  return edit::move_nodes_edit(d, nodes, r->x, r->y, r->z, "relax");
-}
-
 bool Editor::editing_blocked() {
   if (!asking_recovery_) return false;
   ui_.status = "answer the journal question first";
@@ -418,7 +407,7 @@ void Editor::relax_once() {
   params.features = d.feature_params();  // project onto the document's features and original surface
   if (rigid_locked > 0) params.movable = movable;
   relax::RelaxStats stats;
-  Result<edit::Edit> e = relax_as_edit(d, params, stats);
+  Result<edit::Edit> e = edit::relax_edit(d, params, {}, &stats);
   if (!e) { ui_.status = e.error().to_string(); return; }
   const std::size_t moved = edit::moved_nodes(*e).size();
   Result<edit::ApplyReport> applied = d.apply_step(std::move(*e));
