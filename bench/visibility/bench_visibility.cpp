@@ -4,6 +4,8 @@
 // (ID image proofs + rays) and its brute-force twin (one occlusion ray per node) in the same
 // run, with the nodes where they disagree. Median wall time and median CPU time (all threads)
 // of --runs runs, for 1 thread and TBB's default.
+// A second row per size zooms in 4x on the centre (most nodes then fall outside the view, the
+// shells on screen are 4x larger): the editor's close-up.
 // Usage: bench_visibility [--runs N] [--size WxH] [--max-shells N] [--json]
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -76,8 +78,8 @@ int main(int argc, char** argv) {
   }
   const int threads = tbb::info::default_concurrency();
   if (!json)
-    std::printf("iso view, perspective, %ux%u; median wall ms (cpu ms of all threads) of %d runs\n%9s %9s %3s | %15s %15s %15s %15s %15s | %6s %6s %6s | %8s\n",
-                w, h, runs, "shells", "nodes", "thr", "build", "refit", "id image", "query", "brute force", "img %",
+    std::printf("iso view, perspective, %ux%u; median wall ms (cpu ms of all threads) of %d runs\n%9s %9s %4s %3s | %15s %15s %15s %15s %15s | %6s %6s %6s %6s | %8s\n",
+                w, h, runs, "shells", "nodes", "zoom", "thr", "build", "refit", "id image", "query", "brute force", "out %", "img %",
                 "rays %", "vis %", "disagree");
   if (json) std::printf("[");
   bool first = true;
@@ -93,9 +95,11 @@ int main(int argc, char** argv) {
     }
     mw::Model& m = g->model;
     const mw::Topology topo = mw::build_topology(m);
-    const mw::select::View view = iso_view(m, w, h);
     const std::vector<std::uint8_t> all(m.nodes.size(), 1);
+    for (const double zoom : {1.0, 4.0})
     for (const int t : {1, threads}) {
+      mw::select::View view = iso_view(m, w, h);
+      mw::zoom(view.camera, zoom);
       const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(t));
       const Samples build = measure(runs, [&] { (void)mw::select::VisibilityScene::build(m); });
       auto scene = mw::select::VisibilityScene::build(m);
@@ -126,14 +130,15 @@ int main(int argc, char** argv) {
       std::size_t disagree = 0;
       for (std::size_t i = 0; i < fast.size(); ++i) disagree += fast[i] != ref[i];
       const double n = double(std::max<std::size_t>(st.candidates, 1));
+      const double out = 100.0 * double(st.outside) / n;
       const double img = 100.0 * double(st.image_visible + st.image_hidden) / n, rays = 100.0 * double(st.rays) / n,
                    vis = 100.0 * double(st.visible) / n;
       if (json) {
         std::printf(
-            "%s\n{\"shells\": %zu, \"nodes\": %zu, \"threads\": %d, \"width\": %u, \"height\": %u, \"build_ms\": %.3f, "
+            "%s\n{\"shells\": %zu, \"nodes\": %zu, \"zoom\": %g, \"threads\": %d, \"width\": %u, \"height\": %u, \"build_ms\": %.3f, "
             "\"refit_ms\": %.3f, \"id_image_ms\": %.3f, \"query_ms\": %.3f, \"query_cpu_ms\": %.3f, \"brute_force_ms\": %.3f, "
             "\"image_decided\": %zu, \"rays\": %zu, \"outside\": %zu, \"visible\": %zu, \"disagree\": %zu}",
-            first ? "" : ",", m.shells.size(), m.nodes.size(), t, w, h, build.median_ms, refit.median_ms,
+            first ? "" : ",", m.shells.size(), m.nodes.size(), zoom, t, w, h, build.median_ms, refit.median_ms,
             image.median_ms, query.median_ms, query.cpu_ms, brute.median_ms, st.image_visible + st.image_hidden,
             st.rays, st.outside, st.visible, disagree);
         first = false;
@@ -145,11 +150,11 @@ int main(int argc, char** argv) {
           std::snprintf(b, 32, "%7.1f (%6.1f)", s.median_ms, s.cpu_ms);
           return b;
         };
-        std::printf("%9zu %9zu %3d | %15s ", m.shells.size(), m.nodes.size(), t, cell(build));
+        std::printf("%9zu %9zu %4g %3d | %15s ", m.shells.size(), m.nodes.size(), zoom, t, cell(build));
         std::printf("%15s ", cell(refit));
         std::printf("%15s ", cell(image));
         std::printf("%15s ", cell(query));
-        std::printf("%15s | %6.1f %6.1f %6.1f | %8zu\n", cell(brute), img, rays, vis, disagree);
+        std::printf("%15s | %6.1f %6.1f %6.1f %6.1f | %8zu\n", cell(brute), out, img, rays, vis, disagree);
       }
     }
   }

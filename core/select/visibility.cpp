@@ -326,13 +326,16 @@ struct Tester {
     long x0 = 0, y0 = 0;  // the 2 x 2 pixels whose centres surround the projection start here
   };
 
+  // An image of the wrong size is not read (the rays decide); a precondition, checked anyway.
+  bool image_ok() const { return ids.size() == std::size_t(w) * h; }
+
   void project(std::uint32_t n, std::size_t slot, Projected& j) const {
     j.n = n, j.slot = slot;
     j.p = position(m, n);
     j.inside = node_ray(f, j.p, j.r);
     if (!j.inside) return;
     j.x0 = long(std::floor(j.r.px - 0.5)), j.y0 = long(std::floor(j.r.py - 0.5));
-    if (j.x0 >= 0 && j.y0 >= 0 && j.x0 + 1 < long(w) && j.y0 + 1 < long(h)) {
+    if (image_ok() && j.x0 >= 0 && j.y0 >= 0 && j.x0 + 1 < long(w) && j.y0 + 1 < long(h)) {
       const std::uint32_t* px = ids.data() + std::size_t(j.y0) * w + std::size_t(j.x0);
       __builtin_prefetch(px);
       __builtin_prefetch(px + w);
@@ -354,11 +357,12 @@ struct Tester {
     const long x0 = j.x0, y0 = j.y0;
     const std::span<const std::uint32_t> own =
         n < topo.node_shells.rows() ? topo.node_shells.row(n) : std::span<const std::uint32_t>();
-    const bool inner_inside = x0 >= 0 && y0 >= 0 && x0 + 1 < long(w) && y0 + 1 < long(h);
+    const bool image = image_ok();
+    const bool inner_inside = image && x0 >= 0 && y0 >= 0 && x0 + 1 < long(w) && y0 + 1 < long(h);
     std::uint32_t others[4];  // shells seen at those pixels that are not n's own
     int n_others = 0;
     auto consider = [&](long x, long y) {
-      if (x < 0 || y < 0 || x >= long(w) || y >= long(h)) return false;
+      if (!image || x < 0 || y < 0 || x >= long(w) || y >= long(h)) return false;
       const std::uint32_t id = ids[std::size_t(y) * w + std::size_t(x)];
       if (id == 0 || id > m.shells.size()) return false;
       if (row_contains(own, id - 1)) return true;
@@ -417,7 +421,6 @@ void check_inputs(const VisibilityScene& scene, const Model& model, const Topolo
   assert(scene.topology_version() == model.versions().topology);
   assert(scene.positions_version() == model.versions().positions);
   assert(topo.built_from_version == model.versions().topology);
-  assert(ids.size() == std::size_t(view.width) * view.height);
 }
 
 }  // namespace
@@ -605,7 +608,7 @@ void VisibilityScene::render_ids(const View& view, std::span<std::uint32_t> out)
   const std::uint32_t w = view.width, h = view.height;
   assert(out.size() == std::size_t(w) * h);
   const Impl& s = *impl_;
-  if (!s.geom) {
+  if (!s.geom || out.size() != std::size_t(w) * h) {
     std::fill(out.begin(), out.end(), 0u);
     return;
   }
@@ -636,13 +639,13 @@ std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Mode
                                         const View& view, std::span<const std::uint32_t> ids,
                                         std::span<const std::uint8_t> candidates, VisibilityStats* stats) {
   check_inputs(scene, model, topo, view, ids);
-  assert(candidates.size() == model.nodes.size());
   const Tester t{scene.impl(), model, topo, Frame(view), ids, view.width, view.height,
                  kProofMargin * std::max(scene.diagonal(), 1e-300)};
   std::vector<std::uint8_t> out(model.nodes.size(), 0);
   Counts counts;
   std::atomic<std::size_t> n_candidates{0};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.nodes.size(), 4096),
+  const std::size_t n_nodes = std::min(model.nodes.size(), candidates.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_nodes, 4096),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       std::size_t local[5] = {}, cand = 0;
                       std::vector<PendingRay> pending;
@@ -732,11 +735,10 @@ std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& 
 std::vector<std::uint8_t> visible_nodes_reference(const VisibilityScene& scene, const Model& model,
                                                   const Topology& topo, const View& view,
                                                   std::span<const std::uint8_t> candidates) {
-  assert(candidates.size() == model.nodes.size());
   assert(topo.built_from_version == model.versions().topology);
   const Tester t{scene.impl(), model, topo, Frame(view), {}, view.width, view.height, 0.0};
   std::vector<std::uint8_t> out(model.nodes.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.nodes.size(), 1024),
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, std::min(model.nodes.size(), candidates.size()), 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t i = r.begin(); i != r.end(); ++i)
                         if (candidates[i]) out[i] = is_visible(t.reference(std::uint32_t(i)));

@@ -105,9 +105,11 @@ struct VisibilityStats {
 
 // Visible candidates: `candidates` has one byte per model node (non-zero = test it); the result
 // likewise, 1 = visible. `ids` is the ID image of `view` (width * height entries, shell index
-// + 1, 0 = nothing: an exact one, not a level of detail). Preconditions: `scene` is up to date
-// with `model` (same stamps) and `topo` is built from its current topology. An ID naming no
-// live shell is treated as background. TBB-parallel; thread-safe.
+// + 1, 0 = nothing: an exact one, not a level of detail). Preconditions (asserted): `scene` is
+// up to date with `model` (same stamps) and `topo` is built from its current topology. Handled
+// without an assertion: an ID naming no live shell is background, an image of the wrong size
+// is not read (every node then takes its ray), a shorter `candidates` leaves the nodes past it
+// out. TBB-parallel; thread-safe.
 std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
                                         const View& view, std::span<const std::uint32_t> ids,
                                         std::span<const std::uint8_t> candidates, VisibilityStats* stats = nullptr);

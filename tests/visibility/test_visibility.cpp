@@ -275,6 +275,9 @@ TEST_CASE("visibility: hostile ID images and models do not break the query") {
   std::vector<std::uint32_t> junk(64 * 64, 0xFFFFFFF0u);
   CHECK(visible_nodes(s.vis, m, s.topo, view, junk, all_nodes(m)) ==
         visible_nodes_reference(s.vis, m, s.topo, view, all_nodes(m)));
+  // An image of the wrong size is not read.
+  CHECK(visible_nodes(s.vis, m, s.topo, view, std::vector<std::uint32_t>(10, 1), all_nodes(m)) ==
+        visible_nodes_reference(s.vis, m, s.topo, view, all_nodes(m)));
   // An empty model and a node at NaN.
   Model empty;
   Scene e = make_scene(empty);
