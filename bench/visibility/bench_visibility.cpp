@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
     for (const int t : {1, threads}) {
       mw::select::View view = iso_view(m, w, h);
       mw::zoom(view.camera, zoom);
+      mw::fit_depth(view.camera, m.bounding_box());  // the editor's near and far planes after a zoom
       const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(t));
       const Samples build = measure(runs, [&] { (void)mw::select::VisibilityScene::build(m); });
       auto scene = mw::select::VisibilityScene::build(m);
