@@ -544,6 +544,23 @@ Status encode_edit(const Edit& e, std::vector<std::uint8_t>& out) {
         c);
     if (!ok) return ok;
   }
+  // One allocation for the whole payload (a 1e6-node move is 52 MB: growing by doubling would
+  // copy it several times).
+  std::size_t bytes = 8 + e.description.size();
+  for (const Change& c : e.changes)
+    bytes += 16 + std::visit(
+                      [](const auto& ch) -> std::size_t {
+                        using T = std::decay_t<decltype(ch)>;
+                        if constexpr (std::is_same_v<T, MoveNodes>) return ch.nodes.size() * 52;
+                        else if constexpr (std::is_same_v<T, SetNodeFlags>) return ch.nodes.size() * 6;
+                        else if constexpr (std::is_same_v<T, SetShellFlags>) return ch.shells.size() * 6;
+                        else if constexpr (std::is_same_v<T, AppendNodes>) return ch.label.size() * 33;
+                        else if constexpr (std::is_same_v<T, AppendShells>)
+                          return ch.label.size() * 30 + ch.thickness.size() * 32 + ch.offset.size() * 8 + ch.midside.size() * 16;
+                        else return ch.name.size() + 4 * (ch.old_members.size() + ch.new_members.size()) + 16;
+                      },
+                      c);
+  out.reserve(out.size() + bytes + 16);
   put<std::uint32_t>(out, static_cast<std::uint32_t>(e.description.size()));
   out.insert(out.end(), e.description.begin(), e.description.end());
   put<std::uint32_t>(out, static_cast<std::uint32_t>(e.changes.size()));
