@@ -76,31 +76,6 @@ struct Shown {
   const quality::QualityEvaluator& quality() { return doc.quality(criteria); }
 };
 
-// Appends every step the document takes to the journal beside the deck (fsynced before the step
-// counts as done; an error makes the document take the step back).
-class JournalLink final : public edit::DocumentObserver {
- public:
-  explicit JournalLink(edit::Journal journal) : journal_(std::move(journal)) {}
-  const edit::Journal& journal() const { return journal_; }
-
-  Status on_applied(const edit::Edit& applied, edit::ApplyKind kind) override {
-    const edit::RecordKind record = kind == edit::ApplyKind::kUndo   ? edit::RecordKind::kUndo
-                                    : kind == edit::ApplyKind::kRedo ? edit::RecordKind::kRedo
-                                                                     : edit::RecordKind::kApply;
-    return journal_.append(record, applied);
-  }
-  // After a save: a fresh journal for the written deck, whose bytes are fingerprinted by
-  // reading it back (the document keeps the source it was opened from).
-  Status on_saved(const std::filesystem::path& written) override {
-    Result<io::Deck> saved = io::read_deck(written);
-    if (!saved) return saved.take_error();
-    return journal_.on_saved(edit::journal_path_for(written), edit::fingerprint(saved->source));
-  }
-
- private:
-  edit::Journal journal_;
-};
-
 struct View {
   std::unique_ptr<engine::OffscreenTarget> target;
   std::unique_ptr<engine::Renderer> renderer;
@@ -190,7 +165,7 @@ class Editor {
   VkRenderPass scene_pass_ = VK_NULL_HANDLE;
   VkDescriptorPool imgui_pool_ = VK_NULL_HANDLE;
   std::optional<Shown> doc_, ref_;
-  std::unique_ptr<JournalLink> journal_;  // attached to doc_ while it exists
+  std::unique_ptr<edit::DocumentJournal> journal_;  // attached to doc_ while it exists
   edit::RecoveryProbe probe_;
   bool asking_recovery_ = false;  // the question is open; no edits until it is answered
   View views_[2];
@@ -457,42 +432,39 @@ std::string Editor::quality_line() {
 void Editor::start_journal(bool recover) {
   asking_recovery_ = false;
   edit::Document& d = doc_->doc;
-  const edit::DeckFingerprint fp = edit::fingerprint(d.deck().source);
   const std::filesystem::path path = probe_.journal.empty() ? edit::journal_path_for(doc_->path) : probe_.journal;
   using State = edit::RecoveryProbe::State;
-  if (probe_.state == State::kMismatch || probe_.state == State::kUnreadable) {
-    if (!recover) {  // the user keeps the old file: edits are not journaled this session
-      ui_.status = "edits are not journaled (the journal " + path.string() + " was kept): " + probe_.message;
-      return;
-    }
-    // The user agreed to replace it (no way to recover from it).
+  if ((probe_.state == State::kMismatch || probe_.state == State::kUnreadable) && !recover) {
+    // The user keeps the old file: edits are not journaled this session.
+    ui_.status = "edits are not journaled (the journal " + path.string() + " was kept): " + probe_.message;
+    return;
   }
-  Result<edit::Journal> journal = make_error(ErrorCode::kInternal, "no journal");
+  // Otherwise a journal that cannot be recovered is replaced, as the user agreed.
+  Result<std::unique_ptr<edit::DocumentJournal>> journal = make_error(ErrorCode::kInternal, "no journal");
   if (recover && probe_.state == State::kRecoverable) {
-    Result<edit::JournalSummary> replayed = edit::replay(d, path, fp);
-    if (!replayed) {
-      // The document is partly replayed: open the deck again, as it is on disk, and keep the
-      // journal file for another try.
-      ui_.status = "recovery failed, the deck is shown as saved and edits are not journaled: " + replayed.error().to_string();
+    edit::JournalSummary replayed;
+    journal = edit::DocumentJournal::recover(d, path, &replayed);
+    if (!journal) {
+      // The document may be partly replayed: open the deck again, as it is on disk, and keep
+      // the journal file for another try.
+      ui_.status = "recovery failed, the deck is shown as saved and edits are not journaled: " + journal.error().to_string();
       if (std::optional<Shown> fresh = load(doc_->path)) doc_.emplace(std::move(*fresh));
       for (View& v : views_) v.uploaded = nullptr;
       dirty_field_ = true;
       return;
     }
-    journal = edit::Journal::open_append(path, fp);
-    ui_.status = "recovered " + std::to_string(replayed->records) + " journaled steps from " + path.string() +
-                 (replayed->torn_tail_dropped ? " (an incomplete last step was dropped)" : "");
+    ui_.status = "recovered " + std::to_string(probe_.steps) + " journaled steps from " + path.string() +
+                 (replayed.torn_tail_dropped ? " (an incomplete last step was dropped)" : "");
     dirty_field_ = true;
   } else {
-    journal = edit::Journal::create(path, fp);
     if (probe_.state == State::kRecoverable) ui_.status = "the journal's " + std::to_string(probe_.steps) + " steps were discarded";
+    journal = edit::DocumentJournal::start(d, path);
+    if (!journal) {
+      ui_.status += (ui_.status.empty() ? "" : "\n") + std::string("edits are not journaled: ") + journal.error().to_string();
+      return;
+    }
   }
-  if (!journal) {
-    ui_.status += (ui_.status.empty() ? "" : "\n") + std::string("edits are not journaled: ") + journal.error().to_string();
-    return;
-  }
-  journal_ = std::make_unique<JournalLink>(std::move(*journal));
-  d.set_observer(journal_.get());
+  journal_ = std::move(*journal);
 }
 
 // Asked once at open when a journal lies beside the deck: recover its steps, or start afresh.
