@@ -67,7 +67,6 @@ bool valid_set_name(std::string_view name) {
 struct Document::Impl {
   io::Deck deck;
   std::filesystem::path path;
-  io::ReadOptions read_options;  // as opened, for the reopen after a save that renumbers
   DocumentOptions options;
   History history;
   ApplyReport last_report;
@@ -424,46 +423,6 @@ struct Document::Impl {
     return ok_status();
   }
 
-  // Whether a deck written from this model reads back with other indices (deleted shells are
-  // dropped, created nodes and shells written where the writer puts new cards).
-  bool renumbers_on_reopen() const {
-    const Model& m = deck.model;
-    for (std::uint8_t f : m.shells.flags)
-      if (f & kShellDeleted) return true;
-    for (const io::CardRef& c : deck.source.node_cards)
-      if (!c.valid()) return true;
-    for (const io::CardRef& c : deck.source.shell_cards)
-      if (!c.valid()) return true;
-    return false;
-  }
-
-  // Replaces the deck by `fresh` (the saved one): history, named sets and derived data start
-  // over; every version stamp moves past the old ones, so caches keyed on them refresh.
-  void reset_to(io::Deck fresh) {
-    const Versions old = deck.model.versions();
-    deck = std::move(fresh);
-    Model& m = deck.model;
-    deck.source.node_cards.resize(m.nodes.size(), io::CardRef{});
-    deck.source.shell_cards.resize(m.shells.size(), io::CardRef{});
-    if (!deck.source.node_cs.empty()) deck.source.node_cs.resize(m.nodes.size(), kNoIndex);
-    m.nodes.flags.resize(m.nodes.size(), 0);
-    m.shells.flags.resize(m.shells.size(), 0);
-    while (m.versions().topology <= old.topology) m.touch_topology();
-    while (m.versions().positions <= old.positions) m.touch_positions();
-    while (m.versions().selection <= old.selection) m.touch_selection();
-    history.clear();
-    saved_state = history.current_state();
-    named.clear();
-    sources_valid = false;
-    topo = Topology{};
-    quality.reset();
-    features.reset();
-    surface.reset();
-    moved_log.clear();
-    moved_log_nodes = 0;
-    log_base = m.versions().positions;
-  }
-
   // The original surface before the first move of this topology (DocumentOptions).
   void ensure_surface_before_moves(const Edit& e) {
     if (!options.keep_original_surface || surface_current()) return;
@@ -563,7 +522,6 @@ Result<Document> Document::open(const std::filesystem::path& path, std::optional
   if (!deck) return deck.take_error();
   Document doc(std::move(*deck), options);
   doc.impl_->path = path;
-  doc.impl_->read_options = read;
   return doc;
 }
 
@@ -745,24 +703,6 @@ Result<io::WriteReport> Document::save(const std::filesystem::path& target, cons
   if (!report) return report;
   d.saved_state = d.history.current_state();
   d.path = target;
-  if (d.renumbers_on_reopen()) {
-    // Deleted shells are dropped and created entities get cards in the written deck, so a reopen
-    // numbers nodes or shells differently from this model: the journal that continues after this
-    // save, and any later save, must see the saved deck's numbering. Reopen it.
-    io::ReadOptions read = d.read_options;
-    read.budget = {};  // a budget of its own: the first read's count is spent
-    Result<io::Deck> saved = io::read_deck(target, d.deck.source.format, read);
-    if (saved) {
-      d.reset_to(std::move(*saved));
-      report->warnings.push_back({Severity::kWarning, target.string(), 0, 0, "save",
-                                  "deleted or created nodes and shells were written: the document was reopened from the "
-                                  "saved deck; its undo history, selections and named sets were cleared"});
-    } else {
-      report->warnings.push_back({Severity::kWarning, target.string(), 0, 0, "save",
-                                  "the saved deck could not be read back (" + saved.error().message +
-                                      "); the document keeps the numbering of the model before the save"});
-    }
-  }
   if (d.observer)
     if (Status s = d.observer->on_saved(target); !s) return s.take_error();
   return report;

@@ -177,12 +177,8 @@ class Document {
 
   // --- Saving
   // Writes the deck losslessly in its own format through io::write_deck (atomic, all files or
-  // none; no file read is replaced unless policy.in_place). path() becomes `target`. When shells
-  // were deleted or nodes or shells created, the written deck numbers them differently than
-  // this model does, so the document reopens the saved deck (undo history, selections and
-  // named sets start over; a warning in the report says so): a journal continued after the
-  // save then matches a reopen. Last, the observer's on_saved (the journal is cleared only
-  // after the rename succeeded).
+  // none; no file read is replaced unless policy.in_place). Then the observer's on_saved (the
+  // journal is cleared only after the rename succeeded) and path() becomes `target`.
   Result<io::WriteReport> save(const std::filesystem::path& target, const io::WritePolicy& policy = {});
 
   void set_observer(DocumentObserver* observer);

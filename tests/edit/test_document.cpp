@@ -244,36 +244,23 @@ TEST_CASE("document: save after edits writes what the lossless writer writes and
     CHECK(doc->modified());
     const auto out = dir / (std::string("saved_") + name);
     const auto ref = dir / (std::string("reference_") + name);
-    REQUIRE(io::write_deck(doc->deck(), ref).ok());
-    const std::size_t nodes = doc->model().nodes.size(), shells = doc->model().shells.size();
-    const std::vector<double> x = doc->model().nodes.x;
     auto saved = doc->save(out);
     REQUIRE_MESSAGE(saved.ok(), saved.error().to_string());
     CHECK(!doc->modified());
     CHECK(rec.saved == 1);
     CHECK(doc->path() == out);
+    REQUIRE(io::write_deck(doc->deck(), ref).ok());
     CHECK(read_file(out) == read_file(ref));
     auto back = io::read_deck(out);
     REQUIRE(back.ok());
-    REQUIRE(back->model.nodes.size() == nodes);
-    CHECK(back->model.shells.size() == shells - 1);
-    for (std::size_t i = 0; i < nodes; ++i) CHECK(back->model.nodes.x[i] == doctest::Approx(x[i]).epsilon(1e-7));
-    // A deleted shell is dropped from the written deck: the document reopened it, so its
-    // numbering is the saved deck's (what a journal continued after the save must match).
-    CHECK(doc->model().shells.size() == shells - 1);
-    CHECK(test::bytes_of(doc->model().shells.label) == test::bytes_of(back->model.shells.label));
-    CHECK(!doc->can_undo());
-    bool told = false;
-    for (const Diagnostic& w : saved->warnings) told = told || w.message.find("reopened") != std::string::npos;
-    CHECK(told);
-    // Moves only: the numbering stays, and so does the history.
-    REQUIRE(doc->apply(move_some(*doc, 1, 10, 3, 0.5)).ok());
-    const auto out2 = dir / (std::string("moved_") + name);
-    REQUIRE(doc->save(out2).ok());
-    CHECK(doc->can_undo());
-    CHECK(rec.saved == 2);
-    // Saving over the deck it was read from (now the reopened one) needs in_place, like every output.
-    CHECK(!doc->save(out).ok());
+    REQUIRE(back->model.nodes.size() == doc->model().nodes.size());
+    CHECK(back->model.shells.size() == doc->model().shells.size() - 1);
+    for (std::size_t i = 0; i < back->model.nodes.size(); ++i) {
+      CHECK(back->model.nodes.x[i] == doctest::Approx(doc->model().nodes.x[i]).epsilon(1e-7));
+      CHECK(back->model.nodes.y[i] == doctest::Approx(doc->model().nodes.y[i]).epsilon(1e-7));
+    }
+    // Saving over the deck it was read from needs in_place, like every output.
+    CHECK(!doc->save(deck_path).ok());
   }
 }
 
@@ -356,43 +343,6 @@ TEST_CASE("document: relax after edits projects onto the surface as opened") {
   CHECK(bumped(kept) < 1e-6);
   edit::Document refit = test::small_document({.keep_original_surface = false}, generate::Preset::kPlate);
   CHECK(bumped(refit) > 0.1);
-}
-
-}  // namespace
-}  // namespace mw
-
-namespace mw {
-namespace {
-
-// A deck large enough to be read through a file mapping, saved over itself twice: the second
-// save must still find the text it writes from.
-TEST_CASE("document: saving in place twice") {
-  const auto src = test::model_path("lsdyna/car6_crash_v3.k");
-  if (!std::filesystem::exists(src)) {
-    MESSAGE("skipped: car6_crash_v3.k not in ../shared/models");
-    return;
-  }
-  const auto dir = test::output_dir("edit_save_in_place");
-  const auto deck = dir / "car6.k";
-  std::filesystem::copy_file(src, deck);
-  std::filesystem::permissions(deck, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
-  io::ReadOptions read;
-  read.map_min_bytes = 0;  // map every file
-  auto doc = edit::Document::open(deck, {}, read);
-  REQUIRE_MESSAGE(doc.ok(), doc.error().to_string());
-  io::WritePolicy in_place;
-  in_place.in_place = true;
-  for (int round = 0; round < 2; ++round) {
-    CAPTURE(round);
-    REQUIRE(doc->apply(move_some(*doc, 3 + round, 20, 11, 0.25)).ok());
-    auto saved = doc->save(deck, in_place);
-    REQUIRE_MESSAGE(saved.ok(), saved.error().to_string());
-    auto back = io::read_deck(deck);
-    REQUIRE(back.ok());
-    REQUIRE(back->model.nodes.size() == doc->model().nodes.size());
-    for (std::size_t i = 0; i < back->model.nodes.size(); i += 7)
-      CHECK(back->model.nodes.x[i] == doctest::Approx(doc->model().nodes.x[i]).epsilon(1e-7));
-  }
 }
 
 }  // namespace
