@@ -255,6 +255,7 @@ TEST_CASE("document: save after edits writes what the lossless writer writes and
     REQUIRE(back.ok());
     REQUIRE(back->model.nodes.size() == doc->model().nodes.size());
     CHECK(back->model.shells.size() == doc->model().shells.size() - 1);
+    CHECK(doc->can_undo());  // the history outlives a save (the journal maps the saved numbering)
     for (std::size_t i = 0; i < back->model.nodes.size(); ++i) {
       CHECK(back->model.nodes.x[i] == doctest::Approx(doc->model().nodes.x[i]).epsilon(1e-7));
       CHECK(back->model.nodes.y[i] == doctest::Approx(doc->model().nodes.y[i]).epsilon(1e-7));
@@ -343,6 +344,43 @@ TEST_CASE("document: relax after edits projects onto the surface as opened") {
   CHECK(bumped(kept) < 1e-6);
   edit::Document refit = test::small_document({.keep_original_surface = false}, generate::Preset::kPlate);
   CHECK(bumped(refit) > 0.1);
+}
+
+}  // namespace
+}  // namespace mw
+
+namespace mw {
+namespace {
+
+// A deck read through a file mapping, saved over itself twice: the second save must still find
+// the text it writes from.
+TEST_CASE("document: saving in place twice") {
+  const auto src = test::model_path("lsdyna/car6_crash_v3.k");
+  if (!std::filesystem::exists(src)) {
+    MESSAGE("skipped: car6_crash_v3.k not in ../shared/models");
+    return;
+  }
+  const auto dir = test::output_dir("edit_save_in_place");
+  const auto deck = dir / "car6.k";
+  std::filesystem::copy_file(src, deck);
+  std::filesystem::permissions(deck, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  io::ReadOptions read;
+  read.map_min_bytes = 0;  // map every file
+  auto doc = edit::Document::open(deck, {}, read);
+  REQUIRE_MESSAGE(doc.ok(), doc.error().to_string());
+  io::WritePolicy in_place;
+  in_place.in_place = true;
+  for (int round = 0; round < 2; ++round) {
+    CAPTURE(round);
+    REQUIRE(doc->apply(move_some(*doc, 3 + round, 20, 11, 0.25)).ok());
+    auto saved = doc->save(deck, in_place);
+    REQUIRE_MESSAGE(saved.ok(), saved.error().to_string());
+    auto back = io::read_deck(deck);
+    REQUIRE(back.ok());
+    REQUIRE(back->model.nodes.size() == doc->model().nodes.size());
+    for (std::size_t i = 0; i < back->model.nodes.size(); i += 7)
+      CHECK(back->model.nodes.x[i] == doctest::Approx(doc->model().nodes.x[i]).epsilon(1e-7));
+  }
 }
 
 }  // namespace
