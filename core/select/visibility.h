@@ -28,6 +28,13 @@
 //     class where the two disagree, counted in the tests.)
 //   - anything else (mixed pixels, background, near the image border): the reference's ray,
 //     traced in packets of 16 (rtcOccluded16) where Embree runs them natively.
+//
+// Cost (bench/visibility, 2 shared cores, CPU time of all threads): a ray costs about 200 ns, an
+// image decision about 90 ns. Where shells cover a few pixels the image decides ~90 % of the
+// nodes (1e5 shells in 1280 x 800: 9 ms for all nodes, brute force 19 ms). Where they are
+// smaller than a pixel (1e6 shells in the same view) it decides ~22 % and the query costs
+// about what the brute force does (~250 vs ~220 ms): the image proves nothing about a node
+// whose shells fall between the pixel centres.
 #pragma once
 
 #include <cstdint>
@@ -57,7 +64,7 @@ class VisibilityScene {
  public:
   // Builds the BVH over the live (not kShellDeleted) shells of `model` at its current
   // positions. kInternal when Embree cannot start or allocate. Remembers the model's version
-  // stamps. Memory: about 60 bytes per shell plus 12 per node, besides Embree's BVH.
+  // stamps. Memory: 36 bytes per live shell and 12 per node, besides Embree's BVH.
   static Result<VisibilityScene> build(const Model& model);
 
   VisibilityScene(VisibilityScene&&) noexcept;
