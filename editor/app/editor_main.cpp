@@ -143,7 +143,9 @@ class Editor {
   void relax_once();
   void undo();
   void redo();
-  // Journal at open: starts one, or (choice kYes) replays the one found; `probe_` says which.
+  // The journal at open, after probe_: with `recover`, a recoverable journal is replayed and
+  // appended to, one that cannot be applied (another deck's, corrupt) is replaced by a new one;
+  // without, the first is discarded (a new journal) and the second kept (nothing journaled).
   void start_journal(bool recover);
   void draw_recovery_question();
   bool editing_blocked();
@@ -690,8 +692,12 @@ int Editor::run(const Options& o) {
   using State = edit::RecoveryProbe::State;
   if (probe_.state == State::kRecoverable || probe_.state == State::kMismatch || probe_.state == State::kUnreadable) {
     std::cout << "journal " << edit::recovery_state_name(probe_.state) << ": " << probe_.message << "\n";
+    // start_journal(true): recover a recoverable journal, replace one that cannot be recovered.
+    // --recover yes never replaces such a file (there is nothing to recover from it); no
+    // discards either kind.
+    const bool recoverable = probe_.state == State::kRecoverable;
     if (o.recover == RecoverChoice::kAsk) asking_recovery_ = true;
-    else start_journal(o.recover == RecoverChoice::kYes);
+    else start_journal(recoverable ? o.recover == RecoverChoice::kYes : o.recover == RecoverChoice::kNo);
   } else {
     start_journal(false);
   }

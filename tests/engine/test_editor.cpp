@@ -220,5 +220,31 @@ TEST_CASE("editor: a journal left beside the deck is recovered on request, or di
   CHECK(view_pixels_differing(load_png(dir / "session.png"), load_png(dir / "discarded.png")) > 100);
 }
 
+TEST_CASE("editor: a journal that is not one is kept with --recover yes and replaced with --recover no") {
+  if (!have_xvfb()) return;
+  const auto deck = rail_deck("editor_bad_journal");
+  const auto dir = deck.parent_path();
+  const auto journal = dir / "rail.k.mwjournal";
+  const std::string junk = "not a journal\n";
+  { std::ofstream(journal, std::ios::binary) << junk; }
+  auto content = [&] {
+    std::ifstream in(journal, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const Run kept = run_editor(deck, "--recover yes --actions relax", dir / "kept.png");
+  REQUIRE_MESSAGE(kept.rc == 0, kept.log);
+  CHECK_MESSAGE(kept.log.find("journal unreadable") != std::string::npos, kept.log);
+  CHECK_MESSAGE(kept.log.find("edits are not journaled") != std::string::npos, kept.log);
+  CHECK_MESSAGE(kept.log.find("relax: relaxed: ") != std::string::npos, kept.log);  // editing still works
+  CHECK(content() == junk);
+  const Run replaced = run_editor(deck, "--recover no --actions relax", dir / "replaced.png");
+  REQUIRE_MESSAGE(replaced.rc == 0, replaced.log);
+  CHECK_MESSAGE(replaced.log.find("not journaled") == std::string::npos, replaced.log);
+  CHECK(content() != junk);
+  const Run recovered = run_editor(deck, "--recover yes", dir / "recovered.png");
+  REQUIRE_MESSAGE(recovered.rc == 0, recovered.log);
+  CHECK_MESSAGE(recovered.log.find("recovered 1 journaled steps") != std::string::npos, recovered.log);
+}
+
 }  // namespace
 }  // namespace mw
