@@ -379,7 +379,9 @@ struct Tester {
       return off;
     };
     // Hidden proofs on the shells of those pixels. (The ring of 12 pixels around them as well
-    // proved 0.7 % more of the real decks' nodes at twice the cost of the query.)
+    // proved 0.7 % more of the real decks' nodes at twice the cost of the query; a walk of up
+    // to 4 shells across edges towards the crossing proved twice as many nodes of 1e6 sub-pixel
+    // shells hidden, but cost more than the rays it saved: both left out.)
     for (int k = 0; k < n_others; ++k) {
       const std::uint32_t shell = others[k];
       if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;
