@@ -274,7 +274,7 @@ namespace {
 // Real decks: relax through the document, undo, and the positions are the deck's again bit for
 // bit; redo gives the relaxed ones. The Nastran deck has second-order shells (mid-side nodes
 // move with their edges and are part of the edit).
-TEST_CASE("document: relax_edit on real decks, undone bit for bit") {
+TEST_CASE("document: relax_edit on real decks equals relax(), undone bit for bit") {
   for (const char* rel : {"lsdyna/car6_crash.k", "nastran/wingbox-L2-Order2.bdf"}) {
     CAPTURE(rel);
     const auto path = test::model_path(rel);
@@ -293,6 +293,14 @@ TEST_CASE("document: relax_edit on real decks, undone bit for bit") {
     const auto& move = std::get<edit::MoveNodes>(e->changes[0]);
     CHECK(move.nodes.size() > 10);
     CHECK(stats.guard_failures_left == 0);
+    // On the deck as opened, the document's surface (every patch fitted) gives relax()'s result.
+    auto plain = relax::relax(doc->model(), build_topology(doc->model()), relax::RelaxParams{});
+    REQUIRE(plain.ok());
+    const std::span<const std::uint32_t> moved = raw(std::span<const NodeIndex>(move.nodes));
+    CHECK(std::vector<std::uint32_t>(moved.begin(), moved.end()) == plain->nodes);
+    CHECK(test::bytes_of(move.new_x) == test::bytes_of(plain->x));
+    CHECK(test::bytes_of(move.new_y) == test::bytes_of(plain->y));
+    CHECK(test::bytes_of(move.new_z) == test::bytes_of(plain->z));
     if (doc->model().shells.midside.empty() == false) {
       // Some mid-side node moved with its edge.
       std::vector<std::uint8_t> mid(doc->model().nodes.size(), 0);
