@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -400,6 +401,16 @@ Result<int> open_journal_fd(const fs::path& path, int flags) {
   const int fl = ::fcntl(fd, F_GETFL);
   if (fl >= 0) ::fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
   return fd;
+}
+
+// One session appends to a journal at a time: two editors of the same deck would interleave
+// their records. An advisory lock (flock) held while the Journal is open says so.
+Status lock_journal(int fd, const fs::path& path) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return ok_status();
+  if (errno == EWOULDBLOCK)
+    return make_error(ErrorCode::kIo, "the journal is in use by another Meshwright session editing this deck",
+                      path.string());
+  return io_error(path, "cannot lock the journal", errno);
 }
 
 Status fsync_parent(const fs::path& path) {
@@ -976,7 +987,9 @@ void Journal::close_fd() {
   fd_ = -1;
 }
 
-Result<Journal> Journal::create(const fs::path& path, const DeckFingerprint& fp) {
+Result<Journal> Journal::create(const fs::path& path, const DeckFingerprint& fp) { return create_impl(path, fp, true); }
+
+Result<Journal> Journal::create_impl(const fs::path& path, const DeckFingerprint& fp, bool check_lock) {
   if (fp.files.empty() || fp.files.size() > kMaxFiles)
     return make_error(ErrorCode::kInvalidArgument, "journal: a deck fingerprint needs 1.." + std::to_string(kMaxFiles) +
                                                        " files", path.string());
@@ -986,6 +999,14 @@ Result<Journal> Journal::create(const fs::path& path, const DeckFingerprint& fp)
   if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
     return make_error(ErrorCode::kIo, std::string("is ") + io::file_kind_name(st.st_mode) +
                                           ", not a regular file: not replaced by a journal", path.string());
+  if (check_lock && S_ISREG(st.st_mode)) {  // the journal there may be another session's
+    Result<int> old = open_journal_fd(path, O_RDONLY);
+    if (old) {
+      Status l = lock_journal(*old, path);
+      ::close(*old);
+      if (!l) return l.take_error();
+    }
+  }
   fs::path tmp = path;
   tmp += ".tmp";
   ::unlink(tmp.c_str());  // a leftover of a crash during an earlier create
@@ -996,7 +1017,8 @@ Result<Journal> Journal::create(const fs::path& path, const DeckFingerprint& fp)
   j.path_ = path;
   j.fp_ = fp;
   const std::vector<std::uint8_t> header = encode_header(fp, &j.seed_);
-  Status s = pwrite_all(fd, header.data(), header.size(), 0, tmp);
+  Status s = lock_journal(fd, tmp);
+  if (s) s = pwrite_all(fd, header.data(), header.size(), 0, tmp);
   if (s && ::fsync(fd) != 0) s = io_error(tmp, "cannot sync the journal", errno);
   if (s && ::rename(tmp.c_str(), path.c_str()) != 0) s = io_error(path, "cannot rename the journal into place", errno);
   if (!s) {
@@ -1014,6 +1036,7 @@ Result<Journal> Journal::open_append(const fs::path& path, const DeckFingerprint
   Journal j;
   j.fd_ = *fd;
   j.path_ = path;
+  if (Status l = lock_journal(*fd, path); !l) return l.take_error();
   Result<Walked> w = walk(*fd, path, &fp, {});
   if (!w) return w.take_error();
   j.fp_ = fp;
@@ -1084,7 +1107,10 @@ Status Journal::clear() {
 
 Status Journal::on_saved(const fs::path& new_path, const DeckFingerprint& saved, const Edit* base,
                          std::uint64_t session_nodes, std::uint64_t session_shells) {
-  Result<Journal> fresh = create(new_path, saved);
+  std::error_code ec;
+  const bool same = new_path == path_ || fs::equivalent(new_path, path_, ec);
+  // Replacing our own journal: its lock is ours (a second open would see it as another's).
+  Result<Journal> fresh = create_impl(new_path, saved, !same);
   if (!fresh) return fresh.take_error();
   if (base && (!base->empty() || session_nodes != saved.node_count || session_shells != saved.shell_count)) {
     const std::uint64_t counts[2] = {session_nodes, session_shells};
@@ -1093,8 +1119,6 @@ Status Journal::on_saved(const fs::path& new_path, const DeckFingerprint& saved,
       return s;
     }
   }
-  std::error_code ec;
-  const bool same = new_path == path_ || fs::equivalent(new_path, path_, ec);
   const fs::path old = path_;
   *this = std::move(*fresh);
   // Saved under another name: the old journal described edits that are now in the saved deck.

@@ -83,11 +83,14 @@ class Journal {
  public:
   // Starts an empty journal at `path` for the deck `fp`, replacing any file there atomically
   // (written beside as PATH.tmp, fsynced, renamed, the folder fsynced). kIo when the folder is
-  // not writable: pass another path (the deck's folder may be read-only).
+  // not writable (pass another path: the deck's folder may be read-only), or when the journal
+  // there is held by another open Journal (an advisory flock, held while a Journal is open, so
+  // two sessions never append to one journal).
   static Result<Journal> create(const std::filesystem::path& path, const DeckFingerprint& fp);
   // Opens an existing journal to append to it: checks the header and every record, truncates a
   // torn last record away (fsynced), and positions at the end. Errors as read_journal's (a
-  // fingerprint mismatch is kChangedOnDisk, a corrupt record in the middle kParse).
+  // fingerprint mismatch is kChangedOnDisk, a corrupt record in the middle kParse); kIo when
+  // another open Journal holds it.
   static Result<Journal> open_append(const std::filesystem::path& path, const DeckFingerprint& fp);
 
   Journal(Journal&& other) noexcept;
@@ -122,6 +125,7 @@ class Journal {
   Journal() = default;
   void close_fd();
   Status append_record(RecordKind kind, const Edit& e, const std::uint64_t* base_counts);
+  static Result<Journal> create_impl(const std::filesystem::path& path, const DeckFingerprint& fp, bool check_lock);
 
   int fd_ = -1;
   std::filesystem::path path_;

@@ -508,6 +508,27 @@ TEST_CASE("a journal is never written over something that is not a regular file,
   CHECK_FALSE(fs::exists(dir / "elsewhere.journal.tmp"));
 }
 
+TEST_CASE("one session at a time appends to a journal") {
+  const fs::path dir = test::output_dir("journal_lock");
+  const fs::path path = dir / "j";
+  {
+    Result<Journal> first = Journal::create(path, test_fingerprint());
+    REQUIRE(first.ok());
+    Result<Journal> second = Journal::create(path, test_fingerprint());
+    REQUIRE_FALSE(second.ok());
+    CHECK(second.error().message.find("in use by another Meshwright session") != std::string::npos);
+    Result<Journal> append = Journal::open_append(path, test_fingerprint());
+    REQUIRE_FALSE(append.ok());
+    CHECK(append.error().code == ErrorCode::kIo);
+    CHECK(scan_journal(path).ok());  // reading is fine
+    REQUIRE(first->append(RecordKind::kApply, small_move(1, 0, 1)).ok());
+    REQUIRE(first->on_saved(path, test_fingerprint(7, 7)).ok());  // its own journal: replaced
+    CHECK_FALSE(Journal::open_append(path, test_fingerprint(7, 7)).ok());
+  }
+  Result<Journal> later = Journal::open_append(path, test_fingerprint(7, 7));
+  CHECK(later.ok());
+}
+
 TEST_CASE("clear drops the records and on_saved starts a fresh journal for the saved deck") {
   const fs::path dir = test::output_dir("journal_saved");
   const fs::path path = dir / "car.k.mwjournal";
@@ -565,6 +586,8 @@ TEST_CASE("replay restores positions, flags and the undo history; probe_recovery
   CHECK(probe.journal == path);
   CHECK(probe.message.find("60 steps to recover") != std::string::npos);
 
+  live.set_observer(nullptr);
+  j->reset();  // the session ends (its journal lock with it)
   Document back(deck, opt);
   JournalSummary summary;
   Result<std::unique_ptr<DocumentJournal>> bj = DocumentJournal::recover(back, path, &summary);
@@ -573,7 +596,6 @@ TEST_CASE("replay restores positions, flags and the undo history; probe_recovery
   CHECK(test::same_state(back.model(), live.model()));
   CHECK(back.history().undo_count() == live.history().undo_count());
   CHECK(back.history().redo_count() == live.history().redo_count());
-  live.set_observer(nullptr);
   // The recovered document journals on after the recovered steps.
   REQUIRE(test::take_step(back, gen.next(back)).ok());
   CHECK(scan_journal(path)->records == 61);
@@ -708,6 +730,7 @@ TEST_CASE("after a save the journal starts afresh beside the saved deck, and a r
     REQUIRE(doc->undo().ok());  // the move before the save
     REQUIRE(doc->undo().ok());  // and the named set
     doc->set_observer(nullptr);
+    j->reset();
     check_recovered_like(*doc, saved, 10);
   }
   SUBCASE("a save that renumbers (a shell deleted, a node added): the document reopens, the journal follows") {
@@ -732,6 +755,7 @@ TEST_CASE("after a save the journal starts afresh beside the saved deck, and a r
     REQUIRE(doc->undo().ok());
     REQUIRE(doc->redo().ok());
     doc->set_observer(nullptr);
+    j->reset();
     check_recovered_like(*doc, saved, 4);
   }
 }
