@@ -1131,9 +1131,53 @@ Status Journal::on_saved(const fs::path& new_path, const DeckFingerprint& saved,
 
 namespace {
 
+// Session shell index -> index in the saved deck, where the session had deleted `deleted`
+// (sorted) at the save: the writers leave deleted shells out, so later shells move down.
+struct ShellRemap {
+  std::vector<std::uint32_t> deleted;
+
+  bool empty() const { return deleted.empty(); }
+  bool is_deleted(std::uint32_t k) const { return std::binary_search(deleted.begin(), deleted.end(), k); }
+  std::uint32_t map(std::uint32_t k) const {
+    return k - static_cast<std::uint32_t>(std::lower_bound(deleted.begin(), deleted.end(), k) - deleted.begin());
+  }
+
+  // Maps every shell index of `e`; an index of a shell deleted at the save is an error (the
+  // saved deck does not have it), except in named sets of the base record, where it is dropped.
+  Status apply(Edit& e, bool base) const {
+    if (deleted.empty()) return ok_status();
+    auto gone = [](std::uint32_t k) {
+      return make_error(ErrorCode::kUnsupported, "shell index " + std::to_string(k) +
+                                                     " was deleted when the deck was saved: the saved deck does not have it");
+    };
+    for (Change& c : e.changes) {
+      if (auto* f = std::get_if<SetShellFlags>(&c)) {
+        for (ShellIndex& k : f->shells) {
+          if (is_deleted(k.value)) return gone(k.value);
+          k.value = map(k.value);
+        }
+      } else if (auto* as = std::get_if<AppendShells>(&c)) {
+        as->first.value = map(as->first.value);
+      } else if (auto* ns = std::get_if<SetNamedSet>(&c)) {
+        if (ns->kind != SetKind::kShells) continue;
+        for (std::vector<std::uint32_t>* v : {&ns->old_members, &ns->new_members}) {
+          std::vector<std::uint32_t> out;
+          out.reserve(v->size());
+          for (std::uint32_t k : *v) {
+            if (!is_deleted(k)) out.push_back(map(k));
+            else if (!base) return gone(k);
+          }
+          *v = std::move(out);
+        }
+      }
+    }
+    return ok_status();
+  }
+};
+
 // The base record turned into an edit of `doc` as opened: from its current positions, flags and
-// named sets to the recorded ones (nodes and shells not listed: flags 0).
-Result<Edit> base_to_edit(const Document& doc, const Edit& base) {
+// named sets to the recorded ones (nodes and shells not listed: flags 0), deleted shells left out.
+Result<Edit> base_to_edit(const Document& doc, const Edit& base, const ShellRemap& remap) {
   const Model& m = doc.model();
   std::vector<std::uint8_t> node_target(m.nodes.size(), 0), shell_target(m.shells.size(), 0);
   std::map<std::string, std::pair<SetKind, std::vector<std::uint32_t>>> sets;
@@ -1163,12 +1207,17 @@ Result<Edit> base_to_edit(const Document& doc, const Edit& base) {
       }
     } else if (const auto* sf = std::get_if<SetShellFlags>(&c)) {
       for (std::size_t k = 0; k < sf->shells.size(); ++k) {
-        if (sf->shells[k].value >= m.shells.size())
-          return make_error(ErrorCode::kParse, "base record: shell index beyond the deck's shells");
-        shell_target[sf->shells[k].value] = sf->new_flags[k];
+        const std::uint32_t s = sf->shells[k].value;
+        if (sf->new_flags[k] & kShellDeleted) continue;  // not in the saved deck
+        const std::uint32_t to = remap.map(s);
+        if (to >= m.shells.size()) return make_error(ErrorCode::kParse, "base record: shell index beyond the deck's shells");
+        shell_target[to] = sf->new_flags[k];
       }
     } else if (const auto* ns = std::get_if<SetNamedSet>(&c)) {
-      sets[ns->name] = {ns->kind, ns->new_members};
+      Edit one;
+      one.changes.emplace_back(*ns);
+      if (Status st = remap.apply(one, true); !st) return st.take_error();
+      sets[ns->name] = {ns->kind, std::move(std::get<SetNamedSet>(one.changes[0]).new_members)};
     } else {
       return make_error(ErrorCode::kParse, "base record: holds a change other than moves, flags and named sets");
     }
@@ -1223,6 +1272,7 @@ Result<Edit> base_to_edit(const Document& doc, const Edit& base) {
 
 Result<JournalSummary> replay(Document& doc, const fs::path& path, const DeckFingerprint& expected) {
   const std::string file = path.string();
+  ShellRemap remap;  // shells deleted at the save the journal follows (the writers leave them out)
   // Mirrors, by step id, of the session's undo/redo stacks (0: a step from before the journal,
   // which the recovered history does not hold) and of the document's. An undo or redo goes
   // through the document's history when its top is that same step, else its edit is applied.
@@ -1249,12 +1299,19 @@ Result<JournalSummary> replay(Document& doc, const fs::path& path, const DeckFin
   };
   return read_journal(path, expected, [&](std::uint64_t index, RecordKind kind, Edit&& e) -> Status {
     if (kind == RecordKind::kBase) {
-      Result<Edit> b = base_to_edit(doc, e);
+      for (const Change& c : e.changes)
+        if (const auto* sf = std::get_if<SetShellFlags>(&c))
+          for (std::size_t k = 0; k < sf->shells.size(); ++k)
+            if (sf->new_flags[k] & kShellDeleted) remap.deleted.push_back(sf->shells[k].value);
+      std::sort(remap.deleted.begin(), remap.deleted.end());
+      remap.deleted.erase(std::unique(remap.deleted.begin(), remap.deleted.end()), remap.deleted.end());
+      Result<Edit> b = base_to_edit(doc, e, remap);
       if (!b) return fail(index, kind, b.error());
       if (b->empty()) return ok_status();
       if (Status s = apply_new(*b, next_id++); !s) return fail(index, kind, s.error());
       return ok_status();
     }
+    if (Status s = remap.apply(e, false); !s) return fail(index, kind, s.error());
     switch (kind) {
       case RecordKind::kApply: {
         const std::uint64_t id = next_id++;
@@ -1429,7 +1486,7 @@ Status DocumentJournal::on_saved(const fs::path& written) {
   std::uint64_t live_shells = 0;
   for (std::uint8_t f : m.shells.flags) live_shells += (f & kShellDeleted) ? 0 : 1;
   fp->node_count = m.nodes.size();
-  fp->shell_count = live_shells;  // writers leave deleted shells out (the Document then reopens)
+  fp->shell_count = live_shells;  // writers leave deleted shells out (replay maps them out of later records)
   const Edit base = base_of(*doc_, positions_at_open_);
   const fs::path next = explicit_path_ ? journal_.path() : journal_path_for(written);
   if (Status s = journal_.on_saved(next, *fp, &base, m.nodes.size(), m.shells.size()); !s) return s;

@@ -73,8 +73,8 @@ std::string fingerprint_difference(const DeckFingerprint& journal, const DeckFin
 std::filesystem::path journal_path_for(const std::filesystem::path& deck_path);
 
 // kBase: only as record 0 of a journal started after a save: the document state the saved deck
-// does not hold (exact bits of moved nodes, node and shell flags: selections and locks, named
-// sets), with the session's node and shell counts (docs/journal.md).
+// does not hold (exact bits of moved nodes, node and shell flags: selections, locks, deleted
+// shells; named sets), with the session's node and shell counts (docs/journal.md).
 enum class RecordKind : std::uint8_t { kApply = 1, kUndo = 2, kRedo = 3, kBase = 4 };
 const char* record_kind_name(RecordKind k);  // "apply", "undo", "redo", "base"
 
@@ -207,8 +207,11 @@ const char* recovery_state_name(RecoveryProbe::State s);  // "none", "empty", "r
 // document's undo/redo it is checked against the model (positions and flags bit for bit; a
 // difference is kInternal naming the record). A journal started after a save begins with a base
 // record (RecordKind::kBase): its exact positions, flags and named sets are applied as one first
-// step, and steps the recovered history does not hold (undo past the save) are applied as new
-// steps from their edits: positions and flags come back exactly, the history back to the save. On an error the document is in a partial
+// step, shells the session had deleted (which the saved deck leaves out) are mapped out of every
+// later record, and steps the recovered history does not hold (undo past the save) are applied
+// as new steps from their edits: positions and flags come back exactly, the history back to the
+// save. A later record that names a shell deleted at the save (e.g. undoing the deletion) cannot
+// be replayed: kUnsupported naming the record. On an error the document is in a partial
 // state: discard it.
 Result<JournalSummary> replay(Document& doc, const std::filesystem::path& path, const DeckFingerprint& expected);
 

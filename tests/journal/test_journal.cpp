@@ -668,8 +668,11 @@ Edit shell_flag_edit(const Document& doc, std::uint32_t shell, std::uint8_t bits
   return e;
 }
 
-// The session's document and one reopened from `saved` and recovered from its journal agree.
-void check_recovered_like(const Document& session, const fs::path& saved, std::uint64_t steps) {
+// The session's document and one reopened from `saved` and recovered from its journal agree:
+// positions and node flags bit for bit, shell flags and shell sets with `deleted_shell` (deleted
+// in the session, left out of the saved deck) mapped out.
+void check_recovered_like(const Document& session, const fs::path& saved, std::uint64_t steps,
+                          std::optional<std::uint32_t> deleted_shell = {}) {
   Result<RecoveryProbe> p = probe_recovery_at(saved);
   REQUIRE(p.ok());
   CHECK_MESSAGE(p->state == RecoveryProbe::State::kRecoverable, p->message);
@@ -678,11 +681,25 @@ void check_recovered_like(const Document& session, const fs::path& saved, std::u
   REQUIRE(reopened.ok());
   Result<std::unique_ptr<DocumentJournal>> rj = DocumentJournal::recover(*reopened);
   REQUIRE_MESSAGE(rj.ok(), why(rj));
-  CHECK(test::same_state(reopened->model(), session.model()));
+  const Model& a = reopened->model();
+  const Model& b = session.model();
+  CHECK(test::same_bits(a.nodes.x, b.nodes.x));
+  CHECK(test::same_bits(a.nodes.y, b.nodes.y));
+  CHECK(test::same_bits(a.nodes.z, b.nodes.z));
+  CHECK(a.nodes.flags == b.nodes.flags);
+  auto map = [&](std::uint32_t k) { return deleted_shell && k > *deleted_shell ? k - 1 : k; };
+  std::vector<std::uint8_t> session_shell_flags;
+  for (std::uint32_t k = 0; k < b.shells.size(); ++k)
+    if (!deleted_shell || k != *deleted_shell) session_shell_flags.push_back(b.shells.flags[k]);
+  CHECK(a.shells.flags == session_shell_flags);
   for (const auto& [name, set] : session.named_sets()) {
     CAPTURE(name);
     REQUIRE(reopened->named_set(name) != nullptr);
-    CHECK(reopened->named_set(name)->members == set.members);
+    std::vector<std::uint32_t> expect;
+    for (std::uint32_t k : set.members)
+      if (set.kind == SetKind::kNodes) expect.push_back(k);
+      else if (!deleted_shell || k != *deleted_shell) expect.push_back(map(k));
+    CHECK(reopened->named_set(name)->members == expect);
   }
   CHECK(reopened->named_sets().size() == session.named_sets().size());
   reopened->set_observer(nullptr);
@@ -733,7 +750,7 @@ TEST_CASE("after a save the journal starts afresh beside the saved deck, and a r
     j->reset();
     check_recovered_like(*doc, saved, 10);
   }
-  SUBCASE("a save that renumbers (a shell deleted, a node added): the document reopens, the journal follows") {
+  SUBCASE("a save that renumbers (a shell deleted, a node added): later records are mapped to the saved deck") {
     REQUIRE(doc->apply(shell_flag_edit(*doc, 5, kShellDeleted)).ok());
     const Model& m = doc->model();
     Edit add_node;
@@ -749,14 +766,16 @@ TEST_CASE("after a save the journal starts afresh beside the saved deck, and a r
     const fs::path saved = dir / "rail_v3.k";
     Result<io::WriteReport> w = doc->save(saved);
     REQUIRE_MESSAGE(w.ok(), why(w));
-    CHECK_FALSE(doc->can_undo());  // reopened from the saved deck
+    // After it: steps on shells 10 and 30 (9 and 29 of the saved deck), undo and redo; the named
+    // set's members 9 and 20 become 8 and 19.
     REQUIRE(doc->apply(move_edit(*doc, 10, 30, -0.3)).ok());
     REQUIRE(doc->apply(shell_flag_edit(*doc, 10, kShellSelected)).ok());
     REQUIRE(doc->undo().ok());
     REQUIRE(doc->redo().ok());
+    REQUIRE(doc->apply(shell_flag_edit(*doc, 30, kShellSelected)).ok());
     doc->set_observer(nullptr);
     j->reset();
-    check_recovered_like(*doc, saved, 4);
+    check_recovered_like(*doc, saved, 5, 5);
   }
 }
 
