@@ -13,7 +13,10 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
+
+#include <climits>
 
 // Header-only use of xxHash: no link dependency, and the hash inlines into the hot loops.
 #define XXH_INLINE_ALL
@@ -68,6 +71,60 @@ void put_array(std::vector<std::uint8_t>& out, const std::vector<T>& v) {
   out.resize(at + v.size() * sizeof(T));
   std::memcpy(out.data() + at, v.data(), v.size() * sizeof(T));
 }
+// The bytes of a record as pieces: small fields copied into `small`, large arrays referenced
+// where they lie (a 1e6-node move is 52 MB: written straight from the edit's vectors, never
+// copied into a buffer first).
+struct PayloadWriter {
+  static constexpr std::size_t kCopyBelow = 4096;
+  struct Piece {
+    const std::uint8_t* external = nullptr;  // nullptr: bytes [offset, offset + length) of small
+    std::size_t offset = 0, length = 0;
+  };
+  std::vector<std::uint8_t> small;
+  std::vector<Piece> pieces;
+  std::size_t open_from = 0;  // start of the run of `small` not yet a piece
+  std::size_t total = 0;
+
+  void clear() {
+    small.clear();
+    pieces.clear();
+    open_from = total = 0;
+  }
+  void close_run() {
+    if (small.size() > open_from) pieces.push_back({nullptr, open_from, small.size() - open_from});
+    open_from = small.size();
+  }
+  void bytes(const void* p, std::size_t n) {
+    if (n == 0) return;
+    total += n;
+    if (n < kCopyBelow) {
+      const auto* c = static_cast<const std::uint8_t*>(p);
+      small.insert(small.end(), c, c + n);
+      return;
+    }
+    close_run();
+    pieces.push_back({static_cast<const std::uint8_t*>(p), 0, n});
+  }
+  const std::uint8_t* data(const Piece& q) const { return q.external ? q.external : small.data() + q.offset; }
+  // All pieces in order; call close_run() first.
+  template <class F>
+  void each(F&& f) const {
+    for (const Piece& q : pieces) f(data(q), q.length);
+  }
+};
+
+template <class T>
+void put(PayloadWriter& w, T v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  w.bytes(&v, sizeof(T));
+}
+template <class T>
+void put_array(PayloadWriter& w, const std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  w.bytes(v.data(), v.size() * sizeof(T));
+}
+void put_text(PayloadWriter& w, const std::string& t) { w.bytes(t.data(), t.size()); }
+
 template <class T>
 T get(const std::uint8_t* p) {
   T v;
@@ -447,6 +504,7 @@ Result<DeckFingerprint> fingerprint_on_disk(const io::DeckSource& source) {
   fp.shell_count = source.shell_cards.size();
   std::vector<std::uint8_t> buf(1u << 20);
   XXH3_state_t state;
+  std::memset(&state, 0, sizeof state);
   for (const io::SourceFile& f : source.files) {
     Result<io::OpenedFile> of = io::open_regular_file(f.path);
     if (!of) return of.take_error();
@@ -517,7 +575,8 @@ const char* record_kind_name(RecordKind k) {
 
 // --- payload codec -----------------------------------------------------------------------------
 
-Status encode_edit(const Edit& e, std::vector<std::uint8_t>& out) {
+// Whether an edit can be encoded: parallel arrays of one length, bounded texts.
+static Status check_encodable(const Edit& e) {
   auto bad = [](const std::string& what) { return make_error(ErrorCode::kInvalidArgument, "journal: " + what); };
   if (e.description.size() > kMaxDescriptionBytes) return bad("edit description longer than 64 KiB");
   if (e.changes.size() > kNoIndex) return bad("too many changes in one edit");
@@ -555,25 +614,12 @@ Status encode_edit(const Edit& e, std::vector<std::uint8_t>& out) {
         c);
     if (!ok) return ok;
   }
-  // One allocation for the whole payload (a 1e6-node move is 52 MB: growing by doubling would
-  // copy it several times).
-  std::size_t bytes = 8 + e.description.size();
-  for (const Change& c : e.changes)
-    bytes += 16 + std::visit(
-                      [](const auto& ch) -> std::size_t {
-                        using T = std::decay_t<decltype(ch)>;
-                        if constexpr (std::is_same_v<T, MoveNodes>) return ch.nodes.size() * 52;
-                        else if constexpr (std::is_same_v<T, SetNodeFlags>) return ch.nodes.size() * 6;
-                        else if constexpr (std::is_same_v<T, SetShellFlags>) return ch.shells.size() * 6;
-                        else if constexpr (std::is_same_v<T, AppendNodes>) return ch.label.size() * 33;
-                        else if constexpr (std::is_same_v<T, AppendShells>)
-                          return ch.label.size() * 30 + ch.thickness.size() * 32 + ch.offset.size() * 8 + ch.midside.size() * 16;
-                        else return ch.name.size() + 4 * (ch.old_members.size() + ch.new_members.size()) + 16;
-                      },
-                      c);
-  out.reserve(out.size() + bytes + 16);
+  return ok_status();
+}
+
+static void encode_body(const Edit& e, PayloadWriter& out) {
   put<std::uint32_t>(out, static_cast<std::uint32_t>(e.description.size()));
-  out.insert(out.end(), e.description.begin(), e.description.end());
+  put_text(out, e.description);
   put<std::uint32_t>(out, static_cast<std::uint32_t>(e.changes.size()));
   for (const Change& c : e.changes) {
     std::visit(
@@ -629,7 +675,7 @@ Status encode_edit(const Edit& e, std::vector<std::uint8_t>& out) {
           } else {
             put<std::uint8_t>(out, kTagNamedSet);
             put<std::uint32_t>(out, static_cast<std::uint32_t>(ch.name.size()));
-            out.insert(out.end(), ch.name.begin(), ch.name.end());
+            put_text(out, ch.name);
             put<std::uint8_t>(out, static_cast<std::uint8_t>(ch.kind));
             put<std::uint8_t>(out, ch.existed_before ? 1 : 0);
             put<std::uint8_t>(out, ch.exists_after ? 1 : 0);
@@ -641,6 +687,15 @@ Status encode_edit(const Edit& e, std::vector<std::uint8_t>& out) {
         },
         c);
   }
+}
+
+Status encode_edit(const Edit& e, std::vector<std::uint8_t>& out) {
+  if (Status s = check_encodable(e); !s) return s;
+  PayloadWriter w;
+  encode_body(e, w);
+  w.close_run();
+  out.reserve(out.size() + w.total);
+  w.each([&](const std::uint8_t* p, std::size_t n) { out.insert(out.end(), p, p + n); });
   return ok_status();
 }
 
@@ -960,7 +1015,7 @@ Status check_edit_result(const Model& model, const Edit& e) {
 
 Journal::Journal(Journal&& o) noexcept
     : fd_(o.fd_), path_(std::move(o.path_)), fp_(std::move(o.fp_)), seed_(o.seed_), records_(o.records_),
-      end_(o.end_), broken_(o.broken_), buffer_(std::move(o.buffer_)) {
+      end_(o.end_), broken_(o.broken_) {
   o.fd_ = -1;
 }
 
@@ -975,7 +1030,6 @@ Journal& Journal::operator=(Journal&& o) noexcept {
     records_ = o.records_;
     end_ = o.end_;
     broken_ = o.broken_;
-    buffer_ = std::move(o.buffer_);
   }
   return *this;
 }
@@ -1061,25 +1115,61 @@ Status Journal::append_record(RecordKind kind, const Edit& e, const std::uint64_
   if (fd_ < 0) return make_error(ErrorCode::kInternal, "journal: append on a closed journal", path_.string());
   if (broken_)
     return make_error(ErrorCode::kIo, "the journal failed earlier and takes no more steps (save the deck)", path_.string());
-  buffer_.clear();
-  put<std::uint64_t>(buffer_, records_);
-  put<std::uint64_t>(buffer_, 0);  // payload length, filled in below
-  put<std::uint8_t>(buffer_, static_cast<std::uint8_t>(kind));
-  buffer_.resize(kRecordHeadBytes, 0);
-  if (base_counts) {
-    put<std::uint64_t>(buffer_, base_counts[0]);
-    put<std::uint64_t>(buffer_, base_counts[1]);
-  }
-  if (Status s = encode_edit(e, buffer_); !s) {
+  if (Status s = check_encodable(e); !s) {
     Error err = s.take_error();
     err.file = path_.string();
     return err;
   }
-  const std::uint64_t payload = buffer_.size() - kRecordHeadBytes;
-  std::memcpy(buffer_.data() + 8, &payload, 8);
-  buffer_.resize(kRecordHeadBytes + pad8(payload), 0);
-  put<std::uint64_t>(buffer_, XXH3_64bits_withSeed(buffer_.data(), buffer_.size(), seed_));
-  Status s = pwrite_all(fd_, buffer_.data(), buffer_.size(), end_, path_);
+  PayloadWriter w;  // small: the large arrays are written from the edit itself
+  put<std::uint64_t>(w, records_);
+  put<std::uint64_t>(w, 0);  // payload length, filled in below
+  put<std::uint8_t>(w, static_cast<std::uint8_t>(kind));
+  for (int k = 0; k < 7; ++k) put<std::uint8_t>(w, 0);
+  if (base_counts) {
+    put<std::uint64_t>(w, base_counts[0]);
+    put<std::uint64_t>(w, base_counts[1]);
+  }
+  encode_body(e, w);
+  const std::uint64_t payload = w.total - kRecordHeadBytes;
+  std::memcpy(w.small.data() + 8, &payload, 8);
+  for (std::uint64_t k = payload; k < pad8(payload); ++k) put<std::uint8_t>(w, 0);
+  w.close_run();
+  // Zeroed first: this xxHash's reset_withSeed skips deriving the secret when the state's stale
+  // seed field already equals the seed, trusting stale stack bytes for the secret.
+  XXH3_state_t state;
+  std::memset(&state, 0, sizeof state);
+  XXH3_64bits_reset_withSeed(&state, seed_);
+  w.each([&](const std::uint8_t* p, std::size_t n) { XXH3_64bits_update(&state, p, n); });
+  const std::uint64_t sum = XXH3_64bits_digest(&state);
+  put<std::uint64_t>(w, sum);
+  w.close_run();
+
+  // One pwritev per batch of pieces (IOV_MAX), resumed after a short write.
+  std::vector<iovec> iov;
+  iov.reserve(w.pieces.size());
+  w.each([&](const std::uint8_t* p, std::size_t n) { iov.push_back({const_cast<std::uint8_t*>(p), n}); });
+  Status s = ok_status();
+  std::uint64_t at = end_;
+  for (std::size_t first = 0; first < iov.size() && s;) {
+    const int count = static_cast<int>(std::min<std::size_t>(iov.size() - first, IOV_MAX));
+    const ssize_t n = ::pwritev(fd_, iov.data() + first, count, static_cast<off_t>(at));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      s = io_error(path_, "cannot write the journal", errno);
+      break;
+    }
+    at += static_cast<std::uint64_t>(n);
+    for (std::size_t done = static_cast<std::size_t>(n); done > 0 && first < iov.size();) {
+      if (done >= iov[first].iov_len) {
+        done -= iov[first].iov_len;
+        ++first;
+      } else {
+        iov[first].iov_base = static_cast<std::uint8_t*>(iov[first].iov_base) + done;
+        iov[first].iov_len -= done;
+        done = 0;
+      }
+    }
+  }
   if (s && ::fdatasync(fd_) != 0) s = io_error(path_, "cannot sync the journal", errno);
   if (!s) {
     // Take the partial record off again; if even that fails, the file's tail is unknown (after a
@@ -1087,10 +1177,8 @@ Status Journal::append_record(RecordKind kind, const Edit& e, const std::uint64_
     if (::ftruncate(fd_, static_cast<off_t>(end_)) != 0 || ::fdatasync(fd_) != 0) broken_ = true;
     return s;
   }
-  end_ += buffer_.size();
+  end_ += w.total;
   ++records_;
-  // A 50 MB record buffer is not kept between steps.
-  if (buffer_.capacity() > (std::size_t{64} << 20)) std::vector<std::uint8_t>().swap(buffer_);
   return ok_status();
 }
 

@@ -134,7 +134,6 @@ class Journal {
   std::uint64_t records_ = 0;
   std::uint64_t end_ = 0;  // offset of the next record
   bool broken_ = false;  // an append failed in a way that leaves the file's state unknown
-  std::vector<std::uint8_t> buffer_;  // one record being written, reused
 };
 
 struct RecoveredStep {
