@@ -50,14 +50,15 @@ edit::Edit move_edit(const Model& m, std::size_t count, double d, bool forward) 
   edit::MoveNodes mv;
   mv.nodes.reserve(count);
   for (std::size_t k = 0, n = 0; n < count && k < m.nodes.size(); k += stride, ++n) {
-    const double s = forward ? 0 : d;  // the model holds the unmoved positions
+    // The model holds the unmoved positions; moved ones are exactly p + d.
+    const double x = m.nodes.x[k], y = m.nodes.y[k], z = m.nodes.z[k];
     mv.nodes.push_back(NodeIndex(static_cast<std::uint32_t>(k)));
-    mv.old_x.push_back(m.nodes.x[k] + s);
-    mv.old_y.push_back(m.nodes.y[k] + s);
-    mv.old_z.push_back(m.nodes.z[k] + s);
-    mv.new_x.push_back(m.nodes.x[k] + d - s);
-    mv.new_y.push_back(m.nodes.y[k] + d - s);
-    mv.new_z.push_back(m.nodes.z[k] + d - s);
+    mv.old_x.push_back(forward ? x : x + d);
+    mv.old_y.push_back(forward ? y : y + d);
+    mv.old_z.push_back(forward ? z : z + d);
+    mv.new_x.push_back(forward ? x + d : x);
+    mv.new_y.push_back(forward ? y + d : y);
+    mv.new_z.push_back(forward ? z + d : z);
   }
   edit::Edit e;
   e.description = "bench move";
@@ -113,6 +114,9 @@ int main(int argc, char** argv) {
   fs::create_directories(dir, ec);
   io::Deck deck;
   deck.model = test::grid_model(999, 999);  // 1e6 nodes
+  // A saddle instead of the flat grid: no run of zero bytes that a virtual disk writes for free.
+  for (std::size_t k = 0; k < deck.model.nodes.size(); ++k)
+    deck.model.nodes.z[k] = 1e-3 * (deck.model.nodes.x[k] * deck.model.nodes.x[k] - deck.model.nodes.y[k] * deck.model.nodes.y[k]);
   deck.source.files.push_back({dir / "grid.k", "", -1, 0, "*KEYWORD\n*END\n", nullptr});
   deck.source.node_cards.resize(deck.model.nodes.size());  // the counts the fingerprint takes
   deck.source.shell_cards.resize(deck.model.shells.size());
@@ -176,7 +180,14 @@ int main(int argc, char** argv) {
     row.replay_ms = (now_ms() - p0) / steps;
     row.replay_cpu_ms = (cpu_ms() - pc0) / steps;
 
-    // Brute force: the whole position arrays per step.
+    // Brute force: the whole position arrays per step (the state after the step: moved nodes
+    // moved, so the bytes are as varied as the journal's).
+    Model state = m;
+    for (const NodeIndex n : std::get<edit::MoveNodes>(fwd.changes[0]).nodes) {
+      state.nodes.x[n.value] += 0.25;
+      state.nodes.y[n.value] += 0.25;
+      state.nodes.z[n.value] += 0.25;
+    }
     const fs::path bpath = dir / "snapshots.bin";
     const int fd = ::open(bpath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) {
@@ -186,8 +197,8 @@ int main(int argc, char** argv) {
     std::vector<double> bw;
     for (int r = 0; r < steps; ++r) {
       const double t0 = now_ms();
-      if (!write_all(fd, m.nodes.x.data(), nodes * 8) || !write_all(fd, m.nodes.y.data(), nodes * 8) ||
-          !write_all(fd, m.nodes.z.data(), nodes * 8) || ::fdatasync(fd) != 0)
+      if (!write_all(fd, state.nodes.x.data(), nodes * 8) || !write_all(fd, state.nodes.y.data(), nodes * 8) ||
+          !write_all(fd, state.nodes.z.data(), nodes * 8) || ::fdatasync(fd) != 0)
         return 1;
       bw.push_back(now_ms() - t0);
     }
