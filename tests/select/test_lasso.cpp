@@ -293,11 +293,8 @@ void check_model_lasso(const mw::Model& m, const mw::Camera& cam, int w, int h, 
   const std::vector<std::uint8_t> ref = mw::select::lasso_select_reference(poly, m, cam, w, h, opt);
   REQUIRE(got->mask.size() == m.nodes.size());
   const double tol = lasso_tolerance_px(opt.subsamples) + 1e-6;
-  std::size_t disagree = 0, inside = 0;
   for (std::size_t i = 0; i < m.nodes.size(); ++i) {
-    inside += ref[i];
     if (got->mask[i] == ref[i]) continue;
-    ++disagree;
     const dvec2 p = mw::project_to_pixel(cam, {m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]}, w, h);
     const double d = boundary_distance(poly, p);
     if (d > tol) {
@@ -306,8 +303,6 @@ void check_model_lasso(const mw::Model& m, const mw::Camera& cam, int w, int h, 
     }
   }
   CHECK(got->count == mw::select::count(mw::select::NodeMask(got->mask)));
-  MESSAGE(m.nodes.size() << " nodes, " << poly.size() << "-point lasso: " << inside << " inside, " << disagree
-                         << " within the tolerance band disagree");
 }
 
 }  // namespace
