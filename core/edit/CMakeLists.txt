@@ -7,4 +7,5 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/relax_operation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/journal.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/script_run.cpp
 )

@@ -18,13 +18,18 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <variant>
 #include <vector>
 
 #include "core/base/result.h"
+#include "core/edit/document.h"
+#include "core/quality/criteria.h"
+#include "core/relax/relax.h"
 #include "core/camera/camera.h"
 #include "core/camera/image_size.h"
 #include "core/model/model.h"
@@ -101,12 +106,14 @@ struct RelaxOp {
   std::string select, unlock;
   std::string preset;        // empty: the script's preset
   double target_size = 0.0;  // deck length unit; 0: the script's
-  double crease = 15.0, corner = 45.0;
+  double crease = features::FeatureParams{}.crease_angle_deg;
+  double corner = features::FeatureParams{}.corner_angle_deg;
   bool hierarchical = false;
   std::optional<Label> seed;  // node label; implies hierarchical
-  int max_iter = 1000;
-  double tol = 1e-3;          // deck length unit
-  double move_cap = 0.5, polish_cap = 1.2;
+  int max_iter = relax::RelaxParams{}.max_iterations;
+  double tol = relax::RelaxParams{}.tolerance;  // deck length unit
+  double move_cap = relax::RelaxParams{}.move_cap;
+  double polish_cap = relax::RelaxParams{}.polish_cap;
   bool no_part_borders = false, paper_rest_length = false, no_polish = false, no_guard = false;
   bool allow_new_failures = false, ignore_part_wide_failures = false, relax_coarse_parts = false;
 };
@@ -153,5 +160,56 @@ Status validate_script(const Script& script, const Model& model);
 
 // "operation 3 (select)" of a step, the prefix of its messages.
 std::string step_name(const ScriptStep& step);
+
+// The camera of a script's lasso or visible-only step: the one `meshwright render --view V
+// --size WxH [--ortho] --no-legend` draws `model` with (frame_points over framing_points, or
+// frame_default_view without a view), at the model's current positions.
+Camera script_camera(const ScriptView& view, const Model& model);
+
+// The criteria a script judges with: preset `name` with its mm lengths scaled to the deck's
+// length unit, or with `target_size` (deck unit) when positive (what `relax` and `check` do).
+// nullopt for an unknown preset.
+std::optional<quality::Criteria> script_criteria(std::string_view name, double target_size, const DeckUnits& units);
+
+// The relaxation parameters of a relax step (or of `meshwright relax`'s flags, which fill the
+// same struct): everything but `movable`, `seed` (an index) and `criteria`.
+relax::RelaxParams relax_params(const RelaxOp& op);
+
+// --- Running -------------------------------------------------------------------------------
+
+struct QualityCounts {
+  std::size_t failed = 0, warned = 0;  // shells failing a criterion / warned and not failing
+};
+
+// What one step did, for the report.
+struct StepReport {
+  int index = 0;
+  std::string op;
+  int line = 0;
+  bool changed = false;            // the document changed (a history step was taken or moved over)
+  std::size_t source_nodes = 0;    // select: nodes (or shells, target shells) the source gave
+  std::size_t selected_nodes = 0, selected_shells = 0, locked_nodes = 0;  // after the step
+  std::size_t named_sets = 0;
+  std::size_t nodes_moved = 0;     // nodes whose positions the step changed
+  double max_displacement = 0.0;   // largest distance one of them moved (deck length unit)
+  bool moved = false;              // nodes_moved > 0: quality_before/after are set
+  QualityCounts quality_before, quality_after;
+  std::optional<relax::RelaxStats> relax;
+  std::vector<std::string> notes;  // history drops, nodes held because they are locked, ...
+};
+
+struct ScriptRun {
+  QualityCounts quality_before, quality_after;  // before the first step, after the last
+  std::vector<StepReport> steps;
+  bool new_failures_allowed = false;  // a relax step said allow_new_failures
+};
+
+// Runs every step of `script` on `doc` through the document's edits (the editor's path), judging
+// quality with `criteria`. Precondition: validate_script(script, doc.model()) passed. Stops at
+// the first step that fails and returns its error ("operation N (op): ..."); the document then
+// holds the steps before it (the caller writes nothing). `on_step`, when given, is called after
+// each step (progress).
+Result<ScriptRun> run_script(Document& doc, const Script& script, const quality::Criteria& criteria,
+                             const std::function<void(const StepReport&)>& on_step = {});
 
 }  // namespace mw::edit

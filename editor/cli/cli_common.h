@@ -92,5 +92,6 @@ Command add_generate_command(CLI::App& root);
 Command add_check_command(CLI::App& root);
 Command add_relax_command(CLI::App& root);
 Command add_render_command(CLI::App& root);
+Command add_edit_command(CLI::App& root);
 
 }  // namespace mw::cli

@@ -1,0 +1,399 @@
+// Edit scripts: running a parsed script on a document (script.h). Every step turns into edits
+// built by the document's helpers and the selection tools and applied through Document::
+// apply_step, as the editor's commands are: nothing here writes model arrays.
+#include <algorithm>
+#include <cmath>
+
+#include "core/edit/script.h"
+#include "core/model/rigid.h"
+#include "core/quality/evaluator.h"
+#include "core/select/selection.h"
+#include "core/select/visibility.h"
+// Pieces of issue 14 that land one by one (TEMPORARY: the guards go once all are on main).
+#if __has_include("core/edit/relax_operation.h")
+#include "core/edit/relax_operation.h"
+#define MW_SCRIPT_RELAX 1
+#endif
+#if __has_include("core/select/sets.h")
+#include "core/select/lasso.h"
+#include "core/select/sets.h"
+#define MW_SCRIPT_SETS 1
+#endif
+#if __has_include("core/select/feature_region.h")
+#include "core/select/feature_region.h"
+#define MW_SCRIPT_REGION 1
+#endif
+
+namespace mw::edit {
+namespace {
+
+SelectMode document_mode(SelectCombine c) {
+  switch (c) {
+    case SelectCombine::kReplace: return SelectMode::kReplace;
+    case SelectCombine::kAdd: return SelectMode::kAdd;
+    case SelectCombine::kSubtract: return SelectMode::kSubtract;
+    case SelectCombine::kIntersect: return SelectMode::kIntersect;
+  }
+  return SelectMode::kReplace;
+}
+
+std::size_t count_flag(std::span<const std::uint8_t> flags, std::uint8_t bit) {
+  std::size_t n = 0;
+  for (std::uint8_t f : flags) n += (f & bit) != 0;
+  return n;
+}
+
+// Nodes an edit moves and the largest distance one of them moves (deck length unit).
+void measure_moves(const Edit& e, StepReport& r) {
+  r.nodes_moved += moved_nodes(e).size();
+  for (const Change& c : e.changes)
+    if (const auto* m = std::get_if<MoveNodes>(&c))
+      for (std::size_t k = 0; k < m->nodes.size(); ++k)
+        r.max_displacement = std::max(r.max_displacement, std::hypot(m->new_x[k] - m->old_x[k], m->new_y[k] - m->old_y[k],
+                                                                     m->new_z[k] - m->old_z[k]));
+}
+
+Status not_yet(const char* what) {
+  return make_error(ErrorCode::kUnsupported, std::string(what) + " is not yet available in this build");
+}
+
+class Runner {
+ public:
+  Runner(Document& doc, const Script& script, const quality::Criteria& criteria)
+      : doc_(doc), script_(script), criteria_(criteria) {}
+
+  Result<ScriptRun> run(const std::function<void(const StepReport&)>& on_step) {
+    ScriptRun out;
+    counts_ = quality_counts();
+    out.quality_before = counts_;
+    for (const ScriptStep& step : script_.steps) {
+      StepReport r;
+      r.index = step.index;
+      r.op = step.name;
+      r.line = step.line;
+      r.quality_before = counts_;
+      Status s = std::visit([&](const auto& op) { return this->step(op, r); }, step.op);
+      if (!s) {
+        Error e = s.error();
+        e.message = step_name(step) + ": " + e.message;
+        if (e.file.empty() || e.file == doc_.deck().source.files.front().path.string()) {
+          e.file = script_.file;
+          e.line = step.line;
+          e.column = 0;
+        }
+        return e;
+      }
+      r.moved = r.nodes_moved > 0;
+      if (r.moved) counts_ = quality_counts();
+      r.quality_after = counts_;
+      const Model& m = doc_.model();
+      r.selected_nodes = count_flag(m.nodes.flags, kNodeSelected);
+      r.locked_nodes = count_flag(m.nodes.flags, kNodeLocked);
+      r.selected_shells = count_flag(m.shells.flags, kShellSelected);
+      r.named_sets = doc_.named_sets().size();
+      if (on_step) on_step(r);
+      out.steps.push_back(std::move(r));
+    }
+    out.quality_after = counts_;
+    out.new_failures_allowed = new_failures_allowed_;
+    return out;
+  }
+
+ private:
+  QualityCounts quality_counts() {
+    const quality::QualityEvaluator& q = doc_.quality(criteria_);
+    return {q.total().failed, q.total().warned};
+  }
+
+  // Applies `e` as one undo step (nothing when it is empty).
+  Status apply(Edit e, StepReport& r) {
+    if (e.empty()) return ok_status();
+    measure_moves(e, r);
+    Result<ApplyReport> a = doc_.apply_step(std::move(e));
+    if (!a) return a.error();
+    r.changed = true;
+    if (!a->message.empty()) r.notes.push_back(a->message);
+    return ok_status();
+  }
+  Status apply(Result<Edit> e, StepReport& r) {
+    if (!e) return e.error();
+    return apply(std::move(*e), r);
+  }
+
+  select::Sources sources() {
+    select::Sources s = doc_.sources();
+    if (lasso_) s.sets.push_back({"lasso", *lasso_});
+    if (visible_) s.sets.push_back({"visible", *visible_});
+    return s;
+  }
+
+  Result<std::vector<std::uint8_t>> expression_nodes(const std::string& text) {
+    return select::select_nodes(text, doc_.model(), sources());
+  }
+
+  // The visible nodes from `view` (one byte per node), kept as "visible" for later expressions.
+  Result<std::vector<std::uint8_t>> visible_nodes(const ScriptView& v) {
+    const Model& m = doc_.model();
+    if (!scene_) {
+      Result<select::VisibilityScene> built = select::VisibilityScene::build(m);
+      if (!built) return built.error();
+      scene_.emplace(std::move(*built));
+    } else if (Status u = scene_->update(m); !u) {
+      return u.error();
+    }
+    const select::View view{script_camera(v, m), v.width, v.height};
+    const std::vector<std::uint32_t> ids = scene_->render_ids(view);
+    std::vector<std::uint8_t> used(m.nodes.size(), 0);  // candidates: the nodes live shells use
+    for (std::size_t e = 0; e < m.shells.size(); ++e)
+      if (!(m.shells.flags[e] & kShellDeleted))
+        for (std::uint32_t n : m.shells.nodes[e]) used[n] = 1;
+    std::vector<std::uint8_t> visible = select::visible_nodes(*scene_, m, doc_.topology(), view, ids, used);
+    visible_ = visible;
+    return visible;
+  }
+
+  Status step(const SelectOp& op, StepReport& r) {
+    [[maybe_unused]] const Model& m = doc_.model();
+    std::vector<std::uint8_t> nodes;          // the source as nodes
+    std::optional<std::vector<std::uint8_t>> shells;  // the source's own shells (feature region)
+    switch (op.source) {
+      case SelectOp::Source::kExpression: {
+        Result<std::vector<std::uint8_t>> e = expression_nodes(op.expression);
+        if (!e) return e.error();
+        nodes = std::move(*e);
+        break;
+      }
+      case SelectOp::Source::kLasso: {
+#if MW_SCRIPT_SETS
+        std::vector<glm::dvec2> polygon;
+        polygon.reserve(op.lasso.size());
+        for (const auto& p : op.lasso) polygon.emplace_back(p[0], p[1]);
+        Result<select::LassoResult> l =
+            select::lasso_select(polygon, m, script_camera(op.view, m), int(op.view.width), int(op.view.height));
+        if (!l) return l.error();
+        nodes = std::move(l->mask);
+        lasso_ = nodes;
+        break;
+#else
+        return not_yet("lasso");
+#endif
+      }
+      case SelectOp::Source::kFeatureRegion: {
+#if MW_SCRIPT_REGION
+        const auto it = std::find(m.shells.label.begin(), m.shells.label.end(), op.region_shell);
+        if (it == m.shells.label.end())
+          return make_error(ErrorCode::kReference, "shell " + std::to_string(op.region_shell) + " is not in the deck");
+        features::FeatureParams params = doc_.feature_params();
+        params.crease_angle_deg = op.region_angle_deg;
+        const select::FeatureRegion region = select::feature_region(
+            m, doc_.topology(), ShellIndex(static_cast<std::uint32_t>(it - m.shells.label.begin())), params);
+        nodes.assign(m.nodes.size(), 0);
+        for (NodeIndex n : region.nodes) nodes[n.value] = 1;
+        shells.emplace(m.shells.size(), 0);
+        for (ShellIndex s : region.shells) (*shells)[s.value] = 1;
+        break;
+#else
+        return not_yet("feature_region");
+#endif
+      }
+    }
+#if MW_SCRIPT_SETS
+    if (op.visible_only) {
+      Result<std::vector<std::uint8_t>> v = visible_nodes(op.view);
+      if (!v) return v.error();
+      for (std::size_t i = 0; i < nodes.size(); ++i) nodes[i] = nodes[i] && (*v)[i];
+      if (shells) {  // a region's shells: those with a visible node
+        const select::ShellMask seen = select::shells_of_nodes(m, select::NodeMask(*v), select::ShellRule::kAnyNode);
+        for (std::size_t s = 0; s < shells->size(); ++s) (*shells)[s] = (*shells)[s] && seen.bytes[s];
+      }
+    }
+    if (op.target == SelectTarget::kNodes) {
+      r.source_nodes = select::mask_count(nodes);
+      return apply(select_nodes_edit(doc_, nodes, document_mode(op.mode)), r);
+    }
+    if (!shells)
+      shells = select::shells_of_nodes(m, select::NodeMask(std::move(nodes)), select::ShellRule::kAllNodes).bytes;
+    r.source_nodes = select::mask_count(*shells);
+    return apply(select_shells_edit(doc_, *shells, document_mode(op.mode)), r);
+#else
+    if (op.visible_only || op.target == SelectTarget::kShells) return not_yet("visible_only and target shells");
+    r.source_nodes = select::mask_count(nodes);
+    return apply(select_nodes_edit(doc_, nodes, document_mode(op.mode)), r);
+#endif
+  }
+
+  Status step(const GrowOp& op, StepReport& r) {
+#if !MW_SCRIPT_SETS
+    (void)op, (void)r;
+    return not_yet("grow and shrink");
+#else
+    const Model& m = doc_.model();
+    const Topology& topo = doc_.topology();
+    if (op.target == SelectTarget::kNodes) {
+      select::NodeMask set(doc_.node_selection());
+      op.shrink ? select::shrink(m, topo, set, op.rings) : select::grow(m, topo, set, op.rings);
+      return apply(select_nodes_edit(doc_, set.bytes, SelectMode::kReplace), r);
+    }
+    select::ShellMask set(doc_.shell_selection());
+    op.shrink ? select::shrink(m, topo, set, op.rings) : select::grow(m, topo, set, op.rings);
+    return apply(select_shells_edit(doc_, set.bytes, SelectMode::kReplace), r);
+#endif
+  }
+
+  Status step(const InvertOp& op, StepReport& r) {
+    return apply(op.target == SelectTarget::kNodes ? invert_node_selection_edit(doc_) : invert_shell_selection_edit(doc_),
+                 r);
+  }
+
+  Status step(const SetOp& op, StepReport& r) {
+    if (op.remove) {
+      if (!doc_.named_set(op.name)) return make_error(ErrorCode::kReference, "there is no set named \"" + op.name + "\"");
+      return apply(delete_named_set_edit(doc_, op.name), r);
+    }
+    const std::vector<std::uint8_t> mask = op.target == SelectTarget::kNodes ? doc_.node_selection() : doc_.shell_selection();
+    const std::vector<std::uint32_t> members = select::mask_indices(mask);
+    return apply(set_named_set_edit(doc_, op.name, op.target == SelectTarget::kNodes ? SetKind::kNodes : SetKind::kShells,
+                                    members),
+                 r);
+  }
+
+  Status step(const LockOp& op, StepReport& r) {
+    std::vector<std::uint8_t> mask;
+    if (op.expression.empty()) {
+      mask = doc_.node_selection();
+    } else {
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.expression);
+      if (!e) return e.error();
+      mask = std::move(*e);
+    }
+    r.source_nodes = select::mask_count(mask);
+    return apply(lock_nodes_edit(doc_, mask, op.lock), r);
+  }
+
+  Status step(const RelaxOp& op, StepReport& r) {
+#if !MW_SCRIPT_RELAX
+    (void)op, (void)r;
+    return not_yet("relax");
+#else
+    const Model& m = doc_.model();
+    std::vector<std::uint8_t> movable;
+    if (!op.select.empty()) {
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.select);
+      if (!e) return e.error();
+      movable = std::move(*e);
+    } else if (count_flag(m.nodes.flags, kNodeSelected) > 0) {
+      movable = doc_.node_selection();
+    } else {
+      movable.assign(m.nodes.size(), 1);
+    }
+    // Rigid parts keep their shape unless `unlock` names them; locked nodes never move.
+    std::vector<std::uint8_t> rigid = rigid_nodes(m, rigid_parts(m));
+    if (!op.unlock.empty()) {
+      Result<std::vector<std::uint8_t>> un = expression_nodes(op.unlock);
+      if (!un) return un.error();
+      for (std::size_t i = 0; i < rigid.size(); ++i) rigid[i] = rigid[i] && !(*un)[i];
+    }
+    std::size_t held_rigid = 0, held_locked = 0;
+    for (std::size_t i = 0; i < movable.size(); ++i) {
+      if (!movable[i]) continue;
+      if (m.nodes.flags[i] & kNodeLocked) movable[i] = 0, ++held_locked;
+      else if (i < rigid.size() && rigid[i]) movable[i] = 0, ++held_rigid;
+    }
+    if (held_locked) r.notes.push_back(std::to_string(held_locked) + " locked nodes held");
+    if (held_rigid)
+      r.notes.push_back(std::to_string(held_rigid) + " nodes of rigid parts held (relax them with \"unlock\")");
+    if (select::mask_count(movable) == 0) return make_error(ErrorCode::kInvalidArgument, "no node to relax (all selected nodes are locked or rigid)");
+    std::optional<quality::Criteria> criteria = op.preset.empty() && op.target_size == 0.0
+                                                    ? std::optional<quality::Criteria>(criteria_)
+                                                    : script_criteria(op.preset.empty() ? script_.preset : op.preset,
+                                                                      op.target_size > 0 ? op.target_size : script_.target_size,
+                                                                      units_);
+    if (!criteria) return make_error(ErrorCode::kInvalidArgument, "unknown preset \"" + op.preset + "\"");
+    relax::RelaxParams params = relax_params(op);
+    params.criteria = &*criteria;
+    params.movable = movable;
+    if (op.seed) {
+      const auto it = std::find(m.nodes.label.begin(), m.nodes.label.end(), *op.seed);
+      if (it == m.nodes.label.end()) return make_error(ErrorCode::kReference, "node " + std::to_string(*op.seed) + " is not in the deck");
+      params.seed = static_cast<std::uint32_t>(it - m.nodes.label.begin());
+    }
+    new_failures_allowed_ = new_failures_allowed_ || op.allow_new_failures;
+    Result<RelaxEdit> relaxed = relax_edit(doc_, params);
+    if (!relaxed) return relaxed.error();
+    r.relax = relaxed->stats;
+    return apply(std::move(relaxed->edit), r);
+#endif
+  }
+
+  Status step(const UndoOp& op, StepReport& r) {
+    for (int k = 0; k < op.steps; ++k) {
+      if (op.redo ? !doc_.can_redo() : !doc_.can_undo())
+        return make_error(ErrorCode::kInvalidArgument, std::string("nothing to ") + (op.redo ? "redo" : "undo") +
+                                                           (k > 0 ? " after " + std::to_string(k) + " steps" : std::string()));
+      measure_moves(op.redo ? doc_.history().redo_step().edit : doc_.history().undo_step().edit, r);
+      if (Status s = op.redo ? doc_.redo() : doc_.undo(); !s) return s;
+      r.changed = true;
+    }
+    return ok_status();
+  }
+
+ public:
+  DeckUnits units_;
+
+ private:
+  Document& doc_;
+  const Script& script_;
+  const quality::Criteria& criteria_;
+  QualityCounts counts_;
+  std::optional<std::vector<std::uint8_t>> lasso_, visible_;
+  std::optional<select::VisibilityScene> scene_;
+  bool new_failures_allowed_ = false;
+};
+
+}  // namespace
+
+Camera script_camera(const ScriptView& view, const Model& model) {
+  const std::vector<glm::dvec3> pts = framing_points(model);
+  const int w = int(view.width), h = int(view.height);
+  const PixelRect region{0, 0, double(w), double(h)};
+  if (!view.view) return frame_default_view(pts, w, h, region, !view.ortho);
+  glm::dvec3 forward, up;
+  preset_axes(*view.view, forward, up);
+  return frame_points(pts, forward, up, w, h, region, !view.ortho);
+}
+
+std::optional<quality::Criteria> script_criteria(std::string_view name, double target_size, const DeckUnits& units) {
+  std::optional<quality::Criteria> c = quality::preset_criteria(name);
+  if (!c) return c;
+  if (target_size > 0.0) quality::set_target_size(*c, target_size);
+  else quality::scale_lengths(*c, 1.0 / mm_per_unit(units.length));
+  return c;
+}
+
+relax::RelaxParams relax_params(const RelaxOp& op) {
+  relax::RelaxParams p;
+  p.features.crease_angle_deg = op.crease;
+  p.features.corner_angle_deg = op.corner;
+  p.features.part_borders = !op.no_part_borders;
+  p.method = op.hierarchical ? relax::Method::kHierarchical : relax::Method::kFull;
+  p.max_iterations = op.max_iter;
+  p.tolerance = op.tol;
+  p.move_cap = op.move_cap;
+  p.polish_cap = op.polish_cap;
+  if (op.paper_rest_length) p.rest_length = relax::RestLength::kAverage;
+  p.polish = !op.no_polish;
+  p.guard = !op.no_guard;
+  p.guard_ignores_part_wide_failures = op.ignore_part_wide_failures;
+  p.guard_holds_passing = !op.allow_new_failures;
+  p.relax_coarse_parts = op.relax_coarse_parts;
+  return p;
+}
+
+Result<ScriptRun> run_script(Document& doc, const Script& script, const quality::Criteria& criteria,
+                             const std::function<void(const StepReport&)>& on_step) {
+  Runner runner(doc, script, criteria);
+  runner.units_ = resolve_length_unit(doc.model(), script.unit);
+  return runner.run(on_step);
+}
+
+}  // namespace mw::edit
