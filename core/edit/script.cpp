@@ -521,6 +521,10 @@ Result<Json> parse_json(std::string_view text, const std::string& file) {
     const std::size_t colon = what.rfind(": ");
     if (colon != std::string::npos) what = what.substr(colon + 2);
     return located(file, text, at, "not valid JSON: " + what);
+  } catch (const Json::out_of_range& e) {  // 406: a number beyond double's range ("1e999")
+    std::string what = e.what();
+    const std::size_t close = what.find("] ");
+    return make_error(ErrorCode::kParse, "not valid JSON: " + (close == std::string::npos ? what : what.substr(close + 2)), file);
   } catch (const ShapeError& e) {
     return make_error(ErrorCode::kParse, e.message, file);
   } catch (const std::exception& e) {  // out of memory on a huge text, a bad UTF-8 key

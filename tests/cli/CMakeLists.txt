@@ -14,3 +14,6 @@ mw_add_test(test_cli_hostile test_cli_hostile.cpp)
 mw_add_test(test_cli_conventions test_cli_conventions.cpp)
 # --json the same in every command (issue 13).
 mw_add_test(test_cli_json test_cli_json.cpp)
+# `meshwright edit`: script errors, end to end on real decks, the docs' examples (issue 14).
+mw_add_test(test_cli_edit test_cli_edit.cpp)
+target_compile_definitions(test_cli_edit PRIVATE MW_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
