@@ -113,24 +113,47 @@ std::optional<io::DeckFormat> output_format(const std::string& output, const std
   return std::nullopt;
 }
 
-std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::string& format_name) {
-  std::optional<io::DeckFormat> fmt;
+namespace {
+
+// --format NAME (empty: from the file) and the input limits; false after printing the error.
+bool read_options(const std::string& format_name, std::optional<io::DeckFormat>& fmt, io::ReadOptions& options) {
   if (!format_name.empty()) {
     fmt = io::parse_format_name(format_name);
     if (!fmt) {
       std::cerr << "meshwright: error: unknown format '" << format_name << "' (lsdyna, radioss, nastran, abaqus)\n";
-      return std::nullopt;
+      return false;
     }
   }
-  io::ReadOptions options;
   options.limits = common_options().limits;
   options.limits.max_total_bytes = static_cast<std::uint64_t>(common_options().max_input_gib * double(1ull << 30));
+  return true;
+}
+
+}  // namespace
+
+std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::string& format_name) {
+  std::optional<io::DeckFormat> fmt;
+  io::ReadOptions options;
+  if (!read_options(format_name, fmt, options)) return std::nullopt;
   Result<io::Deck> deck = io::read_deck(path, fmt, options);
   if (!deck) {
     print_error(deck.error());
     return std::nullopt;
   }
   return std::move(*deck);
+}
+
+std::optional<edit::Document> open_document(const std::filesystem::path& path, const std::string& format_name,
+                                            const edit::DocumentOptions& document_options) {
+  std::optional<io::DeckFormat> fmt;
+  io::ReadOptions options;
+  if (!read_options(format_name, fmt, options)) return std::nullopt;
+  Result<edit::Document> doc = edit::Document::open(path, fmt, options, document_options);
+  if (!doc) {
+    print_error(doc.error());
+    return std::nullopt;
+  }
+  return std::move(*doc);
 }
 
 std::optional<quality::Criteria> criteria_from_args(const std::string& preset, const std::string& criteria_file,

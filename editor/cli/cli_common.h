@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/base/result.h"
+#include "core/edit/document.h"
 #include "core/io/deck_io.h"
 #include "core/model/units.h"
 #include "core/quality/criteria.h"
@@ -59,6 +60,10 @@ std::optional<io::DeckFormat> output_format(const std::string& output, const std
 // Loads a deck for a subcommand, within the input limits: prints the error and returns
 // nullopt on failure.
 std::optional<io::Deck> load_deck(const std::filesystem::path& path, const std::string& format_name);
+// The same deck opened as a document (core/edit/document.h), which every command reads its
+// derived data from (topology, features, quality): the editor's path.
+std::optional<edit::Document> open_document(const std::filesystem::path& path, const std::string& format_name,
+                                            const edit::DocumentOptions& options = {});
 
 // The criteria of --criteria FILE, else of --preset NAME (empty: "crash"), with --target-size
 // applied when non-zero. Prints the error and returns nullopt on a bad file, an unknown preset

@@ -11,7 +11,7 @@
 #include "core/quality/evaluator.h"
 #include "core/quality/report.h"
 #include "editor/cli/cli_json.h"
-#include "core/topology/topology.h"
+#include "core/edit/document.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 
@@ -64,10 +64,10 @@ int run_check(const CheckArgs& a) {
   if (!loaded) return kExitBadInput;
   quality::Criteria criteria = std::move(*loaded);
 
-  std::optional<io::Deck> deck = load_deck(a.deck, a.format);
-  if (!deck) return kExitBadInput;
-  print_warnings(deck->warnings);
-  const Model& model = deck->model;
+  std::optional<edit::Document> doc = open_document(a.deck, a.format);
+  if (!doc) return kExitBadInput;
+  print_warnings(doc->deck().warnings);
+  const Model& model = doc->model();
   // The preset's lengths are in mm: scaled to the deck's unit (stated, inferred or --unit).
   const DeckUnits units = apply_units(model, a.unit, a.criteria_file.empty(), a.target_size, criteria);
 
@@ -88,11 +88,8 @@ int run_check(const CheckArgs& a) {
     }
   }
 
-  const Topology topology = build_topology(model);
-  quality::QualityEvaluator evaluator;
-  Diagnostics warnings;
-  evaluator.evaluate(model, topology, criteria, &warnings);
-  print_warnings(warnings);
+  const quality::QualityEvaluator& evaluator = doc->quality(criteria);
+  print_warnings(doc->quality_warnings());
   const quality::CheckReport report = quality::make_report(model, evaluator, criteria.name, part_indices, a.worst);
 
   std::cout << a.deck << "\n" << units_line(units, criteria.defaults.target_size) << "\n";
@@ -100,7 +97,7 @@ int run_check(const CheckArgs& a) {
 
   // Reports are built in memory and written atomically (never a truncated report), under the
   // rules of every output: not over the deck read, a device or a read-only file.
-  const io::WritePolicy policy = output_policy({&*deck}, {a.criteria_file});
+  const io::WritePolicy policy = output_policy({&doc->deck()}, {a.criteria_file});
   if (!a.json_file.empty() && !emit_json(a.json_file, with_units(quality::report_json(model, evaluator, report), units, criteria), policy))
     return kExitBadInput;
   if (!a.csv_file.empty()) {

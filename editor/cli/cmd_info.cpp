@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "editor/cli/cli_json.h"
+#include "core/edit/document.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
@@ -105,7 +106,8 @@ void count_elements(const Model& m, DeckSummary& s) {
   s.bbox = m.bounding_box();
 }
 
-DeckSummary summarize(const std::string& file, io::Deck& deck, double load_ms) {
+DeckSummary summarize(const std::string& file, edit::Document& doc, double load_ms) {
+  const io::Deck& deck = doc.deck();
   DeckSummary s;
   s.file = file;
   s.format = io::format_name(deck.source.format);
@@ -113,7 +115,7 @@ DeckSummary summarize(const std::string& file, io::Deck& deck, double load_ms) {
   count_elements(deck.model, s);
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Topology topo = build_topology(deck.model);
+  const Topology& topo = doc.topology();
   s.topology_ms = ms_since(t0);
   s.edges = topo.edge_count();
   s.boundary_edges = topo.boundary_edges.size();
@@ -131,7 +133,7 @@ DeckSummary summarize(const std::string& file, io::Deck& deck, double load_ms) {
          has_parent ? files[static_cast<std::size_t>(f.parent)].path.string() : std::string(),
          f.include_line});
   }
-  s.warnings = std::move(deck.warnings);
+  s.warnings = deck.warnings;
   return s;
 }
 
@@ -258,12 +260,12 @@ nlohmann::ordered_json to_json(const DeckSummary& s) {
 int run_info(const InfoOptions& opt) {
   reserve_stdout_for_json(opt.json);
   const auto t0 = std::chrono::steady_clock::now();
-  std::optional<io::Deck> deck = load_deck(opt.deck, opt.format);
-  if (!deck) return kExitBadInput;
-  const DeckSummary s = summarize(opt.deck, *deck, ms_since(t0));
+  std::optional<edit::Document> doc = open_document(opt.deck, opt.format);
+  if (!doc) return kExitBadInput;
+  const DeckSummary s = summarize(opt.deck, *doc, ms_since(t0));
   print_warnings(s.warnings);
   // Deck titles are often Latin-1, not UTF-8: emit_json replaces what JSON cannot carry.
-  if (!opt.json.empty() && !emit_json(opt.json, to_json(s), output_policy({&*deck}))) return kExitBadInput;
+  if (!opt.json.empty() && !emit_json(opt.json, to_json(s), output_policy({&doc->deck()}))) return kExitBadInput;
   print_text(s, std::cout);
   return kExitOk;
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/edit/document.h"
 #include "core/features/features.h"
 #include "core/io/text_fields.h"
 #include "core/model/compare.h"
@@ -153,10 +154,12 @@ int run_render(const RenderArgs& a) {
     criteria = criteria_from_args(a.preset, a.criteria_file, a.target_size);
     if (!criteria) return kExitBadInput;
   }
-  std::optional<io::Deck> deck = load_deck(a.deck, a.format);
-  if (!deck) return kExitBadInput;
-  print_warnings(deck->warnings);
-  const Model& model = deck->model;
+  edit::DocumentOptions document_options;
+  document_options.features.crease_angle_deg = a.crease;  // the emphasised feature lines
+  std::optional<edit::Document> doc = open_document(a.deck, a.format, document_options);
+  if (!doc) return kExitBadInput;
+  print_warnings(doc->deck().warnings);
+  const Model& model = doc->model();
   // The preset's lengths are in mm: scaled to the deck's unit (stated, inferred or --unit).
   quality::Criteria unused_criteria;
   const DeckUnits units =
@@ -168,7 +171,7 @@ int run_render(const RenderArgs& a) {
     if (!ref) return kExitBadInput;
   }
   // The pictures may not replace the decks read, devices or read-only files: said before rendering.
-  const io::WritePolicy policy = output_policy({&*deck, ref ? &*ref : nullptr}, {a.criteria_file});
+  const io::WritePolicy policy = output_policy({&doc->deck(), ref ? &*ref : nullptr}, {a.criteria_file});
   if (!distinct_outputs({{"-o", a.out}, {"--ids", a.ids}, {"--json", json_to_stdout(a.json) ? std::string() : a.json}}))
     return kExitBadInput;
   if (!editor::image_format_for(a.out)) {
@@ -198,12 +201,10 @@ int run_render(const RenderArgs& a) {
     }
     selected = select::mask_indices(*mask);
   }
-  const Topology topo = build_topology(model);
-  features::FeatureParams fp;
-  fp.crease_angle_deg = a.crease;
-  const features::Features features = features::detect_features(model, topo, fp);
-  quality::QualityEvaluator quality;
-  if (criteria) quality.evaluate(model, topo, *criteria);
+  const Topology& topo = doc->topology();
+  const features::Features& features = doc->features();
+  const quality::QualityEvaluator no_quality;  // no criteria asked for: nothing judged
+  const quality::QualityEvaluator& quality = criteria ? doc->quality(*criteria) : no_quality;
 
   Field f;
   if (metric || a.field == "quality" || a.field == "thickness") {
