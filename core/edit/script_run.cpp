@@ -7,17 +7,14 @@
 #include "core/edit/script.h"
 #include "core/model/rigid.h"
 #include "core/quality/evaluator.h"
+#include "core/select/lasso.h"
 #include "core/select/selection.h"
+#include "core/select/sets.h"
 #include "core/select/visibility.h"
 // Pieces of issue 14 that land one by one (TEMPORARY: the guards go once all are on main).
 #if __has_include("core/edit/relax_operation.h")
 #include "core/edit/relax_operation.h"
 #define MW_SCRIPT_RELAX 1
-#endif
-#if __has_include("core/select/sets.h")
-#include "core/select/lasso.h"
-#include "core/select/sets.h"
-#define MW_SCRIPT_SETS 1
 #endif
 #if __has_include("core/select/feature_region.h")
 #include "core/select/feature_region.h"
@@ -164,7 +161,6 @@ class Runner {
         break;
       }
       case SelectOp::Source::kLasso: {
-#if MW_SCRIPT_SETS
         std::vector<glm::dvec2> polygon;
         polygon.reserve(op.lasso.size());
         for (const auto& p : op.lasso) polygon.emplace_back(p[0], p[1]);
@@ -174,9 +170,6 @@ class Runner {
         nodes = std::move(l->mask);
         lasso_ = nodes;
         break;
-#else
-        return not_yet("lasso");
-#endif
       }
       case SelectOp::Source::kFeatureRegion: {
 #if MW_SCRIPT_REGION
@@ -197,7 +190,6 @@ class Runner {
 #endif
       }
     }
-#if MW_SCRIPT_SETS
     if (op.visible_only) {
       Result<std::vector<std::uint8_t>> v = visible_nodes(op.view);
       if (!v) return v.error();
@@ -215,18 +207,9 @@ class Runner {
       shells = select::shells_of_nodes(m, select::NodeMask(std::move(nodes)), select::ShellRule::kAllNodes).bytes;
     r.source_nodes = select::mask_count(*shells);
     return apply(select_shells_edit(doc_, *shells, document_mode(op.mode)), r);
-#else
-    if (op.visible_only || op.target == SelectTarget::kShells) return not_yet("visible_only and target shells");
-    r.source_nodes = select::mask_count(nodes);
-    return apply(select_nodes_edit(doc_, nodes, document_mode(op.mode)), r);
-#endif
   }
 
   Status step(const GrowOp& op, StepReport& r) {
-#if !MW_SCRIPT_SETS
-    (void)op, (void)r;
-    return not_yet("grow and shrink");
-#else
     const Model& m = doc_.model();
     const Topology& topo = doc_.topology();
     if (op.target == SelectTarget::kNodes) {
@@ -237,7 +220,6 @@ class Runner {
     select::ShellMask set(doc_.shell_selection());
     op.shrink ? select::shrink(m, topo, set, op.rings) : select::grow(m, topo, set, op.rings);
     return apply(select_shells_edit(doc_, set.bytes, SelectMode::kReplace), r);
-#endif
   }
 
   Status step(const InvertOp& op, StepReport& r) {
@@ -318,10 +300,11 @@ class Runner {
       params.seed = static_cast<std::uint32_t>(it - m.nodes.label.begin());
     }
     new_failures_allowed_ = new_failures_allowed_ || op.allow_new_failures;
-    Result<RelaxEdit> relaxed = relax_edit(doc_, params);
+    relax::RelaxStats stats;
+    Result<Edit> relaxed = relax_edit(doc_, params, {}, &stats);
     if (!relaxed) return relaxed.error();
-    r.relax = relaxed->stats;
-    return apply(std::move(relaxed->edit), r);
+    r.relax = stats;
+    return apply(std::move(*relaxed), r);
 #endif
   }
 

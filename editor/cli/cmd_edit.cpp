@@ -9,10 +9,7 @@
 
 #include "core/base/json_text.h"
 #include "core/edit/document.h"
-#if __has_include("core/edit/journal.h")  // TEMPORARY: until the journal is on main
 #include "core/edit/journal.h"
-#define MW_EDIT_JOURNAL 1
-#endif
 #include "core/edit/script.h"
 #include "core/io/text_fields.h"
 #include "core/quality/evaluator.h"
@@ -140,9 +137,6 @@ int run_edit(const EditArgs& a) {
   // --recover: the committed steps of an earlier session's journal come first.
   std::optional<std::uint64_t> recovered;
   if (a.recover) {
-#if !MW_EDIT_JOURNAL
-    return fail(make_error(ErrorCode::kUnsupported, "--recover is not yet available in this build"));
-#else
     const edit::RecoveryProbe probe = edit::probe_recovery(doc.deck());
     switch (probe.state) {
       case edit::RecoveryProbe::State::kNone:
@@ -162,7 +156,6 @@ int run_edit(const EditArgs& a) {
       case edit::RecoveryProbe::State::kUnreadable:
         return fail(make_error(ErrorCode::kInvalidArgument, "--recover: " + probe.message, probe.journal.string()));
     }
-#endif
   }
 
   std::cout << "script " << a.script << ": " << script->steps.size() << " operations\n";
