@@ -4,22 +4,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/edit/relax_operation.h"
 #include "core/edit/script.h"
 #include "core/model/rigid.h"
 #include "core/quality/evaluator.h"
+#include "core/select/feature_region.h"
 #include "core/select/lasso.h"
 #include "core/select/selection.h"
 #include "core/select/sets.h"
 #include "core/select/visibility.h"
-// Pieces of issue 14 that land one by one (TEMPORARY: the guards go once all are on main).
-#if __has_include("core/edit/relax_operation.h")
-#include "core/edit/relax_operation.h"
-#define MW_SCRIPT_RELAX 1
-#endif
-#if __has_include("core/select/feature_region.h")
-#include "core/select/feature_region.h"
-#define MW_SCRIPT_REGION 1
-#endif
 
 namespace mw::edit {
 namespace {
@@ -50,10 +43,6 @@ void measure_moves(const Edit& e, StepReport& r) {
                                                                      m->new_z[k] - m->old_z[k]));
 }
 
-Status not_yet(const char* what) {
-  return make_error(ErrorCode::kUnsupported, std::string(what) + " is not yet available in this build");
-}
-
 class Runner {
  public:
   Runner(Document& doc, const Script& script, const quality::Criteria& criteria)
@@ -72,7 +61,9 @@ class Runner {
       Status s = std::visit([&](const auto& op) { return this->step(op, r); }, step.op);
       if (!s) {
         Error e = s.error();
-        e.message = step_name(step) + ": " + e.message;
+        // "operation 2 (select): selection: part 9 is not in the model (column 6)": the step first.
+        e.message = step_name(step) + ": " + (e.keyword.empty() ? std::string() : e.keyword + ": ") + e.message;
+        e.keyword.clear();
         if (e.file.empty() || e.file == doc_.deck().source.files.front().path.string()) {
           e.file = script_.file;
           e.line = step.line;
@@ -150,7 +141,7 @@ class Runner {
   }
 
   Status step(const SelectOp& op, StepReport& r) {
-    [[maybe_unused]] const Model& m = doc_.model();
+    const Model& m = doc_.model();
     std::vector<std::uint8_t> nodes;          // the source as nodes
     std::optional<std::vector<std::uint8_t>> shells;  // the source's own shells (feature region)
     switch (op.source) {
@@ -172,7 +163,6 @@ class Runner {
         break;
       }
       case SelectOp::Source::kFeatureRegion: {
-#if MW_SCRIPT_REGION
         const auto it = std::find(m.shells.label.begin(), m.shells.label.end(), op.region_shell);
         if (it == m.shells.label.end())
           return make_error(ErrorCode::kReference, "shell " + std::to_string(op.region_shell) + " is not in the deck");
@@ -185,9 +175,6 @@ class Runner {
         shells.emplace(m.shells.size(), 0);
         for (ShellIndex s : region.shells) (*shells)[s.value] = 1;
         break;
-#else
-        return not_yet("feature_region");
-#endif
       }
     }
     if (op.visible_only) {
@@ -253,10 +240,6 @@ class Runner {
   }
 
   Status step(const RelaxOp& op, StepReport& r) {
-#if !MW_SCRIPT_RELAX
-    (void)op, (void)r;
-    return not_yet("relax");
-#else
     const Model& m = doc_.model();
     std::vector<std::uint8_t> movable;
     if (!op.select.empty()) {
@@ -305,7 +288,6 @@ class Runner {
     if (!relaxed) return relaxed.error();
     r.relax = stats;
     return apply(std::move(*relaxed), r);
-#endif
   }
 
   Status step(const UndoOp& op, StepReport& r) {

@@ -240,10 +240,10 @@ TEST_CASE("edit end to end: select, lock, relax, undo, redo on LS-DYNA car6_cras
   check_round_trip("edit_e2e_lsdyna", car6(), "part 8");
 }
 TEST_CASE("edit end to end: select, lock, relax, undo, redo on Nastran dummy_wing_metallic") {
-  check_round_trip("edit_e2e_nastran", model_path("nastran/dummy_wing_metallic.bdf"), "part 1 2 3");
+  check_round_trip("edit_e2e_nastran", model_path("nastran/dummy_wing_metallic.bdf"), "part 3");
 }
 TEST_CASE("edit end to end: select, lock, relax, undo, redo on Radioss BOXBEAM") {
-  check_round_trip("edit_e2e_radioss", model_path("radioss/BOXBEAM_0000.rad"), "part 1");
+  check_round_trip("edit_e2e_radioss", model_path("radioss/BOXBEAM_0000.rad"), "part 2");
 }
 TEST_CASE("edit end to end: select, lock, relax, undo, redo on Abaqus shell4 (second-order triangles)") {
   check_round_trip("edit_e2e_abaqus", model_path("abaqus/shell4.inp"), "1-50");
