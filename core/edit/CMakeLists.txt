@@ -7,5 +7,6 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/relax_operation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/journal.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/journal_document.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script_run.cpp
 )
