@@ -10,7 +10,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/edit/document.h"
+#include "core/edit/journal.h"
+#include "core/edit/script.h"
 #include "core/io/deck_io.h"
+#include "core/select/feature_region.h"
+#include "core/select/lasso.h"
+#include "core/select/selection.h"
+#include "core/select/visibility.h"
+#include "core/topology/topology.h"
 #include "tests/cli/cli_runner.h"
 
 using namespace mw;
@@ -282,4 +290,109 @@ TEST_CASE("every ```json example of docs/edit-scripts.md runs on the generated s
     CHECK(fs::exists(out));
   }
   CHECK(n >= 5);
+}
+
+TEST_CASE("edit: lasso, visible-only and feature-region selections select what the core tools select for that camera") {
+  Result<io::Deck> deck = io::read_deck(car6());
+  REQUIRE(deck.ok());
+  const Model& m = deck->model;
+  // The whole picture: every node the shells use (car6 has no free node).
+  const std::string full = "[[0,0],[640,0],[640,480],[0,480]]";
+  Edited e = run_edit("edit_lasso_full", car6(),
+                      ops("{\"op\": \"select\", \"lasso\": " + full + ", \"view\": \"iso\", \"size\": \"640x480\"}"));
+  REQUIRE_MESSAGE(e.run.status == 0, e.run.err);
+  nlohmann::json j = report_of(e);
+  CHECK(j["steps"][0]["selected_nodes"] == m.nodes.size());
+  // The left half, then only what is visible of it, then the shells of a feature region.
+  edit::ScriptView view;
+  view.view = ViewPreset::kFront;
+  view.width = 640, view.height = 480;
+  const Camera cam = edit::script_camera(view, m);
+  const std::vector<glm::dvec2> half = {{0, 0}, {320, 0}, {320, 480}, {0, 480}};
+  Result<select::LassoResult> lasso = select::lasso_select(half, m, cam, 640, 480);
+  REQUIRE(lasso.ok());
+  Result<select::VisibilityScene> scene = select::VisibilityScene::build(m);
+  REQUIRE(scene.ok());
+  const Topology topo = build_topology(m);
+  const select::View v{cam, 640, 480};
+  const std::vector<std::uint32_t> ids = scene->render_ids(v);
+  const std::vector<std::uint8_t> used(m.nodes.size(), 1);
+  const std::vector<std::uint8_t> visible = select::visible_nodes(*scene, m, topo, v, ids, used);
+  std::size_t visible_half = 0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) visible_half += lasso->mask[i] && visible[i];
+  const Label seed_label = m.shells.label[100];
+  features::FeatureParams fp;
+  fp.crease_angle_deg = 30;
+  const select::FeatureRegion region = select::feature_region(m, topo, ShellIndex(100), fp);
+  e = run_edit("edit_lasso_half", car6(),
+               ops("{\"op\": \"select\", \"lasso\": [[0,0],[320,0],[320,480],[0,480]], \"view\": \"front\", \"size\": "
+                   "\"640x480\"},"
+                   "{\"op\": \"select\", \"expr\": \"lasso\", \"visible_only\": true, \"view\": \"front\", \"size\": "
+                   "\"640x480\"},"
+                   "{\"op\": \"select\", \"feature_region\": {\"shell\": " + std::to_string(seed_label) +
+                   ", \"angle\": 30}, \"target\": \"shells\"},"
+                   "{\"op\": \"select\", \"feature_region\": {\"shell\": " + std::to_string(seed_label) + ", \"angle\": 30}},"
+                   "{\"op\": \"grow\"}, {\"op\": \"shrink\"}"));
+  REQUIRE_MESSAGE(e.run.status == 0, e.run.err);
+  j = report_of(e);
+  CHECK(j["steps"][0]["selected_nodes"] == lasso->count);
+  CHECK(lasso->count > 0);
+  CHECK(lasso->count < m.nodes.size());
+  CHECK(j["steps"][1]["selected_nodes"] == visible_half);
+  CHECK(visible_half < lasso->count);
+  CHECK(j["steps"][2]["selected_shells"] == region.shells.size());
+  CHECK(j["steps"][3]["selected_nodes"] == region.nodes.size());
+  CHECK(j["steps"][4]["selected_nodes"].get<std::size_t>() > region.nodes.size());
+  CHECK(j["steps"][5]["selected_nodes"].get<std::size_t>() <= j["steps"][4]["selected_nodes"].get<std::size_t>());
+}
+
+TEST_CASE("edit --recover replays the committed steps of the journal beside the deck before the script") {
+  const fs::path dir = output_dir("edit_recover");
+  const fs::path deck = dir / "deck.k";
+  fs::copy_file(car6(), deck);
+  fs::permissions(deck, fs::perms::owner_write, fs::perm_options::add);
+  Result<io::Deck> input = io::read_deck(deck);
+  REQUIRE(input.ok());
+  {  // An editor session that moved three nodes and locked a part, then died without saving.
+    Result<edit::Document> doc = edit::Document::open(deck);
+    REQUIRE(doc.ok());
+    Result<std::unique_ptr<edit::DocumentJournal>> journal = edit::DocumentJournal::start(*doc);
+    REQUIRE_MESSAGE(journal.ok(), journal.error().to_string());
+    const std::vector<NodeIndex> nodes = {NodeIndex(0), NodeIndex(1), NodeIndex(2)};
+    const std::vector<double> x = {doc->model().nodes.x[0] + 0.25, doc->model().nodes.x[1] + 0.25, doc->model().nodes.x[2] + 0.25};
+    const std::vector<double> y(doc->model().nodes.y.begin(), doc->model().nodes.y.begin() + 3);
+    const std::vector<double> z(doc->model().nodes.z.begin(), doc->model().nodes.z.begin() + 3);
+    Result<edit::Edit> move = edit::move_nodes_edit(*doc, nodes, x, y, z);
+    REQUIRE(move.ok());
+    REQUIRE(doc->apply(*move).ok());
+    std::vector<std::uint8_t> part1 = select::select_nodes("part 1", doc->model()).value();
+    Result<edit::Edit> lock = edit::lock_nodes_edit(*doc, part1, true);
+    REQUIRE(lock.ok());
+    REQUIRE(doc->apply(*lock).ok());
+    doc->set_observer(nullptr);
+  }
+  const fs::path s = write_script(dir, "ops.json", ops("{\"op\": \"select\", \"expr\": \"locked\"}"));
+  // Without --recover the journal is left alone and the deck is edited as it is on disk.
+  CliRun r = run_cli("edit_recover_without", "edit " + q(deck) + " --script " + q(s) + " -o " + q(dir / "plain.k") +
+                                                 " --report " + q(dir / "plain.json"));
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  CHECK(read_text(dir / "plain.k") == read_text(deck));
+  r = run_cli("edit_recover_with", "edit " + q(deck) + " --script " + q(s) + " -o " + q(dir / "recovered.k") +
+                                       " --report " + q(dir / "recovered.json") + " --recover");
+  REQUIRE_MESSAGE(r.status <= 1, r.err);
+  CHECK(r.out.find("recover: replayed 2 committed steps") != std::string::npos);
+  std::ifstream in(dir / "recovered.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  CHECK(j["recovered_steps"] == 2);
+  CHECK(j["steps"][0]["selected_nodes"].get<std::size_t>() > 0);  // the lock came back
+  CHECK(j["nodes_moved"] == 3);
+  Result<io::Deck> out = io::read_deck(dir / "recovered.k");
+  REQUIRE(out.ok());
+  CHECK(out->model.nodes.x[0] == input->model.nodes.x[0] + 0.25);
+  CHECK(out->model.nodes.x[3] == input->model.nodes.x[3]);
+  // A journal written for other deck bytes is refused.
+  { std::ofstream(deck, std::ios::app) << "$ edited since\n"; }
+  r = run_cli("edit_recover_mismatch", "edit " + q(deck) + " --script " + q(s) + " -o " + q(dir / "mismatch.k") + " --recover");
+  CHECK(r.status == 2);
+  CHECK_FALSE(fs::exists(dir / "mismatch.k"));
 }
