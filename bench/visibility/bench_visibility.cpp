@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
   }
   const int threads = tbb::info::default_concurrency();
   if (!json)
-    std::printf("iso view, perspective, %ux%u; median wall ms (cpu ms of all threads) of %d runs\n%9s %9s %4s %3s | %15s %15s %15s %15s %15s | %6s %6s %6s %6s | %8s\n",
+    std::printf("iso view, perspective, %ux%u; median wall ms (cpu ms of all threads) of %d runs\n%9s %9s %4s %3s | %15s %15s %15s %15s %15s | %6s %6s %6s %6s | %8s\n"
+                "(second row: ID + depth image; its img %% column is the share the depth image decides)\n",
                 w, h, runs, "shells", "nodes", "zoom", "thr", "build", "refit", "id image", "query", "brute force", "out %", "img %",
                 "rays %", "vis %", "disagree");
   if (json) std::printf("[");
@@ -122,14 +123,21 @@ int main(int argc, char** argv) {
         (void)scene->refit(m);
       }
       std::vector<std::uint32_t> ids(std::size_t(w) * h);
+      std::vector<float> depth(ids.size());
       const Samples image = measure(runs, [&] { scene->render_ids(view, ids); });
-      mw::select::VisibilityStats st;
-      std::vector<std::uint8_t> fast, ref;
+      const Samples image_depth = measure(runs, [&] { scene->render_ids(view, ids, depth); });
+      mw::select::VisibilityStats st, sd;
+      std::vector<std::uint8_t> fast, fast_depth, ref;
       const Samples query = measure(runs, [&] { fast = mw::select::visible_nodes(*scene, m, topo, view, ids, all, &st); });
+      const Samples query_depth =
+          measure(runs, [&] { fast_depth = mw::select::visible_nodes(*scene, m, topo, view, ids, depth, all, &sd); });
       const Samples brute =
           measure(std::min(runs, 3), [&] { ref = mw::select::visible_nodes_reference(*scene, m, topo, view, all); });
-      std::size_t disagree = 0;
+      std::size_t disagree = 0, disagree_depth = 0;
       for (std::size_t i = 0; i < fast.size(); ++i) disagree += fast[i] != ref[i];
+      for (std::size_t i = 0; i < fast.size(); ++i) disagree_depth += fast_depth[i] != ref[i];
+      const double depth_pct = 100.0 * double(sd.depth_visible) / double(std::max<std::size_t>(sd.candidates, 1));
+      const double depth_rays_pct = 100.0 * double(sd.rays) / double(std::max<std::size_t>(sd.candidates, 1));
       const double n = double(std::max<std::size_t>(st.candidates, 1));
       const double out = 100.0 * double(st.outside) / n;
       const double img = 100.0 * double(st.image_visible + st.image_hidden) / n, rays = 100.0 * double(st.rays) / n,
@@ -138,10 +146,13 @@ int main(int argc, char** argv) {
         std::printf(
             "%s\n{\"shells\": %zu, \"nodes\": %zu, \"zoom\": %g, \"threads\": %d, \"width\": %u, \"height\": %u, \"build_ms\": %.3f, "
             "\"refit_ms\": %.3f, \"id_image_ms\": %.3f, \"query_ms\": %.3f, \"query_cpu_ms\": %.3f, \"brute_force_ms\": %.3f, "
-            "\"image_decided\": %zu, \"rays\": %zu, \"outside\": %zu, \"visible\": %zu, \"disagree\": %zu}",
+            "\"image_decided\": %zu, \"rays\": %zu, \"outside\": %zu, \"visible\": %zu, \"disagree\": %zu, "
+            "\"id_depth_image_ms\": %.3f, \"query_depth_ms\": %.3f, \"query_depth_cpu_ms\": %.3f, "
+            "\"depth_decided\": %zu, \"depth_rays\": %zu, \"depth_disagree\": %zu}",
             first ? "" : ",", m.shells.size(), m.nodes.size(), zoom, t, w, h, build.median_ms, refit.median_ms,
             image.median_ms, query.median_ms, query.cpu_ms, brute.median_ms, st.image_visible + st.image_hidden,
-            st.rays, st.outside, st.visible, disagree);
+            st.rays, st.outside, st.visible, disagree, image_depth.median_ms, query_depth.median_ms,
+            query_depth.cpu_ms, sd.depth_visible, sd.rays, disagree_depth);
         first = false;
       } else {
         auto cell = [](const Samples& s) {
@@ -156,6 +167,9 @@ int main(int argc, char** argv) {
         std::printf("%15s ", cell(image));
         std::printf("%15s ", cell(query));
         std::printf("%15s | %6.1f %6.1f %6.1f %6.1f | %8zu\n", cell(brute), out, img, rays, vis, disagree);
+        std::printf("%9s %9s %4s %3s | %15s %15s %15s %15s %15s | %6s %6.1f %6.1f %6s | %8zu  <- with depth image\n", "", "",
+                    "", "", "", "", cell(image_depth), cell(query_depth), "", "", depth_pct, depth_rays_pct, "",
+                    disagree_depth);
       }
     }
   }

@@ -113,12 +113,14 @@ struct NodeRay {
   double px = 0, py = 0;  // pixel coordinates (y down)
   glm::dvec3 dir{0};      // unit, towards the eye (perspective) or -forward
   double length = 0;      // from the node to the near plane along dir
+  double depth = 0;       // view depth: dot(p - eye, forward)
 };
 
 // False when the node is outside the frustum (or its position is not finite).
 bool node_ray(const Frame& f, const glm::dvec3& p, NodeRay& r) {
   const double depth = glm::dot(p - f.eye, f.forward);
   if (!(depth >= f.near_plane && depth <= f.far_plane)) return false;
+  r.depth = depth;
   const glm::dvec4 clip = f.view_proj * glm::dvec4(p, 1.0);
   if (!(clip.w > 0)) return false;
   r.px = (clip.x / clip.w * 0.5 + 0.5) * f.w;
@@ -232,7 +234,10 @@ bool row_contains(std::span<const std::uint32_t> row, std::uint32_t v) {
   return false;
 }
 
-enum class Decision : std::uint8_t { kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden, kPending };
+enum class Decision : std::uint8_t {
+  kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden, kDepthVisible, kPending
+};
+constexpr int kDecisionCounts = 6;  // all but kPending
 
 // An occlusion ray the fast path left for a packet: the same segment occluded() tests.
 struct PendingRay {
@@ -306,6 +311,7 @@ struct Tester {
   std::span<const std::uint32_t> ids;
   std::uint32_t w, h;
   double margin;
+  std::span<const float> depth = {};  // view depth per pixel, +inf = nothing (optional)
 
   Decision reference(std::uint32_t n) const {
     const glm::dvec3 p = position(m, n);
@@ -328,6 +334,34 @@ struct Tester {
 
   // An image of the wrong size is not read (the rays decide); a precondition, checked anyway.
   bool image_ok() const { return ids.size() == std::size_t(w) * h; }
+  bool depth_ok() const { return image_ok() && depth.size() == ids.size(); }
+
+  // World size of a pixel at view depth d (model length unit).
+  double footprint(double d) const { return 2 * f.sy * (f.perspective ? d : 1.0) / f.h; }
+
+  // The depth-image decision (visibility.h) on the 2 x 2 pixels at (x0, y0), all inside the
+  // image: kDepthVisible or kPending (undecided). `own` are n's shells.
+  Decision depth_decide(const NodeRay& r, long x0, long y0, std::span<const std::uint32_t> own) const {
+    if (own.empty()) return Decision::kPending;
+    const std::size_t at = std::size_t(y0) * w + std::size_t(x0);
+    const float* d = depth.data() + at;
+    const double z00 = d[0], z10 = d[1], z01 = d[w], z11 = d[w + 1];
+    if (!(std::isfinite(z00) && std::isfinite(z10) && std::isfinite(z01) && std::isfinite(z11))) return Decision::kPending;
+    const double tol = kDepthFootprint * footprint(r.depth);
+    // The four centres on one plane (no silhouette or step between them) ...
+    if (!(std::abs(z00 + z11 - z10 - z01) <= kDepthTwist * tol)) return Decision::kPending;
+    // ... and the node on it ...
+    const double fx = r.px - 0.5 - double(x0), fy = r.py - 0.5 - double(y0);
+    const double zi = (z00 * (1 - fx) + z10 * fx) * (1 - fy) + (z01 * (1 - fx) + z11 * fx) * fy;
+    if (!(std::abs(r.depth - zi) <= tol)) return Decision::kPending;
+    // ... and that plane is a sheet of n's own part (another part lying on it, in contact or a
+    // shell thickness away, is within the tolerance: its IDs tell them apart).
+    const std::uint32_t part = m.shells.part[own[0]];
+    const std::uint32_t* id = ids.data() + at;
+    for (std::uint32_t v : {id[0], id[1], id[w], id[w + 1]})
+      if (v == 0 || v > m.shells.size() || m.shells.part[v - 1] != part) return Decision::kPending;
+    return Decision::kDepthVisible;
+  }
 
   void project(std::uint32_t n, std::size_t slot, Projected& j) const {
     j.n = n, j.slot = slot;
@@ -339,6 +373,11 @@ struct Tester {
       const std::uint32_t* px = ids.data() + std::size_t(j.y0) * w + std::size_t(j.x0);
       __builtin_prefetch(px);
       __builtin_prefetch(px + w);
+      if (depth_ok()) {
+        const float* pd = depth.data() + std::size_t(j.y0) * w + std::size_t(j.x0);
+        __builtin_prefetch(pd);
+        __builtin_prefetch(pd + w);
+      }
     }
   }
 
@@ -373,6 +412,10 @@ struct Tester {
     for (long dy = 0; dy <= 1; ++dy)
       for (long dx = 0; dx <= 1; ++dx) own_inner += consider(x0 + dx, y0 + dy);
     if (inner_inside && own_inner == 4) return Decision::kImageVisible;
+    if (inner_inside && depth_ok()) {
+      const Decision d = depth_decide(r, x0, y0, own);
+      if (d != Decision::kPending) return d;
+    }
     double off = -1;
     auto offset = [&] {
       if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
@@ -399,12 +442,14 @@ struct Tester {
 
 constexpr int kBatch = 32;  // nodes projected ahead of their decisions
 
-bool is_visible(Decision d) { return d == Decision::kImageVisible || d == Decision::kRayVisible; }
+bool is_visible(Decision d) {
+  return d == Decision::kImageVisible || d == Decision::kRayVisible || d == Decision::kDepthVisible;
+}
 
 struct Counts {
-  std::atomic<std::size_t> c[5] = {};
-  void add(const std::size_t (&local)[5]) {
-    for (int k = 0; k < 5; ++k) c[k].fetch_add(local[k], std::memory_order_relaxed);
+  std::atomic<std::size_t> c[kDecisionCounts] = {};
+  void add(const std::size_t (&local)[kDecisionCounts]) {
+    for (int k = 0; k < kDecisionCounts; ++k) c[k].fetch_add(local[k], std::memory_order_relaxed);
   }
   void fill(VisibilityStats* st, std::size_t candidates) const {
     if (!st) return;
@@ -413,7 +458,8 @@ struct Counts {
     st->image_visible = c[1];
     st->image_hidden = c[2];
     st->rays = c[3] + c[4];
-    st->visible = c[1] + c[3];
+    st->depth_visible = c[5];
+    st->visible = c[1] + c[3] + c[5];
   }
 };
 
@@ -552,7 +598,7 @@ namespace {
 // One packet of up to N primary rays (N = 1, 4, 8 or 16), pixels (x0 + k, y) for k < count.
 template <int N, class RayHitN>
 void trace_row(const VisibilityScene::Impl& s, const Frame& f, std::uint32_t x0, std::uint32_t y, int count,
-               std::span<std::uint32_t> out, std::uint32_t w) {
+               std::span<std::uint32_t> out, std::span<float> depth, std::uint32_t w) {
   alignas(64) RayHitN rh;
   alignas(64) int valid[N];
   for (int k = 0; k < N; ++k) {
@@ -577,13 +623,16 @@ void trace_row(const VisibilityScene::Impl& s, const Frame& f, std::uint32_t x0,
   if constexpr (N == 16) rtcIntersect16(valid, s.scene, &ctx, &rh);
   else if constexpr (N == 8) rtcIntersect8(valid, s.scene, &ctx, &rh);
   else rtcIntersect4(valid, s.scene, &ctx, &rh);
-  for (int k = 0; k < count; ++k)
-    out[std::size_t(y) * w + x0 + std::uint32_t(k)] =
-        rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? 0u : s.prim_shell[rh.hit.primID[k]] + 1;
+  for (int k = 0; k < count; ++k) {
+    const std::size_t at = std::size_t(y) * w + x0 + std::uint32_t(k);
+    const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    out[at] = hit ? s.prim_shell[rh.hit.primID[k]] + 1 : 0u;
+    if (!depth.empty()) depth[at] = hit ? rh.ray.tfar[k] : std::numeric_limits<float>::infinity();
+  }
 }
 
 void trace_single(const VisibilityScene::Impl& s, const Frame& f, std::uint32_t x, std::uint32_t y,
-                  std::span<std::uint32_t> out, std::uint32_t w) {
+                  std::span<std::uint32_t> out, std::span<float> depth, std::uint32_t w) {
   glm::dvec3 o, d;
   f.pixel_ray(double(x) + 0.5, double(y) + 0.5, o, d);
   o -= s.centre;
@@ -601,17 +650,26 @@ void trace_single(const VisibilityScene::Impl& s, const Frame& f, std::uint32_t 
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   rtcIntersect1(s.scene, &ctx, &rh);
-  out[std::size_t(y) * w + x] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0u : s.prim_shell[rh.hit.primID] + 1;
+  const bool hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+  out[std::size_t(y) * w + x] = hit ? s.prim_shell[rh.hit.primID] + 1 : 0u;
+  if (!depth.empty()) depth[std::size_t(y) * w + x] = hit ? rh.ray.tfar : std::numeric_limits<float>::infinity();
 }
 
 }  // namespace
 
 void VisibilityScene::render_ids(const View& view, std::span<std::uint32_t> out) const {
+  render_ids(view, out, {});
+}
+
+void VisibilityScene::render_ids(const View& view, std::span<std::uint32_t> out, std::span<float> depth) const {
   const std::uint32_t w = view.width, h = view.height;
   assert(out.size() == std::size_t(w) * h);
+  assert(depth.empty() || depth.size() == out.size());
   const Impl& s = *impl_;
+  if (depth.size() != out.size()) depth = {};
   if (!s.geom || out.size() != std::size_t(w) * h) {
     std::fill(out.begin(), out.end(), 0u);
+    std::fill(depth.begin(), depth.end(), std::numeric_limits<float>::infinity());
     return;
   }
   const Frame f(view);
@@ -621,10 +679,10 @@ void VisibilityScene::render_ids(const View& view, std::span<std::uint32_t> out)
                       for (std::uint32_t y = r.rows().begin(); y != r.rows().end(); ++y) {
                         for (std::uint32_t x = r.cols().begin(); x < r.cols().end();) {
                           const int count = int(std::min<std::uint32_t>(r.cols().end() - x, std::uint32_t(s.packet)));
-                          if (s.packet == 16) trace_row<16, RTCRayHit16>(s, f, x, y, count, out, w);
-                          else if (s.packet == 8) trace_row<8, RTCRayHit8>(s, f, x, y, count, out, w);
-                          else if (s.packet == 4) trace_row<4, RTCRayHit4>(s, f, x, y, count, out, w);
-                          else trace_single(s, f, x, y, out, w);
+                          if (s.packet == 16) trace_row<16, RTCRayHit16>(s, f, x, y, count, out, depth, w);
+                          else if (s.packet == 8) trace_row<8, RTCRayHit8>(s, f, x, y, count, out, depth, w);
+                          else if (s.packet == 4) trace_row<4, RTCRayHit4>(s, f, x, y, count, out, depth, w);
+                          else trace_single(s, f, x, y, out, depth, w);
                           x += std::uint32_t(count);
                         }
                       }
@@ -640,16 +698,29 @@ std::vector<std::uint32_t> VisibilityScene::render_ids(const View& view) const {
 std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
                                         const View& view, std::span<const std::uint32_t> ids,
                                         std::span<const std::uint8_t> candidates, VisibilityStats* stats) {
+  return visible_nodes(scene, model, topo, view, ids, {}, candidates, stats);
+}
+
+std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                     const View& view, std::span<const std::uint32_t> ids,
+                                     std::span<const NodeIndex> candidates, VisibilityStats* stats) {
+  return visible_nodes(scene, model, topo, view, ids, {}, candidates, stats);
+}
+
+std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                        const View& view, std::span<const std::uint32_t> ids,
+                                        std::span<const float> depth, std::span<const std::uint8_t> candidates,
+                                        VisibilityStats* stats) {
   check_inputs(scene, model, topo, view, ids);
   const Tester t{scene.impl(), model, topo, Frame(view), ids, view.width, view.height,
-                 kProofMargin * std::max(scene.diagonal(), 1e-300)};
+                 kProofMargin * std::max(scene.diagonal(), 1e-300), depth};
   std::vector<std::uint8_t> out(model.nodes.size(), 0);
   Counts counts;
   std::atomic<std::size_t> n_candidates{0};
   const std::size_t n_nodes = std::min(model.nodes.size(), candidates.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_nodes, 4096),
                     [&](const tbb::blocked_range<std::size_t>& r) {
-                      std::size_t local[5] = {}, cand = 0;
+                      std::size_t local[kDecisionCounts] = {}, cand = 0;
                       std::vector<PendingRay> pending;
                       PendingRay pr;
                       Tester::Projected batch[kBatch];
@@ -686,7 +757,8 @@ std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Mode
 
 std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
                                      const View& view, std::span<const std::uint32_t> ids,
-                                     std::span<const NodeIndex> candidates, VisibilityStats* stats) {
+                                     std::span<const float> depth, std::span<const NodeIndex> candidates,
+                                     VisibilityStats* stats) {
   check_inputs(scene, model, topo, view, ids);
   std::vector<NodeIndex> list;
   list.reserve(candidates.size());
@@ -695,11 +767,11 @@ std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& 
   std::sort(list.begin(), list.end());
   list.erase(std::unique(list.begin(), list.end()), list.end());
   const Tester t{scene.impl(), model, topo, Frame(view), ids, view.width, view.height,
-                 kProofMargin * std::max(scene.diagonal(), 1e-300)};
+                 kProofMargin * std::max(scene.diagonal(), 1e-300), depth};
   std::vector<std::uint8_t> keep(list.size(), 0);
   Counts counts;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::size_t local[5] = {};
+    std::size_t local[kDecisionCounts] = {};
     std::vector<PendingRay> pending;
     PendingRay pr;
     Tester::Projected batch[kBatch];

@@ -26,6 +26,19 @@
 //     edge that covers the projection covers one of those centres, so only an occluder corner
 //     or sliver narrower than a pixel poking in between them can hide the node: the one known
 //     class where the two disagree, counted in the tests.)
+//   - visible, with a depth image (view depth per pixel, render_ids' `depth`; the renderer's
+//     depth buffer could supply it): the depths z00, z10, z01, z11 at those 2 x 2 centres lie on
+//     one plane (|z00 + z11 - z10 - z01| <= kDepthTwist * tol), the node's view depth is within
+//     tol of their bilinear interpolation at its projection, and all four pixels show shells
+//     of the part of n's first shell. tol = kDepthFootprint * pixel size at the node's depth.
+//     Measured on the real decks (30 decks, 8 views, 480 x 360): exact up to kDepthFootprint =
+//     0.03 (no disagreement beyond the ID image's own); 0.05 added 28; a slope term (+0.05 of
+//     the largest depth step between the centres) added 108: a fold of the same part in front
+//     of the node. So no slope term, and 0.02.
+//     A depth rule for hidden (all four centres nearer than the node by more than k * tol, one
+//     part not the node's) was measured and left out: it is not a proof. Even at k * tol = 0.6
+//     pixel footprints it called a visible node hidden (W1000BOstat.dat, side, perspective:
+//     a gap in the occluding part narrower than a pixel).
 //   - anything else (mixed pixels, background, near the image border): the reference's ray,
 //     traced in packets of 16 (rtcOccluded16) where Embree runs them natively.
 //
@@ -53,6 +66,10 @@ namespace mw::select {
 inline constexpr double kOffsetDiagonal = 1e-5;  // ray start offset, share of the box diagonal
 inline constexpr double kOffsetEdge = 1e-2;      // plus this share of the node's mean edge
 inline constexpr double kProofMargin = 1e-6;     // hidden proofs: margin, share of the diagonal
+// The depth-image decision (visible_nodes with a depth image), tol = kDepthFootprint * (size of
+// a pixel at the node's view depth, model length unit): see "depth image" below.
+inline constexpr double kDepthFootprint = 0.02;
+inline constexpr double kDepthTwist = 1.0;  // the 2 x 2 depths on one plane within this * tol
 
 // A viewport seen through a camera: pixels w x h, the camera's maths (camera.h).
 struct View {
@@ -91,6 +108,9 @@ class VisibilityScene {
   // TBB-parallel over 8 x 8 tiles, ray packets where Embree offers them. Thread-safe.
   void render_ids(const View& view, std::span<std::uint32_t> out) const;
   std::vector<std::uint32_t> render_ids(const View& view) const;
+  // The same and the depth image: view depth dot(hit - eye, forward) of each pixel's hit
+  // (model length unit; +inf where nothing is hit). `depth` caller-sized like `out` (or empty).
+  void render_ids(const View& view, std::span<std::uint32_t> out, std::span<float> depth) const;
 
   struct Impl;  // Embree device, scene, per-primitive arrays (visibility.cpp)
   const Impl& impl() const { return *impl_; }
@@ -106,6 +126,7 @@ struct VisibilityStats {
   std::size_t outside = 0;         // outside the frustum
   std::size_t image_visible = 0;   // decided visible by the ID image
   std::size_t image_hidden = 0;    // decided hidden by a proof on a shell of the ID image
+  std::size_t depth_visible = 0;   // decided visible by the depth image (with one)
   std::size_t rays = 0;            // left to an occlusion ray
   std::size_t visible = 0;         // in the result
 };
@@ -125,6 +146,17 @@ std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Mode
 std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
                                      const View& view, std::span<const std::uint32_t> ids,
                                      std::span<const NodeIndex> candidates, VisibilityStats* stats = nullptr);
+
+// With a depth image of the same view (render_ids' `depth`; the size of `ids`, else not read)
+// besides the ID image: nodes the ID image leaves undecided are tried on the depth image first.
+std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                        const View& view, std::span<const std::uint32_t> ids,
+                                        std::span<const float> depth, std::span<const std::uint8_t> candidates,
+                                        VisibilityStats* stats = nullptr);
+std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                     const View& view, std::span<const std::uint32_t> ids,
+                                     std::span<const float> depth, std::span<const NodeIndex> candidates,
+                                     VisibilityStats* stats = nullptr);
 
 // The brute-force twin: the frustum test and an occlusion ray for every candidate, no ID image.
 std::vector<std::uint8_t> visible_nodes_reference(const VisibilityScene& scene, const Model& model,

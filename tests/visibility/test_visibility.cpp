@@ -109,6 +109,13 @@ TEST_CASE("visibility: a plate in front hides exactly the nodes of the back plat
     VisibilityStats st;
     const std::vector<std::uint8_t> fast = visible_nodes(s.vis, m, s.topo, view, ids, all_nodes(m), &st);
     const std::vector<std::uint8_t> ref = visible_nodes_reference(s.vis, m, s.topo, view, all_nodes(m));
+    std::vector<std::uint32_t> ids2(ids.size());
+    std::vector<float> depth(ids.size());
+    s.vis.render_ids(view, ids2, depth);
+    VisibilityStats sd;
+    const std::vector<std::uint8_t> with_depth = visible_nodes(s.vis, m, s.topo, view, ids2, depth, all_nodes(m), &sd);
+    CHECK(with_depth == fast);
+    CHECK(sd.visible == st.visible);
     std::size_t expected_visible = 0;
     for (std::uint32_t n = 0; n < m.nodes.size(); ++n) {
       const bool back = m.nodes.z[n] == 0;
@@ -149,6 +156,22 @@ TEST_CASE("visibility: the ID image names the front plate over the back one, and
   CHECK(id_at(7.5, 4.5, 0) == 7 + 4 * 10 + 1);  // shell (7, 4) of the back plate, index + 1
   CHECK(ids[0] == 0);
   CHECK(ids[200 * 200 - 1] == 0);
+  // The depth image: the view depth of each plate where it is seen, +inf beside them.
+  std::vector<std::uint32_t> ids2(ids.size());
+  std::vector<float> depth(ids.size());
+  s.vis.render_ids(view, ids2, depth);
+  auto depth_at = [&](double x, double y, double z) {
+    const glm::dvec2 p = project_to_pixel(view.camera, {x, y, z}, 200, 200);
+    return double(depth[std::size_t(p.y) * 200 + std::size_t(p.x)]);
+  };
+  const double d_front = glm::dot(glm::dvec3(2.3, 4.6, 5) - view.camera.eye(), view.camera.forward);
+  const double d_back = glm::dot(glm::dvec3(7.5, 4.5, 0) - view.camera.eye(), view.camera.forward);
+  CHECK(depth_at(2.3, 4.6, 0) == doctest::Approx(d_front).epsilon(1e-5));
+  CHECK(depth_at(7.5, 4.5, 0) == doctest::Approx(d_back).epsilon(1e-5));
+  CHECK(std::isinf(depth[0]));
+  // A depth image of the wrong size is not read: the answer is the one without it.
+  CHECK(visible_nodes(s.vis, m, s.topo, view, ids, std::vector<float>(7, 1.0f), all_nodes(m)) ==
+        visible_nodes(s.vis, m, s.topo, view, ids, all_nodes(m)));
 }
 
 TEST_CASE("visibility: a closed box seen from outside shows the nodes of its front faces only") {
@@ -306,6 +329,8 @@ TEST_CASE("visibility: the fast path agrees with brute-force rays on every node 
   }
   constexpr std::uint32_t kW = 480, kH = 360;  // render's 4:3, at a size that keeps the test short
   std::size_t tested = 0, disagree = 0, deck_count = 0, rays = 0, image_decided = 0;
+  std::size_t false_hidden = 0;
+  std::size_t disagree_depth = 0, rays_depth = 0, depth_decided = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (const fs::path& path : decks) {
     auto deck = io::read_deck(path);
@@ -317,10 +342,27 @@ TEST_CASE("visibility: the fast path agrees with brute-force rays on every node 
     for (ViewPreset v : {ViewPreset::kIso, ViewPreset::kFront, ViewPreset::kTop, ViewPreset::kSide})
       for (bool perspective : {true, false}) {
         const View view = render_view(m, v, kW, kH, perspective);
-        const std::vector<std::uint32_t> ids = s.vis.render_ids(view);
-        VisibilityStats st;
+        std::vector<std::uint32_t> ids(std::size_t(kW) * kH);
+        std::vector<float> depth(ids.size());
+        s.vis.render_ids(view, ids, depth);
+        // The same IDs as without depth, but for ties (a ray exactly through an edge shared by
+        // two shells names either, depending on the packet it was traced in).
+        CHECK(double(differing(s.vis.render_ids(view), ids)) <= test::kRefitIdTieShare * double(ids.size()));
+        VisibilityStats st, sd;
         const std::vector<std::uint8_t> fast = visible_nodes(s.vis, m, s.topo, view, ids, cand, &st);
+        const std::vector<std::uint8_t> with_depth = visible_nodes(s.vis, m, s.topo, view, ids, depth, cand, &sd);
         const std::vector<std::uint8_t> ref = visible_nodes_reference(s.vis, m, s.topo, view, cand);
+        // The depth image: the same bounds and the same one class of disagreement.
+        std::size_t dd = 0;
+        for (std::size_t i = 0; i < with_depth.size(); ++i) dd += with_depth[i] != ref[i];
+        for (std::size_t i = 0; i < with_depth.size(); ++i)
+          if (with_depth[i] != ref[i]) CHECK(with_depth[i] == 1);
+        if (dd > 0) MESSAGE(path.filename().string() << " view " << int(v) << (perspective ? " persp" : " ortho") << ": " << dd << " of " << fast.size() << " nodes disagree with the depth image");
+        CHECK(dd <= test::kMaxDisagreeAbs);
+        disagree_depth += dd;
+        for (std::size_t i = 0; i < with_depth.size(); ++i) false_hidden += with_depth[i] == 0 && ref[i] == 1;
+        rays_depth += sd.rays;
+        depth_decided += sd.depth_visible;
         std::size_t d = 0;
         for (std::size_t i = 0; i < fast.size(); ++i) d += fast[i] != ref[i];
         // Only the known class: the image said visible, a ray finds a sub-pixel occluder.
@@ -339,6 +381,9 @@ TEST_CASE("visibility: the fast path agrees with brute-force rays on every node 
                      << image_decided << " decided by the image, " << rays << " by rays; " << secs << " s");
   CHECK(deck_count >= 20);
   CHECK(double(disagree) <= test::kMaxDisagreeShare * double(tested));
+  MESSAGE("with the depth image: " << disagree_depth << " disagree (" << false_hidden << " said hidden); " << depth_decided << " decided by the depth image, "
+                                   << rays_depth << " by rays");
+  CHECK(double(disagree_depth) <= test::kMaxDisagreeShare * double(tested));
 }
 
 }  // namespace
