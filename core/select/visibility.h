@@ -47,7 +47,8 @@
 // nodes (1e5 shells in 1280 x 800: 9 ms for all nodes, brute force 19 ms). Where they are
 // smaller than a pixel (1e6 shells in the same view) it decides ~22 % and the query costs
 // about what the brute force does (~250 vs ~220 ms): the image proves nothing about a node
-// whose shells fall between the pixel centres.
+// whose shells fall between the pixel centres. With the depth image as well: 32 % more of
+// those nodes decided visible, rays 77 -> 45 %, ~212 ms CPU (measured with 7 others compiling).
 #pragma once
 
 #include <cstdint>
