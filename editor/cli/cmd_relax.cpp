@@ -9,6 +9,8 @@
 #include "core/base/json_text.h"
 #include "core/quality/criteria.h"
 #include "core/relax/midside.h"
+#include "core/edit/document.h"
+#include "core/edit/relax_operation.h"
 #include "core/relax/relax.h"
 #include "core/relax/report.h"
 #include "editor/cli/cli_json.h"
@@ -52,19 +54,23 @@ int run_relax(const RelaxArgs& a) {
                                std::filesystem::absolute(a.output).lexically_normal())
     return fail(make_error(ErrorCode::kInvalidArgument, "--report names the output deck; give the report its own file",
                            a.report));
-  std::optional<io::Deck> deck = load_deck(a.input, a.format);
-  if (!deck) return kExitBadInput;
-  print_warnings(deck->warnings);
-  Model& model = deck->model;
-
-  const Topology topo = build_topology(model);
-  if (topo.node_shells.rows() != model.nodes.size() && model.shells.size() > 0)
-    return fail(make_error(ErrorCode::kInternal, "topology could not be built for this deck", a.input));
-
   relax::RelaxParams params;
   params.features.crease_angle_deg = a.crease;
   params.features.corner_angle_deg = a.corner;
   params.features.part_borders = !a.no_part_borders;
+  // The document's features and original surface are the ones relax projects onto.
+  edit::DocumentOptions document_options;
+  document_options.features = params.features;
+  std::optional<edit::Document> doc = open_document(a.input, a.format, document_options);
+  if (!doc) return kExitBadInput;
+  print_warnings(doc->deck().warnings);
+  const io::Deck* deck = &doc->deck();
+  const Model& model = doc->model();
+
+  const Topology& topo = doc->topology();
+  if (topo.node_shells.rows() != model.nodes.size() && model.shells.size() > 0)
+    return fail(make_error(ErrorCode::kInternal, "topology could not be built for this deck", a.input));
+
   params.method = a.hierarchical ? relax::Method::kHierarchical : relax::Method::kFull;
   params.max_iterations = a.max_iter;
   params.tolerance = a.tol;
@@ -142,8 +148,21 @@ int run_relax(const RelaxArgs& a) {
   const relax::CriteriaCounts quality_before = relax::criteria_counts(model, topo, *criteria);
 
   params.criteria = &*criteria;  // the guard and the polish judge by the preset asked for
-  Result<relax::RelaxResult> result = relax::relax(model, topo, params);
-  if (!result) return fail(result.error());
+  // The relaxation as one edit of the document (the editor's path), read back as the result the
+  // report and the rounding guard below work on.
+  relax::RelaxStats relax_stats;
+  Result<edit::Edit> relaxed = edit::relax_edit(*doc, params, {}, &relax_stats);
+  if (!relaxed) return fail(relaxed.error());
+  std::optional<relax::RelaxResult> result(relax::RelaxResult{});
+  result->stats = relax_stats;
+  for (const edit::Change& ch : relaxed->changes)
+    if (const auto* mv = std::get_if<edit::MoveNodes>(&ch))
+      for (std::size_t k = 0; k < mv->nodes.size(); ++k) {
+        result->nodes.push_back(mv->nodes[k].value);
+        result->x.push_back(mv->new_x[k]);
+        result->y.push_back(mv->new_y[k]);
+        result->z.push_back(mv->new_z[k]);
+      }
 
   // Distances need the original surface: measure before applying.
   Result<relax::SurfaceDistance> original = relax::SurfaceDistance::build(model);
@@ -151,7 +170,7 @@ int run_relax(const RelaxArgs& a) {
   relax::NodeFields fields = relax::node_fields(*original, model, *result);
   relax::Deviation dev = relax::summarize(fields, *result);
   const Model before = model;
-  relax::apply(model, *result);
+  if (Result<edit::ApplyReport> applied = doc->apply_step(std::move(*relaxed)); !applied) return fail(applied.error());
   relax::CriteriaCounts quality_after = relax::criteria_counts(model, topo, *criteria);
   // The output's extension decides the format: the deck's own is a lossless write, another
   // one an export of the relaxed model (what convert does).
@@ -164,8 +183,8 @@ int run_relax(const RelaxArgs& a) {
   if (!a.report.empty() && !json_to_stdout(a.report))  // an unwritable report is said before the deck is written
     if (Result<std::filesystem::path> t = io::OutputBatch(policy).check_target(a.report); !t) return fail(t.error());
   Result<io::WriteReport> written = out_format == deck->source.format
-                                        ? io::write_deck(*deck, a.output, policy)
-                                        : io::export_deck(deck->model, out_format, a.output, {}, policy);
+                                        ? doc->save(a.output, policy)
+                                        : io::export_deck(model, out_format, a.output, {}, policy);
   if (!written) return fail(written.error());
   print_warnings(written->warnings);
   // Judge what was written: coordinates rounded to the deck's field widths (8 columns in small
@@ -195,11 +214,25 @@ int run_relax(const RelaxArgs& a) {
     if (restored == 0) break;
     relax::refresh_midside_nodes(before, params, *result);  // mid-side nodes follow the corners put back
     restored_after_rounding += restored;
-    model.nodes.x = before.nodes.x;
-    model.nodes.y = before.nodes.y;
-    model.nodes.z = before.nodes.z;
-    relax::apply(model, *result);
-    written = io::write_deck(*deck, a.output, policy);
+    // The nodes put back go to their input positions, the others stay relaxed: one more edit.
+    std::vector<NodeIndex> nodes;
+    std::vector<double> x, y, z;
+    std::vector<std::uint8_t> in_result(model.nodes.size(), 0);
+    for (std::size_t k = 0; k < result->nodes.size(); ++k) {
+      in_result[result->nodes[k]] = 1;
+      nodes.emplace_back(result->nodes[k]);
+      x.push_back(result->x[k]), y.push_back(result->y[k]), z.push_back(result->z[k]);
+    }
+    for (std::size_t i = 0; i < model.nodes.size(); ++i)
+      if (!in_result[i] && (model.nodes.x[i] != before.nodes.x[i] || model.nodes.y[i] != before.nodes.y[i] ||
+                            model.nodes.z[i] != before.nodes.z[i])) {
+        nodes.emplace_back(static_cast<std::uint32_t>(i));
+        x.push_back(before.nodes.x[i]), y.push_back(before.nodes.y[i]), z.push_back(before.nodes.z[i]);
+      }
+    Result<edit::Edit> back_edit = edit::move_nodes_edit(*doc, nodes, x, y, z, "put back nodes the rounding failed");
+    if (!back_edit) return fail(back_edit.error());
+    if (Result<edit::ApplyReport> applied = doc->apply_step(std::move(*back_edit)); !applied) return fail(applied.error());
+    written = doc->save(a.output, policy);
     if (!written) return fail(written.error());
   }
   if (newly.first.size() > 10) newly.first.resize(10);
