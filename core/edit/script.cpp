@@ -162,8 +162,9 @@ std::string suggestion(const std::string& word, std::span<const char* const> nam
 
 // Words the selection language gives a meaning: a set may not take one as its name.
 bool reserved_name(std::string_view name) {
-  static constexpr const char* kReserved[] = {"all",  "none",  "selected", "locked", "lasso", "visible", "node",
-                                              "shell", "element", "part",   "except", "or",    "and",     "not"};
+  static constexpr const char* kReserved[] = {"all",   "none",    "selected", "selected_shells", "locked",
+                                              "lasso", "visible", "node",     "shell",           "element",
+                                              "part",  "except",  "or",       "and",             "not"};
   std::string lower(name);
   std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   for (const char* r : kReserved)
