@@ -276,3 +276,42 @@ TEST_CASE("every ```json example of docs/edit-scripts.md parses") {
   }
   CHECK(n >= 5);
 }
+
+TEST_CASE("a relax step's defaults are the relax command's: relax_params of an empty step is RelaxParams{}") {
+  const relax::RelaxParams p = relax_params(RelaxOp{});
+  const relax::RelaxParams d;
+  CHECK(p.features.crease_angle_deg == d.features.crease_angle_deg);
+  CHECK(p.features.corner_angle_deg == d.features.corner_angle_deg);
+  CHECK(p.features.part_borders == d.features.part_borders);
+  CHECK(p.method == d.method);
+  CHECK(p.rest_length == d.rest_length);
+  CHECK(p.max_iterations == d.max_iterations);
+  CHECK(p.tolerance == d.tolerance);
+  CHECK(p.move_cap == d.move_cap);
+  CHECK(p.polish_cap == d.polish_cap);
+  CHECK(p.polish == d.polish);
+  CHECK(p.guard == d.guard);
+  CHECK(p.guard_ignores_part_wide_failures == d.guard_ignores_part_wide_failures);
+  CHECK(p.guard_holds_passing == d.guard_holds_passing);
+  CHECK(p.relax_coarse_parts == d.relax_coarse_parts);
+  // And each flag reaches its parameter.
+  const Script s = parse_ok(ops("{\"op\": \"relax\", \"hierarchical\": true, \"paper_rest_length\": true, \"no_polish\": true, "
+                                "\"no_guard\": true, \"allow_new_failures\": true, \"no_part_borders\": true, "
+                                "\"ignore_part_wide_failures\": true, \"relax_coarse_parts\": true, \"move_cap\": 2, "
+                                "\"polish_cap\": 3, \"tol\": 0.5, \"max_iter\": 7, \"crease\": 25, \"corner\": 60}"));
+  const relax::RelaxParams q = relax_params(std::get<RelaxOp>(s.steps[0].op));
+  CHECK(q.method == relax::Method::kHierarchical);
+  CHECK(q.rest_length == relax::RestLength::kAverage);
+  CHECK_FALSE(q.polish);
+  CHECK_FALSE(q.guard);
+  CHECK_FALSE(q.guard_holds_passing);
+  CHECK_FALSE(q.features.part_borders);
+  CHECK(q.guard_ignores_part_wide_failures);
+  CHECK(q.relax_coarse_parts);
+  CHECK(q.move_cap == 2);
+  CHECK(q.polish_cap == 3);
+  CHECK(q.tolerance == 0.5);
+  CHECK(q.max_iterations == 7);
+  CHECK(q.features.crease_angle_deg == 25);
+  CHECK(q.features.corner_angle_deg == 60);
+}
