@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "core/io/export_format.h"
 #include "core/io/format_api.h"
 #include "core/io/output_files.h"
 #include "core/io/text_fields.h"
@@ -325,15 +326,58 @@ Result<WriteReport> write_deck(const Deck& deck, const fs::path& main_path, cons
   return report;
 }
 
+namespace {
+
+// The export's text straight into the staged output file: the temporary is opened (and the
+// target checked) on the first piece, so an export that fails before any text is done touches
+// nothing; after a failure the rest is dropped and the error waits for export_deck.
+class StagedFileStream final : public TextStream {
+ public:
+  StagedFileStream(OutputBatch& batch, const fs::path& path) : batch_(batch), path_(path) {}
+  void write(std::string& text) override {
+    if (!opened_ && !failed()) {
+      opened_ = true;
+      if (Status s = batch_.open_stage(path_); !s) error_ = s.take_error();
+    }
+    if (!failed())
+      if (Status s = batch_.append(text); !s) error_ = s.take_error();
+    text.clear();
+  }
+  bool failed() const override { return error_.has_value(); }
+  // After the exporter: the rest of the text, the sync; the first error met.
+  Status finish(std::string_view rest) {
+    std::string tail(rest);
+    write(tail);
+    if (!failed() && !opened_) {  // an empty deck: write() opened nothing
+      if (Status s = batch_.open_stage(path_); !s) return s;
+      opened_ = true;
+    }
+    if (failed()) return *error_;
+    return batch_.finish_stage();
+  }
+
+ private:
+  OutputBatch& batch_;
+  const fs::path& path_;
+  bool opened_ = false;
+  std::optional<Error> error_;
+};
+
+}  // namespace
+
 Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs::path& path,
                                 const ExportOptions& options, const WritePolicy& policy) {
   WriteReport report;
+  // The text goes to the file while it is made (the write overlaps the formatting); the batch
+  // replaces the target only at commit, so a failed export leaves it as it was.
+  OutputBatch batch(policy);
+  StagedFileStream stream(batch, path);
   Result<std::string> text = make_error(ErrorCode::kInternal, "unknown format");
   switch (format) {
-    case DeckFormat::kLsDyna: text = lsdyna::export_text(model, options, report); break;
-    case DeckFormat::kRadioss: text = radioss::export_text(model, options, report); break;
-    case DeckFormat::kNastran: text = nastran::export_text(model, options, report); break;
-    case DeckFormat::kAbaqus: text = abaqus::export_text(model, options, report); break;
+    case DeckFormat::kLsDyna: text = lsdyna::export_text(model, options, report, &stream); break;
+    case DeckFormat::kRadioss: text = radioss::export_text(model, options, report, &stream); break;
+    case DeckFormat::kNastran: text = nastran::export_text(model, options, report, &stream); break;
+    case DeckFormat::kAbaqus: text = abaqus::export_text(model, options, report, &stream); break;
   }
   if (!text) return text.take_error();
   // The export writes parts through their shells: a part without any (solids, beams, a
@@ -353,8 +397,8 @@ Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs:
                                std::to_string(dropped) + " of " + std::to_string(model.parts.size()) +
                                    " parts have no shells and are not exported (only shells and their parts are): "
                                    "parts " + labels + (dropped > 10 ? ", ..." : "")});
-  Status w = write_output_file(path, *text, policy);
-  if (!w) return w.take_error();
+  if (Status w = stream.finish(*text); !w) return w.take_error();
+  if (Status c = batch.commit(); !c) return c.take_error();
   report.files_written.push_back(path);
   return report;
 }

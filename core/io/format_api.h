@@ -10,6 +10,10 @@
 #include "core/io/deck_io.h"
 #include "core/io/file_io.h"
 
+namespace mw::io {
+class TextStream;  // core/io/export_format.h
+}
+
 #define MW_DECLARE_DECK_FORMAT(ns)                                                               \
   namespace mw::io::ns {                                                                         \
   /* Parses `text` (the main file's bytes, read from `path`) and its includes. */               \
@@ -19,9 +23,10 @@
      changed connectivity: cards rewritten; new nodes/shells: new blocks in the deck's style. */ \
   Status collect_edits(const Deck& deck, std::vector<std::vector<TextEdit>>& per_file,           \
                        WriteReport& report);                                                     \
-  /* A fresh deck of this format for `model` (conversion from another format). */               \
+  /* A fresh deck of this format for `model` (conversion from another format). With a         \
+     `stream`, finished text is handed to it as the export goes and the result holds the rest. */ \
   Result<std::string> export_text(const Model& model, const ExportOptions& options,              \
-                                  WriteReport& report);                                          \
+                                  WriteReport& report, TextStream* stream = nullptr);            \
   }
 
 MW_DECLARE_DECK_FORMAT(lsdyna)

@@ -184,6 +184,11 @@ struct OutputBatch::Staged {
   int backup_slot = -1;
   bool existed = false;         // the target existed when committing began
   bool backup_is_moved = false;  // no hard links here: the old file is renamed aside just before
+  // While staging: the old target's mode and owner (taken over by the new file), and how far
+  // the bytes written have been handed to the disk.
+  bool had_target = false;
+  struct stat old {};
+  std::uint64_t written = 0, handed_to_disk = 0;
 };
 
 OutputBatch::OutputBatch(WritePolicy policy) : policy_(std::move(policy)) {}
@@ -248,7 +253,15 @@ Result<fs::path> OutputBatch::check_target(const fs::path& target) const {
 }
 
 Status OutputBatch::stage(const fs::path& target, std::span<const std::string_view> chunks) {
-  assert(!committed_);
+  if (Status s = open_stage(target); !s) return s;
+  for (std::string_view c : chunks)
+    if (Status s = append(c); !s) return s;
+  return finish_stage();
+}
+
+Status OutputBatch::open_stage(const fs::path& target) {
+  assert(!committed_ && !streaming_);
+  stream_error_.reset();
   Result<fs::path> checked = check_target(target);
   if (!checked) return checked.take_error();
   const fs::path final_target = std::move(*checked);
@@ -265,9 +278,8 @@ Status OutputBatch::stage(const fs::path& target, std::span<const std::string_vi
   fs::create_directories(dir, ec);
   if (ec) return make_error(ErrorCode::kIo, "cannot create the output folder: " + ec.message(), dir.string());
 
-  struct stat old {};
-  const bool exists = ::stat(final_target.c_str(), &old) == 0;
   Staged s;
+  s.had_target = ::stat(final_target.c_str(), &s.old) == 0;
   s.target = final_target;
   if (can_name_unnamed_files() && staged_.size() < 200)  // keep open descriptors well under the limit
     s.fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
@@ -278,32 +290,70 @@ Status OutputBatch::stage(const fs::path& target, std::span<const std::string_vi
     if (s.fd < 0) return io_error("cannot create a temporary file", errno, s.temp);
     s.temp_slot = register_temp(s.temp);
   }
-  auto fail = [&](Error e) -> Status {
+  staged_.push_back(std::move(s));
+  streaming_ = true;
+  return ok_status();
+}
+
+// Closes and removes the streamed stage's temporary; its error is kept for later calls.
+Status OutputBatch::drop_streamed(Error e) {
+  Staged& s = staged_.back();
+  {
     const TableSection held;
-    ::close(s.fd);
+    if (s.fd >= 0) ::close(s.fd);
     if (!s.temp.empty()) ::unlink(s.temp.c_str());
     unregister_temp(s.temp_slot);
-    return e;
-  };
-  if (Status w = write_all(s.fd, chunks, final_target); !w) return fail(w.take_error());
-  if (exists) {
-    // The new file takes the old one's permissions (and owner, where allowed; root may).
-    if (::fchmod(s.fd, old.st_mode & 07777) != 0) return fail(io_error("cannot set the file mode", errno, final_target));
-    if (::geteuid() == 0) (void)!::fchown(s.fd, old.st_uid, old.st_gid);
   }
-  if (::fsync(s.fd) != 0) return fail(io_error("fsync failed", errno, final_target));
+  staged_.pop_back();
+  streaming_ = false;
+  stream_error_ = e;
+  return e;
+}
+
+Status OutputBatch::append(std::string_view text) {
+  if (!streaming_) {
+    if (stream_error_) return *stream_error_;
+    return make_error(ErrorCode::kInternal, "append() without open_stage()");
+  }
+  Staged& s = staged_.back();
+  const std::string_view one[1] = {text};
+  if (Status w = write_all(s.fd, one, s.target); !w) return drop_streamed(w.take_error());
+  s.written += text.size();
+  // Start the disk write of every full 8 MiB written so far (without waiting for it): the
+  // fsync in finish_stage() then has little left, and the disk works while text is formatted.
+  constexpr std::uint64_t kHandOn = std::uint64_t{8} << 20;
+  if (s.written - s.handed_to_disk >= kHandOn) {
+    const std::uint64_t len = (s.written - s.handed_to_disk) & ~(kHandOn - 1);
+#if defined(SYNC_FILE_RANGE_WRITE)
+    (void)::sync_file_range(s.fd, static_cast<off_t>(s.handed_to_disk), static_cast<off_t>(len),
+                            SYNC_FILE_RANGE_WRITE);  // a hint: fsync reports the errors
+#endif
+    s.handed_to_disk += len;
+  }
+  return ok_status();
+}
+
+Status OutputBatch::finish_stage() {
+  if (!streaming_) {
+    if (stream_error_) return *stream_error_;
+    return make_error(ErrorCode::kInternal, "finish_stage() without open_stage()");
+  }
+  Staged& s = staged_.back();
+  if (s.had_target) {
+    // The new file takes the old one's permissions (and owner, where allowed; root may).
+    if (::fchmod(s.fd, s.old.st_mode & 07777) != 0)
+      return drop_streamed(io_error("cannot set the file mode", errno, s.target));
+    if (::geteuid() == 0) (void)!::fchown(s.fd, s.old.st_uid, s.old.st_gid);
+  }
+  if (::fsync(s.fd) != 0) return drop_streamed(io_error("fsync failed", errno, s.target));
   if (!s.temp.empty()) {
     if (::close(s.fd) != 0) {
       s.fd = -1;
-      const int err = errno;
-      const TableSection held;
-      ::unlink(s.temp.c_str());
-      unregister_temp(s.temp_slot);
-      return io_error("close failed", err, final_target);
+      return drop_streamed(io_error("close failed", errno, s.target));
     }
     s.fd = -1;
   }
-  staged_.push_back(std::move(s));
+  streaming_ = false;
   return ok_status();
 }
 
@@ -318,6 +368,7 @@ Status OutputBatch::commit(const std::function<Status()>& before_rename) {
     discard();
     return e;
   };
+  if (streaming_) return abandon(make_error(ErrorCode::kInternal, "commit() before finish_stage()"));
   // 1. Name every unnamed temporary.
   {
     const TableSection held;

@@ -65,6 +65,15 @@ class OutputBatch {
   Status stage(const std::filesystem::path& target, std::span<const std::string_view> chunks);
   Status stage(const std::filesystem::path& target, std::string_view text);
 
+  // stage() in pieces, for text made while it is written (export_deck): open_stage() checks
+  // `target` and opens its temporary; append() writes the next bytes to it and starts the disk
+  // write of what it holds so far, so the sync at the end waits for the last piece only;
+  // finish_stage() syncs it. One streamed stage at a time; after an error the stage is dropped
+  // (the batch writes nothing of it) and append() / finish_stage() repeat the error.
+  Status open_stage(const std::filesystem::path& target);
+  Status append(std::string_view text);
+  Status finish_stage();
+
   // Replaces every target with its staged file, all or none. `before_rename`, when given, runs
   // after every temporary is named and before the first rename; an error from it abandons the
   // batch (write_deck checks there that mapped sources held still).
@@ -76,8 +85,11 @@ class OutputBatch {
  private:
   struct Staged;
   void discard();
+  Status drop_streamed(Error e);
   WritePolicy policy_;
   std::vector<Staged> staged_;
+  bool streaming_ = false;     // staged_.back() is open for append()
+  std::optional<Error> stream_error_;  // the error that dropped the streamed stage
   bool committed_ = false;
 };
 

@@ -6,6 +6,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "core/generate/generate.h"
@@ -75,4 +78,41 @@ TEST_CASE("block-parallel export text equals the plain formatter's on real decks
     REQUIRE_MESSAGE(deck.ok(), rel);
     check_identical(deck->model, rel);
   }
+}
+
+TEST_CASE("export_deck streams the same bytes to its file as export_text returns") {
+  // export_deck hands finished blocks to the staged file while later ones are formatted
+  // (TextStream); the file must hold exactly the text, and a failed write must leave no file.
+  Result<generate::Generated> g =
+      generate::generate({.preset = generate::Preset::kAssembly, .target_elements = 40000});
+  REQUIRE(g.ok());
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "mw_test_export_stream";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (io::DeckFormat f : {io::DeckFormat::kLsDyna, io::DeckFormat::kRadioss, io::DeckFormat::kNastran,
+                           io::DeckFormat::kAbaqus}) {
+    INFO(io::format_name(f));
+    for (const bool reference : {false, true}) {
+      Result<std::string> text = export_text(g->model, f, reference);
+      REQUIRE(text.ok());
+      io::ExportOptions opt;
+      opt.reference_formatting = reference;
+      const std::filesystem::path path = dir / ("deck_" + std::to_string(static_cast<int>(f)) + ".txt");
+      Result<io::WriteReport> w = io::export_deck(g->model, f, path, opt);
+      REQUIRE_MESSAGE(w.ok(), (w.ok() ? "" : w.error().to_string()));
+      std::ifstream in(path, std::ios::binary);
+      const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      CHECK(file.size() == text->size());
+      CHECK(file == *text);
+    }
+  }
+  // A target that cannot be written (a folder): the error, and nothing left beside it.
+  const std::filesystem::path folder = dir / "a_folder";
+  std::filesystem::create_directories(folder);
+  Result<io::WriteReport> w = io::export_deck(g->model, io::DeckFormat::kLsDyna, folder);
+  CHECK_FALSE(w.ok());
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++entries;
+  CHECK(entries == 5);  // the four decks and the folder
+  std::filesystem::remove_all(dir);
 }

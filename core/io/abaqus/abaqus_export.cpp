@@ -168,7 +168,8 @@ std::vector<std::string> export_elset_names(const Model& model) {
   return names;
 }
 
-Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report) {
+Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report,
+                                TextStream* stream) {
   const Nodes& nodes = model.nodes;
   const Shells& shells = model.shells;
   auto warn = [&](std::string keyword, std::string msg) {
@@ -224,7 +225,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   const std::string orphan_set = unique_name("MW_UNASSIGNED", used);
 
   std::string out;
-  reserve_text(out, nodes.size() * 64 + shells.size() * 48 + options.trailer.size() + 1024);
+  if (stream == nullptr) reserve_text(out, nodes.size() * 64 + shells.size() * 48 + options.trailer.size() + 1024);
   std::string title = options.title;
   std::replace(title.begin(), title.end(), '\n', ' ');
   std::replace(title.begin(), title.end(), '\r', ' ');
@@ -233,7 +234,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   out += std::string("*NODE, NSET=") + kAllNodesSet + "\n";
   append_in_blocks(out, nodes.size(), 64, [&](std::string& text, std::size_t i) {
     append_node_line(text, node_label[i], nodes.x[i], nodes.y[i], nodes.z[i]);
-  }, !options.reference_formatting);
+  }, !options.reference_formatting, stream);
 
   // Shells grouped by part, quads then triangles.
   const std::size_t groups = model.parts.size() + 1;  // last: shells naming no part
@@ -259,7 +260,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
         Label corners[4];
         for (int k = 0; k < 4; ++k) corners[k] = node_label[shells.nodes[e][static_cast<std::size_t>(k)]];
         append_element_line(text, shell_label[e], corners, tri ? 3 : 4);
-      }, !options.reference_formatting);
+      }, !options.reference_formatting, stream);
     }
     if (!quads[g].empty() || !trias[g].empty()) written_sets.push_back(name);
   }

@@ -74,11 +74,12 @@ std::string elastic_material_cards(const ExportMaterial& m, Label mid) {
 
 }  // namespace
 
-Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report) {
+Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report,
+                                TextStream* stream) {
   if (Status st = check_model_arrays(model); !st) return st.take_error();
   const std::string_view eol = "\n";
   std::string out;
-  reserve_text(out, model.nodes.size() * 64 + model.shells.size() * 56 + model.parts.size() * 400 + 4096);
+  if (stream == nullptr) reserve_text(out, model.nodes.size() * 64 + model.shells.size() * 56 + model.parts.size() * 400 + 4096);
   out += "$# LS-DYNA keyword deck written by Meshwright\n*KEYWORD\n*TITLE\n";
   out += card_text(options.title, 80);
   out += eol;
@@ -177,7 +178,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
       nonfinite += !std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]);
     append_in_blocks(out, nd.size(), 64, [&](std::string& text, std::size_t i) {
       append_node_card(text, node_label[i], nd.x[i], nd.y[i], nd.z[i], node_fmt, eol);
-    }, !options.reference_formatting);
+    }, !options.reference_formatting, stream);
     if (nonfinite > 0)
       report.warnings.push_back({Severity::kWarning, {}, 0, 0, "*NODE",
                                  std::to_string(nonfinite) + " nodes have unknown coordinates, written as 0"});
@@ -224,7 +225,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
         const double o = sh.offset[e];
         append_real_card(text, std::span<const double>(&o, 1), shell_fmt, eol);
       }
-    }, !options.reference_formatting);
+    }, !options.reference_formatting, stream);
   }
   if (second_order > 0)
     report.warnings.push_back({Severity::kWarning, {}, 0, 0, "*ELEMENT_SHELL",

@@ -85,10 +85,11 @@ void append_plain_shell_small(std::string& out, bool tri, Label eid, Label pid, 
 
 }  // namespace
 
-Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report) {
+Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report,
+                                TextStream* stream) {
   const std::string eol = "\n";
   std::string out;
-  reserve_text(out, model.nodes.size() * 100 + model.shells.size() * 64 + model.parts.size() * 160 + 4096);
+  if (stream == nullptr) reserve_text(out, model.nodes.size() * 100 + model.shells.size() * 64 + model.parts.size() * 160 + 4096);
   out += "$ " + options.title + eol;
   out += "BEGIN BULK" + eol;
 
@@ -122,7 +123,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   } else {
     append_in_blocks(out, model.nodes.size(), 96, [&](std::string& text, std::size_t i) {
       append_grid_large(text, node_label[i], model.nodes.x[i], model.nodes.y[i], model.nodes.z[i], eol);
-    });
+    }, true, stream);
   }
 
   // Shells: labels and checks first (in order), then the cards in blocks.
@@ -173,7 +174,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
                          fits_small_field(v);
       if (plain) append_plain_shell_small(text, type == ShellType::kTria3, v.eid, v.pid, v.corners, eol);
       else reference_card(text, e);
-    });
+    }, true, stream);
   }
 
   // A PSHELL per part (as before, parts of other elements too), each naming a MAT1 written

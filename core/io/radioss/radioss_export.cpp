@@ -107,7 +107,8 @@ class CardLine {
 
 }  // namespace
 
-Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report) {
+Result<std::string> export_text(const Model& model, const ExportOptions& options, WriteReport& report,
+                                TextStream* stream) {
   const Nodes& nd = model.nodes;
   const Shells& sh = model.shells;
   Result<std::vector<Label>> node_labels = labels_for(nd.label, 0, "node");
@@ -194,7 +195,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     return make_error(ErrorCode::kUnsupported, "property or material ids exceed 10 digits");
 
   std::string out;
-  reserve_text(out, nd.size() * 72 + sh.size() * 52 + model.parts.size() * 600 + 2048);
+  if (stream == nullptr) reserve_text(out, nd.size() * 72 + sh.size() * 52 + model.parts.size() * 600 + 2048);
   out += "#RADIOSS STARTER\n";
   out += "# Written by Meshwright: nodes, shells, parts and their shell thickness only.\n";
   out += "# Units: the coordinates and thicknesses are the model's own numbers. /BEGIN declares them as\n";
@@ -223,7 +224,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     line.put_real(kNodeCoordColumn + kRealWidth, nd.y[i]);
     line.put_real(kNodeCoordColumn + 2 * kRealWidth, nd.z[i]);
     line.append_to(text);
-  }, !options.reference_formatting);
+  }, !options.reference_formatting, stream);
 
   // Shells grouped per part, quads before triangles, in model order (a counting sort).
   std::vector<std::size_t> bucket_begin(model.parts.size() * 2 + 1, 0);
@@ -306,7 +307,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
           if (n > 0) line.put_real(kShellThickColumn, sum / n);
         }
         line.append_to(text);
-      }, !options.reference_formatting);
+      }, !options.reference_formatting, stream);
     }
   }
   if (!options.trailer.empty()) {
