@@ -401,6 +401,88 @@ inline bool magnitude_is_exp10(const ShortestDigits& sd) {
   return !nines && !one;
 }
 
+// format_real_fit's answer for 1 <= |v| < 2^52 with a field of at most 16 significant digits
+// (digits = width - 1 - sign: the integer part, the point and some decimals fit), from exact
+// integer arithmetic instead of the shortest text: v = m * 2^-s, so v rounded to `prec`
+// decimals is N = round(m * 10^prec / 2^s), at most 16 digits, and its error tells whether the
+// shortest text fits at all (N reads back as v exactly when the shortest text has at most
+// `digits` digits: N is then at least as close to v as the shortest text, inside v's rounding
+// interval). When it does not, the reference's loop ends at this very text: every wider
+// precision either does not fit or, fitting only by dropped trailing zeros, is the same
+// number; no scientific text fits beside it. Returns the length, -1 when the shortest text
+// fits (the caller writes it), 0 when unsure (a power of two, a tie, a carry into another
+// digit, |v| near a power of ten where log10 may round): the caller goes the long way.
+inline int lossy_fixed_exact(double value, int width, char* out) {
+  static constexpr std::uint64_t kPow10[] = {1ull,
+                                             10ull,
+                                             100ull,
+                                             1'000ull,
+                                             10'000ull,
+                                             100'000ull,
+                                             1'000'000ull,
+                                             10'000'000ull,
+                                             100'000'000ull,
+                                             1'000'000'000ull,
+                                             10'000'000'000ull,
+                                             100'000'000'000ull,
+                                             1'000'000'000'000ull,
+                                             10'000'000'000'000ull,
+                                             100'000'000'000'000ull,
+                                             1'000'000'000'000'000ull,
+                                             10'000'000'000'000'000ull};
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  const bool negative = bits >> 63;
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  const std::uint64_t fraction = bits & ((std::uint64_t{1} << 52) - 1);
+  if (biased < 1023 || biased >= 1075 || fraction == 0) return 0;  // |v| < 1, |v| >= 2^52, 2^k
+  const int digits = width - 1 - (negative ? 1 : 0);
+  if (digits < 1 || digits > 16) return 0;
+  const std::uint64_t m = fraction | (std::uint64_t{1} << 52);
+  const int s = 1075 - biased;  // 1..52
+  const std::uint64_t integer = m >> s;
+  int mag = 0;  // decimal digits of the integer part, less one
+  while (mag < 16 && integer >= kPow10[mag + 1]) ++mag;
+  if (mag + 1 > digits) return 0;
+  // Within 1e-4 of a power of ten the reference's floor(log10|v|) may be off by one.
+  const double a = std::fabs(value);
+  if (a < static_cast<double>(kPow10[mag]) * 1.0001 || a > static_cast<double>(kPow10[mag + 1]) * 0.9999) return 0;
+  const int prec = digits - 1 - mag;
+  __extension__ typedef unsigned __int128 U128;  // GCC and Clang: m * 10^prec needs 103 bits
+  const U128 x = static_cast<U128>(m) * kPow10[prec];
+  const U128 one = static_cast<U128>(1) << s;
+  std::uint64_t n = static_cast<std::uint64_t>(x >> s);
+  const U128 rem = x & (one - 1), half = one >> 1;
+  if (rem == half) return 0;  // a tie: to_chars rounds it to even
+  U128 err = rem;
+  if (rem > half) {
+    ++n;
+    err = one - rem;
+  }
+  // N * 10^-prec reads back as v when |N * 10^-prec - v| < half an ulp (= 2^-s / 2), or equal
+  // to it with m even (round half to even): 2 * err * 10^-prec / 2^s against 2^-s.
+  const U128 twice = 2 * err, scale = kPow10[prec];
+  if (twice < scale || (twice == scale && (m & 1) == 0)) return -1;
+  if (n >= kPow10[digits]) return 0;  // 9.99.. carried into one more digit
+  // [-] integer digits '.' decimals, written backwards in place, less trailing zeros.
+  const int sign = negative ? 1 : 0, point = sign + mag + 1;
+  char* const end = out + sign + digits + 1;
+  char* p = end;
+  for (int i = 0; i < prec; ++i) {
+    *--p = static_cast<char>('0' + n % 10);
+    n /= 10;
+  }
+  *--p = '.';
+  for (int i = 0; i <= mag; ++i) {
+    *--p = static_cast<char>('0' + n % 10);
+    n /= 10;
+  }
+  if (negative) *--p = '-';
+  int len = sign + digits + 1;
+  while (len > point + 1 && out[len - 1] == '0') --len;
+  return len;
+}
+
 }  // namespace
 
 // The common cases of format_real_fit_reference without its temporaries, log10 and
@@ -414,6 +496,8 @@ int format_real_fit(double value, int width, char* out, bool implicit_exponent) 
   if (value == 0.0) value = 0.0;  // no "-0."
   if (width < 1 || width > 64 || !std::isfinite(value))
     return format_real_fit_reference(value, width, out, implicit_exponent);
+  if (width <= 18)
+    if (const int n = lossy_fixed_exact(value, width, out); n > 0) return n;
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, value);
   const std::size_t len = static_cast<std::size_t>(r.ptr - buf);

@@ -95,6 +95,14 @@ std::vector<double> test_values(std::size_t random_count) {
     for (double c : {0.9999999999999999, 0.999999999999999, 0.99999999, 0.99995, 0.9995, 0.95, 1.5, 1.05, 1.0005})
       add(p * c);
   }
+  // Dyadic values of 1 <= |v| < 2^52 (m * 2^-s, exact in few decimals: ties at some cut, the
+  // case lossy_fixed_exact leaves to the loop) and values rounding up into one more digit.
+  for (int i = 0; i < 20000; ++i) {
+    const int s = 1 + i % 52;
+    add(std::ldexp(static_cast<double>((rng() >> (12 + (i % 40))) | 1), -s + 20));
+    const int d = 1 + i % 16;
+    add(std::pow(10.0, d % 8) - std::pow(10.0, -(i % 17)) * (1 + i % 7) / 8.0);
+  }
   for (int i = -1074; i <= 1023; ++i) {
     add(std::ldexp(1.0, i));
     add(std::ldexp(3.0, i - 1));
