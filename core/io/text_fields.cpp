@@ -401,89 +401,162 @@ inline bool magnitude_is_exp10(const ShortestDigits& sd) {
   return !nines && !one;
 }
 
-// format_real_fit's answer for 1 <= |v| < 2^52 with a field of at most 16 significant digits
-// (digits = width - 1 - sign: the integer part, the point and some decimals fit), from exact
-// integer arithmetic instead of the shortest text: v = m * 2^-s, so v rounded to `prec`
-// decimals is N = round(m * 10^prec / 2^s), at most 16 digits, and its error tells whether the
-// shortest text fits at all (N reads back as v exactly when the shortest text has at most
-// `digits` digits: N is then at least as close to v as the shortest text, inside v's rounding
-// interval). When it does not, the reference's loop ends at this very text: every wider
-// precision either does not fit or, fitting only by dropped trailing zeros, is the same
-// number; no scientific text fits beside it. Returns the length, -1 when the shortest text
-// fits (the caller writes it), 0 when unsure (a power of two, a tie, a carry into another
-// digit, |v| near a power of ten where log10 may round): the caller goes the long way.
-inline int lossy_fixed_exact(double value, int width, char* out) {
-  static constexpr std::uint64_t kPow10[] = {1ull,
-                                             10ull,
-                                             100ull,
-                                             1'000ull,
-                                             10'000ull,
-                                             100'000ull,
-                                             1'000'000ull,
-                                             10'000'000ull,
-                                             100'000'000ull,
-                                             1'000'000'000ull,
-                                             10'000'000'000ull,
-                                             100'000'000'000ull,
-                                             1'000'000'000'000ull,
-                                             10'000'000'000'000ull,
-                                             100'000'000'000'000ull,
-                                             1'000'000'000'000'000ull,
-                                             10'000'000'000'000'000ull};
+// ---- exact decimal rounding for 1 <= |v| < 2^52 ------------------------------------------
+// Such a v is m * 2^-s (m of 53 bits, 1 <= s <= 52), so v rounded to `prec` decimals is
+// N = round(m * 10^prec / 2^s), exact in 128 bits for the up to 17 significant digits a double
+// needs, and N * 10^-prec reads back as v when it lies within half an ulp (2^-s / 2) of it.
+// The texts built from N are to_chars's own: to_chars rounds correctly, and its shortest text
+// is the closest of the fewest digits that read back. Powers of two (a lopsided rounding
+// interval), ties and values within 1e-4 of a power of ten (where floor(log10|v|) of the
+// reference may be off by one, and the digit grid changes) are left to the callers' usual path.
+
+constexpr std::uint64_t kPow10[] = {1ull,
+                                    10ull,
+                                    100ull,
+                                    1'000ull,
+                                    10'000ull,
+                                    100'000ull,
+                                    1'000'000ull,
+                                    10'000'000ull,
+                                    100'000'000ull,
+                                    1'000'000'000ull,
+                                    10'000'000'000ull,
+                                    100'000'000'000ull,
+                                    1'000'000'000'000ull,
+                                    10'000'000'000'000ull,
+                                    100'000'000'000'000ull,
+                                    1'000'000'000'000'000ull,
+                                    10'000'000'000'000'000ull,
+                                    100'000'000'000'000'000ull};
+__extension__ typedef unsigned __int128 U128;  // GCC and Clang: m * 10^16 needs 107 bits
+
+struct ExactParts {
+  std::uint64_t m = 0;
+  int s = 0;
+  int mag = 0;  // weight of the first digit: 10^mag <= |v| < 10^(mag + 1)
+  bool negative = false;
+};
+
+inline bool exact_parts(double value, ExactParts& p) {
   std::uint64_t bits = 0;
   std::memcpy(&bits, &value, sizeof bits);
-  const bool negative = bits >> 63;
   const int biased = static_cast<int>((bits >> 52) & 0x7ff);
   const std::uint64_t fraction = bits & ((std::uint64_t{1} << 52) - 1);
-  if (biased < 1023 || biased >= 1075 || fraction == 0) return 0;  // |v| < 1, |v| >= 2^52, 2^k
-  const int digits = width - 1 - (negative ? 1 : 0);
-  if (digits < 1 || digits > 16) return 0;
-  const std::uint64_t m = fraction | (std::uint64_t{1} << 52);
-  const int s = 1075 - biased;  // 1..52
-  const std::uint64_t integer = m >> s;
-  int mag = 0;  // decimal digits of the integer part, less one
-  while (mag < 16 && integer >= kPow10[mag + 1]) ++mag;
-  if (mag + 1 > digits) return 0;
-  // Within 1e-4 of a power of ten the reference's floor(log10|v|) may be off by one.
+  if (biased < 1023 || biased >= 1075 || fraction == 0) return false;  // |v| < 1, |v| >= 2^52, 2^k
+  p.negative = (bits >> 63) != 0;
+  p.m = fraction | (std::uint64_t{1} << 52);
+  p.s = 1075 - biased;
+  const std::uint64_t integer = p.m >> p.s;
+  p.mag = 0;
+  while (integer >= kPow10[p.mag + 1]) ++p.mag;
   const double a = std::fabs(value);
-  if (a < static_cast<double>(kPow10[mag]) * 1.0001 || a > static_cast<double>(kPow10[mag + 1]) * 0.9999) return 0;
-  const int prec = digits - 1 - mag;
-  __extension__ typedef unsigned __int128 U128;  // GCC and Clang: m * 10^prec needs 103 bits
-  const U128 x = static_cast<U128>(m) * kPow10[prec];
-  const U128 one = static_cast<U128>(1) << s;
-  std::uint64_t n = static_cast<std::uint64_t>(x >> s);
+  return a >= static_cast<double>(kPow10[p.mag]) * 1.0001 && a <= static_cast<double>(kPow10[p.mag + 1]) * 0.9999;
+}
+
+enum class Rounding { kTie, kReadsBack, kLossy };
+
+// n = v rounded to `prec` decimals (0 <= prec, mag + 1 + prec <= 17 digits).
+inline Rounding round_decimals(const ExactParts& p, int prec, std::uint64_t& n) {
+  const U128 x = static_cast<U128>(p.m) * kPow10[prec];
+  const U128 one = static_cast<U128>(1) << p.s;
   const U128 rem = x & (one - 1), half = one >> 1;
-  if (rem == half) return 0;  // a tie: to_chars rounds it to even
+  n = static_cast<std::uint64_t>(x >> p.s);
+  if (rem == half) return Rounding::kTie;
   U128 err = rem;
   if (rem > half) {
     ++n;
     err = one - rem;
   }
-  // N * 10^-prec reads back as v when |N * 10^-prec - v| < half an ulp (= 2^-s / 2), or equal
-  // to it with m even (round half to even): 2 * err * 10^-prec / 2^s against 2^-s.
+  // |n * 10^-prec - v| = err * 10^-prec * 2^-s against 2^-s / 2 (equal: m even reads back).
   const U128 twice = 2 * err, scale = kPow10[prec];
-  if (twice < scale || (twice == scale && (m & 1) == 0)) return -1;
+  return twice < scale || (twice == scale && (p.m & 1) == 0) ? Rounding::kReadsBack : Rounding::kLossy;
+}
+
+// The 8 decimal digits of v < 10^8, zero-padded, two at a time from a table.
+inline void write_8_digits(std::uint32_t v, char* d) {
+  static constexpr char kPairs[] =
+      "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+      "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+      "8081828384858687888990919293949596979899";
+  const std::uint32_t hi = v / 10000, lo = v % 10000;
+  std::memcpy(d, kPairs + 2 * (hi / 100), 2);
+  std::memcpy(d + 2, kPairs + 2 * (hi % 100), 2);
+  std::memcpy(d + 4, kPairs + 2 * (lo / 100), 2);
+  std::memcpy(d + 6, kPairs + 2 * (lo % 100), 2);
+}
+
+// "[-]I.F" of n = I * 10^prec + F (int_len >= 1 digits of I, int_len + prec <= 17), trailing
+// zeros of F dropped; the point stays. Returns the length (at most 19); `out` has room for 40.
+inline int write_point_text(std::uint64_t n, bool negative, int int_len, int prec, char* out) {
+  // The 24 digits of n zero-padded, in three independent 8-digit pieces; room to read on.
+  char d[48] = {};
+  write_8_digits(static_cast<std::uint32_t>(n / 10'000'000'000'000'000ull), d);
+  write_8_digits(static_cast<std::uint32_t>(n / 100'000'000ull % 100'000'000ull), d + 8);
+  write_8_digits(static_cast<std::uint32_t>(n % 100'000'000ull), d + 16);
+  const char* digits = d + 24 - (int_len + prec);
+  const int sign = negative ? 1 : 0;
+  out[0] = '-';
+  // Fixed-size moves: 17 bytes hold the integer digits, 16 the decimals (the excess is cut by
+  // the length returned).
+  std::memcpy(out + sign, digits, 17);
+  out[sign + int_len] = '.';
+  std::memcpy(out + sign + int_len + 1, digits + int_len, 16);
+  int frac = prec;
+  while (frac > 0 && out[sign + int_len + frac] == '0') --frac;
+  return sign + int_len + 1 + frac;
+}
+
+// format_real_fit's answer for a field of `width` columns holding at most 16 significant
+// digits (digits = width - 1 - sign) when the shortest text does not fit: v rounded to the
+// field's decimals. N reads back exactly when the shortest text has at most `digits` digits
+// (N is then at least as close to v as it, inside v's symmetric rounding interval), so a lossy
+// N means a lossy field, and the reference's loop provably ends at this text: wider precisions
+// fit only as the same number with trailing zeros dropped, and no scientific text fits beside
+// it. Returns the length, -1 when the shortest text fits, 0 when unsure.
+inline int lossy_fixed_exact(double value, int width, char* out) {
+  ExactParts p;
+  if (!exact_parts(value, p)) return 0;
+  const int digits = width - 1 - (p.negative ? 1 : 0);
+  if (digits < 1 || digits > 16 || p.mag + 1 > digits) return 0;
+  const int prec = digits - 1 - p.mag;
+  std::uint64_t n = 0;
+  switch (round_decimals(p, prec, n)) {
+    case Rounding::kTie: return 0;  // to_chars rounds it to even
+    case Rounding::kReadsBack: return -1;
+    case Rounding::kLossy: break;
+  }
   if (n >= kPow10[digits]) return 0;  // 9.99.. carried into one more digit
-  // [-] integer digits '.' decimals, written backwards in place, less trailing zeros.
-  const int sign = negative ? 1 : 0, point = sign + mag + 1;
-  char* const end = out + sign + digits + 1;
-  char* p = end;
-  for (int i = 0; i < prec; ++i) {
-    *--p = static_cast<char>('0' + n % 10);
-    n /= 10;
-  }
-  *--p = '.';
-  for (int i = 0; i <= mag; ++i) {
-    *--p = static_cast<char>('0' + n % 10);
-    n /= 10;
-  }
-  if (negative) *--p = '-';
-  int len = sign + digits + 1;
-  while (len > point + 1 && out[len - 1] == '0') --len;
+  char t[40];
+  const int len = write_point_text(n, p.negative, p.mag + 1, prec, t);
+  const auto n_out = static_cast<unsigned>(len);
+  if (n_out > static_cast<unsigned>(width)) return 0;  // never (at most sign + digits + 1 = width)
+  copy_short(out, t, n_out);
   return len;
 }
 
 }  // namespace
+
+int to_chars_shortest(double value, char* out) {
+  // 15 significant digits: at most one such decimal lies in v's rounding interval (their
+  // spacing, >= 1e-15 |v|, exceeds the interval's width, <= 2^-52 |v|), so when the closest one
+  // reads back it is the shortest text, trailing zeros dropped. Else 16 digits: the closest is
+  // what to_chars picks among several, if it reads back; else 17, which always does.
+  ExactParts p;
+  if (exact_parts(value, p) && p.mag <= 14) {
+    for (int digits = 15; digits <= 17; ++digits) {
+      const int prec = digits - 1 - p.mag;
+      std::uint64_t n = 0;
+      const Rounding r = round_decimals(p, prec, n);
+      if (r == Rounding::kTie || n >= kPow10[digits]) break;
+      if (r == Rounding::kLossy) continue;
+      const int len = write_point_text(n, p.negative, p.mag + 1, prec, out);
+      if (len == (p.negative ? 1 : 0) + p.mag + 2) break;  // an integer: to_chars may write "1e+14"
+      return len;
+    }
+  }
+  const auto r = std::to_chars(out, out + 32, value);
+  return static_cast<int>(r.ptr - out);
+}
 
 // The common cases of format_real_fit_reference without its temporaries, log10 and
 // scientific candidates: a shortest text that fits, or (fixed form, no exponent) the fixed
@@ -499,8 +572,7 @@ int format_real_fit(double value, int width, char* out, bool implicit_exponent) 
   if (width <= 18)
     if (const int n = lossy_fixed_exact(value, width, out); n > 0) return n;
   char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, value);
-  const std::size_t len = static_cast<std::size_t>(r.ptr - buf);
+  const std::size_t len = static_cast<std::size_t>(to_chars_shortest(value, buf));
   // A scientific shortest text ends in "e+XX" or "e-XXX" (two or three exponent digits).
   const bool has_exponent = len >= 4 && (buf[len - 4] == 'e' || (len >= 5 && buf[len - 5] == 'e'));
   const auto w = static_cast<std::size_t>(width);

@@ -42,6 +42,11 @@ bool is_blank(std::string_view field);
 bool iequals(std::string_view a, std::string_view b);
 bool istarts_with(std::string_view s, std::string_view prefix);
 
+// std::to_chars(out, out + 32, value)'s bytes (the shortest text that reads back), without its
+// cost for most coordinates: 1 <= |v| < 1e15 with a fraction is rounded exactly in integers.
+// Returns the length; `out` has room for 40.
+int to_chars_shortest(double value, char* out);
+
 // Shortest text of at most `width` characters that reads back as `value`, or as close as the
 // width allows (most significant digits kept). Used to rewrite moved nodes in fixed-column
 // cards. implicit_exponent: Nastran style "1.234-5" for the tightest fit in 8 columns.

@@ -154,3 +154,21 @@ TEST_CASE("format_real_fit passes non-finite values to the reference") {
       CHECK(std::string(fast, static_cast<std::size_t>(nf)) == std::string(ref, static_cast<std::size_t>(nr)));
     }
 }
+
+TEST_CASE("to_chars_shortest writes std::to_chars's bytes") {
+  // Its exact-integer path covers 1 <= |v| < 1e15 with a fraction; the rest is to_chars itself.
+  std::vector<double> values = test_values(1'000'000);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> coordinate(-5000.0, 5000.0);
+  for (int i = 0; i < 1'000'000; ++i) values.push_back(coordinate(rng));
+  for (int i = 0; i < 200'000; ++i) values.push_back(std::round(coordinate(rng) * 1e6) / 1e6);  // 6 decimals
+  std::size_t mismatches = 0;
+  char fast[40], ref[40];
+  for (const double v : values) {
+    const int nf = io::to_chars_shortest(v, fast);
+    const auto r = std::to_chars(ref, ref + sizeof ref, v);
+    const std::string a(fast, static_cast<std::size_t>(nf)), b(ref, r.ptr);
+    if (a != b && ++mismatches <= 10) MESSAGE("to_chars '" << b << "', to_chars_shortest '" << a << "'");
+  }
+  CHECK(mismatches == 0);
+}

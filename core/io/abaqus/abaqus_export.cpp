@@ -66,8 +66,7 @@ char* put_real(char* p, double v) {
     return p + 1;
   }
   char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::size_t n = static_cast<std::size_t>(r.ptr - buf);
+  std::size_t n = static_cast<std::size_t>(to_chars_shortest(v, buf));
   if (n > static_cast<std::size_t>(kMaxRealChars))  // too wide for CalculiX: the most significant digits that fit
     n = static_cast<std::size_t>(format_real_fit(v, kMaxRealChars, buf));
   std::memcpy(p, buf, n);
@@ -248,22 +247,29 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     if (!shells.thickness.empty() && e < shells.thickness.size() && !std::isnan(shells.thickness[e][0])) ++own_thickness;
     if (e < shells.offset.size() && std::isfinite(shells.offset[e])) ++offsets;
   }
+  // One text group per element set and kind, so the lines of all parts format in blocks
+  // together (a part holds a few thousand shells).
   std::vector<std::string> written_sets;
+  std::vector<TextGroup> element_groups;
+  std::vector<const std::vector<std::uint32_t>*> group_list;
+  std::vector<int> group_corners;
   for (std::size_t g = 0; g < groups; ++g) {
     const std::string& name = g < model.parts.size() ? elset[g] : orphan_set;
     for (int tri = 0; tri < 2; ++tri) {
       const auto& list = tri ? trias[g] : quads[g];
       if (list.empty()) continue;
-      out += std::string("*ELEMENT, TYPE=") + (tri ? "S3" : "S4") + ", ELSET=" + name + "\n";
-      append_in_blocks(out, list.size(), 48, [&](std::string& text, std::size_t j) {
-        const std::uint32_t e = list[j];
-        Label corners[4];
-        for (int k = 0; k < 4; ++k) corners[k] = node_label[shells.nodes[e][static_cast<std::size_t>(k)]];
-        append_element_line(text, shell_label[e], corners, tri ? 3 : 4);
-      }, !options.reference_formatting, stream);
+      element_groups.push_back({std::string("*ELEMENT, TYPE=") + (tri ? "S3" : "S4") + ", ELSET=" + name + "\n", list.size()});
+      group_list.push_back(&list);
+      group_corners.push_back(tri ? 3 : 4);
     }
     if (!quads[g].empty() || !trias[g].empty()) written_sets.push_back(name);
   }
+  append_groups_in_blocks(out, element_groups, 48, [&](std::string& text, std::size_t g, std::size_t j) {
+    const std::uint32_t e = (*group_list[g])[j];
+    Label corners[4];
+    for (int k = 0; k < 4; ++k) corners[k] = node_label[shells.nodes[e][static_cast<std::size_t>(k)]];
+    append_element_line(text, shell_label[e], corners, group_corners[g]);
+  }, !options.reference_formatting, stream);
   if (!written_sets.empty()) {
     out += std::string("*ELSET, ELSET=") + kAllShellsSet + "\n";
     for (std::size_t i = 0; i < written_sets.size(); ++i)

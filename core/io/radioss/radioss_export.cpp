@@ -195,7 +195,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     return make_error(ErrorCode::kUnsupported, "property or material ids exceed 10 digits");
 
   std::string out;
-  if (stream == nullptr) reserve_text(out, nd.size() * 72 + sh.size() * 52 + model.parts.size() * 600 + 2048);
+  if (stream == nullptr) reserve_text(out, nd.size() * 72 + sh.size() * 64 + model.parts.size() * 600 + 2048);
   out += "#RADIOSS STARTER\n";
   out += "# Written by Meshwright: nodes, shells, parts and their shell thickness only.\n";
   out += "# Units: the coordinates and thicknesses are the model's own numbers. /BEGIN declares them as\n";
@@ -238,78 +238,95 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
       if (!(sh.flags[e] & kShellDeleted)) order[fill[sh.part[e] * 2 + (sh.is_triangle(e) ? 1 : 0)]++] = e;
   }
 
+  // Each part's cards, then its shells: one group per part and element kind, so the shell
+  // cards of all parts are formatted in blocks together (parts hold a few thousand each).
   std::map<Label, bool> prop_written, mat_written;
+  std::vector<TextGroup> groups;
+  std::vector<std::size_t> group_first;  // first shell of each group in `order`
+  std::vector<std::uint8_t> group_tria;
   for (std::size_t p = 0; p < model.parts.size(); ++p) {
     if (!exported[p]) continue;
     const Part& pt = model.parts[p];
     const Label pl = (*part_labels)[p];
-    out += "/PART/" + std::to_string(pl) + "\n";
-    out += title_line(pt.title, 100) + "\n";
-    out += "#  prop_ID    mat_ID\n";
-    add_int_line(out, {prop_of[p], mat_of[p]});
+    std::string head;
+    head += "/PART/" + std::to_string(pl) + "\n";
+    head += title_line(pt.title, 100) + "\n";
+    head += "#  prop_ID    mat_ID\n";
+    add_int_line(head, {prop_of[p], mat_of[p]});
     if (!prop_written[prop_of[p]]) {
       prop_written[prop_of[p]] = true;
-      out += "/PROP/SHELL/" + std::to_string(prop_of[p]) + "\n";
-      out += title_line(pt.title.empty() ? "shell property" : pt.title, 100) + "\n";
-      out += "#   Ishell    Ismstr     Ish3n    Idrill\n";
-      add_int_line(out, {0, 0, 0, 0});
-      out +=
+      head += "/PROP/SHELL/" + std::to_string(prop_of[p]) + "\n";
+      head += title_line(pt.title.empty() ? "shell property" : pt.title, 100) + "\n";
+      head += "#   Ishell    Ismstr     Ish3n    Idrill\n";
+      add_int_line(head, {0, 0, 0, 0});
+      head +=
           "#                 hm                  hf                  hr                  dm                  "
           "dn\n";
-      out += "\n";  // a blank card: the defaults
-      out += "#        N   Istrain               Thick\n";
+      head += "\n";  // a blank card: the defaults
+      head += "#        N   Istrain               Thick\n";
       std::string line;
       put_int(line, 0, kIntWidth, 5);
       put_int(line, kIntWidth, kIntWidth, 0);
       if (std::isfinite(pt.thickness)) put_real(line, 2 * kIntWidth, pt.thickness);
-      out += line + "\n";
+      head += line + "\n";
     }
     if (!mat_written[mat_of[p]]) {
       mat_written[mat_of[p]] = true;
       // The source's values in its own units (the /BEGIN lines above declare them).
       const ExportMaterial& m = plan.materials[plan.of_part[p]];
-      out += "/MAT/ELAST/" + std::to_string(mat_of[p]) + "\n";
+      head += "/MAT/ELAST/" + std::to_string(mat_of[p]) + "\n";
       std::string title = m.title.empty() ? "material " + std::to_string(m.id) : m.title;
       if (m.carry == MaterialCarry::kNotCarried) title = "UNDEFINED " + title + ": no elastic constants in the source model";
       if (m.carry == MaterialCarry::kElasticOnly) title = "ELASTIC PART of " + title + " (" + m.keyword + ")";
-      out += title_line(title, 100) + "\n";
-      out += "#              RHO_I\n";
+      head += title_line(title, 100) + "\n";
+      head += "#              RHO_I\n";
       std::string line;
       if (std::isfinite(m.density)) put_real(line, 0, m.density);
-      out += line + "\n";
-      out += "#                  E                  nu\n";
+      head += line + "\n";
+      head += "#                  E                  nu\n";
       line.clear();
       if (std::isfinite(m.youngs_modulus)) put_real(line, 0, m.youngs_modulus);
       if (std::isfinite(m.poisson_ratio)) put_real(line, kRealWidth, m.poisson_ratio);
-      out += line + "\n";
+      head += line + "\n";
     }
+    bool any = false;
     for (int tria = 0; tria < 2; ++tria) {
       const std::size_t key = p * 2 + static_cast<std::size_t>(tria);
       if (bucket_begin[key] == bucket_begin[key + 1]) continue;
-      out += (tria ? "/SH3N/" : "/SHELL/") + std::to_string(pl) + "\n";
-      const std::size_t first = bucket_begin[key];
-      append_in_blocks(out, bucket_begin[key + 1] - first, 64, [&](std::string& text, std::size_t j) {
-        const std::size_t e = order[first + j];
-        CardLine line;
-        line.put_int(0, kIntWidth, (*shell_labels)[e]);
-        for (int k = 0; k < (tria ? 3 : 4); ++k)
-          line.put_int(kIntWidth * static_cast<std::size_t>(k + 1), kIntWidth,
-                       (*node_labels)[sh.nodes[e][static_cast<std::size_t>(k)]]);
-        if (!sh.thickness.empty()) {
-          double sum = 0;
-          int n = 0;
-          for (int k = 0; k < (tria ? 3 : 4); ++k)
-            if (std::isfinite(sh.thickness[e][static_cast<std::size_t>(k)])) {
-              sum += sh.thickness[e][static_cast<std::size_t>(k)];
-              ++n;
-            }
-          // Radioss has one thickness per shell: the mean of the corner thicknesses.
-          if (n > 0) line.put_real(kShellThickColumn, sum / n);
-        }
-        line.append_to(text);
-      }, !options.reference_formatting, stream);
+      head += (tria ? "/SH3N/" : "/SHELL/") + std::to_string(pl) + "\n";
+      groups.push_back({std::move(head), bucket_begin[key + 1] - bucket_begin[key]});
+      group_first.push_back(bucket_begin[key]);
+      group_tria.push_back(static_cast<std::uint8_t>(tria));
+      head.clear();
+      any = true;
+    }
+    if (!any) {  // a part without shells: its cards alone
+      groups.push_back({std::move(head), 0});
+      group_first.push_back(0);
+      group_tria.push_back(0);
     }
   }
+  append_groups_in_blocks(out, groups, 64, [&](std::string& text, std::size_t g, std::size_t j) {
+    const bool tria = group_tria[g] != 0;
+    const std::size_t e = order[group_first[g] + j];
+    CardLine line;
+    line.put_int(0, kIntWidth, (*shell_labels)[e]);
+    for (int k = 0; k < (tria ? 3 : 4); ++k)
+      line.put_int(kIntWidth * static_cast<std::size_t>(k + 1), kIntWidth,
+                   (*node_labels)[sh.nodes[e][static_cast<std::size_t>(k)]]);
+    if (!sh.thickness.empty()) {
+      double sum = 0;
+      int n = 0;
+      for (int k = 0; k < (tria ? 3 : 4); ++k)
+        if (std::isfinite(sh.thickness[e][static_cast<std::size_t>(k)])) {
+          sum += sh.thickness[e][static_cast<std::size_t>(k)];
+          ++n;
+        }
+      // Radioss has one thickness per shell: the mean of the corner thicknesses.
+      if (n > 0) line.put_real(kShellThickColumn, sum / n);
+    }
+    line.append_to(text);
+  }, !options.reference_formatting, stream);
   if (!options.trailer.empty()) {
     out += options.trailer;
     if (out.back() != '\n') out += '\n';
