@@ -2,7 +2,11 @@
 // split into its two halves, on one generated assembly: the text alone (<format>::export_text,
 // in memory) and the whole export_deck (text, then the synced file). Best and median of
 // --repeat runs, wall MB/s and CPU seconds of all threads (the steadier figure on a shared
-// machine). --keep-dir keeps each format's deck, so two builds' outputs can be compared with cmp.
+// machine), and "ready MB/s": the wall time less the main thread's wait on the run queue
+// (/proc/thread-self/schedstat), an estimate of the figure on an idle machine when other work
+// shares the cores (the main thread starts and ends each export; waits for the disk and for
+// the other TBB thread stay in). --keep-dir keeps each format's deck, so two builds' outputs
+// can be compared with cmp.
 #include <malloc.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -33,8 +37,20 @@ double cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// Seconds this thread has waited on the run queue (runnable, not running), from the kernel's
+// schedstat; 0 where it cannot be read.
+double runqueue_wait_seconds() {
+  std::FILE* f = std::fopen("/proc/thread-self/schedstat", "r");
+  if (f == nullptr) return 0;
+  unsigned long long run = 0, wait = 0;
+  const int got = std::fscanf(f, "%llu %llu", &run, &wait);
+  std::fclose(f);
+  return got == 2 ? static_cast<double>(wait) * 1e-9 : 0;
+}
+
 struct Runs {
-  std::vector<double> wall, cpu;
+  std::vector<double> wall, cpu, ready;  // ready: wall less the main thread's run-queue wait
+  double best_ready() const { return *std::min_element(ready.begin(), ready.end()); }
   double best_wall() const { return *std::min_element(wall.begin(), wall.end()); }
   double best_cpu() const { return *std::min_element(cpu.begin(), cpu.end()); }
   double median_wall() const {
@@ -137,8 +153,8 @@ int main(int argc, char** argv) {
   if (getloadavg(load, 3) < 0) load[0] = load[1] = load[2] = -1;
   std::printf("bench_export: %zu shells, %d threads, best / median of %d runs, load %.2f %.2f %.2f\n",
               g->model.shells.size(), n_threads, repeat, load[0], load[1], load[2]);
-  std::printf("%-8s %8s | %10s %10s %8s | %10s %10s %8s\n", "format", "MB", "text best", "text med", "text cpu",
-              "deck best", "deck med", "deck cpu");
+  std::printf("%-8s %7s | %9s %9s %9s %8s | %9s %9s %9s %8s\n", "format", "MB", "text best", "text med",
+              "ready", "cpu s", "deck best", "deck med", "ready", "cpu s");
   for (DeckFormat f : formats) {
     Runs text, deck;
     std::size_t bytes = 0;
@@ -146,10 +162,11 @@ int main(int argc, char** argv) {
       mw::io::WriteReport report;
       malloc_trim(0);
       const auto t0 = Clock::now();
-      const double c0 = cpu_seconds();
+      const double c0 = cpu_seconds(), q0 = runqueue_wait_seconds();
       mw::Result<std::string> t = text_of(g->model, f, report);
       text.cpu.push_back(cpu_seconds() - c0);
       text.wall.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+      text.ready.push_back(text.wall.back() - (runqueue_wait_seconds() - q0));
       if (!t) {
         std::fprintf(stderr, "%s export_text: %s\n", name_of(f), t.error().to_string().c_str());
         return 1;
@@ -160,26 +177,28 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeat && !text_only; ++r) {
       malloc_trim(0);
       const auto t0 = Clock::now();
-      const double c0 = cpu_seconds();
+      const double c0 = cpu_seconds(), q0 = runqueue_wait_seconds();
       mw::Result<mw::io::WriteReport> w = mw::io::export_deck(g->model, f, path);
       deck.cpu.push_back(cpu_seconds() - c0);
       deck.wall.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+      deck.ready.push_back(deck.wall.back() - (runqueue_wait_seconds() - q0));
       if (!w) {
         std::fprintf(stderr, "%s export_deck: %s\n", name_of(f), w.error().to_string().c_str());
         return 1;
       }
     }
     const double mb = static_cast<double>(bytes) / 1e6;
+    std::printf("%-8s %7.1f | %9.0f %9.0f %9.0f %8.3f |", name_of(f), mb, mb / text.best_wall(), mb / text.median_wall(),
+                mb / text.best_ready(), text.best_cpu());
     if (text_only)
-      std::printf("%-8s %8.1f | %10.0f %10.0f %8.3f |\n", name_of(f), mb, mb / text.best_wall(),
-                  mb / text.median_wall(), text.best_cpu());
+      std::printf("\n");
     else
-      std::printf("%-8s %8.1f | %10.0f %10.0f %8.3f | %10.0f %10.0f %8.3f\n", name_of(f), mb, mb / text.best_wall(),
-                  mb / text.median_wall(), text.best_cpu(), mb / deck.best_wall(), mb / deck.median_wall(),
+      std::printf(" %9.0f %9.0f %9.0f %8.3f\n", mb / deck.best_wall(), mb / deck.median_wall(), mb / deck.best_ready(),
                   deck.best_cpu());
     std::fflush(stdout);
   }
-  std::printf("(MB/s wall; cpu = CPU seconds of all threads, best run; deck = export_deck with the synced file)\n");
+  std::printf("(MB/s wall, best and median; ready: MB/s of the best wall less the main thread's run-queue wait;\n"
+              " cpu s: CPU seconds of all threads, best run; deck: export_deck with the synced file)\n");
   if (keep_dir.empty()) fs::remove_all(dir);
   else std::printf("decks kept in %s\n", dir.string().c_str());
   return 0;

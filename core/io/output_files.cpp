@@ -319,9 +319,9 @@ Status OutputBatch::append(std::string_view text) {
   const std::string_view one[1] = {text};
   if (Status w = write_all(s.fd, one, s.target); !w) return drop_streamed(w.take_error());
   s.written += text.size();
-  // Start the disk write of every full 8 MiB written so far (without waiting for it): the
+  // Start the disk write of every full 4 MiB written so far (without waiting for it): the
   // fsync in finish_stage() then has little left, and the disk works while text is formatted.
-  constexpr std::uint64_t kHandOn = std::uint64_t{8} << 20;
+  constexpr std::uint64_t kHandOn = std::uint64_t{4} << 20;
   if (s.written - s.handed_to_disk >= kHandOn) {
     const std::uint64_t len = (s.written - s.handed_to_disk) & ~(kHandOn - 1);
 #if defined(SYNC_FILE_RANGE_WRITE)
