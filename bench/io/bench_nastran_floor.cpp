@@ -10,10 +10,15 @@
 //                    integer or a double with std::from_chars; blocks cut at line ends, --threads
 //
 // and the sum "read to string + lines+numbers": the reader's floor while it takes the deck as
-// a std::string (no cards, no checks, no model). Prints MB/s (10^6 bytes per second).
+// a std::string (no cards, no checks, no model); and "mapped+numbers": the file mapped
+// (mmap, as the LS-DYNA reader takes its deck) and its fields parsed from the mapping, page
+// faults included: the floor of a reader that maps the deck. Prints MB/s (10^6 bytes per
+// second).
 //
 // usage: bench_nastran_floor [--threads 2] [--runs 5] DECK...
 #include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_reduce.h>
@@ -100,6 +105,21 @@ std::vector<std::size_t> cuts(std::string_view text, std::size_t n) {
   return c;
 }
 
+// The file mapped read-only, or an empty view; unmap with munmap(data, size).
+std::string_view map_file(const char* path) {
+  const int fd = open(path, O_RDONLY);
+  if (fd < 0) return {};
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || st.st_size <= 0) {
+    close(fd);
+    return {};
+  }
+  void* p = mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+  close(fd);
+  if (p == MAP_FAILED) return {};
+  return {static_cast<const char*>(p), static_cast<std::size_t>(st.st_size)};
+}
+
 template <class F>
 double over_blocks(std::string_view text, F&& f) {
   const std::vector<std::size_t> c = cuts(text, 256);
@@ -132,11 +152,20 @@ int main(int argc, char** argv) {
   }
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   std::printf("bench_nastran_floor: %d threads, best of %d runs, MB/s\n", threads, runs);
-  std::printf("%-40s %9s %15s %9s %14s %16s\n", "deck", "MB", "read to string", "lines", "lines+numbers",
-              "string+numbers");
+  std::printf("%-40s %9s %15s %9s %14s %16s %15s\n", "deck", "MB", "read to string", "lines", "lines+numbers",
+              "string+numbers", "mapped+numbers");
   for (const char* path : decks) {
     std::string text;
-    double t_read = 1e30, t_lines = 1e30, t_numbers = 1e30, check = 0;
+    double t_read = 1e30, t_lines = 1e30, t_numbers = 1e30, t_mapped = 1e30, check = 0;
+    const auto parse_lines = [](std::string_view b) {
+      double sum = 0;
+      for (const char* p = b.data(); p < b.data() + b.size();) {
+        const char* nl = mw::find_byte(p, b.data() + b.size(), '\n');
+        sum += parse_line(std::string_view(p, static_cast<std::size_t>(nl - p)));
+        p = nl + 1;
+      }
+      return sum;
+    };
     for (int r = 0; r < runs; ++r) {
       const auto t0 = Clock::now();
       if (!read_file(path, text)) {
@@ -150,20 +179,22 @@ int main(int argc, char** argv) {
       });
       t_lines = std::min(t_lines, seconds_since(t1));
       const auto t2 = Clock::now();
-      check += over_blocks(text, [](std::string_view b) {
-        double sum = 0;
-        for (const char* p = b.data(); p < b.data() + b.size();) {
-          const char* nl = mw::find_byte(p, b.data() + b.size(), '\n');
-          sum += parse_line(std::string_view(p, static_cast<std::size_t>(nl - p)));
-          p = nl + 1;
-        }
-        return sum;
-      });
+      check += over_blocks(text, parse_lines);
       t_numbers = std::min(t_numbers, seconds_since(t2));
+      // Mapped afresh each run (the page cache holds the file; the faults are the cost).
+      const auto t3 = Clock::now();
+      const std::string_view mapped = map_file(path);
+      if (mapped.empty()) {
+        std::fprintf(stderr, "bench_nastran_floor: cannot map %s\n", path);
+        return 2;
+      }
+      check += over_blocks(mapped, parse_lines);
+      munmap(const_cast<char*>(mapped.data()), mapped.size());
+      t_mapped = std::min(t_mapped, seconds_since(t3));
     }
     const double mb = static_cast<double>(text.size()) / 1e6;
-    std::printf("%-40s %9.1f %15.0f %9.0f %14.0f %16.0f\n", path, mb, mb / t_read, mb / t_lines, mb / t_numbers,
-                mb / (t_read + t_numbers));
+    std::printf("%-40s %9.1f %15.0f %9.0f %14.0f %16.0f %15.0f\n", path, mb, mb / t_read, mb / t_lines,
+                mb / t_numbers, mb / (t_read + t_numbers), mb / t_mapped);
     if (check == 42.4242) std::printf(" ");  // keeps `check` alive
   }
   return 0;
