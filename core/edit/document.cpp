@@ -17,10 +17,16 @@
 #include "core/quality/evaluator.h"
 #include "core/features/features.h"
 #include "core/relax/surface.h"
+#include "core/select/feature_region.h"
+#include "core/select/lasso.h"
+#include "core/select/visibility.h"
 
 namespace mw::edit {
 
 namespace {
+
+// An ID image rendered here takes 4 bytes a pixel: 256 MiB at most (8192 x 8192).
+constexpr std::uint64_t kMaxVisibleViewportPixels = std::uint64_t{1} << 26;
 
 constexpr std::uint8_t kKnownNodeFlags = kNodeSelected | kNodeLocked;
 constexpr std::uint8_t kKnownShellFlags = kShellDeleted | kShellSelected;
@@ -53,15 +59,10 @@ struct Touched {
 }  // namespace
 
 bool valid_set_name(std::string_view name) {
-  if (name.empty() || name.size() > 256) return false;
-  if (!std::isalpha(static_cast<unsigned char>(name[0]))) return false;
-  for (char ch : name) {
-    const auto u = static_cast<unsigned char>(ch);
-    if (!(std::isalnum(u) || ch == '_' || ch == ':' || ch == '.')) return false;
-  }
-  std::string lower(name);
-  for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return lower != "all" && lower != "none" && lower != "selected" && lower != "locked";
+  // A set the expression could not name, or whose name a built-in or the feature resolver
+  // answers first, would be unreachable.
+  return name.size() <= 256 && select::is_valid_set_name(name) && !select::is_reserved_name(name) &&
+         !select::parse_feature_region_name(name);
 }
 
 struct Document::Impl {
@@ -100,6 +101,8 @@ struct Document::Impl {
   bool sources_valid = false;
 
   std::vector<std::uint8_t> mark;  // scratch for duplicate checks; all zero between uses
+
+  std::optional<select::VisibilityScene> scene;  // built on the first visibility_scene()
 
   Model& model() { return deck.model; }
 
@@ -443,6 +446,46 @@ struct Document::Impl {
     return topo;
   }
 
+  Result<const select::VisibilityScene*> visibility_scene() {
+    const Model& m = deck.model;
+    if (scene && scene->topology_version() == m.versions().topology) {
+      if (scene->positions_version() == m.versions().positions) return &*scene;
+      // Only the nodes moved since the last refit: their vertices, then a BVH refit.
+      std::optional<std::vector<std::uint32_t>> moved = nodes_moved_since(scene->positions_version());
+      std::vector<NodeIndex> idx;
+      if (moved) {
+        idx.reserve(moved->size());
+        for (std::uint32_t i : *moved) idx.push_back(NodeIndex(i));
+      }
+      // An empty list refits every node: right when the log does not reach back.
+      if (Status s = scene->refit(m, idx); !s) return s.take_error();
+      return &*scene;
+    }
+    scene.reset();  // release the old BVH before the new one is built
+    Result<select::VisibilityScene> built = select::VisibilityScene::build(m);
+    if (!built) return built.take_error();
+    scene.emplace(std::move(*built));
+    return &*scene;
+  }
+
+  std::optional<std::vector<std::uint32_t>> nodes_moved_since(std::uint64_t since) const {
+    const std::uint64_t now = deck.model.versions().positions;
+    if (since == now) return std::vector<std::uint32_t>{};
+    if (since > now || since < log_base) return std::nullopt;
+    std::vector<std::uint32_t> out;
+    std::size_t lists = 0;
+    for (const MovedEntry& entry : moved_log)
+      if (entry.version > since) {
+        out.insert(out.end(), entry.nodes.begin(), entry.nodes.end());
+        ++lists;
+      }
+    if (lists > 1) {
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+    }
+    return out;
+  }
+
   void fit_surface() {
     const Topology& tp = topology();
     auto f = std::make_unique<features::Features>(features::detect_features(deck.model, tp, options.features));
@@ -625,22 +668,7 @@ Result<std::vector<double>> Document::displacement(std::uint64_t from_state, std
 bool Document::modified() const { return impl_->history.current_state() != impl_->saved_state; }
 
 std::optional<std::vector<std::uint32_t>> Document::nodes_moved_since(std::uint64_t since) const {
-  const Impl& d = *impl_;
-  const std::uint64_t now = d.deck.model.versions().positions;
-  if (since == now) return std::vector<std::uint32_t>{};
-  if (since > now || since < d.log_base) return std::nullopt;
-  std::vector<std::uint32_t> out;
-  std::size_t lists = 0;
-  for (const Impl::MovedEntry& entry : d.moved_log)
-    if (entry.version > since) {
-      out.insert(out.end(), entry.nodes.begin(), entry.nodes.end());
-      ++lists;
-    }
-  if (lists > 1) {
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  }
-  return out;
+  return impl_->nodes_moved_since(since);
 }
 
 std::vector<std::uint8_t> Document::node_selection() const {
@@ -694,7 +722,43 @@ select::Sources Document::sources() {
   }
   select::Sources out;
   for (std::size_t k = 0; k < d.source_names.size(); ++k) out.sets.push_back({d.source_names[k], d.source_masks[k]});
+  // Impl is heap-held, so the resolver survives a move of the Document.
+  out.resolve = [impl = impl_.get()](std::string_view name) -> Result<std::optional<std::vector<std::uint8_t>>> {
+    return select::resolve_feature_region_name(impl->deck.model, impl->topology(), name, impl->options.features);
+  };
   return out;
+}
+
+Result<const select::VisibilityScene*> Document::visibility_scene() { return impl_->visibility_scene(); }
+
+Result<std::vector<std::uint8_t>> Document::visible_nodes(const Camera& camera, int width, int height,
+                                                         std::span<const std::uint8_t> candidates,
+                                                         std::span<const std::uint32_t> ids) {
+  auto bad = [](std::string what) { return make_error(ErrorCode::kInvalidArgument, std::move(what), {}, 0, 0, "visible"); };
+  if (width < 1 || height < 1 || width > select::kMaxLassoViewportSide || height > select::kMaxLassoViewportSide ||
+      std::uint64_t(width) * std::uint64_t(height) > kMaxVisibleViewportPixels)
+    return bad("viewport " + std::to_string(width) + " x " + std::to_string(height) + " pixels out of range");
+  const Model& m = model();
+  if (!candidates.empty() && candidates.size() != m.nodes.size())
+    return bad("candidate mask has " + std::to_string(candidates.size()) + " entries, the model " + std::to_string(m.nodes.size()));
+  const std::size_t pixels = std::size_t(width) * std::size_t(height);
+  if (!ids.empty() && ids.size() != pixels)
+    return bad("ID image has " + std::to_string(ids.size()) + " pixels, the viewport " + std::to_string(pixels));
+  Result<const select::VisibilityScene*> scene = visibility_scene();
+  if (!scene) return scene.take_error();
+  const Topology& topo = topology();
+  const select::View view{camera, std::uint32_t(width), std::uint32_t(height)};
+  std::vector<std::uint32_t> own_ids;
+  if (ids.empty()) {
+    own_ids = (*scene)->render_ids(view);
+    ids = own_ids;
+  }
+  std::vector<std::uint8_t> used;
+  if (candidates.empty()) {
+    used = select::used_node_mask(m).bytes;
+    candidates = used;
+  }
+  return select::visible_nodes(**scene, m, topo, view, ids, candidates);
 }
 
 Result<io::WriteReport> Document::save(const std::filesystem::path& target, const io::WritePolicy& policy) {
@@ -858,6 +922,64 @@ Result<Edit> delete_named_set_edit(const Document& doc, std::string_view name) {
   e.description = "delete set " + c.name;
   e.changes.push_back(std::move(c));
   return e;
+}
+
+namespace {
+
+Result<Edit> tool_set_edit(const Document& doc, std::string_view name, std::span<const std::uint8_t> mask) {
+  const std::size_t n = doc.model().nodes.size();
+  if (mask.size() != n) return mask_size_error("node", mask.size(), n).take_error();
+  const std::vector<std::uint32_t> members = select::mask_indices(mask);
+  return set_named_set_edit(doc, std::string(name), SetKind::kNodes, members);
+}
+
+}  // namespace
+
+Result<Edit> lasso_set_edit(const Document& doc, std::span<const std::uint8_t> mask) {
+  return tool_set_edit(doc, kLassoSetName, mask);
+}
+
+Result<Edit> visible_set_edit(const Document& doc, std::span<const std::uint8_t> mask) {
+  return tool_set_edit(doc, kVisibleSetName, mask);
+}
+
+namespace {
+
+Edit ring_edit(Document& doc, SetKind target, int rings, bool shrink) {
+  const Model& m = doc.model();
+  const Topology& topo = doc.topology();
+  const std::string what = std::string(shrink ? "shrink " : "grow ") + (target == SetKind::kNodes ? "node" : "shell") +
+                           " selection by " + std::to_string(rings) + (rings == 1 ? " ring" : " rings");
+  if (target == SetKind::kNodes) {
+    select::NodeMask set(doc.node_selection());
+    shrink ? select::shrink(m, topo, set, rings) : select::grow(m, topo, set, rings);
+    return node_flag_edit(doc, kNodeSelected, [&](std::size_t i) { return set.bytes[i] != 0; }, what);
+  }
+  select::ShellMask set(doc.shell_selection());
+  shrink ? select::shrink(m, topo, set, rings) : select::grow(m, topo, set, rings);
+  return shell_flag_edit(doc, kShellSelected, [&](std::size_t i) { return set.bytes[i] != 0; }, what);
+}
+
+}  // namespace
+
+Edit grow_selection_edit(Document& doc, SetKind target, int rings) { return ring_edit(doc, target, rings, false); }
+Edit shrink_selection_edit(Document& doc, SetKind target, int rings) { return ring_edit(doc, target, rings, true); }
+
+Edit shells_from_node_selection_edit(const Document& doc, select::ShellRule rule, SelectMode mode) {
+  const select::ShellMask shells = select::shells_of_nodes(doc.model(), select::NodeMask(doc.node_selection()), rule);
+  const auto& flags = doc.model().shells.flags;
+  return shell_flag_edit(
+      doc, kShellSelected, [&](std::size_t i) { return selected_after(flags[i] & kShellSelected, shells.bytes[i] != 0, mode); },
+      std::string(mode_name(mode)) + (rule == select::ShellRule::kAllNodes ? " shells with all nodes selected"
+                                                                           : " shells with a selected node"));
+}
+
+Edit nodes_from_shell_selection_edit(const Document& doc, SelectMode mode) {
+  const select::NodeMask nodes = select::nodes_of_shells(doc.model(), select::ShellMask(doc.shell_selection()));
+  const auto& flags = doc.model().nodes.flags;
+  return node_flag_edit(
+      doc, kNodeSelected, [&](std::size_t i) { return selected_after(flags[i] & kNodeSelected, nodes.bytes[i] != 0, mode); },
+      std::string(mode_name(mode)) + " nodes of the selected shells");
 }
 
 Result<Edit> move_nodes_edit(const Document& doc, std::span<const NodeIndex> nodes, std::span<const double> x,

@@ -9,7 +9,10 @@
 // Selections are state in the model: the node selection is the kNodeSelected flag, the shell
 // selection kShellSelected, locks kNodeLocked; named sets (name -> kind + sorted members) are
 // held here. All of them change only through edits (SetNodeFlags, SetShellFlags, SetNamedSet),
-// so they are undoable and journaled; the *_edit() helpers below build those edits.
+// so they are undoable and journaled; the *_edit() helpers below build those edits. The lasso
+// and the visible-only tool store their last result the same way, as the named node sets
+// "lasso" and "visible" (lasso_set_edit, visible_set_edit), so the expression language reads
+// them like any named set and undo takes them back with the selection they fed.
 //
 // Units: the deck's own throughout (positions, displacements).
 //
@@ -30,11 +33,13 @@
 #include "core/base/result.h"
 #include "core/edit/edit.h"
 #include "core/edit/history.h"
+#include "core/camera/camera.h"
 #include "core/io/deck.h"
 #include "core/io/deck_io.h"
 #include "core/model/model.h"
 #include "core/features/features.h"
 #include "core/select/selection.h"
+#include "core/select/sets.h"
 #include "core/topology/topology.h"
 
 namespace mw::quality {
@@ -46,6 +51,10 @@ class QualityEvaluator;
 namespace mw::relax {
 struct OriginalSurface;
 }  // namespace mw::relax
+
+namespace mw::select {
+class VisibilityScene;
+}  // namespace mw::select
 
 namespace mw::edit {
 
@@ -171,9 +180,31 @@ class Document {
   std::vector<std::uint8_t> locked_nodes() const;     // one byte per node: kNodeLocked
   const NamedSelection* named_set(std::string_view name) const;  // nullptr when there is none
   const std::map<std::string, NamedSelection, std::less<>>& named_sets() const;
-  // The named sets as node masks for the expression language (a shell set: the nodes of its
-  // shells). The spans stay valid until the next change of the document.
+  // What the expression language's registered names mean in this document: every named set
+  // as a node mask (a shell set: the nodes of its live shells; "lasso" and "visible" are named
+  // sets too, see lasso_set_edit), and a resolver for "feature:N" = the nodes of the feature
+  // region grown from the live shell labelled N with feature_params() on the current
+  // topology (select::resolve_feature_region_name; kReference when no live shell has label N).
+  // Names nobody provides stay a kReference error of the evaluation. The spans and the
+  // resolver stay valid until the next change of the document (the resolver refreshes the
+  // topology when called); evaluate on the thread that owns the document.
   select::Sources sources();
+
+  // --- Visible-only selection (core/select/visibility.h)
+  // The Embree scene of the live shells, built on the first call, refitted after position-only
+  // edits over the nodes they moved (nodes_moved_since; all nodes when the log does not reach
+  // back), rebuilt after a topology change. kInternal when Embree cannot build it. The pointer
+  // stays valid until the next call of visibility_scene() or visible_nodes().
+  Result<const select::VisibilityScene*> visibility_scene();
+  // The visible nodes from `camera` in a width x height viewport (pixels): one byte per node,
+  // 1 = visible. `candidates`: one byte per node (non-zero = test it); empty = the nodes live
+  // shells use. `ids`: the renderer's exact ID image of this view (width * height entries,
+  // shell index + 1, 0 = nothing); empty = rendered here by Embree primary rays (headless).
+  // kInvalidArgument for a viewport outside 1..65536 pixels a side or over 2^26 pixels, or a
+  // candidate mask or ID image of the wrong size.
+  Result<std::vector<std::uint8_t>> visible_nodes(const Camera& camera, int width, int height,
+                                                  std::span<const std::uint8_t> candidates = {},
+                                                  std::span<const std::uint32_t> ids = {});
 
   // --- Saving
   // Writes the deck losslessly in its own format through io::write_deck (atomic, all files or
@@ -200,14 +231,37 @@ Edit invert_shell_selection_edit(const Document& doc);
 // Sets (lock = true) or clears kNodeLocked on the nodes of `mask`.
 Result<Edit> lock_nodes_edit(const Document& doc, std::span<const std::uint8_t> mask, bool lock);
 // Creates or replaces a named set (members: any order, duplicates allowed; stored sorted
-// unique). Names: a letter, then letters, digits, "_", ":" or "."; not all/none/selected/locked.
+// unique). Names: see valid_set_name.
 Result<Edit> set_named_set_edit(const Document& doc, std::string name, SetKind kind, std::span<const std::uint32_t> members);
 Result<Edit> delete_named_set_edit(const Document& doc, std::string_view name);
 // Moves nodes to new positions (spans parallel; deck length unit); nodes already there are left out.
 Result<Edit> move_nodes_edit(const Document& doc, std::span<const NodeIndex> nodes, std::span<const double> x,
                              std::span<const double> y, std::span<const double> z, std::string description = "move nodes");
 
-// Whether `name` may name a set (see set_named_set_edit).
+// The results of the selection tools as named node sets (replaced at each use, undoable):
+// the nodes inside the last lasso, and the last visible-only result.
+inline constexpr std::string_view kLassoSetName = "lasso";
+inline constexpr std::string_view kVisibleSetName = "visible";
+// Stores `mask` (one byte per node, non-zero = in) as the named node set "lasso" ("visible").
+Result<Edit> lasso_set_edit(const Document& doc, std::span<const std::uint8_t> mask);
+Result<Edit> visible_set_edit(const Document& doc, std::span<const std::uint8_t> mask);
+
+// --- Set operations on the selections through the document (select/sets.h), as edits.
+// Grows (shrinks) the node or shell selection by `rings` element rings (select::grow /
+// shrink: rings <= 0 changes nothing). Needs the topology, hence the non-const document.
+Edit grow_selection_edit(Document& doc, SetKind target, int rings);
+Edit shrink_selection_edit(Document& doc, SetKind target, int rings);
+// The shell selection from the node selection: the live shells whose nodes (corners and
+// mid-side) are all / any selected, combined with the current shell selection by `mode`.
+Edit shells_from_node_selection_edit(const Document& doc, select::ShellRule rule, SelectMode mode = SelectMode::kReplace);
+// The node selection from the shell selection: all nodes of the selected live shells.
+Edit nodes_from_shell_selection_edit(const Document& doc, SelectMode mode = SelectMode::kReplace);
+
+// Whether `name` may name a set: at most 256 characters, a word the expression language reads
+// as a name (a letter, then letters, digits, "_", ":" or "."; no keyword of the grammar such
+// as "and" or "part": select::is_valid_set_name), not a built-in name (all, none, selected,
+// selected_shells, locked) and not of the form "feature:N" (the resolver's). "lasso" and
+// "visible" are allowed: they are where the tools keep their results.
 bool valid_set_name(std::string_view name);
 
 }  // namespace mw::edit
