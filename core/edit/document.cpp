@@ -748,17 +748,18 @@ Result<std::vector<std::uint8_t>> Document::visible_nodes(const Camera& camera, 
   if (!scene) return scene.take_error();
   const Topology& topo = topology();
   const select::View view{camera, std::uint32_t(width), std::uint32_t(height)};
-  std::vector<std::uint32_t> own_ids;
-  if (ids.empty()) {
-    own_ids = (*scene)->render_ids(view);
-    ids = own_ids;
-  }
   std::vector<std::uint8_t> used;
   if (candidates.empty()) {
     used = select::used_node_mask(m).bytes;
     candidates = used;
   }
-  return select::visible_nodes(**scene, m, topo, view, ids, candidates);
+  if (!ids.empty()) return select::visible_nodes(**scene, m, topo, view, ids, candidates);
+  // Headless: the ID image and the depth image by primary rays; the depth decides more nodes
+  // without an occlusion ray.
+  std::vector<std::uint32_t> own_ids(pixels);
+  std::vector<float> depth(pixels);
+  (*scene)->render_ids(view, own_ids, depth);
+  return select::visible_nodes(**scene, m, topo, view, own_ids, depth, candidates);
 }
 
 Result<io::WriteReport> Document::save(const std::filesystem::path& target, const io::WritePolicy& policy) {

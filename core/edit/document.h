@@ -199,7 +199,8 @@ class Document {
   // The visible nodes from `camera` in a width x height viewport (pixels): one byte per node,
   // 1 = visible. `candidates`: one byte per node (non-zero = test it); empty = the nodes live
   // shells use. `ids`: the renderer's exact ID image of this view (width * height entries,
-  // shell index + 1, 0 = nothing); empty = rendered here by Embree primary rays (headless).
+  // shell index + 1, 0 = nothing); empty = rendered here by Embree primary rays (headless),
+  // with the depth image too (select::visible_nodes' depth rule).
   // kInvalidArgument for a viewport outside 1..65536 pixels a side or over 2^26 pixels, or a
   // candidate mask or ID image of the wrong size.
   Result<std::vector<std::uint8_t>> visible_nodes(const Camera& camera, int width, int height,

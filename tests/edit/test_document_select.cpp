@@ -79,9 +79,15 @@ TEST_CASE("document: the visibility scene is refitted after moves and equals a f
   const std::vector<std::uint8_t> want = select::visible_nodes(*fresh, doc.model(), topo, view, ids, used);
   CHECK(select::mask_count(want) > 0);
   CHECK(select::mask_count(want) < select::mask_count(used));
+  std::vector<std::uint32_t> fresh_ids(ids.size());
+  std::vector<float> fresh_depth(ids.size());
+  fresh->render_ids(view, fresh_ids, fresh_depth);
+  CHECK(fresh_ids == ids);
+  const std::vector<std::uint8_t> want_headless =
+      select::visible_nodes(*fresh, doc.model(), topo, view, fresh_ids, fresh_depth, used);
   auto headless = doc.visible_nodes(view.camera, kWidth, kHeight);
   REQUIRE(headless.ok());
-  CHECK(*headless == want);
+  CHECK(*headless == want_headless);
   auto given = doc.visible_nodes(view.camera, kWidth, kHeight, used, ids);
   REQUIRE(given.ok());
   CHECK(*given == want);
