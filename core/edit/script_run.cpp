@@ -108,42 +108,24 @@ class Runner {
     return apply(std::move(*e), r);
   }
 
-  select::Sources sources() {
-    select::Sources s = doc_.sources();
-    if (lasso_) s.sets.push_back({"lasso", *lasso_});
-    if (visible_) s.sets.push_back({"visible", *visible_});
-    return s;
-  }
+  // The document's names: named sets (the tools' "lasso" and "visible" among them) and feature:N.
+  select::Sources sources() { return doc_.sources(); }
 
   Result<std::vector<std::uint8_t>> expression_nodes(const std::string& text) {
     return select::select_nodes(text, doc_.model(), sources());
   }
 
-  // The visible nodes from `view` (one byte per node), kept as "visible" for later expressions.
+  // The visible nodes from `view` (one byte per node), through the document's Embree scene
+  // (built once, refitted after moves); stored as the named set "visible" by the caller.
   Result<std::vector<std::uint8_t>> visible_nodes(const ScriptView& v) {
-    const Model& m = doc_.model();
-    if (!scene_) {
-      Result<select::VisibilityScene> built = select::VisibilityScene::build(m);
-      if (!built) return built.error();
-      scene_.emplace(std::move(*built));
-    } else if (Status u = scene_->update(m); !u) {
-      return u.error();
-    }
-    const select::View view{script_camera(v, m), v.width, v.height};
-    const std::vector<std::uint32_t> ids = scene_->render_ids(view);
-    std::vector<std::uint8_t> used(m.nodes.size(), 0);  // candidates: the nodes live shells use
-    for (std::size_t e = 0; e < m.shells.size(); ++e)
-      if (!(m.shells.flags[e] & kShellDeleted))
-        for (std::uint32_t n : m.shells.nodes[e]) used[n] = 1;
-    std::vector<std::uint8_t> visible = select::visible_nodes(*scene_, m, doc_.topology(), view, ids, used);
-    visible_ = visible;
-    return visible;
+    return doc_.visible_nodes(script_camera(v, doc_.model()), int(v.width), int(v.height));
   }
 
   Status step(const SelectOp& op, StepReport& r) {
     const Model& m = doc_.model();
     std::vector<std::uint8_t> nodes;          // the source as nodes
     std::optional<std::vector<std::uint8_t>> shells;  // the source's own shells (feature region)
+    Edit tool_sets;  // the named sets "lasso" / "visible" this step stores, applied with the selection
     switch (op.source) {
       case SelectOp::Source::kExpression: {
         Result<std::vector<std::uint8_t>> e = expression_nodes(op.expression);
@@ -159,7 +141,9 @@ class Runner {
             select::lasso_select(polygon, m, script_camera(op.view, m), int(op.view.width), int(op.view.height));
         if (!l) return l.error();
         nodes = std::move(l->mask);
-        lasso_ = nodes;
+        Result<Edit> stored = lasso_set_edit(doc_, nodes);
+        if (!stored) return stored.error();
+        tool_sets = std::move(*stored);
         break;
       }
       case SelectOp::Source::kFeatureRegion: {
@@ -180,20 +164,30 @@ class Runner {
     if (op.visible_only) {
       Result<std::vector<std::uint8_t>> v = visible_nodes(op.view);
       if (!v) return v.error();
+      Result<Edit> stored = visible_set_edit(doc_, *v);
+      if (!stored) return stored.error();
+      for (Change& c : stored->changes) tool_sets.changes.push_back(std::move(c));
       for (std::size_t i = 0; i < nodes.size(); ++i) nodes[i] = nodes[i] && (*v)[i];
       if (shells) {  // a region's shells: those with a visible node
         const select::ShellMask seen = select::shells_of_nodes(m, select::NodeMask(*v), select::ShellRule::kAnyNode);
         for (std::size_t s = 0; s < shells->size(); ++s) (*shells)[s] = (*shells)[s] && seen.bytes[s];
       }
     }
+    Result<Edit> selection = Edit{};
     if (op.target == SelectTarget::kNodes) {
       r.source_nodes = select::mask_count(nodes);
-      return apply(select_nodes_edit(doc_, nodes, document_mode(op.mode)), r);
+      selection = select_nodes_edit(doc_, nodes, document_mode(op.mode));
+    } else {
+      if (!shells)
+        shells = select::shells_of_nodes(m, select::NodeMask(std::move(nodes)), select::ShellRule::kAllNodes).bytes;
+      r.source_nodes = select::mask_count(*shells);
+      selection = select_shells_edit(doc_, *shells, document_mode(op.mode));
     }
-    if (!shells)
-      shells = select::shells_of_nodes(m, select::NodeMask(std::move(nodes)), select::ShellRule::kAllNodes).bytes;
-    r.source_nodes = select::mask_count(*shells);
-    return apply(select_shells_edit(doc_, *shells, document_mode(op.mode)), r);
+    if (!selection) return selection.error();
+    // One undo step: the tool's named set and the selection change (independent changes).
+    for (Change& c : selection->changes) tool_sets.changes.push_back(std::move(c));
+    if (!selection->description.empty()) tool_sets.description = selection->description;
+    return apply(std::move(tool_sets), r);
   }
 
   Status step(const GrowOp& op, StepReport& r) {
@@ -310,8 +304,6 @@ class Runner {
   const Script& script_;
   const quality::Criteria& criteria_;
   QualityCounts counts_;
-  std::optional<std::vector<std::uint8_t>> lasso_, visible_;
-  std::optional<select::VisibilityScene> scene_;
   bool new_failures_allowed_ = false;
 };
 

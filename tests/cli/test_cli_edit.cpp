@@ -346,6 +346,20 @@ TEST_CASE("edit: lasso, visible-only and feature-region selections select what t
   CHECK(j["steps"][5]["selected_nodes"].get<std::size_t>() <= j["steps"][4]["selected_nodes"].get<std::size_t>());
 }
 
+TEST_CASE("edit: a lasso step stores the named set \"lasso\" in the same undo step as its selection") {
+  const std::string lasso = "{\"op\": \"select\", \"lasso\": [[0,0],[320,0],[320,480],[0,480]], \"view\": \"front\", "
+                            "\"size\": \"640x480\"}";
+  // After the lasso, "lasso" names its nodes; after undoing the step it names nothing (an error).
+  Edited e = run_edit("edit_lasso_set", car6(), ops(lasso + ", {\"op\": \"select\", \"expr\": \"lasso\"}"));
+  REQUIRE_MESSAGE(e.run.status == 0, e.run.err);
+  const nlohmann::json j = report_of(e);
+  CHECK(j["steps"][1]["selected_nodes"] == j["steps"][0]["selected_nodes"]);
+  e = run_edit("edit_lasso_set_undone", car6(),
+               ops(lasso + ", {\"op\": \"undo\"}, {\"op\": \"select\", \"expr\": \"lasso\"}"));
+  CHECK(e.run.status == 2);
+  CHECK(e.run.err.find("lasso") != std::string::npos);
+}
+
 TEST_CASE("edit --recover replays the committed steps of the journal beside the deck before the script") {
   const fs::path dir = output_dir("edit_recover");
   const fs::path deck = dir / "deck.k";
