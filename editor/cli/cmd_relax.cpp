@@ -1,4 +1,4 @@
-// `meshwright relax DECK [--select EXPR] [--crease DEG] [--hierarchical] [--seed LABEL] [--max-iter N]
+// `meshwright relax DECK [--select EXPR] [--lock EXPR] [--crease DEG] [--hierarchical] [--seed LABEL] [--max-iter N]
 // [--tol MM] [--move-cap F] [--polish-cap F] [--paper-rest-length] [--no-polish] [--no-guard] [--allow-new-failures] [--ignore-part-wide-failures] [--relax-coarse-parts] [--report FILE] -o OUT`: relaxes the shells (paper, section 4.2) and writes the
 // deck losslessly: only the moved nodes' cards change. The same mw::relax::relax() call the
 // editor makes, with the same parameters. Exit 1 when more shells fail the criteria after.
@@ -26,7 +26,7 @@ namespace mw::cli {
 namespace {
 
 struct RelaxArgs {
-  std::string input, output, format, select, unlock, report, preset = "crash", unit;
+  std::string input, output, format, select, unlock, lock, report, preset = "crash", unit;
   double target_size = 0.0;  // --target-size, deck length unit; 0 = the preset's 5 mm in that unit
   double crease = features::FeatureParams{}.crease_angle_deg;
   double corner = features::FeatureParams{}.corner_angle_deg;
@@ -121,6 +121,15 @@ int run_relax(const RelaxArgs& a) {
       std::cout << " the deck's " << model.rigid_bodies.size() << " rigid bodies hold " << body_nodes << " nodes;";
     }
     std::cout << "\n";
+  }
+  if (!a.lock.empty()) {
+    // Held where they are: a lock edit on the document, which relax honours (kNodeLocked).
+    Result<std::vector<std::uint8_t>> held = select::select_nodes(a.lock, model, doc->sources());
+    if (!held) return fail(held.error());
+    Result<edit::Edit> lock = edit::lock_nodes_edit(*doc, *held, true);
+    if (!lock) return fail(lock.error());
+    if (Result<edit::ApplyReport> applied = doc->apply_step(std::move(*lock)); !applied) return fail(applied.error());
+    std::cout << "locked " << select::mask_count(*held) << " nodes (--lock)\n";
   }
   if (!movable.empty()) params.movable = movable;
   if (!a.seed.empty()) {
@@ -329,6 +338,8 @@ Command add_relax_command(CLI::App& root) {
   c.app->add_option("--unlock", args->unlock,
                     "Relax these nodes of rigid parts too (rigid parts, e.g. *MAT_RIGID, are locked by default), e.g. "
                     "\"part 8\"")
+      ->check(non_empty());
+  c.app->add_option("--lock", args->lock, "Hold these nodes where they are, e.g. \"part 3 4\" (the selection language)")
       ->check(non_empty());
   c.app->add_option("--select", args->select, "Relax only these nodes, e.g. \"1000-1500, 2001, part 3\"")
       ->check(non_empty());

@@ -4,6 +4,7 @@
 // Real decks from ../shared/models; each case runs in well under a second.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -235,4 +236,44 @@ TEST_CASE("guard: meshwright relax names the coarse parts it holds") {
   CHECK(j["coarse_parts_held"][0]["title"] == "floor");
   CHECK(j["deviation"]["move_ratio_bound"].get<double>() == doctest::Approx(0.6));
   CHECK(j["settings"]["relax_coarse_parts"] == false);
+}
+
+TEST_CASE("relax --lock holds the nodes its expression names where they are, bit for bit") {
+  const std::filesystem::path out = mw::test::output_dir("relax_lock");
+  const std::optional<mw::io::Deck> in = load("lsdyna/car6_crash.k");
+  if (!in) return;
+  const mw::Model& m = in->model;
+  auto moved_nodes = [&](const std::filesystem::path& deck) {
+    mw::Result<mw::io::Deck> r = mw::io::read_deck(deck);
+    REQUIRE(r.ok());
+    std::vector<std::uint8_t> moved(m.nodes.size(), 0);
+    for (std::size_t i = 0; i < m.nodes.size(); ++i)
+      moved[i] = r->model.nodes.x[i] != m.nodes.x[i] || r->model.nodes.y[i] != m.nodes.y[i] ||
+                 r->model.nodes.z[i] != m.nodes.z[i];
+    return moved;
+  };
+  const CliRun free_run = relax_cli("lsdyna/car6_crash.k", "--max-iter 50", out / "free.k");
+  INFO(free_run.output);
+  REQUIRE(free_run.status <= 1);
+  // The part whose nodes the free run moves most.
+  const std::vector<std::uint8_t> moved_free = moved_nodes(out / "free.k");
+  std::vector<std::size_t> per_part(m.parts.size(), 0);
+  for (std::size_t e = 0; e < m.shells.size(); ++e)
+    for (std::uint32_t n : m.shells.nodes[e]) per_part[m.shells.part[e]] += moved_free[n];
+  const std::size_t p = std::size_t(std::max_element(per_part.begin(), per_part.end()) - per_part.begin());
+  REQUIRE(per_part[p] > 0);
+  const CliRun locked = relax_cli("lsdyna/car6_crash.k", "--max-iter 50 --lock \"part " + std::to_string(m.parts[p].label) + "\"",
+                                  out / "locked.k");
+  INFO(locked.output);
+  REQUIRE(locked.status <= 1);
+  CHECK(locked.output.find("(--lock)") != std::string::npos);
+  const std::vector<std::uint8_t> moved_locked = moved_nodes(out / "locked.k");
+  std::size_t moved_of_part = 0, moved_elsewhere = 0;
+  for (std::size_t e = 0; e < m.shells.size(); ++e)
+    for (std::uint32_t n : m.shells.nodes[e]) (m.shells.part[e] == p ? moved_of_part : moved_elsewhere) += moved_locked[n];
+  CHECK(moved_of_part == 0);
+  CHECK(moved_elsewhere > 0);
+  const CliRun bad = relax_cli("lsdyna/car6_crash.k", "--lock \"part 999999999\"", out / "bad.k");
+  CHECK(bad.status == 2);
+  CHECK_FALSE(std::filesystem::exists(out / "bad.k"));
 }
