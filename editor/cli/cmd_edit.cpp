@@ -147,8 +147,8 @@ int run_edit(const EditArgs& a) {
       case edit::RecoveryProbe::State::kRecoverable: {
         Result<edit::JournalSummary> r = edit::replay(doc, probe.journal, edit::fingerprint(doc.deck().source));
         if (!r) return fail(r.error());
-        recovered = r->records;
-        std::cout << "recover: replayed " << r->records << " committed steps of " << probe.journal.string()
+        recovered = r->steps();
+        std::cout << "recover: replayed " << r->steps() << " committed steps of " << probe.journal.string()
                   << (r->torn_tail_dropped ? " (a torn last record was dropped)" : "") << "\n";
         break;
       }
