@@ -219,7 +219,10 @@ TEST_CASE("edit: validation errors change nothing") {
     ns.existed_before = true;
     with("set that does not exist", {ns});
   }
-  for (const auto& [why, e] : bad) {
+  for (const auto& item : bad) {
+    // Not a structured binding: clang 14 cannot capture one in CAPTURE's lambda.
+    const auto& why = item.first;
+    const auto& e = item.second;
     CAPTURE(why);
     auto r = doc.apply(e);
     REQUIRE(!r.ok());

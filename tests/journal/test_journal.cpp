@@ -405,7 +405,10 @@ TEST_CASE("hostile counts and lengths give errors without allocating their size"
       {huge_description, "description length 4294967295 exceeds"},
       {payload_with(0, "xyz"), "3 bytes after the last change"},
   };
-  for (const auto& [payload, expect] : cases) {
+  for (const auto& item : cases) {
+    // Not structured bindings: clang 14 cannot capture one in CAPTURE's lambda.
+    const auto& payload = item.first;
+    const auto& expect = item.second;
     CAPTURE(expect);
     spit(path, header + frame(seed, 0, 1, payload));
     g_largest_allocation = 0;
@@ -692,7 +695,9 @@ void check_recovered_like(const Document& session, const fs::path& saved, std::u
   for (std::uint32_t k = 0; k < b.shells.size(); ++k)
     if (!deleted_shell || k != *deleted_shell) session_shell_flags.push_back(b.shells.flags[k]);
   CHECK(a.shells.flags == session_shell_flags);
-  for (const auto& [name, set] : session.named_sets()) {
+  for (const auto& named : session.named_sets()) {
+    const auto& name = named.first;
+    const auto& set = named.second;
     CAPTURE(name);
     REQUIRE(reopened->named_set(name) != nullptr);
     std::vector<std::uint32_t> expect;
