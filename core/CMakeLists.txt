@@ -5,6 +5,7 @@ add_library(mw_core STATIC
   base/result.cpp
   base/diagnostics.cpp
   base/fresh_storage.cpp
+  base/json_locator.cpp
   model/model.cpp
   model/labels.cpp
   model/compare.cpp

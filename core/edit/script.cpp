@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/base/json_locator.h"
 #include "core/io/deck.h"
 #include "core/io/file_io.h"
 #include "core/io/input_files.h"
@@ -35,78 +36,9 @@ struct ShapeError {
   std::string message;
 };
 
-// Byte offsets of "operations[i]" and "operations[i].key" in a valid JSON text (the scanner
-// trusts nlohmann's verdict that the text is JSON).
-class Locator {
- public:
-  explicit Locator(std::string_view text) : text_(text) { value("", 0); }
-  std::size_t offset(const std::string& path) const {
-    const auto it = offsets_.find(path);
-    return it == offsets_.end() ? std::string_view::npos : it->second;
-  }
-
- private:
-  void skip_ws() {
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\n' || text_[pos_] == '\r'))
-      ++pos_;
-  }
-  std::string string_token() {  // at '"': the raw text (escapes kept)
-    std::string s;
-    ++pos_;
-    while (pos_ < text_.size() && text_[pos_] != '"') {
-      if (text_[pos_] == '\\' && pos_ + 1 < text_.size()) s += text_[pos_++];
-      s += text_[pos_++];
-    }
-    ++pos_;
-    return s;
-  }
-  // Only the first three levels are recorded (script, operations, an operation's fields).
-  void value(const std::string& path, int depth) {
-    skip_ws();
-    if (pos_ >= text_.size()) return;
-    const char ch = text_[pos_];
-    if (ch == '{' || ch == '[') {
-      const bool object = ch == '{';
-      ++pos_;
-      for (std::size_t i = 0; pos_ < text_.size(); ++i) {
-        skip_ws();
-        if (pos_ >= text_.size()) return;
-        if (text_[pos_] == (object ? '}' : ']')) {
-          ++pos_;
-          return;
-        }
-        std::string child;
-        if (object) {
-          const std::size_t at = pos_;
-          const std::string key = string_token();
-          child = path.empty() ? key : path + "." + key;
-          if (depth < 3) offsets_.emplace(child, at);
-          skip_ws();
-          ++pos_;  // ':'
-        } else {
-          skip_ws();
-          child = path + "[" + std::to_string(i) + "]";
-          if (depth < 3) offsets_.emplace(child, pos_);
-        }
-        value(depth < 3 ? child : std::string(), depth + 1);
-        skip_ws();
-        if (pos_ < text_.size() && text_[pos_] == ',') ++pos_;
-      }
-      return;
-    }
-    if (ch == '"') {
-      string_token();
-      return;
-    }
-    while (pos_ < text_.size() && text_[pos_] != ',' && text_[pos_] != '}' && text_[pos_] != ']' && text_[pos_] != ' ' &&
-           text_[pos_] != '\n' && text_[pos_] != '\r' && text_[pos_] != '\t')
-      ++pos_;
-  }
-
-  std::string_view text_;
-  std::size_t pos_ = 0;
-  std::unordered_map<std::string, std::size_t> offsets_;
-};
+// Errors name the line and column of "operations[i]" and "operations[i].key": the first three
+// levels of the text (script, operations, an operation's fields) are located.
+constexpr int kLocatedDepth = 3;
 
 // A JSON value as a short excerpt for messages ("got ...").
 std::string excerpt(const Json& v) {
@@ -176,7 +108,7 @@ bool reserved_name(std::string_view name) {
 class Fields {
  public:
   Fields(const Json& obj, const ScriptStep& step, const std::string& path, const std::string& file, std::string_view text,
-         const Locator& locator)
+         const JsonLocator& locator)
       : obj_(obj), step_(step), path_(path), file_(file), text_(text), locator_(locator) {}
 
   std::optional<Error>& error() { return error_; }
@@ -305,7 +237,7 @@ class Fields {
   const ScriptStep& step_;
   std::string path_, file_;
   std::string_view text_;
-  const Locator& locator_;
+  const JsonLocator& locator_;
   std::optional<Error> error_;
 };
 
@@ -548,7 +480,7 @@ Result<Script> parse_script(std::string_view text, const std::string& file) {
   Result<Json> parsed = parse_json(text, file);
   if (!parsed) return parsed.error();
   const Json& root = *parsed;
-  const Locator locator(text);
+  const JsonLocator locator(text, kLocatedDepth);
   auto at = [&](const std::string& path) { return locator.offset(path); };
   try {
     if (!root.is_object())

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/base/json_locator.h"
 #include "core/base/json_text.h"
 #include "core/io/deck.h"
 #include "core/quality/criteria.h"
@@ -17,80 +18,13 @@ namespace {
 
 using Json = nlohmann::json;
 
-// Byte offset of every object key and array element of a (valid) JSON text, by path
-// ("criteria.warpage.failure", "parts[1].labels[0]"), so that errors found after parsing can
-// still name a line and column (nlohmann's DOM keeps no positions).
-class JsonLocator {
- public:
-  explicit JsonLocator(std::string_view text) : text_(text) { value("", 0); }
-  std::size_t offset(const std::string& path) const {
-    const auto it = offsets_.find(path);
-    return it == offsets_.end() ? std::string_view::npos : it->second;
-  }
-
- private:
-  static constexpr int kMaxDepth = 64;
-
-  void skip_ws() {
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\n' || text_[pos_] == '\r'))
-      ++pos_;
-  }
-  std::string string_token() {  // at '"'; returns the raw key (escapes kept, enough for keys)
-    std::string s;
-    ++pos_;
-    while (pos_ < text_.size() && text_[pos_] != '"') {
-      if (text_[pos_] == '\\' && pos_ + 1 < text_.size()) s += text_[pos_++];
-      s += text_[pos_++];
-    }
-    ++pos_;
-    return s;
-  }
-  void value(const std::string& path, int depth) {
-    skip_ws();
-    if (pos_ >= text_.size()) return;
-    const char ch = text_[pos_];
-    if (ch == '{' || ch == '[') {
-      const bool object = ch == '{';
-      ++pos_;
-      for (std::size_t i = 0;; ++i) {
-        skip_ws();
-        if (pos_ >= text_.size()) return;
-        if (text_[pos_] == (object ? '}' : ']')) { ++pos_; return; }
-        std::string child;
-        if (object) {
-          const std::size_t at = pos_;
-          const std::string key = string_token();
-          child = path.empty() ? key : path + "." + key;
-          if (depth < kMaxDepth) offsets_.emplace(child, at);
-          skip_ws();
-          ++pos_;  // ':'
-        } else {
-          skip_ws();
-          child = path + "[" + std::to_string(i) + "]";
-          if (depth < kMaxDepth) offsets_.emplace(child, pos_);
-        }
-        value(child, depth + 1);
-        skip_ws();
-        if (pos_ < text_.size() && text_[pos_] == ',') ++pos_;
-      }
-    }
-    if (ch == '"') {
-      string_token();
-      return;
-    }
-    while (pos_ < text_.size() && text_[pos_] != ',' && text_[pos_] != '}' && text_[pos_] != ']' && text_[pos_] != ' ' &&
-           text_[pos_] != '\n' && text_[pos_] != '\r' && text_[pos_] != '\t')
-      ++pos_;
-  }
-
-  std::string_view text_;
-  std::size_t pos_ = 0;
-  std::unordered_map<std::string, std::size_t> offsets_;
-};
+// Levels of a criteria file whose keys and elements errors can point at (deeper than any
+// criteria file goes).
+constexpr int kLocatedDepth = 64;
 
 class Parser {
  public:
-  Parser(std::string_view text, std::string file) : text_(text), file_(std::move(file)), locator_(text) {}
+  Parser(std::string_view text, std::string file) : text_(text), file_(std::move(file)), locator_(text, kLocatedDepth) {}
 
   Error error(const std::string& path, const std::string& message, std::vector<std::string> details = {}) const {
     int line = 0, column = 0;
