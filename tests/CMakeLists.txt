@@ -21,7 +21,7 @@ function(mw_add_test name)
   set_tests_properties(${name} PROPERTIES LABELS core)
 endfunction()
 
-mw_add_test(test_base base/test_byte_scan.cpp base/test_text_fields.cpp base/test_labels.cpp base/test_compare.cpp)
+mw_add_test(test_base base/test_byte_scan.cpp base/test_json_locator.cpp base/test_text_fields.cpp base/test_labels.cpp base/test_compare.cpp)
 # Deck length units and rigid parts/bodies of every format (issue 13, whole-model awareness).
 mw_add_test(test_model model/test_units.cpp model/test_rigid_formats.cpp)
 add_subdirectory(io)

@@ -22,10 +22,33 @@ std::string JsonLocator::string_token() {
   return s;
 }
 
+// Past the recorded levels a value is skipped without recursion: the text may nest deeper than
+// the stack allows (a criteria file is scanned before nlohmann has judged it).
+void JsonLocator::skip_nested() {
+  std::size_t open = 0;
+  while (pos_ < text_.size()) {
+    const char ch = text_[pos_];
+    if (ch == '"') {
+      string_token();
+      continue;
+    }
+    ++pos_;
+    if (ch == '{' || ch == '[') {
+      ++open;
+    } else if (ch == '}' || ch == ']') {
+      if (--open == 0) return;
+    }
+  }
+}
+
 void JsonLocator::value(const std::string& path, int depth) {
   skip_ws();
   if (pos_ >= text_.size()) return;
   const char ch = text_[pos_];
+  if ((ch == '{' || ch == '[') && depth >= max_depth_) {
+    skip_nested();
+    return;
+  }
   if (ch == '{' || ch == '[') {
     const bool object = ch == '{';
     ++pos_;

@@ -17,7 +17,7 @@ namespace mw {
 // look up. Only the first `max_depth` levels are recorded (level 0: the top-level value's
 // members). The offsets mean something only for text that nlohmann accepts; on other text the
 // scan still stops at its end. The text is read in the constructor only (offsets are copied).
-// The scan recurses once per nesting level: callers bound the nesting of what they pass.
+// The scan recurses once per recorded level only, so any nesting is safe.
 class JsonLocator {
  public:
   JsonLocator(std::string_view text, int max_depth);
@@ -32,6 +32,7 @@ class JsonLocator {
  private:
   void skip_ws();
   std::string string_token();
+  void skip_nested();
   void value(const std::string& path, int depth);
 
   std::string_view text_;

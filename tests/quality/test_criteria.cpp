@@ -133,6 +133,13 @@ TEST_CASE("a JSON syntax error names its line and column") {
   CHECK(load_criteria(mw::test::data_dir() / "no_such_file.json").error().code == ErrorCode::kIo);
 }
 
+TEST_CASE("a criteria file nested far too deep is an error, not a crash") {
+  const std::size_t levels = 300'000;
+  const Error e = parse_error("{\"criteria\": " + std::string(levels, '[') + std::string(levels, ']') + "}");
+  CHECK(e.code == ErrorCode::kParse);
+  CHECK(e.file == "inline.json");
+}
+
 TEST_CASE("wrong values in a criteria file say which key and why") {
   struct Case {
     const char* text;
