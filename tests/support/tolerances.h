@@ -9,4 +9,9 @@ inline constexpr double kExportRelTol = 1e-12;
 // 8-column fields keep about 5-7 significant digits.
 inline constexpr double kSmallFieldRelTol = 1e-5;
 
+// Geodesic distances (tests/geodesic): the "within 1 % of the exact geodesic" (relative
+// error at nodes two element lengths or more from the sources, absolute error nearer, within 1 %
+// of two element lengths).
+inline constexpr double kGeodesicRelTol = 0.01;
+
 }  // namespace mw::test

@@ -1,0 +1,91 @@
+// Geodesic distances over a region of the shell surface, for the deformation weights of the
+// paper's equation (1) (Bidmon, Rose, Ertl, IMR 2013, section 3): w = d_border / (d_origin +
+// d_border), with d_origin the distance from the grab point and d_border the distance from the
+// selection's border, both measured over the surface.
+//
+// Method: fast marching with source tracking on a triangulation of the region (quads split
+// along their shorter diagonal, second-order shells through their mid-side nodes). Each node
+// carries the position of its (virtual) source unfolded into the plane of the triangle it was
+// reached through; a neighbour's distance is the straight-line distance to that source, turned
+// into the neighbour's triangle plane about the node, where the straight line enters the
+// triangle through the edge opposite the neighbour, and the edge path otherwise (which makes
+// the node a new virtual source: the path bends around it, e.g. at a hole's rim). This is exact
+// on developable surfaces (plane, cylinder, cone) up to rounding, and label-correcting (a node
+// whose distance drops later is marched again), which handles obtuse triangles.
+//
+// Units: the model's length unit (deck unit; crash decks mm). Thread safety: a built
+// RegionDistance is immutable; distances() may run on many threads at once.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/base/index.h"
+#include "core/base/result.h"
+#include "core/base/vec3.h"
+#include "core/model/model.h"
+#include "core/topology/topology.h"
+
+namespace mw::geodesic {
+
+// Distances over the surface of a region of the mesh (deck length unit), for the deformation
+// weights of the paper's equation (1): prepared once per selection, reused between drags.
+class RegionDistance {
+ public:
+  // The region: the live shells all of whose corner nodes are non-zero in `region_nodes` (one byte
+  // per model node), triangulated for the computation only (quads split; second-order shells
+  // through their mid-side nodes so those get distances too). Across part borders only where
+  // parts share nodes (that is automatic on shared nodes). kInvalidArgument: wrong mask size, or
+  // `topo` not built from this model's shells. The model is copied from (positions at build
+  // time): the result does not refer to `model` or `topo` afterwards.
+  static Result<RegionDistance> build(const Model& model, const Topology& topo,
+                                      std::span<const std::uint8_t> region_nodes);
+
+  // The region's nodes (nodes of at least one region shell), ascending.
+  std::span<const NodeIndex> nodes() const { return nodes_; }
+  // Position of a model node in nodes(); kNoIndex when it is not in the region.
+  std::uint32_t local_index(NodeIndex node) const;
+
+  // Distance from the nearest source (region nodes, each with a start distance >= 0, default 0)
+  // to every node of nodes(), in that order; +infinity where no path in the region leads.
+  // `start` is empty or has one entry per source; a node given twice keeps its smallest start.
+  // kInvalidArgument: a source outside the region, a negative or non-finite start, or a start
+  // span of another size than `sources`.
+  Result<std::vector<double>> distances(std::span<const NodeIndex> sources,
+                                        std::span<const double> start = {}) const;
+
+  // Reference: shortest paths along the edges of the same triangulation (Dijkstra), same
+  // arguments, errors and output. Graph distances overestimate the geodesic (up to ~8 % on a
+  // structured quad mesh, whatever the element size); benchmarks and tests compare against it.
+  Result<std::vector<double>> edge_graph_distances(std::span<const NodeIndex> sources,
+                                                   std::span<const double> start = {}) const;
+
+  // Region boundary edges (edges of exactly one region shell), as node pairs, and for each
+  // whether it is also a free edge of the whole model (one live shell in the model): the
+  // deformation holds the selection's border but not its free ends (paper section 3).
+  // Corner edges of the shells (a second-order edge is its two corners), in the order of the
+  // shells, a -> b as the shell runs.
+  struct BoundaryEdge { NodeIndex a, b; bool model_free; };
+  std::span<const BoundaryEdge> boundary_edges() const { return boundary_; }
+
+  // Number of region shells and of the triangles they were split into.
+  std::size_t shell_count() const { return shell_count_; }
+  std::size_t triangle_count() const { return tris_.size(); }
+
+ private:
+  RegionDistance() = default;
+  Status check_sources(std::span<const NodeIndex> sources, std::span<const double> start) const;
+
+  std::vector<NodeIndex> nodes_;                 // region nodes, ascending
+  std::vector<Vec3> pos_;                        // their positions at build time
+  std::vector<std::array<std::uint32_t, 3>> tris_;  // local node indices
+  std::vector<Vec3> tri_normal_;                 // unit normals; zero for a degenerate triangle
+  std::vector<std::uint32_t> fan_begin_;         // local node -> triangles (CSR offsets)
+  std::vector<std::uint32_t> fan_;               // triangle indices
+  std::vector<BoundaryEdge> boundary_;
+  std::size_t shell_count_ = 0;
+};
+
+}  // namespace mw::geodesic
