@@ -30,3 +30,8 @@ endif()
 add_executable(bench_relax_floor bench_relax_floor.cpp)
 target_link_libraries(bench_relax_floor PRIVATE mw::core mw::warnings)
 target_include_directories(bench_relax_floor PRIVATE ${PROJECT_SOURCE_DIR})
+
+# Relaxation after release (issue #15): a region of a large model relaxed locally.
+add_executable(bench_relax_local bench_relax_local.cpp)
+target_link_libraries(bench_relax_local PRIVATE mw::core mw::warnings)
+target_include_directories(bench_relax_local PRIVATE ${PROJECT_SOURCE_DIR})

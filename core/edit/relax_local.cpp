@@ -1,0 +1,303 @@
+// relax_local_edit: relax() on a copy of the shells around a region (relax_local.h says why the
+// copy gives relax()'s whole-model result), and folding an edit into the step before it.
+#include "core/edit/relax_local.h"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "core/topology/topology.h"
+
+namespace mw::edit {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Element rings: the nodes of the shells of each node of a ring form the next one. What
+// relax() reads around a movable node reaches two rings out (a neighbour's feature edges and
+// their "in line" neighbours, a neighbour's surface patch), so the local model keeps every
+// shell of the nodes up to kContextRings beyond the movable ones.
+constexpr int kContextRings = 2;
+constexpr std::uint16_t kUnreached = 0xFFFF;
+constexpr int kMaxMarginRings = 60000;  // levels fit 16 bits
+
+struct LocalModel {
+  Model model;
+  std::vector<std::uint32_t> global;    // local node -> model node, ascending
+  std::vector<std::uint8_t> movable;    // per local node
+  std::uint32_t seed = kNoIndex;        // local index of params.seed
+};
+
+// `level` (per model node, kUnreached = not reached) gets the ring of every node up to
+// `rings`, starting from the nodes in `start` (ring 0). Returns the reached nodes in ring order.
+std::vector<std::uint32_t> rings_from(const Model& m, const Topology& topo, std::vector<std::uint32_t> start, int rings,
+                                      std::vector<std::uint16_t>& level) {
+  std::vector<std::uint32_t> reached;
+  for (std::uint32_t i : start)
+    if (level[i] == kUnreached) {
+      level[i] = 0;
+      reached.push_back(i);
+    }
+  std::size_t ring_begin = 0;
+  for (int r = 1; r <= rings; ++r) {
+    const std::size_t ring_end = reached.size();
+    for (std::size_t k = ring_begin; k < ring_end; ++k) {
+      const std::uint32_t i = reached[k];
+      if (i >= topo.node_shells.rows()) continue;
+      for (std::uint32_t s : topo.node_shells.row(i))
+        for (std::uint32_t j : m.shells.nodes[s])
+          if (level[j] == kUnreached) {
+            level[j] = static_cast<std::uint16_t>(r);
+            reached.push_back(j);
+          }
+    }
+    ring_begin = ring_end;
+  }
+  return reached;
+}
+
+Result<LocalModel> extract(const Model& m, const Topology& topo, std::vector<std::uint32_t> region, int margin,
+                           const relax::RelaxParams& params) {
+  const std::size_t n = m.nodes.size();
+  const int movable_rings = std::min(margin, kMaxMarginRings);  // more rings than that reach every node anyway
+  std::vector<std::uint16_t> level(n, kUnreached);
+  const std::vector<std::uint32_t> reached = rings_from(m, topo, std::move(region), movable_rings + kContextRings, level);
+  // Shells of the reached nodes, in the model's order (the order relax() would see them in).
+  std::vector<std::uint32_t> shells;
+  std::vector<std::uint8_t> shell_taken;  // sparse marks would need a hash; a byte per shell is cheap
+  shell_taken.assign(m.shells.size(), 0);
+  for (std::uint32_t i : reached) {
+    if (i >= topo.node_shells.rows()) continue;
+    for (std::uint32_t s : topo.node_shells.row(i))
+      if (!shell_taken[s]) {
+        shell_taken[s] = 1;
+        shells.push_back(s);
+      }
+  }
+  std::sort(shells.begin(), shells.end());
+  // Local nodes: every node of those shells (corners and mid-side nodes) and the region's own.
+  std::vector<std::uint32_t> nodes = reached;
+  std::vector<std::uint8_t> in_local(n, 0);
+  for (std::uint32_t i : nodes) in_local[i] = 1;
+  auto take = [&](std::uint32_t j) {
+    if (j < n && !in_local[j]) {
+      in_local[j] = 1;
+      nodes.push_back(j);
+    }
+  };
+  for (std::uint32_t s : shells) {
+    for (std::uint32_t j : m.shells.nodes[s]) take(j);
+    if (!m.shells.midside.empty())
+      for (std::uint32_t j : m.shells.midside[s]) take(j);
+  }
+  std::sort(nodes.begin(), nodes.end());
+
+  LocalModel lm;
+  lm.global = nodes;
+  std::vector<std::uint32_t> local_of(n, kNoIndex);
+  for (std::size_t k = 0; k < nodes.size(); ++k) local_of[nodes[k]] = static_cast<std::uint32_t>(k);
+  Model& lo = lm.model;
+  lo.parts = m.parts;
+  lo.materials = m.materials;
+  lo.units = m.units;
+  lo.nodes.x.resize(nodes.size());
+  lo.nodes.y.resize(nodes.size());
+  lo.nodes.z.resize(nodes.size());
+  lo.nodes.label.resize(nodes.size());
+  lo.nodes.flags.assign(nodes.size(), 0);
+  lm.movable.assign(nodes.size(), 0);
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const std::uint32_t i = nodes[k];
+    lo.nodes.x[k] = m.nodes.x[i];
+    lo.nodes.y[k] = m.nodes.y[i];
+    lo.nodes.z[k] = m.nodes.z[i];
+    lo.nodes.label[k] = m.nodes.label[i];
+    if (!m.nodes.flags.empty()) lo.nodes.flags[k] = m.nodes.flags[i];
+    lm.movable[k] = level[i] <= movable_rings && (params.movable.empty() || params.movable[i]) ? 1 : 0;
+  }
+  // Nodes of beams, springs, solids and welds never move (what relax() does with model.others).
+  if (params.features.fix_other_element_nodes)
+    for (std::uint32_t j : m.others.nodes)
+      if (j < n && local_of[j] != kNoIndex) lm.movable[local_of[j]] = 0;
+  Shells& ls = lo.shells;
+  ls.reserve(shells.size());
+  const bool thickness = !m.shells.thickness.empty(), offset = !m.shells.offset.empty(), midside = !m.shells.midside.empty();
+  for (std::uint32_t s : shells) {
+    std::array<std::uint32_t, 4> q{};
+    for (std::size_t c = 0; c < 4; ++c) q[c] = local_of[m.shells.nodes[s][c]];
+    ls.nodes.push_back(q);
+    ls.label.push_back(m.shells.label[s]);
+    ls.part.push_back(m.shells.part[s]);
+    ls.type.push_back(m.shells.type[s]);
+    ls.flags.push_back(m.shells.flags.empty() ? std::uint8_t{0} : m.shells.flags[s]);
+    if (thickness) ls.thickness.push_back(m.shells.thickness[s]);
+    if (offset) ls.offset.push_back(m.shells.offset[s]);
+    if (midside) {
+      std::array<std::uint32_t, 4> ms{};
+      for (std::size_t c = 0; c < 4; ++c) {
+        const std::uint32_t j = m.shells.midside[s][c];
+        ms[c] = j < n ? local_of[j] : kNoIndex;
+      }
+      ls.midside.push_back(ms);
+    }
+  }
+  if (params.seed != kNoIndex) {
+    lm.seed = params.seed < n ? local_of[params.seed] : kNoIndex;
+    if (lm.seed == kNoIndex || !lm.movable[lm.seed])
+      return make_error(ErrorCode::kInvalidArgument, "the seed node is not in the region or its margin", {}, 0, 0, "relax");
+  }
+  return lm;
+}
+
+Result<Edit> relax_local(Document& doc, std::vector<std::uint32_t> region, int margin_rings, const relax::RelaxParams& params,
+                         LocalRelaxStats* stats, const relax::RelaxControl& control) {
+  const Clock::time_point start = Clock::now();
+  const Model& m = doc.model();
+  auto bad = [](std::string msg) { return make_error(ErrorCode::kInvalidArgument, std::move(msg), {}, 0, 0, "relax-local"); };
+  if (margin_rings < 0) return bad("the margin must not be negative (element rings)");
+  if (region.empty()) return bad("the region has no node");
+  if (!params.movable.empty() && params.movable.size() != m.nodes.size())
+    return bad("the movable set has " + std::to_string(params.movable.size()) + " entries, the model " +
+               std::to_string(m.nodes.size()) + " nodes");
+  for (std::uint32_t i : region)
+    if (i >= m.nodes.size()) return bad("node index " + std::to_string(i) + " is not in the model");
+  LocalRelaxStats local;
+  const Topology& topo = doc.topology();
+  std::sort(region.begin(), region.end());
+  region.erase(std::unique(region.begin(), region.end()), region.end());
+  local.region_nodes = region.size();
+  Result<LocalModel> lm = extract(m, topo, std::move(region), margin_rings, params);
+  if (!lm) return lm.take_error();
+  local.local_nodes = lm->global.size();
+  local.local_shells = lm->model.shells.size();
+  for (std::uint8_t b : lm->movable) local.movable_nodes += b;
+  local.extract_seconds = seconds_since(start);
+
+  const Clock::time_point t_topo = Clock::now();
+  const Topology local_topo = build_topology(lm->model);
+  local.topology_seconds = seconds_since(t_topo);
+
+  relax::RelaxParams p = params;
+  p.movable = lm->movable;
+  p.seed = lm->seed;
+  const Clock::time_point t_relax = Clock::now();
+  Result<relax::RelaxResult> r = relax::relax(lm->model, local_topo, p, control);
+  if (!r) return r.take_error();
+  local.relax_seconds = seconds_since(t_relax);
+
+  local.relax = r->stats;
+  auto to_global = [&](std::uint32_t k) { return k == kNoIndex ? kNoIndex : lm->global[k]; };
+  local.relax.seed = to_global(local.relax.seed);
+  local.relax.max_move_ratio_node = to_global(local.relax.max_move_ratio_node);
+  std::vector<NodeIndex> nodes;
+  nodes.reserve(r->nodes.size());
+  for (std::uint32_t k : r->nodes) {
+    assert(lm->movable[k]);  // relax() moves movable nodes only (mid-side nodes too: place_midside_nodes)
+    nodes.push_back(NodeIndex(lm->global[k]));
+  }
+  Result<Edit> e = move_nodes_edit(doc, nodes, r->x, r->y, r->z, "relax-local");
+  local.seconds = seconds_since(start);
+  if (stats) *stats = local;
+  return e;
+}
+
+}  // namespace
+
+Result<Edit> relax_local_edit(Document& doc, std::span<const NodeIndex> region, int margin_rings,
+                              const relax::RelaxParams& params, LocalRelaxStats* stats, const relax::RelaxControl& control) {
+  std::vector<std::uint32_t> nodes;
+  nodes.reserve(region.size());
+  for (NodeIndex i : region) nodes.push_back(i.value);
+  return relax_local(doc, std::move(nodes), margin_rings, params, stats, control);
+}
+
+Result<Edit> relax_local_edit(Document& doc, std::span<const std::uint8_t> region_mask, int margin_rings,
+                              const relax::RelaxParams& params, LocalRelaxStats* stats, const relax::RelaxControl& control) {
+  if (region_mask.size() != doc.model().nodes.size())
+    return make_error(ErrorCode::kInvalidArgument,
+                      "the region mask has " + std::to_string(region_mask.size()) + " entries, the model " +
+                          std::to_string(doc.model().nodes.size()) + " nodes",
+                      {}, 0, 0, "relax-local");
+  std::vector<std::uint32_t> nodes;
+  for (std::size_t i = 0; i < region_mask.size(); ++i)
+    if (region_mask[i]) nodes.push_back(static_cast<std::uint32_t>(i));
+  return relax_local(doc, std::move(nodes), margin_rings, params, stats, control);
+}
+
+std::vector<NodeIndex> nodes_moved_by_last_step(const Document& doc) {
+  std::vector<NodeIndex> out;
+  if (!doc.can_undo()) return out;
+  for (std::uint32_t i : moved_nodes(doc.history().undo_step().edit)) out.push_back(NodeIndex(i));
+  return out;
+}
+
+Result<ApplyReport> fold_into_last_step(Document& doc, Edit e) {
+  if (e.empty()) return ApplyReport{};
+  if (!doc.can_undo())
+    return make_error(ErrorCode::kInvalidArgument, "there is no step to fold \"" + e.description + "\" into", {}, 0, 0, "merge");
+  // e's moves must start where the step left the nodes: merged into the step's moves, their
+  // old sides are never compared with the model again.
+  const Nodes& now = doc.model().nodes;
+  auto same = [](double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); };
+  for (const Change& c : e.changes)
+    if (const auto* mv = std::get_if<MoveNodes>(&c))
+      for (std::size_t k = 0; k < mv->nodes.size(); ++k) {
+        const std::uint32_t i = mv->nodes[k].value;
+        if (i >= now.size() || k >= mv->old_x.size() || k >= mv->old_y.size() || k >= mv->old_z.size() ||
+            k >= mv->new_x.size() || k >= mv->new_y.size() || k >= mv->new_z.size() || !same(mv->old_x[k], now.x[i]) ||
+            !same(mv->old_y[k], now.y[i]) || !same(mv->old_z[k], now.z[i]))
+          return make_error(ErrorCode::kInvalidArgument,
+                            "\"" + e.description + "\" was not built on the document as it is: node index " + std::to_string(i) +
+                                " is not where its move starts",
+                            {}, 0, 0, "merge");
+      }
+  Edit merged = doc.history().undo_step().edit;  // a copy: undo() keeps the step on the redo side
+  for (Change& c : e.changes) {
+    MoveNodes* last = merged.changes.empty() ? nullptr : std::get_if<MoveNodes>(&merged.changes.back());
+    const MoveNodes* add = std::get_if<MoveNodes>(&c);
+    if (!last || !add) {
+      merged.changes.push_back(std::move(c));
+      continue;
+    }
+    // The step's last change is a move: e's moves continue it. A node both move keeps the
+    // step's old side and takes e's new one; e's other nodes come after (their old side is
+    // where the step left them, which is where they were before it).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> index;
+    index.reserve(last->nodes.size());
+    for (std::size_t k = 0; k < last->nodes.size(); ++k) index.emplace_back(last->nodes[k].value, static_cast<std::uint32_t>(k));
+    std::sort(index.begin(), index.end());
+    for (std::size_t k = 0; k < add->nodes.size(); ++k) {
+      const std::uint32_t i = add->nodes[k].value;
+      const auto it = std::lower_bound(index.begin(), index.end(), std::pair<std::uint32_t, std::uint32_t>{i, 0});
+      if (it != index.end() && it->first == i) {
+        last->new_x[it->second] = add->new_x[k];
+        last->new_y[it->second] = add->new_y[k];
+        last->new_z[it->second] = add->new_z[k];
+        continue;
+      }
+      last->nodes.push_back(add->nodes[k]);
+      last->old_x.push_back(add->old_x[k]);
+      last->old_y.push_back(add->old_y[k]);
+      last->old_z.push_back(add->old_z[k]);
+      last->new_x.push_back(add->new_x[k]);
+      last->new_y.push_back(add->new_y[k]);
+      last->new_z.push_back(add->new_z[k]);
+    }
+  }
+  merged.description += " + " + e.description;
+  if (Status s = doc.undo(); !s) return s.take_error();
+  Result<ApplyReport> applied = doc.apply_step(std::move(merged));
+  if (!applied) {
+    // The merged edit did not validate (e was not built after the step): the step comes back.
+    if (Status s = doc.redo(); !s) return s.take_error();
+    return applied.take_error();
+  }
+  return applied;
+}
+
+}  // namespace mw::edit
