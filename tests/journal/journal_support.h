@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -67,6 +69,51 @@ inline bool same_edit(const edit::Edit& a, const edit::Edit& b) {
   for (std::size_t k = 0; k < a.changes.size(); ++k)
     if (!same_change(a.changes[k], b.changes[k])) return false;
   return true;
+}
+
+inline double bits(std::uint64_t b) { return std::bit_cast<double>(b); }
+
+// One edit holding every change kind, with doubles whose bits a text round trip would lose.
+inline edit::Edit every_kind_edit() {
+  using namespace edit;
+  Edit e;
+  e.description = "every change kind \xe2\x80\x94 with UTF-8";
+  MoveNodes m;
+  m.nodes = {NodeIndex(0), NodeIndex(999), NodeIndex(17)};
+  m.old_x = {1.0, -0.0, bits(0x7ff8dead0000beefull)};  // a NaN with a payload
+  m.old_y = {std::numeric_limits<double>::denorm_min(), 1e308, -1e-308};
+  m.old_z = {std::numeric_limits<double>::infinity(), 0.1, 1.0 / 3.0};
+  m.new_x = {2.0, 0.0, 3.5};
+  m.new_y = {-std::numeric_limits<double>::infinity(), bits(0x0000000000000001ull), 7.0};
+  m.new_z = {std::nextafter(1.0, 2.0), -2.5, 1e-300};
+  e.changes.emplace_back(m);
+  e.changes.emplace_back(SetNodeFlags{{NodeIndex(3), NodeIndex(4)}, {0, kNodeLocked}, {kNodeSelected, 0}});
+  e.changes.emplace_back(SetShellFlags{{ShellIndex(799)}, {0}, {kShellDeleted | kShellSelected}});
+  AppendNodes an;
+  an.first = NodeIndex(1000);
+  an.label = {5000000001, -7};
+  an.x = {1.5, bits(0xfff0000000000001ull)};
+  an.y = {2.5, -0.0};
+  an.z = {3.5, 4.5};
+  an.flags = {0, kNodeLocked};
+  e.changes.emplace_back(an);
+  AppendShells as;
+  as.first = ShellIndex(800);
+  as.nodes = {{1000, 1001, 3, 3}, {0, 1, 2, 4}};
+  as.label = {9000000000, 42};
+  as.part = {0, 3};
+  as.type = {ShellType::kTria3, ShellType::kQuad8};
+  as.flags = {0, kShellSelected};
+  as.thickness = {{1.0, 1.0, 1.0, std::numeric_limits<double>::quiet_NaN()}, {2.0, 2.1, 2.2, 2.3}};
+  as.offset = {std::numeric_limits<double>::quiet_NaN(), 0.25};
+  as.midside = {{kNoIndex, kNoIndex, kNoIndex, kNoIndex}, {5, 6, 7, 1001}};
+  e.changes.emplace_back(as);
+  AppendNodes removed = an;
+  removed.remove = true;
+  e.changes.emplace_back(removed);
+  e.changes.emplace_back(SetNamedSet{"left door", SetKind::kNodes, false, true, {}, {1, 2, 3, 999}});
+  e.changes.emplace_back(SetNamedSet{"", SetKind::kShells, true, false, {0, 799}, {}});
+  return e;
 }
 
 // Positions (bits), node flags and shell flags equal.
