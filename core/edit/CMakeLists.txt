@@ -9,6 +9,8 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/relax_local.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/journal.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/journal_codec.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/journal_read.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/journal_document.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script_run.cpp
 )
