@@ -12,6 +12,13 @@ namespace mw::geodesic {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// How far (fraction of the edge) a straight line may undercut the far end of the edge it
+// crosses and still be trusted. Behind an obstacle the undercut grows with the distance from the
+// shadow line; on a curved (non-developable) triangulation the unfolding itself is off by a
+// little, and rejecting those lines for the edge path costs more than it saves. 1 % of the edge:
+// the L-shaped plate stays exact, the second-order cylinder (mid-side nodes make its
+// triangulation non-developable) goes from 3.8 % (no slack) to 0.5 %.
+constexpr double kUndercut = 0.01;
 
 // This library links nothing of mw_core (mw_core links it), so errors are built here.
 Error invalid_argument(std::string message) {
@@ -233,70 +240,79 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
   // rounding games on hostile geometry (past it, a marched node is final, as in Dijkstra).
   const std::size_t pop_limit = 64 * n + 1024;
   std::size_t pops = 0;
+  bool frozen_mode = false;
+  const auto offer = [&](std::uint32_t target, double value, const Vec3& s, double s_off, std::uint32_t t) {
+    if (!(value < d[target] * (1 - 1e-12)) || (frozen_mode && popped[target])) return;
+    d[target] = value;
+    src[target] = s;
+    off[target] = s_off;
+    plane[target] = norm2(tri_normal_[t]) > 0 ? t : kNoIndex;
+    push(value, target);
+  };
+  // Source of node `owner` turned into the plane of triangle t about the node (the minimal
+  // rotation taking the plane it was reached through to t's plane; across a shared edge that is
+  // the unfolding about the edge). Orientation-free: a flipped neighbour normal is turned back.
+  const auto source_in = [&](std::uint32_t owner, std::uint32_t t) {
+    const Vec3 v = src[owner] - pos_[owner];
+    if (plane[owner] == kNoIndex) return pos_[owner] + v;
+    const Vec3& n2 = tri_normal_[t];
+    Vec3 n1 = tri_normal_[plane[owner]];
+    if (dot(n1, n2) < 0) n1 = n1 * -1.0;
+    const double c = dot(n1, n2);
+    const Vec3 w = cross(n1, n2);
+    return pos_[owner] + v * c + cross(w, v) + w * (dot(w, v) / (1 + c));
+  };
+  // Triangle t = (p, q, target) with p and q reached: the straight line from p's source (then
+  // from q's) to the target, where it enters t through the edge p-q. The line is trusted only
+  // where it does not undercut the other end of the edge: a straight path to q shorter than q's
+  // distance means something (a hole, the region's border) lies between, as at a re-entrant
+  // corner, where the edge path makes the corner the new source instead.
+  const auto through_edge = [&](std::uint32_t target, std::uint32_t p, std::uint32_t q, std::uint32_t t) {
+    const Vec3& nt = tri_normal_[t];
+    if (norm2(nt) == 0) return;
+    const Vec3 pq = pos_[q] - pos_[p];
+    const double l_pq = norm(pq);
+    if (l_pq == 0) return;
+    const Vec3 e1 = pq * (1 / l_pq), e2 = cross(nt, e1);
+    const Vec3 pt = pos_[target] - pos_[p];
+    const double c1 = dot(pt, e1), c2 = dot(pt, e2);
+    const double l_pt = norm(pt), l_qt = norm(pos_[target] - pos_[q]);
+    const double floor = std::max(d[p] - l_pt, d[q] - l_qt) - 1e-9 * (l_pt + l_qt);
+    for (int k = 0; k < 2; ++k) {
+      const std::uint32_t owner = k == 0 ? p : q, other = k == 0 ? q : p;
+      const Vec3 rs = source_in(owner, t) - pos_[p];
+      const double v1 = dot(rs, e1), v2 = dot(rs, e2);
+      if (!(v2 * c2 < 0)) continue;  // source and target must lie on either side of p-q
+      const double x = v1 + (c1 - v1) * (v2 / (v2 - c2));
+      if (x < -1e-9 * l_pq || x > l_pq * (1 + 1e-9)) continue;  // the line misses the edge
+      const double to_other = off[owner] + std::hypot((other == q ? l_pq : 0) - v1, v2);
+      if (to_other < d[other] * (1 - 1e-9) - kUndercut * l_pq) continue;
+      const double value = off[owner] + std::hypot(c1 - v1, c2 - v2);
+      // |d_target - d_p| <= |p - target| on the mesh: a smaller value is an unfolding artefact.
+      if (value < floor) continue;
+      offer(target, value, pos_[p] + e1 * v1 + e2 * v2, off[owner], t);
+    }
+  };
   while (!heap.empty()) {
     std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
     const QueueEntry top = heap.back();
     heap.pop_back();
     const std::uint32_t a = top.node;
     if (top.d > d[a]) continue;  // stale entry
-    ++pops;
+    frozen_mode = ++pops > pop_limit;
     popped[a] = 1;
-    const bool frozen_mode = pops > pop_limit;
     const double da = d[a];
     const Vec3 pa = pos_[a];
-    const Vec3 va = src[a] - pa;
-    const bool tracked = plane[a] != kNoIndex && norm2(va) > 0;
-    const auto relax = [&](std::uint32_t target, std::uint32_t other, std::uint32_t t) {
-      if (frozen_mode && popped[target]) return;
-      const Vec3 at = pos_[target] - pa;
-      const double len = norm(at);
-      double best = da + len;  // along the edge: a becomes the target's virtual source
-      Vec3 best_src = pa;
-      double best_off = da;
-      const Vec3& n2 = tri_normal_[t];
-      const bool flat = norm2(n2) > 0;
-      if (tracked && flat) {
-        // Turn a's source into t's plane about a (minimal rotation taking one plane's normal to
-        // the other; across a shared edge that is the unfolding about the edge). Orientation-free.
-        Vec3 n1 = tri_normal_[plane[a]];
-        if (dot(n1, n2) < 0) n1 = n1 * -1.0;
-        const double c = dot(n1, n2);
-        const Vec3 w = cross(n1, n2);
-        const Vec3 rv = va * c + cross(w, va) + w * (dot(w, va) / (1 + c));
-        const Vec3 ao = pos_[other] - pa;
-        const double l_ao = norm(ao);
-        if (l_ao > 0) {
-          const Vec3 e1 = ao * (1 / l_ao), e2 = cross(n2, e1);
-          const double v1 = dot(rv, e1), v2 = dot(rv, e2), c1 = dot(at, e1), c2 = dot(at, e2);
-          if (v2 * c2 < 0) {  // source and target on either side of the edge a-other
-            const double x = v1 + (c1 - v1) * (v2 / (v2 - c2));
-            if (x >= -1e-9 * l_ao && x <= l_ao * (1 + 1e-9)) {  // the straight line enters through a-other
-              const double s = off[a] + std::hypot(c1 - v1, c2 - v2);
-              // |d_target - d_a| <= len on the mesh: a shorter value is an unfolding artefact.
-              if (s < best && s >= da - len * (1 + 1e-9)) {
-                best = s;
-                best_src = pa + e1 * v1 + e2 * v2;
-                best_off = off[a];
-              }
-            }
-          }
-        }
-      }
-      if (best < d[target] * (1 - 1e-12)) {
-        d[target] = best;
-        src[target] = best_src;
-        off[target] = best_off;
-        plane[target] = flat ? t : kNoIndex;
-        push(best, target);
-      }
-    };
     for (std::uint32_t k = fan_begin_[a]; k < fan_begin_[a + 1]; ++k) {
       const std::uint32_t t = fan_[k];
       const auto& v = tris_[t];
       const std::uint32_t b = v[0] == a ? v[1] : v[0];
-      const std::uint32_t c = v[2] == a ? v[1] : (v[0] == a || v[1] == a ? v[2] : v[1]);
-      relax(b, c, t);
-      relax(c, b, t);
+      const std::uint32_t c = v[0] == a || v[1] == a ? v[2] : v[1];
+      // Along the edge: a becomes the neighbour's virtual source (the path may bend at a).
+      offer(b, da + norm(pos_[b] - pa), pa, da, t);
+      offer(c, da + norm(pos_[c] - pa), pa, da, t);
+      if (d[b] < kInf) through_edge(c, a, b, t);
+      if (d[c] < kInf) through_edge(b, a, c, t);
     }
   }
   return d;

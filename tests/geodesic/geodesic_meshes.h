@@ -2,11 +2,17 @@
 // second-order quads and triangles, optionally closed round the first parameter (a tube).
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <limits>
 #include <numbers>
+#include <numeric>
+#include <queue>
+#include <vector>
+#include <random>
 #include <utility>
 
 #include "core/base/index.h"
@@ -29,6 +35,15 @@ inline SurfaceMap cylinder_map(double radius, int around, double h) {
   return [=](double u, double v) {
     const double a = 2 * std::numbers::pi * u / (around * h);
     return Vec3{v, radius * std::cos(a), radius * std::sin(a)};
+  };
+}
+
+// Patch of a sphere of `radius` about +x: u along the equator, v along a meridian, each spanning
+// `span` of arc, centred on the x axis.
+inline SurfaceMap sphere_map(double radius, double span) {
+  return [=](double u, double v) {
+    const double lon = (u - span / 2) / radius, lat = (v - span / 2) / radius;
+    return Vec3{radius * std::cos(lat) * std::cos(lon), radius * std::cos(lat) * std::sin(lon), radius * std::sin(lat)};
   };
 }
 
@@ -114,6 +129,62 @@ inline double cylinder_exact(const Model& m, double radius, NodeIndex a, NodeInd
   double da = std::atan2(q.z, q.y) - std::atan2(p.z, p.y);
   da = std::remainder(da, 2 * std::numbers::pi);
   return std::hypot(radius * da, q.x - p.x);
+}
+
+// Moves every interior corner node of an nu x nv plane grid (z = 0, no wrap) in the plane by up
+// to `amount` (uniform in a square, deterministic for `seed`): irregular, partly obtuse shells.
+inline void jitter_interior(Model& m, int nu, int nv, double amount, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amount, amount);
+  for (int j = 1; j < nv; ++j)
+    for (int i = 1; i < nu; ++i) {
+      const std::uint32_t n = grid_node(nu, i, j);
+      m.nodes.x[n] += u(rng);
+      m.nodes.y[n] += u(rng);
+    }
+}
+
+// Reference geodesics on a parametric square: Dijkstra over an (n+1)^2 grid of spacing h whose
+// nodes link to every node (i + di, j + dj) with |di|, |dj| <= k, gcd(|di|, |dj|) = 1, each link
+// as long as the surface curve over its parametric segment (16 chords). Graph paths then turn in
+// steps of at most atan(1/k) (7.1 degrees for k = 8), which bounds the overestimate by
+// 1/cos(atan(1/k)/2) - 1 (0.19 %; k = 10 and a grid twice as fine change the saddle test's
+// reference by under 0.05 %); plain 8-neighbour Dijkstra never gets below 8 %.
+// Returns the distances from node (si, sj), row by row.
+inline std::vector<double> fine_grid_dijkstra(const SurfaceMap& map, int n, double h, int si, int sj, int k) {
+  const int row = n + 1;
+  std::vector<std::array<int, 2>> steps;
+  for (int dj = -k; dj <= k; ++dj)
+    for (int di = -k; di <= k; ++di)
+      if ((di != 0 || dj != 0) && std::gcd(std::abs(di), std::abs(dj)) == 1) steps.push_back({di, dj});
+  std::vector<double> d(static_cast<std::size_t>(row) * row, std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> q;
+  d[static_cast<std::size_t>(sj * row + si)] = 0;
+  q.push({0, sj * row + si});
+  while (!q.empty()) {
+    const auto [dist, node] = q.top();
+    q.pop();
+    if (dist > d[static_cast<std::size_t>(node)]) continue;
+    const int i = node % row, j = node / row;
+    for (const auto& st : steps) {
+      const int i2 = i + st[0], j2 = j + st[1];
+      if (i2 < 0 || j2 < 0 || i2 > n || j2 > n) continue;
+      double len = 0;
+      Vec3 prev = map(i * h, j * h);
+      for (int s = 1; s <= 16; ++s) {
+        const Vec3 p = map((i + st[0] * s / 16.0) * h, (j + st[1] * s / 16.0) * h);
+        len += norm(p - prev);
+        prev = p;
+      }
+      const std::size_t to = static_cast<std::size_t>(j2 * row + i2);
+      if (dist + len < d[to]) {
+        d[to] = dist + len;
+        q.push({d[to], static_cast<int>(to)});
+      }
+    }
+  }
+  return d;
 }
 
 }  // namespace mw::test
