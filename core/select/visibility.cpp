@@ -592,6 +592,7 @@ ShellIndex VisibilityScene::shell_of_primitive(std::uint32_t prim) const {
   return prim < impl_->prim_shell.size() ? ShellIndex(impl_->prim_shell[prim]) : ShellIndex();
 }
 double VisibilityScene::diagonal() const { return impl_->diagonal; }
+glm::dvec3 VisibilityScene::centre() const { return impl_->centre; }
 
 namespace {
 
@@ -803,6 +804,28 @@ std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& 
   std::vector<NodeIndex> out;
   for (std::size_t i = 0; i < list.size(); ++i)
     if (keep[i]) out.push_back(list[i]);
+  return out;
+}
+
+std::vector<OcclusionSegment> occlusion_segments(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                                 const View& view, std::span<const std::uint8_t> candidates) {
+  assert(topo.built_from_version == model.versions().topology);
+  const Frame f(view);
+  std::vector<OcclusionSegment> out;
+  const VisibilityScene::Impl& s = scene.impl();
+  for (std::size_t i = 0; i < std::min(model.nodes.size(), candidates.size()); ++i) {
+    if (!candidates[i]) continue;
+    const std::uint32_t n = std::uint32_t(i);
+    const glm::dvec3 p = position(model, n);
+    NodeRay r;
+    if (!node_ray(f, p, r)) continue;
+    PendingRay pr;
+    make_pending(s, 0, n, p, r, ray_offset(model, topo, n, s.diagonal), pr);
+    OcclusionSegment& o = out.emplace_back();
+    o.node = n, o.px = float(r.px), o.py = float(r.py), o.tfar = pr.tfar;
+    std::copy(pr.org, pr.org + 3, o.org);
+    std::copy(pr.dir, pr.dir + 3, o.dir);
+  }
   return out;
 }
 

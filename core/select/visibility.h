@@ -102,6 +102,9 @@ class VisibilityScene {
   std::size_t primitive_count() const;      // live shells
   ShellIndex shell_of_primitive(std::uint32_t prim) const;
   double diagonal() const;  // bounding box diagonal at build (model length unit)
+  // The point Embree's float coordinates are relative to (model length unit): the bounding box
+  // centre at build.
+  glm::dvec3 centre() const;
 
   // The ID image of `view` by Embree primary rays through the pixel centres (row-major, y
   // down, width * height entries): shell index + 1 of the first shell hit between the near and
@@ -158,6 +161,19 @@ std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& 
                                      const View& view, std::span<const std::uint32_t> ids,
                                      std::span<const float> depth, std::span<const NodeIndex> candidates,
                                      VisibilityStats* stats = nullptr);
+
+// The segment the reference's ray tests for one node (visibility.h, top), as Embree sees it:
+// origin and direction in the scene's float coordinates (relative to centre()), unit
+// direction, tfar its length (<= 0: nothing to test, the node is visible); px, py its
+// projection (pixels, y down). For benches and tests that trace the same rays another way.
+struct OcclusionSegment {
+  std::uint32_t node = 0;
+  float px = 0, py = 0;
+  float org[3] = {}, dir[3] = {}, tfar = 0;
+};
+// The segments of the candidates inside the view frustum, in node order.
+std::vector<OcclusionSegment> occlusion_segments(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                                 const View& view, std::span<const std::uint8_t> candidates);
 
 // The brute-force twin: the frustum test and an occlusion ray for every candidate, no ID image.
 std::vector<std::uint8_t> visible_nodes_reference(const VisibilityScene& scene, const Model& model,
