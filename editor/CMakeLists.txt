@@ -34,6 +34,9 @@ if(MW_BUILD_ENGINE)
   target_link_libraries(mw_imgui_backends PUBLIC PkgConfig::IMGUI glfw Vulkan::Vulkan)
   target_compile_options(mw_imgui_backends PRIVATE -w)  # third-party sources: not our warnings
 
+  # The history panel and compare view without ImGui, so tests drive them headless.
+  add_library(mw_editor_compare STATIC app/history_compare.cpp)
+  target_link_libraries(mw_editor_compare PUBLIC mw::engine PRIVATE mw::warnings)
   add_executable(meshwright-editor app/editor_main.cpp common/png_write.cpp)
-  target_link_libraries(meshwright-editor PRIVATE mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
+  target_link_libraries(meshwright-editor PRIVATE mw_editor_compare mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
 endif()

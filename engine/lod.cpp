@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -278,6 +279,11 @@ void ShellLod::move_nodes(std::span<const std::uint32_t> nodes, std::span<const 
       touched[k].push_back(c);
     }
   }
+}
+
+void ShellLod::restore_sums(std::vector<std::vector<double>> sums) {
+  assert(sums.size() == sums_.size());
+  if (sums.size() == sums_.size()) sums_ = std::move(sums);
 }
 
 void ShellLod::mean(int k, std::uint32_t c, float* out) const {

@@ -58,6 +58,10 @@ class ShellLod {
   // lists, per level, the clusters whose mean changed (appended to `touched[k-1]`).
   void move_nodes(std::span<const std::uint32_t> nodes, std::span<const float> old_xyz,
                   std::span<const float> new_xyz, std::vector<std::vector<std::uint32_t>>& touched);
+  // The weighted position sums behind the means, per level; restore_sums() puts saved ones
+  // back (same levels), so a temporary move is taken back bit for bit (the renderer's compare view).
+  const std::vector<std::vector<double>>& sums() const { return sums_; }
+  void restore_sums(std::vector<std::vector<double>> sums);
   // Mean position of cluster c of level k (1-based), 3 floats.
   void mean(int k, std::uint32_t c, float* out) const;
 

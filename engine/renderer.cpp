@@ -405,6 +405,8 @@ Status Renderer::update(const Model& model, const Topology& topology, std::span<
   if (v.positions != uploaded_.positions) {
     vkDeviceWaitIdle(ctx_.device());  // buffers are host-mapped: no frame may still read them
     upload_positions(model);
+    overridden_.clear();  // a compare view's positions are gone with the upload
+    lod_sums_before_.clear();
     last_upload_bytes_ = model.nodes.size() * 3 * sizeof(float);
     if (new_topology) {
       // Levels of detail are clustered from the positions of the first upload; later moves
@@ -424,22 +426,31 @@ Status Renderer::update(const Model& model, const Topology& topology, std::span<
 Result<std::size_t> Renderer::update_moved(const Model& model, const Topology& topology,
                                            std::span<const std::uint32_t> moved_nodes) {
   const Versions& v = model.versions();
-  if (model_ != &model || v.topology != uploaded_.topology) {
+  if (model_ != &model || v.topology != uploaded_.topology || !overridden_.empty()) {
+    // A new model or topology, or a compare view's positions still shown: every position.
     if (Status s = update(model, topology); !s) return s.take_error();
     return last_upload_bytes_;
   }
   last_upload_bytes_ = 0;
   if (v.positions == uploaded_.positions) return std::size_t{0};
   vkDeviceWaitIdle(ctx_.device());
+  write_node_positions(model.nodes.x, model.nodes.y, model.nodes.z, moved_nodes);
+  last_upload_bytes_ = moved_nodes.size() * 3 * sizeof(float);
+  uploaded_ = v;
+  if (Status s = others_->update(model); !s) return s.take_error();  // solids sharing moved nodes
+  return last_upload_bytes_;
+}
+
+void Renderer::write_node_positions(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                                    std::span<const std::uint32_t> nodes) {
   auto* p = static_cast<float*>(positions_.mapped);
-  const std::size_t nn = model.nodes.size();
+  const std::size_t nn = std::min({model_nodes_, x.size(), y.size(), z.size()});
   std::vector<std::uint32_t> lod_nodes;
   std::vector<float> old_xyz, new_xyz;
   const bool lod = !lod_gpu_.empty();
-  for (std::uint32_t i : moved_nodes) {
+  for (std::uint32_t i : nodes) {
     if (i >= nn) continue;
-    const float q[3] = {static_cast<float>(model.nodes.x[i]), static_cast<float>(model.nodes.y[i]),
-                        static_cast<float>(model.nodes.z[i])};
+    const float q[3] = {static_cast<float>(x[i]), static_cast<float>(y[i]), static_cast<float>(z[i])};
     if (lod) {
       lod_nodes.push_back(i);
       old_xyz.insert(old_xyz.end(), p + 3 * i, p + 3 * i + 3);
@@ -459,10 +470,50 @@ Result<std::size_t> Renderer::update_moved(const Model& model, const Topology& t
       for (std::uint32_t c : touched[k]) lod_.mean(int(k) + 1, c, lp + 3 * c);
     }
   }
-  last_upload_bytes_ = moved_nodes.size() * 3 * sizeof(float);
-  uploaded_ = v;
-  if (Status s = others_->update(model); !s) return s.take_error();  // solids sharing moved nodes
-  return last_upload_bytes_;
+}
+
+Result<std::size_t> Renderer::show_positions(std::span<const double> x, std::span<const double> y,
+                                             std::span<const double> z, std::span<const std::uint32_t> nodes) {
+  if (model_ == nullptr || x.size() != model_nodes_ || y.size() != x.size() || z.size() != x.size())
+    return make_error(ErrorCode::kInvalidArgument,
+                      "compare positions: " + std::to_string(x.size()) + " nodes given for a model of " +
+                          std::to_string(model_nodes_));
+  vkDeviceWaitIdle(ctx_.device());  // host-mapped: no frame may still read the old positions
+  if (overridden_.empty()) {
+    // Kept so that show_model_positions() gives the means back bit for bit (moving nodes there
+    // and back through move_nodes' sums need not round to the same doubles).
+    lod_sums_before_ = lod_.sums();
+    box_before_ = {box_lo_, box_hi_};
+  }
+  write_node_positions(x, y, z, nodes);
+  overridden_.insert(overridden_.end(), nodes.begin(), nodes.end());
+  if (Status s = others_->show_positions(x, y, z); !s) return s.take_error();
+  return nodes.size() * 3 * sizeof(float);
+}
+
+Result<std::size_t> Renderer::show_model_positions() {
+  if (overridden_.empty()) return std::size_t{0};
+  vkDeviceWaitIdle(ctx_.device());
+  std::sort(overridden_.begin(), overridden_.end());
+  overridden_.erase(std::unique(overridden_.begin(), overridden_.end()), overridden_.end());
+  auto* p = static_cast<float*>(positions_.mapped);
+  const Nodes& n = model_->nodes;
+  for (std::uint32_t i : overridden_) {
+    if (i >= model_nodes_) continue;
+    p[3 * i] = static_cast<float>(n.x[i]);
+    p[3 * i + 1] = static_cast<float>(n.y[i]);
+    p[3 * i + 2] = static_cast<float>(n.z[i]);
+  }
+  if (!lod_gpu_.empty()) {
+    lod_.restore_sums(std::move(lod_sums_before_));
+    write_lod_positions();
+  }
+  box_lo_ = box_before_[0], box_hi_ = box_before_[1];
+  const std::size_t bytes = overridden_.size() * 3 * sizeof(float);
+  overridden_.clear();
+  lod_sums_before_.clear();
+  if (Status s = others_->show_positions(n.x, n.y, n.z); !s) return s.take_error();
+  return bytes;
 }
 
 void Renderer::fill_push(DrawPush& pc, const TargetView& t, const Camera& camera, const DrawOptions& opt) const {

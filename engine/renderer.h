@@ -97,6 +97,20 @@ class Renderer {
   // host-visible (lavapipe, integrated GPUs: the GPU's own memory). Returns the bytes written.
   Result<std::size_t> update_moved(const Model& model, const Topology& topology,
                                    std::span<const std::uint32_t> moved_nodes);
+  // Compare view (the editor's earlier state, issue #14): draws the nodes `nodes` (indices, any
+  // order) at x, y, z[node] instead of the model's positions, without the model changing.
+  // x, y, z: one entry per node of the model of the last update() (deck length unit); only the
+  // listed nodes are written (as update_moved), so give the nodes where they differ from what
+  // is shown. Calls add up. The override lasts until show_model_positions(), or until an
+  // update()/update_moved() after the model's positions or topology changed, which uploads
+  // every position. kInvalidArgument for spans of the wrong size. Returns the bytes written.
+  Result<std::size_t> show_positions(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                                     std::span<const std::uint32_t> nodes);
+  // Ends the override: the overridden nodes get the model's positions back, and the level of
+  // detail its cluster means as before, bit for bit. Returns the bytes written (0: none shown).
+  Result<std::size_t> show_model_positions();
+  // Whether show_positions() positions are drawn.
+  bool showing_other_positions() const { return !overridden_.empty(); }
   // Bytes of positions the last update()/update_moved() wrote (0: nothing had changed).
   std::size_t last_upload_bytes() const { return last_upload_bytes_; }
 
@@ -153,6 +167,10 @@ class Renderer {
   Status build_pipelines(VkRenderPass pass);
   Status upload_topology(const Model& model, const Topology& topology, std::span<const std::uint8_t> edge_bits);
   void upload_positions(const Model& model);
+  // Positions of `nodes` from the spans (entries beyond the model's nodes skipped), the level
+  // of detail's cluster means moved with them; the caller waited for the device.
+  void write_node_positions(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                            std::span<const std::uint32_t> nodes);
   void write_descriptors();
   Status create_color_map_image();
   Status upload_lod();
@@ -216,6 +234,10 @@ class Renderer {
   Versions uploaded_{0, 0, 0};
   std::unique_ptr<OthersLayer> others_;  // solids, beams, springs, masses (renderer_others.cpp)
   std::size_t last_upload_bytes_ = 0;
+  // show_positions(): the nodes drawn elsewhere than the model says, and what to restore.
+  std::vector<std::uint32_t> overridden_;
+  std::vector<std::vector<double>> lod_sums_before_;
+  std::array<glm::dvec3, 2> box_before_{};
 };
 
 }  // namespace mw::engine

@@ -211,7 +211,7 @@ Status OthersLayer::update(const Model& model) {
   }
   if (drawn() && v.positions != positions_stamp_) {
     vkDeviceWaitIdle(ctx_.device());  // host-mapped: no frame may still read the old positions
-    upload_positions(model);
+    upload_positions(model.nodes.x, model.nodes.y, model.nodes.z);
   }
   positions_stamp_ = v.positions;
   return ok_status();
@@ -302,14 +302,25 @@ Status OthersLayer::upload_geometry(const Model& model) {
   return ok_status();
 }
 
-void OthersLayer::upload_positions(const Model& model) {
+void OthersLayer::upload_positions(std::span<const double> x, std::span<const double> y, std::span<const double> z) {
   auto* p = static_cast<float*>(positions_.mapped);
   for (std::size_t i = 0; i < used_nodes_.size(); ++i) {
     const std::uint32_t n = used_nodes_[i];
-    p[3 * i] = static_cast<float>(model.nodes.x[n]);
-    p[3 * i + 1] = static_cast<float>(model.nodes.y[n]);
-    p[3 * i + 2] = static_cast<float>(model.nodes.z[n]);
+    p[3 * i] = static_cast<float>(x[n]);
+    p[3 * i + 1] = static_cast<float>(y[n]);
+    p[3 * i + 2] = static_cast<float>(z[n]);
   }
+}
+
+Status OthersLayer::show_positions(std::span<const double> x, std::span<const double> y, std::span<const double> z) {
+  if (!drawn()) return ok_status();
+  const std::size_t nn = model_ ? model_->nodes.size() : 0;
+  if (x.size() != nn || y.size() != nn || z.size() != nn)
+    return make_error(ErrorCode::kInvalidArgument, "compare positions: " + std::to_string(x.size()) +
+                                                       " nodes given for a model of " + std::to_string(nn));
+  vkDeviceWaitIdle(ctx_.device());  // host-mapped: no frame may still read the old positions
+  upload_positions(x, y, z);
+  return ok_status();
 }
 
 void OthersLayer::write_descriptors() {

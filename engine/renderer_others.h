@@ -34,6 +34,11 @@ class OthersLayer {
   // Rebuilds the geometry when the model or its topology stamp changed, re-copies the positions
   // when its positions stamp changed (float copies of the double truth). Not thread-safe.
   Status update(const Model& model);
+  // Draws the elements' nodes at x, y, z[node] (one entry per node of the model of the last
+  // update(), deck unit) without the model changing: the renderer's compare view
+  // (Renderer::show_positions). Lasts until the next update() after the positions changed.
+  // kInvalidArgument for spans of the wrong size.
+  Status show_positions(std::span<const double> x, std::span<const double> y, std::span<const double> z);
   // Whether anything is drawn (a model without solids, segments or points records nothing).
   bool drawn() const { return faces_ + lines_ + points_ > 0; }
 
@@ -60,7 +65,7 @@ class OthersLayer {
   explicit OthersLayer(const Context& ctx) : ctx_(ctx) {}
   Status build_pipelines(VkRenderPass pass);
   Status upload_geometry(const Model& model);
-  void upload_positions(const Model& model);
+  void upload_positions(std::span<const double> x, std::span<const double> y, std::span<const double> z);
   void write_descriptors();
   void destroy_buffers();
 

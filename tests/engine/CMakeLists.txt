@@ -34,6 +34,11 @@ if(TARGET meshwright-editor)
   target_compile_definitions(test_engine_others PRIVATE MW_EDITOR_PATH="$<TARGET_FILE:meshwright-editor>"
                                                         MW_LVP_ICD="${MW_LVP_ICD}")
 endif()
+# The editor's history panel and compare view without a window, and the renderer showing an
+# earlier state (editor/app/history_compare.h).
+mw_add_test(test_engine_compare test_compare.cpp)
+target_link_libraries(test_engine_compare PRIVATE mw_editor_compare mw::engine)
+set_tests_properties(test_engine_compare PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")
 # The renderer's ID image against Embree's (core/select/visibility.h).
 mw_add_test(test_engine_visibility test_visibility_ids.cpp)
 target_link_libraries(test_engine_visibility PRIVATE mw::engine)
