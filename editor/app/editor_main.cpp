@@ -15,7 +15,15 @@
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
 // nearest node). Keys: F fit, 1-4 views (iso, front, top, side), P perspective/orthographic,
 // G glyphs, E edges, R relax the model once (the `meshwright relax` defaults), Ctrl+Z undo,
-// Ctrl+Y or Ctrl+Shift+Z redo.
+// Ctrl+Y or Ctrl+Shift+Z redo, C compare.
+//
+// History and compare (editor/app/history_compare.h): the panel lists the undo/redo steps;
+// clicking one undoes or redoes to it through the document. The compare toggle (C) shows the
+// chosen earlier (or redo) state instead of the current one without changing the document: the
+// renderer rewrites only the nodes that differ (Renderer::show_positions) and goes back the same
+// way. While comparing, edits (relax, undo, redo, going to a step) are refused with a message:
+// they would change a state the view does not show. The "displacement (vs chosen state)" field
+// colours each node by its distance between the chosen state and the current one.
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE
 #define GLFW_INCLUDE_VULKAN
@@ -25,15 +33,18 @@
 #include <imgui_impl_vulkan.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/edit/document.h"
+#include "core/edit/history.h"
 #include "core/edit/journal.h"
 #include "core/edit/relax_operation.h"
 #include "core/io/deck_io.h"
@@ -45,7 +56,9 @@
 #include "core/relax/relax.h"
 #include "core/topology/topology.h"
 #include "core/camera/camera.h"
+#include "editor/app/history_compare.h"
 #include "engine/context.h"
+#include "engine/legend.h"
 #include "engine/pick.h"
 #include "engine/renderer.h"
 #include "engine/swapchain.h"
@@ -85,12 +98,14 @@ struct View {
   // results' positions version behind its glyphs (0 = nothing uploaded yet).
   const Shown* uploaded = nullptr;
   std::uint64_t positions = 0, topology = 0, quality = 0;
+  // The history state the renderer shows in place of the model's positions (compare), if any.
+  std::optional<std::uint64_t> compare_shown;
 };
 
 // What to do with a journal found beside the deck at open (--recover).
 enum class RecoverChoice { kAsk, kYes, kNo };
 
-enum class FieldChoice { kPart, kQuality, kMetric, kDisplacement };
+enum class FieldChoice { kPart, kQuality, kMetric, kDisplacement, kStateDisplacement };
 
 struct UiState {
   FieldChoice field = FieldChoice::kPart;
@@ -149,6 +164,17 @@ class Editor {
   void start_journal(bool recover);
   void draw_recovery_question();
   bool editing_blocked();
+  // The compare toggle (C), the compared state (the history panel's radio buttons) and a click
+  // on a step of the history (undo or redo to it).
+  void toggle_compare();
+  void choose_compare_state(std::uint64_t state);
+  void go_to_step(std::uint64_t state);
+  // "start" or "step 3 (relax ...)" for a state of the edited deck's history.
+  std::string state_label(std::uint64_t state) const;
+  // The history section of the panel.
+  void draw_history();
+  // The colour bar of the state displacement field over the edited view (ImGui foreground).
+  void draw_field_legend();
   // One of Options::actions; false for an unknown name.
   bool run_action(const std::string& action);
   // "quality: N shells failed, M warned" for the edited deck (stdout, for tests and reports).
@@ -168,6 +194,9 @@ class Editor {
   VkDescriptorPool imgui_pool_ = VK_NULL_HANDLE;
   std::optional<Shown> doc_, ref_;
   std::unique_ptr<edit::DocumentJournal> journal_;  // attached to doc_ while it exists
+  CompareController compare_;                       // the edited deck's compare view
+  std::vector<HistoryRow> rows_;                    // the history panel's rows, as of rows_key_
+  std::array<std::uint64_t, 4> rows_key_{};
   edit::RecoveryProbe probe_;
   bool asking_recovery_ = false;  // the question is open; no edits until it is answered
   View views_[2];
@@ -220,6 +249,16 @@ void Editor::field_of(View& v, std::vector<float>& values, engine::FieldLocation
   } else if (ui_.field == FieldChoice::kDisplacement && ref_) {
     loc = engine::FieldLocation::kNode;
     for (double moved : displacement_by_label(m, ref_->model()).value) values.push_back(float(moved));
+  } else if (ui_.field == FieldChoice::kStateDisplacement) {
+    loc = engine::FieldLocation::kNode;
+    values.assign(m.nodes.size(), 0.0f);  // the reference view: its deck has no such history
+    if (&d != &*doc_) return;
+    Result<const StateCompare*> c = compare_.comparison(d.doc);
+    if (!c) {
+      ui_.status = "displacement field: " + c.error().to_string();
+      return;
+    }
+    for (std::size_t i = 0; i < values.size() && i < (*c)->distance.size(); ++i) values[i] = float((*c)->distance[i]);
   }
 }
 
@@ -239,6 +278,10 @@ Status Editor::upload(View& v) {
       return s;
     }
   }
+  // Compare: the chosen state's positions where they differ, or the model's again.
+  if (&d == &*doc_) {
+    if (Status s = show_in_renderer(*v.renderer, compare_.shown(d.doc), v.compare_shown); !s) return s;
+  }
   // The glyphs follow the quality results, updated over the moved nodes' shells only.
   const quality::QualityEvaluator& q = d.quality();
   if (v.uploaded != &d || now.topology != v.topology || q.positions_version() != v.quality) {
@@ -256,6 +299,11 @@ Status Editor::upload(View& v) {
       const engine::ValueRange r = engine::finite_range(values);
       ui_.range[0] = r.lo, ui_.range[1] = r.hi;
       if (ui_.field == FieldChoice::kQuality) ui_.range[0] = 0, ui_.range[1] = 2;
+      if (ui_.field == FieldChoice::kStateDisplacement) {  // from zero, over the edited deck's values
+        Result<const StateCompare*> c = compare_.comparison(doc_->doc);
+        ui_.range[0] = 0;
+        ui_.range[1] = c && (*c)->max_distance > 0 ? float((*c)->max_distance) : 1.0f;
+      }
     }
     if (Status s = v.renderer->set_field(values); !s) return s;
     const engine::ColorMap maps[] = {engine::ColorMap::kRainbow, engine::ColorMap::kViridis,
@@ -268,14 +316,16 @@ Status Editor::upload(View& v) {
 
 engine::DrawOptions Editor::draw_options() const {
   engine::DrawOptions opt;
-  opt.glyphs = ui_.glyphs;
+  // The glyphs judge the current state: not drawn over another state's positions.
+  opt.glyphs = ui_.glyphs && !compare_.active();
   opt.edges = ui_.edges;
   opt.features = ui_.features;
   if (!ui_.lod) opt.lod_pixels = 0;
   opt.background = {0.93f, 0.94f, 0.96f, 1.0f};
   if (ui_.field != FieldChoice::kPart) {
     opt.field.location = engine::FieldLocation::kShell;
-    if (ui_.field == FieldChoice::kDisplacement) opt.field.location = engine::FieldLocation::kNode;
+    if (ui_.field == FieldChoice::kDisplacement || ui_.field == FieldChoice::kStateDisplacement)
+      opt.field.location = engine::FieldLocation::kNode;
     opt.field.range_min = ui_.range[0];
     opt.field.range_max = ui_.range[1];
     if (ui_.field == FieldChoice::kMetric)
@@ -363,14 +413,151 @@ void Editor::pick(double px, double py) {
                   : q.status()[e] == quality::ElementStatus::kWarning ? "warning"
                                                                       : "ok");
     ui_.pick_text = buf;
+    if (compare_.active() && v.shown == &*doc_) ui_.pick_text += "\n(metrics of the current state, not the compared one)";
     return;
   }
 }
 
 bool Editor::editing_blocked() {
+  if (compare_.active()) {
+    // Refused rather than leaving compare: the edit would start from a state the view does not show.
+    ui_.status = "comparing with " + state_label(compare_.chosen(doc_->doc)) +
+                 ": press C (or untick compare) to return to the current state before editing";
+    return true;
+  }
   if (!asking_recovery_) return false;
   ui_.status = "answer the journal question first";
   return true;
+}
+
+std::string Editor::state_label(std::uint64_t state) const {
+  const edit::History& h = doc_->doc.history();
+  const std::optional<std::size_t> pos = h.state_position(state);
+  if (!pos) return "a state no longer kept";
+  if (*pos == 0) return "the start";
+  return "step " + std::to_string(*pos) + " (" + h.steps()[*pos - 1].edit.description + ")";
+}
+
+void Editor::toggle_compare() {
+  edit::Document& d = doc_->doc;
+  if (Status s = compare_.set_active(d, !compare_.active()); !s) {
+    ui_.status = "compare: " + s.error().to_string();
+    return;
+  }
+  if (compare_.active()) {
+    Result<const StateCompare*> c = compare_.comparison(d);
+    ui_.status = "comparing: showing " + state_label(compare_.chosen(d)) + ", " +
+                 std::to_string(c ? (*c)->differing.size() : 0) + " nodes where they were" +
+                 " (C shows the current state again; edits are refused meanwhile)";
+  } else {
+    ui_.status = "showing the current state";
+  }
+  dirty_field_ = true;
+}
+
+void Editor::choose_compare_state(std::uint64_t state) {
+  if (Status s = compare_.choose(doc_->doc, state); !s) {
+    ui_.status = "compare: " + s.error().to_string();
+    return;
+  }
+  ui_.status = "compare with " + state_label(state) + (compare_.active() ? " (shown)" : " (C shows it)");
+  dirty_field_ = true;
+}
+
+void Editor::go_to_step(std::uint64_t state) {
+  if (editing_blocked()) return;
+  const std::string what = state_label(state);
+  std::size_t steps = 0;
+  const Status s = go_to_state(doc_->doc, state, &steps);
+  ui_.status = s ? "went to " + what + " (" + std::to_string(steps) + " steps undone or redone)" : s.error().to_string();
+  dirty_field_ = true;
+}
+
+void Editor::draw_history() {
+  const edit::Document& d = doc_->doc;
+  const edit::History& h = d.history();
+  // The rows change only with the history (steps, cursor, the oldest kept state).
+  const std::array<std::uint64_t, 4> key{h.current_state(), h.base_state(), h.steps().size(),
+                                         h.steps().empty() ? 0 : h.steps().back().id};
+  if (rows_.empty() || key != rows_key_) rows_ = history_rows(d), rows_key_ = key;
+  if (!ImGui::CollapsingHeader("History and compare", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  bool on = compare_.active();
+  if (ImGui::Checkbox("compare with the chosen state (C)", &on)) toggle_compare();
+  ImGui::TextDisabled("circle: compare with; click: undo/redo to");
+  const float line = ImGui::GetFrameHeightWithSpacing();
+  ImGui::BeginChild("history", ImVec2(0, std::min(200.0f, line * float(rows_.size() + 1) + 12)), true);
+  const float count_x = ImGui::GetContentRegionAvail().x - 64;  // the "nodes moved" column
+  ImGui::TextDisabled("step");
+  ImGui::SameLine(count_x);
+  ImGui::TextDisabled("moved");
+  const std::uint64_t chosen = compare_.chosen(d);
+  std::optional<std::uint64_t> choose, go;
+  for (std::size_t i = 0; i < rows_.size(); ++i) {
+    const HistoryRow& r = rows_[i];
+    ImGui::PushID(int(i));
+    ImGui::BeginDisabled(!r.comparable);
+    if (ImGui::RadioButton("##compare", r.state == chosen)) choose = r.state;
+    ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+      ImGui::SetTooltip(r.comparable ? "compare with this state" : "a mesh change lies between: cannot be compared");
+    ImGui::SameLine();
+    // The current state marked (">" and highlighted), redo steps greyed.
+    const std::string label = (r.current ? "> " : "  ") +
+                              (r.position == 0 ? std::string("start") : std::to_string(r.position) + ". " + r.description);
+    if (r.undone) ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    const float w = std::max(40.0f, count_x - ImGui::GetCursorPosX() - 4);
+    if (ImGui::Selectable(label.c_str(), r.current, 0, ImVec2(w, 0)) && !r.current) go = r.state;
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("%s\n%zu nodes moved%s", label.c_str() + 2, r.nodes_moved,
+                        r.current ? " (the current state)" : r.undone ? "; click: redo to here" : "; click: undo to here");
+    ImGui::SameLine(count_x);
+    if (r.position > 0) ImGui::Text("%zu", r.nodes_moved);
+    else ImGui::TextUnformatted("");
+    if (r.undone) ImGui::PopStyleColor();
+    ImGui::PopID();
+  }
+  ImGui::EndChild();
+  if (choose) choose_compare_state(*choose);
+  if (go) go_to_step(*go);
+}
+
+void Editor::draw_field_legend() {
+  if (ui_.field != FieldChoice::kStateDisplacement || !window_) return;
+  const View& edited = views_[1].target ? views_[1] : views_[0];
+  if (!edited.target) return;
+  int fw = 0, fh = 0, ww = 0, wh = 0;
+  glfwGetFramebufferSize(window_, &fw, &fh);
+  glfwGetWindowSize(window_, &ww, &wh);
+  const float to_window = fw > 0 ? float(ww) / float(fw) : 1.0f;  // ImGui draws in window coordinates
+  const engine::ColorMap maps[] = {engine::ColorMap::kRainbow, engine::ColorMap::kViridis, engine::ColorMap::kCoolWarm,
+                                   engine::ColorMap::kGray};
+  const engine::ColorMap map = maps[ui_.color_map];
+  const float lo = ui_.range[0], hi = ui_.range[1];
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const std::string title = "displacement from " + state_label(compare_.chosen(doc_->doc)) + " [" +
+                            unit_name(doc_->units.length) + "]";
+  const float right = float(edited.x + int(edited.target->width())) * to_window - 16;
+  const float bar_w = 18, bar_h = std::min(240.0f, float(edited.target->height()) * to_window * 0.45f);
+  const ImVec2 size = ImGui::CalcTextSize(title.c_str());
+  const float x0 = right - std::max(size.x, bar_w + 70), y0 = 44;
+  dl->AddRectFilled(ImVec2(x0 - 8, y0 - 6), ImVec2(right + 8, y0 + size.y + bar_h + 20), IM_COL32(255, 255, 255, 225), 4.0f);
+  dl->AddText(ImVec2(x0, y0), IM_COL32(20, 20, 30, 255), title.c_str());
+  const float by = y0 + size.y + 8;
+  constexpr int kSteps = 64;  // the bar top (hi) to bottom (lo), as the shader samples the map
+  for (int k = 0; k < kSteps; ++k) {
+    const double v = hi - (hi - lo) * (k + 0.5) / kSteps;
+    const std::array<std::uint8_t, 4> c = engine::map_color(map, v, lo, hi);
+    dl->AddRectFilled(ImVec2(x0, by + bar_h * float(k) / kSteps), ImVec2(x0 + bar_w, by + bar_h * float(k + 1) / kSteps),
+                      IM_COL32(c[0], c[1], c[2], 255));
+  }
+  dl->AddRect(ImVec2(x0, by), ImVec2(x0 + bar_w, by + bar_h), IM_COL32(60, 60, 70, 255));
+  constexpr int kTicks = 5;
+  for (int k = 0; k < kTicks; ++k) {
+    const float y = by + bar_h * float(k) / (kTicks - 1);
+    const std::string text = engine::legend_label(hi - (double(hi) - lo) * k / (kTicks - 1));
+    dl->AddLine(ImVec2(x0 + bar_w, y), ImVec2(x0 + bar_w + 5, y), IM_COL32(60, 60, 70, 255));
+    dl->AddText(ImVec2(x0 + bar_w + 8, y - size.y * 0.5f), IM_COL32(20, 20, 30, 255), text.c_str());
+  }
 }
 
 void Editor::relax_once() {
@@ -418,10 +605,33 @@ void Editor::redo() {
 }
 
 bool Editor::run_action(const std::string& action) {
+  // goto:K and compare-with:K name a row of the history panel (0 = start, K = after step K).
+  auto row_state = [&](std::string_view prefix) -> std::optional<std::uint64_t> {
+    const std::string k = action.substr(prefix.size());
+    if (k.empty() || k.size() > 9 || k.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    const std::vector<HistoryRow> rows = history_rows(doc_->doc);
+    const std::size_t pos = std::stoul(k);
+    if (pos >= rows.size()) return std::nullopt;
+    return rows[pos].state;
+  };
   if (action == "relax") relax_once();
   else if (action == "undo") undo();
   else if (action == "redo") redo();
-  else return false;
+  else if (action == "compare") toggle_compare();
+  else if (action == "glyphs") ui_.glyphs = !ui_.glyphs, ui_.status = ui_.glyphs ? "glyphs on" : "glyphs off";
+  else if (action == "field:state-displacement") {
+    ui_.field = FieldChoice::kStateDisplacement;
+    dirty_field_ = true;
+    ui_.status = "field: displacement from " + state_label(compare_.chosen(doc_->doc));
+  } else if (action.starts_with("goto:") || action.starts_with("compare-with:")) {
+    const bool go = action.starts_with("goto:");
+    const std::optional<std::uint64_t> state = row_state(go ? "goto:" : "compare-with:");
+    if (!state) ui_.status = "no such history row: " + action;
+    else if (go) go_to_step(*state);
+    else choose_compare_state(*state);
+  } else {
+    return false;
+  }
   std::cout << action << ": " << ui_.status << "\n" << quality_line() << "\n";
   return true;
 }
@@ -521,9 +731,13 @@ void Editor::draw_panel() {
     }
   }
   ImGui::Separator();
-  const char* fields[] = {"part colours", "quality status", "quality metric", "displacement (vs reference)"};
-  int f = static_cast<int>(ui_.field);
-  if (ImGui::Combo("field", &f, fields, ref_ ? 4 : 3)) { ui_.field = FieldChoice(f); dirty_field_ = true; }
+  // The reference's displacement is offered only with a reference deck.
+  std::vector<const char*> fields = {"part colours", "quality status", "quality metric"};
+  std::vector<FieldChoice> choices = {FieldChoice::kPart, FieldChoice::kQuality, FieldChoice::kMetric};
+  if (ref_) fields.push_back("displacement (vs reference)"), choices.push_back(FieldChoice::kDisplacement);
+  fields.push_back("displacement (chosen state)"), choices.push_back(FieldChoice::kStateDisplacement);
+  int f = int(std::find(choices.begin(), choices.end(), ui_.field) - choices.begin());
+  if (ImGui::Combo("field", &f, fields.data(), int(fields.size()))) { ui_.field = choices[std::size_t(f)]; dirty_field_ = true; }
   if (ui_.field == FieldChoice::kMetric) {
     std::vector<const char*> names;
     for (int k = 0; k < quality::kMetricCount; ++k) names.push_back(quality::metric_info(quality::Metric(k)).key);
@@ -561,6 +775,7 @@ void Editor::draw_panel() {
   ImGui::SameLine();
   ImGui::Text("%zu / %zu steps", d.history().undo_count(), d.history().undo_count() + d.history().redo_count());
   if (journal_) ImGui::TextWrapped("journal: %s", journal_->journal().path().filename().string().c_str());
+  draw_history();
   ImGui::Separator();
   ImGui::TextWrapped("%s", ui_.pick_text.c_str());
   if (!ui_.status.empty()) ImGui::TextWrapped("%s", ui_.status.c_str());
@@ -606,6 +821,7 @@ void Editor::handle_input() {
     if (ImGui::IsKeyPressed(GLFW_KEY_P, false)) camera_.perspective = ui_.perspective = !ui_.perspective;
     if (ImGui::IsKeyPressed(GLFW_KEY_G, false)) ui_.glyphs = !ui_.glyphs;
     if (ImGui::IsKeyPressed(GLFW_KEY_E, false)) ui_.edges = !ui_.edges;
+    if (ImGui::IsKeyPressed(GLFW_KEY_C, false) && !io.KeyCtrl) toggle_compare();
     if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) relax_once();
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) io.KeyShift ? redo() : undo();
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) redo();
@@ -722,18 +938,28 @@ int Editor::run(const Options& o) {
     draw_recovery_question();
     handle_input();
     if (std::size_t(frame) < o.actions.size() && !run_action(o.actions[std::size_t(frame)])) {
-      std::cerr << "error: unknown action '" << o.actions[std::size_t(frame)] << "' (relax, undo, redo)\n";
+      std::cerr << "error: unknown action '" << o.actions[std::size_t(frame)]
+                << "' (relax, undo, redo, compare, compare-with:K, goto:K, glyphs, field:state-displacement)\n";
       rc = 2;
       break;
     }
     if (was_dual != ui_.dual) camera_ = fit_view(preset_);  // the views' aspect ratio changed
     draw_view_labels();
+    draw_field_legend();
     ImGui::Render();
     if (dirty_field_ || was_dual != ui_.dual) {
       if (Status s = make_views(swapchain_->width(), swapchain_->height()); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
       dirty_field_ = false;
     }
-    fit_depth(camera_, doc_->model().bounding_box());
+    BoundingBox depth_box = doc_->model().bounding_box();
+    if (const StateCompare* c = compare_.shown(doc_->doc); c && !c->box.empty) {  // the compared state may reach further
+      for (int a = 0; a < 3; ++a) {
+        depth_box.min[a] = depth_box.empty ? c->box.min[a] : std::min(depth_box.min[a], c->box.min[a]);
+        depth_box.max[a] = depth_box.empty ? c->box.max[a] : std::max(depth_box.max[a], c->box.max[a]);
+      }
+      depth_box.empty = false;
+    }
+    fit_depth(camera_, depth_box);
     const engine::DrawOptions opt = draw_options();
     // The screenshot waits for the actions, each on its own frame.
     const bool shoot = !screenshot.empty() && frame + 1 >= std::max<int>(frames, int(o.actions.size()) + 1);
@@ -801,7 +1027,9 @@ int main(int argc, char** argv) {
   app.add_option("--recover", recover, "A journal of unsaved edits beside the deck: ask, yes (recover them), no (discard them)")
       ->check(CLI::IsMember({"ask", "yes", "no"}))
       ->default_val("ask");
-  app.add_option("--actions", actions, "Comma-separated steps run one per frame before the screenshot: relax, undo, redo");
+  app.add_option("--actions", actions,
+                 "Comma-separated steps run one per frame before the screenshot: relax, undo, redo, compare (toggle), "
+                 "compare-with:K, goto:K (history row K, 0 = start), glyphs (toggle), field:state-displacement");
   app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
   app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);

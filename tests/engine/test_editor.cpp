@@ -4,6 +4,7 @@
 // is recovered or discarded (--recover). Skipped (with a message) where xvfb-run is not installed.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -244,6 +245,85 @@ TEST_CASE("editor: a journal that is not one is kept with --recover yes and repl
   const Run recovered = run_editor(deck, "--recover yes", dir / "recovered.png");
   REQUIRE_MESSAGE(recovered.rc == 0, recovered.log);
   CHECK_MESSAGE(recovered.log.find("recovered 1 journaled steps") != std::string::npos, recovered.log);
+}
+
+// The view's pixels that differ from the background in a rectangle (window pixels): the
+// legend over the edited view.
+std::size_t coloured_pixels(const Image& im, int x0, int y0, int x1, int y1) {
+  std::size_t k = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const unsigned char* p = im.rgba.data() + 4 * (std::size_t(y) * std::size_t(im.w) + std::size_t(x));
+      k += std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 80;  // saturated: the colour bar
+    }
+  return k;
+}
+
+TEST_CASE("editor: compare (C) shows the chosen earlier state without changing the document; edits are refused meanwhile") {
+  if (!have_xvfb()) return;
+  const auto deck = rail_deck("editor_compare");
+  const auto dir = deck.parent_path();
+  // The deck as opened and after relax, without glyphs (compare does not draw them: they judge
+  // the current state).
+  const Run opened = run_editor(deck, "--recover no --actions glyphs", dir / "opened.png");
+  REQUIRE_MESSAGE(opened.rc == 0, opened.log);
+  const Run relaxed = run_editor(deck, "--recover no --actions relax", dir / "relaxed.png");
+  REQUIRE_MESSAGE(relaxed.rc == 0, relaxed.log);
+  // Relax, then compare with the default state (one undo back: the start).
+  const Run comparing = run_editor(deck, "--recover no --actions relax,compare,undo,relax", dir / "comparing.png");
+  REQUIRE_MESSAGE(comparing.rc == 0, comparing.log);
+  CHECK_MESSAGE(comparing.log.find("compare: comparing: showing the start") != std::string::npos, comparing.log);
+  CHECK_MESSAGE(comparing.log.find("undo: comparing with the start: press C") != std::string::npos, comparing.log);
+  CHECK_MESSAGE(comparing.log.find("relax: comparing with the start: press C") != std::string::npos, comparing.log);
+  // The document stayed relaxed (quality after each action as after relax).
+  const std::vector<std::string> q = comparing.quality();
+  REQUIRE(q.size() == 5);
+  CHECK(q[1] != q[0]);
+  CHECK(q[2] == q[1]);
+  CHECK(q[3] == q[1]);
+  CHECK(q[4] == q[1]);
+  // Toggled back: the relaxed state, glyphs and all.
+  const Run back = run_editor(deck, "--recover no --actions relax,compare,compare", dir / "back.png");
+  REQUIRE_MESSAGE(back.rc == 0, back.log);
+  CHECK_MESSAGE(back.log.find("compare: showing the current state") != std::string::npos, back.log);
+
+  const Image a = load_png(dir / "opened.png"), b = load_png(dir / "relaxed.png");
+  const Image c = load_png(dir / "comparing.png"), d = load_png(dir / "back.png");
+  const std::size_t ab = view_pixels_differing(a, b), ac = view_pixels_differing(a, c), bd = view_pixels_differing(b, d);
+  MESSAGE("view pixels differing: opened/relaxed " << ab << ", opened/comparing " << ac << ", relaxed/back " << bd);
+  CHECK(ab > 5000);
+  CHECK(ac == 0);   // the start drawn exactly as when opened (no glyphs either way)
+  CHECK(bd <= 50);  // glyph order may vary between runs (see the undo test)
+}
+
+TEST_CASE("editor: the history panel's steps are reached by undo/redo; the displacement field has a legend") {
+  if (!have_xvfb()) return;
+  const auto deck = rail_deck("editor_history");
+  const auto dir = deck.parent_path();
+  const Run go = run_editor(deck, "--recover no --actions relax,relax,goto:0,goto:2,goto:1,goto:7", dir / "goto.png");
+  REQUIRE_MESSAGE(go.rc == 0, go.log);
+  CHECK_MESSAGE(go.log.find("goto:0: went to the start (2 steps undone or redone)") != std::string::npos, go.log);
+  CHECK_MESSAGE(go.log.find("goto:2: went to step 2 (relax") != std::string::npos, go.log);
+  CHECK_MESSAGE(go.log.find("goto:1: went to step 1 (relax") != std::string::npos, go.log);
+  CHECK_MESSAGE(go.log.find("goto:7: no such history row") != std::string::npos, go.log);
+  const std::vector<std::string> q = go.quality();
+  REQUIRE(q.size() == 7);
+  CHECK(q[3] == q[0]);  // the start
+  CHECK(q[4] == q[2]);  // after the second relax
+  CHECK(q[5] == q[1]);  // after the first
+
+  const Run field = run_editor(deck, "--recover no --actions relax,field:state-displacement", dir / "field.png");
+  REQUIRE_MESSAGE(field.rc == 0, field.log);
+  CHECK_MESSAGE(field.log.find("field: displacement from the start") != std::string::npos, field.log);
+  const Run plain = run_editor(deck, "--recover no --actions relax", dir / "plain.png");
+  REQUIRE_MESSAGE(plain.rc == 0, plain.log);
+  const Image f = load_png(dir / "field.png"), p = load_png(dir / "plain.png");
+  CHECK(view_pixels_differing(f, p) > 20000);  // the field colours the rail
+  // The colour bar's upper part at the top right of the view, above the rail's far end.
+  const std::size_t bar = coloured_pixels(f, f.w - 260, 30, f.w, 150), none = coloured_pixels(p, p.w - 260, 30, p.w, 150);
+  MESSAGE("saturated pixels top right: with the field " << bar << ", without " << none);
+  CHECK(bar > 800);
+  CHECK(none < 50);
 }
 
 }  // namespace
