@@ -92,6 +92,63 @@ std::span<const std::uint32_t> shells_at(const Topology& topo, std::uint32_t v) 
   return topo.node_shells.row(v);
 }
 
+// Calls f(t) for every shell t sharing a corner node with shell s (s itself included, and a
+// shell once per corner it shares); any_ stops at the first call that returns true and says
+// whether one did. Corners suffice for shell rings: mid-side nodes are shared only along shared edges.
+template <class F>
+bool any_corner_neighbour(const Model& m, const Topology& topo, std::uint32_t s, std::size_t node_count, F&& f) {
+  for (std::uint32_t v : m.shells.nodes[s]) {
+    if (v >= node_count) continue;
+    for (std::uint32_t t : shells_at(topo, v))
+      if (f(t)) return true;
+  }
+  return false;
+}
+template <class F>
+void for_each_corner_neighbour(const Model& m, const Topology& topo, std::uint32_t s, std::size_t node_count, F&& f) {
+  any_corner_neighbour(m, topo, s, node_count, [&](std::uint32_t t) {
+    f(t);
+    return false;
+  });
+}
+
+// The node and shell versions of the mask functions below are the same code over IndexMask.
+template <class Index>
+std::size_t count_members(const IndexMask<Index>& m) {
+  return static_cast<std::size_t>(std::count_if(m.bytes.begin(), m.bytes.end(), [](std::uint8_t b) { return b != 0; }));
+}
+
+template <class Index>
+std::vector<Index> list_members(const IndexMask<Index>& m) {
+  std::vector<Index> out;
+  out.reserve(count_members(m));
+  for (std::size_t i = 0; i < m.size(); ++i)
+    if (m.bytes[i]) out.emplace_back(static_cast<std::uint32_t>(i));
+  return out;
+}
+
+template <class Index>
+IndexMask<Index> mask_of(std::span<const Index> list, std::size_t size) {
+  IndexMask<Index> m(size);
+  for (Index i : list) m.set(i);
+  return m;
+}
+
+template <class Index>
+void add_mask(IndexMask<Index>& a, const IndexMask<Index>& b) {
+  for (std::size_t i = 0, n = common(a, b); i < n; ++i) a.bytes[i] = (a.bytes[i] | b.bytes[i]) ? 1 : 0;
+}
+template <class Index>
+void subtract_mask(IndexMask<Index>& a, const IndexMask<Index>& b) {
+  for (std::size_t i = 0, n = common(a, b); i < n; ++i) a.bytes[i] = (a.bytes[i] && !b.bytes[i]) ? 1 : 0;
+}
+template <class Index>
+void intersect_mask(IndexMask<Index>& a, const IndexMask<Index>& b) {
+  const std::size_t n = common(a, b);
+  for (std::size_t i = 0; i < n; ++i) a.bytes[i] = (a.bytes[i] && b.bytes[i]) ? 1 : 0;
+  std::fill(a.bytes.begin() + static_cast<std::ptrdiff_t>(n), a.bytes.end(), std::uint8_t{0});
+}
+
 // Drops deleted shells (and entries past the shell count) from a shell set.
 void drop_deleted(const Model& model, ShellMask& set) {
   const std::size_t n = std::min(set.size(), model.shells.size());
@@ -102,36 +159,14 @@ void drop_deleted(const Model& model, ShellMask& set) {
 
 }  // namespace
 
-std::size_t count(const NodeMask& m) { return static_cast<std::size_t>(std::count_if(m.bytes.begin(), m.bytes.end(), [](std::uint8_t b) { return b != 0; })); }
-std::size_t count(const ShellMask& m) { return static_cast<std::size_t>(std::count_if(m.bytes.begin(), m.bytes.end(), [](std::uint8_t b) { return b != 0; })); }
+std::size_t count(const NodeMask& m) { return count_members(m); }
+std::size_t count(const ShellMask& m) { return count_members(m); }
 
-std::vector<NodeIndex> to_list(const NodeMask& m) {
-  std::vector<NodeIndex> out;
-  out.reserve(count(m));
-  for (std::size_t i = 0; i < m.size(); ++i)
-    if (m.bytes[i]) out.emplace_back(static_cast<std::uint32_t>(i));
-  return out;
-}
+std::vector<NodeIndex> to_list(const NodeMask& m) { return list_members(m); }
+std::vector<ShellIndex> to_list(const ShellMask& m) { return list_members(m); }
 
-std::vector<ShellIndex> to_list(const ShellMask& m) {
-  std::vector<ShellIndex> out;
-  out.reserve(count(m));
-  for (std::size_t i = 0; i < m.size(); ++i)
-    if (m.bytes[i]) out.emplace_back(static_cast<std::uint32_t>(i));
-  return out;
-}
-
-NodeMask node_mask_of(std::span<const NodeIndex> list, std::size_t size) {
-  NodeMask m(size);
-  for (NodeIndex i : list) m.set(i);
-  return m;
-}
-
-ShellMask shell_mask_of(std::span<const ShellIndex> list, std::size_t size) {
-  ShellMask m(size);
-  for (ShellIndex i : list) m.set(i);
-  return m;
-}
+NodeMask node_mask_of(std::span<const NodeIndex> list, std::size_t size) { return mask_of(list, size); }
+ShellMask shell_mask_of(std::span<const ShellIndex> list, std::size_t size) { return mask_of(list, size); }
 
 NodeMask used_node_mask(const Model& model) {
   NodeMask out(model.nodes.size());
@@ -185,28 +220,12 @@ ShellMask shells_of_nodes(const Model& model, const NodeMask& nodes, ShellRule r
   return out;
 }
 
-void add(NodeMask& a, const NodeMask& b) {
-  for (std::size_t i = 0, n = common(a, b); i < n; ++i) a.bytes[i] = (a.bytes[i] | b.bytes[i]) ? 1 : 0;
-}
-void subtract(NodeMask& a, const NodeMask& b) {
-  for (std::size_t i = 0, n = common(a, b); i < n; ++i) a.bytes[i] = (a.bytes[i] && !b.bytes[i]) ? 1 : 0;
-}
-void intersect(NodeMask& a, const NodeMask& b) {
-  const std::size_t n = common(a, b);
-  for (std::size_t i = 0; i < n; ++i) a.bytes[i] = (a.bytes[i] && b.bytes[i]) ? 1 : 0;
-  std::fill(a.bytes.begin() + static_cast<std::ptrdiff_t>(n), a.bytes.end(), std::uint8_t{0});
-}
-void add(ShellMask& a, const ShellMask& b) {
-  for (std::size_t i = 0, n = common(a, b); i < n; ++i) a.bytes[i] = (a.bytes[i] | b.bytes[i]) ? 1 : 0;
-}
-void subtract(ShellMask& a, const ShellMask& b) {
-  for (std::size_t i = 0, n = common(a, b); i < n; ++i) a.bytes[i] = (a.bytes[i] && !b.bytes[i]) ? 1 : 0;
-}
-void intersect(ShellMask& a, const ShellMask& b) {
-  const std::size_t n = common(a, b);
-  for (std::size_t i = 0; i < n; ++i) a.bytes[i] = (a.bytes[i] && b.bytes[i]) ? 1 : 0;
-  std::fill(a.bytes.begin() + static_cast<std::ptrdiff_t>(n), a.bytes.end(), std::uint8_t{0});
-}
+void add(NodeMask& a, const NodeMask& b) { add_mask(a, b); }
+void subtract(NodeMask& a, const NodeMask& b) { subtract_mask(a, b); }
+void intersect(NodeMask& a, const NodeMask& b) { intersect_mask(a, b); }
+void add(ShellMask& a, const ShellMask& b) { add_mask(a, b); }
+void subtract(ShellMask& a, const ShellMask& b) { subtract_mask(a, b); }
+void intersect(ShellMask& a, const ShellMask& b) { intersect_mask(a, b); }
 
 void invert(const Model& model, NodeMask& a, InvertScope scope) {
   assert(a.size() == model.nodes.size());
@@ -329,11 +348,9 @@ void grow(const Model& model, const Topology& topo, ShellMask& set, int rings) {
   std::vector<std::uint32_t> frontier = members({in, count_shells});
   for (int ring = 0; ring < rings && !frontier.empty(); ++ring) {
     frontier = gather(frontier, [&](std::uint32_t s, auto& push) {
-      for (std::uint32_t v : model.shells.nodes[s]) {
-        if (v >= n) continue;
-        for (std::uint32_t t : shells_at(topo, v))
-          if (t < count_shells && claim(in[t])) push(t);
-      }
+      for_each_corner_neighbour(model, topo, s, n, [&](std::uint32_t t) {
+        if (t < count_shells && claim(in[t])) push(t);
+      });
     });
   }
 }
@@ -349,25 +366,16 @@ void shrink(const Model& model, const Topology& topo, ShellMask& set, int rings)
   std::vector<std::uint8_t> queued;
   for (int ring = 0; ring < rings && !candidates.empty(); ++ring) {
     std::vector<std::uint32_t> removed = gather(candidates, [&](std::uint32_t s, auto& push) {
-      if (!in[s]) return;
-      for (std::uint32_t v : model.shells.nodes[s]) {
-        if (v >= n) continue;
-        for (std::uint32_t t : shells_at(topo, v))
-          if (t >= count_shells || !in[t]) {
-            push(s);
-            return;
-          }
-      }
+      if (in[s] && any_corner_neighbour(model, topo, s, n, [&](std::uint32_t t) { return t >= count_shells || !in[t]; }))
+        push(s);
     });
     for (std::uint32_t s : removed) in[s] = 0;
     if (ring + 1 == rings) break;
     if (queued.empty()) queued.assign(count_shells, 0);
     candidates = gather(removed, [&](std::uint32_t s, auto& push) {
-      for (std::uint32_t v : model.shells.nodes[s]) {
-        if (v >= n) continue;
-        for (std::uint32_t t : shells_at(topo, v))
-          if (t < count_shells && in[t] && claim(queued[t])) push(t);
-      }
+      for_each_corner_neighbour(model, topo, s, n, [&](std::uint32_t t) {
+        if (t < count_shells && in[t] && claim(queued[t])) push(t);
+      });
     });
     for (std::uint32_t t : candidates) queued[t] = 0;
   }
