@@ -27,8 +27,8 @@ namespace {
 
 using Json = nlohmann::json;
 
-constexpr const char* kOperationNames[] = {"select", "grow",   "shrink", "invert", "set",
-                                           "lock",   "unlock", "relax",  "undo",   "redo"};
+constexpr const char* kOperationNames[] = {"select", "grow",  "shrink",      "invert", "set", "lock",
+                                           "unlock", "relax", "relax-local", "undo",   "redo"};
 constexpr const char* kPlannedNames[] = {"deform", "fix_penetrations", "repair"};
 
 // Thrown by the parse callback (nesting, duplicate keys) and caught in parse_json below.
@@ -319,11 +319,9 @@ void read_select(Fields& f, SelectOp& op) {
   read_target(f, op.target);
 }
 
-void read_relax(Fields& f, RelaxOp& op) {
-  f.only({"select", "unlock", "preset", "target_size", "crease", "corner", "hierarchical", "seed", "max_iter", "tol",
-          "move_cap", "polish_cap", "no_part_borders", "paper_rest_length", "no_polish", "no_guard", "allow_new_failures",
-          "ignore_part_wide_failures", "relax_coarse_parts"});
-  f.expression("select", op.select, false);
+// The relax settings (every field of a relax operation but "select"); the caller checks the
+// field names.
+void read_relax_settings(Fields& f, RelaxOp& op) {
   f.expression("unlock", op.unlock, false);
   f.text("preset", op.preset, false, 64);
   if (f.ok() && !op.preset.empty() && !quality::preset_criteria(op.preset))
@@ -348,6 +346,25 @@ void read_relax(Fields& f, RelaxOp& op) {
   f.boolean("allow_new_failures", op.allow_new_failures);
   f.boolean("ignore_part_wide_failures", op.ignore_part_wide_failures);
   f.boolean("relax_coarse_parts", op.relax_coarse_parts);
+}
+
+void read_relax(Fields& f, RelaxOp& op) {
+  f.only({"select", "unlock", "preset", "target_size", "crease", "corner", "hierarchical", "seed", "max_iter", "tol",
+          "move_cap", "polish_cap", "no_part_borders", "paper_rest_length", "no_polish", "no_guard", "allow_new_failures",
+          "ignore_part_wide_failures", "relax_coarse_parts"});
+  f.expression("select", op.select, false);
+  read_relax_settings(f, op);
+}
+
+void read_relax_local(Fields& f, RelaxLocalOp& op) {
+  f.only({"region", "margin", "merge", "unlock", "preset", "target_size", "crease", "corner", "hierarchical", "seed",
+          "max_iter", "tol", "move_cap", "polish_cap", "no_part_borders", "paper_rest_length", "no_polish", "no_guard",
+          "allow_new_failures", "ignore_part_wide_failures", "relax_coarse_parts"});
+  f.expression("region", op.region, false);
+  f.whole("margin", op.margin, 0, kMaxRings);
+  f.boolean("merge", op.merge);
+  op.relax.hierarchical = true;  // the paper's interactive method unless "hierarchical": false
+  read_relax_settings(f, op.relax);
 }
 
 std::optional<Operation> read_operation(Fields& f, const std::string& name) {
@@ -400,6 +417,11 @@ std::optional<Operation> read_operation(Fields& f, const std::string& name) {
   if (name == "relax") {
     RelaxOp op;
     read_relax(f, op);
+    return op;
+  }
+  if (name == "relax-local") {
+    RelaxLocalOp op;
+    read_relax_local(f, op);
     return op;
   }
   if (name == "undo" || name == "redo") {
@@ -594,6 +616,8 @@ Status validate_script(const Script& script, const Model& model) {
     };
     if (const auto* r = std::get_if<RelaxOp>(&step.op); r && r->seed && !has_label(model.nodes.label, *r->seed))
       return error("seed", "node " + std::to_string(*r->seed) + " is not in the deck");
+    if (const auto* r = std::get_if<RelaxLocalOp>(&step.op); r && r->relax.seed && !has_label(model.nodes.label, *r->relax.seed))
+      return error("seed", "node " + std::to_string(*r->relax.seed) + " is not in the deck");
     if (const auto* s = std::get_if<SelectOp>(&step.op);
         s && s->source == SelectOp::Source::kFeatureRegion && !has_label(model.shells.label, s->region_shell))
       return error("feature_region", "shell " + std::to_string(s->region_shell) + " is not in the deck");

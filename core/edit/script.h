@@ -118,13 +118,25 @@ struct RelaxOp {
   bool allow_new_failures = false, ignore_part_wide_failures = false, relax_coarse_parts = false;
 };
 
+// relax-local: relaxation after release (relax_local_edit, core/edit/relax_local.h): the nodes
+// of `region` (the selection language; empty: the nodes the previous operation moved) and
+// `margin` element rings around them, nothing else; the relax settings by relax's names
+// (`select` excepted: the region takes its place), hierarchical unless "hierarchical": false.
+// `merge`: folded into the previous operation's step (deform + relax, one undo step).
+struct RelaxLocalOp {
+  RelaxOp relax;
+  std::string region;
+  int margin = 2;
+  bool merge = false;
+};
+
 // undo / redo: `steps` steps of the document's history.
 struct UndoOp {
   int steps = 1;
   bool redo = false;
 };
 
-using Operation = std::variant<SelectOp, GrowOp, InvertOp, SetOp, LockOp, RelaxOp, UndoOp>;
+using Operation = std::variant<SelectOp, GrowOp, InvertOp, SetOp, LockOp, RelaxOp, RelaxLocalOp, UndoOp>;
 
 struct ScriptStep {
   int index = 0;      // 1-based, as errors and the report count
@@ -195,6 +207,8 @@ struct StepReport {
   bool moved = false;              // nodes_moved > 0: quality_before/after are set
   QualityCounts quality_before, quality_after;
   std::optional<relax::RelaxStats> relax;
+  std::size_t region_nodes = 0, margin_nodes = 0;  // relax-local: the region, and region + margin
+  bool merged = false;                              // relax-local with merge: folded into the step before
   std::vector<std::string> notes;  // history drops, nodes held because they are locked, ...
 };
 

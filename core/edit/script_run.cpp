@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/edit/relax_local.h"
 #include "core/edit/relax_operation.h"
 #include "core/edit/script.h"
 #include "core/model/rigid.h"
@@ -58,6 +59,10 @@ class Runner {
       r.op = step.name;
       r.line = step.line;
       r.quality_before = counts_;
+      previous_moved_ = std::move(moved_now_);
+      previous_applied_ = applied_now_;
+      moved_now_.clear();
+      applied_now_ = false;
       Status s = std::visit([&](const auto& op) { return this->step(op, r); }, step.op);
       if (!s) {
         Error e = s.error();
@@ -97,9 +102,11 @@ class Runner {
   Status apply(Edit e, StepReport& r) {
     if (e.empty()) return ok_status();
     measure_moves(e, r);
+    note_moves(e);
     Result<ApplyReport> a = doc_.apply_step(std::move(e));
     if (!a) return a.error();
     r.changed = true;
+    applied_now_ = true;
     if (!a->message.empty()) r.notes.push_back(a->message);
     return ok_status();
   }
@@ -246,12 +253,9 @@ class Runner {
       movable.assign(m.nodes.size(), 1);
     }
     // Rigid parts keep their shape unless `unlock` names them; locked nodes never move.
-    std::vector<std::uint8_t> rigid = rigid_nodes(m, rigid_parts(m));
-    if (!op.unlock.empty()) {
-      Result<std::vector<std::uint8_t>> un = expression_nodes(op.unlock);
-      if (!un) return un.error();
-      for (std::size_t i = 0; i < rigid.size(); ++i) rigid[i] = rigid[i] && !(*un)[i];
-    }
+    Result<std::vector<std::uint8_t>> rigid_or_error = rigid_mask(op.unlock);
+    if (!rigid_or_error) return rigid_or_error.error();
+    const std::vector<std::uint8_t>& rigid = *rigid_or_error;
     std::size_t held_rigid = 0, held_locked = 0;
     for (std::size_t i = 0; i < movable.size(); ++i) {
       if (!movable[i]) continue;
@@ -262,26 +266,102 @@ class Runner {
     if (held_rigid)
       r.notes.push_back(std::to_string(held_rigid) + " nodes of rigid parts held (relax them with \"unlock\")");
     if (select::mask_count(movable) == 0) return make_error(ErrorCode::kInvalidArgument, "no node to relax (all selected nodes are locked or rigid)");
-    std::optional<quality::Criteria> criteria = op.preset.empty() && op.target_size == 0.0
-                                                    ? std::optional<quality::Criteria>(criteria_)
-                                                    : script_criteria(op.preset.empty() ? script_.preset : op.preset,
-                                                                      op.target_size > 0 ? op.target_size : script_.target_size,
-                                                                      units_);
-    if (!criteria) return make_error(ErrorCode::kInvalidArgument, "unknown preset \"" + op.preset + "\"");
-    relax::RelaxParams params = relax_params(op);
-    params.criteria = &*criteria;
+    std::optional<quality::Criteria> criteria;
+    relax::RelaxParams params;
+    if (Status st = relax_settings(op, criteria, params); !st) return st;
     params.movable = movable;
+    relax::RelaxStats stats;
+    Result<Edit> relaxed = relax_edit(doc_, params, {}, &stats);
+    if (!relaxed) return relaxed.error();
+    r.relax = stats;
+    return apply(std::move(*relaxed), r);
+  }
+
+  // The relax settings of a relax or relax-local step: parameters, criteria (kept in
+  // `criteria`, which params.criteria points to) and the seed's index.
+  Status relax_settings(const RelaxOp& op, std::optional<quality::Criteria>& criteria, relax::RelaxParams& params) {
+    const Model& m = doc_.model();
+    criteria = op.preset.empty() && op.target_size == 0.0
+                   ? std::optional<quality::Criteria>(criteria_)
+                   : script_criteria(op.preset.empty() ? script_.preset : op.preset,
+                                     op.target_size > 0 ? op.target_size : script_.target_size, units_);
+    if (!criteria) return make_error(ErrorCode::kInvalidArgument, "unknown preset \"" + op.preset + "\"");
+    params = relax_params(op);
+    params.criteria = &*criteria;
     if (op.seed) {
       const auto it = std::find(m.nodes.label.begin(), m.nodes.label.end(), *op.seed);
       if (it == m.nodes.label.end()) return make_error(ErrorCode::kReference, "node " + std::to_string(*op.seed) + " is not in the deck");
       params.seed = static_cast<std::uint32_t>(it - m.nodes.label.begin());
     }
     new_failures_allowed_ = new_failures_allowed_ || op.allow_new_failures;
-    relax::RelaxStats stats;
-    Result<Edit> relaxed = relax_edit(doc_, params, {}, &stats);
+    return ok_status();
+  }
+
+  // Rigid parts' nodes, less those `unlock` names, one byte per node.
+  Result<std::vector<std::uint8_t>> rigid_mask(const std::string& unlock) {
+    const Model& m = doc_.model();
+    std::vector<std::uint8_t> rigid = rigid_nodes(m, rigid_parts(m));
+    if (!unlock.empty()) {
+      Result<std::vector<std::uint8_t>> un = expression_nodes(unlock);
+      if (!un) return un.error();
+      for (std::size_t i = 0; i < rigid.size(); ++i) rigid[i] = rigid[i] && !(*un)[i];
+    }
+    return rigid;
+  }
+
+  void note_moves(const Edit& e) {
+    const std::vector<std::uint32_t> moved = moved_nodes(e);
+    moved_now_.insert(moved_now_.end(), moved.begin(), moved.end());
+  }
+
+  Status step(const RelaxLocalOp& op, StepReport& r) {
+    const Model& m = doc_.model();
+    std::vector<std::uint8_t> region;
+    if (!op.region.empty()) {
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.region);
+      if (!e) return e.error();
+      region = std::move(*e);
+      if (select::mask_count(region) == 0)
+        return make_error(ErrorCode::kInvalidArgument, "field \"region\": the expression names no node");
+    } else {
+      if (previous_moved_.empty())
+        return make_error(ErrorCode::kInvalidArgument,
+                          "field \"region\": not given, and the previous operation moved no node");
+      region.assign(m.nodes.size(), 0);
+      for (std::uint32_t i : previous_moved_)
+        if (i < region.size()) region[i] = 1;
+    }
+    if (op.merge && !previous_applied_)
+      return make_error(ErrorCode::kInvalidArgument,
+                        "field \"merge\": the previous operation made no step of its own to fold the relaxation into");
+    Result<std::vector<std::uint8_t>> rigid = rigid_mask(op.relax.unlock);
+    if (!rigid) return rigid.error();
+    std::vector<std::uint8_t> movable(m.nodes.size(), 1);
+    std::size_t held_rigid = 0;
+    for (std::size_t i = 0; i < movable.size(); ++i)
+      if ((*rigid)[i]) movable[i] = 0, held_rigid += region[i] ? 1 : 0;
+    if (held_rigid)
+      r.notes.push_back(std::to_string(held_rigid) + " nodes of rigid parts held (relax them with \"unlock\")");
+    std::optional<quality::Criteria> criteria;
+    relax::RelaxParams params;
+    if (Status st = relax_settings(op.relax, criteria, params); !st) return st;
+    params.movable = movable;
+    LocalRelaxStats stats;
+    Result<Edit> relaxed = relax_local_edit(doc_, region, op.margin, params, &stats);
     if (!relaxed) return relaxed.error();
-    r.relax = stats;
-    return apply(std::move(*relaxed), r);
+    r.relax = stats.relax;
+    r.region_nodes = stats.region_nodes;
+    r.margin_nodes = stats.movable_nodes;
+    if (!op.merge) return apply(std::move(*relaxed), r);
+    if (relaxed->empty()) return ok_status();
+    measure_moves(*relaxed, r);
+    note_moves(*relaxed);
+    Result<ApplyReport> a = fold_into_last_step(doc_, std::move(*relaxed));
+    if (!a) return a.error();
+    r.changed = r.merged = true;
+    applied_now_ = true;
+    if (!a->message.empty()) r.notes.push_back(a->message);
+    return ok_status();
   }
 
   Status step(const UndoOp& op, StepReport& r) {
@@ -290,6 +370,7 @@ class Runner {
         return make_error(ErrorCode::kInvalidArgument, std::string("nothing to ") + (op.redo ? "redo" : "undo") +
                                                            (k > 0 ? " after " + std::to_string(k) + " steps" : std::string()));
       measure_moves(op.redo ? doc_.history().redo_step().edit : doc_.history().undo_step().edit, r);
+      note_moves(op.redo ? doc_.history().redo_step().edit : doc_.history().undo_step().edit);
       if (Status s = op.redo ? doc_.redo() : doc_.undo(); !s) return s;
       r.changed = true;
     }
@@ -305,6 +386,10 @@ class Runner {
   const quality::Criteria& criteria_;
   QualityCounts counts_;
   bool new_failures_allowed_ = false;
+  // Nodes the current and the previous operation moved, and whether each applied a step of its
+  // own (relax-local's default region and its merge).
+  std::vector<std::uint32_t> moved_now_, previous_moved_;
+  bool applied_now_ = false, previous_applied_ = false;
 };
 
 }  // namespace

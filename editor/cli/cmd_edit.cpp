@@ -68,6 +68,11 @@ nlohmann::ordered_json step_json(const edit::StepReport& r) {
                   {"max_move_ratio", s.max_move_ratio},
                   {"max_feature_drift", s.max_feature_drift},
                   {"seconds", s.seconds}};
+    if (r.op == "relax-local") {
+      j["relax"]["region_nodes"] = r.region_nodes;
+      j["relax"]["region_and_margin_nodes"] = r.margin_nodes;
+      j["relax"]["merged"] = r.merged;
+    }
   }
   if (!r.notes.empty()) j["notes"] = r.notes;
   return j;
@@ -86,6 +91,8 @@ std::string step_line(const edit::StepReport& r, const char* unit) {
       << r.quality_after.warned;
   if (r.relax)
     s << "; " << r.relax->iterations << (r.relax->converged ? " iterations, converged" : " iterations, NOT converged");
+  if (r.op == "relax-local")
+    s << " (region " << r.region_nodes << " nodes, with the margin " << r.margin_nodes << (r.merged ? "; merged into the step before)" : ")");
   if (!r.changed) s << " (no change)";
   for (const std::string& n : r.notes) s << "; " << n;
   return s.str();

@@ -17,3 +17,5 @@ mw_add_test(test_cli_json test_cli_json.cpp)
 # `meshwright edit`: script errors, end to end on real decks, the docs' examples (issue 14).
 mw_add_test(test_cli_edit test_cli_edit.cpp)
 target_compile_definitions(test_cli_edit PRIVATE MW_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+# `meshwright edit`'s relax-local operation (issue 15): parse, errors, end to end with merge.
+mw_add_test(test_cli_relax_local test_cli_relax_local.cpp)

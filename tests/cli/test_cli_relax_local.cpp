@@ -1,0 +1,170 @@
+// The `relax-local` operation of `meshwright edit` (issue 15, docs/edit-scripts.md): parsed with
+// its defaults, errors naming the operation's index and field with nothing written, and end to
+// end on a real deck: nothing outside region + margin moves, `merge` folds it into the step
+// before (one undo takes both back, the deck is then written byte for byte as read).
+#include <doctest/doctest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/edit/script.h"
+#include "core/io/deck_io.h"
+#include "core/select/selection.h"
+#include "core/select/sets.h"
+#include "core/topology/topology.h"
+#include "tests/cli/cli_runner.h"
+
+using namespace mw;
+using namespace mw::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string q(const fs::path& p) { return shell_quote(p.string()); }
+std::string ops(const std::string& list) { return "{\"operations\": [" + list + "]}"; }
+fs::path car6() { return model_path("lsdyna/car6_crash.k"); }
+
+struct Edited {
+  CliRun run;
+  fs::path out, report;
+};
+
+Edited run_edit(const std::string& name, const std::string& script) {
+  const fs::path dir = output_dir(name);
+  const fs::path s = dir / "ops.json";
+  std::ofstream(s, std::ios::binary) << script;
+  Edited e{{}, dir / "out.k", dir / "report.json"};
+  e.run = run_cli(name + "_run", "edit " + q(car6()) + " --script " + q(s) + " -o " + q(e.out) + " --report " + q(e.report));
+  return e;
+}
+
+nlohmann::json report_of(const Edited& e) {
+  std::ifstream in(e.report);
+  REQUIRE(in);
+  return nlohmann::json::parse(in);
+}
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Nodes of `expr` grown by `rings` element rings, on the input deck.
+std::vector<std::uint8_t> grown(const Model& m, const std::string& expr, int rings) {
+  auto sel = select::select_nodes(expr, m);
+  REQUIRE(sel.ok());
+  select::NodeMask mask(std::move(*sel));
+  select::grow(m, build_topology(m), mask, rings);
+  return mask.bytes;
+}
+
+}  // namespace
+
+TEST_CASE("relax-local parses with its defaults and the relax settings; mistakes name the operation and field") {
+  auto s = edit::parse_script(ops(R"({"op": "relax"}, {"op": "relax-local"}, {"op": "relax-local", "region": "part 3", "margin": 0,
+                                  "merge": true, "hierarchical": false, "tol": 0.01, "seed": 12})"),
+                              "ops.json");
+  REQUIRE_MESSAGE(s.ok(), s.error().to_string());
+  REQUIRE(s->steps.size() == 3);
+  const auto& d = std::get<edit::RelaxLocalOp>(s->steps[1].op);
+  CHECK(d.region.empty());
+  CHECK(d.margin == 2);
+  CHECK_FALSE(d.merge);
+  CHECK(d.relax.hierarchical);
+  CHECK(edit::relax_params(d.relax).method == relax::Method::kHierarchical);
+  const auto& g = std::get<edit::RelaxLocalOp>(s->steps[2].op);
+  CHECK(g.region == "part 3");
+  CHECK(g.margin == 0);
+  CHECK(g.merge);
+  CHECK(g.relax.tol == 0.01);
+  CHECK(g.relax.seed == Label{12});
+  CHECK(g.relax.hierarchical);  // a seed implies the hierarchical method
+
+  auto error_of = [](const std::string& list) {
+    auto r = edit::parse_script(ops(list), "ops.json");
+    REQUIRE_FALSE(r.ok());
+    return r.error().to_string();
+  };
+  const std::string margin = error_of(R"({"op": "relax"}, {"op": "relax-local", "margin": -1})");
+  CHECK(margin.find("operation 2 (relax-local): field \"margin\"") != std::string::npos);
+  CHECK(error_of(R"({"op": "relax-local", "select": "part 3"})").find("field \"select\": unknown field") != std::string::npos);
+  CHECK(error_of(R"({"op": "relax-local", "merge": 1})").find("field \"merge\": expected true or false") != std::string::npos);
+  CHECK(error_of(R"({"op": "relax-local", "region": "part ("})").find("operation 1 (relax-local): field \"region\"") !=
+        std::string::npos);
+  CHECK(error_of(R"({"op": "relax-local", "tol": 0})").find("field \"tol\"") != std::string::npos);
+}
+
+TEST_CASE("edit: relax-local errors when it runs name the operation and the field, and nothing is written") {
+  for (const std::pair<std::string, std::string>& c : std::vector<std::pair<std::string, std::string>>{
+           {ops(R"({"op": "select", "expr": "part 3"}, {"op": "relax-local"})"),
+            "operation 2 (relax-local): field \"region\": not given, and the previous operation moved no node"},
+           {ops(R"({"op": "relax-local", "region": "part 3", "merge": true})"), "operation 1 (relax-local): field \"merge\""},
+           {ops(R"({"op": "relax-local", "region": "part 3 except part 3"})"),
+            "operation 1 (relax-local): field \"region\": the expression names no node"},
+           {ops(R"({"op": "relax-local", "region": "part 3", "seed": 1})"), "operation 1 (relax-local)"},
+       }) {
+    const Edited e = run_edit("relax_local_errors", c.first);
+    INFO(c.first);
+    INFO(e.run.err);
+    CHECK(e.run.status == 2);
+    CHECK(e.run.err.find(c.second) != std::string::npos);
+    CHECK_FALSE(fs::exists(e.out));
+    CHECK_FALSE(fs::exists(e.report));
+  }
+}
+
+TEST_CASE("edit: relax-local on car6_crash moves nothing outside region + margin; merged with the step before, one undo takes both back") {
+  if (!fs::exists(car6())) {
+    MESSAGE("skipped: car6_crash.k is not in ../shared/models");
+    return;
+  }
+  Result<io::Deck> input = io::read_deck(car6());
+  REQUIRE(input.ok());
+  const Model& in = input->model;
+
+  // The region by expression: every node outside part 1 and one ring keeps its position.
+  {
+    const Edited e = run_edit("relax_local_region", ops(R"({"op": "relax-local", "region": "part 1", "margin": 1, "max_iter": 50})"));
+    INFO(e.run.err);
+    REQUIRE(e.run.status <= 1);
+    Result<io::Deck> out = io::read_deck(e.out);
+    REQUIRE(out.ok());
+    const std::vector<std::uint8_t> inside = grown(in, "part 1", 1);
+    std::size_t moved = 0, outside = 0;
+    for (std::size_t i = 0; i < in.nodes.size(); ++i) {
+      const bool same = in.nodes.x[i] == out->model.nodes.x[i] && in.nodes.y[i] == out->model.nodes.y[i] &&
+                        in.nodes.z[i] == out->model.nodes.z[i];
+      moved += same ? 0 : 1;
+      outside += !same && !inside[i] ? 1 : 0;
+    }
+    CHECK(moved > 0);
+    CHECK(outside == 0);
+    const nlohmann::json r = report_of(e);
+    CHECK(r["steps"][0]["op"] == "relax-local");
+    CHECK(r["steps"][0]["relax"]["region_nodes"].get<std::size_t>() == select::mask_count(*select::select_nodes("part 1", in)));
+    CHECK(r["steps"][0]["relax"]["region_and_margin_nodes"].get<std::size_t>() == select::mask_count(inside));
+    CHECK(r["steps"][0]["relax"]["merged"] == false);
+    CHECK(r["quality_after"]["newly_failing"] == 0);
+  }
+  // Deform (here: a relax of part 1) then relax-local of what it moved, merged: one step.
+  {
+    const std::string both = R"({"op": "relax", "select": "part 1", "max_iter": 30},
+                                {"op": "relax-local", "margin": 2, "merge": true})";
+    const Edited merged = run_edit("relax_local_merged", ops(both));
+    INFO(merged.run.err);
+    REQUIRE(merged.run.status <= 1);
+    const nlohmann::json r = report_of(merged);
+    CHECK(r["steps"][1]["relax"]["merged"] == true);
+    CHECK(r["steps"][1]["changed"] == true);
+    const Edited undone = run_edit("relax_local_merged_undo", ops(std::string(both) + R"(, {"op": "undo"})"));
+    INFO(undone.run.err);
+    REQUIRE(undone.run.status == 0);
+    CHECK(file_bytes(undone.out) == file_bytes(car6()));  // the one step held both
+    const Edited half = run_edit("relax_local_unmerged_undo",
+                                 ops(R"({"op": "relax", "select": "part 1", "max_iter": 30},
+                                        {"op": "relax-local", "margin": 2}, {"op": "undo"})"));
+    REQUIRE(half.run.status <= 1);
+    CHECK(file_bytes(half.out) != file_bytes(car6()));  // without merge, undo takes back the relax-local only
+  }
+}
