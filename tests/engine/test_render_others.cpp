@@ -16,6 +16,9 @@
 #include "core/topology/topology.h"
 #include "engine/pick.h"
 #include "tests/engine/scene.h"
+#ifdef MW_EDITOR_PATH
+#include "tests/engine/editor_session.h"
+#endif
 #include "tests/support/test_paths.h"
 
 namespace mw::engine {
@@ -147,64 +150,27 @@ TEST_CASE("render: shell IDs stay exact beside a solid, and a field view draws t
 }
 
 #ifdef MW_EDITOR_PATH
-}  // namespace mw::engine
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wsign-compare"
-#pragma GCC diagnostic ignored "-Wdouble-promotion"
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#define STB_IMAGE_IMPLEMENTATION
-#define STB_IMAGE_STATIC
-#include <stb/stb_image.h>
-#pragma GCC diagnostic pop
-namespace mw::engine {
-
 TEST_CASE("editor: the two views (reference | edited) each show the whole rail, labelled") {
-  if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) {
-    MESSAGE("xvfb-run not installed: editor window test skipped");
-    return;
-  }
-  const auto dir = std::filesystem::path(MW_TEST_OUTPUT_DIR) / "editor_views";
-  std::filesystem::create_directories(dir);
-  generate::Options o;
-  o.preset = generate::Preset::kRail;  // long and thin: a view fitted to the full width clips it
-  auto g = generate::generate(o);
-  REQUIRE(g.ok());
-  const auto deck = dir / "rail.k";
-  REQUIRE(io::export_deck(g->model, io::DeckFormat::kLsDyna, deck).ok());
-  const auto shot = dir / "views.png";
-  std::filesystem::remove(shot);
-  const std::string cmd = "VK_ICD_FILENAMES=" MW_LVP_ICD " xvfb-run -a -s '-screen 0 1400x820x24' '" MW_EDITOR_PATH
-                          "' '" + deck.string() + "' --reference '" + deck.string() + "' --screenshot '" +
-                          shot.string() + "' --frames 4 > '" + (dir / "editor.log").string() + "' 2>&1";
-  REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "see " << (dir / "editor.log").string());
-  int w = 0, h = 0, n = 0;
-  unsigned char* px = stbi_load(shot.string().c_str(), &w, &h, &n, 4);
-  REQUIRE(px != nullptr);
-  REQUIRE(w == 1400);
-  constexpr int kPanel = 330;  // editor_main.cpp kPanelWidth
-  const int vw = (w - kPanel) / 2;
-  const unsigned char* bg = px + 4 * (std::size_t(h - 1) * std::size_t(w) + std::size_t(w - 1));
-  auto differs = [&](int x0, int x1, int y0, int y1) {
-    std::size_t k = 0;
-    for (int y = y0; y < y1; ++y)
-      for (int x = x0; x < x1; ++x) {
-        const unsigned char* p = px + 4 * (std::size_t(y) * std::size_t(w) + std::size_t(x));
-        k += std::abs(p[0] - bg[0]) + std::abs(p[1] - bg[1]) + std::abs(p[2] - bg[2]) > 30;
-      }
-    return k;
-  };
+  if (!mw::test::have_xvfb()) return;
+  // Long and thin (no noise): a view fitted to the full width clips it.
+  const auto deck = mw::test::rail_deck("editor_views", generate::Options{}.noise);
+  const auto shot = deck.parent_path() / "views.png";
+  const mw::test::EditorRun run = mw::test::run_editor(deck, "--reference '" + deck.string() + "' --frames 4", shot);
+  REQUIRE_MESSAGE(run.rc == 0, run.log);
+  const mw::test::Image im = mw::test::load_png(shot);
+  REQUIRE(im.w == 1400);
+  const int vw = (im.w - mw::test::kEditorPanel) / 2;
+  const unsigned char* bg = im.at(im.w - 1, im.h - 1);
+  auto differs = [&](int x0, int x1, int y0, int y1) { return mw::test::pixels_unlike(im, bg, x0, x1, y0, y1); };
   for (int v = 0; v < 2; ++v) {
     INFO("view " << v);
-    const int x0 = kPanel + v * vw, x1 = x0 + vw;
-    CHECK(differs(x0, x1, 0, h) > 20000);  // the rail
+    const int x0 = mw::test::kEditorPanel + v * vw, x1 = x0 + vw;
+    CHECK(differs(x0, x1, 0, im.h) > 20000);  // the rail
     // Nothing of the model at the view's left and right borders (below the label): it is not clipped.
-    CHECK(differs(x0 + 4, x0 + 10, 40, h) == 0);
-    CHECK(differs(x1 - 10, x1 - 4, 40, h) == 0);
+    CHECK(differs(x0 + 4, x0 + 10, 40, im.h) == 0);
+    CHECK(differs(x1 - 10, x1 - 4, 40, im.h) == 0);
     CHECK(differs(x0 + 4, x0 + 80, 4, 28) > 40);  // the label's text
   }
-  stbi_image_free(px);
 }
 #endif
 
