@@ -171,12 +171,16 @@ Result<Deck> read_deck(const fs::path& path, std::optional<DeckFormat> format, c
   // A large LS-DYNA file stays in a file mapping (see SourceFile in deck.h); where it cannot
   // be mapped, it is read into memory as any other.
   std::shared_ptr<MappedText> mapped;
-  const std::size_t map_min = format == DeckFormat::kLsDyna ? o.map_min_bytes : SIZE_MAX;
+  // Nastran: only large main files (below, the copy costs little, and owned text is simpler).
+  const std::size_t map_min = format == DeckFormat::kLsDyna    ? o.map_min_bytes
+                              : format == DeckFormat::kNastran ? std::max(o.map_min_bytes, nastran::kMapMinBytes)
+                                                               : SIZE_MAX;
   Result<std::string> text = o.budget->read_or_map(path, map_min, mapped);
   if (!text) return text.take_error();
   if (mapped) {
-    Result<Deck> d = lsdyna::read_mapped(path, mapped, o);
-    return checked_not_empty(std::move(d), path, mapped->view(), DeckFormat::kLsDyna);
+    Result<Deck> d = *format == DeckFormat::kNastran ? nastran::read_mapped(path, mapped, o)
+                                                     : lsdyna::read_mapped(path, mapped, o);
+    return checked_not_empty(std::move(d), path, mapped->view(), *format);
   }
   if (!format) format = detect_format(path, *text);
   if (!format)

@@ -37,6 +37,13 @@ Result<Deck> read_mapped(const std::filesystem::path& path, std::shared_ptr<Mapp
 }  // namespace mw::io::lsdyna
 MW_DECLARE_DECK_FORMAT(radioss)
 MW_DECLARE_DECK_FORMAT(nastran)
+namespace mw::io::nastran {
+// Same as read(), the main file's text left in a file mapping (see SourceFile); read_deck maps
+// main files of at least kMapMinBytes.
+inline constexpr std::size_t kMapMinBytes = std::size_t{16} << 20;
+Result<Deck> read_mapped(const std::filesystem::path& path, std::shared_ptr<MappedText> text,
+                         const ReadOptions& options);
+}  // namespace mw::io::nastran
 MW_DECLARE_DECK_FORMAT(abaqus)
 
 #undef MW_DECLARE_DECK_FORMAT

@@ -649,7 +649,7 @@ void parse_cards(const std::vector<SourceFile>& files, const std::vector<CardSpa
     const CardSpan& span = cards[i];
     if (span.code == 0 || span.code > table.size()) continue;  // kept verbatim
     const CardInfo* info = &table[span.code - 1u];
-    const std::string_view text = files[span.file].text;
+    const std::string_view text = files[span.file].view();
     lex_card(text, span.begin, span.end(), card);
     const auto index = static_cast<std::uint32_t>(i);
     CardReader r(files, span, card, out, index);

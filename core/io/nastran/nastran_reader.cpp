@@ -100,7 +100,7 @@ class Assembler {
   CardRef ref(std::uint32_t card) const { return CardRef::make(cards_[card].file, cards_[card].begin); }
   std::string card_name(std::uint32_t card) const {
     char buf[16];
-    return std::string(card_name_of(line_at(files_[span(card).file].text, span(card).begin).text, buf));
+    return std::string(card_name_of(line_at(files_[span(card).file].view(), span(card).begin).text, buf));
   }
   Error card_error(ErrorCode code, std::string message, std::uint32_t card) const {
     return make_error(code, std::move(message), files_[span(card).file].path.string(),
@@ -210,7 +210,7 @@ class Assembler {
         part.section = p.pid;
         part.material = p.mid;
         part.thickness = p.thickness;
-        part.title = property_title(files_[span(p.card).file].text, span(p.card).begin);
+        part.title = property_title(files_[span(p.card).file].view(), span(p.card).begin);
         parts.push_back(std::move(part));
         part_card_.push_back(p.card);
       }
@@ -445,12 +445,12 @@ void add_materials(const std::vector<ParsedBlock>& blocks, Model& model) {
 
 }  // namespace
 
-Result<Deck> read(const std::filesystem::path& path, std::string text, const ReadOptions& options) {
+namespace {
+
+Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
+  const std::filesystem::path path = main.path;
   Deck deck;
   deck.source.format = DeckFormat::kNastran;
-  SourceFile main;
-  main.path = path;
-  main.text = std::move(text);
   deck.source.files.push_back(std::move(main));
 
   std::vector<CardSpan> cards;
@@ -492,7 +492,29 @@ Result<Deck> read(const std::filesystem::path& path, std::string text, const Rea
   if (!s) return s.take_error();
   add_materials(blocks, deck.model);
   link_part_materials(deck.model);
+  // A mapped main file: hash what was read and check it did not change meanwhile; its pages
+  // go back to the page cache.
+  for (const SourceFile& f : deck.source.files)
+    if (f.mapping)
+      if (Status st = f.mapping->seal(); !st) return st.take_error();
   return deck;
+}
+
+}  // namespace
+
+Result<Deck> read(const std::filesystem::path& path, std::string text, const ReadOptions& options) {
+  SourceFile main;
+  main.path = path;
+  main.text = std::move(text);
+  return read_source(std::move(main), options);
+}
+
+Result<Deck> read_mapped(const std::filesystem::path& path, std::shared_ptr<MappedText> text,
+                         const ReadOptions& options) {
+  SourceFile main;
+  main.path = path;
+  main.mapping = std::move(text);
+  return read_source(std::move(main), options);
 }
 
 }  // namespace mw::io::nastran

@@ -9,7 +9,7 @@ namespace {
 
 std::string card_name_at(const std::vector<SourceFile>& files, const CardSpan& span) {
   char buf[16];
-  return std::string(card_name_of(line_at(files[span.file].text, span.begin).text, buf));
+  return std::string(card_name_of(line_at(files[span.file].view(), span.begin).text, buf));
 }
 
 Error card_error(ErrorCode code, std::string message, const std::vector<SourceFile>& files,

@@ -209,7 +209,7 @@ class Scanner {
       : files_(files), options_(options), cards_(cards), warnings_(warnings), classify_(classify) {}
 
   Status run() {
-    const bool sections = has_sections(files_[0].text);
+    const bool sections = has_sections(files_[0].view());
     in_bulk_ = !sections;
     stack_.push_back(canonical_or_normal(files_[0].path));
     Status s = scan(0, 0);
@@ -232,7 +232,7 @@ class Scanner {
     std::vector<ScanPiece> pieces;  // of this file's bulk data, once in bulk data
     std::size_t next_piece = 0;
     while (!ended_) {
-      const std::string_view text = files_[fi].text;  // re-read: includes may grow `files_`
+      const std::string_view text = files_[fi].view();  // re-read: includes may grow `files_`
       if (pos >= text.size()) break;
       if (in_bulk_ && pieces.empty() && options_.parallel && text.size() - pos >= 2 * kScanPieceBytes) {
         pieces = cut_pieces(text, pos);
@@ -268,7 +268,7 @@ class Scanner {
           Result<std::uint64_t> r = include(fi, pos, line, depth);
           if (!r) return r.take_error();
           line += static_cast<std::uint32_t>(*r);
-          pos = skip_lines(files_[fi].text, pos, *r);
+          pos = skip_lines(files_[fi].view(), pos, *r);
           continue;
         }
         pos = l.next;
@@ -298,7 +298,7 @@ class Scanner {
         Result<std::uint64_t> r = include(fi, pos, line, depth);
         if (!r) return r.take_error();
         line += static_cast<std::uint32_t>(*r);
-        pos = skip_lines(files_[fi].text, pos, *r);
+        pos = skip_lines(files_[fi].view(), pos, *r);
         continue;
       }
       char buf[16];
@@ -328,7 +328,7 @@ class Scanner {
   }
 
   void truncation_warning() {
-    const std::string_view text = files_[0].text;
+    const std::string_view text = files_[0].view();
     const auto newlines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
     const bool open_line = !text.empty() && text.back() != '\n';
     const int last = static_cast<int>(std::min<std::size_t>(newlines + (open_line ? 1 : 0), 0x7fffffff));
@@ -347,7 +347,7 @@ class Scanner {
   // Handles the INCLUDE statement at `pos`; returns the number of lines it spans.
   Result<std::uint64_t> include(std::uint32_t fi, std::uint64_t pos, std::uint32_t line, int depth) {
     const std::string parent_name = files_[fi].path.string();
-    Result<IncludeStatement> st = parse_include(files_[fi].text, pos, parent_name, static_cast<int>(line));
+    Result<IncludeStatement> st = parse_include(files_[fi].view(), pos, parent_name, static_cast<int>(line));
     if (!st) return st.take_error();
     if (!options_.follow_includes) return std::uint64_t{st->lines};
     std::string name = st->name;

@@ -97,7 +97,7 @@ class Writer {
   }
 
  private:
-  const std::string& text_of(std::uint32_t file) const { return src_.files[file].text; }
+  std::string_view text_of(std::uint32_t file) const { return src_.files[file].view(); }
 
   Status check_ref(CardRef ref, const char* what, std::size_t index) const {
     if (!ref.valid()) return ok_status();
@@ -148,7 +148,7 @@ class Writer {
   // Replaces the whole card [card.begin, card.end) by a fresh one with these field texts.
   void rewrite_whole(std::uint32_t file, const LexedCard& card, std::string_view name,
                      const std::vector<std::string>& fields, FieldFormat format, EditBlock& out) const {
-    const std::string& text = text_of(file);
+    const std::string_view text = text_of(file);
     std::string body = build_card(name, fields, format, line_end_of(text));
     if (card.end == text.size() && !text.empty() && text.back() != '\n') {
       while (!body.empty() && (body.back() == '\n' || body.back() == '\r')) body.pop_back();
@@ -168,7 +168,7 @@ class Writer {
     for (std::size_t i = begin; i < end && !out.error; ++i) {
       const CardRef ref = src_.node_cards[i];
       if (!ref.valid()) continue;
-      const std::string& text = text_of(ref.file());
+      const std::string_view text = text_of(ref.file());
       lex_card(text, ref.offset(), card_end(text, ref.offset()), card);
       if (card.name() != "GRID") {
         out.error =
@@ -278,7 +278,7 @@ class Writer {
     for (std::size_t e = begin; e < end && !out.error; ++e) {
       const CardRef ref = src_.shell_cards[e];
       if (!ref.valid()) continue;
-      const std::string& text = text_of(ref.file());
+      const std::string_view text = text_of(ref.file());
       const std::uint64_t stop = card_end(text, ref.offset());
       if (m_.shells.flags[e] & kShellDeleted) {
         out.edits.push_back({ref.file(), TextEdit{ref.offset(), stop - ref.offset(), {}}});
