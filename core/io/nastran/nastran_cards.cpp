@@ -1,5 +1,6 @@
 #include "core/io/nastran/nastran_cards.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 
@@ -257,6 +258,73 @@ void lex_card(std::string_view text, std::uint64_t begin, std::uint64_t end, Lex
       start = comma + 1;
     }
   }
+}
+
+// Pads the quick fields to a multiple of `multiple` with blanks (pad_fields); false when that
+// passes kQuickFields.
+static bool pad_quick(QuickFields& q, std::size_t multiple) {
+  const std::size_t n = (q.count + multiple - 1) / multiple * multiple;
+  if (n > kQuickFields) return false;
+  for (std::size_t k = q.count; k < n; ++k) q.value[k] = {};
+  q.count = n;
+  return true;
+}
+
+// lex_card's rules for the lines it accepts (no tab, no '$', no line inside the card that
+// lex_card would skip), with values only and no allocation.
+bool quick_lex(std::string_view text, std::uint64_t begin, std::uint64_t end, QuickFields& out) {
+  out.count = 0;
+  std::uint64_t pos = begin;
+  bool first = true, card_large = false;
+  while (pos < end && pos < text.size()) {
+    const TextLine l = line_at(text, pos);
+    pos = l.next;
+    const std::string_view content = l.text;
+    bool free = false;
+    for (const char c : content) {
+      if (c == '$' || c == '\t') return false;
+      free = free || c == ',';
+    }
+    if (!first && classify_line(content) == LineKind::kBlank) return false;
+    bool large_line = false;
+    if (first) {
+      const std::string_view tok = free ? content.substr(0, content.find(',')) : content.substr(0, 8);
+      char buf[16];
+      store_name(tok, buf, &card_large);
+      large_line = card_large;
+    } else {
+      large_line = !content.empty() && content[0] == '*';
+    }
+    first = false;
+    const std::size_t slots = large_line ? 4 : 8;
+    if (!pad_quick(out, slots)) return false;
+    if (!free) {
+      if (out.count + slots > kQuickFields) return false;
+      const std::string_view fixed = content.substr(0, std::min(content.size(), kFixedColumns));
+      const std::size_t w = large_line ? 16 : 8;
+      for (std::size_t i = 0; i < slots; ++i) {
+        const std::size_t column = 8 + i * w;
+        out.value[out.count + i] = column < fixed.size() ? trim_field(fixed.substr(column, w)) : std::string_view();
+      }
+      out.count += slots;
+      continue;
+    }
+    const std::size_t group = slots + 2;
+    std::size_t tok_index = 0, start = 0;
+    while (start <= content.size()) {
+      std::size_t comma = content.find(',', start);
+      if (comma == std::string_view::npos) comma = content.size();
+      const std::size_t r = tok_index % group;
+      if (r == 0 && tok_index > 0 && !pad_quick(out, slots)) return false;
+      if (r != 0 && r != group - 1) {
+        if (out.count >= kQuickFields) return false;
+        out.value[out.count++] = trim_field(content.substr(start, comma - start));
+      }
+      ++tok_index;
+      start = comma + 1;
+    }
+  }
+  return true;
 }
 
 std::string describe_field(std::size_t k, const char* what) {

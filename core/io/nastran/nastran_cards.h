@@ -99,6 +99,18 @@ struct LexedCard {
 // gives blank or odd fields that the card readers reject with a located error.
 void lex_card(std::string_view text, std::uint64_t begin, std::uint64_t end, LexedCard& out);
 
+// The data fields of a card as lex_card gives them (values only), for the cards that need
+// none of its care: no tab and no '$' on any line, no blank or comment line inside the card,
+// at most kQuickFields fields. quick_lex returns false for any other card (then use lex_card);
+// where it returns true, field(k) equals lex_card's LexedCard::field(k) for every k.
+inline constexpr std::size_t kQuickFields = 24;
+struct QuickFields {
+  std::string_view value[kQuickFields];
+  std::size_t count = 0;  // LexedCard::fields.size()
+  std::string_view field(std::size_t k) const { return k < count ? value[k] : std::string_view(); }
+};
+bool quick_lex(std::string_view text, std::uint64_t begin, std::uint64_t end, QuickFields& out);
+
 // Upper-case card name of a start line (without '*'), for dispatch before lexing.
 std::string_view card_name_of(std::string_view line, char (&buf)[16], bool* large = nullptr);
 

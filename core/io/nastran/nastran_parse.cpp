@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "core/io/text_fields.h"
 
@@ -172,11 +173,14 @@ bool real_of(std::string_view v, double& out) {
   return parse_real(v, out, true);
 }
 
-// Reads typed fields of one card and records the first error in the block.
-class CardReader {
+// Reads typed fields of one card and records the first error in the block. Over QuickFields
+// (the fast lexer) nothing is recorded: fail() only returns false, and the card is read again
+// over lex_card's fields, which reports the error.
+template <class Card>
+class FieldReader {
  public:
-  CardReader(const std::vector<SourceFile>& files, const CardSpan& span, const LexedCard& card,
-             ParsedBlock& out, std::uint32_t index)
+  FieldReader(const std::vector<SourceFile>& files, const CardSpan& span, const Card& card, ParsedBlock& out,
+              std::uint32_t index)
       : files_(files), span_(span), card_(card), out_(out), index_(index) {}
 
   bool blank(std::size_t k) const { return card_.field(k).empty(); }
@@ -215,7 +219,11 @@ class CardReader {
   }
 
   bool fail(std::size_t k, std::string message) {
-    if (!out_.error) {
+    if constexpr (!std::is_same_v<Card, LexedCard>) {
+      (void)k;
+      (void)message;
+      return false;
+    } else if (!out_.error) {
       out_.error = field_error(ErrorCode::kParse, card_, span_, files_[span_.file].path.string(), k,
                                std::move(message));
       out_.error_card = index_;
@@ -236,12 +244,14 @@ class CardReader {
 
   const std::vector<SourceFile>& files_;
   const CardSpan& span_;
-  const LexedCard& card_;
+  const Card& card_;
   ParsedBlock& out_;
   std::uint32_t index_;
 };
+using CardReader = FieldReader<LexedCard>;
 
-bool parse_grid(CardReader& r, ParsedBlock& out, std::uint32_t index) {
+template <class Reader>
+bool parse_grid(Reader& r, const CardSpan& span, const MeshRows& rows, ParsedBlock& out) {
   Label id = 0, cp = 0, cd = 0;
   Vec3 x{};
   if (!r.id(0, "ID", id)) return false;
@@ -254,14 +264,19 @@ bool parse_grid(CardReader& r, ParsedBlock& out, std::uint32_t index) {
   if (!r.real_or(2, "X1", 0.0, x[0]) || !r.real_or(3, "X2", 0.0, x[1]) || !r.real_or(4, "X3", 0.0, x[2]))
     return false;
   if (!r.int_or(5, "CD", 0, cd)) return false;
-  out.node_label.push_back(id);
-  out.node_cp.push_back(cp);
-  out.node_xyz.push_back(x);
-  out.node_card.push_back(index);
+  const std::size_t i = out.node_first + out.nodes++;
+  rows.node_label[i] = id;
+  rows.node_x[i] = x[0];
+  rows.node_y[i] = x[1];
+  rows.node_z[i] = x[2];
+  rows.node_cp[i] = cp;
+  rows.node_card[i] = CardRef::make(span.file, span.begin);
   return true;
 }
 
-bool parse_shell(CardReader& r, const ShellLayout& layout, ParsedBlock& out, std::uint32_t index) {
+template <class Reader>
+bool parse_shell(Reader& r, const ShellLayout& layout, const CardSpan& span, const MeshRows& rows,
+                 ParsedBlock& out) {
   Label eid = 0, pid = 0;
   if (!r.id(0, "EID", eid)) return false;
   if (!r.int_or(1, "PID", eid, pid)) return false;
@@ -291,7 +306,7 @@ bool parse_shell(CardReader& r, const ShellLayout& layout, ParsedBlock& out, std
   if (layout.corners == 3) t[3] = t[2];
   // Corner thicknesses, offsets and mid-side grids are rare: their rows start once a shell of
   // the block has one, the shells before it filled with blanks (64 bytes a shell otherwise).
-  const std::size_t before = out.shell_label.size();
+  const std::size_t before = out.shells;
   if (!out.any_t && (!std::isnan(t[0]) || !std::isnan(t[1]) || !std::isnan(t[2]) || !std::isnan(t[3]))) {
     out.shell_t.assign(before, {kNaN, kNaN, kNaN, kNaN});
     out.any_t = true;
@@ -304,15 +319,16 @@ bool parse_shell(CardReader& r, const ShellLayout& layout, ParsedBlock& out, std
     out.shell_mid.assign(before, {0, 0, 0, 0});
     out.any_mid = true;
   }
-  out.shell_label.push_back(eid);
-  out.shell_pid.push_back(pid);
-  out.shell_nodes.push_back(n);
+  const std::size_t i = out.shell_first + out.shells++;
+  rows.shell_label[i] = eid;
+  rows.shell_pid[i] = pid;
+  rows.shell_nodes[i] = n;
+  rows.shell_type[i] = layout.type;
+  rows.shell_tflag[i] = static_cast<std::uint8_t>(tflag == 1 ? 1 : 0);
+  rows.shell_card[i] = CardRef::make(span.file, span.begin);
   if (out.any_mid) out.shell_mid.push_back(mid);
-  out.shell_type.push_back(layout.type);
   if (out.any_t) out.shell_t.push_back(t);
   if (out.any_zoffs) out.shell_zoffs.push_back(zoffs);
-  out.shell_tflag.push_back(static_cast<std::uint8_t>(tflag == 1 ? 1 : 0));
-  out.shell_card.push_back(index);
   return true;
 }
 
@@ -623,42 +639,58 @@ Error field_error(ErrorCode code, const LexedCard& card, const CardSpan& span, c
   return make_error(code, std::move(message), file, line, column, std::string(card.name()));
 }
 
-void parse_cards(const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards, std::size_t begin,
-                 std::size_t end, ParsedBlock& out) {
+static bool g_quick_lex = true;
+
+void set_quick_lex(bool enabled) { g_quick_lex = enabled; }
+
+int mesh_row_kind(std::uint16_t code) {
   const std::vector<CardInfo>& table = card_table();
-  LexedCard card;
-  // Rows sized to the block's GRID and shell cards: no regrowth, no memory for the other kind.
-  std::size_t grids = 0, shells = 0;
+  if (code == 0 || code > table.size()) return 0;
+  const CardKind k = table[code - 1u].kind;
+  return k == CardKind::kGrid ? 1 : k == CardKind::kShell ? 2 : 0;
+}
+
+void count_mesh_cards(const std::vector<CardSpan>& cards, std::size_t begin, std::size_t end, std::size_t& grids,
+                      std::size_t& shells) {
+  const std::vector<CardInfo>& table = card_table();
+  grids = shells = 0;
   for (std::size_t i = begin; i < end; ++i) {
     const std::uint16_t c = cards[i].code;
     if (c == 0 || c > table.size()) continue;
     grids += table[c - 1u].kind == CardKind::kGrid;
     shells += table[c - 1u].kind == CardKind::kShell;
   }
-  out.node_label.reserve(grids);
-  out.node_cp.reserve(grids);
-  out.node_xyz.reserve(grids);
-  out.node_card.reserve(grids);
-  out.shell_label.reserve(shells);
-  out.shell_pid.reserve(shells);
-  out.shell_nodes.reserve(shells);
-  out.shell_type.reserve(shells);
-  out.shell_tflag.reserve(shells);
-  out.shell_card.reserve(shells);
+}
+
+void parse_cards(const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards, std::size_t begin,
+                 std::size_t end, const MeshRows& rows, ParsedBlock& out) {
+  const std::vector<CardInfo>& table = card_table();
+  LexedCard card;
+  QuickFields quick;
+  const bool try_quick = g_quick_lex;
   for (std::size_t i = begin; i < end && !out.error; ++i) {
     const CardSpan& span = cards[i];
     if (span.code == 0 || span.code > table.size()) continue;  // kept verbatim
     const CardInfo* info = &table[span.code - 1u];
     const std::string_view text = files[span.file].view();
-    lex_card(text, span.begin, span.end(), card);
     const auto index = static_cast<std::uint32_t>(i);
+    // GRID and shells, nearly every card of a large deck: the fast lexer first; a card it
+    // does not take or finds wrong is read again below and reports its error there.
+    if (try_quick && (info->kind == CardKind::kGrid || info->kind == CardKind::kShell) &&
+        quick_lex(text, span.begin, span.end(), quick)) {
+      FieldReader<QuickFields> q(files, span, quick, out, index);
+      if (info->kind == CardKind::kGrid ? parse_grid(q, span, rows, out)
+                                        : parse_shell(q, *info->shell, span, rows, out))
+        continue;
+    }
+    lex_card(text, span.begin, span.end(), card);
     CardReader r(files, span, card, out, index);
     switch (info->kind) {
       case CardKind::kGrid:
-        parse_grid(r, out, index);
+        parse_grid(r, span, rows, out);
         break;
       case CardKind::kShell:
-        parse_shell(r, *info->shell, out, index);
+        parse_shell(r, *info->shell, span, rows, out);
         break;
       case CardKind::kOther:
         parse_other(r, card, *info->other, out, index);

@@ -37,22 +37,34 @@ const ShellLayout* shell_layout(std::string_view name);
 // The card name the writer uses for a shell type (CQUAD4 ... CTRIA6).
 std::string_view shell_card_name(ShellType type);
 
-struct ParsedBlock {
+// Where the blocks put the deck's GRID and shell cards: rows in card order, each block from
+// its first row on (ParsedBlock::node_first / shell_first), so blocks parsed in parallel
+// write straight into the deck's arrays. Sized by count_mesh_cards.
+struct MeshRows {
   // GRID: coordinates in the grid's own CP system; cp == kNoLabel: blank (GRDSET default).
-  std::vector<Label> node_label, node_cp;
-  std::vector<Vec3> node_xyz;
-  std::vector<std::uint32_t> node_card;  // index into the card list
+  Label* node_label = nullptr;
+  double *node_x = nullptr, *node_y = nullptr, *node_z = nullptr;
+  Label* node_cp = nullptr;
+  CardRef* node_card = nullptr;
+  // Shells: corner labels (a triangle repeats its third), PID, TFLAG == 1.
+  Label* shell_label = nullptr;
+  Label* shell_pid = nullptr;
+  std::array<Label, 4>* shell_nodes = nullptr;
+  ShellType* shell_type = nullptr;
+  std::uint8_t* shell_tflag = nullptr;
+  CardRef* shell_card = nullptr;
+};
 
-  // Shells; corner labels, mid-side labels (0 = none), T1..T4 (NaN = blank), ZOFFS (NaN = blank).
-  // shell_mid, shell_t and shell_zoffs are empty unless any_mid, any_t, any_zoffs (then one row
-  // per shell).
-  std::vector<Label> shell_label, shell_pid;
-  std::vector<std::array<Label, 4>> shell_nodes, shell_mid;
-  std::vector<ShellType> shell_type;
+struct ParsedBlock {
+  // Rows of MeshRows this block starts at (set before parse_cards) and fills (counts).
+  std::size_t node_first = 0, shell_first = 0;
+  std::size_t nodes = 0, shells = 0;
+
+  // Shells, rare fields: mid-side labels (0 = none), T1..T4 (NaN = blank), ZOFFS (NaN =
+  // blank); empty unless any_mid, any_t, any_zoffs (then one row per shell of the block).
+  std::vector<std::array<Label, 4>> shell_mid;
   std::vector<std::array<double, 4>> shell_t;
   std::vector<double> shell_zoffs;
-  std::vector<std::uint8_t> shell_tflag;
-  std::vector<std::uint32_t> shell_card;
   bool any_t = false, any_zoffs = false, any_mid = false;
 
   // Other elements: card name, id group, node labels (CSR).
@@ -99,10 +111,24 @@ struct ParsedBlock {
 // other elements), 0 for any other card; pass to scan_deck.
 std::uint16_t card_code(std::string_view name);
 
-// Parses cards[begin, end) (their codes from card_code). Stops at the block's first hard error
-// (ParsedBlock::error).
+// What a card code gives rows of MeshRows for: 1 = a GRID, 2 = a shell, 0 = neither.
+int mesh_row_kind(std::uint16_t code);
+
+// GRID and shell cards among cards[begin, end): the rows parse_cards writes for them.
+void count_mesh_cards(const std::vector<CardSpan>& cards, std::size_t begin, std::size_t end, std::size_t& grids,
+                      std::size_t& shells);
+
+// Parses cards[begin, end) (their codes from card_code): GRID and shell cards into `rows` from
+// out.node_first / out.shell_first on, the others into `out`. Stops at the block's first hard
+// error (ParsedBlock::error). Single-line and plainly continued GRID and shell cards take a fast
+// lexer (quick_lex); anything it does not take, or a card it finds wrong, goes through
+// lex_card, which reports the error.
 void parse_cards(const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards, std::size_t begin,
-                 std::size_t end, ParsedBlock& out);
+                 std::size_t end, const MeshRows& rows, ParsedBlock& out);
+
+// Test hook: false makes parse_cards lex every card with lex_card (the reference the fast
+// path is compared with). Not thread-safe against a read in progress.
+void set_quick_lex(bool enabled);
 
 // An Error located at data field k of a lexed card (file, line, column, card name).
 Error field_error(ErrorCode code, const LexedCard& card, const CardSpan& span, const std::string& file,

@@ -8,8 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
+#include <utility>
 #include <unordered_map>
 
+#include "core/base/fresh_storage.h"
 #include "core/io/format_api.h"
 #include "core/io/nastran/nastran_parse.h"
 #include "core/io/nastran/nastran_resolve.h"
@@ -76,10 +79,20 @@ void release(V&... v) {
   ((v = std::decay_t<decltype(v)>{}), ...);
 }
 
+// The rows of GRID and shell cards that are not the model's own arrays: kept until the
+// labels are resolved.
+struct MeshTemp {
+  std::vector<Label> node_cp;                   // CP as read (kNoLabel: blank)
+  std::vector<Label> shell_pid;                 // PID
+  std::vector<std::array<Label, 4>> shell_nodes;  // corner labels
+  std::vector<std::uint8_t> shell_tflag;        // TFLAG == 1
+};
+
 class Assembler {
  public:
-  Assembler(Deck& deck, const std::vector<CardSpan>& cards, std::vector<ParsedBlock>& blocks, bool parallel)
-      : deck_(deck), files_(deck.source.files), cards_(cards), blocks_(blocks), parallel_(parallel) {}
+  Assembler(Deck& deck, const std::vector<CardSpan>& cards, std::vector<ParsedBlock>& blocks, MeshTemp& temp,
+            bool parallel)
+      : deck_(deck), files_(deck.source.files), cards_(cards), blocks_(blocks), temp_(temp), parallel_(parallel) {}
 
   Status run() {
     Status s = nodes();
@@ -97,6 +110,22 @@ class Assembler {
 
  private:
   const CardSpan& span(std::uint32_t card) const { return cards_[card]; }
+  // The card of GRID row `row` (kind 1) or shell row `row` (kind 2), for messages: its block's
+  // cards counted (rows are in card order; a block holds kBlockCards cards).
+  std::uint32_t card_of_row(int kind, std::size_t row) const {
+    const auto first = [&](const ParsedBlock& b) { return kind == 1 ? b.node_first : b.shell_first; };
+    std::size_t b = static_cast<std::size_t>(
+        std::upper_bound(blocks_.begin(), blocks_.end(), row,
+                         [&](std::size_t r, const ParsedBlock& x) { return r < first(x); }) -
+        blocks_.begin());
+    b = b == 0 ? 0 : b - 1;
+    std::size_t k = first(blocks_[b]);
+    for (std::size_t i = b * kBlockCards; i < cards_.size(); ++i)
+      if (mesh_row_kind(cards_[i].code) == kind && k++ == row) return static_cast<std::uint32_t>(i);
+    return 0;  // not reached: every row has its card
+  }
+  std::uint32_t node_card(std::size_t i) const { return card_of_row(1, i); }
+  std::uint32_t shell_card(std::size_t e) const { return card_of_row(2, e); }
   CardRef ref(std::uint32_t card) const { return CardRef::make(cards_[card].file, cards_[card].begin); }
   std::string card_name(std::uint32_t card) const {
     char buf[16];
@@ -116,21 +145,8 @@ class Assembler {
   }
 
   Status nodes() {
-    std::size_t n = 0;
-    for (const ParsedBlock& b : blocks_) n += b.node_label.size();
     Nodes& nd = deck_.model.nodes;
-    nd.label.reserve(n);
-    raw_cp_.reserve(n);
-    raw_xyz_.reserve(n);
-    node_card_.reserve(n);
-    // Each block's rows are released once merged, so the rows are never held twice.
-    for (ParsedBlock& b : blocks_) {
-      nd.label.insert(nd.label.end(), b.node_label.begin(), b.node_label.end());
-      raw_cp_.insert(raw_cp_.end(), b.node_cp.begin(), b.node_cp.end());
-      raw_xyz_.insert(raw_xyz_.end(), b.node_xyz.begin(), b.node_xyz.end());
-      node_card_.insert(node_card_.end(), b.node_card.begin(), b.node_card.end());
-      release(b.node_label, b.node_cp, b.node_xyz, b.node_card);
-    }
+    const std::size_t n = nd.label.size();
     // GRDSET gives the CP of grids that leave it blank.
     Label default_cp = 0;
     for (const ParsedBlock& b : blocks_)
@@ -138,64 +154,58 @@ class Assembler {
         default_cp = b.grdset_cp.front().first;
         grdset_seen_ = true;
       }
-    for (Label& cp : raw_cp_)
+    for (Label& cp : temp_.node_cp)
       if (cp == kNoLabel) cp = default_cp;
     node_map_.build(nd.label);
     if (!node_map_.duplicates().empty()) {
       const auto [label, later] = node_map_.duplicates().front();
-      return duplicate_error("GRID", label, node_card_[node_map_.find(label)], node_card_[later]);
+      return duplicate_error("GRID", label, node_card(node_map_.find(label)), node_card(later));
     }
-    nd.flags.assign(n, 0);
-    deck_.source.node_cards.resize(n);
-    for (std::size_t i = 0; i < n; ++i) deck_.source.node_cards[i] = ref(node_card_[i]);
+    assign_fresh(nd.flags, n, std::uint8_t{0});
     return ok_status();
   }
 
   Status coordinates() {
     std::vector<ParsedBlock::Coord> coords;
     for (const ParsedBlock& b : blocks_) coords.insert(coords.end(), b.coords.begin(), b.coords.end());
-    RawGrids grids{&raw_cp_, &raw_xyz_, &node_map_};
+    Nodes& nd = deck_.model.nodes;
+    const std::vector<Label>& cp = temp_.node_cp;
+    RawGrids grids{cp.data(), nd.x.data(), nd.y.data(), nd.z.data(), &node_map_};
     LabelMap cid_map;
     Status s =
         resolve_coordinate_systems(coords, grids, files_, cards_, deck_.source.coordinate_systems, cid_map);
     if (!s) return s;
-    const std::size_t n = raw_xyz_.size();
-    Nodes& nd = deck_.model.nodes;
-    nd.x.resize(n);
-    nd.y.resize(n);
-    nd.z.resize(n);
+    const std::size_t n = nd.label.size();
     bool any_local = false;
     for (std::size_t i = 0; i < n; ++i) {
-      if (raw_cp_[i] == 0) continue;
+      if (cp[i] == 0) continue;
       any_local = true;
-      if (cid_map.find(raw_cp_[i]) == kNoIndex)
+      if (cid_map.find(cp[i]) == kNoIndex)
         return card_error(ErrorCode::kReference,
                           "GRID " + std::to_string(nd.label[i]) + " is given in coordinate system " +
-                              std::to_string(raw_cp_[i]) + " (CP), which no CORDxx card defines",
-                          node_card_[i]);
+                              std::to_string(cp[i]) + " (CP), which no CORDxx card defines",
+                          node_card(i));
     }
-    if (any_local) deck_.source.node_cs.assign(n, kNoIndex);
+    if (!any_local) return ok_status();  // the rows hold basic coordinates already
+    deck_.source.node_cs.assign(n, kNoIndex);
     const std::vector<CoordinateSystem>& systems = deck_.source.coordinate_systems;
     for_each_index(n, parallel_, [&](std::size_t i) {
-      Vec3 p = raw_xyz_[i];
-      if (raw_cp_[i] != 0) {
-        const std::uint32_t c = cid_map.find(raw_cp_[i]);
-        deck_.source.node_cs[i] = c;
-        p = to_basic(systems[c], p);
-      }
+      if (cp[i] == 0) return;
+      const std::uint32_t c = cid_map.find(cp[i]);
+      deck_.source.node_cs[i] = c;
+      const Vec3 p = to_basic(systems[c], Vec3{nd.x[i], nd.y[i], nd.z[i]});
       nd.x[i] = p[0];
       nd.y[i] = p[1];
       nd.z[i] = p[2];
     });
     // Finite fields can still leave the range of a double through a local system (radius
     // 1e300 in a rotated system); the card is at fault, not a later export of the node.
-    if (any_local)
-      for (std::size_t i = 0; i < n; ++i)
-        if (!std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]))
-          return card_error(ErrorCode::kParse,
-                            "GRID " + std::to_string(nd.label[i]) + " given in coordinate system " +
-                                std::to_string(raw_cp_[i]) + " lies beyond the range of a double in basic",
-                            node_card_[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]))
+        return card_error(ErrorCode::kParse,
+                          "GRID " + std::to_string(nd.label[i]) + " given in coordinate system " +
+                              std::to_string(cp[i]) + " lies beyond the range of a double in basic",
+                          node_card(i));
     return ok_status();
   }
 
@@ -219,7 +229,8 @@ class Assembler {
   }
 
   // Part index of a shell property id; an undefined property gets a part (thickness unknown).
-  std::uint32_t part_for(Label pid, std::uint32_t card) {
+  // `shell`: the row of the shell naming it.
+  std::uint32_t part_for(Label pid, std::size_t shell) {
     if (pid == last_pid_) return last_part_;
     auto it = part_of_pid_.find(pid);
     std::uint32_t idx = 0;
@@ -231,8 +242,8 @@ class Assembler {
       part.label = pid;
       deck_.model.parts.push_back(part);
       part_of_pid_.emplace(pid, idx);
-      part_card_.push_back(card);
-      undefined_.push_back({pid, card});
+      part_card_.push_back(0);  // read only for properties' duplicates, found before shells
+      undefined_.push_back({pid, shell});
     }
     last_pid_ = pid;
     last_part_ = idx;
@@ -240,33 +251,23 @@ class Assembler {
   }
 
   Status shells() {
-    std::size_t n = 0;
     bool any_t = false, any_z = false, any_mid = false;
     for (const ParsedBlock& b : blocks_) {
-      n += b.shell_label.size();
       any_t = any_t || b.any_t;
       any_z = any_z || b.any_zoffs;
       any_mid = any_mid || b.any_mid;
     }
     Shells& sh = deck_.model.shells;
-    sh.label.reserve(n);
-    sh.type.reserve(n);
-    shell_card_.reserve(n);
-    std::vector<std::array<Label, 4>> corner_labels, mid_labels;
-    corner_labels.reserve(n);
+    const std::size_t n = sh.label.size();
+    std::vector<std::array<Label, 4>> mid_labels;
     if (any_mid) mid_labels.reserve(n);
     if (any_t) sh.thickness.reserve(n);
     if (any_z) sh.offset.reserve(n);
-    std::vector<std::uint8_t> tflag;
-    sh.part.reserve(n);
+    resize_fresh(sh.part, n);
+    for (std::size_t e = 0; e < n; ++e) sh.part[e] = part_for(temp_.shell_pid[e], e);
+    // A block without mid-side grids, corner thicknesses or offsets has no rows of them.
     for (ParsedBlock& b : blocks_) {
-      for (std::size_t i = 0; i < b.shell_pid.size(); ++i) sh.part.push_back(part_for(b.shell_pid[i], b.shell_card[i]));
-      sh.label.insert(sh.label.end(), b.shell_label.begin(), b.shell_label.end());
-      sh.type.insert(sh.type.end(), b.shell_type.begin(), b.shell_type.end());
-      shell_card_.insert(shell_card_.end(), b.shell_card.begin(), b.shell_card.end());
-      corner_labels.insert(corner_labels.end(), b.shell_nodes.begin(), b.shell_nodes.end());
-      // A block without mid-side grids, corner thicknesses or offsets has no rows of them.
-      const std::size_t bn = b.shell_label.size();
+      const std::size_t bn = b.shells;
       if (any_mid) {
         if (b.any_mid) mid_labels.insert(mid_labels.end(), b.shell_mid.begin(), b.shell_mid.end());
         else mid_labels.insert(mid_labels.end(), bn, std::array<Label, 4>{0, 0, 0, 0});
@@ -279,13 +280,13 @@ class Assembler {
         if (b.any_zoffs) sh.offset.insert(sh.offset.end(), b.shell_zoffs.begin(), b.shell_zoffs.end());
         else sh.offset.insert(sh.offset.end(), bn, kNaN);
       }
-      tflag.insert(tflag.end(), b.shell_tflag.begin(), b.shell_tflag.end());
-      release(b.shell_label, b.shell_pid, b.shell_nodes, b.shell_mid, b.shell_type, b.shell_t, b.shell_zoffs,
-              b.shell_tflag, b.shell_card);
+      release(b.shell_mid, b.shell_t, b.shell_zoffs);
     }
-    sh.flags.assign(n, 0);
-    sh.nodes.resize(n);
+    release(temp_.shell_pid);
+    assign_fresh(sh.flags, n, std::uint8_t{0});
+    resize_fresh(sh.nodes, n);
     if (any_mid) sh.midside.resize(n);
+    const std::vector<std::array<Label, 4>>& corner_labels = temp_.shell_nodes;
     for_each_index(n, parallel_, [&](std::size_t e) {
       for (int j = 0; j < 4; ++j) sh.nodes[e][j] = node_map_.find(corner_labels[e][j]);
       if (any_mid)
@@ -301,27 +302,26 @@ class Assembler {
         if (any_mid && mid_labels[e][j] != 0 && sh.midside[e][j] == kNoIndex)
           missing.push_back(mid_labels[e][j]);
       }
-      if (!missing.empty()) return missing_grids_error(sh.label[e], missing, shell_card_[e]);
+      if (!missing.empty()) return missing_grids_error(sh.label[e], missing, shell_card(e));
     }
+    release(temp_.shell_nodes);
     // TFLAG = 1: corner thicknesses are fractions of the property thickness.
     std::size_t relative_unknown = kNoIndex;  // the first such shell, for the warning's place
     if (any_t) {
       for (std::size_t e = 0; e < n; ++e) {
-        if (!tflag[e]) continue;
+        if (!temp_.shell_tflag[e]) continue;
         const double t = deck_.model.parts[sh.part[e]].thickness;
         for (double& c : sh.thickness[e]) c = std::isnan(t) ? kNaN : c * t;
         if (std::isnan(t) && relative_unknown == kNoIndex) relative_unknown = e;
       }
     }
     if (relative_unknown != kNoIndex) {
-      const CardSpan& at = span(shell_card_[relative_unknown]);
+      const CardSpan& at = span(shell_card(relative_unknown));
       deck_.warnings.push_back(
           Diagnostic{Severity::kWarning, files_[at.file].path.string(), static_cast<int>(at.line), 1, "TFLAG",
                      "relative corner thicknesses (TFLAG=1) on a property without thickness "
                      "are left unknown"});
     }
-    deck_.source.shell_cards.resize(n);
-    for (std::size_t e = 0; e < n; ++e) deck_.source.shell_cards[e] = ref(shell_card_[e]);
     undefined_property_warnings();
     return ok_status();
   }
@@ -340,7 +340,8 @@ class Assembler {
 
   void undefined_property_warnings() {
     for (std::size_t i = 0; i < undefined_.size() && i < kMaxUndefinedPropertyWarnings; ++i) {
-      const auto [pid, card] = undefined_[i];
+      const Label pid = undefined_[i].first;
+      const std::uint32_t card = shell_card(undefined_[i].second);
       deck_.warnings.push_back(
           Diagnostic{Severity::kWarning, files_[span(card).file].path.string(),
                      static_cast<int>(span(card).line), 1, card_name(card),
@@ -381,23 +382,26 @@ class Assembler {
   // Element ids are unique among elements (shells, beams, springs, solids), among masses and
   // among rigid elements.
   Status element_ids() {
+    const std::vector<Label>& shell_labels = deck_.model.shells.label;
+    const std::size_t ns = shell_labels.size();
     for (IdGroup g : {IdGroup::kElement, IdGroup::kMass, IdGroup::kRigid}) {
+      // Element ids: the shells' labels, then the other elements' (copied only when there are any).
+      const bool with_shells = g == IdGroup::kElement;
       std::vector<Label> labels;
-      std::vector<std::uint32_t> cards;
-      if (g == IdGroup::kElement) {
-        labels = deck_.model.shells.label;
-        cards = shell_card_;
-      }
+      std::vector<std::uint32_t> cards;  // of the other elements, after the shells
       for (std::size_t i = 0; i < other_group_.size(); ++i) {
         if (other_group_[i] != g) continue;
         labels.push_back(deck_.model.others.label[i]);
         cards.push_back(other_card_[i]);
       }
+      if (with_shells && !labels.empty()) labels.insert(labels.begin(), shell_labels.begin(), shell_labels.end());
+      const std::size_t shells = with_shells ? ns : 0;
+      const auto card = [&](std::size_t i) { return i < shells ? shell_card(i) : cards[i - shells]; };
       LabelMap m;
-      m.build(labels);
+      m.build(with_shells && labels.empty() ? std::span<const Label>(shell_labels) : std::span<const Label>(labels));
       if (!m.duplicates().empty()) {
         const auto [label, later] = m.duplicates().front();
-        return duplicate_error("element", label, cards[m.find(label)], cards[later]);
+        return duplicate_error("element", label, card(m.find(label)), card(later));
       }
     }
     return ok_status();
@@ -407,15 +411,14 @@ class Assembler {
   const std::vector<SourceFile>& files_;
   const std::vector<CardSpan>& cards_;
   std::vector<ParsedBlock>& blocks_;
+  MeshTemp& temp_;
   bool parallel_;
   bool grdset_seen_ = false;
-  std::vector<Label> raw_cp_;
-  std::vector<Vec3> raw_xyz_;
-  std::vector<std::uint32_t> node_card_, shell_card_, other_card_, part_card_;
+  std::vector<std::uint32_t> other_card_, part_card_;
   std::vector<IdGroup> other_group_;
   LabelMap node_map_;
   std::unordered_map<Label, std::uint32_t> part_of_pid_;
-  std::vector<std::pair<Label, std::uint32_t>> undefined_;
+  std::vector<std::pair<Label, std::size_t>> undefined_;  // (PID, first shell row naming it)
   Label last_pid_ = kNoLabel;
   std::uint32_t last_part_ = 0;
 };
@@ -468,26 +471,63 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   if (cards.size() >= std::numeric_limits<std::uint32_t>::max())
     return make_error(ErrorCode::kUnsupported, "more than 4e9 bulk data cards", path.string());
 
+  // Blocks of kBlockCards cards: their GRID and shell cards counted, the rows sized, then
+  // each block parses straight into its rows (the same rows for any thread count).
   const std::size_t nb = (cards.size() + kBlockCards - 1) / kBlockCards;
   std::vector<ParsedBlock> blocks(nb);
-  auto parse_block = [&](std::size_t b) {
-    parse_cards(deck.source.files, cards, b * kBlockCards, std::min(cards.size(), (b + 1) * kBlockCards),
-                blocks[b]);
+  const auto block_end = [&](std::size_t b) { return std::min(cards.size(), (b + 1) * kBlockCards); };
+  const auto for_each_block = [&](std::size_t n, auto&& f) {
+    if (options.parallel && n > 1) {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b < r.end(); ++b) f(b);
+      });
+    } else {
+      for (std::size_t b = 0; b < n; ++b) f(b);
+    }
   };
-  if (options.parallel && nb > 1) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nb, 1),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t b = r.begin(); b < r.end(); ++b) parse_block(b);
-                      });
-  } else {
-    for (std::size_t b = 0; b < nb; ++b) parse_block(b);
+  for_each_block(nb, [&](std::size_t b) {
+    count_mesh_cards(cards, b * kBlockCards, block_end(b), blocks[b].nodes, blocks[b].shells);
+  });
+  std::size_t nodes = 0, shells = 0;
+  for (ParsedBlock& b : blocks) {
+    b.node_first = nodes;
+    b.shell_first = shells;
+    nodes += std::exchange(b.nodes, 0);
+    shells += std::exchange(b.shells, 0);
   }
+  Nodes& nd = deck.model.nodes;
+  Shells& sh = deck.model.shells;
+  MeshTemp temp;
+  // Filling fresh arrays is a good part of the work: one array per task.
+  for_each_block(12, [&](std::size_t k) {
+    switch (k) {
+      case 0: resize_fresh(nd.label, nodes); break;
+      case 1: resize_fresh(nd.x, nodes); break;
+      case 2: resize_fresh(nd.y, nodes); break;
+      case 3: resize_fresh(nd.z, nodes); break;
+      case 4: resize_fresh(temp.node_cp, nodes); break;
+      case 5: resize_fresh(deck.source.node_cards, nodes); break;
+      case 6: resize_fresh(sh.label, shells); break;
+      case 7: resize_fresh(temp.shell_pid, shells); break;
+      case 8: resize_fresh(temp.shell_nodes, shells); break;
+      case 9: resize_fresh(sh.type, shells); break;
+      case 10: resize_fresh(temp.shell_tflag, shells); break;
+      default: resize_fresh(deck.source.shell_cards, shells); break;
+    }
+  });
+  const MeshRows rows{nd.label.data(),        nd.x.data(),          nd.y.data(),
+                      nd.z.data(),            temp.node_cp.data(),  deck.source.node_cards.data(),
+                      sh.label.data(),        temp.shell_pid.data(), temp.shell_nodes.data(),
+                      sh.type.data(),         temp.shell_tflag.data(), deck.source.shell_cards.data()};
+  for_each_block(nb, [&](std::size_t b) {
+    parse_cards(deck.source.files, cards, b * kBlockCards, block_end(b), rows, blocks[b]);
+  });
   for (ParsedBlock& b : blocks)
     if (b.error) return std::move(*b.error);
   for (ParsedBlock& b : blocks)
     deck.warnings.insert(deck.warnings.end(), b.warnings.begin(), b.warnings.end());
 
-  Assembler a(deck, cards, blocks, options.parallel);
+  Assembler a(deck, cards, blocks, temp, options.parallel);
   s = a.run();
   if (!s) return s.take_error();
   add_materials(blocks, deck.model);

@@ -68,7 +68,7 @@ class Resolver {
                           "coordinate system " + std::to_string(c.cid) + " is defined by GRID " +
                               std::to_string(g) + ", which is not defined",
                           files_, span(i));
-      const Label cp = (*grids_.cp)[n];
+      const Label cp = grids_.cp[n];
       if (cp == 0) continue;
       const std::uint32_t d = cid_map_.find(cp);
       if (d == kNoIndex)
@@ -83,8 +83,8 @@ class Resolver {
 
   Vec3 grid_basic(Label g) const {
     const std::uint32_t n = grids_.map->find(g);
-    const Label cp = (*grids_.cp)[n];
-    const Vec3& x = (*grids_.xyz)[n];
+    const Label cp = grids_.cp[n];
+    const Vec3 x{grids_.x[n], grids_.y[n], grids_.z[n]};
     return cp == 0 ? x : to_basic(systems_[cid_map_.find(cp)], x);
   }
 

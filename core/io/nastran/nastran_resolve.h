@@ -16,9 +16,9 @@ namespace mw::io::nastran {
 
 // The grids of the deck as read, before transformation to basic.
 struct RawGrids {
-  const std::vector<Label>* cp = nullptr;  // per node: CP (0 = basic), GRDSET default applied
-  const std::vector<Vec3>* xyz = nullptr;  // per node: coordinates in its CP system
-  const LabelMap* map = nullptr;           // node label -> index
+  const Label* cp = nullptr;  // per node: CP (0 = basic), GRDSET default applied
+  const double *x = nullptr, *y = nullptr, *z = nullptr;  // per node: coordinates in its CP system
+  const LabelMap* map = nullptr;  // node label -> index
 };
 
 // Resolves `coords` (in card order) into `systems` (same order) and `cid_map` (CID ->

@@ -8,4 +8,5 @@ mw_add_test(test_nastran
   test_nastran_export.cpp
   test_nastran_materials.cpp
   test_nastran_hostile.cpp
+  test_nastran_quick_lex.cpp  # the fast GRID / shell path against lex_card (issue 13)
 )
