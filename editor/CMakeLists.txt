@@ -9,6 +9,7 @@ add_executable(meshwright
   cli/cmd_check.cpp
   cli/cmd_relax.cpp
   cli/cmd_edit.cpp
+  cli/written_guard.cpp
 )
 target_link_libraries(meshwright PRIVATE mw::core CLI11::CLI11 nlohmann_json::nlohmann_json mw::warnings)
 # `render` needs the engine; without it (sanitizer builds of the core) the command is left out.

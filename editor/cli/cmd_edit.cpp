@@ -14,6 +14,7 @@
 #include "core/io/text_fields.h"
 #include "core/quality/evaluator.h"
 #include "core/relax/report.h"
+#include "editor/cli/written_guard.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
@@ -140,6 +141,7 @@ int run_edit(const EditArgs& a) {
     input_counts = {q.total().failed, q.total().warned};
   }
   const std::uint64_t input_state = doc.history().current_state();
+  const Model input_model = doc.model();  // what the written deck is judged against (and put back to)
 
   // --recover: the committed steps of an earlier session's journal come first.
   std::optional<std::uint64_t> recovered;
@@ -183,6 +185,33 @@ int run_edit(const EditArgs& a) {
   Result<io::WriteReport> written = doc.save(a.output, policy);
   if (!written) return fail(written.error());
   print_warnings(written->warnings);
+  // The relax command's guard on the written deck (written_guard.h): when a relax step ran with
+  // its guard and nothing allowed new failures, nodes of shells that rounding to the cards'
+  // field widths made fail go back to their input positions and the deck is written again.
+  // Shells failing already in memory (a deformation's) are not the rounding's: left as they are.
+  std::size_t restored_after_rounding = 0;
+  const bool guarded = std::any_of(script->steps.begin(), script->steps.end(), [](const edit::ScriptStep& st) {
+    if (const auto* r = std::get_if<edit::RelaxOp>(&st.op)) return !r->no_guard;
+    if (const auto* r = std::get_if<edit::RelaxLocalOp>(&st.op)) return !r->relax.no_guard;
+    return false;
+  });
+  if (guarded && !run->new_failures_allowed && input_model.nodes.size() == doc.model().nodes.size()) {
+    relax::RelaxResult moved;  // the script's net moves against the input
+    const Model& m = doc.model();
+    for (std::size_t i = 0; i < m.nodes.size(); ++i)
+      if (m.nodes.x[i] != input_model.nodes.x[i] || m.nodes.y[i] != input_model.nodes.y[i] || m.nodes.z[i] != input_model.nodes.z[i]) {
+        moved.nodes.push_back(static_cast<std::uint32_t>(i));
+        moved.x.push_back(m.nodes.x[i]), moved.y.push_back(m.nodes.y[i]), moved.z.push_back(m.nodes.z[i]);
+      }
+    std::vector<std::uint8_t> fails_in_memory;
+    for (quality::ElementStatus st : doc.quality(*criteria).status())
+      fails_in_memory.push_back(st == quality::ElementStatus::kFailure ? 1 : 0);
+    const Topology& topo = doc.topology();
+    Result<WrittenJudgement> judged = judge_written(doc, input_model, topo, moved, relax::RelaxParams{}, *criteria, a.output,
+                                                    policy, true, *written, fails_in_memory);
+    if (!judged) return fail(judged.error());
+    restored_after_rounding = judged->restored;
+  }
 
   // Judge what was written (coordinates rounded to the cards' field widths), as relax does:
   // `check` on the output must agree with this summary.
@@ -204,6 +233,9 @@ int run_edit(const EditArgs& a) {
   std::cout << "  criteria " << script->preset << ": failed shells " << input_counts.failed << " -> "
             << output_counts.failed << ", warned " << input_counts.warned << " -> " << output_counts.warned;
   if (newly) std::cout << "; newly failing: " << *newly << " shells that passed before";
+  if (restored_after_rounding > 0)
+    std::cout << "; " << restored_after_rounding
+              << " nodes put back to their input positions where rounding to the deck's field width failed a shell";
   std::cout << "\n  moved " << total_moved << " nodes in all, max displacement " << total_max << " " << unit << "\n";
   for (const auto& f : written->files_written) std::cout << "  wrote " << f.string() << "\n";
 
@@ -221,6 +253,7 @@ int run_edit(const EditArgs& a) {
     for (const edit::StepReport& r : run->steps) j["steps"].push_back(step_json(r));
     nlohmann::ordered_json after = counts_json(output_counts);
     if (newly) after["newly_failing"] = *newly;
+    after["restored_after_rounding"] = restored_after_rounding;
     j["quality_after"] = std::move(after);
     j["nodes_moved"] = total_moved;
     j["max_displacement"] = total_max;

@@ -11,6 +11,7 @@
 #include "core/relax/midside.h"
 #include "core/edit/document.h"
 #include "core/edit/relax_operation.h"
+#include "core/edit/script.h"
 #include "core/relax/relax.h"
 #include "core/relax/report.h"
 #include "editor/cli/cli_json.h"
@@ -20,6 +21,7 @@
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
+#include "editor/cli/written_guard.h"
 
 namespace mw::cli {
 
@@ -54,10 +56,14 @@ int run_relax(const RelaxArgs& a) {
                                std::filesystem::absolute(a.output).lexically_normal())
     return fail(make_error(ErrorCode::kInvalidArgument, "--report names the output deck; give the report its own file",
                            a.report));
-  relax::RelaxParams params;
-  params.features.crease_angle_deg = a.crease;
-  params.features.corner_angle_deg = a.corner;
-  params.features.part_borders = !a.no_part_borders;
+  // The flags as an edit script's relax step: the same parameters through the same function.
+  edit::RelaxOp op;
+  op.crease = a.crease, op.corner = a.corner, op.hierarchical = a.hierarchical, op.max_iter = a.max_iter, op.tol = a.tol;
+  op.move_cap = a.move_cap, op.polish_cap = a.polish_cap, op.no_part_borders = a.no_part_borders;
+  op.paper_rest_length = a.paper_rest_length, op.no_polish = a.no_polish, op.no_guard = a.no_guard;
+  op.allow_new_failures = a.allow_new_failures, op.ignore_part_wide_failures = a.ignore_part_wide_failures;
+  op.relax_coarse_parts = a.relax_coarse_parts;
+  relax::RelaxParams params = edit::relax_params(op);
   // The document's features and original surface are the ones relax projects onto.
   edit::DocumentOptions document_options;
   document_options.features = params.features;
@@ -71,17 +77,6 @@ int run_relax(const RelaxArgs& a) {
   if (topo.node_shells.rows() != model.nodes.size() && model.shells.size() > 0)
     return fail(make_error(ErrorCode::kInternal, "topology could not be built for this deck", a.input));
 
-  params.method = a.hierarchical ? relax::Method::kHierarchical : relax::Method::kFull;
-  params.max_iterations = a.max_iter;
-  params.tolerance = a.tol;
-  params.move_cap = a.move_cap;
-  params.polish_cap = a.polish_cap;
-  if (a.paper_rest_length) params.rest_length = relax::RestLength::kAverage;
-  params.polish = !a.no_polish;
-  params.guard = !a.no_guard;
-  params.guard_ignores_part_wide_failures = a.ignore_part_wide_failures;
-  params.guard_holds_passing = !a.allow_new_failures;
-  params.relax_coarse_parts = a.relax_coarse_parts;
   std::vector<std::uint8_t> movable;
   if (!a.select.empty()) {
     Result<std::vector<std::uint8_t>> sel = select::select_nodes(a.select, model);
@@ -203,47 +198,14 @@ int run_relax(const RelaxArgs& a) {
   // back to their input positions (written unchanged) and the deck is written again, until
   // none is left (each round puts at least one node back; a shell all of whose nodes are back
   // is its input shell). Only in the deck's own format: an export rewrites every coordinate.
-  relax::NewlyFailing newly;
-  bool newly_known = false;
-  std::size_t restored_after_rounding = 0;
   const bool hold_written = params.guard && params.guard_holds_passing && out_format == deck->source.format;
-  for (int round = 0;; ++round) {
-    Result<io::Deck> back = io::read_deck(a.output);
-    if (!back) {
-      std::cerr << "warning: the written deck could not be read back to judge it: " << back.error().to_string() << "\n";
-      newly_known = false;
-      break;
-    }
-    const Topology back_topo = build_topology(back->model);
-    quality_after = relax::criteria_counts(back->model, back_topo, *criteria);
-    newly = relax::newly_failing(before, topo, back->model, back_topo, *criteria, hold_written ? SIZE_MAX : 10);
-    newly_known = true;
-    if (!hold_written || newly.count == 0 || round == 100) break;
-    const std::size_t restored = relax::restore_newly_failing(before, newly, *result);
-    if (restored == 0) break;
-    relax::refresh_midside_nodes(before, params, *result);  // mid-side nodes follow the corners put back
-    restored_after_rounding += restored;
-    // The nodes put back go to their input positions, the others stay relaxed: one more edit.
-    std::vector<NodeIndex> nodes;
-    std::vector<double> x, y, z;
-    std::vector<std::uint8_t> in_result(model.nodes.size(), 0);
-    for (std::size_t k = 0; k < result->nodes.size(); ++k) {
-      in_result[result->nodes[k]] = 1;
-      nodes.emplace_back(result->nodes[k]);
-      x.push_back(result->x[k]), y.push_back(result->y[k]), z.push_back(result->z[k]);
-    }
-    for (std::size_t i = 0; i < model.nodes.size(); ++i)
-      if (!in_result[i] && (model.nodes.x[i] != before.nodes.x[i] || model.nodes.y[i] != before.nodes.y[i] ||
-                            model.nodes.z[i] != before.nodes.z[i])) {
-        nodes.emplace_back(static_cast<std::uint32_t>(i));
-        x.push_back(before.nodes.x[i]), y.push_back(before.nodes.y[i]), z.push_back(before.nodes.z[i]);
-      }
-    Result<edit::Edit> back_edit = edit::move_nodes_edit(*doc, nodes, x, y, z, "put back nodes the rounding failed");
-    if (!back_edit) return fail(back_edit.error());
-    if (Result<edit::ApplyReport> applied = doc->apply_step(std::move(*back_edit)); !applied) return fail(applied.error());
-    written = doc->save(a.output, policy);
-    if (!written) return fail(written.error());
-  }
+  Result<WrittenJudgement> judged =
+      judge_written(*doc, before, topo, *result, params, *criteria, a.output, policy, hold_written, *written);
+  if (!judged) return fail(judged.error());
+  relax::NewlyFailing newly = std::move(judged->newly);
+  const bool newly_known = judged->known;
+  const std::size_t restored_after_rounding = judged->restored;
+  if (newly_known) quality_after = judged->quality_after;
   if (newly.first.size() > 10) newly.first.resize(10);
   if (restored_after_rounding > 0) {
     fields = relax::node_fields(*original, before, *result);

@@ -168,3 +168,27 @@ TEST_CASE("edit: relax-local on car6_crash moves nothing outside region + margin
     CHECK(file_bytes(half.out) != file_bytes(car6()));  // without merge, undo takes back the relax-local only
   }
 }
+
+TEST_CASE("edit: a relax step goes through the relax command's pipeline: the same deck as `meshwright relax`, rounding put-back included") {
+  // W1000BOstat: small-field Nastran, 8 columns; relaxed in memory no shell newly fails, but
+  // rounded to the cards' widths a few would (the relax guard's own test, test_relax_guard).
+  const fs::path deck = model_path("nastran/W1000BOstat.dat");
+  if (!fs::exists(deck)) {
+    MESSAGE("skipped: W1000BOstat.dat is not in ../shared/models");
+    return;
+  }
+  const fs::path dir = output_dir("relax_local_rounding");
+  const fs::path s = dir / "ops.json";
+  std::ofstream(s, std::ios::binary) << ops(R"({"op": "relax"})");
+  const CliRun edited = run_cli("relax_local_rounding_edit", "edit " + q(deck) + " --script " + q(s) + " -o " + q(dir / "edited.dat") +
+                                                                 " --report " + q(dir / "report.json"));
+  INFO(edited.err);
+  REQUIRE(edited.status == 0);
+  const CliRun relaxed = run_cli("relax_local_rounding_relax", "relax " + q(deck) + " -o " + q(dir / "relaxed.dat"));
+  REQUIRE(relaxed.status == 0);
+  CHECK(file_bytes(dir / "edited.dat") == file_bytes(dir / "relaxed.dat"));
+  std::ifstream in(dir / "report.json");
+  const nlohmann::json r = nlohmann::json::parse(in);
+  CHECK(r["quality_after"]["newly_failing"] == 0);
+  CHECK(r["quality_after"]["restored_after_rounding"].get<std::size_t>() > 0);
+}
