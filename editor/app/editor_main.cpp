@@ -15,7 +15,12 @@
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
 // nearest node). Keys: F fit, 1-4 views (iso, front, top, side), P perspective/orthographic,
 // G glyphs, E edges, R relax the model once (the `meshwright relax` defaults), Ctrl+Z undo,
-// Ctrl+Y or Ctrl+Shift+Z redo, C compare.
+// Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S save.
+//
+// Saving goes through Document::save (lossless, atomic; the journal restarts only after the
+// rename). Replacing the deck that was read, or any existing file with "Save as", is asked
+// first (a confirmation dialog); "Save as" writes the deck's own format to another path, which
+// becomes the document's.
 //
 // History and compare (editor/app/history_compare.h): the panel lists the undo/redo steps;
 // clicking one undoes or redoes to it through the document. The compare toggle (C) shows the
@@ -48,6 +53,7 @@
 #include "core/edit/journal.h"
 #include "core/edit/relax_operation.h"
 #include "core/io/deck_io.h"
+#include "core/io/output_files.h"
 #include "core/model/compare.h"
 #include "core/model/rigid.h"
 #include "core/quality/criteria.h"
@@ -163,6 +169,11 @@ class Editor {
   // without, the first is discarded (a new journal) and the second kept (nothing journaled).
   void start_journal(bool recover);
   void draw_recovery_question();
+  // Save (Ctrl+S, `target` empty: the deck's own path) and Save as: asks before replacing an
+  // existing file (the deck read above all), else saves at once.
+  void request_save(const std::string& target);
+  void save_now(std::string target);  // by value: callers pass *pending_save_, which it resets
+  void draw_save_question();
   bool editing_blocked();
   // The compare toggle (C), the compared state (the history panel's radio buttons) and a click
   // on a step of the history (undo or redo to it).
@@ -197,6 +208,8 @@ class Editor {
   CompareController compare_;                       // the edited deck's compare view
   std::vector<HistoryRow> rows_;                    // the history panel's rows, as of rows_key_
   std::array<std::uint64_t, 4> rows_key_{};
+  std::optional<std::string> pending_save_;  // the target of a save waiting for the confirmation
+  char save_as_[1024] = {};                  // the panel's "save as" path
   edit::RecoveryProbe probe_;
   bool asking_recovery_ = false;  // the question is open; no edits until it is answered
   View views_[2];
@@ -473,6 +486,59 @@ void Editor::go_to_step(std::uint64_t state) {
   dirty_field_ = true;
 }
 
+void Editor::request_save(const std::string& target_in) {
+  if (asking_recovery_) { ui_.status = "answer the journal question first"; return; }
+  const std::string target = target_in.empty() ? doc_->path : target_in;
+  // The document writes its own format losslessly; another extension would be misleading.
+  if (const std::optional<io::DeckFormat> f = io::format_from_extension(target);
+      f && *f != doc_->doc.deck().source.format) {
+    ui_.status = std::string("not saved: ") + target + " names a " + io::format_name(*f) + " deck, this one is " +
+                 io::format_name(doc_->doc.deck().source.format) + " (use `meshwright convert` afterwards)";
+    return;
+  }
+  std::error_code ec;
+  if (std::filesystem::exists(target, ec)) {
+    pending_save_ = target;
+    const std::optional<io::FileId> t = io::file_id(target), read = io::file_id(doc_->path);
+    ui_.status = "replace " + target + (t && t == read ? " (this document's deck)" : "") + "? waiting for the confirmation";
+    return;
+  }
+  save_now(target);
+}
+
+void Editor::save_now(std::string target) {
+  pending_save_.reset();
+  io::WritePolicy policy;
+  // Only the deck itself is replaced in place, and only after the user said so; an include or
+  // another file read stays refused by write_deck.
+  const std::optional<io::FileId> t = io::file_id(target), read = io::file_id(doc_->path);
+  policy.in_place = t && t == read;
+  Result<io::WriteReport> written = doc_->doc.save(target, policy);
+  if (!written) {
+    ui_.status = "not saved: " + written.error().to_string();
+    return;
+  }
+  doc_->path = target;
+  ui_.status = "saved " + target + (compare_.active() ? " (the current state, not the compared one)" : "");
+  for (const Diagnostic& w : written->warnings) ui_.status += "\n" + w.to_string();
+}
+
+// Asked before a save replaces an existing file.
+void Editor::draw_save_question() {
+  if (!pending_save_) return;
+  ImGui::OpenPopup("Replace file?");
+  ImGui::SetNextWindowPos(ImGui::GetMainViewport()->GetCenter(), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  if (!ImGui::BeginPopupModal("Replace file?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  const std::optional<io::FileId> t = io::file_id(*pending_save_), read = io::file_id(doc_->path);
+  ImGui::Text("%s exists%s.", pending_save_->c_str(), t && t == read ? " (this document's deck)" : "");
+  ImGui::TextUnformatted("Replace it with the current state?");
+  if (ImGui::Button("Replace")) save_now(*pending_save_);
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel")) pending_save_.reset(), ui_.status = "not saved";
+  if (!pending_save_) ImGui::CloseCurrentPopup();
+  ImGui::EndPopup();
+}
+
 void Editor::draw_history() {
   const edit::Document& d = doc_->doc;
   const edit::History& h = d.history();
@@ -618,6 +684,13 @@ bool Editor::run_action(const std::string& action) {
   else if (action == "undo") undo();
   else if (action == "redo") redo();
   else if (action == "compare") toggle_compare();
+  else if (action == "save") request_save("");
+  else if (action.starts_with("save-as:") && action.size() > 8) request_save(action.substr(8));
+  else if (action == "confirm-save" || action == "cancel-save") {
+    if (!pending_save_) ui_.status = "no save is waiting for a confirmation";
+    else if (action == "confirm-save") save_now(*pending_save_);
+    else pending_save_.reset(), ui_.status = "not saved";
+  }
   else if (action == "glyphs") ui_.glyphs = !ui_.glyphs, ui_.status = ui_.glyphs ? "glyphs on" : "glyphs off";
   else if (action == "field:state-displacement") {
     ui_.field = FieldChoice::kStateDisplacement;
@@ -645,6 +718,9 @@ void Editor::start_journal(bool recover) {
   asking_recovery_ = false;
   edit::Document& d = doc_->doc;
   const std::filesystem::path path = probe_.journal.empty() ? edit::journal_path_for(doc_->path) : probe_.journal;
+  // The default place is left to the journal, so that after "save as" it moves beside the new deck.
+  const std::optional<std::filesystem::path> explicit_path =
+      path == edit::journal_path_for(doc_->path) ? std::nullopt : std::optional<std::filesystem::path>(path);
   using State = edit::RecoveryProbe::State;
   if ((probe_.state == State::kMismatch || probe_.state == State::kUnreadable) && !recover) {
     // The user keeps the old file: edits are not journaled this session.
@@ -655,7 +731,7 @@ void Editor::start_journal(bool recover) {
   Result<std::unique_ptr<edit::DocumentJournal>> journal = make_error(ErrorCode::kInternal, "no journal");
   if (recover && probe_.state == State::kRecoverable) {
     edit::JournalSummary replayed;
-    journal = edit::DocumentJournal::recover(d, path, &replayed);
+    journal = edit::DocumentJournal::recover(d, explicit_path, &replayed);
     if (!journal) {
       // The document may be partly replayed: open the deck again, as it is on disk, and keep
       // the journal file for another try.
@@ -670,7 +746,7 @@ void Editor::start_journal(bool recover) {
     dirty_field_ = true;
   } else {
     if (probe_.state == State::kRecoverable) ui_.status = "the journal's " + std::to_string(probe_.steps) + " steps were discarded";
-    journal = edit::DocumentJournal::start(d, path);
+    journal = edit::DocumentJournal::start(d, explicit_path);
     if (!journal) {
       ui_.status += (ui_.status.empty() ? "" : "\n") + std::string("edits are not journaled: ") + journal.error().to_string();
       return;
@@ -777,6 +853,16 @@ void Editor::draw_panel() {
   if (journal_) ImGui::TextWrapped("journal: %s", journal_->journal().path().filename().string().c_str());
   draw_history();
   ImGui::Separator();
+  if (ImGui::Button("save (Ctrl+S)")) request_save("");
+  ImGui::SameLine();
+  ImGui::TextDisabled(d.modified() ? "unsaved changes" : "saved");
+  ImGui::SetNextItemWidth(200);
+  ImGui::InputTextWithHint("##saveas", "other path", save_as_, sizeof save_as_);
+  ImGui::SameLine();
+  ImGui::BeginDisabled(save_as_[0] == 0);
+  if (ImGui::Button("save as")) request_save(save_as_);
+  ImGui::EndDisabled();
+  ImGui::Separator();
   ImGui::TextWrapped("%s", ui_.pick_text.c_str());
   if (!ui_.status.empty()) ImGui::TextWrapped("%s", ui_.status.c_str());
   ImGui::Separator();
@@ -825,6 +911,7 @@ void Editor::handle_input() {
     if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) relax_once();
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) io.KeyShift ? redo() : undo();
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) redo();
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) request_save("");
   }
 }
 
@@ -936,10 +1023,12 @@ int Editor::run(const Options& o) {
     const bool was_dual = ui_.dual;
     draw_panel();
     draw_recovery_question();
+    draw_save_question();
     handle_input();
     if (std::size_t(frame) < o.actions.size() && !run_action(o.actions[std::size_t(frame)])) {
       std::cerr << "error: unknown action '" << o.actions[std::size_t(frame)]
-                << "' (relax, undo, redo, compare, compare-with:K, goto:K, glyphs, field:state-displacement)\n";
+                << "' (relax, undo, redo, compare, compare-with:K, goto:K, glyphs, field:state-displacement, save, "
+                   "save-as:PATH, confirm-save, cancel-save)\n";
       rc = 2;
       break;
     }
@@ -1029,7 +1118,8 @@ int main(int argc, char** argv) {
       ->default_val("ask");
   app.add_option("--actions", actions,
                  "Comma-separated steps run one per frame before the screenshot: relax, undo, redo, compare (toggle), "
-                 "compare-with:K, goto:K (history row K, 0 = start), glyphs (toggle), field:state-displacement");
+                 "compare-with:K, goto:K (history row K, 0 = start), glyphs (toggle), field:state-displacement, save, "
+                 "save-as:PATH, confirm-save, cancel-save (the answer to the replace question)");
   app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
   app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);

@@ -326,5 +326,59 @@ TEST_CASE("editor: the history panel's steps are reached by undo/redo; the displ
   CHECK(none < 50);
 }
 
+std::string file_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST_CASE("editor: Ctrl+S asks before replacing the deck read; save as writes another path and the journal follows") {
+  if (!have_xvfb()) return;
+  const auto deck = rail_deck("editor_save");
+  const auto dir = deck.parent_path();
+  const std::string original = file_bytes(deck);
+  const Run cancelled = run_editor(deck, "--recover no --actions relax,save,cancel-save", dir / "cancelled.png");
+  REQUIRE_MESSAGE(cancelled.rc == 0, cancelled.log);
+  CHECK_MESSAGE(cancelled.log.find("(this document's deck)? waiting for the confirmation") != std::string::npos, cancelled.log);
+  CHECK_MESSAGE(cancelled.log.find("cancel-save: not saved") != std::string::npos, cancelled.log);
+  CHECK(file_bytes(deck) == original);
+
+  // Save as a new file: written at once; the deck stays, the journal moves beside the new file.
+  const auto out = dir / "saved.k";
+  std::filesystem::remove(out);
+  std::filesystem::remove(dir / "saved.k.mwjournal");
+  const Run saved_as = run_editor(deck, "--recover no --actions relax,save-as:" + out.string(), dir / "saved_as.png");
+  REQUIRE_MESSAGE(saved_as.rc == 0, saved_as.log);
+  CHECK_MESSAGE(saved_as.log.find("saved " + out.string()) != std::string::npos, saved_as.log);
+  CHECK(std::filesystem::exists(out));
+  CHECK(file_bytes(deck) == original);
+  CHECK(!std::filesystem::exists(dir / "rail.k.mwjournal"));
+  CHECK(std::filesystem::exists(dir / "saved.k.mwjournal"));
+  const Run reopened = run_editor(out, "--recover no", dir / "reopened.png");
+  REQUIRE_MESSAGE(reopened.rc == 0, reopened.log);
+  CHECK(reopened.quality().at(0) == saved_as.quality().at(1));  // the relaxed positions were saved
+
+  // An existing file is asked about too.
+  const Run replaced = run_editor(deck, "--recover no --actions relax,relax,save-as:" + out.string() + ",confirm-save",
+                                  dir / "replaced.png");
+  REQUIRE_MESSAGE(replaced.rc == 0, replaced.log);
+  CHECK_MESSAGE(replaced.log.find("replace " + out.string() + "? waiting") != std::string::npos, replaced.log);
+  CHECK_MESSAGE(replaced.log.find("confirm-save: saved " + out.string()) != std::string::npos, replaced.log);
+  // Another format's extension is refused (the document writes its own losslessly).
+  const Run wrong = run_editor(deck, "--recover no --actions save-as:" + (dir / "x.inp").string(), dir / "wrong.png");
+  REQUIRE_MESSAGE(wrong.rc == 0, wrong.log);
+  CHECK_MESSAGE(wrong.log.find("not saved: ") != std::string::npos, wrong.log);
+  CHECK(!std::filesystem::exists(dir / "x.inp"));
+
+  // Ctrl+S after the confirmation replaces the deck; its journal starts afresh (nothing to recover).
+  const Run saved = run_editor(deck, "--recover no --actions relax,save,confirm-save", dir / "saved.png");
+  REQUIRE_MESSAGE(saved.rc == 0, saved.log);
+  CHECK_MESSAGE(saved.log.find("confirm-save: saved " + deck.string()) != std::string::npos, saved.log);
+  CHECK(file_bytes(deck) != original);
+  const Run again = run_editor(deck, "--recover yes", dir / "again.png");
+  REQUIRE_MESSAGE(again.rc == 0, again.log);
+  CHECK_MESSAGE(again.log.find("recoverable") == std::string::npos, again.log);
+  CHECK(again.quality().at(0) == saved.quality().at(1));
+}
+
 }  // namespace
 }  // namespace mw
