@@ -1,5 +1,4 @@
-// For the windowed editor's end-to-end tests (test_render_others.cpp; test_editor.cpp still has
-// its own copies of these while the history/compare work changes it):
+// Shared by the windowed editor's end-to-end tests (test_editor.cpp, test_render_others.cpp):
 // a generated rail deck, the editor run on it under a virtual X display (xvfb-run) with a
 // screenshot, and screenshots as images to count pixels in. Needs MW_EDITOR_PATH and MW_LVP_ICD
 // (tests/engine/CMakeLists.txt). It carries stb_image's implementation (static): include it from
