@@ -8,7 +8,7 @@
 // --threads), the median of --runs, and where the local call spends its time.
 //
 //   bench_relax_local [--sizes 100000,1000000] [--region 50000] [--margin 2] [--threads 1,2]
-//                     [--runs 3] [--bump F] [--no-reference] [--json]
+//                     [--runs 3] [--bump F] [--max-iter N] [--no-reference] [--progress] [--json]
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 
@@ -43,6 +43,7 @@ struct Options {
   std::size_t region = 50000;
   int margin = 2;
   int runs = 3;
+  int max_iter = relax::RelaxParams{}.max_iterations;
   double bump = 0.05;  // bump height over the region's radius (0.15: not converged in 1000 iterations at 1e5)
   bool reference = true, json = false, progress = false;
 };
@@ -159,12 +160,13 @@ int main(int argc, char** argv) {
     else if (a == "--margin") o.margin = std::atoi(next());
     else if (a == "--runs") o.runs = std::max(1, std::atoi(next()));
     else if (a == "--bump") o.bump = std::atof(next());
+    else if (a == "--max-iter") o.max_iter = std::atoi(next());
     else if (a == "--no-reference") o.reference = false;
     else if (a == "--json") o.json = true;
     else if (a == "--progress") o.progress = true;
     else {
       std::cerr << "usage: bench_relax_local [--sizes N,N] [--region N] [--margin R] [--threads 1,2] [--runs N] [--bump F] "
-                   "[--no-reference] [--json]\n";
+                   "[--max-iter N] [--no-reference] [--progress] [--json]\n";
       return 2;
     }
   }
@@ -201,6 +203,7 @@ int main(int argc, char** argv) {
     (void)doc.topology();
     relax::RelaxParams params;
     params.method = relax::Method::kHierarchical;
+    params.max_iterations = o.max_iter;
     params.criteria = &criteria;
     if (!o.json)
       std::printf("%zu shells (%.2f mm), %zu nodes; region %zu nodes (radius %.1f mm, bump %.1f mm), margin %d rings\n", m.shells.size(),
@@ -259,6 +262,17 @@ int main(int argc, char** argv) {
           std::cerr << ref.error().to_string() << "\n";
           return 1;
         }
+        // The part of relax() that does not depend on the iterations (features, surface, spring
+        // system, seed, polish and guard scans): both with no iteration at all.
+        relax::RelaxParams none = p;
+        none.max_iterations = 0;
+        const auto t1 = std::chrono::steady_clock::now();
+        if (!relax::relax(m, doc.topology(), none)) return 1;
+        row["reference_fixed_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        none.movable = {};
+        const auto t2 = std::chrono::steady_clock::now();
+        if (!edit::relax_local_edit(doc, region.nodes, o.margin, none)) return 1;
+        row["local_fixed_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
         row["reference_wall_s"] = rw;
         row["reference_cpu_s"] = rc;
         row["reference_polish_s"] = ref->stats.polish_seconds;
@@ -287,8 +301,10 @@ int main(int argc, char** argv) {
                     st.relax.converged ? " (converged)" : " (NOT converged)", static_cast<unsigned long long>(st.relax.node_updates),
                     row["newly_failing"].get<std::size_t>());
         if (o.reference)
-          std::printf("; whole-model reference %.3f s wall, %.3f s CPU, %s", row["reference_wall_s"].get<double>(),
-                      row["reference_cpu_s"].get<double>(), row["identical"].get<bool>() ? "identical bits" : "DIFFERENT");
+          std::printf("; whole-model reference %.3f s wall, %.3f s CPU, %s; without iterations: whole %.3f s, local %.3f s",
+                      row["reference_wall_s"].get<double>(), row["reference_cpu_s"].get<double>(),
+                      row["identical"].get<bool>() ? "identical bits" : "DIFFERENT", row["reference_fixed_s"].get<double>(),
+                      row["local_fixed_s"].get<double>());
         std::printf("\n");
       }
       all.push_back(row);
