@@ -7,6 +7,7 @@ target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/document_selection.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/relax_operation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/relax_local.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/deform_operation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/script.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/journal.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/journal_codec.cpp

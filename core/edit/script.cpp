@@ -27,9 +27,9 @@ namespace {
 
 using Json = nlohmann::json;
 
-constexpr const char* kOperationNames[] = {"select", "grow",  "shrink",      "invert", "set", "lock",
-                                           "unlock", "relax", "relax-local", "undo",   "redo"};
-constexpr const char* kPlannedNames[] = {"deform", "fix_penetrations", "repair"};
+constexpr const char* kOperationNames[] = {"select", "grow",   "shrink", "invert",      "set",  "lock",
+                                           "unlock", "relax",  "deform", "relax-local", "undo", "redo"};
+constexpr const char* kPlannedNames[] = {"fix_penetrations", "repair"};
 
 // Thrown by the parse callback (nesting, duplicate keys) and caught in parse_json below.
 struct ShapeError {
@@ -367,7 +367,82 @@ void read_relax_local(Fields& f, RelaxLocalOp& op) {
   read_relax_settings(f, op.relax);
 }
 
+constexpr const char* kMotions[] = {"translate", "normal", "slide", "rotate"};
+constexpr const char* kBases[] = {"constant", "linear", "smoothstep", "cosine", "gaussian"};
+
+// A field [x, y, z] of three finite numbers; `nonzero` rejects the zero vector (a direction).
+void read_vector(Fields& f, const char* key, std::array<double, 3>& out, bool nonzero) {
+  if (!f.ok() || !f.has(key)) return;
+  const Json& v = f[key];
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number() ||
+      !std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) || !std::isfinite(v[2].get<double>()))
+    return f.fail(key, "expected [x, y, z] with three finite numbers (deck length unit), got " + excerpt(v));
+  out = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+  if (nonzero && out[0] == 0 && out[1] == 0 && out[2] == 0) f.fail(key, "a direction must not be [0, 0, 0]");
+}
+
+void read_deform(Fields& f, DeformOp& op) {
+  f.only({"motion", "grab", "vector", "distance", "axis", "angle", "select", "unlock", "basis", "plateau", "sigma",
+          "damping", "free_ends", "one_direction"});
+  if (f.ok() && !f.has("motion")) f.fail("motion", "missing (one of translate, normal, slide, rotate)");
+  const int m = f.choice("motion", kMotions);
+  if (m >= 0) op.motion = kMotions[m];
+  if (f.has("grab")) {
+    std::int64_t grab = 0;
+    f.whole64("grab", grab, 1, std::numeric_limits<Label>::max());
+    if (f.ok()) op.grab = static_cast<Label>(grab);
+  }
+  if (f.ok() && op.motion != "rotate" && !op.grab) f.fail("grab", "missing (the label of the node grabbed)");
+  // Each motion's own fields, and only those.
+  auto needs = [&](const char* key, bool wanted) {
+    if (!f.ok()) return;
+    if (wanted && !f.has(key)) f.fail(key, "missing (" + op.motion + " needs it)");
+    else if (!wanted && f.has(key)) f.fail(key, "not a field of motion " + op.motion);
+  };
+  needs("vector", op.motion == "translate" || op.motion == "slide");
+  needs("distance", op.motion == "normal");
+  needs("axis", op.motion == "rotate");
+  needs("angle", op.motion == "rotate");
+  read_vector(f, "vector", op.vector, false);
+  f.number("distance", op.distance, -1e12, 1e12);
+  if (f.ok() && f.has("axis")) {
+    const Json& a = f["axis"];
+    if (!a.is_object() || !a.contains("point") || !a.contains("direction") || a.size() != 2)
+      return f.fail("axis", "expected {\"point\": [x, y, z], \"direction\": [x, y, z]}, got " + excerpt(a));
+    for (const char* key : {"point", "direction"}) {
+      const Json& v = a[key];
+      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number() ||
+          !std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) || !std::isfinite(v[2].get<double>()))
+        return f.fail("axis", std::string("field \"") + key + "\": expected [x, y, z] with three finite numbers, got " +
+                                  excerpt(v));
+      std::array<double, 3>& out = std::string(key) == "point" ? op.axis_point : op.axis_direction;
+      out = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+    }
+    if (op.axis_direction[0] == 0 && op.axis_direction[1] == 0 && op.axis_direction[2] == 0)
+      return f.fail("axis", "field \"direction\": a direction must not be [0, 0, 0]");
+  }
+  f.number("angle", op.angle, -36000.0, 36000.0);
+  f.expression("select", op.select, false);
+  f.expression("unlock", op.unlock, false);
+  const int b = f.choice("basis", kBases);
+  if (b >= 0) op.basis = kBases[b];
+  f.number("plateau", op.plateau, 0.0, 0.999);
+  f.number("sigma", op.sigma, 0.0, 10.0, true);
+  f.number("damping", op.damping, 0.0, 1e12);
+  f.boolean("free_ends", op.free_ends);
+  if (f.has("one_direction")) {
+    std::array<double, 3> d{};
+    read_vector(f, "one_direction", d, true);
+    if (f.ok()) op.one_direction = d;
+  }
+}
+
 std::optional<Operation> read_operation(Fields& f, const std::string& name) {
+  if (name == "deform") {
+    DeformOp op;
+    read_deform(f, op);
+    return op;
+  }
   if (name == "select") {
     SelectOp op;
     read_select(f, op);
@@ -618,6 +693,8 @@ Status validate_script(const Script& script, const Model& model) {
       return error("seed", "node " + std::to_string(*r->seed) + " is not in the deck");
     if (const auto* r = std::get_if<RelaxLocalOp>(&step.op); r && r->relax.seed && !has_label(model.nodes.label, *r->relax.seed))
       return error("seed", "node " + std::to_string(*r->relax.seed) + " is not in the deck");
+    if (const auto* d = std::get_if<DeformOp>(&step.op); d && d->grab && !has_label(model.nodes.label, *d->grab))
+      return error("grab", "node " + std::to_string(*d->grab) + " is not in the deck");
     if (const auto* s = std::get_if<SelectOp>(&step.op);
         s && s->source == SelectOp::Source::kFeatureRegion && !has_label(model.shells.label, s->region_shell))
       return error("feature_region", "shell " + std::to_string(s->region_shell) + " is not in the deck");

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "core/base/result.h"
+#include "core/edit/deform_operation.h"
 #include "core/edit/document.h"
 #include "core/quality/criteria.h"
 #include "core/relax/relax.h"
@@ -130,13 +131,29 @@ struct RelaxLocalOp {
   bool merge = false;
 };
 
+// deform: a weighted deformation of the selection (docs/edit-scripts.md, core/edit/
+// deform_operation.h): the grab node, the motion, the weights' parameters.
+struct DeformOp {
+  std::string select, unlock;        // empty: the current node selection / no rigid part unlocked
+  std::string motion = "translate";  // translate, normal, slide, rotate
+  std::optional<Label> grab;         // node label; required except for rotate
+  std::array<double, 3> vector{0, 0, 0};  // translate, slide (deck length unit)
+  double distance = 0.0;                  // normal (deck length unit)
+  std::array<double, 3> axis_point{0, 0, 0}, axis_direction{0, 0, 0};  // rotate
+  double angle = 0.0;                     // rotate, degrees
+  std::string basis = "linear";
+  double plateau = 0.0, sigma = 0.4, damping = 0.0;  // damping: width in the deck length unit
+  bool free_ends = true;
+  std::optional<std::array<double, 3>> one_direction;
+};
+
 // undo / redo: `steps` steps of the document's history.
 struct UndoOp {
   int steps = 1;
   bool redo = false;
 };
 
-using Operation = std::variant<SelectOp, GrowOp, InvertOp, SetOp, LockOp, RelaxOp, RelaxLocalOp, UndoOp>;
+using Operation = std::variant<SelectOp, GrowOp, InvertOp, SetOp, LockOp, RelaxOp, DeformOp, RelaxLocalOp, UndoOp>;
 
 struct ScriptStep {
   int index = 0;      // 1-based, as errors and the report count
@@ -209,6 +226,7 @@ struct StepReport {
   std::optional<relax::RelaxStats> relax;
   std::size_t region_nodes = 0, margin_nodes = 0;  // relax-local: the region, and region + margin
   bool merged = false;                              // relax-local with merge: folded into the step before
+  std::optional<DeformReport> deform;  // a deform step: what its drag did (deform_operation.h)
   std::vector<std::string> notes;  // history drops, nodes held because they are locked, ...
 };
 

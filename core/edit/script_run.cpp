@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/edit/relax_local.h"
+#include "core/edit/deform_operation.h"
 #include "core/edit/relax_operation.h"
 #include "core/edit/script.h"
 #include "core/model/rigid.h"
@@ -362,6 +363,78 @@ class Runner {
     applied_now_ = true;
     if (!a->message.empty()) r.notes.push_back(a->message);
     return ok_status();
+  }
+
+  // A grab, one drag to the script's motion, and the release: the editor's path
+  // (DeformSession), so the report is the preview's.
+  Status step(const DeformOp& op, StepReport& r) {
+    const Model& m = doc_.model();
+    std::vector<std::uint8_t> selection, unlock;
+    if (!op.select.empty()) {
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.select);
+      if (!e) return e.error();
+      selection = std::move(*e);
+    } else {
+      selection = doc_.node_selection();
+    }
+    if (select::mask_count(selection) == 0)
+      return make_error(ErrorCode::kInvalidArgument, "no node selected to deform (select first, or give \"select\")");
+    if (!op.unlock.empty()) {
+      Result<std::vector<std::uint8_t>> un = expression_nodes(op.unlock);
+      if (!un) return un.error();
+      unlock = std::move(*un);
+    }
+    deform::Motion motion;
+    motion.kind = deform::parse_motion(op.motion).value_or(deform::MotionKind::kTranslate);
+    motion.vector = {op.vector[0], op.vector[1], op.vector[2]};
+    motion.distance = op.distance;
+    motion.axis_point = {op.axis_point[0], op.axis_point[1], op.axis_point[2]};
+    motion.axis_direction = {op.axis_direction[0], op.axis_direction[1], op.axis_direction[2]};
+    motion.angle_deg = op.angle;
+    DeformGrabRequest request;
+    request.selection = selection;
+    request.unlock = unlock;
+    request.free_ends = op.free_ends;
+    request.slide = motion.kind == deform::MotionKind::kSlide;
+    if (motion.kind == deform::MotionKind::kRotate) request.rotation = motion;
+    if (op.grab) {
+      const auto it = std::find(m.nodes.label.begin(), m.nodes.label.end(), *op.grab);
+      if (it == m.nodes.label.end())
+        return make_error(ErrorCode::kReference, "node " + std::to_string(*op.grab) + " is not in the deck", {}, 0, 0,
+                          "field \"grab\"");
+      request.grab = NodeIndex(static_cast<std::uint32_t>(it - m.nodes.label.begin()));
+      if (!selection[request.grab.value])
+        return make_error(ErrorCode::kInvalidArgument, "node " + std::to_string(*op.grab) + " is not selected", {}, 0, 0,
+                          "field \"grab\"");
+    }
+    Result<DeformSession> session = DeformSession::begin(doc_, request, criteria_);
+    if (!session) {
+      // "operation 4 (deform): field "grab": node 17 lies on the held border ...".
+      Error e = session.error();
+      if (e.message.rfind("deform: ", 0) == 0) e.message.erase(0, 8);
+      if (e.message.rfind("grab node ", 0) == 0) e.message.erase(0, 5), e.keyword = "field \"grab\"";
+      return e;
+    }
+    deform::WeightParams params;
+    params.basis = deform::parse_basis(op.basis).value_or(deform::Basis::kLinear);
+    params.plateau = op.plateau;
+    params.sigma = op.sigma;
+    params.damping_width = op.damping;
+    std::optional<Vec3> direction;
+    if (op.one_direction) direction = Vec3{(*op.one_direction)[0], (*op.one_direction)[1], (*op.one_direction)[2]};
+    if (Status s = session->set_weights(params, direction); !s) return s;
+    if (Status s = session->drag(motion); !s) return s;
+    if (session->locked_held()) r.notes.push_back(std::to_string(session->locked_held()) + " locked nodes held");
+    if (session->rigid_held())
+      r.notes.push_back(std::to_string(session->rigid_held()) + " nodes of rigid parts held (deform them with \"unlock\")");
+    if (session->grab().selected_outside_region())
+      r.notes.push_back(std::to_string(session->grab().selected_outside_region()) +
+                        " selected nodes on no whole selected shell stay where they are");
+    if (session->report().free_end) r.notes.push_back("free ends: the selection's free border follows the grab fully");
+    r.deform = session->report();
+    Result<Edit> e = session->edit(doc_);
+    if (!e) return e.error();
+    return apply(std::move(*e), r);
   }
 
   Status step(const UndoOp& op, StepReport& r) {

@@ -1,0 +1,202 @@
+// The prepared grab (grab.h): region, held border, geodesic distances, normals.
+#include "core/deform/grab.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/geodesic/geodesic.h"
+
+namespace mw::deform {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Vec3 node_position(const Model& m, std::uint32_t i) { return {m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]}; }
+
+// Area-weighted normal of a shell (twice the area for a triangle, the cross product of the
+// diagonals for a quad: both point along the shell's orientation).
+Vec3 shell_area_normal(const Model& m, std::uint32_t s) {
+  const auto& n = m.shells.nodes[s];
+  const Vec3 p0 = node_position(m, n[0]), p1 = node_position(m, n[1]), p2 = node_position(m, n[2]);
+  if (m.shells.is_triangle(s)) return cross(p1 - p0, p2 - p0);
+  const Vec3 p3 = node_position(m, n[3]);
+  return cross(p2 - p0, p3 - p1);
+}
+
+bool region_shell(const Model& m, std::uint32_t s, std::span<const std::uint8_t> selection) {
+  if (m.shells.flags[s] & kShellDeleted) return false;
+  for (std::uint32_t c : m.shells.nodes[s])
+    if (!selection[c]) return false;
+  return true;
+}
+
+}  // namespace
+
+double mean_selected_edge(const Model& model, const Topology& topo, std::span<const std::uint8_t> selection) {
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t e = 0; e < topo.edge_nodes.size(); ++e) {
+    const auto [a, b] = topo.edge_nodes[e];
+    if (!selection[a] || !selection[b]) continue;
+    bool in_region = false;
+    for (std::uint32_t s : topo.edge_shells.row(e)) in_region = in_region || region_shell(model, s, selection);
+    if (!in_region) continue;
+    sum += norm(node_position(model, a) - node_position(model, b));
+    ++count;
+  }
+  return count ? sum / double(count) : 0.0;
+}
+
+std::vector<NodeIndex> axis_sources(const Model& model, const Topology& topo, std::span<const std::uint8_t> selection,
+                                    std::span<const std::uint8_t> fixed, const Vec3& point, const Vec3& direction,
+                                    double mean_edge) {
+  const Vec3 u = normalized(direction);
+  std::vector<double> dist(model.nodes.size(), kInf);
+  double nearest = kInf;
+  for (std::uint32_t i = 0; i < model.nodes.size(); ++i) {
+    if (!selection[i] || (!fixed.empty() && fixed[i]) || topo.node_shells.row(i).empty()) continue;
+    const Vec3 d = node_position(model, i) - point;
+    const Vec3 across = d - u * dot(d, u);
+    dist[i] = norm(across);
+    nearest = std::min(nearest, dist[i]);
+  }
+  std::vector<NodeIndex> out;
+  if (nearest == kInf) return out;
+  const double reach = nearest + 0.5 * mean_edge;
+  for (std::uint32_t i = 0; i < model.nodes.size(); ++i)
+    if (dist[i] <= reach) out.push_back(NodeIndex(i));
+  return out;
+}
+
+std::size_t PreparedGrab::held_count() const {
+  std::size_t n = 0;
+  for (std::uint8_t h : held_) n += h != 0;
+  return n;
+}
+
+Result<PreparedGrab> PreparedGrab::prepare(const Model& model, const Topology& topo, const GrabSpec& spec) {
+  const std::size_t n_nodes = model.nodes.size();
+  if (spec.selection.size() != n_nodes)
+    return make_error(ErrorCode::kInvalidArgument, "deform: the selection mask has " + std::to_string(spec.selection.size()) +
+                                                       " entries for " + std::to_string(n_nodes) + " nodes");
+  if (!spec.fixed.empty() && spec.fixed.size() != n_nodes)
+    return make_error(ErrorCode::kInvalidArgument, "deform: the fixed-node mask has " + std::to_string(spec.fixed.size()) +
+                                                       " entries for " + std::to_string(n_nodes) + " nodes");
+  if (spec.origin.empty()) return make_error(ErrorCode::kInvalidArgument, "deform: no grab node");
+
+  Result<geodesic::RegionDistance> region = geodesic::RegionDistance::build(model, topo, spec.selection);
+  if (!region) return region.take_error();
+  if (region->nodes().empty())
+    return make_error(ErrorCode::kInvalidArgument,
+                      "deform: the selection holds no whole shell (a shell moves only when all its corners are selected)");
+
+  PreparedGrab g;
+  g.free_ends_ = spec.free_ends;
+  g.positions_version_ = model.versions().positions;
+  g.topology_version_ = model.versions().topology;
+  g.nodes_.assign(region->nodes().begin(), region->nodes().end());
+  const std::size_t n = g.nodes_.size();
+  g.held_.assign(n, 0);
+  if (!spec.fixed.empty())
+    for (std::size_t k = 0; k < n; ++k) g.held_[k] = spec.fixed[g.nodes_[k].value] ? 1 : 0;
+  for (std::uint32_t i = 0; i < n_nodes; ++i)
+    if (spec.selection[i] && region->local_index(NodeIndex(i)) == kNoIndex) ++g.selected_outside_;
+
+  // The held border: boundary edges that hold (all of them without free ends).
+  std::vector<std::uint8_t> free_node(n, 0);
+  for (const geodesic::RegionDistance::BoundaryEdge& e : region->boundary_edges()) {
+    const std::uint32_t a = region->local_index(e.a), b = region->local_index(e.b);
+    if (e.model_free && spec.free_ends) {
+      ++g.free_boundary_edges_;
+      free_node[a] = free_node[b] = 1;
+      continue;
+    }
+    g.held_[a] = g.held_[b] = 1;
+  }
+
+  // A rotation's axis row may cross the held border: its held or outside nodes are left out,
+  // as long as one remains.
+  std::vector<NodeIndex> origin = spec.origin;
+  if (origin.size() > 1) {
+    std::erase_if(origin, [&](NodeIndex o) {
+      const std::uint32_t k = o.value < n_nodes ? region->local_index(o) : kNoIndex;
+      return k == kNoIndex || g.held_[k];
+    });
+    if (origin.empty()) origin.push_back(spec.origin.front());  // reported below
+  }
+  for (NodeIndex o : origin) {
+    const std::uint32_t k = o.value < n_nodes ? region->local_index(o) : kNoIndex;
+    const std::string label = o.value < n_nodes ? std::to_string(model.nodes.label[o.value]) : std::to_string(o.value);
+    if (k == kNoIndex)
+      return make_error(ErrorCode::kInvalidArgument,
+                        "deform: grab node " + label + " is not on a selected shell (select the shells around it)");
+    if (!spec.fixed.empty() && spec.fixed[o.value])
+      return make_error(ErrorCode::kInvalidArgument, "deform: grab node " + label + " is locked or on a rigid part");
+    if (g.held_[k])
+      return make_error(ErrorCode::kInvalidArgument,
+                        "deform: grab node " + label + " lies on the held border of the selection: nothing would move");
+  }
+  g.origin_ = std::move(origin);
+
+  std::vector<NodeIndex> held_nodes;
+  for (std::size_t k = 0; k < n; ++k)
+    if (g.held_[k]) held_nodes.push_back(g.nodes_[k]);
+  Result<std::vector<double>> d_origin = region->distances(g.origin_);
+  if (!d_origin) return d_origin.take_error();
+  g.d_origin_ = std::move(*d_origin);
+  if (held_nodes.empty()) {
+    g.d_border_.assign(n, kInf);
+  } else {
+    Result<std::vector<double>> d_border = region->distances(held_nodes);
+    if (!d_border) return d_border.take_error();
+    g.d_border_ = std::move(*d_border);
+  }
+  g.d_grab_ = kInf;
+  for (NodeIndex o : g.origin_) g.d_grab_ = std::min(g.d_grab_, g.d_border_[region->local_index(o)]);
+  // The free-end rule only where the grab's part of the region reaches a free end.
+  if (spec.free_ends)
+    for (std::size_t k = 0; k < n && !g.free_end_; ++k) g.free_end_ = free_node[k] && g.d_origin_[k] < kInf;
+
+  // Positions, normals, the grab point and the affected shells.
+  g.positions_.resize(n);
+  g.normals_.assign(n, Vec3{});
+  for (std::size_t k = 0; k < n; ++k) g.positions_[k] = node_position(model, g.nodes_[k].value);
+  std::vector<std::uint32_t> shells;
+  double edge_sum = 0.0;
+  std::size_t edge_count = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = g.nodes_[k].value;
+    Vec3 normal;
+    for (std::uint32_t s : topo.node_shells.row(i)) {
+      if (model.shells.flags[s] & kShellDeleted) continue;
+      if (!g.held_[k]) shells.push_back(s);
+      if (!region_shell(model, s, spec.selection)) continue;
+      normal += shell_area_normal(model, s);
+    }
+    g.normals_[k] = normalized(normal);
+    for (std::uint32_t j : topo.node_edge_neighbours.row(i))
+      if (j > i && region->local_index(NodeIndex(j)) != kNoIndex) {
+        edge_sum += norm(node_position(model, i) - node_position(model, j));
+        ++edge_count;
+      }
+  }
+  std::sort(shells.begin(), shells.end());
+  shells.erase(std::unique(shells.begin(), shells.end()), shells.end());
+  g.affected_shells_ = std::move(shells);
+  g.mean_edge_ = edge_count ? edge_sum / double(edge_count) : 0.0;
+
+  Vec3 sum, normal;
+  for (NodeIndex o : g.origin_) {
+    const std::uint32_t k = region->local_index(o);
+    sum += g.positions_[k];
+    normal += g.normals_[k];
+  }
+  g.grab_point_ = sum * (1.0 / double(g.origin_.size()));
+  g.grab_normal_ = normalized(normal);
+  return g;
+}
+
+}  // namespace mw::deform
