@@ -26,11 +26,11 @@ namespace mw::deform {
 
 // Where the weights are measured from.
 struct GrabSpec {
-  std::span<const std::uint8_t> selection;  // one byte per model node, non-zero = selected
-  std::span<const std::uint8_t> fixed;      // one byte per model node, non-zero = never moves; may be empty
+  std::span<const std::uint8_t> selection = {};  // one byte per model node, non-zero = selected
+  std::span<const std::uint8_t> fixed = {};      // one byte per model node, non-zero = never moves; may be empty
   // The grab: the node the user grabbed (translate, normal, slide), or for a rotation the
   // nodes along the axis (axis_sources()). Region nodes, not fixed.
-  std::vector<NodeIndex> origin;
+  std::vector<NodeIndex> origin = {};
   bool free_ends = true;
 };
 

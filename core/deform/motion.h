@@ -38,10 +38,10 @@ std::optional<MotionKind> parse_motion(std::string_view name);
 
 struct Motion {
   MotionKind kind = MotionKind::kTranslate;
-  Vec3 vector;                 // translate, slide: the drag (deck unit)
+  Vec3 vector{};               // translate, slide: the drag (deck unit)
   double distance = 0.0;       // normal: along the grab's normal (deck unit; negative pushes in)
-  Vec3 axis_point;             // rotate: a point of the axis (deck unit)
-  Vec3 axis_direction;         // rotate: its direction (non-zero; the angle turns right-handed about it)
+  Vec3 axis_point{};           // rotate: a point of the axis (deck unit)
+  Vec3 axis_direction{};       // rotate: its direction (non-zero; the angle turns right-handed about it)
   double angle_deg = 0.0;      // rotate
 };
 

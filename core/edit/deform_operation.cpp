@@ -159,7 +159,9 @@ Result<DeformSession> DeformSession::begin(Document& doc, const DeformGrabReques
       session.movable_local_.push_back(static_cast<std::uint32_t>(k));
     }
   session.px_ = m.nodes.x, session.py_ = m.nodes.y, session.pz_ = m.nodes.z;
-  session.preview_ = doc.quality(criteria);
+  // A fresh evaluation, not a copy of the document's evaluator: QualityEvaluator's implicit
+  // copy keeps pointers into the source's metric arrays.
+  session.preview_.evaluate(m, topo, criteria);
   const std::span<const std::uint32_t> affected = session.grab_.affected_shells();
   session.base_status_.resize(affected.size());
   for (std::size_t k = 0; k < affected.size(); ++k) session.base_status_[k] = session.preview_.status()[affected[k]];

@@ -37,14 +37,14 @@ namespace mw::edit {
 // What the user grabbed.
 struct DeformGrabRequest {
   // One byte per node, non-zero = selected; empty = the document's node selection.
-  std::span<const std::uint8_t> selection;
+  std::span<const std::uint8_t> selection = {};
   // One byte per node: nodes of rigid parts that may move anyway; empty = none.
-  std::span<const std::uint8_t> unlock;
+  std::span<const std::uint8_t> unlock = {};
   // The grabbed node (translate, normal, slide). For a rotation it may stay invalid: the
   // selected row along the axis is the origin (deform::axis_sources).
-  NodeIndex grab;
+  NodeIndex grab = {};
   // Rotation axis (only used for the origin when `grab` is invalid).
-  std::optional<deform::Motion> rotation;
+  std::optional<deform::Motion> rotation = {};
   bool free_ends = true;
   // The drags will slide on the surface: the document's original surface is fitted (once per
   // document) and kept for them. Without it a slide drag is kInvalidArgument.
@@ -77,7 +77,7 @@ class DeformSession {
   // Prepares a grab on the document's current state (builds topology if needed). Errors name
   // what is wrong ("deform: grab node 1234 lies on the held border ..."): no selection, a
   // grab node outside the selected shells, locked or rigid, every selected node held.
-  // `criteria` judges the preview (the document's evaluator for them is copied).
+  // `criteria` judges the preview (a full evaluation of the model at begin, then incremental).
   static Result<DeformSession> begin(Document& doc, const DeformGrabRequest& request, const quality::Criteria& criteria);
 
   // The weights for `params`; `one_direction` (non-zero, deck space) selects the
@@ -89,7 +89,9 @@ class DeformSession {
   // accumulated) and the preview quality. kInvalidArgument for an invalid motion.
   Status drag(const deform::Motion& motion);
   // After drag(): positions parallel to grab().nodes() (deck unit), the report, and the
-  // preview evaluator (the whole model's quality at the dragged positions: the glyphs).
+  // preview evaluator (the whole model's quality at the dragged positions: the glyphs). Its
+  // values are the document's after release within the float metrics' tolerance (metrics.h):
+  // a shell exactly at a threshold may differ in status.
   std::span<const double> x() const { return x_; }
   std::span<const double> y() const { return y_; }
   std::span<const double> z() const { return z_; }

@@ -75,6 +75,20 @@ nlohmann::ordered_json step_json(const edit::StepReport& r) {
       j["relax"]["merged"] = r.merged;
     }
   }
+  if (r.deform) {
+    const edit::DeformReport& d = *r.deform;
+    nlohmann::ordered_json worst = nlohmann::ordered_json::object();
+    for (int c = 0; c < quality::kCriterionCount; ++c) {
+      const edit::CriterionWorst& w = d.worst[c];
+      if (!w.applies) continue;
+      worst[quality::criterion_info(quality::Criterion(c)).key] = {{"before", w.before}, {"after", w.after}};
+    }
+    j["deform"] = {{"region_nodes", d.region_nodes},     {"held_nodes", d.held_nodes},
+                   {"nodes_moved", d.nodes_moved},       {"max_displacement", d.max_displacement},
+                   {"affected_shells", d.affected_shells}, {"newly_failing", d.newly_failing},
+                   {"newly_passing", d.newly_passing},   {"failing_after", d.failing_after},
+                   {"free_end", d.free_end},             {"worst", worst}};
+  }
   if (!r.notes.empty()) j["notes"] = r.notes;
   return j;
 }
@@ -90,6 +104,9 @@ std::string step_line(const edit::StepReport& r, const char* unit) {
     s << "; moved " << r.nodes_moved << " nodes (max " << r.max_displacement << " " << unit << "), failed shells "
       << r.quality_before.failed << " -> " << r.quality_after.failed << ", warned " << r.quality_before.warned << " -> "
       << r.quality_after.warned;
+  if (r.deform)
+    s << "; of its " << r.deform->affected_shells << " shells " << r.deform->newly_failing << " newly failing, "
+      << r.deform->newly_passing << " newly passing";
   if (r.relax)
     s << "; " << r.relax->iterations << (r.relax->converged ? " iterations, converged" : " iterations, NOT converged");
   if (r.op == "relax-local")

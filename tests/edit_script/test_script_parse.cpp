@@ -142,7 +142,7 @@ TEST_CASE("script errors: an operation that is not an object, has no op, or an u
   check_error("{\"op\": 7}", {"operation 1: field \"op\": expected a string"});
   check_error("{\"op\": \"undo\"}, {\"op\": \"selct\", \"expr\": \"all\"}",
               {"operation 2 (selct): field \"op\": unknown operation \"selct\" (did you mean \"select\"?)"});
-  for (const char* planned : {"deform", "fix_penetrations", "repair"})
+  for (const char* planned : {"fix_penetrations", "repair"})
     check_error(std::string("{\"op\": \"") + planned + "\"}", {"operation 1 (", planned, "not yet available"});
 }
 

@@ -14,4 +14,8 @@ inline constexpr double kSmallFieldRelTol = 1e-5;
 // of two element lengths).
 inline constexpr double kGeodesicRelTol = 0.01;
 
+// Deformations (tests/deform): a rigid motion keeps pairwise distances to this (deck unit, the
+// issue's 1e-9 for a rotation of a fully free selection).
+inline constexpr double kRigidDistanceTol = 1e-9;
+
 }  // namespace mw::test

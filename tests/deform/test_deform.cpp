@@ -1,0 +1,322 @@
+// Deformations on documents (core/deform, core/edit/deform_operation.h): the free ends on a
+// strip, rigid rotation and translation of fully free selections, locked, rigid and unselected
+// nodes bit for bit, undo bit for bit, the preview's incremental quality against a full one.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <vector>
+
+#include "core/deform/grab.h"
+#include "core/deform/motion.h"
+#include "core/deform/weights.h"
+#include "core/edit/deform_operation.h"
+#include "core/edit/document.h"
+#include "core/quality/criteria.h"
+#include "core/quality/evaluator.h"
+#include "tests/edit/edit_test_support.h"
+#include "tests/geodesic/geodesic_meshes.h"
+#include "tests/support/tolerances.h"
+
+using namespace mw;
+using namespace mw::edit;
+
+namespace {
+
+constexpr int kStripLength = 20, kStripWidth = 4;  // elements of 1 mm
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// A flat strip 20 x 4 mm of 1 mm quads in the xy plane, one part: node (i, j) at (i, j, 0).
+Document strip_document() {
+  io::Deck deck;
+  deck.model = test::make_grid(kStripLength, kStripWidth, 1.0, test::MeshKind::kQuad4, test::plane_map());
+  return Document(std::move(deck));
+}
+
+NodeIndex strip_node(int i, int j) { return NodeIndex(test::grid_node(kStripLength, i, j)); }
+
+// Selects the nodes with first <= i <= last.
+std::vector<std::uint8_t> strip_columns(const Document& doc, int first, int last) {
+  std::vector<std::uint8_t> mask(doc.model().nodes.size(), 0);
+  for (int j = 0; j <= kStripWidth; ++j)
+    for (int i = first; i <= last; ++i) mask[strip_node(i, j).value] = 1;
+  return mask;
+}
+
+// The document's positions after applying `e` (then undone), per node.
+struct Positions {
+  std::vector<double> x, y, z;
+};
+Positions positions(const Document& doc) { return {doc.model().nodes.x, doc.model().nodes.y, doc.model().nodes.z}; }
+
+Edit drag_edit(Document& doc, const DeformGrabRequest& request, const deform::WeightParams& params,
+               const deform::Motion& motion, std::optional<Vec3> one_direction = {}) {
+  Result<DeformSession> s = DeformSession::begin(doc, request, quality::crash_preset());
+  REQUIRE_MESSAGE(s.ok(), (s.ok() ? std::string() : s.error().message));
+  REQUIRE(s->set_weights(params, one_direction).ok());
+  REQUIRE(s->drag(motion).ok());
+  Result<Edit> e = s->edit(doc);
+  REQUIRE(e.ok());
+  return std::move(*e);
+}
+
+}  // namespace
+
+TEST_CASE("free end: dragging the strip's free end stretches the section linearly from the held border") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 5, kStripLength);
+  const Positions before = positions(doc);
+  DeformGrabRequest req{.selection = sel, .grab = strip_node(kStripLength, 2)};
+  deform::Motion move{.kind = deform::MotionKind::kTranslate, .vector = {3.0, 0.0, 0.0}};
+  const Edit e = drag_edit(doc, req, {}, move);
+  REQUIRE(doc.apply_step(e).ok());
+  const Model& m = doc.model();
+  for (int j = 0; j <= kStripWidth; ++j)
+    for (int i = 0; i <= kStripLength; ++i) {
+      const std::uint32_t n = strip_node(i, j).value;
+      CAPTURE(i);
+      CAPTURE(j);
+      // Held at column 5, full motion at the free end column 20: w = (x - 5) / 15.
+      const double expected = i <= 5 ? 0.0 : 3.0 * (i - 5) / 15.0;
+      CHECK(m.nodes.x[n] - before.x[n] == doctest::Approx(expected).epsilon(1e-9).scale(1.0));
+      CHECK(m.nodes.y[n] == before.y[n]);
+      if (i <= 5) CHECK(same_bits(m.nodes.x[n], before.x[n]));
+    }
+}
+
+TEST_CASE("free end: deselecting the outer row keeps the end fixed; free ends off holds the free border") {
+  Document doc = strip_document();
+  const Positions before = positions(doc);
+  deform::Motion lift{.kind = deform::MotionKind::kTranslate, .vector = {0.0, 0.0, 2.0}};
+  SUBCASE("outer row deselected: a tent between the two held rows") {
+    const std::vector<std::uint8_t> sel = strip_columns(doc, 5, kStripLength - 1);
+    REQUIRE(doc.apply_step(drag_edit(doc, {.selection = sel, .grab = strip_node(12, 2)}, {}, lift)).ok());
+    const Model& m = doc.model();
+    for (int j = 0; j <= kStripWidth; ++j) {
+      for (int i : {0, 5, kStripLength - 1, kStripLength}) {
+        const std::uint32_t n = strip_node(i, j).value;
+        CHECK(same_bits(m.nodes.z[n], before.z[n]));
+      }
+      // The sides are free: every node of a column moves alike, min(i - 5, 19 - i) / 7.
+      for (int i = 6; i < kStripLength - 1; ++i)
+        CHECK(m.nodes.z[strip_node(i, j).value] == doctest::Approx(2.0 * std::min(i - 5, 19 - i) / 7.0).epsilon(1e-9));
+    }
+  }
+  SUBCASE("free ends off: grabbing the free end is refused, grabbing inside keeps the end and the sides") {
+    const std::vector<std::uint8_t> sel = strip_columns(doc, 5, kStripLength);
+    Result<DeformSession> s =
+        DeformSession::begin(doc, {.selection = sel, .grab = strip_node(kStripLength, 2), .free_ends = false}, quality::crash_preset());
+    REQUIRE_FALSE(s.ok());
+    CHECK(s.error().message.find("held border") != std::string::npos);
+    REQUIRE(doc.apply_step(drag_edit(doc, {.selection = sel, .grab = strip_node(14, 2), .free_ends = false}, {}, lift)).ok());
+    const Model& m = doc.model();
+    for (int i = 0; i <= kStripLength; ++i)
+      for (int j : {0, kStripWidth}) CHECK(same_bits(m.nodes.z[strip_node(i, j).value], before.z[strip_node(i, j).value]));
+    for (int j = 0; j <= kStripWidth; ++j) CHECK(same_bits(m.nodes.z[strip_node(kStripLength, j).value], 0.0));
+    CHECK(m.nodes.z[strip_node(14, 2).value] == 2.0);  // the grab itself: weight 1
+    CHECK(m.nodes.z[strip_node(10, 2).value] > 0.0);
+    CHECK(m.nodes.z[strip_node(10, 2).value] < 2.0);
+  }
+}
+
+TEST_CASE("rotation of a fully free selection is rigid: pairwise distances kept to 1e-9") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> all(doc.model().nodes.size(), 1);
+  deform::Motion turn{.kind = deform::MotionKind::kRotate,
+                      .axis_point = {10.0, 0.0, 0.0},
+                      .axis_direction = {0.0, 1.0, 0.2},
+                      .angle_deg = 37.0};
+  const Positions before = positions(doc);
+  for (deform::Basis b : {deform::Basis::kLinear, deform::Basis::kGaussian}) {
+    CAPTURE(static_cast<int>(b));
+    const Edit e = drag_edit(doc, {.selection = all, .rotation = turn}, {.basis = b, .damping_width = 3.0}, turn);
+    REQUIRE(doc.apply_step(e).ok());
+    const Model& m = doc.model();
+    double worst = 0.0;
+    for (std::size_t a = 0; a < m.nodes.size(); a += 3)
+      for (std::size_t c = a + 1; c < m.nodes.size(); ++c) {
+        const double d0 = std::hypot(before.x[a] - before.x[c], before.y[a] - before.y[c], before.z[a] - before.z[c]);
+        const double d1 = std::hypot(m.nodes.x[a] - m.nodes.x[c], m.nodes.y[a] - m.nodes.y[c], m.nodes.z[a] - m.nodes.z[c]);
+        worst = std::max(worst, std::abs(d1 - d0));
+      }
+    CHECK(worst < test::kRigidDistanceTol);
+    CHECK(m.nodes.z[strip_node(0, 0).value] != 0.0);  // it did turn
+    REQUIRE(doc.undo().ok());
+  }
+}
+
+TEST_CASE("translation of a fully selected part is exact, and undo restores the model bit for bit") {
+  Document doc = test::small_document();
+  const test::Snapshot start = test::snapshot(doc);
+  const Model& m = doc.model();
+  std::vector<std::uint8_t> part0(m.nodes.size(), 0);
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    if (m.shells.part[s] == 0)
+      for (std::uint32_t c : m.shells.nodes[s]) part0[c] = 1;
+  // The part's nodes shared with other parts' shells would hold it: select those parts' free
+  // pieces away by taking only nodes no other part uses.
+  std::vector<std::uint8_t> other(m.nodes.size(), 0);
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    if (m.shells.part[s] != 0)
+      for (std::uint32_t c : m.shells.nodes[s]) other[c] = 1;
+  std::size_t shared = 0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) shared += part0[i] && other[i];
+  REQUIRE(shared == 0);  // the sample's rail stands alone (its flange partner only overlaps)
+  const Positions before = positions(doc);
+  const Vec3 v{1.25, -0.5, 3.0};
+  REQUIRE(doc.apply_step(drag_edit(doc, {.selection = part0, .grab = NodeIndex(m.shells.nodes[0][0])},
+                                   {.basis = deform::Basis::kSmoothstep, .damping_width = 10.0},
+                                   {.kind = deform::MotionKind::kTranslate, .vector = v}))
+              .ok());
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    if (!part0[i]) {
+      REQUIRE(same_bits(m.nodes.x[i], before.x[i]));
+      continue;
+    }
+    REQUIRE(same_bits(m.nodes.x[i], before.x[i] + v.x));
+    REQUIRE(same_bits(m.nodes.y[i], before.y[i] + v.y));
+    REQUIRE(same_bits(m.nodes.z[i], before.z[i] + v.z));
+  }
+  REQUIRE(doc.undo().ok());
+  CHECK(test::snapshot(doc) == start);
+}
+
+TEST_CASE("locked, rigid and unselected nodes stay bit for bit; unlock lets a rigid part move") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 2, 18);
+  std::vector<std::uint8_t> lock(doc.model().nodes.size(), 0);
+  lock[strip_node(10, 2).value] = lock[strip_node(11, 1).value] = 1;
+  REQUIRE(doc.apply_step(*lock_nodes_edit(doc, lock, true)).ok());
+  const Positions before = positions(doc);
+  deform::Motion push{.kind = deform::MotionKind::kNormal, .distance = -1.5};
+  Result<DeformSession> s = DeformSession::begin(doc, {.selection = sel, .grab = strip_node(6, 2)}, quality::crash_preset());
+  REQUIRE(s.ok());
+  CHECK(s->locked_held() == 2);
+  REQUIRE(s->set_weights({.basis = deform::Basis::kCosine, .plateau = 0.3}).ok());
+  REQUIRE(s->drag(push).ok());
+  REQUIRE(doc.apply_step(*s->edit(doc)).ok());
+  const Model& m = doc.model();
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    const bool same = same_bits(m.nodes.x[i], before.x[i]) && same_bits(m.nodes.y[i], before.y[i]) &&
+                      same_bits(m.nodes.z[i], before.z[i]);
+    if (!sel[i] || lock[i]) REQUIRE(same);
+    moved += !same;
+  }
+  CHECK(moved > 20);
+  CHECK(m.nodes.z[strip_node(6, 2).value] == doctest::Approx(-1.5).epsilon(1e-12));  // against the normal (0, 0, 1)
+  CHECK(std::abs(m.nodes.x[strip_node(6, 2).value] - 6.0) < 1e-12);
+}
+
+TEST_CASE("the preview's incremental quality: a full evaluation's metrics, and what the document shows after release") {
+  Document doc = test::small_document();
+  const Model& m = doc.model();
+  const quality::Criteria criteria = quality::crash_preset();
+  std::vector<std::uint8_t> sel(m.nodes.size(), 0);
+  // A patch of the sample: the nodes within 40 mm of a node a third into the shells.
+  const std::uint32_t g = m.shells.nodes[m.shells.size() / 3][0];
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    sel[i] = std::hypot(m.nodes.x[i] - m.nodes.x[g], m.nodes.y[i] - m.nodes.y[g], m.nodes.z[i] - m.nodes.z[g]) < 40.0;
+  Result<DeformSession> s = DeformSession::begin(doc, {.selection = sel, .grab = NodeIndex(g)}, criteria);
+  REQUIRE(s.ok());
+  REQUIRE(s->set_weights({.basis = deform::Basis::kGaussian, .plateau = 0.2}).ok());
+  for (double d : {2.0, 8.0, -5.0}) {
+    REQUIRE(s->drag({.kind = deform::MotionKind::kNormal, .distance = d}).ok());
+    std::vector<double> x = m.nodes.x, y = m.nodes.y, z = m.nodes.z;
+    const std::span<const NodeIndex> nodes = s->grab().nodes();
+    for (std::size_t k = 0; k < nodes.size(); ++k)
+      x[nodes[k].value] = s->x()[k], y[nodes[k].value] = s->y()[k], z[nodes[k].value] = s->z()[k];
+    // The incremental metrics are the full pass's within the float storage's tolerance (metrics.h;
+    // a shell exactly at a threshold may then differ in status, so statuses are compared below,
+    // against the document's own incremental update).
+    quality::QualityEvaluator full;
+    full.evaluate(m, quality::NodePositions{x, y, z}, doc.topology(), criteria);
+    const quality::QualityEvaluator& inc = s->preview_quality();
+    for (int k = 0; k < quality::kGeometricMetricCount; ++k)
+      for (std::size_t e = 0; e < m.shells.size(); ++e) {
+        const double a = inc.metrics().values[k][e], b = full.metrics().values[k][e];
+        REQUIRE(std::abs(a - b) <= 2e-5 * std::max(1.0, std::abs(b)));
+      }
+    CHECK(s->report().nodes_moved > 0);
+    CHECK(s->report().max_displacement == doctest::Approx(std::abs(d)).epsilon(1e-9));
+  }
+  CHECK_FALSE(doc.can_undo());  // nothing was applied while dragging
+  const quality::QualityEvaluator& preview = s->preview_quality();
+  REQUIRE(doc.apply_step(*s->edit(doc)).ok());
+  const quality::QualityEvaluator& after = doc.quality(criteria);
+  // Statuses agree but where a value lies within the float tolerance of a threshold.
+  std::size_t borderline = 0;
+  for (std::size_t e = 0; e < m.shells.size(); ++e) {
+    if (after.status()[e] == preview.status()[e]) continue;
+    const std::size_t bucket = std::min<std::size_t>(m.shells.part[e], m.parts.size());
+    bool near = false;
+    for (const quality::ResolvedThreshold& t : preview.resolved()[bucket].thresholds) {
+      if (!t.enabled || t.metric == quality::Metric::kCount) continue;
+      const double v = preview.metrics().value(t.metric, e);
+      for (double limit : {t.warning, t.failure})
+        near = near || std::abs(v - limit) <= 2e-5 * std::max(1.0, std::abs(limit));
+    }
+    CAPTURE(e);
+    CHECK(near);
+    ++borderline;
+  }
+  CHECK(borderline <= 2);
+  CHECK(s->report().affected_shells > 0);
+}
+
+TEST_CASE("slide: nodes stay on the original surface, feature lines on their curves") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 3, 17);
+  deform::Motion slide{.kind = deform::MotionKind::kSlide, .vector = {1.0, 0.7, 5.0}};
+  const Edit e = drag_edit(doc, {.selection = sel, .grab = strip_node(10, 2), .slide = true}, {}, slide);
+  REQUIRE(doc.apply_step(e).ok());
+  const Model& m = doc.model();
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) CHECK(std::abs(m.nodes.z[i]) < 1e-12);  // the plane kept
+  // The strip's free sides are feature lines: their nodes stay on y = 0 and y = 4.
+  for (int i = 0; i <= kStripLength; ++i) {
+    CHECK(std::abs(m.nodes.y[strip_node(i, 0).value]) < 1e-9);
+    CHECK(std::abs(m.nodes.y[strip_node(i, kStripWidth).value] - kStripWidth) < 1e-9);
+  }
+  CHECK(m.nodes.x[strip_node(10, 2).value] == doctest::Approx(11.0).epsilon(1e-9));
+  CHECK(m.nodes.y[strip_node(10, 2).value] == doctest::Approx(2.7).epsilon(1e-9));
+}
+
+TEST_CASE("one-directional weights: constant across the direction") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 2, 18);
+  const Edit e = drag_edit(doc, {.selection = sel, .grab = strip_node(10, 2)}, {.basis = deform::Basis::kLinear},
+                           {.kind = deform::MotionKind::kTranslate, .vector = {0, 0, 1}}, Vec3{1, 0, 0});
+  REQUIRE(doc.apply_step(e).ok());
+  const Model& m = doc.model();
+  // The sides are free (not held): every node of a column between the held columns 2 and 18
+  // moves by 1 - |x - 10| / 8.
+  for (int i = 3; i < 18; ++i)
+    for (int j = 0; j <= kStripWidth; ++j)
+      CHECK(m.nodes.z[strip_node(i, j).value] == doctest::Approx(1.0 - std::abs(i - 10) / 8.0).epsilon(1e-12));
+}
+
+TEST_CASE("bad grabs are errors that say why") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 5, 15);
+  const quality::Criteria c = quality::crash_preset();
+  auto message = [&](const DeformGrabRequest& r) {
+    Result<DeformSession> s = DeformSession::begin(doc, r, c);
+    REQUIRE_FALSE(s.ok());
+    return s.error().message;
+  };
+  CHECK(message({.selection = sel, .grab = strip_node(2, 2)}).find("not on a selected shell") != std::string::npos);
+  CHECK(message({.selection = sel, .grab = strip_node(5, 2)}).find("held border") != std::string::npos);
+  CHECK(message({.grab = strip_node(8, 2)}).find("no node is selected") != std::string::npos);
+  CHECK(message({.selection = sel}).find("no grab node") != std::string::npos);
+  Result<DeformSession> s = DeformSession::begin(doc, {.selection = sel, .grab = strip_node(8, 2)}, c);
+  REQUIRE(s.ok());
+  CHECK_FALSE(s->set_weights({.plateau = 1.0}).ok());
+  CHECK_FALSE(s->drag({.kind = deform::MotionKind::kRotate}).ok());  // zero axis
+  CHECK_FALSE(s->drag({.kind = deform::MotionKind::kSlide, .vector = {1, 0, 0}}).ok());  // no surface asked for
+  CHECK_FALSE(s->edit(doc).ok());  // nothing dragged
+  REQUIRE(s->drag({.vector = {1, 0, 0}}).ok());
+  REQUIRE(doc.apply_step(*s->edit(doc)).ok());
+  CHECK_FALSE(s->edit(doc).ok());  // stale after the document changed
+}

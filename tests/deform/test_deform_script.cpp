@@ -1,0 +1,193 @@
+// The `deform` script operation (docs/edit-scripts.md): every mistake names the operation and
+// the field and writes nothing; run end to end by `meshwright edit` on a real deck, the written
+// deck differs from the input only in the moved nodes' cards (compared line by line); the rigid
+// part stays unless unlocked; undo writes the input bytes back.
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/edit/document.h"
+#include "core/edit/script.h"
+#include "core/model/rigid.h"
+#include "tests/cli/cli_runner.h"
+
+using namespace mw;
+using namespace mw::edit;
+using namespace mw::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string ops(const std::string& list) { return "{\"operations\": [" + list + "]}"; }
+
+void check_error(const std::string& text, std::initializer_list<const char*> parts) {
+  Result<Script> s = parse_script(text, "ops.json");
+  REQUIRE_FALSE(s.ok());
+  const std::string m = s.error().to_string();
+  CAPTURE(m);
+  for (const char* p : parts) CHECK(m.find(p) != std::string::npos);
+}
+
+std::vector<std::string> lines_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::vector<std::string> out;
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+fs::path car6() { return model_path("lsdyna/car6_crash.k"); }
+
+// The label of a node of part `part` (index) well inside it: all its shells and its neighbours'
+// shells in the part; the one nearest the part's centre.
+Label inner_node(const Model& m, std::uint32_t part) {
+  std::vector<std::uint8_t> other(m.nodes.size(), 0), in(m.nodes.size(), 0);
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    for (std::uint32_t c : m.shells.nodes[s]) (m.shells.part[s] == part ? in : other)[c] = 1;
+  double cx = 0, cy = 0, cz = 0, n = 0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    if (in[i]) cx += m.nodes.x[i], cy += m.nodes.y[i], cz += m.nodes.z[i], ++n;
+  cx /= n, cy /= n, cz /= n;
+  Label best = 0;
+  double best_d = 1e300;
+  for (std::size_t s = 0; s < m.shells.size(); ++s) {
+    if (m.shells.part[s] != part) continue;
+    const std::uint32_t i = m.shells.nodes[s][0];
+    if (other[i]) continue;
+    const double d = std::hypot(m.nodes.x[i] - cx, m.nodes.y[i] - cy, m.nodes.z[i] - cz);
+    if (d < best_d) best_d = d, best = m.nodes.label[i];
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("deform script: mistakes name the operation and the field") {
+  check_error(ops("{\"op\": \"deform\", \"grab\": 1, \"vector\": [1, 0, 0]}"), {"operation 1 (deform)", "\"motion\"", "missing"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"push\", \"grab\": 1}"), {"\"motion\"", "expected one of translate, normal, slide, rotate"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"translate\", \"vector\": [1, 0, 0]}"), {"\"grab\"", "missing"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"translate\", \"grab\": 3}"), {"\"vector\"", "missing (translate needs it)"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 3, \"vector\": [1, 0, 0], \"distance\": 1}"),
+              {"\"vector\"", "not a field of motion normal"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"translate\", \"grab\": 3, \"vector\": [1, 0]}"),
+              {"\"vector\"", "expected [x, y, z]"});
+  check_error(ops("{\"op\": \"select\", \"expr\": \"all\"}, {\"op\": \"deform\", \"motion\": \"rotate\", \"angle\": 3, "
+                  "\"axis\": {\"point\": [0, 0, 0], \"direction\": [0, 0, 0]}}"),
+              {"operation 2 (deform)", "\"axis\"", "must not be [0, 0, 0]"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"rotate\", \"angle\": 3, \"axis\": {\"point\": [0, 0, 0]}}"),
+              {"\"axis\"", "expected {\"point\""});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 3, \"distance\": 1, \"basis\": \"gauss\"}"),
+              {"\"basis\"", "constant, linear, smoothstep, cosine, gaussian"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 3, \"distance\": 1, \"plateau\": 1}"),
+              {"\"plateau\"", "from 0 to 0.999"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 3, \"distance\": 1, \"damping\": -2}"), {"\"damping\""});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 3, \"distance\": 1, \"free-ends\": false}"),
+              {"unknown field", "did you mean \"free_ends\""});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 3, \"distance\": 1, \"one_direction\": [0, 0, 0]}"),
+              {"\"one_direction\"", "must not be [0, 0, 0]"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": -3, \"distance\": 1}"), {"\"grab\"", "whole number"});
+  Result<Script> s = parse_script(
+      ops("{\"op\": \"deform\", \"motion\": \"rotate\", \"axis\": {\"point\": [1, 2, 3], \"direction\": [0, 0, 1]}, "
+          "\"angle\": -12.5, \"basis\": \"gaussian\", \"plateau\": 0.25, \"sigma\": 0.3, \"damping\": 7, \"free_ends\": false}"),
+      "ops.json");
+  REQUIRE(s.ok());
+  const DeformOp& d = std::get<DeformOp>(s->steps[0].op);
+  CHECK(d.motion == "rotate");
+  CHECK_FALSE(d.grab);
+  CHECK(d.axis_point[2] == 3.0);
+  CHECK(d.angle == -12.5);
+  CHECK(d.basis == "gaussian");
+  CHECK(d.plateau == 0.25);
+  CHECK(d.sigma == 0.3);
+  CHECK(d.damping == 7.0);
+  CHECK_FALSE(d.free_ends);
+}
+
+TEST_CASE("deform script: a grab label the deck lacks is found before anything runs") {
+  Result<Document> doc = Document::open(car6());
+  REQUIRE(doc.ok());
+  Result<Script> s = parse_script(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 987654321, \"distance\": 1}"), "ops.json");
+  REQUIRE(s.ok());
+  Status v = validate_script(*s, doc->model());
+  REQUIRE_FALSE(v.ok());
+  CHECK(v.error().message.find("operation 1 (deform): field \"grab\": node 987654321 is not in the deck") != std::string::npos);
+}
+
+TEST_CASE("deform script end to end on car6_crash: only the moved nodes' cards change; rigid parts held; undo restores") {
+  Result<Document> doc = Document::open(car6());
+  REQUIRE(doc.ok());
+  const Model& m = doc->model();
+  const std::uint32_t part1 = m.find_part(1), part8 = m.find_part(8);
+  REQUIRE(part1 != kNoIndex);
+  REQUIRE(rigid_parts(m)[part8]);
+  const Label grab = inner_node(m, part1);
+  REQUIRE(grab != 0);
+  const fs::path dir = output_dir("deform_e2e");
+  auto run = [&](const std::string& name, const std::string& list) {
+    const fs::path script = dir / (name + ".json"), out = dir / (name + ".k"), report = dir / (name + "-report.json");
+    std::ofstream(script, std::ios::binary) << ops(list);
+    const CliRun r = run_cli("deform_e2e_" + name, "edit " + shell_quote(car6().string()) + " --script " +
+                                                       shell_quote(script.string()) + " -o " + shell_quote(out.string()) +
+                                                       " --report " + shell_quote(report.string()));
+    return std::make_tuple(r, out, report);
+  };
+  const std::string g = std::to_string(grab);
+  SUBCASE("translate with a Gaussian: the written deck differs in the moved nodes' cards only") {
+    auto [r, out, report] = run("translate", "{\"op\": \"select\", \"expr\": \"part 1\"}, {\"op\": \"deform\", \"motion\": "
+                                             "\"translate\", \"grab\": " + g + ", \"vector\": [0, 0, 15], \"basis\": "
+                                             "\"gaussian\", \"plateau\": 0.2, \"damping\": 20}");
+    CAPTURE(r.err);
+    REQUIRE((r.status == 0 || r.status == 1));
+    const nlohmann::json j = nlohmann::json::parse(read_text(report));
+    const nlohmann::json& step = j["steps"][1];
+    REQUIRE(step.contains("deform"));
+    const std::size_t moved = step["nodes_moved"].get<std::size_t>();
+    CHECK(moved > 10);
+    CHECK(step["deform"]["nodes_moved"].get<std::size_t>() == moved);
+    CHECK(step["max_displacement"].get<double>() == doctest::Approx(15.0).epsilon(1e-9));
+    CHECK(step["deform"]["worst"].contains("warpage"));
+    // Line by line: same count, every differing line a *NODE card of a node of part 1.
+    const std::vector<std::string> a = lines_of(car6()), b = lines_of(out);
+    REQUIRE(a.size() == b.size());
+    std::set<Label> part1_nodes;
+    for (std::size_t s = 0; s < m.shells.size(); ++s)
+      if (m.shells.part[s] == part1)
+        for (std::uint32_t c : m.shells.nodes[s]) part1_nodes.insert(m.nodes.label[c]);
+    std::string keyword;
+    std::size_t differing = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      if (!a[k].empty() && a[k][0] == '*') keyword = a[k];
+      if (a[k] == b[k]) continue;
+      ++differing;
+      CAPTURE(k);
+      CAPTURE(a[k]);
+      CHECK(keyword.rfind("*NODE", 0) == 0);
+      const Label label = std::stoll(a[k].substr(0, 8));
+      CHECK(part1_nodes.count(label) == 1);
+      CHECK(b[k].substr(0, 8) == a[k].substr(0, 8));  // the same node's card
+    }
+    CHECK(differing == moved);
+  }
+  SUBCASE("a rigid part is held unless unlocked; deform then undo writes the input bytes") {
+    auto [r, out, report] = run("rigid", "{\"op\": \"select\", \"expr\": \"part 8\"}, {\"op\": \"deform\", \"motion\": "
+                                         "\"rotate\", \"axis\": {\"point\": [0, 0, 0], \"direction\": [0, 0, 1]}, \"angle\": 2}");
+    CHECK(r.status == 2);
+    CHECK(r.err.find("operation 2 (deform)") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    auto [r1, out1, report1] = run("unlocked", "{\"op\": \"select\", \"expr\": \"part 8\"}, {\"op\": \"deform\", \"motion\": "
+                                               "\"rotate\", \"axis\": {\"point\": [0, 0, 0], \"direction\": [0, 0, 1]}, "
+                                               "\"angle\": 2, \"unlock\": \"part 8\"}");
+    CAPTURE(r1.err);
+    REQUIRE((r1.status == 0 || r1.status == 1));
+    CHECK(nlohmann::json::parse(read_text(report1))["steps"][1]["nodes_moved"].get<std::size_t>() > 100);
+    auto [r2, out2, report2] = run("undo", "{\"op\": \"select\", \"expr\": \"part 1\"}, {\"op\": \"deform\", \"motion\": "
+                                           "\"normal\", \"grab\": " + g + ", \"distance\": 8, \"basis\": \"cosine\"}, "
+                                           "{\"op\": \"undo\", \"steps\": 1}");
+    CAPTURE(r2.err);
+    REQUIRE(r2.status == 0);
+    CHECK(read_text(out2) == read_text(car6()));
+  }
+}
