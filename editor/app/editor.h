@@ -1,0 +1,199 @@
+// meshwright-editor: the windowed editor (GLFW + Vulkan + Dear ImGui). The scene is drawn by the
+// engine's Renderer into offscreen targets exactly as `meshwright render` draws headless; the
+// window blits them and draws the ImGui panels on top. Two synchronized views show the
+// reference deck and the edited one side by side (the paper's multi-view mode).
+//
+// Where it lives: this header (the state: documents, views, UI choices); editor_main.cpp (the
+// frame loop, uploads to the views' renderers, main); editor_panel.cpp (the ImGui panel, dialogs,
+// mouse and keys); editor_actions.cpp (what the panel, the keys and --actions request: relax,
+// undo/redo, history and compare, save, the journal at open); history_compare.h (the history
+// panel's and compare view's logic without ImGui, tested headless).
+//
+// The edited deck is an edit::Document (core/edit/document.h): it owns the model and its derived
+// data (topology, features, incremental quality), and every change is an Edit applied through it,
+// so relaxing is one undo step, journaled beside the deck (core/edit/journal.h). After an edit
+// the views upload only the moved nodes' positions (Renderer::update_moved with
+// Document::nodes_moved_since) and the glyphs of the incrementally updated quality.
+//
+//   meshwright-editor DECK [--reference DECK] [--recover ask|yes|no] [--actions LIST]
+//                          [--screenshot PNG [--frames N]]
+//
+// Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
+// nearest node). Keys: F fit, 1-4 views (iso, front, top, side), P perspective/orthographic,
+// G glyphs, E edges, R relax the model once (the `meshwright relax` defaults), Ctrl+Z undo,
+// Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S save.
+//
+// Saving goes through Document::save (lossless, atomic; the journal restarts only after the
+// rename). Replacing the deck that was read, or any existing file with "Save as", is asked
+// first (a confirmation dialog); "Save as" writes the deck's own format to another path, which
+// becomes the document's.
+//
+// History and compare (editor/app/history_compare.h): the panel lists the undo/redo steps;
+// clicking one undoes or redoes to it through the document. The compare toggle (C) shows the
+// chosen earlier (or redo) state instead of the current one without changing the document: the
+// renderer rewrites only the nodes that differ (Renderer::show_positions) and goes back the same
+// way. While comparing, edits (relax, undo, redo, going to a step) are refused with a message:
+// they would change a state the view does not show. The "displacement (vs chosen state)" field
+// colours each node by its distance between the chosen state and the current one.
+#pragma once
+
+#define GLFW_INCLUDE_NONE
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera/camera.h"
+#include "core/edit/document.h"
+#include "core/edit/journal.h"
+#include "core/model/units.h"
+#include "core/quality/criteria.h"
+#include "core/quality/evaluator.h"
+#include "editor/app/history_compare.h"
+#include "engine/context.h"
+#include "engine/renderer.h"
+#include "engine/swapchain.h"
+#include "engine/target.h"
+
+namespace mw::editor {
+
+constexpr int kPanelWidth = 330;  // pixels of the ImGui side panel; the views get the rest
+
+// One deck shown in a view: its document (model, derived data, undo history) and the criteria
+// its quality is judged by.
+struct Shown {
+  std::string path;
+  edit::Document doc;
+  quality::Criteria criteria = quality::crash_preset();
+  DeckUnits units;  // the deck's length unit, as the commands resolve it (core/model/units.h)
+
+  explicit Shown(std::string p, edit::Document d) : path(std::move(p)), doc(std::move(d)) {
+    // The crash preset's lengths are in mm: scaled to the deck's unit, as check and relax do.
+    units = resolve_length_unit(doc.model(), std::nullopt);
+    quality::scale_lengths(criteria, 1.0 / mm_per_unit(units.length));
+  }
+  const Model& model() const { return doc.model(); }
+  // Up to date with the model: a full evaluation at first, then only the moved nodes' shells.
+  const quality::QualityEvaluator& quality() { return doc.quality(criteria); }
+};
+
+struct View {
+  std::unique_ptr<engine::OffscreenTarget> target;
+  std::unique_ptr<engine::Renderer> renderer;
+  Shown* shown = nullptr;
+  int x = 0;  // left edge in the window, pixels
+  // What the renderer holds: the document's versions at the last upload, and the quality
+  // results' positions version behind its glyphs (0 = nothing uploaded yet).
+  const Shown* uploaded = nullptr;
+  std::uint64_t positions = 0, topology = 0, quality = 0;
+  // The history state the renderer shows in place of the model's positions (compare), if any.
+  std::optional<std::uint64_t> compare_shown;
+};
+
+// What to do with a journal found beside the deck at open (--recover).
+enum class RecoverChoice { kAsk, kYes, kNo };
+
+enum class FieldChoice { kPart, kQuality, kMetric, kDisplacement, kStateDisplacement };
+
+struct UiState {
+  FieldChoice field = FieldChoice::kPart;
+  int metric = static_cast<int>(quality::Metric::kWarpage);
+  int color_map = 0;
+  float range[2] = {0, 1};
+  bool auto_range = true;
+  bool glyphs = true, edges = true, features = true, dual = false, perspective = true;
+  bool lod = true;  // level of detail where shells are a few pixels (engine/lod.h)
+  std::string pick_text = "click an element to pick it";
+  std::string status;
+};
+
+class Editor {
+ public:
+  struct Options {
+    std::string deck, reference, screenshot;
+    int frames = 3;
+    RecoverChoice recover = RecoverChoice::kAsk;
+    // Steps run one per frame before the screenshot (tests, reports): relax, undo, redo.
+    std::vector<std::string> actions;
+  };
+  int run(const Options& o);
+  ~Editor();
+
+ private:
+  Status make_views(std::uint32_t w, std::uint32_t h);
+  // Brings the view's renderer up to date with its document (see View).
+  Status upload(View& v);
+  void field_of(View& v, std::vector<float>& values, engine::FieldLocation& loc);
+  void draw_panel();
+  void handle_input();
+  void pick(double px, double py);
+  engine::DrawOptions draw_options() const;
+  void relax_once();
+  void undo();
+  void redo();
+  // The journal at open, after probe_: with `recover`, a recoverable journal is replayed and
+  // appended to, one that cannot be applied (another deck's, corrupt) is replaced by a new one;
+  // without, the first is discarded (a new journal) and the second kept (nothing journaled).
+  void start_journal(bool recover);
+  void draw_recovery_question();
+  // Save (Ctrl+S, `target` empty: the deck's own path) and Save as: asks before replacing an
+  // existing file (the deck read above all), else saves at once.
+  void request_save(const std::string& target);
+  void save_now(std::string target);  // by value: callers pass *pending_save_, which it resets
+  void draw_save_question();
+  bool editing_blocked();
+  // The compare toggle (C), the compared state (the history panel's radio buttons) and a click
+  // on a step of the history (undo or redo to it).
+  void toggle_compare();
+  void choose_compare_state(std::uint64_t state);
+  void go_to_step(std::uint64_t state);
+  // "start" or "step 3 (relax ...)" for a state of the edited deck's history.
+  std::string state_label(std::uint64_t state) const;
+  // The history section of the panel.
+  void draw_history();
+  // The colour bar of the state displacement field over the edited view (ImGui foreground).
+  void draw_field_legend();
+  // One of Options::actions; false for an unknown name.
+  bool run_action(const std::string& action);
+  // "quality: N shells failed, M warned" for the edited deck (stdout, for tests and reports).
+  std::string quality_line();
+  // Width / height of one view for a framebuffer of fb_w x fb_h: two views (reference | edited)
+  // share the width beside the panel, so each fits the model to its own half.
+  double view_aspect(int fb_w, int fb_h) const;
+  // The camera of `preset` fitting the edited deck and, with two views, the reference too.
+  Camera fit_view(ViewPreset preset) const;
+  // "reference" and "edited" over the two views (ImGui foreground, window coordinates).
+  void draw_view_labels() const;
+
+  GLFWwindow* window_ = nullptr;
+  std::unique_ptr<engine::Context> ctx_;
+  std::unique_ptr<engine::Swapchain> swapchain_;
+  VkRenderPass scene_pass_ = VK_NULL_HANDLE;
+  VkDescriptorPool imgui_pool_ = VK_NULL_HANDLE;
+  std::optional<Shown> doc_, ref_;
+  std::unique_ptr<edit::DocumentJournal> journal_;  // attached to doc_ while it exists
+  CompareController compare_;                       // the edited deck's compare view
+  std::vector<HistoryRow> rows_;                    // the history panel's rows, as of rows_key_
+  std::array<std::uint64_t, 4> rows_key_{};
+  std::optional<std::string> pending_save_;  // the target of a save waiting for the confirmation
+  char save_as_[1024] = {};                  // the panel's "save as" path
+  edit::RecoveryProbe probe_;
+  bool asking_recovery_ = false;  // the question is open; no edits until it is answered
+  View views_[2];
+  Camera camera_;
+  UiState ui_;
+  bool dirty_field_ = true;
+  ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)
+  double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;
+  bool dragging_ = false, moved_ = false;
+};
+
+// Opens a deck as a document (errors and the first reader warnings on stderr).
+std::optional<Shown> load(const std::string& path);
+
+}  // namespace mw::editor

@@ -1,0 +1,248 @@
+// What the panel, the keys and --actions request of the edited document: relax, undo and redo,
+// history steps and compare, save, and the journal at open. Edits go through the document
+// (apply_step, undo, redo, save); none is made while comparing. See editor.h.
+#include "editor/app/editor.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/edit/history.h"
+#include "core/edit/relax_operation.h"
+#include "core/io/deck_io.h"
+#include "core/io/output_files.h"
+#include "core/model/rigid.h"
+#include "core/relax/relax.h"
+
+namespace mw::editor {
+
+
+bool Editor::editing_blocked() {
+  if (compare_.active()) {
+    // Refused rather than leaving compare: the edit would start from a state the view does not show.
+    ui_.status = "comparing with " + state_label(compare_.chosen(doc_->doc)) +
+                 ": press C (or untick compare) to return to the current state before editing";
+    return true;
+  }
+  if (!asking_recovery_) return false;
+  ui_.status = "answer the journal question first";
+  return true;
+}
+
+std::string Editor::state_label(std::uint64_t state) const {
+  const edit::History& h = doc_->doc.history();
+  const std::optional<std::size_t> pos = h.state_position(state);
+  if (!pos) return "a state no longer kept";
+  if (*pos == 0) return "the start";
+  return "step " + std::to_string(*pos) + " (" + h.steps()[*pos - 1].edit.description + ")";
+}
+
+void Editor::toggle_compare() {
+  edit::Document& d = doc_->doc;
+  if (Status s = compare_.set_active(d, !compare_.active()); !s) {
+    ui_.status = "compare: " + s.error().to_string();
+    return;
+  }
+  if (compare_.active()) {
+    Result<const StateCompare*> c = compare_.comparison(d);
+    ui_.status = "comparing: showing " + state_label(compare_.chosen(d)) + ", " +
+                 std::to_string(c ? (*c)->differing.size() : 0) + " nodes where they were" +
+                 " (C shows the current state again; edits are refused meanwhile)";
+  } else {
+    ui_.status = "showing the current state";
+  }
+  dirty_field_ = true;
+}
+
+void Editor::choose_compare_state(std::uint64_t state) {
+  if (Status s = compare_.choose(doc_->doc, state); !s) {
+    ui_.status = "compare: " + s.error().to_string();
+    return;
+  }
+  ui_.status = "compare with " + state_label(state) + (compare_.active() ? " (shown)" : " (C shows it)");
+  dirty_field_ = true;
+}
+
+void Editor::go_to_step(std::uint64_t state) {
+  if (editing_blocked()) return;
+  const std::string what = state_label(state);
+  std::size_t steps = 0;
+  const Status s = go_to_state(doc_->doc, state, &steps);
+  ui_.status = s ? "went to " + what + " (" + std::to_string(steps) + " steps undone or redone)" : s.error().to_string();
+  dirty_field_ = true;
+}
+
+void Editor::request_save(const std::string& target_in) {
+  if (asking_recovery_) { ui_.status = "answer the journal question first"; return; }
+  const std::string target = target_in.empty() ? doc_->path : target_in;
+  // The document writes its own format losslessly; another extension would be misleading.
+  if (const std::optional<io::DeckFormat> f = io::format_from_extension(target);
+      f && *f != doc_->doc.deck().source.format) {
+    ui_.status = std::string("not saved: ") + target + " names a " + io::format_name(*f) + " deck, this one is " +
+                 io::format_name(doc_->doc.deck().source.format) + " (use `meshwright convert` afterwards)";
+    return;
+  }
+  std::error_code ec;
+  if (std::filesystem::exists(target, ec)) {
+    pending_save_ = target;
+    const std::optional<io::FileId> t = io::file_id(target), read = io::file_id(doc_->path);
+    ui_.status = "replace " + target + (t && t == read ? " (this document's deck)" : "") + "? waiting for the confirmation";
+    return;
+  }
+  save_now(target);
+}
+
+void Editor::save_now(std::string target) {
+  pending_save_.reset();
+  io::WritePolicy policy;
+  // Only the deck itself is replaced in place, and only after the user said so; an include or
+  // another file read stays refused by write_deck.
+  const std::optional<io::FileId> t = io::file_id(target), read = io::file_id(doc_->path);
+  policy.in_place = t && t == read;
+  Result<io::WriteReport> written = doc_->doc.save(target, policy);
+  if (!written) {
+    ui_.status = "not saved: " + written.error().to_string();
+    return;
+  }
+  doc_->path = target;
+  ui_.status = "saved " + target + (compare_.active() ? " (the current state, not the compared one)" : "");
+  for (const Diagnostic& w : written->warnings) ui_.status += "\n" + w.to_string();
+}
+
+void Editor::relax_once() {
+  if (editing_blocked()) return;
+  edit::Document& d = doc_->doc;
+  // Rigid parts and bodies keep their shape, as in `meshwright relax` (core/model/rigid.h);
+  // locked nodes (kNodeLocked) are kept by relax itself.
+  std::size_t rigid_locked = 0;
+  const std::vector<std::uint8_t> movable = nodes_outside_rigid(d.model(), &rigid_locked);
+  relax::RelaxParams params;
+  params.features = d.feature_params();  // project onto the document's features and original surface
+  if (rigid_locked > 0) params.movable = movable;
+  relax::RelaxStats stats;
+  Result<edit::Edit> e = edit::relax_edit(d, params, {}, &stats);
+  if (!e) { ui_.status = e.error().to_string(); return; }
+  const std::size_t moved = edit::moved_nodes(*e).size();
+  Result<edit::ApplyReport> applied = d.apply_step(std::move(*e));
+  if (!applied) { ui_.status = applied.error().to_string(); return; }
+  ui_.status = "relaxed: " + std::to_string(moved) + " nodes moved, " + std::to_string(stats.iterations) + " iterations, " +
+               std::to_string(stats.inversions_prevented) + " folding steps refused" +
+               (rigid_locked > 0 ? ", " + std::to_string(rigid_locked) + " nodes of rigid parts locked" : "") +
+               " (Ctrl+Z undoes)";
+  if (!applied->message.empty()) ui_.status += "\n" + applied->message;
+  dirty_field_ = true;
+}
+
+void Editor::undo() {
+  if (editing_blocked()) return;
+  edit::Document& d = doc_->doc;
+  if (!d.can_undo()) { ui_.status = "nothing to undo"; return; }
+  const std::string what = d.history().undo_step().edit.description;
+  if (Status s = d.undo(); !s) { ui_.status = s.error().to_string(); return; }
+  ui_.status = "undone: " + what;
+  dirty_field_ = true;
+}
+
+void Editor::redo() {
+  if (editing_blocked()) return;
+  edit::Document& d = doc_->doc;
+  if (!d.can_redo()) { ui_.status = "nothing to redo"; return; }
+  const std::string what = d.history().redo_step().edit.description;
+  if (Status s = d.redo(); !s) { ui_.status = s.error().to_string(); return; }
+  ui_.status = "redone: " + what;
+  dirty_field_ = true;
+}
+
+bool Editor::run_action(const std::string& action) {
+  // goto:K and compare-with:K name a row of the history panel (0 = start, K = after step K).
+  auto row_state = [&](std::string_view prefix) -> std::optional<std::uint64_t> {
+    const std::string k = action.substr(prefix.size());
+    if (k.empty() || k.size() > 9 || k.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    const std::vector<HistoryRow> rows = history_rows(doc_->doc);
+    const std::size_t pos = std::stoul(k);
+    if (pos >= rows.size()) return std::nullopt;
+    return rows[pos].state;
+  };
+  if (action == "relax") relax_once();
+  else if (action == "undo") undo();
+  else if (action == "redo") redo();
+  else if (action == "compare") toggle_compare();
+  else if (action == "save") request_save("");
+  else if (action.starts_with("save-as:") && action.size() > 8) request_save(action.substr(8));
+  else if (action == "confirm-save" || action == "cancel-save") {
+    if (!pending_save_) ui_.status = "no save is waiting for a confirmation";
+    else if (action == "confirm-save") save_now(*pending_save_);
+    else pending_save_.reset(), ui_.status = "not saved";
+  }
+  else if (action == "glyphs") ui_.glyphs = !ui_.glyphs, ui_.status = ui_.glyphs ? "glyphs on" : "glyphs off";
+  else if (action == "field:state-displacement") {
+    ui_.field = FieldChoice::kStateDisplacement;
+    dirty_field_ = true;
+    ui_.status = "field: displacement from " + state_label(compare_.chosen(doc_->doc));
+  } else if (action.starts_with("goto:") || action.starts_with("compare-with:")) {
+    const bool go = action.starts_with("goto:");
+    const std::optional<std::uint64_t> state = row_state(go ? "goto:" : "compare-with:");
+    if (!state) ui_.status = "no such history row: " + action;
+    else if (go) go_to_step(*state);
+    else choose_compare_state(*state);
+  } else {
+    return false;
+  }
+  std::cout << action << ": " << ui_.status << "\n" << quality_line() << "\n";
+  return true;
+}
+
+std::string Editor::quality_line() {
+  const quality::PartSummary& total = doc_->quality().total();
+  return "quality: " + std::to_string(total.failed) + " shells failed, " + std::to_string(total.warned) + " warned";
+}
+
+void Editor::start_journal(bool recover) {
+  asking_recovery_ = false;
+  edit::Document& d = doc_->doc;
+  const std::filesystem::path path = probe_.journal.empty() ? edit::journal_path_for(doc_->path) : probe_.journal;
+  // The default place is left to the journal, so that after "save as" it moves beside the new deck.
+  const std::optional<std::filesystem::path> explicit_path =
+      path == edit::journal_path_for(doc_->path) ? std::nullopt : std::optional<std::filesystem::path>(path);
+  using State = edit::RecoveryProbe::State;
+  if ((probe_.state == State::kMismatch || probe_.state == State::kUnreadable) && !recover) {
+    // The user keeps the old file: edits are not journaled this session.
+    ui_.status = "edits are not journaled (the journal " + path.string() + " was kept): " + probe_.message;
+    return;
+  }
+  // Otherwise a journal that cannot be recovered is replaced, as the user agreed.
+  Result<std::unique_ptr<edit::DocumentJournal>> journal = make_error(ErrorCode::kInternal, "no journal");
+  if (recover && probe_.state == State::kRecoverable) {
+    edit::JournalSummary replayed;
+    journal = edit::DocumentJournal::recover(d, explicit_path, &replayed);
+    if (!journal) {
+      // The document may be partly replayed: open the deck again, as it is on disk, and keep
+      // the journal file for another try.
+      ui_.status = "recovery failed, the deck is shown as saved and edits are not journaled: " + journal.error().to_string();
+      if (std::optional<Shown> fresh = load(doc_->path)) doc_.emplace(std::move(*fresh));
+      for (View& v : views_) v.uploaded = nullptr;
+      dirty_field_ = true;
+      return;
+    }
+    ui_.status = "recovered " + std::to_string(probe_.steps) + " journaled steps from " + path.string() +
+                 (replayed.torn_tail_dropped ? " (an incomplete last step was dropped)" : "");
+    dirty_field_ = true;
+  } else {
+    if (probe_.state == State::kRecoverable) ui_.status = "the journal's " + std::to_string(probe_.steps) + " steps were discarded";
+    journal = edit::DocumentJournal::start(d, explicit_path);
+    if (!journal) {
+      ui_.status += (ui_.status.empty() ? "" : "\n") + std::string("edits are not journaled: ") + journal.error().to_string();
+      return;
+    }
+  }
+  journal_ = std::move(*journal);
+}
+
+}  // namespace mw::editor
