@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
         local = std::move(*e);
       }
       std::size_t moved = moved_nodes(local).size();
-      nlohmann::json row = {{"elements", m.shells.size()}, {"threads", threads}, {"region_nodes", st.region_nodes},
+      nlohmann::json row = {{"elements", m.shells.size()}, {"threads", threads}, {"region_nodes", st.region_nodes}, {"pieces", st.pieces},
                             {"movable_nodes", st.movable_nodes}, {"local_nodes", st.local_nodes}, {"local_shells", st.local_shells},
                             {"moved", moved}, {"iterations", st.relax.iterations}, {"converged", st.relax.converged},
                             {"node_updates", st.relax.node_updates}, {"wall_s", median(wall)}, {"cpu_s", median(cpu)},
@@ -295,9 +295,9 @@ int main(int argc, char** argv) {
       }
       if (!o.json) {
         std::printf("  threads %d: local %.3f s wall, %.3f s CPU (rings+copy %.3f, topology %.3f, relax %.3f of which polish %.3f); "
-                    "%zu movable, %zu local nodes, %zu moved, %d iterations%s, %llu node updates, %zu newly failing",
+                    "%zu piece(s), %zu movable, %zu local nodes, %zu moved, %d iterations%s, %llu node updates, %zu newly failing",
                     threads, median(wall), median(cpu), st.extract_seconds, st.topology_seconds, st.relax_seconds,
-                    st.relax.polish_seconds, st.movable_nodes, st.local_nodes, moved, st.relax.iterations,
+                    st.relax.polish_seconds, st.pieces, st.movable_nodes, st.local_nodes, moved, st.relax.iterations,
                     st.relax.converged ? " (converged)" : " (NOT converged)", static_cast<unsigned long long>(st.relax.node_updates),
                     row["newly_failing"].get<std::size_t>());
         if (o.reference)

@@ -26,6 +26,18 @@ constexpr int kContextRings = 2;
 constexpr std::uint16_t kUnreached = 0xFFFF;
 constexpr int kMaxMarginRings = 60000;  // levels fit 16 bits
 
+// Per model node and shell marks, allocated once per call and cleared entry by entry after each
+// use, so a region of many pieces costs its pieces, not a model-size fill per piece.
+struct Scratch {
+  std::vector<std::uint16_t> level;      // per node: ring, kUnreached
+  std::vector<std::uint8_t> in_local;    // per node
+  std::vector<std::uint32_t> local_of;   // per node: local index, kNoIndex
+  std::vector<std::uint8_t> shell_taken; // per shell
+  explicit Scratch(const Model& m)
+      : level(m.nodes.size(), kUnreached), in_local(m.nodes.size(), 0), local_of(m.nodes.size(), kNoIndex),
+        shell_taken(m.shells.size(), 0) {}
+};
+
 struct LocalModel {
   Model model;
   std::vector<std::uint32_t> global;    // local node -> model node, ascending
@@ -62,15 +74,14 @@ std::vector<std::uint32_t> rings_from(const Model& m, const Topology& topo, std:
 }
 
 Result<LocalModel> extract(const Model& m, const Topology& topo, std::vector<std::uint32_t> region, int margin,
-                           const relax::RelaxParams& params) {
+                           const relax::RelaxParams& params, Scratch& scratch) {
   const std::size_t n = m.nodes.size();
   const int movable_rings = std::min(margin, kMaxMarginRings);  // more rings than that reach every node anyway
-  std::vector<std::uint16_t> level(n, kUnreached);
+  std::vector<std::uint16_t>& level = scratch.level;
   const std::vector<std::uint32_t> reached = rings_from(m, topo, std::move(region), movable_rings + kContextRings, level);
   // Shells of the reached nodes, in the model's order (the order relax() would see them in).
   std::vector<std::uint32_t> shells;
-  std::vector<std::uint8_t> shell_taken;  // sparse marks would need a hash; a byte per shell is cheap
-  shell_taken.assign(m.shells.size(), 0);
+  std::vector<std::uint8_t>& shell_taken = scratch.shell_taken;
   for (std::uint32_t i : reached) {
     if (i >= topo.node_shells.rows()) continue;
     for (std::uint32_t s : topo.node_shells.row(i))
@@ -82,7 +93,7 @@ Result<LocalModel> extract(const Model& m, const Topology& topo, std::vector<std
   std::sort(shells.begin(), shells.end());
   // Local nodes: every node of those shells (corners and mid-side nodes) and the region's own.
   std::vector<std::uint32_t> nodes = reached;
-  std::vector<std::uint8_t> in_local(n, 0);
+  std::vector<std::uint8_t>& in_local = scratch.in_local;
   for (std::uint32_t i : nodes) in_local[i] = 1;
   auto take = [&](std::uint32_t j) {
     if (j < n && !in_local[j]) {
@@ -99,7 +110,7 @@ Result<LocalModel> extract(const Model& m, const Topology& topo, std::vector<std
 
   LocalModel lm;
   lm.global = nodes;
-  std::vector<std::uint32_t> local_of(n, kNoIndex);
+  std::vector<std::uint32_t>& local_of = scratch.local_of;
   for (std::size_t k = 0; k < nodes.size(); ++k) local_of[nodes[k]] = static_cast<std::uint32_t>(k);
   Model& lo = lm.model;
   lo.parts = m.parts;
@@ -146,12 +157,56 @@ Result<LocalModel> extract(const Model& m, const Topology& topo, std::vector<std
       ls.midside.push_back(ms);
     }
   }
-  if (params.seed != kNoIndex) {
-    lm.seed = params.seed < n ? local_of[params.seed] : kNoIndex;
-    if (lm.seed == kNoIndex || !lm.movable[lm.seed])
-      return make_error(ErrorCode::kInvalidArgument, "the seed node is not in the region or its margin", {}, 0, 0, "relax");
-  }
+  if (params.seed != kNoIndex) lm.seed = params.seed < n ? local_of[params.seed] : kNoIndex;
+  // The marks go back to unset for the next piece.
+  for (std::uint32_t i : nodes) level[i] = kUnreached, in_local[i] = 0, local_of[i] = kNoIndex;
+  for (std::uint32_t s : shells) shell_taken[s] = 0;
+  if (params.seed != kNoIndex && (lm.seed == kNoIndex || !lm.movable[lm.seed]))
+    return make_error(ErrorCode::kInvalidArgument, "the seed node is not in the region or its margin", {}, 0, 0, "relax");
   return lm;
+}
+
+// The pieces of region + margin that the springs couple: movable nodes (within `margin` rings,
+// allowed by params.movable, not locked, not other elements' nodes) joined when they share a
+// shell, each in ascending order, the pieces by their first node. One hierarchical seed reaches
+// only its own piece (its rings grow through moved neighbours), so each piece gets its own.
+std::vector<std::vector<std::uint32_t>> movable_pieces(const Model& m, const Topology& topo, const std::vector<std::uint32_t>& region,
+                                                       int margin, const relax::RelaxParams& params, Scratch& scratch) {
+  std::vector<std::uint16_t>& level = scratch.level;
+  const std::vector<std::uint32_t> reached = rings_from(m, topo, region, std::min(margin, kMaxMarginRings), level);
+  std::vector<std::uint8_t>& movable = scratch.in_local;  // borrowed, cleared below
+  for (std::uint32_t i : reached)
+    movable[i] = (params.movable.empty() || params.movable[i]) && !(!m.nodes.flags.empty() && (m.nodes.flags[i] & kNodeLocked));
+  if (params.features.fix_other_element_nodes)
+    for (std::uint32_t j : m.others.nodes)
+      if (j < movable.size() && level[j] != kUnreached) movable[j] = 0;
+  std::vector<std::uint32_t> order = reached;
+  std::sort(order.begin(), order.end());
+  std::vector<std::vector<std::uint32_t>> pieces;
+  std::vector<std::uint32_t> stack;
+  for (std::uint32_t start : order) {
+    if (movable[start] != 1) continue;
+    std::vector<std::uint32_t> piece;
+    movable[start] = 2;  // taken
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      piece.push_back(i);
+      if (i >= topo.node_shells.rows()) continue;
+      for (std::uint32_t s : topo.node_shells.row(i)) {
+        for (std::uint32_t j : m.shells.nodes[s])
+          if (movable[j] == 1) movable[j] = 2, stack.push_back(j);
+        if (!m.shells.midside.empty())  // mid-side nodes follow their shell's corners: the same piece
+          for (std::uint32_t j : m.shells.midside[s])
+            if (j < movable.size() && movable[j] == 1) movable[j] = 2, stack.push_back(j);
+      }
+    }
+    std::sort(piece.begin(), piece.end());
+    pieces.push_back(std::move(piece));
+  }
+  for (std::uint32_t i : reached) level[i] = kUnreached, movable[i] = 0;
+  return pieces;
 }
 
 Result<Edit> relax_local(Document& doc, std::vector<std::uint32_t> region, int margin_rings, const relax::RelaxParams& params,
@@ -171,36 +226,95 @@ Result<Edit> relax_local(Document& doc, std::vector<std::uint32_t> region, int m
   std::sort(region.begin(), region.end());
   region.erase(std::unique(region.begin(), region.end()), region.end());
   local.region_nodes = region.size();
-  Result<LocalModel> lm = extract(m, topo, std::move(region), margin_rings, params);
-  if (!lm) return lm.take_error();
-  local.local_nodes = lm->global.size();
-  local.local_shells = lm->model.shells.size();
-  for (std::uint8_t b : lm->movable) local.movable_nodes += b;
+  Scratch scratch(m);
+  // The hierarchical method without a given seed: one run per piece the springs couple, each
+  // seeded at its own worst shell. Otherwise one run over region + margin.
+  std::vector<std::vector<std::uint32_t>> pieces;
+  int piece_margin = margin_rings;
+  if (params.method == relax::Method::kHierarchical && params.seed == kNoIndex) {
+    pieces = movable_pieces(m, topo, region, margin_rings, params, scratch);
+    piece_margin = 0;
+  }
+  if (pieces.empty()) pieces.push_back(std::move(region));
+  local.pieces = pieces.size();
   local.extract_seconds = seconds_since(start);
 
-  const Clock::time_point t_topo = Clock::now();
-  const Topology local_topo = build_topology(lm->model);
-  local.topology_seconds = seconds_since(t_topo);
+  struct Moved {
+    std::uint32_t node;
+    double x, y, z;
+  };
+  std::vector<Moved> moved;
+  relax::RelaxStats& total = local.relax;
+  for (std::size_t piece = 0; piece < pieces.size(); ++piece) {
+    if (piece > 0 && control.cancel && control.cancel->load()) {
+      total.cancelled = true;
+      break;
+    }
+    const Clock::time_point t_extract = Clock::now();
+    Result<LocalModel> lm = extract(m, topo, std::move(pieces[piece]), piece_margin, params, scratch);
+    if (!lm) return lm.take_error();
+    local.local_nodes += lm->global.size();
+    local.local_shells += lm->model.shells.size();
+    for (std::uint8_t b : lm->movable) local.movable_nodes += b;
+    local.extract_seconds += seconds_since(t_extract);
 
-  relax::RelaxParams p = params;
-  p.movable = lm->movable;
-  p.seed = lm->seed;
-  const Clock::time_point t_relax = Clock::now();
-  Result<relax::RelaxResult> r = relax::relax(lm->model, local_topo, p, control);
-  if (!r) return r.take_error();
-  local.relax_seconds = seconds_since(t_relax);
+    const Clock::time_point t_topo = Clock::now();
+    const Topology local_topo = build_topology(lm->model);
+    local.topology_seconds += seconds_since(t_topo);
 
-  local.relax = r->stats;
-  auto to_global = [&](std::uint32_t k) { return k == kNoIndex ? kNoIndex : lm->global[k]; };
-  local.relax.seed = to_global(local.relax.seed);
-  local.relax.max_move_ratio_node = to_global(local.relax.max_move_ratio_node);
-  std::vector<NodeIndex> nodes;
-  nodes.reserve(r->nodes.size());
-  for (std::uint32_t k : r->nodes) {
-    assert(lm->movable[k]);  // relax() moves movable nodes only (mid-side nodes too: place_midside_nodes)
-    nodes.push_back(NodeIndex(lm->global[k]));
+    relax::RelaxParams p = params;
+    p.movable = lm->movable;
+    p.seed = lm->seed;
+    const Clock::time_point t_relax = Clock::now();
+    Result<relax::RelaxResult> r = relax::relax(lm->model, local_topo, p, control);
+    if (!r) return r.take_error();
+    local.relax_seconds += seconds_since(t_relax);
+
+    relax::RelaxStats st = r->stats;
+    auto to_global = [&](std::uint32_t k) { return k == kNoIndex ? kNoIndex : lm->global[k]; };
+    st.seed = to_global(st.seed);
+    st.max_move_ratio_node = to_global(st.max_move_ratio_node);
+    if (piece == 0) {
+      total = st;
+    } else {  // the pieces' statistics together: sums, the largest, all converged
+      total.iterations = std::max(total.iterations, st.iterations);
+      total.converged = total.converged && st.converged;
+      total.cancelled = total.cancelled || st.cancelled;
+      total.last_max_move = std::max(total.last_max_move, st.last_max_move);
+      total.node_updates += st.node_updates;
+      total.inversions_prevented += st.inversions_prevented;
+      total.polished_nodes += st.polished_nodes;
+      total.guard_pulled_back += st.guard_pulled_back;
+      total.guard_failures_left += st.guard_failures_left;
+      total.polish_seconds += st.polish_seconds;
+      total.movable_nodes += st.movable_nodes;
+      total.surface_nodes += st.surface_nodes;
+      total.line_nodes += st.line_nodes;
+      total.corner_nodes += st.corner_nodes;
+      total.feature_edges += st.feature_edges;
+      total.max_feature_drift = std::max(total.max_feature_drift, st.max_feature_drift);
+      total.coarse_parts_held.insert(total.coarse_parts_held.end(), st.coarse_parts_held.begin(), st.coarse_parts_held.end());
+      if (st.max_move_ratio > total.max_move_ratio) {
+        total.max_move_ratio = st.max_move_ratio;
+        total.max_move_ratio_node = st.max_move_ratio_node;
+      }
+      total.seconds += st.seconds;
+      total.seconds_per_iteration = 0;  // per piece only
+    }
+    for (std::size_t k = 0; k < r->nodes.size(); ++k) {
+      assert(lm->movable[r->nodes[k]]);  // relax() moves movable nodes only (mid-side nodes too: place_midside_nodes)
+      moved.push_back({lm->global[r->nodes[k]], r->x[k], r->y[k], r->z[k]});
+    }
   }
-  Result<Edit> e = move_nodes_edit(doc, nodes, r->x, r->y, r->z, "relax-local");
+  std::sort(total.coarse_parts_held.begin(), total.coarse_parts_held.end());
+  total.coarse_parts_held.erase(std::unique(total.coarse_parts_held.begin(), total.coarse_parts_held.end()),
+                                total.coarse_parts_held.end());
+  std::sort(moved.begin(), moved.end(), [](const Moved& a, const Moved& b) { return a.node < b.node; });
+  std::vector<NodeIndex> nodes;
+  std::vector<double> x, y, z;
+  nodes.reserve(moved.size()), x.reserve(moved.size()), y.reserve(moved.size()), z.reserve(moved.size());
+  for (const Moved& mv : moved) nodes.push_back(NodeIndex(mv.node)), x.push_back(mv.x), y.push_back(mv.y), z.push_back(mv.z);
+  Result<Edit> e = move_nodes_edit(doc, nodes, x, y, z, "relax-local");
   local.seconds = seconds_since(start);
   if (stats) *stats = local;
   return e;

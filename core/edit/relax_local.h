@@ -34,9 +34,11 @@
 namespace mw::edit {
 
 struct LocalRelaxStats {
-  relax::RelaxStats relax;           // relax()'s statistics on the local model; seed and max_move_ratio_node are
-                                     // model node indices (kNoIndex when none)
+  relax::RelaxStats relax;           // relax()'s statistics on the local model (over several pieces: counts summed,
+                                     // iterations and moves the largest, converged when every piece did, seed the
+                                     // first piece's); seed and max_move_ratio_node are model node indices
   std::size_t region_nodes = 0;      // nodes of the region given
+  std::size_t pieces = 0;            // hierarchical runs: one per piece of region + margin the springs couple
   std::size_t movable_nodes = 0;     // region + margin (before locks, corners and fixed kinds)
   std::size_t local_nodes = 0;       // nodes of the local model (movable ones and the fixed ones around them)
   std::size_t local_shells = 0;      // shells of the local model
@@ -54,6 +56,10 @@ struct LocalRelaxStats {
 // model node index of the region or margin) or, when kNoIndex, relax()'s rule over the movable
 // nodes: a node of the worst shell touching them (crash-preset status, then failed criteria,
 // then shape), which after a deformation lies where it distorted the mesh most.
+// The seed's rings grow only through nodes that moved, so one seed never reaches a piece of the
+// region that shares no shell with it (two parts that share no node, say): without params.seed,
+// every such piece of region + margin is relaxed on its own, seeded at its own worst shell (the
+// pieces' springs do not touch, so the order does not matter). With a seed: one run.
 // params.movable, when not empty (one byte per model node), further restricts the movable
 // nodes (rigid parts, say); locked nodes never move. Returns a MoveNodes edit (old = current
 // positions, deck length unit) of the nodes that moved, all within region + margin; the model

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -81,11 +82,11 @@ std::vector<std::uint8_t> grown(const edit::Document& doc, const Topology& topo,
   return in;
 }
 
-std::uint32_t middle_node(const Model& m) {
-  // A node of the first part near its middle (the rail's web in the sample).
+std::uint32_t middle_node(const Model& m, std::uint32_t part = 0) {
+  // A node of the part near the middle of its top (the first part: the rail's web in the sample).
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (std::size_t s = 0; s < m.shells.size(); ++s)
-    if (m.shells.part[s] == 0)
+    if (m.shells.part[s] == part)
       for (std::uint32_t i : m.shells.nodes[s]) {
         const double p[3] = {m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]};
         for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
@@ -93,7 +94,7 @@ std::uint32_t middle_node(const Model& m) {
   std::uint32_t best = 0;
   double d = 1e300;
   for (std::size_t s = 0; s < m.shells.size(); ++s)
-    if (m.shells.part[s] == 0)
+    if (m.shells.part[s] == part)
       for (std::uint32_t i : m.shells.nodes[s]) {
         const double e = std::hypot(m.nodes.x[i] - (lo[0] + hi[0]) / 2, m.nodes.y[i] - (lo[1] + hi[1]) / 2, m.nodes.z[i] - hi[2]);
         if (e < d) d = e, best = i;
@@ -130,6 +131,7 @@ TEST_CASE("relax_local_edit equals relax() over the whole model with movable = r
   CHECK(st.local_nodes < m.nodes.size() / 2);  // a copy of the neighbourhood, not of the model
   CHECK(st.relax.converged);
   CHECK(st.relax.seed != kNoIndex);
+  CHECK(st.pieces == 1);
   const std::vector<std::uint32_t> moved = moved_nodes(*local);
   CHECK(moved.size() > 100);
 
@@ -220,6 +222,55 @@ TEST_CASE("relax_local_edit: a region given as a mask, an explicit seed, locked 
     REQUIRE_FALSE(r.ok());
     CHECK(r.error().message.find("seed") != std::string::npos);
   }
+}
+
+TEST_CASE("relax_local_edit: each piece of a region that shares no shell with the rest gets its own seed") {
+  edit::Document doc = sample_document();
+  const Model& m = doc.model();
+  REQUIRE(m.parts.size() >= 2);
+  const std::vector<NodeIndex> a = ring_region(doc, middle_node(m, 0), 200);
+  const std::vector<NodeIndex> b = ring_region(doc, middle_node(m, static_cast<std::uint32_t>(m.parts.size() - 1)), 200);
+  REQUIRE(doc.apply_step(bump_edit(doc, a, 4.0)).ok());
+  REQUIRE(doc.apply_step(bump_edit(doc, b, 4.0)).ok());
+  std::vector<NodeIndex> both = a;
+  both.insert(both.end(), b.begin(), b.end());
+  const relax::RelaxParams p{.method = relax::Method::kHierarchical};
+  edit::LocalRelaxStats st, sa, sb;
+  auto together = edit::relax_local_edit(doc, both, 1, p, &st);
+  auto alone_a = edit::relax_local_edit(doc, a, 1, p, &sa);
+  auto alone_b = edit::relax_local_edit(doc, b, 1, p, &sb);
+  REQUIRE(together.ok());
+  REQUIRE(alone_a.ok());
+  REQUIRE(alone_b.ok());
+  CHECK(st.pieces == 2);
+  CHECK(sa.pieces == 1);
+  CHECK(sb.pieces == 1);
+  CHECK(st.relax.node_updates == sa.relax.node_updates + sb.relax.node_updates);
+  // The two pieces relaxed together are the two relaxed alone.
+  std::vector<std::uint32_t> moved_a = moved_nodes(*alone_a), moved_b = moved_nodes(*alone_b), joined;
+  CHECK(!moved_a.empty());
+  CHECK(!moved_b.empty());
+  joined = moved_a;
+  joined.insert(joined.end(), moved_b.begin(), moved_b.end());
+  std::sort(joined.begin(), joined.end());
+  CHECK(moved_nodes(*together) == joined);
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> expected = new_positions(*alone_a, m, axis);
+    const std::vector<double> from_b = new_positions(*alone_b, m, axis);
+    for (std::uint32_t i : moved_b) expected[i] = from_b[i];
+    CHECK(test::bytes_of(new_positions(*together, m, axis)) == test::bytes_of(expected));
+  }
+  // With a seed given: one run from it, which leaves the other piece alone.
+  relax::RelaxParams seeded = p;
+  seeded.seed = a[0].value;
+  auto one = edit::relax_local_edit(doc, both, 1, seeded, &st);
+  REQUIRE(one.ok());
+  CHECK(st.pieces == 1);
+  std::vector<std::uint8_t> in_b(m.nodes.size(), 0);
+  for (std::uint32_t i : moved_b) in_b[i] = 1;
+  std::size_t moved_in_b = 0;
+  for (std::uint32_t i : moved_nodes(*one)) moved_in_b += in_b[i];
+  CHECK(moved_in_b == 0);
 }
 
 TEST_CASE("deform + relax folded into one step: undo restores the model bit for bit, redo the relaxed one") {
