@@ -45,6 +45,10 @@ std::string Editor::state_label(std::uint64_t state) const {
 }
 
 void Editor::toggle_compare() {
+  if (asking_recovery_) {  // recovering would change the document under the compared view
+    ui_.status = "answer the journal question first";
+    return;
+  }
   edit::Document& d = doc_->doc;
   if (Status s = compare_.set_active(d, !compare_.active()); !s) {
     ui_.status = "compare: " + s.error().to_string();

@@ -169,7 +169,9 @@ void Editor::draw_field_legend() {
   const float right = float(edited.x + int(edited.target->width())) * to_window - 16;
   const float bar_w = 18, bar_h = std::min(240.0f, float(edited.target->height()) * to_window * 0.45f);
   const ImVec2 size = ImGui::CalcTextSize(title.c_str());
-  const float x0 = right - std::max(size.x, bar_w + 70), y0 = 44;
+  // At the bottom right, where the standard views of a part usually leave room.
+  const float x0 = right - std::max(size.x, bar_w + 70);
+  const float y0 = float(edited.target->height()) * to_window - (size.y + bar_h + 20) - 16;
   dl->AddRectFilled(ImVec2(x0 - 8, y0 - 6), ImVec2(right + 8, y0 + size.y + bar_h + 20), IM_COL32(255, 255, 255, 225), 4.0f);
   dl->AddText(ImVec2(x0, y0), IM_COL32(20, 20, 30, 255), title.c_str());
   const float by = y0 + size.y + 8;

@@ -213,9 +213,9 @@ TEST_CASE("editor: the history panel's steps are reached by undo/redo; the displ
   REQUIRE_MESSAGE(plain.rc == 0, plain.log);
   const Image f = load_png(dir / "field.png"), p = load_png(dir / "plain.png");
   CHECK(view_pixels_differing(f, p) > 20000);  // the field colours the rail
-  // The colour bar's upper part at the top right of the view, above the rail's far end.
-  const std::size_t bar = coloured_pixels(f, f.w - 260, 30, f.w, 150), none = coloured_pixels(p, p.w - 260, 30, p.w, 150);
-  MESSAGE("saturated pixels top right: with the field " << bar << ", without " << none);
+  // The colour bar at the bottom right of the view, right of the rail's near end.
+  const std::size_t bar = coloured_pixels(f, f.w - 260, 420, f.w, f.h), none = coloured_pixels(p, p.w - 260, 420, p.w, p.h);
+  MESSAGE("saturated pixels bottom right: with the field " << bar << ", without " << none);
   CHECK(bar > 800);
   CHECK(none < 50);
 }
