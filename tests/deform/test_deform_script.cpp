@@ -41,6 +41,12 @@ std::vector<std::string> lines_of(const fs::path& p) {
 
 fs::path car6() { return model_path("lsdyna/car6_crash.k"); }
 
+// One `meshwright edit` run (no structured bindings: clang 14 rejects them in CAPTURE).
+struct Run {
+  CliRun cli;
+  fs::path out, report;
+};
+
 // The label of a node of part `part` (index) well inside it: all its shells and its neighbours'
 // shells in the part; the one nearest the part's centre.
 Label inner_node(const Model& m, std::uint32_t part) {
@@ -132,16 +138,16 @@ TEST_CASE("deform script end to end on car6_crash: only the moved nodes' cards c
     const CliRun r = run_cli("deform_e2e_" + name, "edit " + shell_quote(car6().string()) + " --script " +
                                                        shell_quote(script.string()) + " -o " + shell_quote(out.string()) +
                                                        " --report " + shell_quote(report.string()));
-    return std::make_tuple(r, out, report);
+    return Run{r, out, report};
   };
   const std::string g = std::to_string(grab);
   SUBCASE("translate with a Gaussian: the written deck differs in the moved nodes' cards only") {
-    auto [r, out, report] = run("translate", "{\"op\": \"select\", \"expr\": \"part 1\"}, {\"op\": \"deform\", \"motion\": "
+    const Run run_r = run("translate", "{\"op\": \"select\", \"expr\": \"part 1\"}, {\"op\": \"deform\", \"motion\": "
                                              "\"translate\", \"grab\": " + g + ", \"vector\": [0, 0, 15], \"basis\": "
                                              "\"gaussian\", \"plateau\": 0.2, \"damping\": 20}");
-    CAPTURE(r.err);
-    REQUIRE((r.status == 0 || r.status == 1));
-    const nlohmann::json j = nlohmann::json::parse(read_text(report));
+    CAPTURE(run_r.cli.err);
+    REQUIRE((run_r.cli.status == 0 || run_r.cli.status == 1));
+    const nlohmann::json j = nlohmann::json::parse(read_text(run_r.report));
     const nlohmann::json& step = j["steps"][1];
     REQUIRE(step.contains("deform"));
     const std::size_t moved = step["nodes_moved"].get<std::size_t>();
@@ -150,7 +156,7 @@ TEST_CASE("deform script end to end on car6_crash: only the moved nodes' cards c
     CHECK(step["max_displacement"].get<double>() == doctest::Approx(15.0).epsilon(1e-9));
     CHECK(step["deform"]["worst"].contains("warpage"));
     // Line by line: same count, every differing line a *NODE card of a node of part 1.
-    const std::vector<std::string> a = lines_of(car6()), b = lines_of(out);
+    const std::vector<std::string> a = lines_of(car6()), b = lines_of(run_r.out);
     REQUIRE(a.size() == b.size());
     std::set<Label> part1_nodes;
     for (std::size_t s = 0; s < m.shells.size(); ++s)
@@ -172,22 +178,22 @@ TEST_CASE("deform script end to end on car6_crash: only the moved nodes' cards c
     CHECK(differing == moved);
   }
   SUBCASE("a rigid part is held unless unlocked; deform then undo writes the input bytes") {
-    auto [r, out, report] = run("rigid", "{\"op\": \"select\", \"expr\": \"part 8\"}, {\"op\": \"deform\", \"motion\": "
+    const Run run_r = run("rigid", "{\"op\": \"select\", \"expr\": \"part 8\"}, {\"op\": \"deform\", \"motion\": "
                                          "\"rotate\", \"axis\": {\"point\": [0, 0, 0], \"direction\": [0, 0, 1]}, \"angle\": 2}");
-    CHECK(r.status == 2);
-    CHECK(r.err.find("operation 2 (deform)") != std::string::npos);
-    CHECK_FALSE(fs::exists(out));
-    auto [r1, out1, report1] = run("unlocked", "{\"op\": \"select\", \"expr\": \"part 8\"}, {\"op\": \"deform\", \"motion\": "
+    CHECK(run_r.cli.status == 2);
+    CHECK(run_r.cli.err.find("operation 2 (deform)") != std::string::npos);
+    CHECK_FALSE(fs::exists(run_r.out));
+    const Run run_r1 = run("unlocked", "{\"op\": \"select\", \"expr\": \"part 8\"}, {\"op\": \"deform\", \"motion\": "
                                                "\"rotate\", \"axis\": {\"point\": [0, 0, 0], \"direction\": [0, 0, 1]}, "
                                                "\"angle\": 2, \"unlock\": \"part 8\"}");
-    CAPTURE(r1.err);
-    REQUIRE((r1.status == 0 || r1.status == 1));
-    CHECK(nlohmann::json::parse(read_text(report1))["steps"][1]["nodes_moved"].get<std::size_t>() > 100);
-    auto [r2, out2, report2] = run("undo", "{\"op\": \"select\", \"expr\": \"part 1\"}, {\"op\": \"deform\", \"motion\": "
+    CAPTURE(run_r1.cli.err);
+    REQUIRE((run_r1.cli.status == 0 || run_r1.cli.status == 1));
+    CHECK(nlohmann::json::parse(read_text(run_r1.report))["steps"][1]["nodes_moved"].get<std::size_t>() > 100);
+    const Run run_r2 = run("undo", "{\"op\": \"select\", \"expr\": \"part 1\"}, {\"op\": \"deform\", \"motion\": "
                                            "\"normal\", \"grab\": " + g + ", \"distance\": 8, \"basis\": \"cosine\"}, "
                                            "{\"op\": \"undo\", \"steps\": 1}");
-    CAPTURE(r2.err);
-    REQUIRE(r2.status == 0);
-    CHECK(read_text(out2) == read_text(car6()));
+    CAPTURE(run_r2.cli.err);
+    REQUIRE(run_r2.cli.status == 0);
+    CHECK(read_text(run_r2.out) == read_text(car6()));
   }
 }
