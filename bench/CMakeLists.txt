@@ -1,4 +1,5 @@
 # Benchmarks: plain executables that print throughput and medians (--json for machines).
+add_subdirectory(deform)
 add_subdirectory(edit)
 add_subdirectory(io)
 add_subdirectory(journal)

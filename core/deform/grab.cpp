@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
+
+#include <tbb/parallel_invoke.h>
 
 #include "core/geodesic/geodesic.h"
 
@@ -144,15 +147,19 @@ Result<PreparedGrab> PreparedGrab::prepare(const Model& model, const Topology& t
   std::vector<NodeIndex> held_nodes;
   for (std::size_t k = 0; k < n; ++k)
     if (g.held_[k]) held_nodes.push_back(g.nodes_[k]);
-  Result<std::vector<double>> d_origin = region->distances(g.origin_);
-  if (!d_origin) return d_origin.take_error();
-  g.d_origin_ = std::move(*d_origin);
-  if (held_nodes.empty()) {
+  // The two fields are independent marches over the same immutable region: run them together.
+  std::optional<Result<std::vector<double>>> d_origin, d_border;
+  tbb::parallel_invoke([&] { d_origin.emplace(region->distances(g.origin_)); },
+                       [&] {
+                         if (!held_nodes.empty()) d_border.emplace(region->distances(held_nodes));
+                       });
+  if (!*d_origin) return d_origin->take_error();
+  g.d_origin_ = std::move(**d_origin);
+  if (!d_border) {
     g.d_border_.assign(n, kInf);
   } else {
-    Result<std::vector<double>> d_border = region->distances(held_nodes);
-    if (!d_border) return d_border.take_error();
-    g.d_border_ = std::move(*d_border);
+    if (!*d_border) return d_border->take_error();
+    g.d_border_ = std::move(**d_border);
   }
   g.d_grab_ = kInf;
   for (NodeIndex o : g.origin_) g.d_grab_ = std::min(g.d_grab_, g.d_border_[region->local_index(o)]);
