@@ -320,3 +320,39 @@ TEST_CASE("bad grabs are errors that say why") {
   REQUIRE(doc.apply_step(*s->edit(doc)).ok());
   CHECK_FALSE(s->edit(doc).ok());  // stale after the document changed
 }
+
+TEST_CASE("free end under rotation: the part beyond the axis turns rigidly, the rest falls off to the held border") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 4, kStripLength);
+  const Positions before = positions(doc);
+  // The axis across the strip at x = 12, in its plane: the row along it is the origin.
+  deform::Motion bend{.kind = deform::MotionKind::kRotate,
+                      .axis_point = {12.0, 0.0, 0.0},
+                      .axis_direction = {0.0, 1.0, 0.0},
+                      .angle_deg = 20.0};
+  Result<DeformSession> s = DeformSession::begin(doc, {.selection = sel, .rotation = bend}, quality::crash_preset());
+  REQUIRE(s.ok());
+  CHECK(s->grab().free_end());
+  CHECK(s->grab().origin().size() == kStripWidth + 1);  // the column at x = 12
+  REQUIRE(s->drag(bend).ok());
+  REQUIRE(doc.apply_step(*s->edit(doc)).ok());
+  const Model& m = doc.model();
+  std::vector<std::uint32_t> beyond;
+  for (int i = 12; i <= kStripLength; ++i)
+    for (int j = 0; j <= kStripWidth; ++j) beyond.push_back(strip_node(i, j).value);
+  double worst = 0.0;
+  for (std::uint32_t a : beyond)
+    for (std::uint32_t c : beyond) {
+      const double d0 = std::hypot(before.x[a] - before.x[c], before.y[a] - before.y[c], before.z[a] - before.z[c]);
+      const double d1 = std::hypot(m.nodes.x[a] - m.nodes.x[c], m.nodes.y[a] - m.nodes.y[c], m.nodes.z[a] - m.nodes.z[c]);
+      worst = std::max(worst, std::abs(d1 - d0));
+    }
+  CHECK(worst < test::kRigidDistanceTol);
+  // The free end turned by the full 20 degrees about the axis: (20, j, 0) -> (12 + 8 cos, j, -8 sin).
+  const double a = 20.0 * std::numbers::pi / 180.0;
+  CHECK(m.nodes.x[strip_node(kStripLength, 1).value] == doctest::Approx(12.0 + 8.0 * std::cos(a)).epsilon(1e-9));
+  CHECK(std::abs(m.nodes.z[strip_node(kStripLength, 1).value]) == doctest::Approx(8.0 * std::sin(a)).epsilon(1e-9));
+  // Between the held column 4 and the axis: partial turns, the held column in place.
+  for (int j = 0; j <= kStripWidth; ++j) CHECK(same_bits(m.nodes.z[strip_node(4, j).value], before.z[strip_node(4, j).value]));
+  CHECK(std::abs(m.nodes.z[strip_node(8, 2).value]) > 0.0);
+}

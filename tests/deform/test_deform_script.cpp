@@ -197,3 +197,26 @@ TEST_CASE("deform script end to end on car6_crash: only the moved nodes' cards c
     CHECK(read_text(run_r2.out) == read_text(car6()));
   }
 }
+
+TEST_CASE("deform script: the docs' crimp on the generated sample, relaxed after, leaves no newly failing shell") {
+  const fs::path dir = output_dir("deform_crimp");
+  const CliRun g = run_cli("deform_crimp_generate", "generate --preset sample -o " + shell_quote((dir / "sample.k").string()));
+  REQUIRE(g.status == 0);
+  const std::string sel = "152-164, 197-209, 242-254, 287-299, 332-344, 377-389, 422-434, 467-479";
+  const std::string deform = "{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 293, \"distance\": 3, \"basis\": "
+                             "\"cosine\", \"one_direction\": [1, 0, 0], \"damping\": 8}";
+  std::ofstream(dir / "crimp.json", std::ios::binary)
+      << ops("{\"op\": \"select\", \"expr\": \"" + sel + "\"}, " + deform + ", {\"op\": \"relax-local\", \"margin\": 2, \"merge\": true}");
+  const CliRun r = run_cli("deform_crimp_run", "edit " + shell_quote((dir / "sample.k").string()) + " --script " +
+                                                   shell_quote((dir / "crimp.json").string()) + " -o " +
+                                                   shell_quote((dir / "crimp.k").string()) + " --report " +
+                                                   shell_quote((dir / "crimp-report.json").string()));
+  CAPTURE(r.err);
+  CHECK(r.status == 0);  // no newly failing shell in the written deck
+  const nlohmann::json j = nlohmann::json::parse(read_text(dir / "crimp-report.json"));
+  const nlohmann::json& d = j["steps"][1]["deform"];
+  CHECK(d["nodes_moved"].get<std::size_t>() == 66);
+  CHECK(d["max_displacement"].get<double>() == doctest::Approx(3.0).epsilon(1e-9));
+  CHECK(d["newly_failing"].get<std::size_t>() > 0);  // what the relaxation then takes back
+  CHECK(j["quality_after"]["newly_failing"].get<std::size_t>() == 0);
+}
