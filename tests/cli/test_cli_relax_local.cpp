@@ -192,3 +192,50 @@ TEST_CASE("edit: a relax step goes through the relax command's pipeline: the sam
   CHECK(r["quality_after"]["newly_failing"] == 0);
   CHECK(r["quality_after"]["restored_after_rounding"].get<std::size_t>() > 0);
 }
+
+TEST_CASE("edit: a crimp deformed and relaxed on release is one undo step; the deck differs only within region + margin") {
+  const fs::path dir = output_dir("relax_local_crimp");
+  const CliRun g = run_cli("relax_local_crimp_generate", "generate --preset sample -o " + q(dir / "sample.k"));
+  REQUIRE_MESSAGE(g.status == 0, g.err);
+  const std::string crimp = R"({"op": "select", "expr": "152-164, 197-209, 242-254, 287-299, 332-344, 377-389, 422-434, 467-479"},
+    {"op": "deform", "motion": "normal", "grab": 293, "distance": 4, "basis": "cosine", "one_direction": [1, 0, 0], "damping": 4})";
+  auto run = [&](const std::string& name, const std::string& list) {
+    std::ofstream(dir / (name + ".json"), std::ios::binary) << ops(list);
+    return run_cli("relax_local_crimp_" + name, "edit " + q(dir / "sample.k") + " --script " + q(dir / (name + ".json")) + " -o " +
+                                                    q(dir / (name + ".k")) + " --report " + q(dir / (name + "_report.json")));
+  };
+  const CliRun deformed = run("deformed", crimp);
+  REQUIRE_MESSAGE(deformed.status <= 1, deformed.err);
+  const CliRun relaxed = run("relaxed", crimp + R"(, {"op": "relax-local", "margin": 4, "merge": true})");
+  REQUIRE_MESSAGE(relaxed.status <= 1, relaxed.err);
+  std::ifstream in(dir / "relaxed_report.json");
+  const nlohmann::json r = nlohmann::json::parse(in);
+  CHECK(r["steps"][2]["relax"]["merged"] == true);
+  CHECK(r["steps"][2]["nodes_moved"].get<std::size_t>() > 0);
+  // Only nodes within four rings of what the deformation moved differ from the input.
+  Result<io::Deck> input = io::read_deck(dir / "sample.k"), after_deform = io::read_deck(dir / "deformed.k"),
+                   after_relax = io::read_deck(dir / "relaxed.k");
+  REQUIRE(input.ok());
+  REQUIRE(after_deform.ok());
+  REQUIRE(after_relax.ok());
+  const Model& m0 = input->model;
+  std::vector<std::uint8_t> deformed_mask(m0.nodes.size(), 0);
+  for (std::size_t i = 0; i < m0.nodes.size(); ++i)
+    deformed_mask[i] = m0.nodes.x[i] != after_deform->model.nodes.x[i] || m0.nodes.y[i] != after_deform->model.nodes.y[i] ||
+                       m0.nodes.z[i] != after_deform->model.nodes.z[i];
+  select::NodeMask region(deformed_mask);
+  select::grow(m0, build_topology(m0), region, 4);
+  std::size_t moved = 0, outside = 0;
+  for (std::size_t i = 0; i < m0.nodes.size(); ++i) {
+    const bool same = m0.nodes.x[i] == after_relax->model.nodes.x[i] && m0.nodes.y[i] == after_relax->model.nodes.y[i] &&
+                      m0.nodes.z[i] == after_relax->model.nodes.z[i];
+    moved += same ? 0 : 1;
+    outside += !same && !region.bytes[i] ? 1 : 0;
+  }
+  CHECK(moved > select::mask_count(deformed_mask));
+  CHECK(outside == 0);
+  // One undo takes the deformation and the relaxation back: the deck as read, byte for byte.
+  const CliRun undone = run("undone", crimp + R"(, {"op": "relax-local", "margin": 4, "merge": true}, {"op": "undo"})");
+  REQUIRE_MESSAGE(undone.status == 0, undone.err);
+  CHECK(file_bytes(dir / "undone.k") == file_bytes(dir / "sample.k"));
+}
