@@ -109,7 +109,8 @@ void Editor::draw_history() {
   // The rows change only with the history (steps, cursor, the oldest kept state).
   const std::array<std::uint64_t, 4> key{h.current_state(), h.base_state(), h.steps().size(),
                                          h.steps().empty() ? 0 : h.steps().back().id};
-  if (rows_.empty() || key != rows_key_) rows_ = history_rows(d), rows_key_ = key;
+  bool scroll = false;  // after a change, the current state is scrolled into view
+  if (rows_.empty() || key != rows_key_) rows_ = history_rows(d), rows_key_ = key, scroll = true;
   if (!ImGui::CollapsingHeader("History and compare", ImGuiTreeNodeFlags_DefaultOpen)) return;
   bool on = compare_.active();
   if (ImGui::Checkbox("compare with the chosen state (C)", &on)) toggle_compare();
@@ -122,29 +123,36 @@ void Editor::draw_history() {
   ImGui::TextDisabled("moved");
   const std::uint64_t chosen = compare_.chosen(d);
   std::optional<std::uint64_t> choose, go;
-  for (std::size_t i = 0; i < rows_.size(); ++i) {
-    const HistoryRow& r = rows_[i];
-    ImGui::PushID(int(i));
-    ImGui::BeginDisabled(!r.comparable);
-    if (ImGui::RadioButton("##compare", r.state == chosen)) choose = r.state;
-    ImGui::EndDisabled();
-    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
-      ImGui::SetTooltip(r.comparable ? "compare with this state" : "a mesh change lies between: cannot be compared");
-    ImGui::SameLine();
-    // The current state marked (">" and highlighted), redo steps greyed.
-    const std::string label = (r.current ? "> " : "  ") +
-                              (r.position == 0 ? std::string("start") : std::to_string(r.position) + ". " + r.description);
-    if (r.undone) ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-    const float w = std::max(40.0f, count_x - ImGui::GetCursorPosX() - 4);
-    if (ImGui::Selectable(label.c_str(), r.current, 0, ImVec2(w, 0)) && !r.current) go = r.state;
-    if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("%s\n%zu nodes moved%s", label.c_str() + 2, r.nodes_moved,
-                        r.current ? " (the current state)" : r.undone ? "; click: redo to here" : "; click: undo to here");
-    ImGui::SameLine(count_x);
-    if (r.position > 0) ImGui::Text("%zu", r.nodes_moved);
-    else ImGui::TextUnformatted("");
-    if (r.undone) ImGui::PopStyleColor();
-    ImGui::PopID();
+  if (scroll)
+    ImGui::SetScrollY(std::max(0.0f, line * float(h.cursor() + 1) - 0.5f * ImGui::GetWindowHeight()));
+  // Only the visible rows are laid out: the history is unlimited.
+  ImGuiListClipper clipper;
+  clipper.Begin(int(rows_.size()));
+  while (clipper.Step()) {
+    for (std::size_t i = std::size_t(clipper.DisplayStart); i < std::size_t(clipper.DisplayEnd); ++i) {
+      const HistoryRow& r = rows_[i];
+      ImGui::PushID(int(i));
+      ImGui::BeginDisabled(!r.comparable);
+      if (ImGui::RadioButton("##compare", r.state == chosen)) choose = r.state;
+      ImGui::EndDisabled();
+      if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+        ImGui::SetTooltip(r.comparable ? "compare with this state" : "a mesh change lies between: cannot be compared");
+      ImGui::SameLine();
+      // The current state marked (">" and highlighted), redo steps greyed.
+      const std::string label = (r.current ? "> " : "  ") +
+                                (r.position == 0 ? std::string("start") : std::to_string(r.position) + ". " + r.description);
+      if (r.undone) ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+      const float w = std::max(40.0f, count_x - ImGui::GetCursorPosX() - 4);
+      if (ImGui::Selectable(label.c_str(), r.current, 0, ImVec2(w, 0)) && !r.current) go = r.state;
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s\n%zu nodes moved%s", label.c_str() + 2, r.nodes_moved,
+                          r.current ? " (the current state)" : r.undone ? "; click: redo to here" : "; click: undo to here");
+      ImGui::SameLine(count_x);
+      if (r.position > 0) ImGui::Text("%zu", r.nodes_moved);
+      else ImGui::TextUnformatted("");
+      if (r.undone) ImGui::PopStyleColor();
+      ImGui::PopID();
+    }
   }
   ImGui::EndChild();
   if (choose) choose_compare_state(*choose);
