@@ -1,6 +1,7 @@
 # Benchmarks: plain executables that print throughput and medians (--json for machines).
 add_subdirectory(deform)
 add_subdirectory(edit)
+add_subdirectory(geodesic)
 add_subdirectory(io)
 add_subdirectory(journal)
 add_subdirectory(quality)

@@ -79,9 +79,19 @@ class RegionDistance {
   Status check_sources(std::span<const NodeIndex> sources, std::span<const double> start) const;
 
   std::vector<NodeIndex> nodes_;                 // region nodes, ascending
-  std::vector<Vec3> pos_;                        // their positions at build time
   std::vector<std::array<std::uint32_t, 3>> tris_;  // local node indices
-  std::vector<Vec3> tri_normal_;                 // unit normals; zero for a degenerate triangle
+  // Each triangle in its own plane: corners (0, 0), (x1, 0), (x2, y2) (x1 = 0: a sliver, edge
+  // paths only), edge lengths (edge k joins corner k and k + 1), and per corner the map from
+  // that node's tangent frame into this frame: the minimal rotation taking the node's normal to
+  // the triangle's, as (cos, sin) of the in-plane angle, mirrored where the triangle faces the
+  // other way (bit k of `mirrored`).
+  struct Frame {
+    double x1 = 0, x2 = 0, y2 = 0;
+    std::array<double, 3> len{};
+    std::array<double, 3> cs{}, sn{};
+    std::uint8_t mirrored = 0;
+  };
+  std::vector<Frame> frames_;
   std::vector<std::uint32_t> fan_begin_;         // local node -> triangles (CSR offsets)
   std::vector<std::uint32_t> fan_;               // triangle indices
   std::vector<BoundaryEdge> boundary_;
