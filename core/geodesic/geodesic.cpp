@@ -95,7 +95,49 @@ class Triangulator {
 struct QueueEntry {
   double d;
   std::uint32_t node;
-  bool operator>(const QueueEntry& o) const { return d > o.d; }
+};
+
+// Min-queue of (distance, node) as a 4-ary heap: half the depth of a binary heap, and the four
+// children of a slot share a cache line. Stale entries are skipped by the caller.
+class MinQueue {
+ public:
+  void reserve(std::size_t n) { h_.reserve(n); }
+  bool empty() const { return h_.empty(); }
+  void push(double d, std::uint32_t node) {
+    std::size_t i = h_.size();
+    h_.push_back({d, node});
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 4;
+      if (!(d < h_[parent].d)) break;
+      h_[i] = h_[parent];
+      i = parent;
+    }
+    h_[i] = {d, node};
+  }
+  QueueEntry pop() {
+    const QueueEntry top = h_.front();
+    const QueueEntry last = h_.back();
+    h_.pop_back();
+    const std::size_t n = h_.size();
+    if (n == 0) return top;
+    std::size_t i = 0;
+    for (;;) {
+      const std::size_t first = 4 * i + 1;
+      if (first >= n) break;
+      std::size_t best = first;
+      const std::size_t end = std::min(first + 4, n);
+      for (std::size_t c = first + 1; c < end; ++c)
+        if (h_[c].d < h_[best].d) best = c;
+      if (!(h_[best].d < last.d)) break;
+      h_[i] = h_[best];
+      i = best;
+    }
+    h_[i] = last;
+    return top;
+  }
+
+ private:
+  std::vector<QueueEntry> h_;
 };
 
 }  // namespace
@@ -177,14 +219,23 @@ Result<RegionDistance> RegionDistance::build(const Model& model, const Topology&
       f.x1 = f.len[0];
       f.x2 = dot(e02, axis[t]);
       f.y2 = dot(e02, cross(normal[t], axis[t]));
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 ea = pos[v[(k + 1) % 3]] - pos[v[k]], eb = pos[v[(k + 2) % 3]] - pos[v[k]];
+        if (dot(ea, eb) < -1e-9 * norm(ea) * norm(eb)) f.obtuse |= static_cast<std::uint8_t>(1u << k);
+      }
     }
     for (std::uint32_t i : v) ++count[i + 1];
   }
   for (std::size_t i = 0; i < r.nodes_.size(); ++i) count[i + 1] += count[i];
   r.fan_begin_ = count;
   r.fan_.resize(tri_count * 3);
+  r.fan_slot_.resize(tri_count * 3);
   for (std::size_t t = 0; t < tri_count; ++t)
-    for (std::uint32_t i : r.tris_[t]) r.fan_[count[i]++] = static_cast<std::uint32_t>(t);
+    for (std::uint8_t slot = 0; slot < 3; ++slot) {
+      const std::uint32_t i = r.tris_[t][slot];
+      r.fan_slot_[count[i]] = slot;
+      r.fan_[count[i]++] = static_cast<std::uint32_t>(t);
+    }
 
   // Node tangent frames: the normal is the area-weighted mean of the fan's normals, each turned
   // to face like the first (shells of two parts may be oriented apart); u along the first edge.
@@ -280,8 +331,9 @@ struct NodeState {
   double d = kInf;
   double off = 0;  // distance already travelled at the virtual source
   Point2 src;      // virtual source - node, in the node's tangent frame
-  std::uint32_t popped = 0;
-  std::uint32_t touched = 0;  // lowered in this march step, queued at its end
+  std::uint8_t popped = 0;   // marched with its current d
+  std::uint8_t again = 0;    // lowered after a march: the next march corrects every neighbour
+  std::uint8_t touched = 0;  // lowered in this march step, queued at its end
 };
 
 }  // namespace
@@ -291,12 +343,9 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
   if (Status st = check_sources(sources, start); !st) return st.take_error();
   const std::size_t n = nodes_.size();
   std::vector<NodeState> state(n);
-  std::vector<QueueEntry> heap;
-  heap.reserve(2 * n + sources.size());
-  const auto push = [&](double v, std::uint32_t i) {
-    heap.push_back({v, i});
-    std::push_heap(heap.begin(), heap.end(), std::greater<>{});
-  };
+  MinQueue heap;
+  heap.reserve(n + sources.size());
+  const auto push = [&](double v, std::uint32_t i) { heap.push(v, i); };
   for (std::size_t i = 0; i < sources.size(); ++i) {
     const std::uint32_t l = local_index(sources[i]);
     const double s0 = start.empty() ? 0.0 : start[i];
@@ -320,6 +369,8 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
     if (!(value < st.d * (1 - 1e-12)) || (frozen_mode && st.popped)) return;
     st.d = value;
     st.off = s_off;
+    st.again |= st.popped;  // marched before: marched again with this value, correcting all
+    st.popped = 0;
     if (!st.touched) {  // queued once per step, at its lowest value (fewer stale entries)
       st.touched = 1;
       touched.push_back(v[slot]);
@@ -334,19 +385,19 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
     }
   };
   while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
-    const QueueEntry top = heap.back();
-    heap.pop_back();
+    const QueueEntry top = heap.pop();
     const std::uint32_t a = top.node;
     if (top.d > state[a].d) continue;  // stale entry
     frozen_mode = ++pops > pop_limit;
     state[a].popped = 1;
+    const bool again = state[a].again != 0;
+    state[a].again = 0;
     const double da = state[a].d;
     for (std::uint32_t k = fan_begin_[a]; k < fan_begin_[a + 1]; ++k) {
       const std::uint32_t t = fan_[k];
       const auto& v = tris_[t];
       const Frame& f = frames_[t];
-      const int ia = v[0] == a ? 0 : (v[1] == a ? 1 : 2), ib = (ia + 1) % 3, ic = (ia + 2) % 3;
+      const int ia = fan_slot_[k], ib = ia == 2 ? 0 : ia + 1, ic = ia == 0 ? 2 : ia - 1;
       const Point2 corner[3] = {{0, 0}, {f.x1, 0}, {f.x2, f.y2}};
       // Along the edge: a becomes the neighbour's virtual source (the path may bend at a).
       offer(v, f, ib, corner[ib], da + f.len[ia], corner[ia], da);
@@ -374,7 +425,12 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
         const Point2 u = pq - pp;
         const double l_pq = f.len[ip == (iq + 1) % 3 ? iq : ip];
         const double side_t = cross2(u, pt - pp);
-        for (int k2 = 0; k2 < 2; ++k2) {
+        // Both ends carrying the same source (to a thousandth of the edge) give one line.
+        const Point2 dq = sq - sp;
+        const double tol = 1e-3 * l_pq;
+        const bool one_source = dq.x * dq.x + dq.y * dq.y <= tol * tol &&
+                                std::abs(state[v[ip]].off - state[v[iq]].off) <= tol;
+        for (int k2 = 0; k2 < (one_source ? 1 : 2); ++k2) {
           const int io = k2 == 0 ? ip : iq, iother = k2 == 0 ? iq : ip;
           const Point2 s = k2 == 0 ? sp : sq;
           const NodeState& owner = state[v[io]];
@@ -394,8 +450,10 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
           offer(v, f, it, pt, value, s, owner.off);
         }
       };
-      if (b_final) through_edge(ic, ia, ib, sa, source_2d(ib));
-      if (c_final) through_edge(ib, ia, ic, sa, source_2d(ic));
+      // A target marched already has its final distance, unless its angle is obtuse: only
+      // then can the line through the opposite edge reach it before both ends are marched.
+      if (b_final && (!c_final || again || (f.obtuse >> ic) & 1u)) through_edge(ic, ia, ib, sa, source_2d(ib));
+      if (c_final && (!b_final || again || (f.obtuse >> ib) & 1u)) through_edge(ib, ia, ic, sa, source_2d(ic));
     }
     for (std::uint32_t i : touched) {
       state[i].touched = 0;
@@ -413,11 +471,9 @@ Result<std::vector<double>> RegionDistance::edge_graph_distances(std::span<const
   if (Status st = check_sources(sources, start); !st) return st.take_error();
   const std::size_t n = nodes_.size();
   std::vector<double> d(n, kInf);
-  std::vector<QueueEntry> heap;
-  const auto push = [&](double v, std::uint32_t i) {
-    heap.push_back({v, i});
-    std::push_heap(heap.begin(), heap.end(), std::greater<>{});
-  };
+  MinQueue heap;
+  heap.reserve(n + sources.size());
+  const auto push = [&](double v, std::uint32_t i) { heap.push(v, i); };
   for (std::size_t i = 0; i < sources.size(); ++i) {
     const std::uint32_t l = local_index(sources[i]);
     const double s0 = start.empty() ? 0.0 : start[i];
@@ -427,14 +483,12 @@ Result<std::vector<double>> RegionDistance::edge_graph_distances(std::span<const
     }
   }
   while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
-    const QueueEntry top = heap.back();
-    heap.pop_back();
+    const QueueEntry top = heap.pop();
     if (top.d > d[top.node]) continue;
     for (std::uint32_t k = fan_begin_[top.node]; k < fan_begin_[top.node + 1]; ++k) {
       const auto& v = tris_[fan_[k]];
       const Frame& f = frames_[fan_[k]];
-      const int ia = v[0] == top.node ? 0 : (v[1] == top.node ? 1 : 2);
+      const int ia = fan_slot_[k];
       // The two edges at the node: ia -> ia + 1 and ia + 2 -> ia.
       const std::uint32_t nb[2] = {v[(ia + 1) % 3], v[(ia + 2) % 3]};
       const double len[2] = {f.len[ia], f.len[(ia + 2) % 3]};

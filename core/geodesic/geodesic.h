@@ -90,10 +90,12 @@ class RegionDistance {
     std::array<double, 3> len{};
     std::array<double, 3> cs{}, sn{};
     std::uint8_t mirrored = 0;
+    std::uint8_t obtuse = 0;  // bit k: the angle at corner k exceeds 90 degrees
   };
   std::vector<Frame> frames_;
   std::vector<std::uint32_t> fan_begin_;         // local node -> triangles (CSR offsets)
   std::vector<std::uint32_t> fan_;               // triangle indices
+  std::vector<std::uint8_t> fan_slot_;           // the node's corner in each (0, 1, 2)
   std::vector<BoundaryEdge> boundary_;
   std::size_t shell_count_ = 0;
 };
