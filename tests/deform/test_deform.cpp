@@ -15,6 +15,7 @@
 #include "core/edit/document.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
+#include "core/relax/surface.h"
 #include "tests/edit/edit_test_support.h"
 #include "tests/geodesic/geodesic_meshes.h"
 #include "tests/support/tolerances.h"
@@ -355,4 +356,48 @@ TEST_CASE("free end under rotation: the part beyond the axis turns rigidly, the 
   // Between the held column 4 and the axis: partial turns, the held column in place.
   for (int j = 0; j <= kStripWidth; ++j) CHECK(same_bits(m.nodes.z[strip_node(4, j).value], before.z[strip_node(4, j).value]));
   CHECK(std::abs(m.nodes.z[strip_node(8, 2).value]) > 0.0);
+}
+
+TEST_CASE("slide on a cylinder: the nodes stay on the original surface") {
+  const double radius = 50.0, h = 5.0;
+  const int around = 62;  // 2 pi 50 / 5
+  io::Deck deck;
+  deck.model = test::make_grid(around, 20, h, test::MeshKind::kQuad4, test::cylinder_map(radius, around, h), true);
+  Document doc(std::move(deck));
+  const Model& m = doc.model();
+  // A patch of the tube: 12 elements round, 12 along.
+  std::vector<std::uint8_t> sel(m.nodes.size(), 0);
+  for (int j = 4; j <= 16; ++j)
+    for (int i = 10; i <= 22; ++i) sel[test::grid_node(around, i, j, true)] = 1;
+  const NodeIndex grab(test::grid_node(around, 16, 10, true));
+  const Vec3 g = test::node_pos(m, grab);
+  // Drag round the tube (the tangent of the circle at the grab) and a little along it.
+  const Vec3 round = normalized(cross(Vec3{1, 0, 0}, g - Vec3{g.x, 0, 0}));
+  const Edit e = drag_edit(doc, {.selection = sel, .grab = grab, .slide = true}, {.basis = deform::Basis::kSmoothstep},
+                           {.kind = deform::MotionKind::kSlide, .vector = round * 8.0 + Vec3{3, 0, 0}});
+  REQUIRE(doc.apply_step(e).ok());
+  double worst = 0.0, moved = 0.0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    worst = std::max(worst, std::abs(std::hypot(m.nodes.y[i], m.nodes.z[i]) - radius));
+    moved = std::max(moved, norm(test::node_pos(m, NodeIndex(static_cast<std::uint32_t>(i))) - doc.original_surface().origin(static_cast<std::uint32_t>(i))));
+  }
+  CHECK(moved > 5.0);
+  CHECK(worst < 1e-3);  // the quadric patches' error at 5 mm on r = 50 mm is about 1e-4 (surface.h)
+}
+
+TEST_CASE("second-order shells: a fully free selection translates exactly, mid-side nodes with their shells") {
+  io::Deck deck;
+  deck.model = test::make_grid(6, 3, 2.0, test::MeshKind::kQuad8, test::plane_map());
+  Document doc(std::move(deck));
+  const Model& m = doc.model();
+  const std::vector<std::uint8_t> all(m.nodes.size(), 1);
+  const Positions before = positions(doc);
+  REQUIRE(doc.apply_step(drag_edit(doc, {.selection = all, .grab = NodeIndex(test::grid_node(6, 3, 1))}, {},
+                                   {.kind = deform::MotionKind::kTranslate, .vector = {0.5, 0.25, -2.0}}))
+              .ok());
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    REQUIRE(same_bits(m.nodes.x[i], before.x[i] + 0.5));
+    REQUIRE(same_bits(m.nodes.y[i], before.y[i] + 0.25));
+    REQUIRE(same_bits(m.nodes.z[i], before.z[i] - 2.0));
+  }
 }

@@ -219,4 +219,14 @@ TEST_CASE("deform script: the docs' crimp on the generated sample, relaxed after
   CHECK(d["max_displacement"].get<double>() == doctest::Approx(3.0).epsilon(1e-9));
   CHECK(d["newly_failing"].get<std::size_t>() > 0);  // what the relaxation then takes back
   CHECK(j["quality_after"]["newly_failing"].get<std::size_t>() == 0);
+  // One undo takes the deformation and its merged relaxation back: the input's bytes.
+  std::ofstream(dir / "undo.json", std::ios::binary)
+      << ops("{\"op\": \"select\", \"expr\": \"" + sel + "\"}, " + deform +
+             ", {\"op\": \"relax-local\", \"margin\": 2, \"merge\": true}, {\"op\": \"undo\"}, {\"op\": \"select\", \"expr\": \"none\"}");
+  const CliRun u = run_cli("deform_crimp_undo", "edit " + shell_quote((dir / "sample.k").string()) + " --script " +
+                                                    shell_quote((dir / "undo.json").string()) + " -o " +
+                                                    shell_quote((dir / "undone.k").string()));
+  CAPTURE(u.err);
+  REQUIRE(u.status == 0);
+  CHECK(read_text(dir / "undone.k") == read_text(dir / "sample.k"));
 }
