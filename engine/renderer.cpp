@@ -498,8 +498,9 @@ Result<std::size_t> Renderer::show_model_positions() {
   overridden_.erase(std::unique(overridden_.begin(), overridden_.end()), overridden_.end());
   auto* p = static_cast<float*>(positions_.mapped);
   const Nodes& n = model_->nodes;
+  const std::size_t nn = std::min(model_nodes_, n.size());  // the model may have changed since
   for (std::uint32_t i : overridden_) {
-    if (i >= model_nodes_) continue;
+    if (i >= nn) continue;
     p[3 * i] = static_cast<float>(n.x[i]);
     p[3 * i + 1] = static_cast<float>(n.y[i]);
     p[3 * i + 2] = static_cast<float>(n.z[i]);
