@@ -4,21 +4,30 @@
 #include <bit>
 #include <cstring>
 
+#include "core/base/byte_scan.h"
 #include "core/io/text_lines.h"
 #include "core/io/text_fields.h"
 
 namespace mw::io::nastran {
 
-TextLine line_at(std::string_view text, std::uint64_t pos) {
-  const LineSpan s = io::line_at(text, pos);
-  return {text.substr(s.begin, s.end - s.begin), s.begin, s.next};
-}
 
 static bool is_blank_char(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 // trim() for field slices, inlined: the lexer calls it for every field. An 8-column field is
 // trimmed a word at a time (blanks found by a zero-byte test on the XOR with spaces).
 static inline std::string_view trim_field(std::string_view s) {
+#if defined(MW_BYTE_SCAN_SSE2)
+  // A 16-column field (large format): one 16-byte compare against blanks.
+  if (s.size() == 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s.data()));
+    const unsigned data = ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(' ')))) & 0xFFFFu;
+    if (data == 0) return s.substr(0, 0);
+    const std::size_t b = static_cast<std::size_t>(std::countr_zero(data));
+    const std::size_t e = 32 - static_cast<std::size_t>(std::countl_zero(data));
+    const char first = s[b], last = s[e - 1];
+    if (first != '\t' && first != '\r' && last != '\t' && last != '\r') return s.substr(b, e - b);
+  }
+#endif
   if (s.size() == 8) {
     std::uint64_t x;
     std::memcpy(&x, s.data(), 8);
@@ -39,6 +48,53 @@ static inline std::string_view trim_field(std::string_view s) {
   while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
   while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
   return s.substr(b, e - b);
+}
+
+// Which of ',', '$' and tab a line holds, in one pass of 16 bytes a step: the lexers ask for
+// the three on every line of a deck.
+struct LineMarks {
+  bool comma = false, dollar = false, tab = false;
+};
+static inline LineMarks line_marks(std::string_view s) {
+  LineMarks m;
+  const char* p = s.data();
+  const char* end = p + s.size();
+#if defined(MW_BYTE_SCAN_SSE2)
+  const __m128i comma = _mm_set1_epi8(','), dollar = _mm_set1_epi8('$'), tab = _mm_set1_epi8('\t');
+  int c = 0, d = 0, t = 0;
+  for (; end - p >= 16; p += 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    c |= _mm_movemask_epi8(_mm_cmpeq_epi8(v, comma));
+    d |= _mm_movemask_epi8(_mm_cmpeq_epi8(v, dollar));
+    t |= _mm_movemask_epi8(_mm_cmpeq_epi8(v, tab));
+  }
+  m.comma = c != 0;
+  m.dollar = d != 0;
+  m.tab = t != 0;
+#endif
+  for (; p < end; ++p) {
+    m.comma = m.comma || *p == ',';
+    m.dollar = m.dollar || *p == '$';
+    m.tab = m.tab || *p == '\t';
+  }
+  return m;
+}
+
+// Index of the first a or b in s, or npos.
+static inline std::size_t find_first_of2(std::string_view s, char a, char b) {
+  const char* p = s.data();
+  const char* end = p + s.size();
+#if defined(MW_BYTE_SCAN_SSE2)
+  const __m128i va = _mm_set1_epi8(a), vb = _mm_set1_epi8(b);
+  for (; end - p >= 16; p += 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    const int mask = _mm_movemask_epi8(_mm_or_si128(_mm_cmpeq_epi8(v, va), _mm_cmpeq_epi8(v, vb)));
+    if (mask != 0) return static_cast<std::size_t>(p - s.data()) + static_cast<std::size_t>(__builtin_ctz(mask));
+  }
+#endif
+  for (; p < end; ++p)
+    if (*p == a || *p == b) return static_cast<std::size_t>(p - s.data());
+  return std::string_view::npos;
 }
 
 LineKind classify_line(std::string_view line) {
@@ -67,8 +123,9 @@ bool continues_by_marker(std::string_view prev, std::string_view line) {
   return iequals(marker, trim(line.substr(0, 8)));
 }
 
-CardExtent card_extent(std::string_view text, std::uint64_t begin) {
-  const TextLine first = line_at(text, begin);
+CardExtent card_extent(std::string_view text, std::uint64_t begin) { return card_extent(text, line_at(text, begin)); }
+
+CardExtent card_extent(std::string_view text, const TextLine& first, TextLine* after) {
   CardExtent x;
   x.end = first.next;
   x.next = text.size();
@@ -80,6 +137,7 @@ CardExtent card_extent(std::string_view text, std::uint64_t begin) {
     const LineKind kind = classify_line(l.text);
     if (kind == LineKind::kStart && !continues_by_marker(prev, l.text)) {
       x.next = l.begin;
+      if (after) *after = l;
       break;
     }
     ++seen;
@@ -129,10 +187,13 @@ static std::string_view store_name(std::string_view tok, char (&buf)[16], bool* 
 
 std::string_view card_name_of(std::string_view line, char (&buf)[16], bool* large) {
   // Same rule as lex_card: a comma anywhere before a '$' comment makes the line free format.
-  const std::size_t dollar = line.find('$');
-  if (dollar != std::string_view::npos) line = line.substr(0, dollar);
-  const std::size_t comma = line.find(',');
-  if (comma != std::string_view::npos) return store_name(line.substr(0, comma), buf, large);
+  // The first '$' or ',' in one pass: a ',' first is a free-format line's separator; a '$'
+  // first ends the line before any ','.
+  const std::size_t stop_at = find_first_of2(line, '$', ',');
+  if (stop_at != std::string_view::npos) {
+    if (line[stop_at] == ',') return store_name(line.substr(0, stop_at), buf, large);
+    line = line.substr(0, stop_at);
+  }
   std::size_t stop = line.size() < 8 ? line.size() : 8;
   for (std::size_t i = 0; i < stop; ++i) {
     if (line[i] == '\t') {
@@ -280,17 +341,16 @@ bool quick_lex(std::string_view text, std::uint64_t begin, std::uint64_t end, Qu
     const TextLine l = line_at(text, pos);
     pos = l.next;
     const std::string_view content = l.text;
-    bool free = false;
-    for (const char c : content) {
-      if (c == '$' || c == '\t') return false;
-      free = free || c == ',';
-    }
+    const LineMarks marks = line_marks(content);
+    if (marks.dollar || marks.tab) return false;
+    const bool free = marks.comma;
     if (!first && classify_line(content) == LineKind::kBlank) return false;
     bool large_line = false;
     if (first) {
-      const std::string_view tok = free ? content.substr(0, content.find(',')) : content.substr(0, 8);
-      char buf[16];
-      store_name(tok, buf, &card_large);
+      // store_name's rule: a '*' after the name (trailing blanks dropped) marks large field.
+      std::string_view tok = free ? content.substr(0, content.find(',')) : content.substr(0, 8);
+      while (!tok.empty() && (tok.back() == ' ' || tok.back() == '\t' || tok.back() == '\r')) tok.remove_suffix(1);
+      card_large = !tok.empty() && tok.back() == '*';
       large_line = card_large;
     } else {
       large_line = !content.empty() && content[0] == '*';
@@ -312,8 +372,8 @@ bool quick_lex(std::string_view text, std::uint64_t begin, std::uint64_t end, Qu
     const std::size_t group = slots + 2;
     std::size_t tok_index = 0, start = 0;
     while (start <= content.size()) {
-      std::size_t comma = content.find(',', start);
-      if (comma == std::string_view::npos) comma = content.size();
+      std::size_t comma = start;  // free fields are short: a byte loop, not a call per field
+      while (comma < content.size() && content[comma] != ',') ++comma;
       const std::size_t r = tok_index % group;
       if (r == 0 && tok_index > 0 && !pad_quick(out, slots)) return false;
       if (r != 0 && r != group - 1) {

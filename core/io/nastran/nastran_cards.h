@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/io/text_lines.h"
+
 namespace mw::io::nastran {
 
 enum class FieldFormat : std::uint8_t { kSmall, kLarge, kFree };
@@ -27,8 +29,12 @@ struct TextLine {
   std::uint64_t next = 0;   // byte offset of the following line
 };
 
-// The line starting at byte `pos` (pos < text.size()).
-TextLine line_at(std::string_view text, std::uint64_t pos);
+// The line starting at byte `pos` (pos < text.size()). Inline: the scan and the lexers split
+// every line of a deck with it.
+inline TextLine line_at(std::string_view text, std::uint64_t pos) {
+  const io::LineSpan s = io::line_at(text, pos);
+  return {text.substr(s.begin, s.end - s.begin), s.begin, s.next};
+}
 
 enum class LineKind : std::uint8_t {
   kBlank,         // empty, blanks only, or a '$' comment
@@ -56,6 +62,9 @@ struct CardExtent {
   std::uint32_t skipped = 1;
 };
 CardExtent card_extent(std::string_view text, std::uint64_t begin);
+// The same from the card's first line, already split; `after` (when given and the card is not
+// the text's last) gets the line at `next`.
+CardExtent card_extent(std::string_view text, const TextLine& first, TextLine* after = nullptr);
 
 // A physical line of a card that holds fields.
 struct CardLine {

@@ -457,7 +457,8 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   deck.source.files.push_back(std::move(main));
 
   std::vector<CardSpan> cards;
-  Status s = scan_deck(deck.source.files, options, cards, deck.warnings, card_code);
+  std::vector<HashedRange> hashed;  // of a mapped main file, hashed as it was scanned
+  Status s = scan_deck(deck.source.files, options, cards, deck.warnings, card_code, &hashed);
   if (!s) return s.take_error();
   // CardRef keeps the file index in 16 bits: one more file would make node and shell cards
   // point into another file (errors naming the wrong file, edits written into it).
@@ -534,9 +535,10 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   link_part_materials(deck.model);
   // A mapped main file: hash what was read and check it did not change meanwhile; its pages
   // go back to the page cache.
-  for (const SourceFile& f : deck.source.files)
-    if (f.mapping)
-      if (Status st = f.mapping->seal(); !st) return st.take_error();
+  for (std::size_t k = 0; k < deck.source.files.size(); ++k)
+    if (deck.source.files[k].mapping)
+      if (Status st = deck.source.files[k].mapping->seal(k == 0 ? std::move(hashed) : std::vector<HashedRange>{}); !st)
+        return st.take_error();
   return deck;
 }
 

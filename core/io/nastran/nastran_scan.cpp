@@ -4,10 +4,14 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <memory>
 
+#include "core/base/fresh_storage.h"
 #include "core/io/file_io.h"
+#include "core/io/mapped_text.h"
 #include "core/io/nastran/nastran_cards.h"
 #include "core/io/text_fields.h"
 
@@ -120,20 +124,25 @@ struct BulkLine {
   std::uint16_t code = 0;     // kCard: the classifier's code (0 without a classifier)
 };
 
-BulkLine bulk_line(std::string_view text, std::uint64_t pos, CardClassifier classify) {
+// `l`: the line at the scan's position; `after` gets the line at b.next when the card's end
+// found it (after->begin == b.next), so the next step need not split it again.
+BulkLine bulk_line(std::string_view text, const TextLine& l, CardClassifier classify, TextLine* after) {
   BulkLine b;
-  const TextLine l = line_at(text, pos);
+  const std::uint64_t pos = l.begin;
   const LineKind kind = classify_line(l.text);
   if (kind == LineKind::kBlank) {
     b.step = BulkStep::kBlank;
     b.next = l.next;
     return b;
   }
-  if (kind == LineKind::kContinuation || is_include_line(l.text)) return b;
+  if (kind == LineKind::kContinuation) return b;
+  // A start line begins with its name: INCLUDE, ENDDATA and BEGIN need an I, E or B.
+  const char c0 = static_cast<char>(l.text[0] & ~0x20);
+  if (c0 == 'I' && is_include_line(l.text)) return b;
   char buf[16];
   const std::string_view name = card_name_of(l.text, buf);
-  if (name == "ENDDATA" || is_begin_bulk(l.text)) return b;
-  const CardExtent x = card_extent(text, pos);
+  if ((c0 == 'E' && name == "ENDDATA") || (c0 == 'B' && is_begin_bulk(l.text))) return b;
+  const CardExtent x = card_extent(text, l, after);
   if (x.end - pos > std::numeric_limits<std::uint32_t>::max()) return b;
   b.step = BulkStep::kCard;
   b.next = x.next;  // blank and comment lines after the card are done with too
@@ -143,25 +152,53 @@ BulkLine bulk_line(std::string_view text, std::uint64_t pos, CardClassifier clas
   return b;
 }
 
+// Where the pieces put their cards: one allocation for all, a window per piece of a card
+// per 24 bytes of its text (more than any real deck has: a GRID line in 8 columns is ~45
+// bytes), advised for huge pages and touched only where written. Per-piece vectors faulted
+// their 4 KiB pages one by one: a third of the reader's page faults on a 1e6-shell deck.
+// A piece with more cards than its window puts the rest in its `spill` vector.
+struct CardPool {
+  struct Free {
+    void operator()(CardSpan* p) const { std::free(p); }
+  };
+  std::unique_ptr<CardSpan, Free> data;
+  explicit CardPool(std::size_t n) {
+    // CardSpan is an implicit-lifetime aggregate: malloc'd storage holds it once written.
+    data.reset(static_cast<CardSpan*>(std::malloc(std::max<std::size_t>(1, n) * sizeof(CardSpan))));
+    if (data) advise_huge_pages(data.get(), n * sizeof(CardSpan));
+  }
+};
+
 // Cards of bulk data text [begin, end) scanned on their own, up to the first special line.
 struct ScanPiece {
   std::uint64_t begin = 0, end = 0;
-  std::vector<CardSpan> cards;  // line: counted from the piece's first line (0)
+  CardSpan* window = nullptr;   // in the CardPool; line: counted from the piece's first line (0)
+  std::size_t capacity = 0, count = 0;
+  std::vector<CardSpan> spill;  // cards past the window's capacity
   std::uint64_t stop = 0;       // `end`, or the special line the serial scan takes over at
   std::uint32_t lines = 0;      // physical lines from `begin` to `stop`
+  std::uint64_t hash = 0;       // range_hash of [begin, end), when asked
+
+  void add(const CardSpan& c) {
+    if (count < capacity) window[count++] = c;
+    else spill.push_back(c);
+  }
+  std::size_t size() const { return count + spill.size(); }
 };
 
 void scan_piece(std::string_view text, std::uint32_t fi, CardClassifier classify, ScanPiece& piece) {
   std::uint64_t pos = piece.begin;
   std::uint32_t line = 0;
-  piece.cards.reserve((piece.end - piece.begin) / 48);  // short cards: GRID in 8 columns is ~45 bytes
+  TextLine l = line_at(text, pos), after;
   while (pos < piece.end) {
-    const BulkLine b = bulk_line(text, pos, classify);
+    after.begin = ~std::uint64_t{0};
+    const BulkLine b = bulk_line(text, l, classify, &after);
     if (b.step == BulkStep::kSpecial) break;
-    if (b.step == BulkStep::kCard && (b.code != 0 || !classify))
-      piece.cards.push_back(CardSpan{pos, b.length, fi, line, b.code});
+    if (b.step == BulkStep::kCard && (b.code != 0 || !classify)) piece.add(CardSpan{pos, b.length, fi, line, b.code});
     pos = b.next;
     line += b.skipped;
+    if (pos >= piece.end) break;
+    l = after.begin == pos ? after : line_at(text, pos);
   }
   piece.stop = pos;
   piece.lines = line;
@@ -195,18 +232,24 @@ std::vector<ScanPiece> cut_pieces(std::string_view text, std::uint64_t begin) {
     const std::uint64_t limit = std::min<std::uint64_t>(text.size(), p + kScanPieceBytes / 2);
     while (p != std::string_view::npos && p + 1 < limit && !starts_card(text, p + 1)) p = text.find('\n', p + 1);
     if (p == std::string_view::npos || p + 1 >= limit) continue;
-    pieces.push_back(ScanPiece{start, p + 1, {}, 0, 0});
+    ScanPiece piece;
+    piece.begin = start;
+    piece.end = p + 1;
+    pieces.push_back(std::move(piece));
     start = p + 1;
   }
-  pieces.push_back(ScanPiece{start, text.size(), {}, 0, 0});
+  ScanPiece last;
+  last.begin = start;
+  last.end = text.size();
+  pieces.push_back(std::move(last));
   return pieces;
 }
 
 class Scanner {
  public:
   Scanner(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
-          Diagnostics& warnings, CardClassifier classify)
-      : files_(files), options_(options), cards_(cards), warnings_(warnings), classify_(classify) {}
+          Diagnostics& warnings, CardClassifier classify, std::vector<HashedRange>* hashed)
+      : files_(files), options_(options), cards_(cards), warnings_(warnings), classify_(classify), hashed_(hashed) {}
 
   Status run() {
     const bool sections = has_sections(files_[0].view());
@@ -230,16 +273,33 @@ class Scanner {
     std::uint64_t pos = 0;
     std::uint32_t line = 1;
     std::vector<ScanPiece> pieces;  // of this file's bulk data, once in bulk data
+    std::unique_ptr<CardPool> pool;  // their cards
     std::size_t next_piece = 0;
     while (!ended_) {
       const std::string_view text = files_[fi].view();  // re-read: includes may grow `files_`
       if (pos >= text.size()) break;
       if (in_bulk_ && pieces.empty() && options_.parallel && text.size() - pos >= 2 * kScanPieceBytes) {
         pieces = cut_pieces(text, pos);
+        std::size_t pooled = 0;
+        for (const ScanPiece& q : pieces) pooled += (q.end - q.begin) / 24 + 16;
+        pool = std::make_unique<CardPool>(pooled);
+        std::size_t at = 0;
+        for (ScanPiece& q : pieces) {
+          q.capacity = pool->data ? (q.end - q.begin) / 24 + 16 : 0;  // no pool: every card spills
+          q.window = pool->data ? pool->data.get() + at : nullptr;
+          at += q.capacity;
+        }
+        // A mapped file is hashed for MappedText::seal piece by piece, while in cache.
+        const bool hash = hashed_ && fi == 0 && files_[fi].mapping;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), 1),
                           [&](const tbb::blocked_range<std::size_t>& r) {
-                            for (std::size_t i = r.begin(); i < r.end(); ++i) scan_piece(text, fi, classify_, pieces[i]);
+                            for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                              scan_piece(text, fi, classify_, pieces[i]);
+                              if (hash) pieces[i].hash = range_hash(text, pieces[i].begin, pieces[i].end);
+                            }
                           });
+        if (hash)
+          for (const ScanPiece& q : pieces) hashed_->push_back({q.begin, q.end, q.hash});
       }
       // A piece holds what the loop below would find from its start up to its stop: taken
       // when the loop arrives at its start (a statement over several lines may step past it).
@@ -248,14 +308,26 @@ class Scanner {
         ScanPiece& p = pieces[next_piece++];
         if (next_piece == 1) {
           std::size_t total = cards_.size();
-          for (const ScanPiece& q : pieces) total += q.cards.size();
-          cards_.reserve(total);
+          for (const ScanPiece& q : pieces) total += q.size();
+          if (total > cards_.capacity()) {
+            std::vector<CardSpan> grown;
+            grown.reserve(total);
+            advise_huge_pages(grown.data(), total * sizeof(CardSpan));
+            grown.assign(cards_.begin(), cards_.end());
+            cards_.swap(grown);
+          }
         }
-        for (CardSpan c : p.cards) {
+        for (std::size_t k = 0; k < p.count; ++k) {
+          CardSpan c = p.window[k];
           c.line += line;
           cards_.push_back(c);
         }
-        std::vector<CardSpan>().swap(p.cards);
+        for (CardSpan c : p.spill) {
+          c.line += line;
+          cards_.push_back(c);
+        }
+        std::vector<CardSpan>().swap(p.spill);
+        if (next_piece == pieces.size()) pool.reset();  // all taken
         pos = p.stop;
         line += p.lines;
         continue;
@@ -396,6 +468,7 @@ class Scanner {
   std::vector<CardSpan>& cards_;
   Diagnostics& warnings_;
   CardClassifier classify_;
+  std::vector<HashedRange>* hashed_;
   std::vector<fs::path> stack_;
   bool in_bulk_ = true;
   bool ended_ = false;
@@ -419,9 +492,9 @@ bool is_enddata(std::string_view line) {
 }
 
 Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
-                 Diagnostics& warnings, CardClassifier classify) {
+                 Diagnostics& warnings, CardClassifier classify, std::vector<HashedRange>* hashed) {
   if (files.empty()) return make_error(ErrorCode::kInvalidArgument, "no main file to scan");
-  Scanner s(files, options, cards, warnings, classify);
+  Scanner s(files, options, cards, warnings, classify, hashed);
   return s.run();
 }
 

@@ -11,6 +11,7 @@
 #include "core/base/result.h"
 #include "core/io/deck.h"
 #include "core/io/deck_io.h"
+#include "core/io/mapped_text.h"
 
 namespace mw::io::nastran {
 
@@ -38,9 +39,10 @@ using CardClassifier = std::uint16_t (*)(std::string_view name);
 // gives a code other than 0 are listed (the others stay in the text untouched). Warnings:
 // continuation lines without a card, a main file with case control but no ENDDATA (truncated).
 // Errors: missing include (kIo), include cycle or nesting deeper than kMaxIncludeDepth,
-// unterminated quoted name (kParse).
+// unterminated quoted name (kParse). `hashed`: when given and files[0] is mapped, gets the
+// range_hash of each piece of it scanned in parallel (for MappedText::seal).
 Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
-                 Diagnostics& warnings, CardClassifier classify = nullptr);
+                 Diagnostics& warnings, CardClassifier classify = nullptr, std::vector<HashedRange>* hashed = nullptr);
 
 // True when the line (leading blanks allowed) is BEGIN BULK or BEGIN SUPER=...
 bool is_begin_bulk(std::string_view line);
