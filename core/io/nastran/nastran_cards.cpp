@@ -50,34 +50,49 @@ static inline std::string_view trim_field(std::string_view s) {
   return s.substr(b, e - b);
 }
 
-// Which of ',', '$' and tab a line holds, in one pass of 16 bytes a step: the lexers ask for
-// the three on every line of a deck.
+// Which of ',', '$' and tab a line holds: quick_lex asks for the three on every line.
 struct LineMarks {
   bool comma = false, dollar = false, tab = false;
 };
-static inline LineMarks line_marks(std::string_view s) {
-  LineMarks m;
-  const char* p = s.data();
-  const char* end = p + s.size();
+// The line at `pos` (as line_at) and its marks, in one pass of 16 bytes a step.
+static inline TextLine marked_line_at(std::string_view text, std::uint64_t pos, LineMarks& m) {
+  const char* base = text.data();
+  const char* p = base + std::min<std::uint64_t>(pos, text.size());
+  const char* end = base + text.size();
+  const char* nl = end;
+  m = LineMarks{};
 #if defined(MW_BYTE_SCAN_SSE2)
-  const __m128i comma = _mm_set1_epi8(','), dollar = _mm_set1_epi8('$'), tab = _mm_set1_epi8('\t');
-  int c = 0, d = 0, t = 0;
+  const __m128i newline = _mm_set1_epi8('\n'), comma = _mm_set1_epi8(','), dollar = _mm_set1_epi8('$'),
+                tab = _mm_set1_epi8('\t');
   for (; end - p >= 16; p += 16) {
     const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
-    c |= _mm_movemask_epi8(_mm_cmpeq_epi8(v, comma));
-    d |= _mm_movemask_epi8(_mm_cmpeq_epi8(v, dollar));
-    t |= _mm_movemask_epi8(_mm_cmpeq_epi8(v, tab));
+    const unsigned n = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, newline)));
+    // Marks of the bytes before the newline only.
+    const unsigned below = n == 0 ? 0xFFFFu : (n & (0u - n)) - 1u;
+    m.comma = m.comma || (static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, comma))) & below) != 0;
+    m.dollar = m.dollar || (static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, dollar))) & below) != 0;
+    m.tab = m.tab || (static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, tab))) & below) != 0;
+    if (n != 0) {
+      nl = p + std::countr_zero(n);
+      break;
+    }
   }
-  m.comma = c != 0;
-  m.dollar = d != 0;
-  m.tab = t != 0;
+  if (nl == end)
 #endif
-  for (; p < end; ++p) {
-    m.comma = m.comma || *p == ',';
-    m.dollar = m.dollar || *p == '$';
-    m.tab = m.tab || *p == '\t';
-  }
-  return m;
+    for (; p < end; ++p) {
+      if (*p == '\n') {
+        nl = p;
+        break;
+      }
+      m.comma = m.comma || *p == ',';
+      m.dollar = m.dollar || *p == '$';
+      m.tab = m.tab || *p == '\t';
+    }
+  const std::uint64_t b = std::min<std::uint64_t>(pos, text.size());
+  std::uint64_t e = static_cast<std::uint64_t>(nl - base);
+  const std::uint64_t next = e < text.size() ? e + 1 : e;
+  if (e > b && text[e - 1] == '\r') --e;
+  return {text.substr(b, e - b), b, next};
 }
 
 // Index of the first a or b in s, or npos.
@@ -338,10 +353,10 @@ bool quick_lex(std::string_view text, std::uint64_t begin, std::uint64_t end, Qu
   std::uint64_t pos = begin;
   bool first = true, card_large = false;
   while (pos < end && pos < text.size()) {
-    const TextLine l = line_at(text, pos);
+    LineMarks marks;
+    const TextLine l = marked_line_at(text, pos, marks);
     pos = l.next;
     const std::string_view content = l.text;
-    const LineMarks marks = line_marks(content);
     if (marks.dollar || marks.tab) return false;
     const bool free = marks.comma;
     if (!first && classify_line(content) == LineKind::kBlank) return false;
