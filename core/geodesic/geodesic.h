@@ -5,13 +5,22 @@
 //
 // Method: fast marching with source tracking on a triangulation of the region (quads split
 // along their shorter diagonal, second-order shells through their mid-side nodes). Each node
-// carries the position of its (virtual) source unfolded into the plane of the triangle it was
-// reached through; a neighbour's distance is the straight-line distance to that source, turned
-// into the neighbour's triangle plane about the node, where the straight line enters the
-// triangle through the edge opposite the neighbour, and the edge path otherwise (which makes
-// the node a new virtual source: the path bends around it, e.g. at a hole's rim). This is exact
-// on developable surfaces (plane, cylinder, cone) up to rounding, and label-correcting (a node
-// whose distance drops later is marched again), which handles obtuse triangles.
+// carries the position of its (virtual) source, unfolded, in its own tangent frame, and the
+// distance travelled before that source (a source's start distance, or the distance to a node
+// where the path bends). When the later of the two ends of a triangle edge is marched, the
+// straight line from either end's source (turned into the triangle's plane) to the opposite
+// corner gives that corner its distance where the line enters the triangle through the edge;
+// the edge path is offered always, and where it wins, the node it comes from becomes the new
+// virtual source (the path bends round it: a hole's rim, a re-entrant corner of the region).
+// A line that runs much shorter to the edge's far end than that end's own distance crosses an
+// obstacle and is not used. The march is label-correcting (a node whose distance drops later is
+// marched again), which covers obtuse triangles.
+//
+// Accuracy (tests/geodesic, 5 mm meshes): exact up to rounding on the plane (also jittered:
+// 5e-5) and within 5e-4 on the cylinder (the chords of the meshed tube) for quads and
+// triangles; second-order meshes are not developable between their mid-side nodes: 0.4 % on
+// the cylinder; a sphere patch (R 100 mm) within 0.06 % of great circles; a saddle (radii
+// 150 mm) within 0.7 % of a converged fine-grid reference. Speed: bench/geodesic.
 //
 // Units: the model's length unit (deck unit; crash decks mm). Thread safety: a built
 // RegionDistance is immutable; distances() may run on many threads at once.
