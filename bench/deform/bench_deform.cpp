@@ -5,6 +5,7 @@
 //   prepare   PreparedGrab::prepare: the region, its held border, both geodesic fields
 //   weights   DeformSession::set_weights (Gaussian with plateau and damping) from the distances
 //   begin     DeformSession::begin as a whole (prepare + the preview's full quality evaluation)
+//   grab      DeformSession::grab on a kept session: the same, reusing the preview's memory
 //   drag      one drag step, DeformSession::drag: new positions and the incremental quality of
 //             the affected shells (the preview); the goal is <= 5 ms at 50,000 nodes in 1e6
 //   full      the brute-force reference for the drag's quality: a full evaluation of the model
@@ -32,6 +33,7 @@
 #include "core/deform/grab.h"
 #include "core/edit/deform_operation.h"
 #include "core/edit/document.h"
+#include "core/geodesic/geodesic.h"
 #include "core/generate/generate.h"
 #include "core/model/rigid.h"
 #include "core/quality/criteria.h"
@@ -179,11 +181,24 @@ int main(int argc, char** argv) {
         if (!p) std::exit((std::cerr << p.error().to_string() << "\n", 1));
         region_nodes = p->nodes().size();
       });
+      // Of which the geodesic part: the region's build and one distance field.
+      std::optional<geodesic::RegionDistance> rd;
+      const Timing geo_build = measure(o.runs, [&] {
+        Result<geodesic::RegionDistance> b = geodesic::RegionDistance::build(m, topo, selection);
+        if (!b) std::exit((std::cerr << b.error().to_string() << "\n", 1));
+        rd.emplace(std::move(*b));
+      });
+      const NodeIndex grab_node(centre);
+      const Timing geo_field = measure(o.runs, [&] { (void)rd->distances(std::span<const NodeIndex>(&grab_node, 1)); });
       std::optional<edit::DeformSession> session;
       const Timing begin = measure(o.runs, [&] {
         Result<edit::DeformSession> s = edit::DeformSession::begin(doc, request, criteria);
         if (!s) std::exit((std::cerr << s.error().to_string() << "\n", 1));
         session.emplace(std::move(*s));
+      });
+      // The editor keeps its session and grabs again on each press: the memory is reused.
+      const Timing regrab = measure(o.runs, [&] {
+        if (Status st = session->grab(doc, request, criteria); !st) std::exit((std::cerr << st.error().to_string() << "\n", 1));
       });
       const deform::WeightParams params{.basis = deform::Basis::kGaussian, .plateau = 0.2, .damping_width = 3 * gen->element_size};
       const Timing weights = measure(o.runs, [&] { (void)session->set_weights(params); });
@@ -228,7 +243,9 @@ int main(int argc, char** argv) {
                           {"affected_shells", report.affected_shells},
                           {"threads", threads},
                           {"prepare_ms", prepare.wall_ms}, {"prepare_cpu_ms", prepare.cpu_ms},
+                          {"geodesic_build_cpu_ms", geo_build.cpu_ms}, {"geodesic_field_cpu_ms", geo_field.cpu_ms},
                           {"begin_ms", begin.wall_ms}, {"begin_cpu_ms", begin.cpu_ms},
+                          {"regrab_ms", regrab.wall_ms}, {"regrab_cpu_ms", regrab.cpu_ms},
                           {"weights_ms", weights.wall_ms}, {"weights_cpu_ms", weights.cpu_ms},
                           {"drag_ms", drag.wall_ms}, {"drag_cpu_ms", drag.cpu_ms},
                           {"full_eval_ms", full_eval.wall_ms}, {"full_eval_cpu_ms", full_eval.cpu_ms},
@@ -236,11 +253,11 @@ int main(int argc, char** argv) {
                           {"failed_incremental", inc_failed}, {"failed_full", full_failed}, {"agree", agree}};
       all.push_back(j);
       if (!o.json)
-        std::printf("%8zu elements, %zu region nodes, %zu affected shells, %d thread%s: prepare %.1f ms (cpu %.1f), "
-                    "begin %.1f (cpu %.1f), weights %.2f (cpu %.2f), drag %.2f ms (cpu %.2f) vs full evaluation "
+        std::printf("%8zu elements, %zu region nodes, %zu affected shells, %d thread%s: prepare %.1f ms (cpu %.1f; "
+                    "geodesic build cpu %.1f, one field cpu %.1f), begin %.1f (cpu %.1f), grab again %.1f (cpu %.1f), weights %.2f (cpu %.2f), drag %.2f ms (cpu %.2f) vs full evaluation "
                     "%.1f (cpu %.1f), commit %.1f (cpu %.1f); failed %zu incremental / %zu full%s\n",
                     static_cast<std::size_t>(m.shells.size()), region_nodes, report.affected_shells, threads,
-                    threads == 1 ? "" : "s", prepare.wall_ms, prepare.cpu_ms, begin.wall_ms, begin.cpu_ms, weights.wall_ms,
+                    threads == 1 ? "" : "s", prepare.wall_ms, prepare.cpu_ms, geo_build.cpu_ms, geo_field.cpu_ms, begin.wall_ms, begin.cpu_ms, regrab.wall_ms, regrab.cpu_ms, weights.wall_ms,
                     weights.cpu_ms, drag.wall_ms, drag.cpu_ms, full_eval.wall_ms, full_eval.cpu_ms, commit.wall_ms,
                     commit.cpu_ms, inc_failed, full_failed, agree ? "" : "  DISAGREE");
     }

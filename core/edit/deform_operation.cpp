@@ -103,6 +103,19 @@ Result<Edit> deform_edit(const Document& doc, const deform::PreparedGrab& grab, 
 }
 
 Result<DeformSession> DeformSession::begin(Document& doc, const DeformGrabRequest& request, const quality::Criteria& criteria) {
+  DeformSession session;
+  if (Status s = session.grab(doc, request, criteria); !s) return s.error();
+  return session;
+}
+
+Status DeformSession::grab(Document& doc, const DeformGrabRequest& request, const quality::Criteria& criteria) {
+  // Nothing of an earlier grab stays valid, whatever happens below.
+  model_ = nullptr, topology_ = nullptr, surface_ = nullptr;
+  dragged_ = weighted_ = false;
+  rigid_held_ = locked_held_ = 0;
+  report_ = DeformReport{};
+  movable_.clear(), movable_local_.clear();
+  DeformSession& session = *this;
   const Model& m = doc.model();
   const std::size_t n_nodes = m.nodes.size();
   std::vector<std::uint8_t> selection = request.selection.empty() ? doc.node_selection()
@@ -117,7 +130,6 @@ Result<DeformSession> DeformSession::begin(Document& doc, const DeformGrabReques
   if (std::none_of(selection.begin(), selection.end(), [](std::uint8_t b) { return b != 0; }))
     return make_error(ErrorCode::kInvalidArgument, "deform: no node is selected");
 
-  DeformSession session;
   // Fixed: locked nodes, and nodes of rigid parts unless unlocked.
   std::vector<std::uint8_t> fixed = rigid_nodes(m, rigid_parts(m));
   for (std::size_t i = 0; i < n_nodes; ++i) {
@@ -145,11 +157,10 @@ Result<DeformSession> DeformSession::begin(Document& doc, const DeformGrabReques
     return make_error(ErrorCode::kInvalidArgument, "deform: no grab node (and no rotation axis near a selected node)");
   Result<deform::PreparedGrab> g = deform::PreparedGrab::prepare(m, topo, spec);
   if (!g) return g.error();
-  session.grab_ = std::move(*g);
-  if (std::all_of(session.grab_.held().begin(), session.grab_.held().end(), [](std::uint8_t h) { return h != 0; }))
+  if (std::all_of(g->held().begin(), g->held().end(), [](std::uint8_t h) { return h != 0; }))
     return make_error(ErrorCode::kInvalidArgument, "deform: every selected node is held (border, locked or rigid)");
+  session.grab_ = std::move(*g);
 
-  session.model_ = &m;
   session.topology_ = &topo;
   if (request.slide) session.surface_ = &doc.original_surface();
   const std::span<const NodeIndex> nodes = session.grab_.nodes();
@@ -170,10 +181,12 @@ Result<DeformSession> DeformSession::begin(Document& doc, const DeformGrabReques
   session.report_.held_nodes = session.grab_.held_count();
   session.report_.affected_shells = affected.size();
   session.report_.free_end = session.grab_.free_end();
-  return session;
+  session.model_ = &m;  // grabbed()
+  return ok_status();
 }
 
 Status DeformSession::set_weights(const deform::WeightParams& params, std::optional<Vec3> one_direction) {
+  if (!grabbed()) return make_error(ErrorCode::kInvalidArgument, "deform: nothing grabbed");
   Result<std::vector<double>> w = deform_weights(grab_, params, one_direction);
   if (!w) return w.error();
   weights_ = std::move(*w);
@@ -182,6 +195,7 @@ Status DeformSession::set_weights(const deform::WeightParams& params, std::optio
 }
 
 Status DeformSession::drag(const deform::Motion& motion) {
+  if (!grabbed()) return make_error(ErrorCode::kInvalidArgument, "deform: nothing grabbed");
   if (!deform::valid(motion)) return make_error(ErrorCode::kInvalidArgument, "deform: the motion has non-finite values or a zero axis");
   if (!weighted_)
     if (Status s = set_weights({}); !s) return s;
@@ -224,7 +238,7 @@ Status DeformSession::drag(const deform::Motion& motion) {
 }
 
 Result<Edit> DeformSession::edit(const Document& doc) const {
-  if (!dragged_) return make_error(ErrorCode::kInvalidArgument, "deform: nothing dragged yet");
+  if (!grabbed() || !dragged_) return make_error(ErrorCode::kInvalidArgument, "deform: nothing dragged yet");
   if (Status s = check_current(doc, grab_); !s) return s.error();
   std::vector<NodeIndex> nodes;
   std::vector<double> x, y, z;

@@ -79,6 +79,13 @@ class DeformSession {
   // grab node outside the selected shells, locked or rigid, every selected node held.
   // `criteria` judges the preview (a full evaluation of the model at begin, then incremental).
   static Result<DeformSession> begin(Document& doc, const DeformGrabRequest& request, const quality::Criteria& criteria);
+  // The same on this session, reusing the memory of its earlier grab (the preview's evaluator
+  // and position copies: at 1e6 shells their first touch costs more than the evaluation). The
+  // editor keeps one session and grabs again on each press. On an error the session holds no
+  // grab (drag() and edit() fail until the next successful grab).
+  Status grab(Document& doc, const DeformGrabRequest& request, const quality::Criteria& criteria);
+  DeformSession() = default;
+  bool grabbed() const { return model_ != nullptr; }
 
   // The weights for `params`; `one_direction` (non-zero, deck space) selects the
   // one-directional variant. kInvalidArgument for invalid parameters. O(region nodes).
@@ -108,8 +115,6 @@ class DeformSession {
   std::size_t locked_held() const { return locked_held_; }  // selected locked nodes
 
  private:
-  DeformSession() = default;
-
   deform::PreparedGrab grab_;
   const Model* model_ = nullptr;
   const Topology* topology_ = nullptr;
