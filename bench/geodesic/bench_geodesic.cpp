@@ -3,8 +3,11 @@
 // (d_border), against Dijkstra over the same triangulation's edges in the same run. The model is
 // the generator's plate of about 1e6 quads at 5 mm, bent into a shallow wave (a curved surface);
 // the regions grow by edge rings round the middle node to about 1e4, 5e4, 1e5 and 1e6 nodes.
-// One thread (the marching is sequential). Prints medians of several runs, wall and CPU time.
+// The build runs on 1 and on 2 threads (TBB), the marching on one (it is sequential). Prints
+// medians of several runs, wall and CPU time (CPU: all threads of the process).
 // Usage: bench_geodesic [--runs N] [--json]
+#include <tbb/global_control.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -97,19 +100,23 @@ int main(int argc, char** argv) {
   const auto side = static_cast<std::uint32_t>(std::lround(std::sqrt(static_cast<double>(m.nodes.size()))));
   const std::uint32_t seed = side / 2 * side + side / 2;
   if (!json) {
-    std::printf("geodesic distances on a wavy plate of %zu quads (%zu nodes), 1 thread, median of %d (wall / cpu ms)\n",
-                m.shells.size(), m.nodes.size(), runs);
-    std::printf("%8s %6s | %15s | %15s %15s | %15s %15s | %s\n", "region", "border", "build", "fmm grab",
-                "dijkstra grab", "fmm border", "dijkstra border", "fmm<=dijkstra");
+    std::printf("geodesic distances on a wavy plate of %zu quads (%zu nodes): build on 1 and 2 threads, the march on 1;\n"
+                "median of %d (wall / cpu ms)\n", m.shells.size(), m.nodes.size(), runs);
+    std::printf("%8s %6s | %15s %15s | %15s %15s | %15s %15s | %s\n", "region", "border", "build 1 thread",
+                "build 2 threads", "fmm grab", "dijkstra grab", "fmm border", "dijkstra border", "fmm<=dijkstra");
   }
   for (std::size_t target : {std::size_t{10'000}, std::size_t{50'000}, std::size_t{100'000}, std::size_t{1'000'000}}) {
     const std::vector<std::uint8_t> mask = grow(topo, m.nodes.size(), seed, target);
     std::optional<mw::geodesic::RegionDistance> region;
-    const Timing build = measure(runs, [&] {
-      auto r = mw::geodesic::RegionDistance::build(m, topo, mask);
-      if (!r) std::exit(1);
-      region.emplace(std::move(r).value());
-    });
+    Timing build[2];
+    for (int threads = 1; threads <= 2; ++threads) {
+      const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+      build[threads - 1] = measure(runs, [&] {
+        auto r = mw::geodesic::RegionDistance::build(m, topo, mask);
+        if (!r) std::exit(1);
+        region.emplace(std::move(r).value());
+      });
+    }
     const mw::geodesic::RegionDistance& r = *region;
     std::vector<mw::NodeIndex> border;
     for (const auto& e : r.boundary_edges()) border.push_back(e.a), border.push_back(e.b);
@@ -124,14 +131,15 @@ int main(int argc, char** argv) {
     bool below = true;  // the geodesic is never longer than an edge path
     for (std::size_t i = 0; i < fg.size(); ++i) below = below && fg[i] <= dg[i] * (1 + 1e-9) && fb[i] <= db[i] * (1 + 1e-9);
     if (json) {
-      std::printf("{\"region_nodes\":%zu,\"border_nodes\":%zu,\"threads\":1,\"build_ms\":%.3f,\"build_cpu_ms\":%.3f,"
+      std::printf("{\"region_nodes\":%zu,\"border_nodes\":%zu,\"build_1t_ms\":%.3f,\"build_1t_cpu_ms\":%.3f,"
+                  "\"build_2t_ms\":%.3f,\"build_2t_cpu_ms\":%.3f,"
                   "\"grab_ms\":%.3f,\"grab_cpu_ms\":%.3f,\"dijkstra_grab_ms\":%.3f,\"border_ms\":%.3f,"
                   "\"border_cpu_ms\":%.3f,\"dijkstra_border_ms\":%.3f,\"below_dijkstra\":%s}\n",
-                  r.nodes().size(), border.size(), build.wall_ms, build.cpu_ms, t_fg.wall_ms, t_fg.cpu_ms, t_dg.wall_ms,
+                  r.nodes().size(), border.size(), build[0].wall_ms, build[0].cpu_ms, build[1].wall_ms, build[1].cpu_ms, t_fg.wall_ms, t_fg.cpu_ms, t_dg.wall_ms,
                   t_fb.wall_ms, t_fb.cpu_ms, t_db.wall_ms, below ? "true" : "false");
     } else {
-      std::printf("%8zu %6zu | %7.2f %7.2f | %7.2f %7.2f %7.2f %7.2f | %7.2f %7.2f %7.2f %7.2f | %s\n", r.nodes().size(),
-                  border.size(), build.wall_ms, build.cpu_ms, t_fg.wall_ms, t_fg.cpu_ms, t_dg.wall_ms, t_dg.cpu_ms,
+      std::printf("%8zu %6zu | %7.2f %7.2f %7.2f %7.2f | %7.2f %7.2f %7.2f %7.2f | %7.2f %7.2f %7.2f %7.2f | %s\n",
+                  r.nodes().size(), border.size(), build[0].wall_ms, build[0].cpu_ms, build[1].wall_ms, build[1].cpu_ms, t_fg.wall_ms, t_fg.cpu_ms, t_dg.wall_ms, t_dg.cpu_ms,
                   t_fb.wall_ms, t_fb.cpu_ms, t_db.wall_ms, t_db.cpu_ms, below ? "yes" : "NO");
     }
   }

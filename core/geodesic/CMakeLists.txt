@@ -7,5 +7,5 @@ add_library(mw_geodesic STATIC
 )
 add_library(mw::geodesic ALIAS mw_geodesic)
 target_include_directories(mw_geodesic PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mw_geodesic PRIVATE mw::warnings)
+target_link_libraries(mw_geodesic PUBLIC TBB::tbb PRIVATE mw::warnings)
 target_compile_features(mw_geodesic PUBLIC cxx_std_20)

@@ -5,8 +5,12 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace mw::geodesic {
 namespace {
@@ -202,31 +206,39 @@ Result<RegionDistance> RegionDistance::build(const Model& model, const Topology&
   }
 
   // Triangle planes: unit normal (zero for a sliver, whose area is ~ the rounding of its edge
-  // lengths) and e1 along edge 0; the corners in (e1, n x e1).
+  // lengths) and e1 along edge 0; the corners in (e1, n x e1), the corner angles. Each pass below
+  // writes only its own triangle or node: TBB-parallel, the same result on any thread count.
   const std::size_t tri_count = r.tris_.size();
+  const std::size_t local_count = r.nodes_.size();
   r.frames_.resize(tri_count);
   std::vector<Vec3> normal(tri_count), axis(tri_count);
-  std::vector<std::uint32_t> count(r.nodes_.size() + 1, 0);
-  for (std::size_t t = 0; t < tri_count; ++t) {
+  std::vector<std::array<double, 3>> angle(tri_count);
+  const auto triangles = [&](auto&& body) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tri_count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t t = range.begin(); t != range.end(); ++t) body(t);
+    });
+  };
+  triangles([&](std::size_t t) {
     const auto& v = r.tris_[t];
     const Vec3 e01 = pos[v[1]] - pos[v[0]], e02 = pos[v[2]] - pos[v[0]];
     const Vec3 c = cross(e01, e02);
     Frame& f = r.frames_[t];
     f.len = {norm(e01), norm(pos[v[2]] - pos[v[1]]), norm(e02)};
-    if (norm(c) > 1e-12 * (norm2(e01) + norm2(e02))) {
-      normal[t] = normalized(c);
-      axis[t] = e01 * (1 / f.len[0]);
-      f.x1 = f.len[0];
-      f.x2 = dot(e02, axis[t]);
-      f.y2 = dot(e02, cross(normal[t], axis[t]));
-      for (int k = 0; k < 3; ++k) {
-        const Vec3 ea = pos[v[(k + 1) % 3]] - pos[v[k]], eb = pos[v[(k + 2) % 3]] - pos[v[k]];
-        if (dot(ea, eb) < -1e-9 * norm(ea) * norm(eb)) f.obtuse |= static_cast<std::uint8_t>(1u << k);
-      }
-    }
-    for (std::uint32_t i : v) ++count[i + 1];
-  }
-  for (std::size_t i = 0; i < r.nodes_.size(); ++i) count[i + 1] += count[i];
+    if (!(norm(c) > 1e-12 * (norm2(e01) + norm2(e02)))) return;
+    normal[t] = normalized(c);
+    axis[t] = e01 * (1 / f.len[0]);
+    f.x1 = f.len[0];
+    f.x2 = dot(e02, axis[t]);
+    f.y2 = dot(e02, cross(normal[t], axis[t]));
+    const double a0 = std::atan2(f.y2, f.x2), a1 = std::atan2(f.y2, f.x1 - f.x2);
+    angle[t] = {a0, a1, std::numbers::pi - a0 - a1};
+    for (int k = 0; k < 3; ++k)
+      if (angle[t][k] > std::numbers::pi / 2 * (1 + 1e-9)) f.obtuse |= static_cast<std::uint8_t>(1u << k);
+  });
+  std::vector<std::uint32_t> count(local_count + 1, 0);
+  for (std::size_t t = 0; t < tri_count; ++t)
+    for (std::uint32_t i : r.tris_[t]) ++count[i + 1];
+  for (std::size_t i = 0; i < local_count; ++i) count[i + 1] += count[i];
   r.fan_begin_ = count;
   r.fan_.resize(tri_count * 3);
   r.fan_slot_.resize(tri_count * 3);
@@ -237,47 +249,49 @@ Result<RegionDistance> RegionDistance::build(const Model& model, const Topology&
       r.fan_[count[i]++] = static_cast<std::uint32_t>(t);
     }
 
-  // Node tangent frames: the normal is the area-weighted mean of the fan's normals, each turned
-  // to face like the first (shells of two parts may be oriented apart); u along the first edge.
-  // A source direction is kept in its node's frame and mapped into each fan triangle by the
-  // minimal rotation between the two normals. On a developable mesh whose normals all turn about
-  // one direction (plane, cylinder) these maps compose exactly, so unfolding stays exact there.
-  for (std::uint32_t i = 0; i < r.nodes_.size(); ++i) {
-    Vec3 ref, sum;
-    std::uint32_t first = kNoIndex;
-    for (std::uint32_t k = r.fan_begin_[i]; k < r.fan_begin_[i + 1]; ++k) {
-      const std::uint32_t t = r.fan_[k];
-      if (r.frames_[t].x1 == 0) continue;
-      const auto& v = r.tris_[t];
-      const int slot = v[0] == i ? 0 : (v[1] == i ? 1 : 2);
-      const Vec3 e_a = pos[v[(slot + 1) % 3]] - pos[i], e_b = pos[v[(slot + 2) % 3]] - pos[i];
-      const double angle = std::atan2(norm(cross(e_a, e_b)), dot(e_a, e_b));
-      const Vec3 area = normal[t] * angle;
-      if (first == kNoIndex) first = t, ref = normal[t];
-      sum += dot(normal[t], ref) < 0 ? area * -1.0 : area;
+  // Node tangent frames: the normal is the angle-weighted mean of the fan's normals, each turned
+  // to face like the first (shells of two parts may be oriented apart); u along the first
+  // triangle's e1. A source direction is kept in its node's frame and mapped into each fan
+  // triangle by the minimal rotation between the two normals. On a developable mesh whose
+  // normals all turn about one direction (plane, cylinder) these maps compose exactly, so the
+  // unfolding stays exact there.
+  std::vector<Vec3> node_normal(local_count), node_u(local_count);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, local_count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      Vec3 ref, sum;
+      std::uint32_t first = kNoIndex;
+      for (std::uint32_t k = r.fan_begin_[i]; k < r.fan_begin_[i + 1]; ++k) {
+        const std::uint32_t t = r.fan_[k];
+        if (r.frames_[t].x1 == 0) continue;
+        if (first == kNoIndex) first = t, ref = normal[t];
+        const Vec3 weighted = normal[t] * angle[t][r.fan_slot_[k]];
+        sum += dot(normal[t], ref) < 0 ? weighted * -1.0 : weighted;
+      }
+      if (first == kNoIndex) continue;  // slivers only: edge paths
+      Vec3 nv = normalized(sum);
+      if (norm2(nv) == 0 || dot(nv, ref) <= 1e-6) nv = ref;  // a fold flat onto itself
+      node_normal[i] = nv;
+      // e1 of the first triangle is not parallel to nv: its plane's normal is within 90 degrees.
+      node_u[i] = normalized(axis[first] - nv * dot(axis[first], nv));
     }
-    if (first == kNoIndex) continue;  // slivers only: edge paths
-    Vec3 nv = normalized(sum);
-    if (norm2(nv) == 0 || dot(nv, ref) <= 1e-6) nv = ref;  // a fold flat onto itself
-    // u: the first fan triangle's e1 projected into the tangent plane (e1 is not parallel to
-    // nv: it lies in a plane whose normal is within 90 degrees of nv).
-    const Vec3 u = normalized(axis[first] - nv * dot(axis[first], nv));
-    for (std::uint32_t k = r.fan_begin_[i]; k < r.fan_begin_[i + 1]; ++k) {
-      const std::uint32_t t = r.fan_[k];
-      Frame& f = r.frames_[t];
-      if (f.x1 == 0) continue;
-      const auto& v = r.tris_[t];
-      const int slot = v[0] == i ? 0 : (v[1] == i ? 1 : 2);
+  });
+  triangles([&](std::size_t t) {
+    Frame& f = r.frames_[t];
+    if (f.x1 == 0) return;
+    const Vec3 e2 = cross(normal[t], axis[t]);
+    for (int slot = 0; slot < 3; ++slot) {
+      const Vec3& nv = node_normal[r.tris_[t][slot]];
+      const Vec3& u = node_u[r.tris_[t][slot]];
       const bool mirrored = dot(normal[t], nv) < 0;
       const Vec3 nt = mirrored ? normal[t] * -1.0 : normal[t];
       const double c = dot(nv, nt);
       const Vec3 w = cross(nv, nt);
       const Vec3 ru = u * c + cross(w, u) + w * (dot(w, u) / (1 + c));  // u turned into t's plane
       f.cs[slot] = dot(ru, axis[t]);
-      f.sn[slot] = dot(ru, cross(normal[t], axis[t]));
+      f.sn[slot] = dot(ru, e2);
       if (mirrored) f.mirrored |= static_cast<std::uint8_t>(1u << slot);
     }
-  }
+  });
 
   for (std::size_t s = 0; s < sh.size(); ++s) {
     if (!in_region[s]) continue;
