@@ -401,3 +401,21 @@ TEST_CASE("second-order shells: a fully free selection translates exactly, mid-s
     REQUIRE(same_bits(m.nodes.z[i], before.z[i] - 2.0));
   }
 }
+
+TEST_CASE("a kept session grabs again after a release, and a failed grab leaves it empty") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 3, 17);
+  const quality::Criteria c = quality::crash_preset();
+  DeformSession session;
+  CHECK_FALSE(session.grabbed());
+  CHECK_FALSE(session.drag({.vector = {1, 0, 0}}).ok());
+  for (int k = 1; k <= 3; ++k) {
+    REQUIRE(session.grab(doc, {.selection = sel, .grab = strip_node(10, 2)}, c).ok());
+    REQUIRE(session.drag({.kind = deform::MotionKind::kNormal, .distance = 1.0}).ok());
+    REQUIRE(doc.apply_step(*session.edit(doc)).ok());
+    CHECK(doc.model().nodes.z[strip_node(10, 2).value] == doctest::Approx(k * 1.0).epsilon(1e-12));
+  }
+  CHECK_FALSE(session.grab(doc, {.selection = sel, .grab = strip_node(3, 2)}, c).ok());  // on the held border
+  CHECK_FALSE(session.grabbed());
+  CHECK_FALSE(session.edit(doc).ok());
+}
