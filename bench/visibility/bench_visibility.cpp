@@ -4,9 +4,10 @@
 // (ID image proofs + rays) and its brute-force twin (one occlusion ray per node) in the same
 // run, with the nodes where they disagree. Median wall time and median CPU time (all threads)
 // of --runs runs, for 1 thread and TBB's default.
-// A second row per size zooms in 4x on the centre (most nodes then fall outside the view, the
-// shells on screen are 4x larger): the editor's close-up.
-// Usage: bench_visibility [--runs N] [--size WxH] [--max-shells N] [--json]
+// Zoom 4 zooms in 4x on the centre (most nodes then fall outside the view, the shells on
+// screen are 4x larger): the editor's close-up.
+// Usage: bench_visibility [--sizes 10000,100000,1000000] [--zooms 1,4] [--threads 1,0 (0: TBB's
+// default)] [--runs 5] [--size 1280x800] [--json]
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
@@ -21,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/visibility/bench_options.h"
 #include "core/generate/generate.h"
 #include "core/select/visibility.h"
 #include "core/topology/topology.h"
@@ -61,21 +63,15 @@ mw::select::View iso_view(const mw::Model& m, std::uint32_t w, std::uint32_t h) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int runs = 5;
-  std::uint32_t w = 1280, h = 800;
-  std::size_t max_shells = 1'000'000;
-  bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--size" && i + 1 < argc && std::sscanf(argv[++i], "%ux%u", &w, &h) == 2 && w > 0 && h > 0) {}
-    else if (a == "--max-shells" && i + 1 < argc) max_shells = std::size_t(std::atoll(argv[++i]));
-    else if (a == "--json") json = true;
-    else {
-      std::fprintf(stderr, "usage: bench_visibility [--runs N] [--size WxH] [--max-shells N] [--json]\n");
-      return 2;
-    }
-  }
+  mw::bench::VisibilityOptions opt;
+  if (!mw::bench::parse_visibility_options(
+          argc, argv,
+          "bench_visibility [--sizes 10000,100000,1000000] [--zooms 1,4] [--threads 1,0] [--runs N] [--size WxH] [--json]",
+          true, opt))
+    return 2;
+  const int runs = opt.runs;
+  const std::uint32_t w = opt.width, h = opt.height;
+  const bool json = opt.json;
   const int threads = tbb::info::default_concurrency();
   if (!json)
     std::printf("iso view, perspective, %ux%u; median wall ms (cpu ms of all threads) of %d runs\n%9s %9s %4s %3s | %15s %15s %15s %15s %15s | %6s %6s %6s %6s | %8s\n"
@@ -84,8 +80,8 @@ int main(int argc, char** argv) {
                 "rays %", "vis %", "disagree");
   if (json) std::printf("[");
   bool first = true;
-  for (const std::size_t target : {std::size_t{10'000}, std::size_t{100'000}, std::size_t{1'000'000}}) {
-    if (target > max_shells) continue;
+  for (const double size : opt.sizes) {
+    const auto target = std::size_t(size);
     mw::generate::Options o;
     o.preset = mw::generate::Preset::kAssembly;
     o.target_elements = target;
@@ -97,8 +93,9 @@ int main(int argc, char** argv) {
     mw::Model& m = g->model;
     const mw::Topology topo = mw::build_topology(m);
     const std::vector<std::uint8_t> all(m.nodes.size(), 1);
-    for (const double zoom : {1.0, 4.0})
-    for (const int t : {1, threads}) {
+    for (const double zoom : opt.zooms)
+    for (const double thr : opt.threads) {
+      const int t = thr > 0 ? int(thr) : threads;
       mw::select::View view = iso_view(m, w, h);
       mw::zoom(view.camera, zoom);
       mw::fit_depth(view.camera, m.bounding_box());  // the editor's near and far planes after a zoom

@@ -31,10 +31,12 @@
 //    own shells: ns per node.
 // Floor = (nodes * image pass + rays left * best ray) / threads, against the 20 ms goal.
 //
-// usage: bench_visibility_floor [--shells N] [--zoom Z] [--size WxH] [--threads T] [--runs R]
+// usage: bench_visibility_floor [--sizes 1000000] [--zooms 1] [--threads 2] [--runs 3] [--size 1280x800]
+// (each size x zoom x thread count in turn; bench_visibility's options)
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -51,6 +53,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/visibility/bench_options.h"
 #include "core/generate/generate.h"
 #include "core/select/visibility.h"
 #include "core/topology/topology.h"
@@ -354,21 +357,7 @@ int walk_crossing(const mw::Model& m, const mw::Topology& topo, const glm::dvec3
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has = i + 1 < argc;
-    if (a == "--shells" && has) o.shells = std::size_t(std::max(1000LL, std::atoll(argv[++i])));
-    else if (a == "--zoom" && has) o.zoom = std::max(0.01, std::atof(argv[++i]));
-    else if (a == "--size" && has && std::sscanf(argv[++i], "%ux%u", &o.w, &o.h) == 2 && o.w > 1 && o.h > 1) {}
-    else if (a == "--threads" && has) o.threads = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--runs" && has) o.runs = std::max(1, std::atoi(argv[++i]));
-    else {
-      std::fprintf(stderr, "usage: bench_visibility_floor [--shells N] [--zoom Z] [--size WxH] [--threads T] [--runs R]\n");
-      return 2;
-    }
-  }
+int run_floor(const Options& o) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(o.threads));
 
   mw::generate::Options g;
@@ -660,5 +649,27 @@ int main(int argc, char** argv) {
                                       : floor_ms(visible_left, 0) <= 20 ? "only if hidden nodes are proved without rays"
                                                                          : "below the floor of this design");
   rtcReleaseDevice(dev);
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  mw::bench::VisibilityOptions opt;
+  opt.sizes = {1'000'000};
+  opt.zooms = {1};
+  opt.threads = {2};
+  opt.runs = 3;
+  if (!mw::bench::parse_visibility_options(
+          argc, argv, "bench_visibility_floor [--sizes N,..] [--zooms Z,..] [--threads T,..] [--runs R] [--size WxH]", false,
+          opt))
+    return 2;
+  for (const double size : opt.sizes)
+    for (const double zoom : opt.zooms)
+      for (const double threads : opt.threads) {
+        Options o;
+        o.shells = std::size_t(size), o.zoom = zoom, o.w = opt.width, o.h = opt.height, o.runs = opt.runs;
+        o.threads = threads > 0 ? int(threads) : tbb::info::default_concurrency();
+        if (const int rc = run_floor(o); rc != 0) return rc;
+        std::printf("\n");
+      }
   return 0;
 }

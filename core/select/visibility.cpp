@@ -235,9 +235,9 @@ bool row_contains(std::span<const std::uint32_t> row, std::uint32_t v) {
 }
 
 enum class Decision : std::uint8_t {
-  kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden, kDepthVisible, kPending
+  kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden, kDepthVisible, kWalkHidden, kPending
 };
-constexpr int kDecisionCounts = 6;  // all but kPending
+constexpr int kDecisionCounts = 7;  // all but kPending
 
 // An occlusion ray the fast path left for a packet: the same segment occluded() tests.
 struct PendingRay {
@@ -303,6 +303,9 @@ void trace_pending(const VisibilityScene::Impl& s, std::span<const PendingRay> r
   }
 }
 
+constexpr int kWalkSteps = 4;       // shells a hidden proof walks over from each shell of the 2 x 2
+constexpr double kWalkBehind = 2.0;  // no walk from a shell seen this many pixel footprints behind
+
 struct Tester {
   const VisibilityScene::Impl& s;
   const Model& m;
@@ -363,6 +366,55 @@ struct Tester {
     return Decision::kDepthVisible;
   }
 
+  // The walk's step from shell e: where the node's line of sight meets e's plane (Embree's
+  // float corners; for a quad the plane through its centroid normal to its diagonals' cross
+  // product), and the shell across the edge of e that point lies furthest beyond. `inside`
+  // when it lies within all of e's edges. kNoIndex when the meeting point is not on the node's
+  // segment past `offset` (the surface there is behind the node, through it, as the node's
+  // own surface continuing is, or beyond the near plane), or no other live shell (not n's own)
+  // has that edge.
+  std::uint32_t walk_step(std::uint32_t e, const glm::dvec3& p, const NodeRay& r, std::span<const std::uint32_t> own,
+                          double offset, bool& inside) const {
+    inside = false;
+    if (!s.vertices || e >= m.shells.size()) return kNoIndex;
+    const auto& q = m.shells.nodes[e];
+    const int nc = q[3] == q[2] ? 3 : 4;
+    const glm::dvec3 pc = p - s.centre;
+    glm::dvec3 c[4], mid(0);
+    for (int k = 0; k < nc; ++k) {
+      const float* v = s.vertices + 3 * std::size_t(q[k]);
+      c[k] = glm::dvec3(v[0], v[1], v[2]) - pc;
+      mid += c[k];
+    }
+    mid /= double(nc);
+    const glm::dvec3 normal = nc == 4 ? glm::cross(c[2] - c[0], c[3] - c[1]) : glm::cross(c[1] - c[0], c[2] - c[0]);
+    const double dn = glm::dot(r.dir, normal);
+    if (!(dn != 0)) return kNoIndex;
+    const double t = glm::dot(mid, normal) / dn;  // the node is the origin
+    if (!(t > offset && t < r.length)) return kNoIndex;
+    const glm::dvec3 x = r.dir * t;
+    // The edge with the most negative side (edge length times distance: no square root; it
+    // only chooses the way).
+    int exit = -1;
+    double worst = 0;
+    for (int k = 0; k < nc; ++k) {
+      const glm::dvec3& a = c[k];
+      const double side = glm::dot(glm::cross(c[(k + 1) % nc] - a, x - a), normal);
+      if (side < worst) worst = side, exit = k;
+    }
+    if (exit < 0) {
+      inside = true;
+      return kNoIndex;
+    }
+    // Across edge `exit` (corner exit to exit + 1: topology.h's shell_edges).
+    if (e >= topo.shell_edges.size()) return kNoIndex;
+    const std::uint32_t edge = topo.shell_edges[e][std::size_t(exit)];
+    if (edge >= topo.edge_shells.rows()) return kNoIndex;
+    for (std::uint32_t g : topo.edge_shells.row(edge))
+      if (g != e && !row_contains(own, g)) return g;
+    return kNoIndex;
+  }
+
   void project(std::uint32_t n, std::size_t slot, Projected& j) const {
     j.n = n, j.slot = slot;
     j.p = position(m, n);
@@ -399,20 +451,30 @@ struct Tester {
     const bool image = image_ok();
     const bool inner_inside = image && x0 >= 0 && y0 >= 0 && x0 + 1 < long(w) && y0 + 1 < long(h);
     std::uint32_t others[4];  // shells seen at those pixels that are not n's own
+    float others_depth[4];    // the least view depth they are seen at there (+inf: no depth image)
     int n_others = 0;
+    const bool with_depth = depth_ok();
     auto consider = [&](long x, long y) {
       if (!image || x < 0 || y < 0 || x >= long(w) || y >= long(h)) return false;
-      const std::uint32_t id = ids[std::size_t(y) * w + std::size_t(x)];
+      const std::size_t at = std::size_t(y) * w + std::size_t(x);
+      const std::uint32_t id = ids[at];
       if (id == 0 || id > m.shells.size()) return false;
       if (row_contains(own, id - 1)) return true;
-      if (std::find(others, others + n_others, id - 1) == others + n_others) others[n_others++] = id - 1;
+      const float z = with_depth ? depth[at] : std::numeric_limits<float>::infinity();
+      const auto it = std::find(others, others + n_others, id - 1);
+      if (it == others + n_others) {
+        others_depth[n_others] = z;
+        others[n_others++] = id - 1;
+      } else {
+        others_depth[it - others] = std::min(others_depth[it - others], z);
+      }
       return false;
     };
     int own_inner = 0;
     for (long dy = 0; dy <= 1; ++dy)
       for (long dx = 0; dx <= 1; ++dx) own_inner += consider(x0 + dx, y0 + dy);
     if (inner_inside && own_inner == 4) return Decision::kImageVisible;
-    if (inner_inside && depth_ok()) {
+    if (inner_inside && with_depth) {
       const Decision d = depth_decide(r, x0, y0, own);
       if (d != Decision::kPending) return d;
     }
@@ -421,14 +483,41 @@ struct Tester {
       if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
       return off;
     };
-    // Hidden proofs on the shells of those pixels. (The ring of 12 pixels around them as well
-    // proved 0.7 % more of the real decks' nodes at twice the cost of the query; a walk of up
-    // to 4 shells across edges towards the crossing proved twice as many nodes of 1e6 sub-pixel
-    // shells hidden, but cost more than the rays it saved: both left out.)
+    // Hidden proofs. From each shell of those pixels, a walk over its surface towards where
+    // the node's line of sight meets it, and a proof (shell_hides) on the shell where it does:
+    // where shells are smaller than a pixel, the one a pixel centre shows is a neighbour or two
+    // away from the one in front of the node (bench_visibility_floor: every hidden node of 1e6
+    // sub-pixel shells that the 2 x 2 shells leave is reached within 4 shells). The proof
+    // decides; the walk only chooses where to look. With a depth image, nearest first, and not
+    // from a shell seen behind the node by more than kWalkBehind pixel footprints (its surface
+    // would have to turn steeply to come in front within a pixel: left to the ray). (The ring
+    // of 12 pixels around the 2 x 2 proved 0.7 % more of the real decks' nodes at twice the
+    // cost of the query: left out.)
+    int order[4] = {0, 1, 2, 3};
+    if (with_depth) {
+      for (int i = 1; i < n_others; ++i)  // insertion sort of at most 4
+        for (int k = i; k > 0 && others_depth[order[k]] < others_depth[order[k - 1]]; --k) std::swap(order[k], order[k - 1]);
+      const double behind = r.depth + kWalkBehind * footprint(r.depth);
+      while (n_others > 0 && double(others_depth[order[n_others - 1]]) > behind) --n_others;
+    }
+    std::uint32_t tried[(kWalkSteps + 1) * 4];
+    int n_tried = 0;
     for (int k = 0; k < n_others; ++k) {
-      const std::uint32_t shell = others[k];
+      std::uint32_t shell = others[order[k]];
       if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;
-      if (shell_hides(s, m, shell, p, r, offset, margin)) return Decision::kImageHidden;
+      for (int step = 0; step <= kWalkSteps; ++step) {
+        if (std::find(tried, tried + n_tried, shell) != tried + n_tried) break;
+        tried[n_tried++] = shell;
+        bool inside = false;
+        const std::uint32_t next = walk_step(shell, p, r, own, offset(), inside);
+        if (inside) {
+          if (shell_hides(s, m, shell, p, r, offset, margin))
+            return step == 0 ? Decision::kImageHidden : Decision::kWalkHidden;
+          break;
+        }
+        if (next == kNoIndex) break;
+        shell = next;
+      }
     }
     // `pending`: where a node the image leaves undecided gets its ray (kPending), instead of
     // tracing it at once.
@@ -459,6 +548,7 @@ struct Counts {
     st->image_hidden = c[2];
     st->rays = c[3] + c[4];
     st->depth_visible = c[5];
+    st->walk_hidden = c[6];
     st->visible = c[1] + c[3] + c[5];
   }
 };
@@ -708,71 +798,17 @@ std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& 
   return visible_nodes(scene, model, topo, view, ids, {}, candidates, stats);
 }
 
-std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
-                                        const View& view, std::span<const std::uint32_t> ids,
-                                        std::span<const float> depth, std::span<const std::uint8_t> candidates,
-                                        VisibilityStats* stats) {
-  check_inputs(scene, model, topo, view, ids);
-  const Tester t{scene.impl(), model, topo, Frame(view), ids, view.width, view.height,
-                 kProofMargin * std::max(scene.diagonal(), 1e-300), depth};
-  std::vector<std::uint8_t> out(model.nodes.size(), 0);
-  Counts counts;
-  std::atomic<std::size_t> n_candidates{0};
-  const std::size_t n_nodes = std::min(model.nodes.size(), candidates.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_nodes, 4096),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      std::size_t local[kDecisionCounts] = {}, cand = 0;
-                      std::vector<PendingRay> pending;
-                      PendingRay pr;
-                      Tester::Projected batch[kBatch];
-                      int nb = 0;
-                      auto flush = [&] {
-                        for (int k = 0; k < nb; ++k) {
-                          const Decision d = t.decide(batch[k], &pr);
-                          if (d == Decision::kPending) {
-                            pending.push_back(pr);
-                            continue;
-                          }
-                          ++local[int(d)];
-                          out[batch[k].slot] = is_visible(d);
-                        }
-                        nb = 0;
-                      };
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        if (!candidates[i]) continue;
-                        ++cand;
-                        t.project(std::uint32_t(i), i, batch[nb++]);
-                        if (nb == kBatch) flush();
-                      }
-                      flush();
-                      trace_pending(t.s, pending, [&](const PendingRay& q, bool hidden) {
-                        ++local[int(hidden ? Decision::kRayHidden : Decision::kRayVisible)];
-                        out[q.slot] = !hidden;
-                      });
-                      counts.add(local);
-                      n_candidates.fetch_add(cand, std::memory_order_relaxed);
-                    });
-  counts.fill(stats, n_candidates);
-  return out;
-}
+namespace {
 
-std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
-                                     const View& view, std::span<const std::uint32_t> ids,
-                                     std::span<const float> depth, std::span<const NodeIndex> candidates,
-                                     VisibilityStats* stats) {
-  check_inputs(scene, model, topo, view, ids);
-  std::vector<NodeIndex> list;
-  list.reserve(candidates.size());
-  for (NodeIndex n : candidates)
-    if (n.value < model.nodes.size()) list.push_back(n);
-  std::sort(list.begin(), list.end());
-  list.erase(std::unique(list.begin(), list.end()), list.end());
-  const Tester t{scene.impl(), model, topo, Frame(view), ids, view.width, view.height,
-                 kProofMargin * std::max(scene.diagonal(), 1e-300), depth};
-  std::vector<std::uint8_t> keep(list.size(), 0);
-  Counts counts;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::size_t local[kDecisionCounts] = {};
+// The query both visible_nodes forms run: slots [0, count), node_of(slot) the node to test
+// there (kNoIndex: none), done(slot, visible) the answer. Nodes are projected in batches (their
+// pixels fetched ahead), decided by the image where it can, and the rest traced in packets at
+// the end of each range. Returns the number of nodes tested.
+template <class NodeOf, class Done>
+std::size_t run_query(const Tester& t, std::size_t count, const NodeOf& node_of, const Done& done, Counts& counts) {
+  std::atomic<std::size_t> tested{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::size_t local[kDecisionCounts] = {}, n_tested = 0;
     std::vector<PendingRay> pending;
     PendingRay pr;
     Tester::Projected batch[kBatch];
@@ -785,22 +821,69 @@ std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& 
           continue;
         }
         ++local[int(d)];
-        keep[batch[k].slot] = is_visible(d);
+        done(batch[k].slot, is_visible(d));
       }
       nb = 0;
     };
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      t.project(list[i].value, i, batch[nb++]);
+      const std::uint32_t n = node_of(i);
+      if (n == kNoIndex) continue;
+      ++n_tested;
+      t.project(n, i, batch[nb++]);
       if (nb == kBatch) flush();
     }
     flush();
     trace_pending(t.s, pending, [&](const PendingRay& q, bool hidden) {
       ++local[int(hidden ? Decision::kRayHidden : Decision::kRayVisible)];
-      keep[q.slot] = !hidden;
+      done(q.slot, !hidden);
     });
     counts.add(local);
+    tested.fetch_add(n_tested, std::memory_order_relaxed);
   });
-  counts.fill(stats, list.size());
+  return tested;
+}
+
+Tester make_tester(const VisibilityScene& scene, const Model& model, const Topology& topo, const View& view,
+                   std::span<const std::uint32_t> ids, std::span<const float> depth) {
+  check_inputs(scene, model, topo, view, ids);
+  return Tester{scene.impl(), model,        topo, Frame(view), ids, view.width, view.height,
+                kProofMargin * std::max(scene.diagonal(), 1e-300), depth};
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                        const View& view, std::span<const std::uint32_t> ids,
+                                        std::span<const float> depth, std::span<const std::uint8_t> candidates,
+                                        VisibilityStats* stats) {
+  const Tester t = make_tester(scene, model, topo, view, ids, depth);
+  std::vector<std::uint8_t> out(model.nodes.size(), 0);
+  Counts counts;
+  const std::size_t tested = run_query(
+      t, std::min(model.nodes.size(), candidates.size()),
+      [&](std::size_t i) { return candidates[i] ? std::uint32_t(i) : kNoIndex; },
+      [&](std::size_t i, bool visible) { out[i] = visible; }, counts);
+  counts.fill(stats, tested);
+  return out;
+}
+
+std::vector<NodeIndex> visible_nodes(const VisibilityScene& scene, const Model& model, const Topology& topo,
+                                     const View& view, std::span<const std::uint32_t> ids,
+                                     std::span<const float> depth, std::span<const NodeIndex> candidates,
+                                     VisibilityStats* stats) {
+  const Tester t = make_tester(scene, model, topo, view, ids, depth);
+  std::vector<NodeIndex> list;
+  list.reserve(candidates.size());
+  for (NodeIndex n : candidates)
+    if (n.value < model.nodes.size()) list.push_back(n);
+  std::sort(list.begin(), list.end());
+  list.erase(std::unique(list.begin(), list.end()), list.end());
+  std::vector<std::uint8_t> keep(list.size(), 0);
+  Counts counts;
+  const std::size_t tested = run_query(
+      t, list.size(), [&](std::size_t i) { return list[i].value; },
+      [&](std::size_t i, bool visible) { keep[i] = visible; }, counts);
+  counts.fill(stats, tested);
   std::vector<NodeIndex> out;
   for (std::size_t i = 0; i < list.size(); ++i)
     if (keep[i]) out.push_back(list[i]);

@@ -142,6 +142,67 @@ TEST_CASE("visibility: a plate in front hides exactly the nodes of the back plat
   }
 }
 
+// The walk over sub-pixel shells (visible_nodes' hidden proofs): a coarse back plate (nodes on
+// integer x, y) under a front plate of shells about a quarter of a pixel wide, in two pieces
+// with a gap narrower than a pixel over the back nodes at x = 2, and slivers narrower than a
+// pixel: one over the back nodes at x = 7, one between the node columns x = 8 and 9. Where
+// the pixel centres around a back node show front shells that do not cover it, only a walk
+// reaches the one that does; it must never prove a node hidden that sees the camera through
+// the gap or beside a sliver.
+TEST_CASE("visibility: walks over sub-pixel shells prove hidden nodes and never hide one seen through a gap") {
+  Model m;
+  m.parts.resize(3);
+  for (std::uint32_t k = 0; k < 3; ++k) m.parts[k].label = Label(k + 1);
+  add_plate(m, 0, 0, 10, 0, 10, 0, 10, 10);              // back plate
+  // Divisions chosen so that no back node lies under a front shell's edge (a tie that a
+  // proof with a margin rightly leaves to the ray).
+  add_plate(m, 1, -1, 1.97, -1, 11, 5, 60, 233);     // front, left of the gap
+  add_plate(m, 1, 2.03, 5.4, -1, 11, 5, 68, 233);    // front, right of the gap (0.06 wide)
+  add_plate(m, 2, 6.985, 7.015, -1, 11, 4, 1, 117);  // sliver over the column x = 7
+  add_plate(m, 2, 8.485, 8.515, -1, 11, 4, 1, 117);  // sliver between x = 8 and 9
+  Scene s = make_scene(m);
+  const View view = render_view(m, ViewPreset::kTop, 64, 64, false);  // a pixel is about 0.19 wide
+  std::vector<std::uint32_t> ids(64 * 64);
+  std::vector<float> depth(ids.size());
+  s.vis.render_ids(view, ids, depth);
+  const std::vector<std::uint8_t> ref = visible_nodes_reference(s.vis, m, s.topo, view, all_nodes(m));
+  // The reference itself: behind the front plate hidden, through the gap visible, under the
+  // sliver hidden, beside it visible.
+  for (std::uint32_t n = 0; n < m.nodes.size(); ++n) {
+    if (m.nodes.z[n] != 0) continue;
+    const double x = m.nodes.x[n];
+    CAPTURE(n);
+    CHECK(ref[n] == (x == 2 || x == 6 || x >= 8));
+  }
+  for (bool with_depth : {false, true}) {
+    CAPTURE(with_depth);
+    VisibilityStats st;
+    const std::vector<std::uint8_t> fast =
+        with_depth ? visible_nodes(s.vis, m, s.topo, view, ids, depth, all_nodes(m), &st)
+                   : visible_nodes(s.vis, m, s.topo, view, ids, all_nodes(m), &st);
+    std::size_t back_hidden = 0, sliver_missed = 0;
+    for (std::uint32_t n = 0; n < m.nodes.size(); ++n) {
+      CAPTURE(n);
+      CHECK_FALSE((fast[n] == 0 && ref[n] == 1));  // never a false hidden
+      const bool back = m.nodes.z[n] == 0;
+      if (fast[n] != ref[n]) {
+        // The one known class of the visible rules: a sliver narrower than a pixel over the
+        // node, between the pixel centres.
+        CHECK(back);
+        CHECK(m.nodes.x[n] == 7);
+        ++sliver_missed;
+      }
+      back_hidden += back && ref[n] == 0;
+    }
+    // The front shells are smaller than a pixel: the 2 x 2 shells rarely cover a back node,
+    // walks prove most of them hidden (measured: 61 of 66, the rest by rays).
+    CHECK(st.walk_hidden > st.image_hidden);
+    CHECK(10 * (st.walk_hidden + st.image_hidden) >= 8 * back_hidden);
+    MESSAGE("walk proofs " << st.walk_hidden << ", 2x2 proofs " << st.image_hidden << ", rays " << st.rays
+                           << ", sliver nodes the image called visible " << sliver_missed);
+  }
+}
+
 TEST_CASE("visibility: the ID image names the front plate over the back one, and nothing beside them") {
   const Model m = two_plates();
   Scene s = make_scene(m);
