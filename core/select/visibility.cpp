@@ -235,9 +235,9 @@ bool row_contains(std::span<const std::uint32_t> row, std::uint32_t v) {
 }
 
 enum class Decision : std::uint8_t {
-  kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden, kDepthVisible, kWalkHidden, kPending
+  kOutside, kImageVisible, kImageHidden, kRayVisible, kRayHidden, kDepthVisible, kPending
 };
-constexpr int kDecisionCounts = 7;  // all but kPending
+constexpr int kDecisionCounts = 6;  // all but kPending
 
 // An occlusion ray the fast path left for a packet: the same segment occluded() tests.
 struct PendingRay {
@@ -303,9 +303,6 @@ void trace_pending(const VisibilityScene::Impl& s, std::span<const PendingRay> r
   }
 }
 
-constexpr int kWalkSteps = 4;       // shells a hidden proof walks over from each shell of the 2 x 2
-constexpr double kWalkBehind = 2.0;  // no walk from a shell seen this many pixel footprints behind
-
 struct Tester {
   const VisibilityScene::Impl& s;
   const Model& m;
@@ -366,55 +363,6 @@ struct Tester {
     return Decision::kDepthVisible;
   }
 
-  // The walk's step from shell e: where the node's line of sight meets e's plane (Embree's
-  // float corners; for a quad the plane through its centroid normal to its diagonals' cross
-  // product), and the shell across the edge of e that point lies furthest beyond. `inside`
-  // when it lies within all of e's edges. kNoIndex when the meeting point is not on the node's
-  // segment past `offset` (the surface there is behind the node, through it, as the node's
-  // own surface continuing is, or beyond the near plane), or no other live shell (not n's own)
-  // has that edge.
-  std::uint32_t walk_step(std::uint32_t e, const glm::dvec3& p, const NodeRay& r, std::span<const std::uint32_t> own,
-                          double offset, bool& inside) const {
-    inside = false;
-    if (!s.vertices || e >= m.shells.size()) return kNoIndex;
-    const auto& q = m.shells.nodes[e];
-    const int nc = q[3] == q[2] ? 3 : 4;
-    const glm::dvec3 pc = p - s.centre;
-    glm::dvec3 c[4], mid(0);
-    for (int k = 0; k < nc; ++k) {
-      const float* v = s.vertices + 3 * std::size_t(q[k]);
-      c[k] = glm::dvec3(v[0], v[1], v[2]) - pc;
-      mid += c[k];
-    }
-    mid /= double(nc);
-    const glm::dvec3 normal = nc == 4 ? glm::cross(c[2] - c[0], c[3] - c[1]) : glm::cross(c[1] - c[0], c[2] - c[0]);
-    const double dn = glm::dot(r.dir, normal);
-    if (!(dn != 0)) return kNoIndex;
-    const double t = glm::dot(mid, normal) / dn;  // the node is the origin
-    if (!(t > offset && t < r.length)) return kNoIndex;
-    const glm::dvec3 x = r.dir * t;
-    // The edge with the most negative side (edge length times distance: no square root; it
-    // only chooses the way).
-    int exit = -1;
-    double worst = 0;
-    for (int k = 0; k < nc; ++k) {
-      const glm::dvec3& a = c[k];
-      const double side = glm::dot(glm::cross(c[(k + 1) % nc] - a, x - a), normal);
-      if (side < worst) worst = side, exit = k;
-    }
-    if (exit < 0) {
-      inside = true;
-      return kNoIndex;
-    }
-    // Across edge `exit` (corner exit to exit + 1: topology.h's shell_edges).
-    if (e >= topo.shell_edges.size()) return kNoIndex;
-    const std::uint32_t edge = topo.shell_edges[e][std::size_t(exit)];
-    if (edge >= topo.edge_shells.rows()) return kNoIndex;
-    for (std::uint32_t g : topo.edge_shells.row(edge))
-      if (g != e && !row_contains(own, g)) return g;
-    return kNoIndex;
-  }
-
   void project(std::uint32_t n, std::size_t slot, Projected& j) const {
     j.n = n, j.slot = slot;
     j.p = position(m, n);
@@ -451,30 +399,20 @@ struct Tester {
     const bool image = image_ok();
     const bool inner_inside = image && x0 >= 0 && y0 >= 0 && x0 + 1 < long(w) && y0 + 1 < long(h);
     std::uint32_t others[4];  // shells seen at those pixels that are not n's own
-    float others_depth[4];    // the least view depth they are seen at there (+inf: no depth image)
     int n_others = 0;
-    const bool with_depth = depth_ok();
     auto consider = [&](long x, long y) {
       if (!image || x < 0 || y < 0 || x >= long(w) || y >= long(h)) return false;
-      const std::size_t at = std::size_t(y) * w + std::size_t(x);
-      const std::uint32_t id = ids[at];
+      const std::uint32_t id = ids[std::size_t(y) * w + std::size_t(x)];
       if (id == 0 || id > m.shells.size()) return false;
       if (row_contains(own, id - 1)) return true;
-      const float z = with_depth ? depth[at] : std::numeric_limits<float>::infinity();
-      const auto it = std::find(others, others + n_others, id - 1);
-      if (it == others + n_others) {
-        others_depth[n_others] = z;
-        others[n_others++] = id - 1;
-      } else {
-        others_depth[it - others] = std::min(others_depth[it - others], z);
-      }
+      if (std::find(others, others + n_others, id - 1) == others + n_others) others[n_others++] = id - 1;
       return false;
     };
     int own_inner = 0;
     for (long dy = 0; dy <= 1; ++dy)
       for (long dx = 0; dx <= 1; ++dx) own_inner += consider(x0 + dx, y0 + dy);
     if (inner_inside && own_inner == 4) return Decision::kImageVisible;
-    if (inner_inside && with_depth) {
+    if (inner_inside && depth_ok()) {
       const Decision d = depth_decide(r, x0, y0, own);
       if (d != Decision::kPending) return d;
     }
@@ -483,41 +421,18 @@ struct Tester {
       if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
       return off;
     };
-    // Hidden proofs. From each shell of those pixels, a walk over its surface towards where
-    // the node's line of sight meets it, and a proof (shell_hides) on the shell where it does:
-    // where shells are smaller than a pixel, the one a pixel centre shows is a neighbour or two
-    // away from the one in front of the node (bench_visibility_floor: every hidden node of 1e6
-    // sub-pixel shells that the 2 x 2 shells leave is reached within 4 shells). The proof
-    // decides; the walk only chooses where to look. With a depth image, nearest first, and not
-    // from a shell seen behind the node by more than kWalkBehind pixel footprints (its surface
-    // would have to turn steeply to come in front within a pixel: left to the ray). (The ring
-    // of 12 pixels around the 2 x 2 proved 0.7 % more of the real decks' nodes at twice the
-    // cost of the query: left out.)
-    int order[4] = {0, 1, 2, 3};
-    if (with_depth) {
-      for (int i = 1; i < n_others; ++i)  // insertion sort of at most 4
-        for (int k = i; k > 0 && others_depth[order[k]] < others_depth[order[k - 1]]; --k) std::swap(order[k], order[k - 1]);
-      const double behind = r.depth + kWalkBehind * footprint(r.depth);
-      while (n_others > 0 && double(others_depth[order[n_others - 1]]) > behind) --n_others;
-    }
-    std::uint32_t tried[(kWalkSteps + 1) * 4];
-    int n_tried = 0;
+    // Hidden proofs on the shells of those pixels. (The ring of 12 pixels around them as well
+    // proved 0.7 % more of the real decks' nodes at twice the cost of the query. A walk of up to
+    // 4 shells across edges towards the crossing proves nearly every hidden node of 1e6
+    // sub-pixel shells the 2 x 2 leaves (bench_visibility_floor), but measured again on
+    // 2026-12-25 (plane steps, nearest first with a depth image, one proof at the end, shell
+    // corners packed in one cache line): rays 45 -> 22 % of the nodes, the query 20 % slower:
+    // each walk costs what the ray it saves does. Nearest first without walks, and no proofs
+    // on shells seen behind the node: 10 % slower. All left out.)
     for (int k = 0; k < n_others; ++k) {
-      std::uint32_t shell = others[order[k]];
+      const std::uint32_t shell = others[k];
       if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;
-      for (int step = 0; step <= kWalkSteps; ++step) {
-        if (std::find(tried, tried + n_tried, shell) != tried + n_tried) break;
-        tried[n_tried++] = shell;
-        bool inside = false;
-        const std::uint32_t next = walk_step(shell, p, r, own, offset(), inside);
-        if (inside) {
-          if (shell_hides(s, m, shell, p, r, offset, margin))
-            return step == 0 ? Decision::kImageHidden : Decision::kWalkHidden;
-          break;
-        }
-        if (next == kNoIndex) break;
-        shell = next;
-      }
+      if (shell_hides(s, m, shell, p, r, offset, margin)) return Decision::kImageHidden;
     }
     // `pending`: where a node the image leaves undecided gets its ray (kPending), instead of
     // tracing it at once.
@@ -548,7 +463,6 @@ struct Counts {
     st->image_hidden = c[2];
     st->rays = c[3] + c[4];
     st->depth_visible = c[5];
-    st->walk_hidden = c[6];
     st->visible = c[1] + c[3] + c[5];
   }
 };

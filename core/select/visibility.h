@@ -39,23 +39,19 @@
 //     part not the node's) was measured and left out: it is not a proof. Even at k * tol = 0.6
 //     pixel footprints it called a visible node hidden (W1000BOstat.dat, side, perspective:
 //     a gap in the occluding part narrower than a pixel).
-//   - hidden, exactly, by a walk: from each shell of those pixels that is not n's own (with a
-//     depth image: nearest first, and none seen more than 2 pixel footprints behind the node),
-//     up to 4 shells across edges over its surface towards where n's line of sight meets it,
-//     and the hidden proof above on the shell where it does. Where shells are smaller than a
-//     pixel, a pixel centre rarely shows the very shell in front of the node, but one of its
-//     near neighbours (bench_visibility_floor: every hidden node of 1e6 sub-pixel shells the
-//     2 x 2 leaves is reached within 4 shells). The proof decides; the walk only chooses.
 //   - anything else (mixed pixels, background, near the image border): the reference's ray,
 //     traced in packets of 16 (rtcOccluded16) where Embree runs them natively.
 //
 // Cost (bench/visibility, 2 shared cores, CPU time of all threads): a ray of a visible node
-// costs about 110 ns, of a hidden node 230 ns (bench_visibility_floor); the image pass alone
-// (projection, 2 x 2 IDs) 25-35 ns a node. Where shells cover a few pixels the image decides
-// ~90 % of the nodes (1e5 shells in 1280 x 800: 9 ms for all nodes, brute force 19 ms).
-// Where they are smaller than a pixel (1e6 shells in the same view) the 2 x 2 rules decide
-// 22 % (56 % with the depth image) and the walks prove 23 % more hidden: rays for 22 % of the
-// nodes instead of 45 %. The floor of this design there (bench/README.md): 24 ms at 2 threads.
+// costs about 110 ns, of a hidden node 230 ns (bench_visibility_floor); the image decisions
+// 35-110 ns a node (the projection and the 2 x 2 IDs alone 25-35). Where shells cover a few
+// pixels the image decides ~90 % of the nodes (1e5 shells in 1280 x 800: 9 ms for all nodes,
+// brute force 19 ms). Where they are smaller than a pixel (1e6 shells in the same view) it
+// decides 22 % (55 % with the depth image) and the query costs about what the brute force
+// does (~210-240 vs ~215 ms). bench_visibility_floor puts the floor of this design there at
+// 24 ms wall at 2 threads even if every hidden node were proved without a ray (the visible
+// nodes no image rule decides need their rays, and every node its image pass), so the issue's
+// 20 ms for 1e6 nodes in view is out of reach here; bench/README.md has the figures.
 #pragma once
 
 #include <cstdint>
@@ -138,7 +134,6 @@ struct VisibilityStats {
   std::size_t image_visible = 0;   // decided visible by the ID image
   std::size_t image_hidden = 0;    // decided hidden by a proof on a shell of the ID image
   std::size_t depth_visible = 0;   // decided visible by the depth image (with one)
-  std::size_t walk_hidden = 0;     // decided hidden by a proof on a shell a walk from the image's reached
   std::size_t rays = 0;            // left to an occlusion ray
   std::size_t visible = 0;         // in the result
 };

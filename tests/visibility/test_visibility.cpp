@@ -142,14 +142,14 @@ TEST_CASE("visibility: a plate in front hides exactly the nodes of the back plat
   }
 }
 
-// The walk over sub-pixel shells (visible_nodes' hidden proofs): a coarse back plate (nodes on
-// integer x, y) under a front plate of shells about a quarter of a pixel wide, in two pieces
-// with a gap narrower than a pixel over the back nodes at x = 2, and slivers narrower than a
-// pixel: one over the back nodes at x = 7, one between the node columns x = 8 and 9. Where
-// the pixel centres around a back node show front shells that do not cover it, only a walk
-// reaches the one that does; it must never prove a node hidden that sees the camera through
-// the gap or beside a sliver.
-TEST_CASE("visibility: walks over sub-pixel shells prove hidden nodes and never hide one seen through a gap") {
+// Shells smaller than a pixel in front (bench_visibility_floor's case, where the image decides
+// least): a coarse back plate (nodes on integer x, y) under a front plate of shells about a
+// quarter of a pixel wide, in two pieces with a gap narrower than a pixel over the back nodes at
+// x = 2, and slivers narrower than a pixel: one over the back nodes at x = 7, one between the
+// node columns x = 8 and 9. The hidden proofs must never hide a node that sees the camera
+// through the gap or beside a sliver; the visible rules may miss only the sliver over x = 7
+// (the one known class).
+TEST_CASE("visibility: sub-pixel shells in front, a sub-pixel gap and slivers: no false hidden, only the known class") {
   Model m;
   m.parts.resize(3);
   for (std::uint32_t k = 0; k < 3; ++k) m.parts[k].label = Label(k + 1);
@@ -194,12 +194,12 @@ TEST_CASE("visibility: walks over sub-pixel shells prove hidden nodes and never 
       }
       back_hidden += back && ref[n] == 0;
     }
-    // The front shells are smaller than a pixel: the 2 x 2 shells rarely cover a back node,
-    // walks prove most of them hidden (measured: 61 of 66, the rest by rays).
-    CHECK(st.walk_hidden > st.image_hidden);
-    CHECK(10 * (st.walk_hidden + st.image_hidden) >= 8 * back_hidden);
-    MESSAGE("walk proofs " << st.walk_hidden << ", 2x2 proofs " << st.image_hidden << ", rays " << st.rays
-                           << ", sliver nodes the image called visible " << sliver_missed);
+    // The front shells are smaller than a pixel: the 2 x 2 shells rarely cover a back node, so
+    // rays decide most of the hidden ones (measured: 66 back nodes hidden, 0 proved by the
+    // image at 64 x 64).
+    CHECK(st.image_hidden + st.rays >= back_hidden);
+    MESSAGE(back_hidden << " back nodes hidden; 2x2 proofs " << st.image_hidden << ", rays " << st.rays
+                        << ", sliver nodes the image called visible " << sliver_missed);
   }
 }
 
