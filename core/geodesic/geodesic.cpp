@@ -255,41 +255,80 @@ Result<RegionDistance> RegionDistance::build(const Model& model, const Topology&
   // triangle by the minimal rotation between the two normals. On a developable mesh whose
   // normals all turn about one direction (plane, cylinder) these maps compose exactly, so the
   // unfolding stays exact there.
-  std::vector<Vec3> node_normal(local_count), node_u(local_count);
+  // Orientation from the topology: across an edge of exactly two triangles the second is
+  // oriented against the first (shells of two parts, or one part's flipped shells, may be wound
+  // apart). At a fold of 90 degrees and more the normals alone cannot tell which way it turns.
+  std::vector<std::int8_t> orient(tri_count, 0);
+  std::vector<std::uint32_t> component(tri_count, 0), queue;
+  for (std::uint32_t seed = 0; seed < tri_count; ++seed) {
+    if (orient[seed] != 0) continue;
+    orient[seed] = 1;
+    component[seed] = seed;
+    queue.assign(1, seed);
+    while (!queue.empty()) {
+      const std::uint32_t t = queue.back();
+      queue.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = r.tris_[t][k], b = r.tris_[t][(k + 1) % 3];
+        std::uint32_t other = kNoIndex, found = 0;
+        bool same_direction = false;
+        for (std::uint32_t j = r.fan_begin_[a]; j < r.fan_begin_[a + 1]; ++j) {
+          const std::uint32_t t2 = r.fan_[j];
+          const auto& v2 = r.tris_[t2];
+          if (t2 == t || (v2[0] != b && v2[1] != b && v2[2] != b)) continue;
+          other = t2;
+          ++found;
+          same_direction = v2[(r.fan_slot_[j] + 1) % 3] == b;
+        }
+        if (found != 1 || orient[other] != 0) continue;  // a free or non-manifold edge, or known
+        orient[other] = static_cast<std::int8_t>(same_direction ? -orient[t] : orient[t]);
+        component[other] = component[seed];
+        queue.push_back(other);
+      }
+    }
+  }
+
+  // Node tangent frames: the normal is the angle-weighted mean of the fan's oriented normals
+  // (triangles of another orientation component, met at a T-joint or a node shared by parts,
+  // turned to face like the first); u along the first triangle's e1. A source direction is kept
+  // in its node's frame and mapped into each fan triangle by the minimal rotation between the
+  // two normals. On a developable mesh whose normals all turn about one direction (plane,
+  // cylinder, a straight fold) these maps compose exactly, so the unfolding stays exact there.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, local_count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       Vec3 ref, sum;
       std::uint32_t first = kNoIndex;
+      const auto facing = [&](std::uint32_t t) {
+        const double o = orient[t];
+        if (component[t] == component[first]) return o;
+        return dot(normal[t], ref) * o < 0 ? -o : o;
+      };
       for (std::uint32_t k = r.fan_begin_[i]; k < r.fan_begin_[i + 1]; ++k) {
         const std::uint32_t t = r.fan_[k];
         if (r.frames_[t].x1 == 0) continue;
-        if (first == kNoIndex) first = t, ref = normal[t];
-        const Vec3 weighted = normal[t] * angle[t][r.fan_slot_[k]];
-        sum += dot(normal[t], ref) < 0 ? weighted * -1.0 : weighted;
+        if (first == kNoIndex) first = t, ref = normal[t] * static_cast<double>(orient[t]);
+        sum += normal[t] * (facing(t) * angle[t][r.fan_slot_[k]]);
       }
       if (first == kNoIndex) continue;  // slivers only: edge paths
       Vec3 nv = normalized(sum);
       if (norm2(nv) == 0 || dot(nv, ref) <= 1e-6) nv = ref;  // a fold flat onto itself
-      node_normal[i] = nv;
       // e1 of the first triangle is not parallel to nv: its plane's normal is within 90 degrees.
-      node_u[i] = normalized(axis[first] - nv * dot(axis[first], nv));
-    }
-  });
-  triangles([&](std::size_t t) {
-    Frame& f = r.frames_[t];
-    if (f.x1 == 0) return;
-    const Vec3 e2 = cross(normal[t], axis[t]);
-    for (int slot = 0; slot < 3; ++slot) {
-      const Vec3& nv = node_normal[r.tris_[t][slot]];
-      const Vec3& u = node_u[r.tris_[t][slot]];
-      const bool mirrored = dot(normal[t], nv) < 0;
-      const Vec3 nt = mirrored ? normal[t] * -1.0 : normal[t];
-      const double c = dot(nv, nt);
-      const Vec3 w = cross(nv, nt);
-      const Vec3 ru = u * c + cross(w, u) + w * (dot(w, u) / (1 + c));  // u turned into t's plane
-      f.cs[slot] = dot(ru, axis[t]);
-      f.sn[slot] = dot(ru, e2);
-      if (mirrored) f.mirrored |= static_cast<std::uint8_t>(1u << slot);
+      const Vec3 u = normalized(axis[first] - nv * dot(axis[first], nv));
+      for (std::uint32_t k = r.fan_begin_[i]; k < r.fan_begin_[i + 1]; ++k) {
+        const std::uint32_t t = r.fan_[k];
+        Frame& f = r.frames_[t];
+        if (f.x1 == 0) continue;
+        const int slot = r.fan_slot_[k];
+        const double fs = facing(t);
+        const Vec3 nt = normal[t] * fs;
+        const double c = dot(nv, nt);
+        f.mirror[slot] = fs < 0;
+        if (1 + c < 1e-6) continue;  // folded back onto itself: no map (cs = sn = 0), edge paths
+        const Vec3 w = cross(nv, nt);
+        const Vec3 ru = u * c + cross(w, u) + w * (dot(w, u) / (1 + c));  // u turned into t's plane
+        f.cs[slot] = dot(ru, axis[t]);
+        f.sn[slot] = dot(ru, cross(normal[t], axis[t]));
+      }
     }
   });
 
@@ -344,7 +383,8 @@ inline double length2(Point2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 struct NodeState {
   double d = kInf;
   double off = 0;  // distance already travelled at the virtual source
-  Point2 src;      // virtual source - node, in the node's tangent frame
+  Point2 src;      // virtual source in the frame of triangle `plane` (kNoIndex: at the node)
+  std::uint32_t plane = kNoIndex;
   std::uint8_t popped = 0;   // marched with its current d
   std::uint8_t again = 0;    // lowered after a march: the next march corrects every neighbour
   std::uint8_t touched = 0;  // lowered in this march step, queued at its end
@@ -377,7 +417,7 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
   bool frozen_mode = false;
   std::vector<std::uint32_t> touched;
   // Offers `value` to corner `slot` of triangle t, its source at `s` (t's frame) with `s_off`.
-  const auto offer = [&](const std::array<std::uint32_t, 3>& v, const Frame& f, int slot, Point2 corner,
+  const auto offer = [&](std::uint32_t t, const std::array<std::uint32_t, 3>& v, const Frame& f, int slot,
                          double value, Point2 s, double s_off) {
     NodeState& st = state[v[slot]];
     if (!(value < st.d * (1 - 1e-12)) || (frozen_mode && st.popped)) return;
@@ -390,12 +430,11 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
       touched.push_back(v[slot]);
     }
     if (f.x1 == 0) {  // no plane to carry a direction through: the node becomes its own source
-      st.src = {};
+      st.plane = kNoIndex;
       st.off = value;
     } else {
-      const Point2 w = s - corner;
-      const double c = f.cs[slot], sn = f.sn[slot], m = (f.mirrored >> slot) & 1u ? -1.0 : 1.0;
-      st.src = {c * w.x + sn * w.y, m * (c * w.y - sn * w.x)};
+      st.plane = t;
+      st.src = s;
     }
   };
   while (!heap.empty()) {
@@ -414,16 +453,45 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
       const int ia = fan_slot_[k], ib = ia == 2 ? 0 : ia + 1, ic = ia == 0 ? 2 : ia - 1;
       const Point2 corner[3] = {{0, 0}, {f.x1, 0}, {f.x2, f.y2}};
       // Along the edge: a becomes the neighbour's virtual source (the path may bend at a).
-      offer(v, f, ib, corner[ib], da + f.len[ia], corner[ia], da);
-      offer(v, f, ic, corner[ic], da + f.len[ic], corner[ia], da);
+      offer(t, v, f, ib, da + f.len[ia], corner[ia], da);
+      offer(t, v, f, ic, da + f.len[ic], corner[ia], da);
       if (f.x1 == 0) continue;
       const bool b_final = state[v[ib]].popped != 0, c_final = state[v[ic]].popped != 0;
       if (!b_final && !c_final) continue;
 
       // A corner's source in t's frame.
-      const auto source_2d = [&](int slot) {
-        const Point2 w = state[v[slot]].src;
-        const double c = f.cs[slot], sn = f.sn[slot], m = (f.mirrored >> slot) & 1u ? -1.0 : 1.0;
+      // A corner's source in t's frame. Kept in the frame of the triangle it came through: if
+      // that triangle shares an edge with t, it is unfolded about the edge (exact: the two
+      // triangles laid flat on either side of it, whatever their orientation, also across a
+      // T-joint); else it goes through the node's tangent frame.
+      const auto source_2d = [&](int slot) -> Point2 {
+        const NodeState& st = state[v[slot]];
+        if (st.plane == kNoIndex) return corner[slot];
+        if (st.plane == t) return st.src;
+        const auto& v2 = tris_[st.plane];
+        const Frame& f2 = frames_[st.plane];
+        const Point2 corner2[3] = {{0, 0}, {f2.x1, 0}, {f2.x2, f2.y2}};
+        int in2[3];
+        for (int k2 = 0; k2 < 3; ++k2) in2[k2] = v2[0] == v[k2] ? 0 : (v2[1] == v[k2] ? 1 : (v2[2] == v[k2] ? 2 : -1));
+        if (in2[slot] < 0) return corner[slot];  // not reached through a triangle of its own
+        const int other = in2[(slot + 1) % 3] >= 0 ? (slot + 1) % 3 : (in2[(slot + 2) % 3] >= 0 ? (slot + 2) % 3 : -1);
+        if (other >= 0) {
+          const Point2 p2 = corner2[in2[slot]], r2 = corner2[3 - in2[slot] - in2[other]];
+          const Point2 e2 = corner2[in2[other]] - p2, e = corner[other] - corner[slot];
+          const double l2 = length2(e2), l = length2(e);
+          const Point2 u2{e2.x / l2, e2.y / l2}, u{e.x / l, e.y / l};
+          // t's third corner and the other triangle's third corner end up on either side.
+          const double sigma = cross2(u2, r2 - p2) * cross2(u, corner[3 - slot - other] - corner[slot]) > 0 ? -1.0 : 1.0;
+          const Point2 w = st.src - p2;
+          const double along = u2.x * w.x + u2.y * w.y, across = sigma * cross2(u2, w);
+          return corner[slot] + Point2{u.x * along - u.y * across, u.y * along + u.x * across};
+        }
+        // Through the tangent frame: out of the other triangle, into t.
+        const int s2 = in2[slot];
+        const Point2 w2 = st.src - corner2[s2];
+        const double c2 = f2.cs[s2], sn2 = f2.sn[s2], m2 = f2.mirror[s2] ? -1.0 : 1.0;
+        const Point2 w{c2 * w2.x + sn2 * w2.y, m2 * (c2 * w2.y - sn2 * w2.x)};
+        const double c = f.cs[slot], sn = f.sn[slot], m = f.mirror[slot] ? -1.0 : 1.0;
         return corner[slot] + Point2{c * w.x - sn * m * w.y, sn * w.x + c * m * w.y};
       };
       const Point2 sa = source_2d(ia);
@@ -461,7 +529,7 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
           // |d_target - d_p| <= |p - target| on the mesh: a smaller value is an unfolding artefact.
           const double l_pt = f.len[ip == (it + 1) % 3 ? it : ip], l_qt = f.len[iq == (it + 1) % 3 ? it : iq];
           if (value < std::max(state[v[ip]].d - l_pt, state[v[iq]].d - l_qt) - 1e-9 * (l_pt + l_qt)) continue;
-          offer(v, f, it, pt, value, s, owner.off);
+          offer(t, v, f, it, value, s, owner.off);
         }
       };
       // A target marched already has its final distance, unless its angle is obtuse: only

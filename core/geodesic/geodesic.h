@@ -19,8 +19,12 @@
 // Accuracy (tests/geodesic, 5 mm meshes): exact up to rounding on the plane (also jittered:
 // 5e-5) and within 5e-4 on the cylinder (the chords of the meshed tube) for quads and
 // triangles; second-order meshes are not developable between their mid-side nodes: 0.4 % on
-// the cylinder; a sphere patch (R 100 mm) within 0.06 % of great circles; a saddle (radii
-// 150 mm) within 0.7 % of a converged fine-grid reference. Speed: bench/geodesic.
+// the cylinder; a sphere patch (R 100 mm) within 0.05 % of great circles; a saddle (radii
+// 150 mm) within 0.6 % of a converged fine-grid reference; a 90-degree fold with one side's
+// shells flipped exact (orientation comes from the topology). Known limits: at a T-joint (three
+// sheets on an edge) a node's one tangent frame cannot unfold the web from both sides: 2 %; the
+// slack that absorbs unfolding drift on curved meshes lets a line cut past an obstacle by a
+// little (a wing box deck: up to 0.13 % below the straight chord). Speed: bench/geodesic.
 //
 // Units: the model's length unit (deck unit; crash decks mm). Thread safety: a built
 // RegionDistance is immutable; distances() may run on many threads at once.
@@ -93,12 +97,12 @@ class RegionDistance {
   // paths only), edge lengths (edge k joins corner k and k + 1), and per corner the map from
   // that node's tangent frame into this frame: the minimal rotation taking the node's normal to
   // the triangle's, as (cos, sin) of the in-plane angle, mirrored where the triangle faces the
-  // other way (bit k of `mirrored`).
+  // other way (mirror[k]; one byte each, as the nodes' frames are built in parallel).
   struct Frame {
     double x1 = 0, x2 = 0, y2 = 0;
     std::array<double, 3> len{};
     std::array<double, 3> cs{}, sn{};
-    std::uint8_t mirrored = 0;
+    std::array<std::uint8_t, 3> mirror{};
     std::uint8_t obtuse = 0;  // bit k: the angle at corner k exceeds 90 degrees
   };
   std::vector<Frame> frames_;

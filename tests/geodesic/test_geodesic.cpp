@@ -447,3 +447,108 @@ TEST_CASE("geodesic: two parts sharing nodes are one surface; the distance runs 
   const Vec3 ps = node_pos(m, src);
   check_accuracy(measure(r, *d, h, [&](NodeIndex n) { return mw::norm(node_pos(m, n) - ps); }), h);
 }
+
+TEST_CASE("geodesic: second-order real deck (dummy_wing_metallic.bdf): mid-side nodes get distances, 1-Lipschitz along half edges") {
+  auto deck = mw::io::read_deck(mw::test::model_path("nastran/dummy_wing_metallic.bdf"));
+  REQUIRE(deck.ok());
+  const mw::Model& m = deck->model;
+  REQUIRE(m.shells.midside.size() == m.shells.size());
+  const mw::Topology topo = mw::build_topology(m);
+  auto r = RegionDistance::build(m, topo, std::vector<std::uint8_t>(m.nodes.size(), 1));
+  REQUIRE(r.ok());
+  // Start at a corner of the first second-order shell.
+  std::size_t first = m.shells.size();
+  for (std::size_t s = 0; s < m.shells.size() && first == m.shells.size(); ++s)
+    if (m.shells.midside[s][0] != mw::kNoIndex && !(m.shells.flags[s] & mw::kShellDeleted)) first = s;
+  REQUIRE(first < m.shells.size());
+  const NodeIndex src(m.shells.nodes[first][0]);
+  auto d = r->distances(std::span(&src, 1));
+  auto g = r->edge_graph_distances(std::span(&src, 1));
+  REQUIRE((d.ok() && g.ok()));
+  const Vec3 ps = node_pos(m, src);
+  for (std::size_t i = 0; i < d->size(); ++i) {
+    CHECK(std::isfinite((*d)[i]) == std::isfinite((*g)[i]));
+    if (!std::isfinite((*d)[i])) continue;
+    CHECK((*d)[i] <= (*g)[i] * (1 + 1e-9));
+    CHECK((*d)[i] >= mw::norm(node_pos(m, r->nodes()[i]) - ps) * (1 - kGeodesicChordSlack));
+  }
+  // Every mid-side node is a region node; along each half edge corner - mid-side - corner the
+  // distance changes by at most the half edge's length.
+  std::size_t midside = 0, reached = 0, violations = 0;
+  for (std::size_t s = 0; s < m.shells.size(); ++s) {
+    if (m.shells.flags[s] & mw::kShellDeleted) continue;
+    const int corners = m.shells.is_triangle(s) ? 3 : 4;
+    for (int k = 0; k < corners; ++k) {
+      const std::uint32_t mid = m.shells.midside[s][k];
+      if (mid == mw::kNoIndex) continue;
+      ++midside;
+      const std::uint32_t lm = r->local_index(NodeIndex(mid));
+      REQUIRE(lm != mw::kNoIndex);
+      if (!std::isfinite((*d)[lm])) continue;
+      ++reached;
+      for (std::uint32_t c : {m.shells.nodes[s][k], m.shells.nodes[s][(k + 1) % corners]}) {
+        const double len = mw::norm(node_pos(m, NodeIndex(c)) - node_pos(m, NodeIndex(mid)));
+        violations += std::abs((*d)[lm] - (*d)[r->local_index(NodeIndex(c))]) > len * (1 + 1e-9);
+      }
+    }
+  }
+  MESSAGE(r->nodes().size() << " region nodes, " << midside << " mid-side slots, " << reached << " reached");
+  CHECK(midside > 0);
+  CHECK(reached > 0);
+  CHECK(violations == 0);
+}
+
+TEST_CASE("geodesic: a plate folded at 90 degrees, one side's shells flipped: distances by unfolding within 1 %") {
+  // u runs across the fold at u = 100: z = 0 before, then up the wall x = 100.
+  const double h = 5;
+  const SurfaceMap folded = [](double u, double v) { return u <= 100 ? Vec3{u, v, 0} : Vec3{100, v, u - 100}; };
+  mw::Model m = make_grid(40, 30, h, MeshKind::kQuad4, folded);
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    if (s % 40 >= 20) std::swap(m.shells.nodes[s][1], m.shells.nodes[s][3]);  // the wall's shells face the other way
+  const RegionDistance r = build_all(m);
+  const NodeIndex src(grid_node(40, 6, 12));
+  auto d = r.distances(std::span(&src, 1));
+  REQUIRE(d.ok());
+  check_accuracy(measure(r, *d, h, [&](NodeIndex n) {
+    const Vec3 p = node_pos(m, n);
+    const double u = p.z > 0 ? 100 + p.z : p.x;  // unfolded coordinates (u, y)
+    return std::hypot(u - 6 * h, p.y - 12 * h);
+  }), h);
+}
+
+TEST_CASE("geodesic: three plates on one edge (a T-joint): finite, between the chord and the edge path, the web within 3 % of its unfolding") {
+  const double h = 5;
+  mw::Model m = make_grid(20, 20, h, MeshKind::kQuad4, plane_map());
+  // A web standing on the line x = 50, sharing the plate's nodes along it.
+  const std::uint32_t base = static_cast<std::uint32_t>(m.nodes.size());
+  for (int j = 0; j <= 20; ++j)
+    for (int k = 1; k <= 8; ++k) m.nodes.add(static_cast<mw::Label>(m.nodes.size() + 1), 50, j * h, k * h);
+  const auto web = [&](int j, int k) { return k == 0 ? grid_node(20, 10, j) : base + static_cast<std::uint32_t>(j * 8 + k - 1); };
+  m.parts.push_back(mw::Part{.label = 2, .title = "web"});
+  for (int j = 0; j < 20; ++j)
+    for (int k = 0; k < 8; ++k)
+      m.shells.add(static_cast<mw::Label>(m.shells.size() + 1), 1, {web(j, k), web(j + 1, k), web(j + 1, k + 1), web(j, k + 1)},
+                   mw::ShellType::kQuad4);
+  const RegionDistance r = build_all(m);
+  const NodeIndex src(grid_node(20, 3, 4));
+  auto d = r.distances(std::span(&src, 1));
+  auto g = r.edge_graph_distances(std::span(&src, 1));
+  REQUIRE((d.ok() && g.ok()));
+  const Vec3 ps = node_pos(m, src);
+  for (std::size_t i = 0; i < d->size(); ++i) {
+    const Vec3 p = node_pos(m, r.nodes()[i]);
+    REQUIRE(std::isfinite((*d)[i]));
+    CHECK((*d)[i] <= (*g)[i] * (1 + 1e-9));
+    CHECK((*d)[i] >= mw::norm(p - ps) * (1 - 1e-9));
+  }
+  // On the web the geodesic runs over the plate to the foot line, then up: the web unfolded
+  // about the foot line. A node's one tangent frame cannot hold the web's two unfoldings (from
+  // the plate's left and right halves), so the web is less exact than a fold (kGeodesicJointTol).
+  const Accuracy acc = measure(r, *d, h, [&](NodeIndex n) {
+    const Vec3 p = node_pos(m, n);
+    return p.z > 0 ? std::hypot(50 - ps.x + p.z, p.y - ps.y) : mw::norm(p - ps);
+  });
+  MESSAGE("T-joint: rel far " << acc.max_rel_far << " abs near " << acc.max_abs_near);
+  CHECK(acc.max_rel_far <= kGeodesicJointTol);
+  CHECK(acc.max_abs_near <= kGeodesicJointTol * 2 * h);
+}

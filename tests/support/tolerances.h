@@ -13,6 +13,13 @@ inline constexpr double kSmallFieldRelTol = 1e-5;
 // error at nodes two element lengths or more from the sources, absolute error nearer, within 1 %
 // of two element lengths).
 inline constexpr double kGeodesicRelTol = 0.01;
+// Three sheets on one edge (a T-joint): each node keeps one tangent frame, which cannot hold a
+// web's unfolding from both sides of the plate it stands on; measured 2.1 % (tests/geodesic).
+inline constexpr double kGeodesicJointTol = 0.03;
+// Geodesics never run shorter than the straight chord; the march's slack for unfolding drift
+// (kUndercut in core/geodesic) lets a line cut past an obstacle by up to 0.13 % below the chord
+// on the wing box of dummy_wing_metallic.bdf (ribs and spars on the skins; 2e-6 without slack).
+inline constexpr double kGeodesicChordSlack = 2e-3;
 
 // Deformations (tests/deform): a rigid motion keeps pairwise distances to this (deck unit, the
 // issue's 1e-9 for a rotation of a fully free selection).
