@@ -47,15 +47,14 @@ namespace {
 struct NodeRayContext {
   RTCIntersectContext ctx;  // first member: Embree hands the filter a pointer to it
   const std::array<std::uint32_t, 4>* prim_nodes = nullptr;
-  std::uint32_t node = kNoIndex;         // single rays
-  const std::uint32_t* lane_node = nullptr;  // packets: the node of the ray with id k
+  std::uint32_t node = kNoIndex;  // the ray's node (single rays only)
 };
 
 void reject_own_shells(const RTCFilterFunctionNArguments* args) {
   const auto* c = reinterpret_cast<const NodeRayContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
-    const std::uint32_t node = c->lane_node ? c->lane_node[RTCRayN_id(args->ray, args->N, i)] : c->node;
+    const std::uint32_t node = c->node;
     const auto& q = c->prim_nodes[RTCHitN_primID(args->hit, args->N, i)];
     if (q[0] == node || q[1] == node || q[2] == node || q[3] == node) args->valid[i] = 0;
   }
@@ -141,8 +140,8 @@ bool node_ray(const Frame& f, const glm::dvec3& p, NodeRay& r) {
 
 glm::dvec3 position(const Model& m, std::uint32_t n) { return {m.nodes.x[n], m.nodes.y[n], m.nodes.z[n]}; }
 
-// Start offset of node n's ray (visibility.h): kOffsetDiagonal * diagonal + kOffsetEdge * mean edge.
-double ray_offset(const Model& m, const Topology& topo, std::uint32_t n, double diagonal) {
+// Mean length of node n's edges (model length unit; 0 when it has none).
+double mean_edge(const Model& m, const Topology& topo, std::uint32_t n) {
   double sum = 0;
   std::size_t k = 0;
   if (n < topo.node_edge_neighbours.rows()) {
@@ -152,7 +151,15 @@ double ray_offset(const Model& m, const Topology& topo, std::uint32_t n, double 
       if (std::isfinite(l)) sum += l, ++k;
     }
   }
-  return kOffsetDiagonal * diagonal + (k ? kOffsetEdge * sum / double(k) : 0.0);
+  return k ? sum / double(k) : 0.0;
+}
+
+// Start offset of node n's ray (visibility.h): kOffsetDiagonal * diagonal + kOffsetEdge * mean edge.
+double ray_offset(double mean_edge_length, double diagonal) {
+  return kOffsetDiagonal * diagonal + kOffsetEdge * mean_edge_length;
+}
+double ray_offset(const Model& m, const Topology& topo, std::uint32_t n, double diagonal) {
+  return ray_offset(mean_edge(m, topo, n), diagonal);
 }
 
 // The reference's test: does the segment [offset, r.length] from p along r.dir cross a shell
@@ -256,52 +263,36 @@ void make_pending(const VisibilityScene::Impl& s, std::size_t slot, std::uint32_
   out.tfar = r.length > offset ? float(r.length - offset) : -1.0f;  // -1: nothing to test, visible
 }
 
-// Traces `rays` in packets of 16 (rtcOccluded16, or single rays where Embree has no native
-// 16-wide packets) and calls done(ray, occluded) for each.
+// Traces `rays` one by one with rtcOccluded1, as the reference does, and calls done(ray,
+// occluded) for each. Not in packets: Embree's 16-wide packets (rtcOccluded16) answered 2 of
+// the real decks' 2.2 million segments otherwise than single rays (a segment grazing a shell
+// edge in an axis-aligned orthographic view, where the answer depended on the packet's other
+// rays). Single rays cost more here (1e6 sub-pixel shells: 464810 rays, 206 ms in packets,
+// 238 ms one by one, the query's CPU time), but a node a ray decides now gets the reference's
+// answer by construction.
 template <class Done>
 void trace_pending(const VisibilityScene::Impl& s, std::span<const PendingRay> rays, const Done& done) {
-  for (std::size_t b = 0; b < rays.size(); b += 16) {
-    const std::size_t count = std::min<std::size_t>(16, rays.size() - b);
-    if (s.packet < 16) {
-      for (std::size_t k = 0; k < count; ++k) {
-        const PendingRay& pr = rays[b + k];
-        if (!(pr.tfar > 0)) {
-          done(pr, false);
-          continue;
-        }
-        NodeRayContext c;
-        rtcInitIntersectContext(&c.ctx);
-        c.prim_nodes = s.prim_nodes.data();
-        c.node = pr.node;
-        RTCRay ray;
-        ray.org_x = pr.org[0], ray.org_y = pr.org[1], ray.org_z = pr.org[2];
-        ray.dir_x = pr.dir[0], ray.dir_y = pr.dir[1], ray.dir_z = pr.dir[2];
-        ray.tnear = 0.0f, ray.tfar = pr.tfar, ray.time = 0.0f, ray.mask = ~0u, ray.id = 0, ray.flags = 0;
-        rtcOccluded1(s.scene, &c.ctx, &ray);
-        done(pr, ray.tfar < 0);
-      }
+  NodeRayContext c;
+  rtcInitIntersectContext(&c.ctx);
+  c.prim_nodes = s.prim_nodes.data();
+  for (const PendingRay& pr : rays) {
+    if (!(pr.tfar > 0)) {
+      done(pr, false);
       continue;
     }
-    alignas(64) RTCRay16 ray;
-    alignas(64) int valid[16];
-    std::uint32_t lane_node[16];
-    for (int k = 0; k < 16; ++k) {
-      const PendingRay& pr = rays[b + std::min<std::size_t>(std::size_t(k), count - 1)];
-      valid[k] = std::size_t(k) < count && pr.tfar > 0 ? -1 : 0;
-      ray.org_x[k] = pr.org[0], ray.org_y[k] = pr.org[1], ray.org_z[k] = pr.org[2];
-      ray.dir_x[k] = pr.dir[0], ray.dir_y[k] = pr.dir[1], ray.dir_z[k] = pr.dir[2];
-      ray.tnear[k] = 0.0f, ray.tfar[k] = pr.tfar > 0 ? pr.tfar : 0.0f, ray.time[k] = 0.0f;
-      ray.mask[k] = ~0u, ray.id[k] = unsigned(k), ray.flags[k] = 0;
-      lane_node[k] = pr.node;
-    }
-    NodeRayContext c;
-    rtcInitIntersectContext(&c.ctx);
-    c.prim_nodes = s.prim_nodes.data();
-    c.lane_node = lane_node;
-    rtcOccluded16(valid, s.scene, &c.ctx, &ray);
-    for (std::size_t k = 0; k < count; ++k) done(rays[b + k], valid[k] != 0 && ray.tfar[k] < 0);
+    c.node = pr.node;
+    RTCRay ray;
+    ray.org_x = pr.org[0], ray.org_y = pr.org[1], ray.org_z = pr.org[2];
+    ray.dir_x = pr.dir[0], ray.dir_y = pr.dir[1], ray.dir_z = pr.dir[2];
+    ray.tnear = 0.0f, ray.tfar = pr.tfar, ray.time = 0.0f, ray.mask = ~0u, ray.id = 0, ray.flags = 0;
+    rtcOccluded1(s.scene, &c.ctx, &ray);
+    done(pr, ray.tfar < 0);
   }
 }
+
+// Hidden proofs on the 2 x 2 shells only for nodes whose mean edge is at least this many pixel
+// footprints at the node (decide()).
+constexpr double kProofEdgePixels = 1.0;
 
 struct Tester {
   const VisibilityScene::Impl& s;
@@ -416,19 +407,30 @@ struct Tester {
       const Decision d = depth_decide(r, x0, y0, own);
       if (d != Decision::kPending) return d;
     }
-    double off = -1;
+    double edge = -1;  // n's mean edge, read on demand (its neighbours' positions)
     auto offset = [&] {
-      if (off < 0) off = ray_offset(m, topo, n, s.diagonal);
-      return off;
+      if (edge < 0) edge = mean_edge(m, topo, n);
+      return ray_offset(edge, s.diagonal);
     };
-    // Hidden proofs on the shells of those pixels. (The ring of 12 pixels around them as well
-    // proved 0.7 % more of the real decks' nodes at twice the cost of the query. A walk of up to
-    // 4 shells across edges towards the crossing proves nearly every hidden node of 1e6
-    // sub-pixel shells the 2 x 2 leaves (bench_visibility_floor), but measured again on
-    // 2026-12-25 (plane steps, nearest first with a depth image, one proof at the end, shell
-    // corners packed in one cache line): rays 45 -> 22 % of the nodes, the query 20 % slower:
-    // each walk costs what the ray it saves does. Nearest first without walks, and no proofs
-    // on shells seen behind the node: 10 % slower. All left out.)
+    // Hidden proofs on the shells of those pixels, where n's own edges are a pixel footprint
+    // or longer (kProofEdgePixels). Where shells are smaller than a pixel, the shell a pixel
+    // centre shows rarely covers the node, and the proofs cost more than the rays they save:
+    // 1e6 shells at zoom 1 (edges under a pixel), ID + depth image, 1 thread, A/B in one
+    // process: with them 238 ms CPU (21 % of the nodes proved hidden), without 196 ms; at
+    // zoom 2, 92 vs 87 ms with the threshold at 1 pixel, 98 at 1.5; 1e5 shells and zoom 4
+    // within noise.
+    // (The ring of 12 pixels around them as well proved 0.7 % more of the real decks' nodes at
+    // twice the cost of the query. A walk of up to 4 shells across edges towards the crossing
+    // proves nearly every hidden node of 1e6 sub-pixel shells the 2 x 2 leaves
+    // (bench_visibility_floor), but measured again on 2026-12-25 (plane steps, nearest first
+    // with a depth image, one proof at the end, shell corners packed in one cache line): rays
+    // 45 -> 22 % of the nodes, the query 20 % slower: each walk costs what the ray it saves
+    // does. Nearest first without walks, and no proofs on shells seen behind the node: 10 %
+    // slower. All left out.)
+    if (n_others > 0) {
+      offset();  // reads `edge`
+      if (edge < kProofEdgePixels * footprint(r.depth)) n_others = 0;
+    }
     for (int k = 0; k < n_others; ++k) {
       const std::uint32_t shell = others[k];
       if (shell < m.shells.flags.size() && (m.shells.flags[shell] & kShellDeleted)) continue;

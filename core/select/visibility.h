@@ -21,7 +21,8 @@
 //   - hidden, exactly: one of the 2 x 2 pixels whose centres surround the projection shows a
 //     shell s that is not n's own, and n's own ray crosses s (double precision, at least
 //     kProofMargin * diagonal inside s and inside the segment, so Embree's float test finds
-//     the same hit);
+//     the same hit). Tried only where n's mean edge is at least a pixel footprint: on smaller
+//     shells these proofs cost more than the rays they save (visibility.cpp, decide());
 //   - visible: each of those 2 x 2 pixels shows one of n's own shells. (Any straight occluder
 //     edge that covers the projection covers one of those centres, so only an occluder corner
 //     or sliver narrower than a pixel poking in between them can hide the node: the one known
@@ -40,18 +41,19 @@
 //     pixel footprints it called a visible node hidden (W1000BOstat.dat, side, perspective:
 //     a gap in the occluding part narrower than a pixel).
 //   - anything else (mixed pixels, background, near the image border): the reference's ray,
-//     traced in packets of 16 (rtcOccluded16) where Embree runs them natively.
+//     the same rtcOccluded1 call on the same floats, so it gives the reference's answer (16-wide
+//     packets did not, at ties: visibility.cpp, trace_pending).
 //
 // Cost (bench/visibility, 2 shared cores, CPU time of all threads): a ray of a visible node
 // costs about 110 ns, of a hidden node 230 ns (bench_visibility_floor); the image decisions
 // 35-110 ns a node (the projection and the 2 x 2 IDs alone 25-35). Where shells cover a few
-// pixels the image decides ~90 % of the nodes (1e5 shells in 1280 x 800: 9 ms for all nodes,
-// brute force 19 ms). Where they are smaller than a pixel (1e6 shells in the same view) it
-// decides 22 % (55 % with the depth image) and the query costs about what the brute force
-// does (~210-240 vs ~215 ms). bench_visibility_floor puts the floor of this design there at
-// 24 ms wall at 2 threads even if every hidden node were proved without a ray (the visible
-// nodes no image rule decides need their rays, and every node its image pass), so the issue's
-// 20 ms for 1e6 nodes in view is out of reach here; bench/README.md has the figures.
+// pixels the image decides ~90 % of the nodes (1e5 shells in 1280 x 800: 10 ms for all nodes,
+// brute force 20 ms). Where they are smaller than a pixel (1e6 shells in the same view) it
+// decides 2 % (34 % with the depth image) and the query costs about what the brute force
+// does (~195 vs ~215 ms). bench_visibility_floor puts the floor of this design there at 24 ms
+// wall at 2 threads even if every hidden node were proved without a ray (the visible nodes
+// no image rule decides need their rays, and every node its image pass), so the 20 ms
+// for 1e6 nodes in view is out of reach here; bench/README.md has the figures.
 #pragma once
 
 #include <cstdint>
