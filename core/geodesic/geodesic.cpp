@@ -383,8 +383,7 @@ inline double length2(Point2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 struct NodeState {
   double d = kInf;
   double off = 0;  // distance already travelled at the virtual source
-  Point2 src;      // virtual source in the frame of triangle `plane` (kNoIndex: at the node)
-  std::uint32_t plane = kNoIndex;
+  Point2 src;      // virtual source - node, in the node's tangent frame
   std::uint8_t popped = 0;   // marched with its current d
   std::uint8_t again = 0;    // lowered after a march: the next march corrects every neighbour
   std::uint8_t touched = 0;  // lowered in this march step, queued at its end
@@ -417,7 +416,7 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
   bool frozen_mode = false;
   std::vector<std::uint32_t> touched;
   // Offers `value` to corner `slot` of triangle t, its source at `s` (t's frame) with `s_off`.
-  const auto offer = [&](std::uint32_t t, const std::array<std::uint32_t, 3>& v, const Frame& f, int slot,
+  const auto offer = [&](const std::array<std::uint32_t, 3>& v, const Frame& f, int slot,
                          double value, Point2 s, double s_off) {
     NodeState& st = state[v[slot]];
     if (!(value < st.d * (1 - 1e-12)) || (frozen_mode && st.popped)) return;
@@ -430,11 +429,12 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
       touched.push_back(v[slot]);
     }
     if (f.x1 == 0) {  // no plane to carry a direction through: the node becomes its own source
-      st.plane = kNoIndex;
+      st.src = {};
       st.off = value;
     } else {
-      st.plane = t;
-      st.src = s;
+      const Point2 w = s - Point2{slot == 0 ? 0 : (slot == 1 ? f.x1 : f.x2), slot == 2 ? f.y2 : 0};
+      const double c = f.cs[slot], sn = f.sn[slot], m = f.mirror[slot] ? -1.0 : 1.0;
+      st.src = {c * w.x + sn * w.y, m * (c * w.y - sn * w.x)};
     }
   };
   while (!heap.empty()) {
@@ -453,44 +453,16 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
       const int ia = fan_slot_[k], ib = ia == 2 ? 0 : ia + 1, ic = ia == 0 ? 2 : ia - 1;
       const Point2 corner[3] = {{0, 0}, {f.x1, 0}, {f.x2, f.y2}};
       // Along the edge: a becomes the neighbour's virtual source (the path may bend at a).
-      offer(t, v, f, ib, da + f.len[ia], corner[ia], da);
-      offer(t, v, f, ic, da + f.len[ic], corner[ia], da);
+      offer(v, f, ib, da + f.len[ia], corner[ia], da);
+      offer(v, f, ic, da + f.len[ic], corner[ia], da);
       if (f.x1 == 0) continue;
       const bool b_final = state[v[ib]].popped != 0, c_final = state[v[ic]].popped != 0;
       if (!b_final && !c_final) continue;
 
       // A corner's source in t's frame.
-      // A corner's source in t's frame. Kept in the frame of the triangle it came through: if
-      // that triangle shares an edge with t, it is unfolded about the edge (exact: the two
-      // triangles laid flat on either side of it, whatever their orientation, also across a
-      // T-joint); else it goes through the node's tangent frame.
-      const auto source_2d = [&](int slot) -> Point2 {
-        const NodeState& st = state[v[slot]];
-        if (st.plane == kNoIndex) return corner[slot];
-        if (st.plane == t) return st.src;
-        const auto& v2 = tris_[st.plane];
-        const Frame& f2 = frames_[st.plane];
-        const Point2 corner2[3] = {{0, 0}, {f2.x1, 0}, {f2.x2, f2.y2}};
-        int in2[3];
-        for (int k2 = 0; k2 < 3; ++k2) in2[k2] = v2[0] == v[k2] ? 0 : (v2[1] == v[k2] ? 1 : (v2[2] == v[k2] ? 2 : -1));
-        if (in2[slot] < 0) return corner[slot];  // not reached through a triangle of its own
-        const int other = in2[(slot + 1) % 3] >= 0 ? (slot + 1) % 3 : (in2[(slot + 2) % 3] >= 0 ? (slot + 2) % 3 : -1);
-        if (other >= 0) {
-          const Point2 p2 = corner2[in2[slot]], r2 = corner2[3 - in2[slot] - in2[other]];
-          const Point2 e2 = corner2[in2[other]] - p2, e = corner[other] - corner[slot];
-          const double l2 = length2(e2), l = length2(e);
-          const Point2 u2{e2.x / l2, e2.y / l2}, u{e.x / l, e.y / l};
-          // t's third corner and the other triangle's third corner end up on either side.
-          const double sigma = cross2(u2, r2 - p2) * cross2(u, corner[3 - slot - other] - corner[slot]) > 0 ? -1.0 : 1.0;
-          const Point2 w = st.src - p2;
-          const double along = u2.x * w.x + u2.y * w.y, across = sigma * cross2(u2, w);
-          return corner[slot] + Point2{u.x * along - u.y * across, u.y * along + u.x * across};
-        }
-        // Through the tangent frame: out of the other triangle, into t.
-        const int s2 = in2[slot];
-        const Point2 w2 = st.src - corner2[s2];
-        const double c2 = f2.cs[s2], sn2 = f2.sn[s2], m2 = f2.mirror[s2] ? -1.0 : 1.0;
-        const Point2 w{c2 * w2.x + sn2 * w2.y, m2 * (c2 * w2.y - sn2 * w2.x)};
+      // A corner's source in t's frame: out of the node's tangent frame.
+      const auto source_2d = [&](int slot) {
+        const Point2 w = state[v[slot]].src;
         const double c = f.cs[slot], sn = f.sn[slot], m = f.mirror[slot] ? -1.0 : 1.0;
         return corner[slot] + Point2{c * w.x - sn * m * w.y, sn * w.x + c * m * w.y};
       };
@@ -529,7 +501,7 @@ Result<std::vector<double>> RegionDistance::distances(std::span<const NodeIndex>
           // |d_target - d_p| <= |p - target| on the mesh: a smaller value is an unfolding artefact.
           const double l_pt = f.len[ip == (it + 1) % 3 ? it : ip], l_qt = f.len[iq == (it + 1) % 3 ? it : iq];
           if (value < std::max(state[v[ip]].d - l_pt, state[v[iq]].d - l_qt) - 1e-9 * (l_pt + l_qt)) continue;
-          offer(t, v, f, it, value, s, owner.off);
+          offer(v, f, it, value, s, owner.off);
         }
       };
       // A target marched already has its final distance, unless its angle is obtuse: only

@@ -552,3 +552,42 @@ TEST_CASE("geodesic: three plates on one edge (a T-joint): finite, between the c
   CHECK(acc.max_rel_far <= kGeodesicJointTol);
   CHECK(acc.max_abs_near <= kGeodesicJointTol * 2 * h);
 }
+
+TEST_CASE("geodesic: cone frustum at 5 mm (developable, normals turning about changing axes): unrolled distances within 1 %") {
+  // Half-angle 30 degrees: the unrolled frustum is an annular sector of 45 degrees per 90
+  // degrees round. u: arc length on the circle at slant distance s0 from the apex, v: slant.
+  const double h = 5, sin_a = 0.5, cos_a = std::sqrt(0.75), s0 = 150;
+  const SurfaceMap cone = [&](double u, double v) {
+    const double s = s0 + v, th = u / (s0 * sin_a);
+    return Vec3{s * sin_a * std::cos(th), s * sin_a * std::sin(th), s * cos_a};
+  };
+  for (MeshKind kind : {MeshKind::kQuad4, MeshKind::kTria3}) {
+    CAPTURE(kind_name(kind));
+    const mw::Model m = make_grid(24, 20, h, kind, cone);
+    const RegionDistance r = build_all(m);
+    const NodeIndex src(grid_node(24, 4, 16));
+    auto d = r.distances(std::span(&src, 1));
+    REQUIRE(d.ok());
+    const auto unrolled = [&](NodeIndex n) {
+      const Vec3 p = node_pos(m, n);
+      const double s = mw::norm(p), phi = std::atan2(p.y, p.x) * sin_a;
+      return std::array<double, 2>{s * std::cos(phi), s * std::sin(phi)};
+    };
+    const auto ps = unrolled(src);
+    double worst = 0;
+    std::size_t checked = 0;
+    for (std::size_t i = 0; i < d->size(); ++i) {
+      const auto q = unrolled(r.nodes()[i]);
+      const double dx = q[0] - ps[0], dy = q[1] - ps[1], e = std::hypot(dx, dy);
+      if (e < 2 * h) continue;
+      // Only where the straight line stays on the frustum (off the inner rim s < s0).
+      const double t = std::clamp(-(ps[0] * dx + ps[1] * dy) / (e * e), 0.0, 1.0);
+      if (std::hypot(ps[0] + t * dx, ps[1] + t * dy) < s0 + 1e-6) continue;
+      ++checked;
+      worst = std::max(worst, std::abs((*d)[i] - e) / e);
+    }
+    MESSAGE("cone: rel far " << worst << " over " << checked << " nodes");
+    CHECK(checked > 300);
+    CHECK(worst <= kGeodesicRelTol);
+  }
+}
