@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/features/features.h"
+#include "core/relax/surface.h"
 #include "core/topology/topology.h"
 
 namespace mw::edit {
@@ -166,6 +168,56 @@ Result<LocalModel> extract(const Model& m, const Topology& topo, std::vector<std
   return lm;
 }
 
+bool same_features(const features::FeatureParams& a, const features::FeatureParams& b) {
+  return a.crease_angle_deg == b.crease_angle_deg && a.in_line_turn_deg == b.in_line_turn_deg &&
+         a.corner_angle_deg == b.corner_angle_deg && a.part_borders == b.part_borders &&
+         a.fix_other_element_nodes == b.fix_other_element_nodes;
+}
+
+// The document's features and surface (built on `topo`) for the local model: per local edge the
+// bits of its model edge, per local node its kind, line neighbours, patch and curve piece, the
+// curve's neighbours outside the copy cut off (only a walk past two fixed rings would reach them).
+void map_prepared(const features::Features& gf, const relax::OriginalSurface& gs, const Topology& topo, const LocalModel& lm,
+                  const Topology& local_topo, features::Features& f, relax::OriginalSurface& s) {
+  const std::size_t n = lm.global.size();
+  auto local_of = [&](std::uint32_t g) {
+    const auto it = std::lower_bound(lm.global.begin(), lm.global.end(), g);
+    return it != lm.global.end() && *it == g ? static_cast<std::uint32_t>(it - lm.global.begin()) : kNoIndex;
+  };
+  constexpr std::uint8_t kFeatureMask =
+      features::kEdgeBoundary | features::kEdgeNonManifold | features::kEdgePartBorder | features::kEdgeCrease;
+  f.edge_bits.assign(local_topo.edge_count(), 0);
+  for (std::size_t e = 0; e < local_topo.edge_count(); ++e) {
+    // Local order is the model's order, so a local edge's ends ascend in the model too.
+    const std::array<std::uint32_t, 2> key = {lm.global[local_topo.edge_nodes[e][0]], lm.global[local_topo.edge_nodes[e][1]]};
+    const auto it = std::lower_bound(topo.edge_nodes.begin(), topo.edge_nodes.end(), key);
+    if (it != topo.edge_nodes.end() && *it == key) f.edge_bits[e] = gf.edge_bits[static_cast<std::size_t>(it - topo.edge_nodes.begin())];
+    if (f.edge_bits[e] & kFeatureMask) ++f.feature_edges;
+  }
+  f.kind.resize(n);
+  f.line_neighbours.begin.assign(n + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t g = lm.global[k];
+    f.kind[k] = gf.kind[g];
+    f.corners += f.kind[k] == features::NodeKind::kCorner;
+    f.line_nodes += f.kind[k] == features::NodeKind::kLine;
+    for (std::uint32_t j : gf.line_neighbours.row(g))
+      if (const std::uint32_t l = local_of(j); l != kNoIndex) f.line_neighbours.items.push_back(l);
+    f.line_neighbours.begin[k + 1] = static_cast<std::uint32_t>(f.line_neighbours.items.size());
+  }
+  s.x.resize(n), s.y.resize(n), s.z.resize(n), s.frame.resize(n), s.curve.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t g = lm.global[k];
+    s.x[k] = gs.x[g], s.y[k] = gs.y[g], s.z[k] = gs.z[g];
+    s.frame[k] = gs.frame[g];
+    s.curve[k] = gs.curve[g];
+    if (s.curve[k].prev != kNoIndex) s.curve[k].prev = local_of(s.curve[k].prev);
+    if (s.curve[k].next != kNoIndex) s.curve[k].next = local_of(s.curve[k].next);
+  }
+  s.kind = f.kind;
+  s.walk = &local_topo.node_edge_neighbours;
+}
+
 // The pieces of region + margin that the springs couple: movable nodes (within `margin` rings,
 // allowed by params.movable, not locked, not other elements' nodes) joined when they share a
 // shell, each in ascending order, the pieces by their first node. One hierarchical seed reaches
@@ -210,7 +262,7 @@ std::vector<std::vector<std::uint32_t>> movable_pieces(const Model& m, const Top
 }
 
 Result<Edit> relax_local(Document& doc, std::vector<std::uint32_t> region, int margin_rings, const relax::RelaxParams& params,
-                         LocalRelaxStats* stats, const relax::RelaxControl& control) {
+                         LocalRelaxStats* stats, const relax::RelaxControl& control, LocalSurface surface) {
   const Clock::time_point start = Clock::now();
   const Model& m = doc.model();
   auto bad = [](std::string msg) { return make_error(ErrorCode::kInvalidArgument, std::move(msg), {}, 0, 0, "relax-local"); };
@@ -221,6 +273,11 @@ Result<Edit> relax_local(Document& doc, std::vector<std::uint32_t> region, int m
                std::to_string(m.nodes.size()) + " nodes");
   for (std::uint32_t i : region)
     if (i >= m.nodes.size()) return bad("node index " + std::to_string(i) + " is not in the model");
+  if (surface == LocalSurface::kOriginal && !same_features(params.features, doc.feature_params()))
+    return bad("the document's surface was found with other feature settings (crease, corner, part borders) than asked for");
+  // The document's features and surface first: they may refresh the topology referred to below.
+  const features::Features* original_features = surface == LocalSurface::kOriginal ? &doc.features() : nullptr;
+  const relax::OriginalSurface* original_surface = surface == LocalSurface::kOriginal ? &doc.original_surface() : nullptr;
   LocalRelaxStats local;
   const Topology& topo = doc.topology();
   std::sort(region.begin(), region.end());
@@ -266,7 +323,14 @@ Result<Edit> relax_local(Document& doc, std::vector<std::uint32_t> region, int m
     p.movable = lm->movable;
     p.seed = lm->seed;
     const Clock::time_point t_relax = Clock::now();
-    Result<relax::RelaxResult> r = relax::relax(lm->model, local_topo, p, control);
+    features::Features mapped_features;
+    relax::OriginalSurface mapped_surface;
+    relax::PreparedSurface prepared;
+    if (original_features) {
+      map_prepared(*original_features, *original_surface, topo, *lm, local_topo, mapped_features, mapped_surface);
+      prepared = {&mapped_features, &mapped_surface};
+    }
+    Result<relax::RelaxResult> r = relax::relax(lm->model, local_topo, p, control, prepared);
     if (!r) return r.take_error();
     local.relax_seconds += seconds_since(t_relax);
 
@@ -323,15 +387,17 @@ Result<Edit> relax_local(Document& doc, std::vector<std::uint32_t> region, int m
 }  // namespace
 
 Result<Edit> relax_local_edit(Document& doc, std::span<const NodeIndex> region, int margin_rings,
-                              const relax::RelaxParams& params, LocalRelaxStats* stats, const relax::RelaxControl& control) {
+                              const relax::RelaxParams& params, LocalRelaxStats* stats, const relax::RelaxControl& control,
+                              LocalSurface surface) {
   std::vector<std::uint32_t> nodes;
   nodes.reserve(region.size());
   for (NodeIndex i : region) nodes.push_back(i.value);
-  return relax_local(doc, std::move(nodes), margin_rings, params, stats, control);
+  return relax_local(doc, std::move(nodes), margin_rings, params, stats, control, surface);
 }
 
 Result<Edit> relax_local_edit(Document& doc, std::span<const std::uint8_t> region_mask, int margin_rings,
-                              const relax::RelaxParams& params, LocalRelaxStats* stats, const relax::RelaxControl& control) {
+                              const relax::RelaxParams& params, LocalRelaxStats* stats, const relax::RelaxControl& control,
+                              LocalSurface surface) {
   if (region_mask.size() != doc.model().nodes.size())
     return make_error(ErrorCode::kInvalidArgument,
                       "the region mask has " + std::to_string(region_mask.size()) + " entries, the model " +
@@ -340,7 +406,7 @@ Result<Edit> relax_local_edit(Document& doc, std::span<const std::uint8_t> regio
   std::vector<std::uint32_t> nodes;
   for (std::size_t i = 0; i < region_mask.size(); ++i)
     if (region_mask[i]) nodes.push_back(static_cast<std::uint32_t>(i));
-  return relax_local(doc, std::move(nodes), margin_rings, params, stats, control);
+  return relax_local(doc, std::move(nodes), margin_rings, params, stats, control, surface);
 }
 
 std::vector<NodeIndex> nodes_moved_by_last_step(const Document& doc) {

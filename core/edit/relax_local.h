@@ -16,10 +16,10 @@
 // judgements that look at the shells of the copy only (RelaxParams::relax_coarse_parts' "part
 // too coarse" and guard_ignores_part_wide_failures' "most shells of the part fail").
 //
-// The surface: features and surface patches are found and fitted from the current positions
-// (those after the deformation), not the document's surface as opened: after a deformation the
-// intended shape is the deformed one, and projecting onto the surface as opened would press
-// the crimp flat again.
+// The surface: by default features and surface patches are found and fitted from the current
+// positions (those after the deformation), not the document's surface as opened: after a
+// deformation the intended shape is the deformed one, and projecting onto the surface as opened
+// would press the crimp flat again. LocalSurface::kOriginal takes the document's instead.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +32,13 @@
 #include "core/relax/relax.h"
 
 namespace mw::edit {
+
+// The surface and feature lines relax-local keeps nodes on.
+enum class LocalSurface : std::uint8_t {
+  kCurrent,   // found and fitted from the current positions (after a deformation: its shape)
+  kOriginal,  // the document's, from the positions as opened (Document::features(),
+              // original_surface()): relaxing noise back onto where CAD put the surface
+};
 
 struct LocalRelaxStats {
   relax::RelaxStats relax;           // relax()'s statistics on the local model (over several pieces: counts summed,
@@ -65,14 +72,17 @@ struct LocalRelaxStats {
 // positions, deck length unit) of the nodes that moved, all within region + margin; the model
 // is not changed. Cost: proportional to the region and margin (plus a byte and a 4-byte index
 // per model node, and a pass over the model's other-element nodes when
-// features.fix_other_element_nodes). Errors: kInvalidArgument for an index or mask outside
-// the model, a negative margin, an empty region, relax()'s errors (a seed that cannot move).
+// features.fix_other_element_nodes). `surface` kOriginal: the document's features and surface
+// mapped onto the copy (the result then equals relax_edit's with movable = region + margin, bit
+// for bit); params.features must equal Document::feature_params(). Errors: kInvalidArgument for
+// an index or mask outside the model, a negative margin, an empty region, other feature
+// settings than the document's with kOriginal, relax()'s errors (a seed that cannot move).
 Result<Edit> relax_local_edit(Document& doc, std::span<const NodeIndex> region, int margin_rings,
                               const relax::RelaxParams& params, LocalRelaxStats* stats = nullptr,
-                              const relax::RelaxControl& control = {});
+                              const relax::RelaxControl& control = {}, LocalSurface surface = LocalSurface::kCurrent);
 Result<Edit> relax_local_edit(Document& doc, std::span<const std::uint8_t> region_mask, int margin_rings,
                               const relax::RelaxParams& params, LocalRelaxStats* stats = nullptr,
-                              const relax::RelaxControl& control = {});
+                              const relax::RelaxControl& control = {}, LocalSurface surface = LocalSurface::kCurrent);
 
 // Folds `e` into the document's last applied step, so the history holds one step that does
 // both (deform + relax): the last step is undone, then one edit applied whose changes are the

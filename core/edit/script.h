@@ -129,6 +129,7 @@ struct RelaxLocalOp {
   std::string region;
   int margin = 2;
   bool merge = false;
+  bool original_surface = false;  // "surface": "original": the document's surface as opened (default "current")
 };
 
 // deform: a weighted deformation of the selection (docs/edit-scripts.md, core/edit/

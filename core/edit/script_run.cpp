@@ -348,7 +348,8 @@ class Runner {
     if (Status st = relax_settings(op.relax, criteria, params); !st) return st;
     params.movable = movable;
     LocalRelaxStats stats;
-    Result<Edit> relaxed = relax_local_edit(doc_, region, op.margin, params, &stats);
+    Result<Edit> relaxed = relax_local_edit(doc_, region, op.margin, params, &stats, {},
+                                            op.original_surface ? LocalSurface::kOriginal : LocalSurface::kCurrent);
     if (!relaxed) return relaxed.error();
     r.relax = stats.relax;
     r.region_nodes = stats.region_nodes;

@@ -80,6 +80,10 @@ TEST_CASE("relax-local parses with its defaults and the relax settings; mistakes
   CHECK(g.relax.tol == 0.01);
   CHECK(g.relax.seed == Label{12});
   CHECK(g.relax.hierarchical);  // a seed implies the hierarchical method
+  CHECK_FALSE(g.original_surface);
+  auto o = edit::parse_script(ops(R"({"op": "relax-local", "region": "part 3", "surface": "original"})"), "ops.json");
+  REQUIRE(o.ok());
+  CHECK(std::get<edit::RelaxLocalOp>(o->steps[0].op).original_surface);
 
   auto error_of = [](const std::string& list) {
     auto r = edit::parse_script(ops(list), "ops.json");
@@ -93,6 +97,8 @@ TEST_CASE("relax-local parses with its defaults and the relax settings; mistakes
   CHECK(error_of(R"({"op": "relax-local", "region": "part ("})").find("operation 1 (relax-local): field \"region\"") !=
         std::string::npos);
   CHECK(error_of(R"({"op": "relax-local", "tol": 0})").find("field \"tol\"") != std::string::npos);
+  CHECK(error_of(R"({"op": "relax-local", "surface": "cad"})").find("field \"surface\": expected one of current, original") !=
+        std::string::npos);
 }
 
 TEST_CASE("edit: relax-local errors when it runs name the operation and the field, and nothing is written") {
@@ -103,6 +109,8 @@ TEST_CASE("edit: relax-local errors when it runs name the operation and the fiel
            {ops(R"({"op": "relax-local", "region": "part 3 except part 3"})"),
             "operation 1 (relax-local): field \"region\": the expression names no node"},
            {ops(R"({"op": "relax-local", "region": "part 3", "seed": 1})"), "operation 1 (relax-local)"},
+           {ops(R"({"op": "relax-local", "region": "part 3", "surface": "original", "crease": 30})"),
+            "operation 1 (relax-local): relax-local: the document's surface was found with other feature settings"},
        }) {
     const Edited e = run_edit("relax_local_errors", c.first);
     INFO(c.first);

@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "core/edit/journal.h"
+#include "core/edit/relax_operation.h"
 #include "core/edit/relax_local.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
@@ -172,6 +173,40 @@ TEST_CASE("relax_local_edit equals relax() over the whole model with movable = r
   for (std::size_t s = 0; s < m.shells.size(); ++s)
     newly += after.status()[s] == quality::ElementStatus::kFailure && before.status()[s] != quality::ElementStatus::kFailure;
   CHECK(newly == 0);
+}
+
+TEST_CASE("relax_local_edit on the document's surface as opened equals relax_edit with movable = region + margin") {
+  edit::Document doc = sample_document({});  // keeps the surface as opened
+  const std::vector<NodeIndex> region = ring_region(doc, middle_node(doc.model()), 300);
+  REQUIRE(doc.apply_step(bump_edit(doc, region, 2.0)).ok());
+  const relax::RelaxParams p{.method = relax::Method::kHierarchical};
+  edit::LocalRelaxStats st;
+  auto local = edit::relax_local_edit(doc, region, 2, p, &st, {}, edit::LocalSurface::kOriginal);
+  REQUIRE_MESSAGE(local.ok(), local.error().to_string());
+  CHECK(st.pieces == 1);
+  relax::RelaxParams whole = p;
+  const std::vector<std::uint8_t> inside = grown(doc, doc.topology(), region, 2);
+  whole.movable = inside;
+  auto ref = edit::relax_edit(doc, whole);
+  REQUIRE(ref.ok());
+  CHECK(test::same_edit(*ref, [&] {
+    edit::Edit e = *local;
+    e.description = ref->description;
+    return e;
+  }()));
+  // Back toward the plate as opened: the bump's top comes down; on the current surface it stays up.
+  auto current = edit::relax_local_edit(doc, region, 2, p);
+  REQUIRE(current.ok());
+  const Model& m = doc.model();
+  const std::uint32_t top = region[0].value;
+  const double drop_original = m.nodes.z[top] - new_positions(*local, m, 2)[top];
+  const double drop_current = m.nodes.z[top] - new_positions(*current, m, 2)[top];
+  MESSAGE("bump top (2 mm) comes down by " << drop_original << " on the surface as opened, " << drop_current << " on the current one");
+  CHECK(drop_original > drop_current + 0.5);
+  // Other feature settings than the document's cannot use its surface.
+  relax::RelaxParams other = p;
+  other.features.crease_angle_deg = 30;
+  CHECK_FALSE(edit::relax_local_edit(doc, region, 2, other, nullptr, {}, edit::LocalSurface::kOriginal).ok());
 }
 
 TEST_CASE("relax_local_edit: a region given as a mask, an explicit seed, locked nodes and the errors") {
