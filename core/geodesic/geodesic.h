@@ -19,13 +19,13 @@
 // Accuracy (tests/geodesic, 5 mm meshes): exact up to rounding on the plane (also jittered:
 // 5e-5) and within 5e-4 on the cylinder (the chords of the meshed tube) for quads and
 // triangles; second-order meshes are not developable between their mid-side nodes: 0.4 % on
-// the cylinder; a cone frustum within 1.4e-4 of its unrolling; a sphere patch (R 100 mm)
-// within 0.06 % of great circles; a saddle (radii
-// 150 mm) within 0.6 % of a converged fine-grid reference; a 90-degree fold with one side's
-// shells flipped exact (orientation comes from the topology). Known limits: at a T-joint (three
-// sheets on an edge) a node's one tangent frame cannot unfold the web from both sides: 2 %; the
-// slack that absorbs unfolding drift on curved meshes lets a line cut past an obstacle by a
-// little (a wing box deck: up to 0.13 % below the straight chord). Speed: bench/geodesic.
+// the cylinder; a cone frustum within 1.4e-4 of its unrolling; a sphere patch (R 100 mm) within
+// 0.06 % of great circles; a saddle (radii 150 mm) within 0.6 % of a converged fine-grid
+// reference; a 90-degree fold with one side's shells flipped exact (orientation comes from the
+// topology). Known limits: at a T-joint (three sheets on an edge) a node's one tangent frame
+// cannot unfold the web from both sides: 2 %; the slack that absorbs unfolding drift on curved
+// meshes lets a line cut past an obstacle by a little (a wing box deck: up to 0.09 % below the
+// straight chord). Speed: bench/geodesic.
 //
 // Units: the model's length unit (deck unit; crash decks mm). Thread safety: a built
 // RegionDistance is immutable; distances() may run on many threads at once.

@@ -466,11 +466,14 @@ TEST_CASE("geodesic: second-order real deck (dummy_wing_metallic.bdf): mid-side 
   auto g = r->edge_graph_distances(std::span(&src, 1));
   REQUIRE((d.ok() && g.ok()));
   const Vec3 ps = node_pos(m, src);
+  double below_chord = 0;
   for (std::size_t i = 0; i < d->size(); ++i) {
     CHECK(std::isfinite((*d)[i]) == std::isfinite((*g)[i]));
     if (!std::isfinite((*d)[i])) continue;
     CHECK((*d)[i] <= (*g)[i] * (1 + 1e-9));
-    CHECK((*d)[i] >= mw::norm(node_pos(m, r->nodes()[i]) - ps) * (1 - kGeodesicChordSlack));
+    const double chord = mw::norm(node_pos(m, r->nodes()[i]) - ps);
+    below_chord = std::max(below_chord, (chord - (*d)[i]) / chord);
+    CHECK((*d)[i] >= chord * (1 - kGeodesicChordSlack));
   }
   // Every mid-side node is a region node; along each half edge corner - mid-side - corner the
   // distance changes by at most the half edge's length.
@@ -492,7 +495,8 @@ TEST_CASE("geodesic: second-order real deck (dummy_wing_metallic.bdf): mid-side 
       }
     }
   }
-  MESSAGE(r->nodes().size() << " region nodes, " << midside << " mid-side slots, " << reached << " reached");
+  MESSAGE(r->nodes().size() << " region nodes, " << midside << " mid-side slots, " << reached << " reached, at most "
+                          << below_chord << " below the chord");
   CHECK(midside > 0);
   CHECK(reached > 0);
   CHECK(violations == 0);

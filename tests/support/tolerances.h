@@ -17,7 +17,7 @@ inline constexpr double kGeodesicRelTol = 0.01;
 // web's unfolding from both sides of the plate it stands on; measured 2.1 % (tests/geodesic).
 inline constexpr double kGeodesicJointTol = 0.03;
 // Geodesics never run shorter than the straight chord; the march's slack for unfolding drift
-// (kUndercut in core/geodesic) lets a line cut past an obstacle by up to 0.13 % below the chord
+// (kUndercut in core/geodesic) lets a line cut past an obstacle by up to 0.09 % below the chord
 // on the wing box of dummy_wing_metallic.bdf (ribs and spars on the skins; 2e-6 without slack).
 inline constexpr double kGeodesicChordSlack = 2e-3;
 
