@@ -180,6 +180,7 @@ struct Row {
   std::size_t elements = 0, nodes = 0, parts = 0;
   std::uintmax_t file_bytes = 0;
   double generate_s = 0, export_s = 0, read_s = 0, topology_s = 0, load_s = 0, write_s = 0;
+  double read_best_s = 0;  // the fastest read run (the Nastran goal lines print it beside the median)
   double export_mbps = 0, read_mbps = 0, write_mbps = 0;
   double export_cpu_s = 0, read_cpu_s = 0, topology_cpu_s = 0, write_cpu_s = 0;  // medians, all threads
   double mapped_per_element = 0;  // deck text left in file mappings (page cache), per shell
@@ -300,6 +301,7 @@ Row measure(const Config& cfg, std::size_t size, DeckFormat format, NastranForm 
   row.read_ok = true;
   row.load_runs = static_cast<int>(load_t.size());
   row.read_s = median(read_t);
+  row.read_best_s = *std::min_element(read_t.begin(), read_t.end());
   row.topology_s = median(topo_t);
   row.load_s = median(load_t);
   row.read_cpu_s = median(read_cpu);
@@ -405,8 +407,10 @@ void print_table(const std::vector<Row>& rows, int repeat) {
     if (r.format != DeckFormat::kNastran || !r.read_ok) continue;
     if (!any_nastran) std::printf("goal (issue #13), Nastran rows: read >= %.0f MB/s in small, large and free field\n", kGoalNastranReadMBps);
     any_nastran = true;
-    std::printf("  %-5s %8zu shells: read %6.0f MB/s (%.0f MB per cpu-s): %s\n", form_name(r.form), r.elements,
-                r.read_mbps, static_cast<double>(r.file_bytes) / 1e6 / std::max(r.read_cpu_s, 1e-9),
+    std::printf("  %-5s %8zu shells: read %6.0f MB/s median, %6.0f best of %d (%.0f MB per cpu-s): %s\n",
+                form_name(r.form), r.elements, r.read_mbps,
+                static_cast<double>(r.file_bytes) / 1e6 / std::max(r.read_best_s, 1e-9), r.load_runs,
+                static_cast<double>(r.file_bytes) / 1e6 / std::max(r.read_cpu_s, 1e-9),
                 r.read_mbps >= kGoalNastranReadMBps ? "met" : "NOT met");
   }
 }
@@ -438,6 +442,7 @@ nlohmann::json to_json(const Config& cfg, const std::vector<Row>& rows) {
     if (r.read_ok) {
       o["read_s"] = r.read_s;
       o["read_mb_per_s"] = r.read_mbps;
+      o["read_best_mb_per_s"] = static_cast<double>(r.file_bytes) / 1e6 / std::max(r.read_best_s, 1e-9);
       o["read_elements_per_s"] = static_cast<double>(r.elements) / r.read_s;
       o["topology_s"] = r.topology_s;
       o["load_s"] = r.load_s;
