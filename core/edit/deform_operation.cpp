@@ -170,8 +170,8 @@ Status DeformSession::grab(Document& doc, const DeformGrabRequest& request, cons
       session.movable_local_.push_back(static_cast<std::uint32_t>(k));
     }
   session.px_ = m.nodes.x, session.py_ = m.nodes.y, session.pz_ = m.nodes.z;
-  // A fresh evaluation, not a copy of the document's evaluator: QualityEvaluator's implicit
-  // copy keeps pointers into the source's metric arrays.
+  // A fresh evaluation: QualityEvaluator is not copyable (its criteria tests point into its own
+  // metric arrays).
   session.preview_.evaluate(m, topo, criteria);
   const std::span<const std::uint32_t> affected = session.grab_.affected_shells();
   session.base_status_.resize(affected.size());

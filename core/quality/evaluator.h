@@ -57,6 +57,16 @@ class QualityEvaluator {
   static constexpr std::uint32_t kBlockShells = 64;
   static constexpr std::uint32_t kGroupBlocks = 64;
 
+  QualityEvaluator() = default;
+  // Not copyable: the per-shell criteria tests hold pointers into this evaluator's metric arrays,
+  // so a member-wise copy would judge its shells by the source's values. Nothing needs a copy
+  // (evaluate() again). Moves are safe: a moved std::vector hands over its buffer, so the
+  // pointers move with it. A moved-from evaluator is only to be evaluated again or destroyed.
+  QualityEvaluator(const QualityEvaluator&) = delete;
+  QualityEvaluator& operator=(const QualityEvaluator&) = delete;
+  QualityEvaluator(QualityEvaluator&&) noexcept = default;
+  QualityEvaluator& operator=(QualityEvaluator&&) noexcept = default;
+
   // Full evaluation: every metric, every criterion, every summary. `topology` supplies triangle
   // clusters, orientation and node -> shell adjacency for update(); an unbuilt topology (no
   // shell_edges) leaves clusters and orientation unchecked (topology_checked() is false).
@@ -111,7 +121,7 @@ class QualityEvaluator {
     std::uint8_t types = 0;  // 1 quads, 2 triangles
     bool degenerate = false;  // tests the shape bit, not a value
     bool higher = true;
-    const float* values = nullptr;  // the metric's array in metrics_
+    const float* values = nullptr;  // the metric's array in metrics_ (why the class is not copyable)
     double warning = 0.0, failure = 0.0;
   };
 
@@ -119,7 +129,7 @@ class QualityEvaluator {
   // float v, with the thresholds multiplied by `sign` and rounded down to float (the same verdict
   // as the comparison with the double threshold).
   struct ShellTest {
-    const float* values = nullptr;
+    const float* values = nullptr;  // into metrics_, as ActiveCriterion::values
     float sign = 1.0f;  // +1 higher is worse, -1 lower is worse
     float failure = 0.0f, warning = 0.0f;
     std::uint32_t bit = 0;

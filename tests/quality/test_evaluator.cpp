@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <type_traits>
 
 #include "core/quality/evaluator.h"
 #include "tests/quality/quality_test_support.h"
@@ -285,4 +286,56 @@ TEST_CASE("core/topology gives the same clusters, orientation and updates as the
   CHECK_FALSE(a.update(m, topo, std::vector<std::uint32_t>{40}).full);
   b.evaluate(m, local, crash_preset());
   check_same(a, b);
+}
+
+TEST_CASE("an evaluator is not copyable, and a moved one judges against its own metric arrays") {
+  // The criteria tests point into the evaluator's metric arrays: a copy would keep pointing into
+  // the source's and judge its shells by the source's values.
+  CHECK_FALSE(std::is_copy_constructible_v<QualityEvaluator>);
+  CHECK_FALSE(std::is_copy_assignable_v<QualityEvaluator>);
+  CHECK(std::is_nothrow_move_constructible_v<QualityEvaluator>);
+  CHECK(std::is_nothrow_move_assignable_v<QualityEvaluator>);
+
+  Model m = mw::test::grid_model(40, 30, 5.0, 2, 7, 12, 0.1, 2.0);
+  const Topology topo = mw::test::local_topology(m);
+  const Criteria c = crash_preset();
+  const std::vector<double> z0 = m.nodes.z;
+  QualityEvaluator original;
+  original.evaluate(m, topo, c);
+  QualityEvaluator moved(std::move(original));
+
+  // The moved-from evaluator evaluated again at new positions (every node of a band lifted):
+  // the moved-to one keeps the results of the positions it was evaluated at.
+  std::vector<std::uint32_t> changed;
+  for (std::uint32_t node = 0; node < m.nodes.size(); node += 3) {
+    m.nodes.z[node] += 2.5;
+    changed.push_back(node);
+  }
+  m.touch_positions();
+  original.evaluate(m, topo, c);
+  Model at_start = m;
+  at_start.nodes.z = z0;
+  QualityEvaluator start;
+  start.evaluate(at_start, topo, c);
+  REQUIRE(original.total().failed != start.total().failed);  // the lift changes the verdicts
+  check_same(moved, start);
+  for (int k = 0; k < kMetricCount; ++k) CHECK(moved.metrics().values[k] == start.metrics().values[k]);
+
+  // Updated to the new positions, the moved-to evaluator agrees with a full evaluation there.
+  CHECK_FALSE(moved.update(m, topo, changed).full);
+  check_same(moved, original);
+  for (int k = 0; k < kMetricCount; ++k) CHECK(moved.metrics().values[k] == original.metrics().values[k]);
+
+  // Move assignment onto an evaluator that has its own results, then one more drag.
+  QualityEvaluator target;
+  target.evaluate(at_start, topo, c);
+  target = std::move(moved);
+  for (std::uint32_t node = 1; node < m.nodes.size(); node += 5) m.nodes.x[node] += 1.5;
+  changed.clear();
+  for (std::uint32_t node = 1; node < m.nodes.size(); node += 5) changed.push_back(node);
+  m.touch_positions();
+  CHECK_FALSE(target.update(m, topo, changed).full);
+  QualityEvaluator full;
+  full.evaluate(m, topo, c);
+  check_same(target, full);
 }
