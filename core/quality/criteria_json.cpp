@@ -1,6 +1,7 @@
 // Criteria files (JSON): parsing with errors that say where (file:line:column, JSON path) and
 // what is wrong, and writing criteria back as a file. nlohmann-json parses the text; its
 // exceptions are caught here and never leave this file.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -26,16 +27,18 @@ class Parser {
  public:
   Parser(std::string_view text, std::string file) : text_(text), file_(std::move(file)), locator_(text, kLocatedDepth) {}
 
+  // "file:line:column: path: message" with the JSON path of the value at fault (none for the
+  // top-level value, located at its first character). No keyword: it printed as a second
+  // "criteria: " before paths that mostly start with "criteria." themselves.
   Error error(const std::string& path, const std::string& message, std::vector<std::string> details = {}) const {
     int line = 0, column = 0;
-    const std::size_t at = locator_.offset(path);
+    const std::size_t at = path.empty() ? std::min(text_.find_first_not_of(" \t\r\n"), text_.size()) : locator_.offset(path);
     if (at != std::string_view::npos) {
       const io::LineColumn lc = io::line_column_at(text_, at);
       line = lc.line;
       column = lc.column;
     }
-    Error e = make_error(ErrorCode::kParse, (path.empty() ? std::string("criteria") : path) + ": " + message, file_, line,
-                         column, "criteria");
+    Error e = make_error(ErrorCode::kParse, path.empty() ? message : path + ": " + message, file_, line, column);
     e.details = std::move(details);
     return e;
   }
@@ -174,7 +177,7 @@ class Parser {
           std::string valid;
           for (int k = 0; k < kCriterionCount; ++k)
             valid += std::string(k ? ", " : "") + criterion_info(static_cast<Criterion>(k)).key;
-          return error(join(cp, it.key()), "unknown criterion '" + it.key() + "'", {"criteria: " + valid});
+          return error(join(cp, it.key()), "unknown criterion '" + it.key() + "'", {"valid criteria: " + valid});
         }
         if (auto e = threshold(it.value(), join(cp, it.key()), *crit, s[*crit])) return e;
       }
@@ -193,9 +196,9 @@ class Parser {
       std::string what = e.what();
       const std::size_t colon = what.rfind(": ");
       if (colon != std::string::npos) what = what.substr(colon + 2);
-      return make_error(ErrorCode::kParse, "not valid JSON: " + what, file_, lc.line, lc.column, "criteria");
+      return make_error(ErrorCode::kParse, "not valid JSON: " + what, file_, lc.line, lc.column);
     }
-    if (!root.is_object()) return error("", "expected a JSON object at the top level");
+    if (!root.is_object()) return error("", "expected a JSON object at the top level of the criteria file");
     if (auto e = check_keys(root, "", {"base", "name", "target_size", "material", "criteria", "triangle_share", "parts",
                                        "time_step_length", "jacobian_at"}))
       return *e;

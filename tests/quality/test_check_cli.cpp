@@ -46,7 +46,9 @@ TEST_CASE("check exits 2 on bad input") {
   const Run bad = run_check(quoted(some_file()) + " --criteria " + quoted(mw::test::data_dir() / "criteria_unknown_criterion.json"),
                             "bad_criteria");
   CHECK(bad.status == 2);
-  CHECK(bad.output.find("criteria_unknown_criterion.json:5:5: error:") != std::string::npos);
+  // The location, the JSON path and what is wrong, each once.
+  CHECK(bad.output.find("criteria_unknown_criterion.json:5:5: error: criteria.warpge: unknown criterion 'warpge'\n") !=
+        std::string::npos);
   CHECK(run_check(quoted(some_file()) + " --preset nonsense", "bad_preset").status == 2);
   CHECK(run_check(quoted(some_file()) + " --target-size -3", "bad_target").status == 2);
   CHECK(run_check(quoted(some_file()) + " --preset crash --criteria " + quoted(some_file()), "both").status == 2);

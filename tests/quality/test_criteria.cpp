@@ -203,3 +203,23 @@ TEST_CASE("criteria written as JSON read back the same") {
   CHECK(r->parts[0].part_labels == std::vector<Label>{7, 8});
   same_set(c.parts[0].set, r->parts[0].set);
 }
+
+TEST_CASE("a criteria file error says file, line, JSON path and what is wrong, with no repeated prefix") {
+  // The file names the criteria file; the JSON path is where in it.
+  CHECK(parse_error("[1, 2]").to_string() == "inline.json:1:1: expected a JSON object at the top level of the criteria file");
+  CHECK(parse_error("{\n  \"target_size\": -5\n}").to_string() == "inline.json:2:3: target_size: must be positive");
+  Result<Criteria> r = load_criteria(mw::test::data_dir() / "criteria_unknown_criterion.json");
+  REQUIRE_FALSE(r.ok());
+  const std::string text = r.error().to_string();
+  const std::string first_line = text.substr(0, text.find('\n'));
+  CHECK(first_line == (mw::test::data_dir() / "criteria_unknown_criterion.json").string() +
+                          ":5:5: criteria.warpge: unknown criterion 'warpge'");
+  CHECK(text.find("\n  valid criteria: warpage") != std::string::npos);
+  for (const char* bad : {"{\"criteria\": {\"warpage\": {\"failure\": \"ten\"}}}", "{\"criterias\": {}}", "\"x\"",
+                          "{\"parts\": [{\"labels\": [1, \"two\"]}]}", "{\"criteria\": 3}"}) {
+    const Error e = parse_error(bad);
+    INFO(std::string(bad) << " -> " << e.to_string());
+    CHECK(e.to_string().find("criteria: criteria") == std::string::npos);
+    CHECK(e.keyword.empty());
+  }
+}
