@@ -346,12 +346,27 @@ struct Tester {
     const double zi = (z00 * (1 - fx) + z10 * fx) * (1 - fy) + (z01 * (1 - fx) + z11 * fx) * fy;
     if (!(std::abs(r.depth - zi) <= tol)) return Decision::kPending;
     // ... and that plane is a sheet of n's own part (another part lying on it, in contact or a
-    // shell thickness away, is within the tolerance: its IDs tell them apart).
-    const std::uint32_t part = m.shells.part[own[0]];
-    const std::uint32_t* id = ids.data() + at;
-    for (std::uint32_t v : {id[0], id[1], id[w], id[w + 1]})
-      if (v == 0 || v > m.shells.size() || m.shells.part[v - 1] != part) return Decision::kPending;
+    // shell thickness away, is within the tolerance: its IDs tell them apart): decide()
+    // checks one_part_around() before calling this.
     return Decision::kDepthVisible;
+  }
+
+  // The guard of both visible rules (visibility.h): n's own shells are all of one part, and
+  // each of the 4 x 4 pixels around the projection (the 2 x 2 and their ring, all inside the
+  // image) shows a shell of that part. Every sub-pixel occluder the real decks hold was an edge
+  // of another part or of the node's part at a part border (visibility.h).
+  bool one_part_around(long x0, long y0, std::span<const std::uint32_t> own) const {
+    if (own.empty() || x0 < 1 || y0 < 1 || x0 + 2 >= long(w) || y0 + 2 >= long(h)) return false;
+    const std::uint32_t part = m.shells.part[own[0]];
+    for (std::uint32_t e : own.subspan(1))
+      if (m.shells.part[e] != part) return false;
+    const std::size_t shells = m.shells.size();
+    for (long y = y0 - 1; y <= y0 + 2; ++y) {
+      const std::uint32_t* id = ids.data() + std::size_t(y) * w + std::size_t(x0 - 1);
+      for (int k = 0; k < 4; ++k)
+        if (id[k] == 0 || id[k] > shells || m.shells.part[id[k] - 1] != part) return false;
+    }
+    return true;
   }
 
   void project(std::uint32_t n, std::size_t slot, Projected& j) const {
@@ -360,10 +375,12 @@ struct Tester {
     j.inside = node_ray(f, j.p, j.r);
     if (!j.inside) return;
     j.x0 = long(std::floor(j.r.px - 0.5)), j.y0 = long(std::floor(j.r.py - 0.5));
-    if (image_ok() && j.x0 >= 0 && j.y0 >= 0 && j.x0 + 1 < long(w) && j.y0 + 1 < long(h)) {
+    if (image_ok() && j.x0 >= 1 && j.y0 >= 1 && j.x0 + 2 < long(w) && j.y0 + 2 < long(h)) {
       const std::uint32_t* px = ids.data() + std::size_t(j.y0) * w + std::size_t(j.x0);
-      __builtin_prefetch(px);
-      __builtin_prefetch(px + w);
+      __builtin_prefetch(px - w - 1);  // the 4 x 4 block one_part_around() reads
+      __builtin_prefetch(px - 1);
+      __builtin_prefetch(px + w - 1);
+      __builtin_prefetch(px + 2 * w - 1);
       if (depth_ok()) {
         const float* pd = depth.data() + std::size_t(j.y0) * w + std::size_t(j.x0);
         __builtin_prefetch(pd);
@@ -402,8 +419,14 @@ struct Tester {
     int own_inner = 0;
     for (long dy = 0; dy <= 1; ++dy)
       for (long dx = 0; dx <= 1; ++dx) own_inner += consider(x0 + dx, y0 + dy);
-    if (inner_inside && own_inner == 4) return Decision::kImageVisible;
-    if (inner_inside && depth_ok()) {
+    // Both visible rules only where one_part_around() holds (tried once, lazily).
+    int one_part = -1;
+    auto guarded = [&] {
+      if (one_part < 0) one_part = one_part_around(x0, y0, own);
+      return one_part == 1;
+    };
+    if (inner_inside && own_inner == 4 && guarded()) return Decision::kImageVisible;
+    if (inner_inside && depth_ok() && guarded()) {
       const Decision d = depth_decide(r, x0, y0, own);
       if (d != Decision::kPending) return d;
     }

@@ -23,15 +23,12 @@
 //     kProofMargin * diagonal inside s and inside the segment, so Embree's float test finds
 //     the same hit). Tried only where n's mean edge is at least a pixel footprint: on smaller
 //     shells these proofs cost more than the rays they save (visibility.cpp, decide());
-//   - visible: each of those 2 x 2 pixels shows one of n's own shells. (Any straight occluder
-//     edge that covers the projection covers one of those centres, so only an occluder corner
-//     or sliver narrower than a pixel poking in between them can hide the node: the one known
-//     class where the two disagree, counted in the tests.)
+//   - visible: each of those 2 x 2 pixels shows one of n's own shells, and the guard below holds.
 //   - visible, with a depth image (view depth per pixel, render_ids' `depth`; the renderer's
 //     depth buffer could supply it): the depths z00, z10, z01, z11 at those 2 x 2 centres lie on
 //     one plane (|z00 + z11 - z10 - z01| <= kDepthTwist * tol), the node's view depth is within
-//     tol of their bilinear interpolation at its projection, and all four pixels show shells
-//     of the part of n's first shell. tol = kDepthFootprint * pixel size at the node's depth.
+//     tol of their bilinear interpolation at its projection, and the guard below holds.
+//     tol = kDepthFootprint * pixel size at the node's depth.
 //     Measured on the real decks (30 decks, 8 views, 480 x 360): exact up to kDepthFootprint =
 //     0.03 (no disagreement beyond the ID image's own); 0.05 added 28; a slope term (+0.05 of
 //     the largest depth step between the centres) added 108: a fold of the same part in front
@@ -40,17 +37,28 @@
 //     part not the node's) was measured and left out: it is not a proof. Even at k * tol = 0.6
 //     pixel footprints it called a visible node hidden (W1000BOstat.dat, side, perspective:
 //     a gap in the occluding part narrower than a pixel).
-//   - anything else (mixed pixels, background, near the image border): the reference's ray,
-//     the same rtcOccluded1 call on the same floats, so it gives the reference's answer (16-wide
-//     packets did not, at ties: visibility.cpp, trace_pending).
+//   - the guard of both visible rules: n's own shells all belong to one part, and each of the
+//     4 x 4 pixels around the projection (the 2 x 2 and their ring of 12) shows a shell of that
+//     part. Without it the rules said visible on 19 real-deck nodes (of 2.2 million tests) that
+//     an occluder narrower than a pixel hides, all decided by the 2 x 2 rule (the depth rule is
+//     tried after it and added none): a flange of the node's part seen edge-on along a pixel
+//     boundary, the node on the border to another part (Bumper_Beam side ortho, 13 nodes); a
+//     sheet exactly edge-on through a part-border node (Bulk_DFEM / aero2728 front ortho, 2 + 2);
+//     a shell of another part smaller than a pixel between the centres, its part seen in the
+//     ring (fe-rig_mesh2, sled: 1 + 1). With the guard 0 (test_visibility, every deck and view).
+//     Not a proof: a lone sub-pixel occluder of another part that no pixel of the 4 x 4 shows
+//     would still pass (no point-sampled image can see it); the real decks hold none.
+//   - anything else (mixed pixels, background, other parts, near the image border): the
+//     reference's ray, the same rtcOccluded1 call on the same floats, so it gives the
+//     reference's answer (16-wide packets did not, at ties: visibility.cpp, trace_pending).
 //
 // Cost (bench/visibility, 2 shared cores, CPU time of all threads): a ray of a visible node
 // costs about 110 ns, of a hidden node 230 ns (bench_visibility_floor); the image decisions
 // 35-110 ns a node (the projection and the 2 x 2 IDs alone 25-35). Where shells cover a few
-// pixels the image decides ~90 % of the nodes (1e5 shells in 1280 x 800: 10 ms for all nodes,
-// brute force 20 ms). Where they are smaller than a pixel (1e6 shells in the same view) it
-// decides 2 % (34 % with the depth image) and the query costs about what the brute force
-// does (~195 vs ~215 ms). bench_visibility_floor puts the floor of this design there at 24 ms
+// pixels the image decides ~85 % of the nodes (1e5 shells in 1280 x 800: 10 ms for all nodes,
+// brute force 18 ms; the guard costs 1-2 ms of it). Where they are smaller than a pixel (1e6
+// shells in the same view) it decides 2 % (27 % with the depth image) and the query costs
+// about what the brute force does (~215 vs ~210 ms). bench_visibility_floor puts the floor of this design there at 24 ms
 // wall at 2 threads even if every hidden node were proved without a ray (the visible nodes
 // no image rule decides need their rays, and every node its image pass), so the 20 ms
 // for 1e6 nodes in view is out of reach here; bench/README.md has the figures.

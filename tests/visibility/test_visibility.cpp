@@ -413,24 +413,18 @@ TEST_CASE("visibility: the fast path agrees with brute-force rays on every node 
         const std::vector<std::uint8_t> fast = visible_nodes(s.vis, m, s.topo, view, ids, cand, &st);
         const std::vector<std::uint8_t> with_depth = visible_nodes(s.vis, m, s.topo, view, ids, depth, cand, &sd);
         const std::vector<std::uint8_t> ref = visible_nodes_reference(s.vis, m, s.topo, view, cand);
-        // The depth image: the same bounds and the same one class of disagreement.
-        std::size_t dd = 0;
+        // Exact, with and without the depth image: every node gets the brute force's answer.
+        std::size_t dd = 0, d = 0;
         for (std::size_t i = 0; i < with_depth.size(); ++i) dd += with_depth[i] != ref[i];
-        for (std::size_t i = 0; i < with_depth.size(); ++i)
-          if (with_depth[i] != ref[i]) CHECK(with_depth[i] == 1);
+        for (std::size_t i = 0; i < fast.size(); ++i) d += fast[i] != ref[i];
         if (dd > 0) MESSAGE(path.filename().string() << " view " << int(v) << (perspective ? " persp" : " ortho") << ": " << dd << " of " << fast.size() << " nodes disagree with the depth image");
-        CHECK(dd <= test::kMaxDisagreeAbs);
+        if (d > 0) MESSAGE(path.filename().string() << " view " << int(v) << (perspective ? " persp" : " ortho") << ": " << d << " of " << fast.size() << " nodes disagree");
+        CHECK(dd == 0);
+        CHECK(d == 0);
         disagree_depth += dd;
         for (std::size_t i = 0; i < with_depth.size(); ++i) false_hidden += with_depth[i] == 0 && ref[i] == 1;
         rays_depth += sd.rays;
         depth_decided += sd.depth_visible;
-        std::size_t d = 0;
-        for (std::size_t i = 0; i < fast.size(); ++i) d += fast[i] != ref[i];
-        // Only the known class: the image said visible, a ray finds a sub-pixel occluder.
-        for (std::size_t i = 0; i < fast.size(); ++i)
-          if (fast[i] != ref[i]) CHECK(fast[i] == 1);
-        if (d > 0) MESSAGE(path.filename().string() << " view " << int(v) << (perspective ? " persp" : " ortho") << ": " << d << " of " << fast.size() << " nodes disagree");
-        CHECK(d <= test::kMaxDisagreeAbs);
         tested += fast.size();
         disagree += d;
         rays += st.rays;
@@ -441,10 +435,10 @@ TEST_CASE("visibility: the fast path agrees with brute-force rays on every node 
   MESSAGE(deck_count << " decks, 8 views each, " << tested << " node tests: " << disagree << " disagree; "
                      << image_decided << " decided by the image, " << rays << " by rays; " << secs << " s");
   CHECK(deck_count >= 20);
-  CHECK(double(disagree) <= test::kMaxDisagreeShare * double(tested));
+  CHECK(disagree == 0);
   MESSAGE("with the depth image: " << disagree_depth << " disagree (" << false_hidden << " said hidden); " << depth_decided << " decided by the depth image, "
                                    << rays_depth << " by rays");
-  CHECK(double(disagree_depth) <= test::kMaxDisagreeShare * double(tested));
+  CHECK(disagree_depth == 0);
 }
 
 }  // namespace

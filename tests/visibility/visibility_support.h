@@ -11,13 +11,11 @@
 
 namespace mw::test {
 
-// Real decks, all views: nodes where the fast path and the brute-force rays disagree. The one
-// class (visibility.h): the image says visible, and an occluder narrower than a pixel covers
-// the node between the pixel centres: in practice a sheet seen almost exactly edge-on (the
-// orthographic side view of Bumper_Beam_AP_meshed: 13 nodes behind one flange row, part 3).
-// Measured at 480 x 360: 18 of 2.2 million node tests (30 decks, 4 views, perspective and
-// orthographic). Bounds: this share of all the tests, and kMaxDisagreeAbs in one deck and view.
-inline constexpr double kMaxDisagreeShare = 2e-5;
+// The query on the renderer's ID image (tests/engine/test_visibility_ids.cpp) against the
+// brute-force rays, in one picture: at most this many nodes disagree, each one the image called
+// visible. The renderer's image is not Embree's (kIdDifferShare below: rasterisation rules and
+// the wireframe's depth bias), so a shell it shows that a pixel centre's ray would not hit can
+// vouch for a node. On Embree's own image the query is exact (tests/visibility, real decks).
 inline constexpr std::size_t kMaxDisagreeAbs = 16;
 // Refit against a fresh build: the BVHs differ, so a ray exactly through an edge shared by two
 // shells may name the other one (a tie in depth); at most this share of pixels.
