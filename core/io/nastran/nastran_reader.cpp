@@ -126,7 +126,6 @@ class Assembler {
   }
   std::uint32_t node_card(std::size_t i) const { return card_of_row(1, i); }
   std::uint32_t shell_card(std::size_t e) const { return card_of_row(2, e); }
-  CardRef ref(std::uint32_t card) const { return CardRef::make(cards_[card].file, cards_[card].begin); }
   std::string card_name(std::uint32_t card) const {
     char buf[16];
     return std::string(card_name_of(line_at(files_[span(card).file].view(), span(card).begin).text, buf));
