@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <bit>
+#include <filesystem>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -346,4 +347,30 @@ TEST_CASE("a deck read from a file mapping reads and writes back as one read int
   mw::Result<mw::io::WriteReport> w = mw::io::write_deck(*mapped, dir + "/copy/mapped.bdf", {.make_folders = true});
   REQUIRE_MESSAGE(w.ok(), w.error().to_string());
   CHECK(mw::test::nastran::slurp(dir + "/copy/mapped.bdf") == deck);
+}
+
+TEST_CASE("the real Nastran decks read the same with and without the fast path") {
+  // Every deck of ../shared/models/nastran (HyperMesh, Femap, Patran and pyNastran output:
+  // tabs, continuations, free field, includes, CQUAD8/CTRIA6, coordinate systems).
+  std::size_t decks = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(mw::test::model_path("nastran"))) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".bdf" && ext != ".dat" && ext != ".nas" && ext != ".blk") continue;
+    const std::string name = entry.path().filename().string();
+    CAPTURE(name);
+    mw::Result<Deck> fast = mw::io::read_deck(entry.path());
+    mw::Result<Deck> ref = mw::Error{};
+    {
+      ReferenceLexer reference;
+      ref = mw::io::read_deck(entry.path());
+    }
+    REQUIRE(fast.ok() == ref.ok());
+    if (!fast.ok()) {
+      CHECK(fast.error().to_string() == ref.error().to_string());
+      continue;
+    }
+    require_same_deck(*fast, *ref);
+    ++decks;
+  }
+  CHECK(decks >= 10);
 }
