@@ -43,3 +43,8 @@ set_tests_properties(test_engine_compare PROPERTIES LABELS engine ENVIRONMENT "V
 mw_add_test(test_engine_visibility test_visibility_ids.cpp)
 target_link_libraries(test_engine_visibility PRIVATE mw::engine)
 set_tests_properties(test_engine_visibility PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")
+# The editor's manipulator and deformation drag without a window (editor/app/deform_tool.h).
+if(TARGET mw_editor_deform)
+  mw_add_test(test_editor_deform_tool test_deform_tool.cpp)
+  target_link_libraries(test_editor_deform_tool PRIVATE mw_editor_deform)
+endif()

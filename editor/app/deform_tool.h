@@ -1,0 +1,154 @@
+// The editor's manipulator (paper, section 3.2 and Fig. 3; issue #16) without a window or
+// ImGui, so tests drive it headless: it locks to a picked node, draws an arrow along the local
+// normal and a disk in the tangent plane, and turns mouse drags on them into DeformSession
+// drags (arrow: MotionKind::kNormal, disk: kSlide) with the deformation panel's weights.
+//
+//   lock(node)      the manipulator sits on the node (its normal from the shells around it)
+//   press(handle)   DeformSession::grab of the selection (the document's node selection, or
+//                   when none, the nodes within `region_radius` of the node) and its weights
+//   drag(amount)    the preview: new positions and incremental quality; nothing applied
+//   release()       the edit applied through the document as one undo step, and with
+//                   relax_on_release the local relaxation folded into that step
+//   cancel()        Esc: the drag dropped, the document untouched
+//
+// Where the pieces live: the deformation panel (editor_panel.cpp) edits DeformPanel and asks
+// for exact moves; the input code (editor_panel.cpp, handle_input) turns mouse events into
+// press / drag / release through the screen helpers below; the frame loop (editor_main.cpp)
+// shows the preview (Renderer::show_positions, the preview's glyphs). Units: the deck's length
+// unit. Single-threaded (the UI thread); the session's kernels may run in parallel inside.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/base/index.h"
+#include "core/base/result.h"
+#include "core/base/vec3.h"
+#include "core/camera/camera.h"
+#include "core/deform/motion.h"
+#include "core/deform/weights.h"
+#include "core/edit/deform_operation.h"
+#include "core/edit/document.h"
+#include "core/edit/relax_local.h"
+#include "core/quality/criteria.h"
+
+namespace mw::editor {
+
+// The deformation panel's settings (paper, Fig. 4).
+struct DeformPanel {
+  deform::WeightParams weights;         // basis, plateau, Gaussian sigma, border damping width
+  bool one_directional = false;         // weights constant across `direction` (Fig. 4(c))
+  Vec3 direction{1, 0, 0};              // deck space, non-zero
+  bool free_ends = true;                // the selection's free border follows the grab
+  bool relax_on_release = true;         // relax_local_edit folded into the drag's step
+  int relax_margin = 2;                 // element rings around the moved nodes relaxed too
+  // With no node selected: the nodes within this distance of the locked node are the region
+  // (deck unit; <= 0: a tenth of the model's bounding-box diagonal).
+  double region_radius = 0;
+};
+
+enum class Handle : std::uint8_t { kNone, kArrow, kDisk };
+
+// The manipulator in the world (deck unit): at `origin`, the arrow along `normal` of length
+// `size`, the disk of radius `size` / 2 spanned by `u` and `v`.
+struct ManipulatorFrame {
+  Vec3 origin, normal, u, v;
+  double size = 1;
+};
+
+// The manipulator as drawn, in pixels of a w x h viewport (x right, y down).
+struct ScreenManipulator {
+  glm::dvec2 origin{}, tip{};
+  std::array<glm::dvec2, 32> disk{};  // the disk's rim
+  bool visible = false;               // in front of the camera
+};
+ScreenManipulator project_manipulator(const ManipulatorFrame& f, const Camera& camera, int w, int h);
+// The handle under pixel `p`: the arrow within `tolerance` pixels of its shaft (beyond the
+// disk's centre region), else the disk when inside its rim; kNone otherwise.
+Handle hit_test(const ScreenManipulator& s, glm::dvec2 p, double tolerance = 7.0);
+
+// The world ray through pixel p (from the eye, or for orthographic views from the near plane).
+struct Ray {
+  Vec3 origin, direction;  // direction unit
+};
+Ray pixel_ray(const Camera& camera, glm::dvec2 p, int w, int h);
+
+// The drag amount for a mouse moved from `from` to `to` (pixels): along the arrow, the distance
+// along the normal (deck unit) that keeps the arrow's tip under the mouse's move projected on
+// it; on the disk, the vector between the two rays' hits on the tangent plane. nullopt when the
+// view is edge-on to the plane or along the arrow.
+std::optional<double> arrow_distance(const ManipulatorFrame& f, const Camera& camera, int w, int h, glm::dvec2 from,
+                                     glm::dvec2 to);
+std::optional<Vec3> disk_vector(const ManipulatorFrame& f, const Camera& camera, int w, int h, glm::dvec2 from,
+                                glm::dvec2 to);
+
+// What release() did, for the status line and tests.
+struct ReleaseReport {
+  edit::DeformReport deform;    // the preview's report of the applied drag
+  std::size_t relaxed_nodes = 0;  // nodes the folded relaxation moved (0 when off or none)
+  bool relaxed = false;
+  std::string message;          // relaxation skipped and why, document notes
+};
+
+class DeformTool {
+ public:
+  // The manipulator sits on `node` (current positions): kInvalidArgument for a node outside
+  // the model or on no shell.
+  Status lock(edit::Document& doc, NodeIndex node);
+  void unlock() { locked_.reset(), cancel(); }
+  std::optional<NodeIndex> locked() const { return locked_; }
+  // The frame at the locked node's current position (the document may have moved it since).
+  std::optional<ManipulatorFrame> frame(edit::Document& doc) const;
+
+  // Grabs for a drag of `handle` (arrow or disk) with `panel`'s settings. Errors of
+  // DeformSession::grab and set_weights (no region, the node held, bad weights); nothing starts.
+  Status press(edit::Document& doc, Handle handle, const DeformPanel& panel, const quality::Criteria& criteria);
+  // The preview for `amount`: along the arrow amount.x (deck unit along the normal), on the
+  // disk the vector itself. Ignored unless dragging.
+  Status drag(const Vec3& amount);
+  // Applies the last drag as one step (an empty move applies nothing), then the relaxation.
+  Result<ReleaseReport> release(edit::Document& doc);
+  // Drops the drag; the document was never changed.
+  void cancel();
+  // Numeric entry: press + drag(amount) + release in one.
+  Result<ReleaseReport> move_exactly(edit::Document& doc, Handle handle, const Vec3& amount, const DeformPanel& panel,
+                                     const quality::Criteria& criteria);
+
+  bool dragging() const { return handle_ != Handle::kNone; }
+  Handle handle() const { return handle_; }
+  bool has_preview() const { return dragging() && dragged_; }
+  const edit::DeformSession& session() const { return session_; }
+  // The motion of the last drag (the one release applies).
+  const deform::Motion& motion() const { return motion_; }
+  // Whole-model positions as previewed (deck unit), and the nodes where they may differ from
+  // the model: what Renderer::show_positions draws during the drag.
+  const std::vector<double>& preview_x() const { return px_; }
+  const std::vector<double>& preview_y() const { return py_; }
+  const std::vector<double>& preview_z() const { return pz_; }
+  const std::vector<std::uint32_t>& preview_nodes() const { return preview_nodes_; }
+  // The region of the current press: one byte per node.
+  const std::vector<std::uint8_t>& region() const { return region_; }
+
+ private:
+  std::optional<NodeIndex> locked_;
+  edit::DeformSession session_;
+  Handle handle_ = Handle::kNone;
+  bool dragged_ = false;
+  DeformPanel panel_;
+  const quality::Criteria* criteria_ = nullptr;  // of the press (the document's Shown owns it)
+  deform::Motion motion_;
+  std::vector<std::uint8_t> region_;
+  std::vector<double> px_, py_, pz_;
+  std::vector<std::uint32_t> preview_nodes_;
+};
+
+// The region a press grabs: the document's node selection, or with none the nodes within the
+// panel's radius of `node` (see DeformPanel::region_radius).
+std::vector<std::uint8_t> deform_region(const edit::Document& doc, NodeIndex node, const DeformPanel& panel);
+// The unit normal at `node`: the area-weighted normal of its shells (zero when degenerate).
+Vec3 node_normal(edit::Document& doc, NodeIndex node);
+
+}  // namespace mw::editor
