@@ -351,10 +351,12 @@ struct Tester {
     return Decision::kDepthVisible;
   }
 
-  // The guard of both visible rules (visibility.h): n's own shells are all of one part, and
-  // each of the 4 x 4 pixels around the projection (the 2 x 2 and their ring, all inside the
-  // image) shows a shell of that part. Every sub-pixel occluder the real decks hold was an edge
-  // of another part or of the node's part at a part border (visibility.h).
+  // The guard of both visible rules (visibility.h): n's own shells are all of one part, each
+  // of the 2 x 2 pixels shows a shell of that part, and each of their ring of 12 (all inside
+  // the image) that part or nothing. Every sub-pixel occluder of the real decks was a shell of
+  // another part, or of the node's part where the node lies on its border with another part;
+  // background says nothing about either (and excluding it too cost 3 % more rays at 1e5).
+  // (Remembering the IDs already looked up, to save part reads, was slower: 1e5, 9.2 -> 10.4 ms.)
   bool one_part_around(long x0, long y0, std::span<const std::uint32_t> own) const {
     if (own.empty() || x0 < 1 || y0 < 1 || x0 + 2 >= long(w) || y0 + 2 >= long(h)) return false;
     const std::uint32_t part = m.shells.part[own[0]];
@@ -362,9 +364,12 @@ struct Tester {
       if (m.shells.part[e] != part) return false;
     const std::size_t shells = m.shells.size();
     for (long y = y0 - 1; y <= y0 + 2; ++y) {
+      const bool inner_row = y == y0 || y == y0 + 1;
       const std::uint32_t* id = ids.data() + std::size_t(y) * w + std::size_t(x0 - 1);
-      for (int k = 0; k < 4; ++k)
+      for (int k = 0; k < 4; ++k) {
+        if (id[k] == 0 && !(inner_row && (k == 1 || k == 2))) continue;  // background in the ring
         if (id[k] == 0 || id[k] > shells || m.shells.part[id[k] - 1] != part) return false;
+      }
     }
     return true;
   }
@@ -426,9 +431,9 @@ struct Tester {
       return one_part == 1;
     };
     if (inner_inside && own_inner == 4 && guarded()) return Decision::kImageVisible;
-    if (inner_inside && depth_ok() && guarded()) {
-      const Decision d = depth_decide(r, x0, y0, own);
-      if (d != Decision::kPending) return d;
+    if (inner_inside && depth_ok()) {
+      const Decision d = depth_decide(r, x0, y0, own);  // before the guard: it reads less
+      if (d != Decision::kPending && guarded()) return d;
     }
     double edge = -1;  // n's mean edge, read on demand (its neighbours' positions)
     auto offset = [&] {

@@ -37,17 +37,19 @@
 //     part not the node's) was measured and left out: it is not a proof. Even at k * tol = 0.6
 //     pixel footprints it called a visible node hidden (W1000BOstat.dat, side, perspective:
 //     a gap in the occluding part narrower than a pixel).
-//   - the guard of both visible rules: n's own shells all belong to one part, and each of the
-//     4 x 4 pixels around the projection (the 2 x 2 and their ring of 12) shows a shell of that
-//     part. Without it the rules said visible on 19 real-deck nodes (of 2.2 million tests) that
+//   - the guard of both visible rules: n's own shells all belong to one part, each of the 2 x 2
+//     pixels shows a shell of that part, and each of their ring of 12 (inside the image) that
+//     part or nothing (background does not hide; requiring a shell there too cost 3 % more
+//     rays at 1e5 and found nothing more). Without it the rules said visible on 19 real-deck nodes (of 2.2 million tests) that
 //     an occluder narrower than a pixel hides, all decided by the 2 x 2 rule (the depth rule is
 //     tried after it and added none): a flange of the node's part seen edge-on along a pixel
 //     boundary, the node on the border to another part (Bumper_Beam side ortho, 13 nodes); a
 //     sheet exactly edge-on through a part-border node (Bulk_DFEM / aero2728 front ortho, 2 + 2);
 //     a shell of another part smaller than a pixel between the centres, its part seen in the
-//     ring (fe-rig_mesh2, sled: 1 + 1). With the guard 0 (test_visibility, every deck and view).
-//     Not a proof: a lone sub-pixel occluder of another part that no pixel of the 4 x 4 shows
-//     would still pass (no point-sampled image can see it); the real decks hold none.
+//     ring (fe-rig_mesh2, sled: 1 + 1). With the guard 0 (test_visibility, every deck and view;
+//     the guard on own parts alone left the last 2). Not a proof: a lone sub-pixel occluder of
+//     another part that no pixel of the 4 x 4 shows, or a fold of a one-part sheet seen edge-on
+//     in front of the node, would still pass (no point-sampled image can see it); the real decks hold none.
 //   - anything else (mixed pixels, background, other parts, near the image border): the
 //     reference's ray, the same rtcOccluded1 call on the same floats, so it gives the
 //     reference's answer (16-wide packets did not, at ties: visibility.cpp, trace_pending).
@@ -56,7 +58,7 @@
 // costs about 110 ns, of a hidden node 230 ns (bench_visibility_floor); the image decisions
 // 35-110 ns a node (the projection and the 2 x 2 IDs alone 25-35). Where shells cover a few
 // pixels the image decides ~85 % of the nodes (1e5 shells in 1280 x 800: 10 ms for all nodes,
-// brute force 18 ms; the guard costs 1-2 ms of it). Where they are smaller than a pixel (1e6
+// brute force 18 ms; the guard costs up to 1 ms of it). Where they are smaller than a pixel (1e6
 // shells in the same view) it decides 2 % (27 % with the depth image) and the query costs
 // about what the brute force does (~215 vs ~210 ms). bench_visibility_floor puts the floor of this design there at 24 ms
 // wall at 2 threads even if every hidden node were proved without a ray (the visible nodes
