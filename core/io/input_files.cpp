@@ -1,6 +1,10 @@
 #include "core/io/input_files.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <new>
@@ -61,27 +65,64 @@ Result<OpenedFile> open_regular_file(const fs::path& path) {
                     static_cast<std::uint64_t>(st.st_ino)};
 }
 
+namespace {
+
+// Lines are checked in pieces of this many bytes on TBB workers once the text is two pieces
+// long: the check reads every byte of every deck (a mapped file is first touched here), and
+// alone it was a tenth of a one-thread Nastran read.
+constexpr std::size_t kLineEndPiece = std::size_t{1} << 20;
+
+// The first offset k in [begin, end) whose '\r' ends a run of CRs that a byte other than '\n'
+// follows (the run is a line end no reader splits on); npos if none. A run's last CR alone
+// decides, so pieces need nothing from each other.
+std::size_t first_lone_cr(std::string_view text, std::size_t begin, std::size_t end) {
+  std::size_t pos = begin;
+  while (pos < end) {
+    const void* hit = std::memchr(text.data() + pos, '\r', end - pos);
+    if (!hit) return std::string_view::npos;
+    const std::size_t k = static_cast<std::size_t>(static_cast<const char*>(hit) - text.data());
+    if (k + 1 < text.size() && text[k + 1] != '\r' && text[k + 1] != '\n') return k;
+    pos = k + 1;
+  }
+  return std::string_view::npos;
+}
+
+}  // namespace
+
 Status check_line_ends(std::string_view text, const fs::path& path) {
   // Binary bytes are no text at all: the reader (and the not-a-deck check) says so instead.
   if (std::memchr(text.data(), '\0', std::min<std::size_t>(text.size(), 4096)) != nullptr) return ok_status();
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    const void* hit = std::memchr(text.data() + pos, '\r', text.size() - pos);
-    if (!hit) return ok_status();
-    std::size_t i = static_cast<std::size_t>(static_cast<const char*>(hit) - text.data());
-    std::size_t j = i;
-    while (j < text.size() && text[j] == '\r') ++j;
-    if (j < text.size() && text[j] != '\n') {
-      const std::size_t line_start = text.rfind('\n', i) == std::string_view::npos ? 0 : text.rfind('\n', i) + 1;
-      const int line = 1 + static_cast<int>(std::count(text.data(), text.data() + i, '\n'));
-      return make_error(ErrorCode::kParse,
-                        "line ends with a lone carriage return (classic Mac OS line ends), which Meshwright does not "
-                        "read; convert the file to LF or CR LF line ends (e.g. tr '\\r' '\\n')",
-                        path.string(), line, static_cast<int>(i - line_start) + 1);
-    }
-    pos = j;
+  std::size_t k = std::string_view::npos;
+  if (text.size() < 2 * kLineEndPiece) {
+    k = first_lone_cr(text, 0, text.size());
+  } else {
+    // The first lone CR of the text: the least of the pieces' firsts (a piece past one found
+    // stops looking).
+    std::atomic<std::size_t> first{std::string_view::npos};
+    const std::size_t pieces = (text.size() + kLineEndPiece - 1) / kLineEndPiece;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t p = r.begin(); p < r.end(); ++p) {
+        const std::size_t b = p * kLineEndPiece;
+        if (b >= first.load(std::memory_order_relaxed)) return;
+        const std::size_t hit = first_lone_cr(text, b, std::min(text.size(), b + kLineEndPiece));
+        std::size_t seen = first.load(std::memory_order_relaxed);
+        while (hit < seen && !first.compare_exchange_weak(seen, hit, std::memory_order_relaxed)) {
+        }
+      }
+    });
+    k = first.load();
   }
-  return ok_status();
+  if (k == std::string_view::npos) return ok_status();
+  // The message points at the run's first CR.
+  std::size_t i = k;
+  while (i > 0 && text[i - 1] == '\r') --i;
+  const std::size_t nl = i == 0 ? std::string_view::npos : text.rfind('\n', i - 1);
+  const std::size_t line_start = nl == std::string_view::npos ? 0 : nl + 1;
+  const int line = 1 + static_cast<int>(std::count(text.data(), text.data() + i, '\n'));
+  return make_error(ErrorCode::kParse,
+                    "line ends with a lone carriage return (classic Mac OS line ends), which Meshwright does not "
+                    "read; convert the file to LF or CR LF line ends (e.g. tr '\\r' '\\n')",
+                    path.string(), line, static_cast<int>(i - line_start) + 1);
 }
 
 InputBudget::InputBudget(InputLimits limits) : limits_(limits) {

@@ -12,7 +12,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -496,6 +498,87 @@ TEST_CASE("lone carriage-return line ends are refused with the line; CR LF is re
   REQUIRE_FALSE(d.ok());
   CHECK(d.error().message.find("carriage return") != std::string::npos);
   CHECK(d.error().line == 1);
+}
+
+// check_line_ends as it was before it ran in parallel pieces: the reference its result
+// (line, column, message) must equal on any text.
+static Status serial_line_ends(std::string_view text, const fs::path& path) {
+  if (std::memchr(text.data(), '\0', std::min<std::size_t>(text.size(), 4096)) != nullptr) return ok_status();
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const void* hit = std::memchr(text.data() + pos, '\r', text.size() - pos);
+    if (!hit) return ok_status();
+    const std::size_t i = static_cast<std::size_t>(static_cast<const char*>(hit) - text.data());
+    std::size_t j = i;
+    while (j < text.size() && text[j] == '\r') ++j;
+    if (j < text.size() && text[j] != '\n') {
+      const std::size_t line_start = text.rfind('\n', i) == std::string_view::npos ? 0 : text.rfind('\n', i) + 1;
+      const int line = 1 + static_cast<int>(std::count(text.data(), text.data() + i, '\n'));
+      return make_error(ErrorCode::kParse,
+                        "line ends with a lone carriage return (classic Mac OS line ends), which Meshwright does not "
+                        "read; convert the file to LF or CR LF line ends (e.g. tr '\\r' '\\n')",
+                        path.string(), line, static_cast<int>(i - line_start) + 1);
+    }
+    pos = j;
+  }
+  return ok_status();
+}
+
+TEST_CASE("check_line_ends: CR, CR LF, CR CR LF and mixed line ends, small and in parallel pieces") {
+  const fs::path path = "deck.k";
+  const auto same = [&](const std::string& text) {
+    const Status got = io::check_line_ends(text, path);
+    const Status want = serial_line_ends(text, path);
+    REQUIRE(got.ok() == want.ok());
+    if (!got.ok()) {
+      CHECK(got.error().to_string() == want.error().to_string());
+      CHECK(got.error().line == want.error().line);
+      CHECK(got.error().column == want.error().column);
+    }
+    return got.ok();
+  };
+  CHECK(same("a\nb\n"));
+  CHECK(same("a\r\nb\r\n"));
+  CHECK(same("a\r\r\nb\r\n"));
+  CHECK(same("a\r"));          // a CR at the very end: no line follows
+  CHECK(same("a\r\r"));
+  CHECK_FALSE(same("a\rb\n"));  // classic Mac OS
+  CHECK_FALSE(same("a\nb\r\nc\rd\n"));  // mixed: LF, CR LF, then a lone CR on line 3
+  CHECK_FALSE(same("\r\r\rx"));
+  Status e = io::check_line_ends("x\r\ny\nzz\r\rw\n", path);
+  REQUIRE_FALSE(e.ok());
+  CHECK(e.error().line == 3);
+  CHECK(e.error().column == 3);
+  // Texts of several 1 MiB pieces: lone CRs and CR runs on and across piece edges, the first
+  // of several in a later piece than others are checked in.
+  const std::size_t piece = std::size_t{1} << 20;
+  std::string big(5 * piece + 123, 'x');
+  for (std::size_t i = 40; i < big.size(); i += 41) big[i] = '\n';
+  for (std::size_t i = 80; i + 1 < big.size(); i += 4099) {
+    big[i] = '\r';
+    big[i + 1] = '\n';
+  }
+  CHECK(same(big));
+  std::mt19937 rng(11);
+  for (const std::size_t at : {piece - 1, piece, piece + 1, 3 * piece - 2, 4 * piece + 7, big.size() - 2}) {
+    for (int run = 1; run <= 3 && at + run < big.size(); ++run) {
+      std::string t = big;
+      for (int r = 0; r < run; ++r) t[at + r] = '\r';
+      t[at + run] = 'q';
+      const std::size_t later = at + 2 * piece + rng() % 1000;  // a second lone CR after it
+      if (later + 1 < t.size()) {
+        t[later] = '\r';
+        t[later + 1] = 'q';
+      }
+      CAPTURE(at);
+      CAPTURE(run);
+      CHECK_FALSE(same(t));
+      // The same run followed by LF is a line end.
+      t[at + run] = '\n';
+      if (later + 1 < t.size()) t[later + 1] = '\n';
+      CHECK(same(t));
+    }
+  }
 }
 
 TEST_CASE("a file that is no deck is bad input, not an empty model") {
