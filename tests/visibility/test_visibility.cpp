@@ -203,6 +203,74 @@ TEST_CASE("visibility: sub-pixel shells in front, a sub-pixel gap and slivers: n
   }
 }
 
+// The guard of the visible rules (visibility.h): a shell of another part smaller than a pixel
+// right over a back node, between the 2 x 2 pixel centres around it (so those show only the
+// node's own shells: the 2 x 2 rule alone would call it visible), with a second such shell on
+// a pixel centre of the ring (its part shows there: the real decks' fe-rig_mesh2 and sled
+// cases). The guard sends the node to its ray: hidden, as the brute force says.
+TEST_CASE("visibility: a sub-pixel shell of another part over a node, its part seen in the ring: hidden") {
+  constexpr std::uint32_t kSize = 64;
+  Model m;
+  m.parts.resize(2);
+  m.parts[0].label = 1;
+  m.parts[1].label = 2;
+  add_plate(m, 0, 0, 10, 0, 10, 0, 10, 10);  // back plate, shells of about 5 x 5 pixels
+  const double z = 1;  // the occluders' height
+  Model framed = m;     // framed with something at that height, so the near plane keeps it
+  add_plate(framed, 1, 4, 6, 4, 6, z, 1, 1);
+  const View view = render_view(framed, ViewPreset::kTop, kSize, kSize, false);
+  // Pixel <-> world at the occluders' height (orthographic top view: an axis-aligned map).
+  const glm::dvec2 o = project_to_pixel(view.camera, {0, 0, z}, kSize, kSize);
+  const glm::dvec2 ex = project_to_pixel(view.camera, {1, 0, z}, kSize, kSize) - o;
+  const glm::dvec2 ey = project_to_pixel(view.camera, {0, 1, z}, kSize, kSize) - o;
+  const double det = ex.x * ey.y - ex.y * ey.x;
+  REQUIRE(std::abs(det) > 0);
+  auto world = [&](glm::dvec2 px) {
+    const glm::dvec2 d = px - o;
+    return glm::dvec2((d.x * ey.y - d.y * ey.x) / det, (ex.x * d.y - ex.y * d.x) / det);
+  };
+  // The back node nearest the middle of the square of pixel centres around it.
+  std::uint32_t node = 0;
+  double best = -1;
+  glm::dvec2 at(0);
+  for (std::uint32_t n = 0; n < m.nodes.size(); ++n) {
+    if (m.nodes.x[n] < 2 || m.nodes.x[n] > 8 || m.nodes.y[n] < 2 || m.nodes.y[n] > 8) continue;
+    const glm::dvec2 p = project_to_pixel(view.camera, {m.nodes.x[n], m.nodes.y[n], 0}, kSize, kSize);
+    const double fx = p.x - 0.5 - std::floor(p.x - 0.5), fy = p.y - 0.5 - std::floor(p.y - 0.5);
+    const double margin = std::min({fx, 1 - fx, fy, 1 - fy});
+    if (margin > best) best = margin, node = n, at = p;
+  }
+  REQUIRE(best > 0.05);
+  auto add_square = [&](glm::dvec2 centre_px, double half_px) {
+    const glm::dvec2 a = world(centre_px - glm::dvec2(half_px)), b = world(centre_px + glm::dvec2(half_px));
+    add_plate(m, 1, std::min(a.x, b.x), std::max(a.x, b.x), std::min(a.y, b.y), std::max(a.y, b.y), z, 1, 1);
+  };
+  add_square(at, 0.5 * best);  // over the node, clear of the 2 x 2 centres
+  const glm::dvec2 ring_centre(std::floor(at.x - 0.5) - 0.5, std::floor(at.y - 0.5) - 0.5);
+  add_square(ring_centre, 0.25);  // on the centre of a ring pixel: part 2 shows there
+  Scene s = make_scene(m);
+  std::vector<std::uint32_t> ids(kSize * kSize);
+  std::vector<float> depth(ids.size());
+  s.vis.render_ids(view, ids, depth);
+  const glm::dvec2 rc = ring_centre;
+  const std::uint32_t ring_id = ids[std::size_t(rc.y) * kSize + std::size_t(rc.x)];
+  REQUIRE(ring_id > m.shells.size() - 2);  // the ring pixel shows the second occluder
+  const std::span<const std::uint32_t> own = s.topo.node_shells.row(node);
+  const long x0 = long(std::floor(at.x - 0.5)), y0 = long(std::floor(at.y - 0.5));
+  for (long y = y0; y <= y0 + 1; ++y)
+    for (long x = x0; x <= x0 + 1; ++x) {
+      const std::uint32_t id = ids[std::size_t(y) * kSize + std::size_t(x)];
+      CHECK(id > 0);
+      CHECK(std::find(own.begin(), own.end(), id - 1) != own.end());  // the 2 x 2 rule would say visible
+    }
+  const std::vector<std::uint8_t> ref = visible_nodes_reference(s.vis, m, s.topo, view, all_nodes(m));
+  CHECK(ref[node] == 0);
+  VisibilityStats st, sd;
+  CHECK(visible_nodes(s.vis, m, s.topo, view, ids, all_nodes(m), &st) == ref);
+  CHECK(visible_nodes(s.vis, m, s.topo, view, ids, depth, all_nodes(m), &sd) == ref);
+  CHECK(st.image_visible > 0);  // elsewhere the image still decides
+}
+
 TEST_CASE("visibility: the ID image names the front plate over the back one, and nothing beside them") {
   const Model m = two_plates();
   Scene s = make_scene(m);
