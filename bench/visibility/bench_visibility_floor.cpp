@@ -502,6 +502,7 @@ int run_floor(const Options& o) {
   // footprints behind the node"; with the product's rules (2x2 own, depth rule) or not.
   constexpr double kBehind[] = {0.25, 1, 4};
   std::size_t behind[3] = {}, behind_err[3] = {}, behind_new[3] = {}, depth_rule = 0, depth_rule_err = 0;
+  std::size_t own2_guard = 0, own2_guard_err = 0, depth_guard = 0, depth_guard_err = 0;  // with the guard
   const mw::Camera& cam = view.camera;
   const glm::dvec3 eye = cam.eye(), fwd = glm::normalize(cam.target - eye);
   const double tan_half = std::tan(0.5 * cam.fov_y);
@@ -530,6 +531,20 @@ int run_floor(const Options& o) {
         occ_in3 |= !vis && id != 0 && !contains(own, id - 1) && crosses(m, product->centre(), s, id - 1);
       }
     if (own2 == 4) ++own2_all, own2_all_err += !vis;
+    // The guard of the product's visible rules (visibility.h): own shells of one part, the
+    // 2 x 2 that part, their ring of 12 that part or nothing.
+    bool guard = !own.empty() && x0 >= 1 && y0 >= 1 && x0 + 2 < W && y0 + 2 < H;
+    if (guard) {
+      const std::uint32_t part = m.shells.part[own[0]];
+      for (std::uint32_t e : own) guard = guard && m.shells.part[e] == part;
+      for (long dy = -1; dy <= 2; ++dy)
+        for (long dx = -1; dx <= 2; ++dx) {
+          const std::uint32_t id = id_at(x0 + dx, y0 + dy);
+          const bool inner = dx >= 0 && dx <= 1 && dy >= 0 && dy <= 1;
+          guard = guard && (id == 0 ? !inner : m.shells.part[id - 1] == part);
+        }
+    }
+    if (own2 == 4 && guard) ++own2_guard, own2_guard_err += !vis;
     // The depth rule (visibility.h) and the own-or-behind rule, on the 2 x 2.
     if (x0 >= 0 && y0 >= 0 && x0 + 1 < W && y0 + 1 < H) {
       const glm::dvec3 p(m.nodes.x[s.node], m.nodes.y[s.node], m.nodes.z[s.node]);
@@ -547,6 +562,7 @@ int run_floor(const Options& o) {
         for (std::size_t c : cs) dr = dr && ids[c] != 0 && m.shells.part[ids[c] - 1] == m.shells.part[own[0]];
       }
       depth_rule += dr, depth_rule_err += dr && !vis;
+      depth_guard += dr && guard, depth_guard_err += dr && guard && !vis;
       for (int k = 0; k < 3; ++k) {
         bool ok = true;
         for (std::size_t c : cs)
@@ -588,13 +604,15 @@ int run_floor(const Options& o) {
   std::printf("   visible %.1f %%, hidden %.1f %%\n", pct(n_visible), pct(n_hidden));
   std::printf("   2x2 own -> visible       %5.1f %%  (%zu wrong)   [product: ID image decides %.1f %%, depth rule %.1f %% more]\n",
               pct(own2_all), own2_all_err, pct(st.image_visible + st.image_hidden), pct(sd.depth_visible));
+  std::printf("   2x2 own and the guard (the product's rule)  %5.1f %%  (%zu wrong)\n", pct(own2_guard), own2_guard_err);
   std::printf("   3x3 own -> visible       %5.1f %%  (%zu wrong)\n", pct(own3_all), own3_all_err);
   std::printf("   any own in 2x2 (no proof) %5.1f %%  (%zu wrong)\n", pct(own2_any), own2_any_err);
   std::printf("   hidden, a shell shown in the 2x2 crosses its segment %5.1f %%  [product proves %.1f %%]; in the 3x3 %.1f %%\n", pct(occ2),
               pct(st.image_hidden), pct(occ3));
   std::printf("   hidden, occluder touches the previous one (screen order) %5.1f %%\n", pct(reuse));
   std::printf("   visible, no own shell in the 3x3 (only a ray)            %5.1f %%\n", pct(no_own3_visible));
-  std::printf("   depth rule (as visible_nodes has it)      %5.1f %%  (%zu wrong)\n", pct(depth_rule), depth_rule_err);
+  std::printf("   depth rule without the guard               %5.1f %%  (%zu wrong)\n", pct(depth_rule), depth_rule_err);
+  std::printf("   depth rule and the guard (as visible_nodes has it) %5.1f %%  (%zu wrong)\n", pct(depth_guard), depth_guard_err);
   for (int k = 0; k < 3; ++k)
     std::printf("   own, nothing or >= %4.2f footprints behind at each 2x2 centre: %5.1f %% (%zu wrong), %5.1f %% beyond 2x2 own + depth rule\n",
                 kBehind[k], pct(behind[k]), behind_err[k], pct(behind_new[k]));
@@ -630,7 +648,7 @@ int run_floor(const Options& o) {
 
   // The floor: the image pass for every node, and a ray (at its answer's cost) for each node no
   // rule decides.
-  const double visible_left = std::max(0.0, double(n_visible) - double(own2_all) - double(sd.depth_visible));
+  const double visible_left = std::max(0.0, double(n_visible) - double(own2_guard) - double(sd.depth_visible));
   const double hidden_left = std::max(0.0, double(n_hidden) - double(occ2));  // every crossing shell of the 2x2 proved
   auto floor_ms = [&](double vis_rays, double hid_rays) {
     return (double(m.nodes.size()) * img_ns + vis_rays * answer_ns[0] + hid_rays * answer_ns[1]) * 1e-6 / o.threads;
