@@ -60,7 +60,7 @@
 // pixels the image decides ~85 % of the nodes (1e5 shells in 1280 x 800: 10 ms for all nodes,
 // brute force 18 ms; the guard costs up to 1 ms of it). Where they are smaller than a pixel (1e6
 // shells in the same view) it decides 2 % (27 % with the depth image) and the query costs
-// about what the brute force does (~215 vs ~210 ms). bench_visibility_floor puts the floor of this design there at 24 ms
+// about what the brute force does (~215 vs ~210 ms). bench_visibility_floor puts the floor of this design there at 27 ms
 // wall at 2 threads even if every hidden node were proved without a ray (the visible nodes
 // no image rule decides need their rays, and every node its image pass), so the 20 ms
 // for 1e6 nodes in view is out of reach here; bench/README.md has the figures.
