@@ -110,14 +110,18 @@ Result<PreparedGrab> PreparedGrab::prepare(const Model& model, const Topology& t
 
   // The held border: boundary edges that hold (all of them without free ends).
   std::vector<std::uint8_t> free_node(n, 0);
+  // A second-order edge's mid-side node goes with its corners: a held edge stays straight.
   for (const geodesic::RegionDistance::BoundaryEdge& e : region->boundary_edges()) {
     const std::uint32_t a = region->local_index(e.a), b = region->local_index(e.b);
+    const std::uint32_t mid = e.mid.valid() ? region->local_index(e.mid) : kNoIndex;
     if (e.model_free && spec.free_ends) {
       ++g.free_boundary_edges_;
       free_node[a] = free_node[b] = 1;
+      if (mid != kNoIndex) free_node[mid] = 1;
       continue;
     }
     g.held_[a] = g.held_[b] = 1;
+    if (mid != kNoIndex) g.held_[mid] = 1;
   }
 
   // A rotation's axis row may cross the held border: its held or outside nodes are left out,

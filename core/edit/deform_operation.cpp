@@ -141,6 +141,14 @@ Status DeformSession::grab(Document& doc, const DeformGrabRequest& request, cons
     }
   }
 
+  // Say why nothing can move rather than "no grab node" when every selected node is held.
+  std::size_t free_selected = 0;
+  for (std::size_t i = 0; i < n_nodes; ++i) free_selected += selection[i] && !fixed[i];
+  if (free_selected == 0)
+    return make_error(ErrorCode::kInvalidArgument,
+                      "deform: every selected node is locked or on a rigid part" +
+                          std::string(session.rigid_held_ ? " (\"unlock\" names rigid nodes that may move)" : ""));
+
   const Topology& topo = doc.topology();
   deform::GrabSpec spec;
   spec.selection = selection;

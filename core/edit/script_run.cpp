@@ -413,7 +413,13 @@ class Runner {
       // "operation 4 (deform): field "grab": node 17 lies on the held border ...".
       Error e = session.error();
       if (e.message.rfind("deform: ", 0) == 0) e.message.erase(0, 8);
-      if (e.message.rfind("grab node ", 0) == 0) e.message.erase(0, 5), e.keyword = "field \"grab\"";
+      if (e.message.rfind("grab node ", 0) == 0) {
+        e.message.erase(0, 5);
+        // A rotation without "grab" takes the selected row along the axis: name the axis.
+        if (!op.grab) e.message = "the selected row nearest the axis: " + e.message;
+        e.keyword = op.grab ? "field \"grab\"" : "field \"axis\"";
+        if (e.message.find("rigid part") != std::string::npos) e.message += " (\"unlock\" names rigid nodes that may move)";
+      }
       return e;
     }
     deform::WeightParams params;

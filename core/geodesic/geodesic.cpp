@@ -342,8 +342,11 @@ Result<RegionDistance> RegionDistance::build(const Model& model, const Topology&
       const auto row = topo.edge_shells.row(e);
       std::size_t in = 0;
       for (std::uint32_t t : row) in += t < in_region.size() && in_region[t];
-      if (in == 1)
-        r.boundary_.push_back({NodeIndex(n[k]), NodeIndex(n[(k + 1) % corners]), row.size() == 1});
+      if (in == 1) {
+        const std::uint32_t mid = sh.midside.empty() ? kNoIndex : sh.midside[s][k];
+        r.boundary_.push_back({NodeIndex(n[k]), NodeIndex(n[(k + 1) % corners]), row.size() == 1,
+                               mid == kNoIndex ? NodeIndex{} : NodeIndex(mid)});
+      }
     }
   }
   return r;

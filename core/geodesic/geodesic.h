@@ -80,8 +80,13 @@ class RegionDistance {
   // whether it is also a free edge of the whole model (one live shell in the model): the
   // deformation holds the selection's border but not its free ends (paper section 3).
   // Corner edges of the shells (a second-order edge is its two corners), in the order of the
-  // shells, a -> b as the shell runs.
-  struct BoundaryEdge { NodeIndex a, b; bool model_free; };
+  // shells, a -> b as the shell runs; `mid` is the edge's mid-side node on a second-order shell
+  // (invalid otherwise), so that a held border holds its mid-side nodes too.
+  struct BoundaryEdge {
+    NodeIndex a, b;
+    bool model_free;
+    NodeIndex mid = {};
+  };
   std::span<const BoundaryEdge> boundary_edges() const { return boundary_; }
 
   // Number of region shells and of the triangles they were split into.

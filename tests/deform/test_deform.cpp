@@ -402,6 +402,34 @@ TEST_CASE("second-order shells: a fully free selection translates exactly, mid-s
   }
 }
 
+TEST_CASE("second-order shells: a held border keeps its mid-side nodes bit for bit") {
+  // Every boundary edge holds (free ends off): a mid-side node between two held corners must not
+  // move either, or the held edge would bend (it did: 0.004 of 0.67 on the CalculiX S8 plate).
+  io::Deck deck;
+  deck.model = test::make_grid(6, 3, 2.0, test::MeshKind::kQuad8, test::plane_map());
+  Document doc(std::move(deck));
+  const Model& m = doc.model();
+  const std::vector<std::uint8_t> all(m.nodes.size(), 1);
+  const Positions before = positions(doc);
+  REQUIRE(doc.apply_step(drag_edit(doc, {.selection = all, .grab = NodeIndex(test::grid_node(6, 3, 1)), .free_ends = false},
+                                   {}, {.kind = deform::MotionKind::kTranslate, .vector = {0.0, 0.0, 1.5}}))
+              .ok());
+  std::size_t border = 0, moved = 0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    const bool on_border = before.x[i] == 0.0 || before.x[i] == 12.0 || before.y[i] == 0.0 || before.y[i] == 6.0;
+    if (on_border) {
+      ++border;
+      CHECK(same_bits(m.nodes.x[i], before.x[i]));
+      CHECK(same_bits(m.nodes.y[i], before.y[i]));
+      CHECK(same_bits(m.nodes.z[i], before.z[i]));
+    } else {
+      moved += m.nodes.z[i] != before.z[i];
+    }
+  }
+  CHECK(border == 2 * (6 + 3) * 2);  // corners and mid-side nodes round a 6 x 3 outline
+  CHECK(moved > 0);
+}
+
 TEST_CASE("a kept session grabs again after a release, and a failed grab leaves it empty") {
   Document doc = strip_document();
   const std::vector<std::uint8_t> sel = strip_columns(doc, 3, 17);

@@ -182,6 +182,8 @@ TEST_CASE("deform script end to end on car6_crash: only the moved nodes' cards c
                                          "\"rotate\", \"axis\": {\"point\": [0, 0, 0], \"direction\": [0, 0, 1]}, \"angle\": 2}");
     CHECK(run_r.cli.status == 2);
     CHECK(run_r.cli.err.find("operation 2 (deform)") != std::string::npos);
+    // Why nothing can move, and the way out.
+    CHECK(run_r.cli.err.find("every selected node is locked or on a rigid part (\"unlock\"") != std::string::npos);
     CHECK_FALSE(fs::exists(run_r.out));
     const Run run_r1 = run("unlocked", "{\"op\": \"select\", \"expr\": \"part 8\"}, {\"op\": \"deform\", \"motion\": "
                                                "\"rotate\", \"axis\": {\"point\": [0, 0, 0], \"direction\": [0, 0, 1]}, "
@@ -229,4 +231,46 @@ TEST_CASE("deform script: the docs' crimp on the generated sample, relaxed after
   CAPTURE(u.err);
   REQUIRE(u.status == 0);
   CHECK(read_text(dir / "undone.k") == read_text(dir / "sample.k"));
+}
+
+TEST_CASE("deform script: a rotation whose axis row lies on the held border names the axis; a held S8 edge stays straight") {
+  // The CalculiX S8 plate (10 x 5, free all round): its left half, x <= 5, selected.
+  const fs::path deck = model_path("abaqus/edgeload.inp");
+  Result<Document> doc = Document::open(deck);
+  REQUIRE(doc.ok());
+  const Model& m = doc->model();
+  std::string expr;
+  std::vector<std::uint32_t> left_edge;  // x = 0: corners and the mid-side nodes between them
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    if (m.nodes.x[i] > 5.0 + 1e-9 || m.nodes.x[i] < 0.0) continue;  // the springs' nodes lie at -0.1
+    expr += (expr.empty() ? "" : ", ") + std::to_string(m.nodes.label[i]);
+    if (m.nodes.x[i] == 0.0) left_edge.push_back(static_cast<std::uint32_t>(i));
+  }
+  REQUIRE(left_edge.size() == 31);
+  const fs::path dir = output_dir("deform_axis");
+  auto run = [&](const std::string& name, const std::string& deform) {
+    const fs::path script = dir / (name + ".json"), out = dir / (name + ".inp");
+    std::ofstream(script, std::ios::binary) << ops("{\"op\": \"select\", \"expr\": \"" + expr + "\"}, " + deform);
+    const CliRun r = run_cli("deform_axis_" + name, "edit " + shell_quote(deck.string()) + " --script " +
+                                                     shell_quote(script.string()) + " -o " + shell_quote(out.string()));
+    return Run{r, out, {}};
+  };
+  const Run hinge = run("hinge", "{\"op\": \"deform\", \"motion\": \"rotate\", \"axis\": {\"point\": [5, 0, 0], "
+                                 "\"direction\": [0, 1, 0]}, \"angle\": 10}");
+  CAPTURE(hinge.cli.err);
+  CHECK(hinge.cli.status == 2);
+  CHECK(hinge.cli.err.find("operation 2 (deform): field \"axis\": the selected row nearest the axis: node ") != std::string::npos);
+  CHECK(hinge.cli.err.find("held border") != std::string::npos);
+  CHECK_FALSE(fs::exists(hinge.out));
+  // Free ends off: the free edge x = 0 holds, its mid-side nodes with its corners.
+  const Run held = run("held", "{\"op\": \"deform\", \"motion\": \"rotate\", \"axis\": {\"point\": [2.5, 0, 0], "
+                               "\"direction\": [0, 1, 0]}, \"angle\": 10, \"free_ends\": false}");
+  CAPTURE(held.cli.err);
+  REQUIRE((held.cli.status == 0 || held.cli.status == 1));
+  Result<Document> after = Document::open(held.out);
+  REQUIRE(after.ok());
+  for (std::uint32_t i : left_edge) {
+    CAPTURE(m.nodes.label[i]);
+    CHECK(after->model().nodes.z[i] == m.nodes.z[i]);
+  }
 }
