@@ -382,6 +382,9 @@ void read_vector(Fields& f, const char* key, std::array<double, 3>& out, bool no
     return f.fail(key, "expected [x, y, z] with three finite numbers (deck length unit), got " + excerpt(v));
   out = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
   if (nonzero && out[0] == 0 && out[1] == 0 && out[2] == 0) f.fail(key, "a direction must not be [0, 0, 0]");
+  // A drag as bounded as "distance" (1e300 wrote a deck of 1e299 coordinates and a null displacement).
+  if (!nonzero && (std::abs(out[0]) > 1e12 || std::abs(out[1]) > 1e12 || std::abs(out[2]) > 1e12))
+    f.fail(key, "expected components from -1e12 to 1e12 (deck length unit), got " + excerpt(v));
 }
 
 void read_deform(Fields& f, DeformOp& op) {

@@ -119,8 +119,14 @@ class Runner {
   // The document's names: named sets (the tools' "lasso" and "visible" among them) and feature:N.
   select::Sources sources() { return doc_.sources(); }
 
-  Result<std::vector<std::uint8_t>> expression_nodes(const std::string& text) {
-    return select::select_nodes(text, doc_.model(), sources());
+  // `field`: the script field the expression came from, named in the error (a label the deck
+  // lacks is found only here, when the operation runs).
+  Result<std::vector<std::uint8_t>> expression_nodes(const std::string& text, const char* field) {
+    Result<std::vector<std::uint8_t>> r = select::select_nodes(text, doc_.model(), sources());
+    if (r) return r;
+    Error e = r.error();
+    e.keyword = std::string("field \"") + field + "\"";
+    return e;
   }
 
   // The visible nodes from `view` (one byte per node), through the document's Embree scene
@@ -136,7 +142,7 @@ class Runner {
     Edit tool_sets;  // the named sets "lasso" / "visible" this step stores, applied with the selection
     switch (op.source) {
       case SelectOp::Source::kExpression: {
-        Result<std::vector<std::uint8_t>> e = expression_nodes(op.expression);
+        Result<std::vector<std::uint8_t>> e = expression_nodes(op.expression, "expr");
         if (!e) return e.error();
         nodes = std::move(*e);
         break;
@@ -233,7 +239,7 @@ class Runner {
     if (op.expression.empty()) {
       mask = doc_.node_selection();
     } else {
-      Result<std::vector<std::uint8_t>> e = expression_nodes(op.expression);
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.expression, "expr");
       if (!e) return e.error();
       mask = std::move(*e);
     }
@@ -245,7 +251,7 @@ class Runner {
     const Model& m = doc_.model();
     std::vector<std::uint8_t> movable;
     if (!op.select.empty()) {
-      Result<std::vector<std::uint8_t>> e = expression_nodes(op.select);
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.select, "select");
       if (!e) return e.error();
       movable = std::move(*e);
     } else if (count_flag(m.nodes.flags, kNodeSelected) > 0) {
@@ -303,7 +309,7 @@ class Runner {
     const Model& m = doc_.model();
     std::vector<std::uint8_t> rigid = rigid_nodes(m, rigid_parts(m));
     if (!unlock.empty()) {
-      Result<std::vector<std::uint8_t>> un = expression_nodes(unlock);
+      Result<std::vector<std::uint8_t>> un = expression_nodes(unlock, "unlock");
       if (!un) return un.error();
       for (std::size_t i = 0; i < rigid.size(); ++i) rigid[i] = rigid[i] && !(*un)[i];
     }
@@ -319,7 +325,7 @@ class Runner {
     const Model& m = doc_.model();
     std::vector<std::uint8_t> region;
     if (!op.region.empty()) {
-      Result<std::vector<std::uint8_t>> e = expression_nodes(op.region);
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.region, "region");
       if (!e) return e.error();
       region = std::move(*e);
       if (select::mask_count(region) == 0)
@@ -350,7 +356,11 @@ class Runner {
     LocalRelaxStats stats;
     Result<Edit> relaxed = relax_local_edit(doc_, region, op.margin, params, &stats, {},
                                             op.original_surface ? LocalSurface::kOriginal : LocalSurface::kCurrent);
-    if (!relaxed) return relaxed.error();
+    if (!relaxed) {
+      Error e = relaxed.error();
+      if (e.message.find("seed node") != std::string::npos) e.keyword = "field \"seed\"";
+      return e;
+    }
     r.relax = stats.relax;
     r.region_nodes = stats.region_nodes;
     r.margin_nodes = stats.movable_nodes;
@@ -372,7 +382,7 @@ class Runner {
     const Model& m = doc_.model();
     std::vector<std::uint8_t> selection, unlock;
     if (!op.select.empty()) {
-      Result<std::vector<std::uint8_t>> e = expression_nodes(op.select);
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.select, "select");
       if (!e) return e.error();
       selection = std::move(*e);
     } else {
@@ -381,7 +391,7 @@ class Runner {
     if (select::mask_count(selection) == 0)
       return make_error(ErrorCode::kInvalidArgument, "no node selected to deform (select first, or give \"select\")");
     if (!op.unlock.empty()) {
-      Result<std::vector<std::uint8_t>> un = expression_nodes(op.unlock);
+      Result<std::vector<std::uint8_t>> un = expression_nodes(op.unlock, "unlock");
       if (!un) return un.error();
       unlock = std::move(*un);
     }

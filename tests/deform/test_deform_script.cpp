@@ -95,6 +95,8 @@ TEST_CASE("deform script: mistakes name the operation and the field") {
   check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": 3, \"distance\": 1, \"one_direction\": [0, 0, 0]}"),
               {"\"one_direction\"", "must not be [0, 0, 0]"});
   check_error(ops("{\"op\": \"deform\", \"motion\": \"normal\", \"grab\": -3, \"distance\": 1}"), {"\"grab\"", "whole number"});
+  check_error(ops("{\"op\": \"deform\", \"motion\": \"translate\", \"grab\": 3, \"vector\": [0, 0, 1e300]}"),
+              {"operation 1 (deform)", "\"vector\"", "from -1e12 to 1e12"});
   Result<Script> s = parse_script(
       ops("{\"op\": \"deform\", \"motion\": \"rotate\", \"axis\": {\"point\": [1, 2, 3], \"direction\": [0, 0, 1]}, "
           "\"angle\": -12.5, \"basis\": \"gaussian\", \"plateau\": 0.25, \"sigma\": 0.3, \"damping\": 7, \"free_ends\": false}"),
@@ -273,4 +275,31 @@ TEST_CASE("deform script: a rotation whose axis row lies on the held border name
     CAPTURE(m.nodes.label[i]);
     CHECK(after->model().nodes.z[i] == m.nodes.z[i]);
   }
+}
+
+TEST_CASE("deform script: what is found only when relax-local runs still names its field, and nothing is written") {
+  const fs::path dir = output_dir("deform_runtime_fields");
+  Result<Document> doc = Document::open(car6());
+  REQUIRE(doc.ok());
+  const std::string g = std::to_string(inner_node(doc->model(), doc->model().find_part(1)));
+  const std::string deform = "{\"op\": \"select\", \"expr\": \"part 1\"}, {\"op\": \"deform\", \"motion\": \"normal\", "
+                             "\"grab\": " + g + ", \"distance\": 3}, ";
+  auto run = [&](const std::string& name, const std::string& list) {
+    const fs::path script = dir / (name + ".json"), out = dir / (name + ".k");
+    std::ofstream(script, std::ios::binary) << ops(list);
+    const CliRun r = run_cli("deform_fields_" + name, "edit " + shell_quote(car6().string()) + " --script " +
+                                                      shell_quote(script.string()) + " -o " + shell_quote(out.string()));
+    return Run{r, out, {}};
+  };
+  const Run region = run("region", deform + "{\"op\": \"relax-local\", \"region\": \"node 99999\"}");
+  CAPTURE(region.cli.err);
+  CHECK(region.cli.status == 2);
+  CHECK(region.cli.err.find("operation 3 (relax-local): field \"region\": node 99999 is not in the model") != std::string::npos);
+  CHECK_FALSE(fs::exists(region.out));
+  // Node 1249 is on the rigid part 8, two parts away from part 1.
+  const Run seed = run("seed", deform + "{\"op\": \"relax-local\", \"seed\": 1249}");
+  CAPTURE(seed.cli.err);
+  CHECK(seed.cli.status == 2);
+  CHECK(seed.cli.err.find("operation 3 (relax-local): field \"seed\": ") != std::string::npos);
+  CHECK_FALSE(fs::exists(seed.out));
 }
