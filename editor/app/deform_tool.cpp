@@ -42,6 +42,14 @@ std::optional<Vec3> hit_plane(const Ray& r, const Vec3& o, const Vec3& n) {
 
 }  // namespace
 
+void fit_to_screen(ManipulatorFrame& f, const Camera& camera, int h, double pixels) {
+  // World length of one pixel at the origin's depth.
+  const double depth = glm::dot(to_glm(f.origin) - camera.eye(), camera.forward);
+  const double per_pixel = camera.perspective ? 2.0 * std::max(depth, camera.near_plane) * std::tan(camera.fov_y * 0.5) / h
+                                              : camera.ortho_height / h;
+  f.size = std::max(f.size, pixels * per_pixel);
+}
+
 ScreenManipulator project_manipulator(const ManipulatorFrame& f, const Camera& camera, int w, int h) {
   ScreenManipulator s;
   const glm::dvec3 o = to_glm(f.origin);

@@ -65,6 +65,9 @@ struct ScreenManipulator {
   std::array<glm::dvec2, 32> disk{};  // the disk's rim
   bool visible = false;               // in front of the camera
 };
+// Grows the frame so that its arrow is at least `pixels` long on screen (a viewport `h` pixels
+// high): the widget stays grabbable however far the camera is; the mesh-based size otherwise.
+void fit_to_screen(ManipulatorFrame& f, const Camera& camera, int h, double pixels = 80.0);
 ScreenManipulator project_manipulator(const ManipulatorFrame& f, const Camera& camera, int w, int h);
 // The handle under pixel `p`: the arrow within `tolerance` pixels of its shaft (beyond the
 // disk's centre region), else the disk when inside its rim; kNone otherwise.

@@ -54,6 +54,7 @@
 #include "core/model/units.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
+#include "editor/app/deform_tool.h"
 #include "editor/app/history_compare.h"
 #include "engine/context.h"
 #include "engine/renderer.h"
@@ -93,6 +94,19 @@ struct View {
   std::uint64_t positions = 0, topology = 0, quality = 0;
   // The history state the renderer shows in place of the model's positions (compare), if any.
   std::optional<std::uint64_t> compare_shown;
+  // The manipulator's drag preview: its positions drawn (Renderer::show_positions) and its
+  // glyphs given, as of preview generation `preview` (0 = none shown).
+  std::uint64_t preview = 0;
+  bool preview_glyphs = false;
+};
+
+// What the deformation panel, the input code and --actions ask of the manipulator; the frame
+// loop carries them out through the document (Editor::apply_deform_requests).
+struct DeformRequest {
+  enum class Kind { kLock, kUnlock, kPress, kDrag, kRelease, kCancel, kExact } kind = Kind::kCancel;
+  NodeIndex node = {};           // kLock
+  Handle handle = Handle::kNone; // kPress, kExact
+  Vec3 amount{};                 // kDrag, kExact: along the arrow amount.x, on the disk the vector (deck unit)
 };
 
 // What to do with a journal found beside the deck at open (--recover).
@@ -169,6 +183,26 @@ class Editor {
   Camera fit_view(ViewPreset preset) const;
   // "reference" and "edited" over the two views (ImGui foreground, window coordinates).
   void draw_view_labels() const;
+  // The manipulator (editor_deform.cpp): the deformation panel's section, the mouse on the
+  // widget (true when it took the mouse: no orbit), the requests applied once per frame, the
+  // drag preview brought into the edited view's renderer, and the widget drawn over the view.
+  void draw_deform_panel();
+  bool deform_input(double x, double y, bool left, bool pressed_now);
+  void apply_deform_requests();
+  Status sync_preview(View& v);
+  void draw_manipulator();
+  View& edited_view() { return views_[1].target ? views_[1] : views_[0]; }
+
+  DeformTool tool_;
+  DeformPanel deform_panel_;
+  std::vector<DeformRequest> deform_requests_;
+  bool pick_locks_manipulator_ = true;
+  Handle hover_ = Handle::kNone;
+  double tool_press_x_ = 0, tool_press_y_ = 0;  // pixels of the edited view where the drag started
+  bool tool_mouse_ = false;                     // the left button went down on a handle and is held
+  std::uint64_t preview_generation_ = 0;        // bumped at each drag step
+  float exact_distance_ = 1.0f, exact_slide_[3] = {1, 0, 0};
+  std::string deform_text_ = "click a node (P picks) to place the manipulator";
 
   GLFWwindow* window_ = nullptr;
   std::unique_ptr<engine::Context> ctx_;
@@ -190,7 +224,7 @@ class Editor {
   bool dirty_field_ = true;
   ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)
   double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;
-  bool dragging_ = false, moved_ = false;
+  bool dragging_ = false, moved_ = false, left_was_down_ = false;
 };
 
 // Opens a deck as a document (errors and the first reader warnings on stderr).

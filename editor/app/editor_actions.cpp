@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -184,6 +185,55 @@ bool Editor::run_action(const std::string& action) {
     if (!pending_save_) ui_.status = "no save is waiting for a confirmation";
     else if (action == "confirm-save") save_now(*pending_save_);
     else pending_save_.reset(), ui_.status = "not saved";
+  }
+  else if (action.starts_with("lock:")) {
+    const std::string k = action.substr(5);
+    const Model& m = doc_->model();
+    const auto it = k.empty() || k.size() > 18 || k.find_first_not_of("0123456789") != std::string::npos
+                        ? m.nodes.label.end()
+                        : std::find(m.nodes.label.begin(), m.nodes.label.end(), Label(std::stoll(k)));
+    if (it == m.nodes.label.end()) ui_.status = "no node labelled " + k;
+    else deform_requests_.push_back({.kind = DeformRequest::Kind::kLock,
+                                     .node = NodeIndex(std::uint32_t(it - m.nodes.label.begin()))});
+    apply_deform_requests();
+    if (it != m.nodes.label.end()) ui_.status = deform_text_;
+  }
+  else if (action.starts_with("drag-normal:") || action.starts_with("drag-slide:") || action.starts_with("move-normal:")) {
+    // A number, or three separated by '/': deck length unit.
+    const std::string v = action.substr(action.find(':') + 1);
+    std::vector<double> a;
+    bool bad = false;
+    for (std::size_t b = 0; b <= v.size() && a.size() <= 3;) {
+      const std::size_t e = std::min(v.find('/', b), v.size());
+      const std::string part = v.substr(b, e - b);
+      char* end = nullptr;
+      const double x = std::strtod(part.c_str(), &end);
+      bad = bad || part.empty() || end != part.c_str() + part.size() || !std::isfinite(x);
+      a.push_back(x);
+      b = e + 1;
+    }
+    const std::size_t k = bad ? 0 : a.size();
+    a.resize(3, 0.0);
+    const bool slide = action.starts_with("drag-slide:");
+    if (k != (slide ? 3u : 1u)) {
+      ui_.status = "bad amount in " + action + (slide ? " (X/Y/Z)" : " (a number)");
+    } else if (action.starts_with("move-normal:")) {
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kExact, .handle = Handle::kArrow, .amount = {a[0], 0, 0}});
+    } else {
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kPress, .handle = slide ? Handle::kDisk : Handle::kArrow});
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kDrag, .amount = {a[0], a[1], a[2]}});
+    }
+    apply_deform_requests();
+    if (tool_.has_preview()) ui_.status = deform_text_;
+  }
+  else if (action == "release" || action == "cancel") {
+    deform_requests_.push_back({.kind = action == "release" ? DeformRequest::Kind::kRelease : DeformRequest::Kind::kCancel});
+    if (!tool_.dragging()) ui_.status = "no drag to " + action;
+    apply_deform_requests();
+  }
+  else if (action == "relax-on-release:on" || action == "relax-on-release:off") {
+    deform_panel_.relax_on_release = action.ends_with(":on");
+    ui_.status = std::string("relax on release ") + (deform_panel_.relax_on_release ? "on" : "off");
   }
   else if (action == "glyphs") ui_.glyphs = !ui_.glyphs, ui_.status = ui_.glyphs ? "glyphs on" : "glyphs off";
   else if (action == "field:state-displacement") {

@@ -112,15 +112,18 @@ Status Editor::upload(View& v) {
     }
   }
   // Compare: the chosen state's positions where they differ, or the model's again.
-  if (&d == &*doc_) {
+  // (Not during the manipulator's drag: compare is off then, and the preview is the override.)
+  if (&d == &*doc_ && !tool_.has_preview()) {
     if (Status s = show_in_renderer(*v.renderer, compare_.shown(d.doc), v.compare_shown); !s) return s;
   }
   // The glyphs follow the quality results, updated over the moved nodes' shells only.
   const quality::QualityEvaluator& q = d.quality();
-  if (v.uploaded != &d || now.topology != v.topology || q.positions_version() != v.quality) {
+  if (v.uploaded != &d || now.topology != v.topology || q.positions_version() != v.quality || v.preview_glyphs) {
     if (Status s = v.renderer->set_quality(q.failed(), q.warned(), q.metrics().shape); !s) return s;
     v.quality = q.positions_version();
+    v.preview_glyphs = false;
   }
+  if (v.preview != 0 && tool_.has_preview()) v.preview = ~std::uint64_t(0);  // sync_preview shows it again
   v.uploaded = &d;
   v.positions = now.positions;
   v.topology = now.topology;
@@ -301,18 +304,22 @@ int Editor::run(const Options& o) {
     if (std::size_t(frame) < o.actions.size() && !run_action(o.actions[std::size_t(frame)])) {
       std::cerr << "error: unknown action '" << o.actions[std::size_t(frame)]
                 << "' (relax, undo, redo, compare, compare-with:K, goto:K, glyphs, field:state-displacement, save, "
-                   "save-as:PATH, confirm-save, cancel-save)\n";
+                   "save-as:PATH, confirm-save, cancel-save, lock:NODE, drag-normal:D, drag-slide:X/Y/Z, release, "
+                   "cancel, move-normal:D, relax-on-release:on|off)\n";
       rc = 2;
       break;
     }
+    apply_deform_requests();  // the manipulator's, through the document, once per frame
     if (was_dual != ui_.dual) camera_ = fit_view(preset_);  // the views' aspect ratio changed
     draw_view_labels();
     draw_field_legend();
+    draw_manipulator();
     ImGui::Render();
     if (dirty_field_ || was_dual != ui_.dual) {
       if (Status s = make_views(swapchain_->width(), swapchain_->height()); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
       dirty_field_ = false;
     }
+    if (Status s = sync_preview(edited_view()); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
     BoundingBox depth_box = doc_->model().bounding_box();
     if (const StateCompare* c = compare_.shown(doc_->doc); c && !c->box.empty) {  // the compared state may reach further
       for (int a = 0; a < 3; ++a) {
@@ -391,7 +398,9 @@ int main(int argc, char** argv) {
   app.add_option("--actions", actions,
                  "Comma-separated steps run one per frame before the screenshot: relax, undo, redo, compare (toggle), "
                  "compare-with:K, goto:K (history row K, 0 = start), glyphs (toggle), field:state-displacement, save, "
-                 "save-as:PATH, confirm-save, cancel-save (the answer to the replace question)");
+                 "save-as:PATH, confirm-save, cancel-save (the answer to the replace question); the manipulator: "
+                 "lock:NODE (placed on the node labelled NODE), drag-normal:D / drag-slide:X/Y/Z (pressed and dragged, "
+                 "previewed), release, cancel (Esc), move-normal:D (exact), relax-on-release:on|off");
   app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
   app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);

@@ -82,6 +82,8 @@ void Editor::pick(double px, double py) {
                   : q.status()[e] == quality::ElementStatus::kWarning ? "warning"
                                                                       : "ok");
     ui_.pick_text = buf;
+    if (pick_locks_manipulator_ && v.shown == &*doc_ && n != kNoIndex)
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kLock, .node = NodeIndex(n)});
     if (compare_.active() && v.shown == &*doc_) ui_.pick_text += "\n(metrics of the current state, not the compared one)";
     return;
   }
@@ -297,6 +299,7 @@ void Editor::draw_panel() {
   ImGui::Text("%zu / %zu steps", d.history().undo_count(), d.history().undo_count() + d.history().redo_count());
   if (journal_) ImGui::TextWrapped("journal: %s", journal_->journal().path().filename().string().c_str());
   draw_history();
+  draw_deform_panel();
   ImGui::Separator();
   if (ImGui::Button("save (Ctrl+S)")) request_save("");
   ImGui::SameLine();
@@ -311,7 +314,8 @@ void Editor::draw_panel() {
   ImGui::TextWrapped("%s", ui_.pick_text.c_str());
   if (!ui_.status.empty()) ImGui::TextWrapped("%s", ui_.status.c_str());
   ImGui::Separator();
-  ImGui::TextWrapped("left drag orbit, right drag pan, wheel zoom, click pick; F fit, 1-4 views");
+  ImGui::TextWrapped("left drag orbit, right drag pan, wheel zoom, click pick (and place the manipulator: drag its "
+                     "arrow or disk, Esc cancels); F fit, 1-4 views");
   ImGui::End();
 }
 
@@ -328,7 +332,11 @@ void Editor::handle_input() {
     const bool left = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
     const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
                        glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
-    if ((left || right) && !dragging_) {
+    // The manipulator first: a press on its arrow or disk drags it instead of the camera.
+    const bool tool = !dragging_ && deform_input(x, y, left, left && !left_was_down_);
+    left_was_down_ = left;
+    if (tool) {
+    } else if ((left || right) && !dragging_) {
       dragging_ = true, moved_ = false;
       press_x_ = last_x_ = x, press_y_ = last_y_ = y;
     } else if (dragging_ && (left || right)) {
@@ -357,6 +365,7 @@ void Editor::handle_input() {
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) io.KeyShift ? redo() : undo();
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) redo();
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) request_save("");
+    if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) deform_requests_.push_back({.kind = DeformRequest::Kind::kCancel});
   }
 }
 

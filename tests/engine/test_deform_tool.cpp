@@ -210,3 +210,25 @@ TEST_CASE("manipulator on screen: hit tests of arrow and disk, and mouse moves t
   down.up = {0, 1, 0};
   CHECK_FALSE(arrow_distance(*f, down, w, h, s.origin, s.tip).has_value());
 }
+
+TEST_CASE("manipulator on screen: a far camera grows the widget to a grabbable size") {
+  edit::Document doc = strip();
+  DeformTool tool;
+  REQUIRE(tool.lock(doc, node_at(10, 3)).ok());
+  ManipulatorFrame f = *tool.frame(doc);
+  const double mesh_size = f.size;
+  Camera cam;
+  cam.target = {10, 3, 0};
+  cam.forward = glm::normalize(glm::dvec3(1, 0, -1));
+  cam.up = glm::normalize(glm::dvec3(1, 0, 1));
+  cam.distance = 2000;
+  cam.near_plane = 1, cam.far_plane = 5000;
+  fit_to_screen(f, cam, 600, 80.0);
+  CHECK(f.size > mesh_size);
+  const ScreenManipulator s = project_manipulator(f, cam, 800, 600);
+  CHECK(glm::length(s.tip - s.origin) == doctest::Approx(80.0 * std::sqrt(0.5)).epsilon(0.08));  // 45 degrees to the view, its tip nearer
+  cam.distance = 10;  // close: the mesh's size is kept
+  ManipulatorFrame g = *tool.frame(doc);
+  fit_to_screen(g, cam, 600, 80.0);
+  CHECK(g.size == mesh_size);
+}
