@@ -19,9 +19,17 @@
 //                          [--screenshot PNG [--frames N]]
 //
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
-// nearest node). Keys: F fit, 1-4 views (iso, front, top, side), P perspective/orthographic,
-// G glyphs, E edges, R relax the model once (the `meshwright relax` defaults), Ctrl+Z undo,
-// Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S save.
+// nearest node; the manipulator is placed on that node). Keys: F fit, 1-4 views (iso, front,
+// top, side), P perspective/orthographic, G glyphs, E edges, R relax the model once (the
+// `meshwright relax` defaults), Ctrl+Z undo, Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S
+// save, Esc cancels the manipulator's drag.
+//
+// The manipulator (paper, Fig. 3; editor/app/deform_tool.h for its logic, editor_deform.cpp for
+// its panel, mouse handling and drawing): an arrow along the node's normal and a disk in its
+// tangent plane; dragging one previews the deformation of the selection (or, with nothing
+// selected, the nodes within the panel's radius) every frame, with the preview's glyphs; the
+// release is one undo step, the local relaxation folded into it when "relax on release" is on.
+// The panel and the mouse queue DeformRequests; the frame loop carries them out.
 //
 // Saving goes through Document::save (lossless, atomic; the journal restarts only after the
 // rename). Replacing the deck that was read, or any existing file with "Save as", is asked
