@@ -176,9 +176,16 @@ void Editor::apply_deform_requests() {
           deform_text_ = buf + report_line(tool_.session().report(), unit);
         }
         break;
-      case K::kRelease:
-        if (tool_.dragging()) released(tool_.release(d));
+      case K::kRelease: {
+        if (!tool_.dragging()) break;
+        // The preview's nodes back to the model's first: then the upload after the step writes
+        // the moved nodes only (with the override still on, a model change uploads every node).
+        View& v = edited_view();
+        if (v.renderer && v.renderer->showing_other_positions())
+          if (auto back = v.renderer->show_model_positions(); !back) ui_.status = back.error().to_string();
+        released(tool_.release(d));
         break;
+      }
       case K::kCancel:
         if (!tool_.dragging()) break;
         tool_.cancel();
