@@ -322,7 +322,13 @@ bool parse_shell(Reader& r, const ShellLayout& layout, const CardSpan& span, con
   const std::size_t i = out.shell_first + out.shells++;
   rows.shell_label[i] = eid;
   rows.shell_pid[i] = pid;
-  rows.shell_nodes[i] = n;
+  if (n[0] < kWideCorner && n[1] < kWideCorner && n[2] < kWideCorner && n[3] < kWideCorner) {
+    rows.shell_nodes[i] = {static_cast<std::uint32_t>(n[0]), static_cast<std::uint32_t>(n[1]),
+                           static_cast<std::uint32_t>(n[2]), static_cast<std::uint32_t>(n[3])};
+  } else {
+    rows.shell_nodes[i] = {kWideCorner, kWideCorner, kWideCorner, kWideCorner};
+    out.wide_corners.emplace_back(i, n);
+  }
   rows.shell_type[i] = layout.type;
   rows.shell_tflag[i] = static_cast<std::uint8_t>(tflag == 1 ? 1 : 0);
   rows.shell_card[i] = CardRef::make(span.file, span.begin);

@@ -40,16 +40,23 @@ std::string_view shell_card_name(ShellType type);
 // Where the blocks put the deck's GRID and shell cards: rows in card order, each block from
 // its first row on (ParsedBlock::node_first / shell_first), so blocks parsed in parallel
 // write straight into the deck's arrays. Sized by count_mesh_cards.
+// A corner label of 32 bits that is none (MeshRows::shell_nodes).
+inline constexpr std::uint32_t kWideCorner = 0xFFFFFFFFu;
+
 struct MeshRows {
   // GRID: coordinates in the grid's own CP system; cp == kNoLabel: blank (GRDSET default).
   Label* node_label = nullptr;
   double *node_x = nullptr, *node_y = nullptr, *node_z = nullptr;
   Label* node_cp = nullptr;
   CardRef* node_card = nullptr;
-  // Shells: corner labels (a triangle repeats its third), PID, TFLAG == 1.
+  // Shells: corner labels (a triangle repeats its third), PID, TFLAG == 1. The corners go
+  // into the model's own node-index rows, as labels of 32 bits, and are turned into indices
+  // there once the GRIDs are known (no 32-byte label row per shell): a shell with a corner
+  // label of kWideCorner or more has kWideCorner in all four and its labels in its block's
+  // wide_corners.
   Label* shell_label = nullptr;
   Label* shell_pid = nullptr;
-  std::array<Label, 4>* shell_nodes = nullptr;
+  std::array<std::uint32_t, 4>* shell_nodes = nullptr;
   ShellType* shell_type = nullptr;
   std::uint8_t* shell_tflag = nullptr;
   CardRef* shell_card = nullptr;
@@ -63,6 +70,8 @@ struct ParsedBlock {
   // Shells, rare fields: mid-side labels (0 = none), T1..T4 (NaN = blank), ZOFFS (NaN =
   // blank); empty unless any_mid, any_t, any_zoffs (then one row per shell of the block).
   std::vector<std::array<Label, 4>> shell_mid;
+  // Shells whose corner labels do not fit MeshRows::shell_nodes: (row, labels), rows ascending.
+  std::vector<std::pair<std::size_t, std::array<Label, 4>>> wide_corners;
   std::vector<std::array<double, 4>> shell_t;
   std::vector<double> shell_zoffs;
   bool any_t = false, any_zoffs = false, any_mid = false;

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -84,7 +85,6 @@ void release(V&... v) {
 struct MeshTemp {
   std::vector<Label> node_cp;                   // CP as read (kNoLabel: blank)
   std::vector<Label> shell_pid;                 // PID
-  std::vector<std::array<Label, 4>> shell_nodes;  // corner labels
   std::vector<std::uint8_t> shell_tflag;        // TFLAG == 1
 };
 
@@ -125,6 +125,17 @@ class Assembler {
     return 0;  // not reached: every row has its card
   }
   std::uint32_t node_card(std::size_t i) const { return card_of_row(1, i); }
+  // Corner labels of shell row `e` while sh.nodes still holds labels (MeshRows::shell_nodes).
+  std::array<Label, 4> corner_labels(std::size_t e) const {
+    const std::array<std::uint32_t, 4>& c = deck_.model.shells.nodes[e];
+    if (c[0] != kWideCorner) return {Label{c[0]}, Label{c[1]}, Label{c[2]}, Label{c[3]}};
+    for (const ParsedBlock* b : wide_blocks_) {
+      const auto& w = b->wide_corners;
+      auto it = std::lower_bound(w.begin(), w.end(), e, [](const auto& x, std::size_t row) { return x.first < row; });
+      if (it != w.end() && it->first == e) return it->second;
+    }
+    return {kNoLabel, kNoLabel, kNoLabel, kNoLabel};  // not reached: a wide row is listed
+  }
   std::uint32_t shell_card(std::size_t e) const { return card_of_row(2, e); }
   std::string card_name(std::uint32_t card) const {
     char buf[16];
@@ -258,6 +269,8 @@ class Assembler {
     }
     Shells& sh = deck_.model.shells;
     const std::size_t n = sh.label.size();
+    for (const ParsedBlock& b : blocks_)
+      if (!b.wide_corners.empty()) wide_blocks_.push_back(&b);
     std::vector<std::array<Label, 4>> mid_labels;
     if (any_mid) mid_labels.reserve(n);
     if (any_t) sh.thickness.reserve(n);
@@ -283,27 +296,43 @@ class Assembler {
     }
     release(temp_.shell_pid);
     assign_fresh(sh.flags, n, std::uint8_t{0});
-    resize_fresh(sh.nodes, n);
     if (any_mid) sh.midside.resize(n);
-    const std::vector<std::array<Label, 4>>& corner_labels = temp_.shell_nodes;
+    // sh.nodes holds the corner labels (MeshRows): each row becomes indices once all four
+    // corners (and mid-side grids) are found; the first row that names an undefined grid
+    // keeps its labels for the error.
+    std::atomic<std::size_t> first_missing{n};
     for_each_index(n, parallel_, [&](std::size_t e) {
-      for (int j = 0; j < 4; ++j) sh.nodes[e][j] = node_map_.find(corner_labels[e][j]);
+      const std::array<Label, 4> lab = corner_labels(e);
+      std::array<std::uint32_t, 4> idx;
+      bool found = true;
+      for (int j = 0; j < 4; ++j) {
+        idx[j] = node_map_.find(lab[j]);
+        found = found && (idx[j] != kNoIndex || (j == 3 && lab[3] == lab[2]));
+      }
       if (any_mid)
-        for (int j = 0; j < 4; ++j)
+        for (int j = 0; j < 4; ++j) {
           sh.midside[e][j] = mid_labels[e][j] == 0 ? kNoIndex : node_map_.find(mid_labels[e][j]);
+          found = found && (mid_labels[e][j] == 0 || sh.midside[e][j] != kNoIndex);
+        }
+      if (found) {
+        sh.nodes[e] = idx;
+        return;
+      }
+      std::size_t seen = first_missing.load(std::memory_order_relaxed);
+      while (e < seen && !first_missing.compare_exchange_weak(seen, e, std::memory_order_relaxed)) {
+      }
     });
     // A shell naming an undefined grid: the first such card, with all of its missing labels.
-    for (std::size_t e = 0; e < n; ++e) {
+    if (const std::size_t e = first_missing.load(); e < n) {
+      const std::array<Label, 4> lab = corner_labels(e);
       std::vector<Label> missing;
       for (int j = 0; j < 4; ++j) {
-        if (sh.nodes[e][j] == kNoIndex && (j < 3 || corner_labels[e][3] != corner_labels[e][2]))
-          missing.push_back(corner_labels[e][j]);
-        if (any_mid && mid_labels[e][j] != 0 && sh.midside[e][j] == kNoIndex)
-          missing.push_back(mid_labels[e][j]);
+        if (node_map_.find(lab[j]) == kNoIndex && (j < 3 || lab[3] != lab[2])) missing.push_back(lab[j]);
+        if (any_mid && mid_labels[e][j] != 0 && sh.midside[e][j] == kNoIndex) missing.push_back(mid_labels[e][j]);
       }
-      if (!missing.empty()) return missing_grids_error(sh.label[e], missing, shell_card(e));
+      return missing_grids_error(sh.label[e], missing, shell_card(e));
     }
-    release(temp_.shell_nodes);
+    release(wide_blocks_);
     // TFLAG = 1: corner thicknesses are fractions of the property thickness.
     std::size_t relative_unknown = kNoIndex;  // the first such shell, for the warning's place
     if (any_t) {
@@ -416,6 +445,7 @@ class Assembler {
   std::vector<std::uint32_t> other_card_, part_card_;
   std::vector<IdGroup> other_group_;
   LabelMap node_map_;
+  std::vector<const ParsedBlock*> wide_blocks_;  // blocks with wide_corners
   std::unordered_map<Label, std::uint32_t> part_of_pid_;
   std::vector<std::pair<Label, std::size_t>> undefined_;  // (PID, first shell row naming it)
   Label last_pid_ = kNoLabel;
@@ -509,7 +539,7 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
       case 5: resize_fresh(deck.source.node_cards, nodes); break;
       case 6: resize_fresh(sh.label, shells); break;
       case 7: resize_fresh(temp.shell_pid, shells); break;
-      case 8: resize_fresh(temp.shell_nodes, shells); break;
+      case 8: resize_fresh(sh.nodes, shells); break;  // corner labels first (MeshRows)
       case 9: resize_fresh(sh.type, shells); break;
       case 10: resize_fresh(temp.shell_tflag, shells); break;
       default: resize_fresh(deck.source.shell_cards, shells); break;
@@ -517,7 +547,7 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   });
   const MeshRows rows{nd.label.data(),        nd.x.data(),          nd.y.data(),
                       nd.z.data(),            temp.node_cp.data(),  deck.source.node_cards.data(),
-                      sh.label.data(),        temp.shell_pid.data(), temp.shell_nodes.data(),
+                      sh.label.data(),        temp.shell_pid.data(), sh.nodes.data(),
                       sh.type.data(),         temp.shell_tflag.data(), deck.source.shell_cards.data()};
   for_each_block(nb, [&](std::size_t b) {
     parse_cards(deck.source.files, cards, b * kBlockCards, block_end(b), rows, blocks[b]);

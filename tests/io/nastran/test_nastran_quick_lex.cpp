@@ -6,6 +6,7 @@
 // (file, line, column, message).
 #include <doctest/doctest.h>
 
+#include <array>
 #include <bit>
 #include <filesystem>
 #include <cstdint>
@@ -326,6 +327,57 @@ TEST_CASE("malformed GRID and shell cards give the general lexer's error: file, 
     CAPTURE(error);
     CHECK(fast.error().message.find(b.message) != std::string::npos);
   }
+}
+
+TEST_CASE("shell corners whose labels do not fit 32 bits read as any others, and name themselves when undefined") {
+  // The reader keeps corner labels in the model's 32-bit node rows until the GRIDs are known;
+  // labels of 0xFFFFFFFF and more go through the block's own list.
+  const std::vector<long long> wide = {4294967294LL, 4294967295LL, 4294967296LL, 99999999999LL};
+  std::string deck = "BEGIN BULK\n";
+  for (int i = 1; i <= 3000; ++i)
+    deck += "GRID," + std::to_string(i) + ",," + std::to_string(i) + ".,1.,0.\n";
+  for (long long w : wide) deck += "GRID," + std::to_string(w) + ",,1.,2.,3.\n";
+  std::vector<std::array<long long, 4>> expect;
+  for (int i = 1; i <= 2500; ++i) {
+    std::array<long long, 4> c = {i, i + 1, i + 2, i + 3};
+    if (i % 700 == 5) c[i % 4] = wide[static_cast<std::size_t>(i) % wide.size()];  // in several blocks
+    if (i == 1999) c = {wide[0], wide[1], wide[2], wide[3]};
+    expect.push_back(c);
+    deck += "CQUAD4," + std::to_string(i) + ",1," + std::to_string(c[0]) + "," + std::to_string(c[1]) + "," +
+            std::to_string(c[2]) + "," + std::to_string(c[3]) + "\n";
+  }
+  deck += "CTRIA3,2501,1,3,4294967296,99999999999\n";
+  expect.push_back({3, 4294967296LL, 99999999999LL, 99999999999LL});
+  const std::string tail = "PSHELL,1,1,1.\nENDDATA\n";
+  for (bool parallel : {false, true}) {
+    CAPTURE(parallel);
+    mw::io::ReadOptions o;
+    o.parallel = parallel;
+    mw::Result<Deck> d = read_text(deck + tail, "wide.bdf", o);
+    REQUIRE_MESSAGE(d.ok(), d.error().to_string());
+    const mw::Model& m = d->model;
+    REQUIRE(m.shells.size() == expect.size());
+    for (std::size_t e = 0; e < expect.size(); ++e)
+      for (std::size_t j = 0; j < 4; ++j) {
+        REQUIRE(m.shells.nodes[e][j] < m.nodes.size());
+        CHECK(m.nodes.label[m.shells.nodes[e][j]] == expect[e][j]);
+      }
+    CHECK(m.shells.type.back() == mw::ShellType::kTria3);
+  }
+  // An undefined wide grid: the first such shell, all of its missing labels, as the
+  // general lexer's read says.
+  const std::string bad = deck + "CQUAD4,2502,1,1,12345678901,3,4294967297\nCQUAD4,2503,1,1,2,3,55555555555\n" + tail;
+  mw::Result<Deck> fast = read_text(bad, "wide.bdf");
+  mw::Result<Deck> ref = mw::Error{};
+  {
+    ReferenceLexer reference;
+    ref = read_text(bad, "wide.bdf");
+  }
+  REQUIRE_FALSE(fast.ok());
+  REQUIRE_FALSE(ref.ok());
+  CHECK(fast.error().to_string() == ref.error().to_string());
+  CHECK(fast.error().message.find("element 2502 names GRIDs that are not defined: 12345678901, 4294967297") !=
+        std::string::npos);
 }
 
 TEST_CASE("a deck read from a file mapping reads and writes back as one read into memory") {
