@@ -656,7 +656,7 @@ int mesh_row_kind(std::uint16_t code) {
   return k == CardKind::kGrid ? 1 : k == CardKind::kShell ? 2 : 0;
 }
 
-void count_mesh_cards(const std::vector<CardSpan>& cards, std::size_t begin, std::size_t end, std::size_t& grids,
+void count_mesh_cards(std::span<const CardSpan> cards, std::size_t begin, std::size_t end, std::size_t& grids,
                       std::size_t& shells) {
   const std::vector<CardInfo>& table = card_table();
   grids = shells = 0;
@@ -668,7 +668,7 @@ void count_mesh_cards(const std::vector<CardSpan>& cards, std::size_t begin, std
   }
 }
 
-void parse_cards(const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards, std::size_t begin,
+void parse_cards(const std::vector<SourceFile>& files, std::span<const CardSpan> cards, std::size_t begin,
                  std::size_t end, const MeshRows& rows, ParsedBlock& out) {
   const std::vector<CardInfo>& table = card_table();
   LexedCard card;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string_view>
+#include <span>
 #include <vector>
 
 #include "core/base/diagnostics.h"
@@ -124,7 +125,7 @@ std::uint16_t card_code(std::string_view name);
 int mesh_row_kind(std::uint16_t code);
 
 // GRID and shell cards among cards[begin, end): the rows parse_cards writes for them.
-void count_mesh_cards(const std::vector<CardSpan>& cards, std::size_t begin, std::size_t end, std::size_t& grids,
+void count_mesh_cards(std::span<const CardSpan> cards, std::size_t begin, std::size_t end, std::size_t& grids,
                       std::size_t& shells);
 
 // Parses cards[begin, end) (their codes from card_code): GRID and shell cards into `rows` from
@@ -132,7 +133,7 @@ void count_mesh_cards(const std::vector<CardSpan>& cards, std::size_t begin, std
 // error (ParsedBlock::error). Single-line and plainly continued GRID and shell cards take a fast
 // lexer (quick_lex); anything it does not take, or a card it finds wrong, goes through
 // lex_card, which reports the error.
-void parse_cards(const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards, std::size_t begin,
+void parse_cards(const std::vector<SourceFile>& files, std::span<const CardSpan> cards, std::size_t begin,
                  std::size_t end, const MeshRows& rows, ParsedBlock& out);
 
 // Test hook: false makes parse_cards lex every card with lex_card (the reference the fast

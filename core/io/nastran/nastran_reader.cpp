@@ -90,7 +90,7 @@ struct MeshTemp {
 
 class Assembler {
  public:
-  Assembler(Deck& deck, const std::vector<CardSpan>& cards, std::vector<ParsedBlock>& blocks, MeshTemp& temp,
+  Assembler(Deck& deck, std::span<const CardSpan> cards, std::vector<ParsedBlock>& blocks, MeshTemp& temp,
             bool parallel)
       : deck_(deck), files_(deck.source.files), cards_(cards), blocks_(blocks), temp_(temp), parallel_(parallel) {}
 
@@ -437,7 +437,7 @@ class Assembler {
 
   Deck& deck_;
   const std::vector<SourceFile>& files_;
-  const std::vector<CardSpan>& cards_;
+  std::span<const CardSpan> cards_;
   std::vector<ParsedBlock>& blocks_;
   MeshTemp& temp_;
   bool parallel_;
@@ -485,9 +485,10 @@ Result<Deck> read_source(SourceFile main, const ReadOptions& options) {
   deck.source.format = DeckFormat::kNastran;
   deck.source.files.push_back(std::move(main));
 
-  std::vector<CardSpan> cards;
+  CardBuffer card_buffer;
   std::vector<HashedRange> hashed;  // of a mapped main file, hashed as it was scanned
-  Status s = scan_deck(deck.source.files, options, cards, deck.warnings, card_code, &hashed);
+  Status s = scan_deck(deck.source.files, options, card_buffer, deck.warnings, card_code, &hashed);
+  const std::span<const CardSpan> cards = card_buffer.view();
   if (!s) return s.take_error();
   // CardRef keeps the file index in 16 bits: one more file would make node and shell cards
   // point into another file (errors naming the wrong file, edits written into it).

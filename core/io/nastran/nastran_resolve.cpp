@@ -23,7 +23,7 @@ enum class State : std::uint8_t { kTodo, kOnStack, kDone };
 class Resolver {
  public:
   Resolver(const std::vector<ParsedBlock::Coord>& coords, const RawGrids& grids,
-           const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards,
+           const std::vector<SourceFile>& files, std::span<const CardSpan> cards,
            std::vector<CoordinateSystem>& systems, const LabelMap& cid_map)
       : coords_(coords),
         grids_(grids),
@@ -165,7 +165,7 @@ class Resolver {
   const std::vector<ParsedBlock::Coord>& coords_;
   const RawGrids& grids_;
   const std::vector<SourceFile>& files_;
-  const std::vector<CardSpan>& cards_;
+  std::span<const CardSpan> cards_;
   std::vector<CoordinateSystem>& systems_;
   const LabelMap& cid_map_;
   std::vector<State> state_;
@@ -178,7 +178,7 @@ std::string card_location(const std::vector<SourceFile>& files, const CardSpan& 
 }
 
 Status resolve_coordinate_systems(const std::vector<ParsedBlock::Coord>& coords, const RawGrids& grids,
-                                  const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards,
+                                  const std::vector<SourceFile>& files, std::span<const CardSpan> cards,
                                   std::vector<CoordinateSystem>& systems, LabelMap& cid_map) {
   std::vector<Label> cids(coords.size());
   for (std::size_t i = 0; i < coords.size(); ++i) cids[i] = coords[i].cid;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <span>
 #include <vector>
 
 #include "core/base/result.h"
@@ -26,7 +27,7 @@ struct RawGrids {
 // a chain of references that returns to itself (kParse, the chain in the details), points
 // that do not define a system (kParse). Each error names the card's file and line.
 Status resolve_coordinate_systems(const std::vector<ParsedBlock::Coord>& coords, const RawGrids& grids,
-                                  const std::vector<SourceFile>& files, const std::vector<CardSpan>& cards,
+                                  const std::vector<SourceFile>& files, std::span<const CardSpan> cards,
                                   std::vector<CoordinateSystem>& systems, LabelMap& cid_map);
 
 // "file:line" of a card, for messages.

@@ -4,6 +4,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstring>
+#include <deque>
+#include <new>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
@@ -247,7 +250,7 @@ std::vector<ScanPiece> cut_pieces(std::string_view text, std::uint64_t begin) {
 
 class Scanner {
  public:
-  Scanner(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
+  Scanner(std::vector<SourceFile>& files, const ReadOptions& options, CardBuffer& cards,
           Diagnostics& warnings, CardClassifier classify, std::vector<HashedRange>* hashed)
       : files_(files), options_(options), cards_(cards), warnings_(warnings), classify_(classify), hashed_(hashed) {}
 
@@ -265,6 +268,24 @@ class Scanner {
     // was most likely cut short (a copy or a download that stopped), and what was read is less
     // than the deck. Bare bulk data files (includes, BWB's .blk) need no ENDDATA.
     if (sections && !ended_) truncation_warning();
+    // The pieces' cards into the room the scan left for them, on TBB workers.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, copies_.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k < r.end(); ++k) {
+                          const PieceCopy& c = copies_[k];
+                          std::size_t at = c.dest;
+                          for (std::size_t i = 0; i < c.piece->count; ++i, ++at) {
+                            cards_[at] = c.piece->window[i];
+                            cards_[at].line += c.line;
+                          }
+                          for (const CardSpan& x : c.piece->spill) {
+                            cards_[at] = x;
+                            cards_[at++].line += c.line;
+                          }
+                        }
+                      });
+    copies_.clear();
+    pools_.clear();
     return ok_status();
   }
 
@@ -272,7 +293,7 @@ class Scanner {
   Status scan(std::uint32_t fi, int depth) {
     std::uint64_t pos = 0;
     std::uint32_t line = 1;
-    std::vector<ScanPiece> pieces;  // of this file's bulk data, once in bulk data
+    std::vector<ScanPiece>& pieces = piece_lists_.emplace_back();  // of this file's bulk data, once in bulk data
     std::unique_ptr<CardPool> pool;  // their cards
     std::size_t next_piece = 0;
     while (!ended_) {
@@ -306,28 +327,14 @@ class Scanner {
       while (next_piece < pieces.size() && pieces[next_piece].begin < pos) ++next_piece;
       if (next_piece < pieces.size() && pieces[next_piece].begin == pos) {
         ScanPiece& p = pieces[next_piece++];
-        if (next_piece == 1) {
+        if (pool) {  // the first piece taken
           std::size_t total = cards_.size();
           for (const ScanPiece& q : pieces) total += q.size();
-          if (total > cards_.capacity()) {
-            std::vector<CardSpan> grown;
-            grown.reserve(total);
-            advise_huge_pages(grown.data(), total * sizeof(CardSpan));
-            grown.assign(cards_.begin(), cards_.end());
-            cards_.swap(grown);
-          }
+          cards_.reserve(total);
+          pools_.push_back(std::move(pool));  // the windows live until their cards are copied
         }
-        for (std::size_t k = 0; k < p.count; ++k) {
-          CardSpan c = p.window[k];
-          c.line += line;
-          cards_.push_back(c);
-        }
-        for (CardSpan c : p.spill) {
-          c.line += line;
-          cards_.push_back(c);
-        }
-        std::vector<CardSpan>().swap(p.spill);
-        if (next_piece == pieces.size()) pool.reset();  // all taken
+        // Its cards are copied when the scan is done (in parallel, see run()).
+        copies_.push_back(PieceCopy{&p, cards_.extend(p.size()), line});
         pos = p.stop;
         line += p.lines;
         continue;
@@ -465,7 +472,17 @@ class Scanner {
 
   std::vector<SourceFile>& files_;
   const ReadOptions& options_;
-  std::vector<CardSpan>& cards_;
+  CardBuffer& cards_;
+  // Cards of the parallel pieces taken, copied into cards_[dest...] once the scan is done:
+  // the pieces and their pool live until then.
+  struct PieceCopy {
+    const ScanPiece* piece = nullptr;
+    std::size_t dest = 0;
+    std::uint32_t line = 0;  // added to the pieces' lines (counted from their first line)
+  };
+  std::vector<PieceCopy> copies_;
+  std::deque<std::vector<ScanPiece>> piece_lists_;  // a deque: a file's list stays where it is
+  std::vector<std::unique_ptr<CardPool>> pools_;
   Diagnostics& warnings_;
   CardClassifier classify_;
   std::vector<HashedRange>* hashed_;
@@ -491,11 +508,40 @@ bool is_enddata(std::string_view line) {
   return card_name_of(line, buf) == "ENDDATA";
 }
 
-Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
+Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, CardBuffer& cards,
                  Diagnostics& warnings, CardClassifier classify, std::vector<HashedRange>* hashed) {
   if (files.empty()) return make_error(ErrorCode::kInvalidArgument, "no main file to scan");
   Scanner s(files, options, cards, warnings, classify, hashed);
   return s.run();
+}
+
+Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
+                 Diagnostics& warnings, CardClassifier classify, std::vector<HashedRange>* hashed) {
+  CardBuffer buffer;
+  Status s = scan_deck(files, options, buffer, warnings, classify, hashed);
+  if (!s) return s;
+  cards.insert(cards.end(), buffer.view().begin(), buffer.view().end());
+  return ok_status();
+}
+
+CardBuffer::~CardBuffer() { ::operator delete(data_); }
+
+void CardBuffer::grow(std::size_t at_least) {
+  const std::size_t n = std::max({at_least, 2 * capacity_, std::size_t{64}});
+  // CardSpan is an implicit-lifetime aggregate: raw storage holds it once written.
+  auto* fresh = static_cast<CardSpan*>(::operator new(n * sizeof(CardSpan)));
+  advise_huge_pages(fresh, n * sizeof(CardSpan));
+  if (size_) std::memcpy(static_cast<void*>(fresh), data_, size_ * sizeof(CardSpan));
+  ::operator delete(data_);
+  data_ = fresh;
+  capacity_ = n;
+}
+
+std::size_t CardBuffer::extend(std::size_t n) {
+  reserve(size_ + n);
+  const std::size_t first = size_;
+  size_ += n;
+  return first;
 }
 
 }  // namespace mw::io::nastran

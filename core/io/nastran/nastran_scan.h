@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,39 @@ struct CardSpan {
 };
 static_assert(sizeof(CardSpan) == 24);
 
+// The cards of a scan: grows like a vector, but room taken for many cards at once is left
+// unwritten until it is filled (the pieces of a parallel scan copy their cards into their
+// room on TBB workers: the fresh pages are faulted and copied into in parallel, not in one
+// serial copy).
+class CardBuffer {
+ public:
+  CardBuffer() = default;
+  CardBuffer(const CardBuffer&) = delete;
+  CardBuffer& operator=(const CardBuffer&) = delete;
+  ~CardBuffer();
+
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const CardSpan& operator[](std::size_t i) const { return data_[i]; }
+  CardSpan& operator[](std::size_t i) { return data_[i]; }
+  std::span<const CardSpan> view() const { return {data_, size_}; }
+  void push_back(const CardSpan& c) {
+    if (size_ == capacity_) grow(size_ + 1);
+    data_[size_++] = c;
+  }
+  // Makes room for n more cards at the end and returns the index of the first (unwritten
+  // until the caller fills it; a later growth moves the room with the rest).
+  std::size_t extend(std::size_t n);
+  void reserve(std::size_t n) {
+    if (n > capacity_) grow(n);
+  }
+
+ private:
+  void grow(std::size_t at_least);
+  CardSpan* data_ = nullptr;
+  std::size_t size_ = 0, capacity_ = 0;
+};
+
 // Maps an upper-case card name to a small code (0: a card the reader keeps verbatim).
 using CardClassifier = std::uint16_t (*)(std::string_view name);
 
@@ -42,6 +76,9 @@ using CardClassifier = std::uint16_t (*)(std::string_view name);
 // unterminated quoted name (kParse). `hashed`: when given and files[0] is mapped, gets the
 // range_hash of each piece of it scanned in parallel (for MappedText::seal).
 Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, std::vector<CardSpan>& cards,
+                 Diagnostics& warnings, CardClassifier classify = nullptr, std::vector<HashedRange>* hashed = nullptr);
+// The same into a CardBuffer (the reader's list: no copy into a vector).
+Status scan_deck(std::vector<SourceFile>& files, const ReadOptions& options, CardBuffer& cards,
                  Diagnostics& warnings, CardClassifier classify = nullptr, std::vector<HashedRange>* hashed = nullptr);
 
 // True when the line (leading blanks allowed) is BEGIN BULK or BEGIN SUPER=...
