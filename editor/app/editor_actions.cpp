@@ -26,6 +26,11 @@ namespace mw::editor {
 
 
 bool Editor::editing_blocked() {
+  if (tool_.dragging()) {
+    // The drag's session holds the positions it grabbed: another edit now would void its release.
+    ui_.status = "finish the manipulator's drag (release) or cancel it (Esc) first";
+    return true;
+  }
   if (compare_.active()) {
     // Refused rather than leaving compare: the edit would start from a state the view does not show.
     ui_.status = "comparing with " + state_label(compare_.chosen(doc_->doc)) +

@@ -74,6 +74,14 @@ TEST_CASE("editor: the manipulator's arrow drag previews, Esc leaves the view as
   MESSAGE("view pixels differing after Esc: " << after_esc);
   CHECK(after_esc <= kSameState);
 
+  // Other edits wait for the drag's end (its session holds the grabbed positions).
+  const EditorRun blocked = run_editor(deck, lock + ",drag-normal:5,undo,relax,release", dir / "blocked.png");
+  REQUIRE_MESSAGE(blocked.rc == 0, blocked.log);
+  CHECK_MESSAGE(blocked.log.find("undo: finish the manipulator's drag (release) or cancel it (Esc) first") != std::string::npos,
+                blocked.log);
+  CHECK_MESSAGE(blocked.log.find("relax: finish the manipulator's drag") != std::string::npos, blocked.log);
+  CHECK_MESSAGE(blocked.log.find("release: deformed: ") != std::string::npos, blocked.log);
+
   // Release without relaxation, saved: exactly the tool's move computed here on the same deck.
   const auto out = dir / "deformed.k";
   std::filesystem::remove(out);
