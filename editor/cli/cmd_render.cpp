@@ -15,6 +15,7 @@
 #include "core/features/features.h"
 #include "core/io/text_fields.h"
 #include "core/model/compare.h"
+#include "core/model/units.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/quality/metrics.h"
@@ -67,17 +68,26 @@ struct Field {
   bool low_is_worse = false;  // a far view (level of detail) shows the smallest values
 };
 
-std::string unit_label(const char* unit) {
+// A length field's legend unit: the deck's (" [mm]"), marked when only inferred from the
+// element sizes (" [mm, inferred]"), "model length" when nothing says which.
+std::string length_label(const DeckUnits& units, const char* power = "") {
+  if (units.source == UnitSource::kNone) return std::string(" [model length") + power + "]";
+  std::string label = std::string(" [") + unit_name(units.length) + power;
+  if (units.source == UnitSource::kInferred) label += ", inferred";
+  return label + "]";
+}
+
+std::string unit_label(const char* unit, const DeckUnits& units) {
   const std::string u = unit;
   if (u == "deg") return " [deg]";
-  if (u == "length") return " [model length]";
-  if (u == "length^2") return " [model length^2]";
+  if (u == "length") return length_label(units);
+  if (u == "length^2") return length_label(units, "^2");
   if (u == "s") return " [s]";
   return "";
 }
 
 // Displacement and distance need the deck before the edit: nodes are matched by label.
-bool reference_fields(const Model& m, const Model& ref, const std::string& field, Field& f) {
+bool reference_fields(const Model& m, const Model& ref, const std::string& field, const DeckUnits& units, Field& f) {
   f.location = engine::FieldLocation::kNode;
   f.values.assign(m.nodes.size(), 0.0f);
   if (field == "displacement") {
@@ -85,7 +95,7 @@ bool reference_fields(const Model& m, const Model& ref, const std::string& field
     for (std::size_t i = 0; i < d.value.size(); ++i) f.values[i] = float(d.value[i]);
     if (d.unmatched)
       std::cerr << "warning: " << d.unmatched << " nodes have no label in the reference deck (shown as 0)\n";
-    f.title = "displacement [model length]";
+    f.title = "displacement" + length_label(units);
     return true;
   }
   // Exact point-to-surface distance to the reference shells (Embree closest-point queries).
@@ -99,7 +109,7 @@ bool reference_fields(const Model& m, const Model& ref, const std::string& field
   std::vector<double> radius(pts.size(), diag > 0 ? diag : 1.0), d(pts.size());
   surface->distances(pts, radius, d);
   for (std::size_t i = 0; i < d.size(); ++i) f.values[i] = float(d[i]);
-  f.title = "distance to reference [deck length unit]";
+  f.title = "distance to reference" + length_label(units);
   return true;
 }
 
@@ -228,17 +238,17 @@ int run_render(const RenderArgs& a) {
     }
     if (metric) {
       const auto& info = quality::metric_info(*metric);
-      f.title = std::string(info.key) + unit_label(info.unit);
+      f.title = std::string(info.key) + unit_label(info.unit, units);
       f.low_is_worse = !info.higher_is_worse;
     } else if (a.field == "quality") {
       f.title = "quality: 0 ok, 1 warning, 2 failure (" + criteria->name + ")";
       f.map = engine::ColorMap::kTraffic;
       f.lo = 0, f.hi = 2, f.range_given = true;
     } else {
-      f.title = "thickness [model length]";
+      f.title = "thickness" + length_label(units);
     }
   } else if (needs_reference) {
-    if (!reference_fields(model, ref->model, a.field, f)) return kExitBadInput;
+    if (!reference_fields(model, ref->model, a.field, units, f)) return kExitBadInput;
   }
   if (f.location != engine::FieldLocation::kNone && !f.range_given) {
     const engine::ValueRange r = engine::finite_range(f.values);

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 
@@ -147,6 +148,43 @@ TEST_CASE("render --json: alone, one JSON object on stdout with the legend's row
   REQUIRE_MESSAGE(f.status == 0, f.err);
   CHECK(f.out.find("rendered") != std::string::npos);
   CHECK(nlohmann::json::parse(read_text(dir / "p.txt"))["field"] == "part");
+}
+
+TEST_CASE("render: a length field's legend names the deck's unit, and says when it was inferred") {
+  const fs::path dir = make_decks();
+  const std::string noisy = shell_quote((dir / "rail-noisy.k").string()), clean = shell_quote((dir / "rail.k").string());
+  const auto title = [&](const std::string& name, const std::string& deck, const std::string& args) {
+    const auto r = run_cli(name, "render " + deck + " " + args + " --size 160x120 -o " +
+                                     shell_quote((dir / (name + ".png")).string()) + " --json");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    return nlohmann::json::parse(r.out)["legend"]["title"].get<std::string>();
+  };
+  // The generated rail states no unit: mm from its element sizes, and the legend says so.
+  CHECK(title("legend_thickness", noisy, "--field thickness") == "thickness [mm, inferred]");
+  CHECK(title("legend_displacement", noisy, "--field displacement --reference " + clean) ==
+        "displacement [mm, inferred]");
+  CHECK(title("legend_distance", noisy, "--field distance --reference " + clean) ==
+        "distance to reference [mm, inferred]");
+  CHECK(title("legend_metric", noisy, "--field min_edge_length") == "min_edge_length [mm, inferred]");
+  CHECK(title("legend_user", noisy, "--field thickness --unit in") == "thickness [in]");
+  CHECK(title("legend_angle", noisy, "--field min_angle") == "min_angle [deg]");
+  // Stated by *CONTROL_UNITS: the unit alone.
+  std::string text = read_text(dir / "rail.k");
+  const std::size_t keyword = text.find("*KEYWORD\n");
+  REQUIRE(keyword != std::string::npos);
+  text.insert(keyword + 9, "*CONTROL_UNITS\n         m         s        kg\n");
+  const fs::path stated = dir / "rail-metre.k";
+  { std::ofstream(stated) << text; }
+  CHECK(title("legend_stated", shell_quote(stated.string()), "--field thickness") == "thickness [m]");
+  // No shell to infer from and nothing stated: the unit is unknown, and the legend says only that.
+  const fs::path no_shells = dir / "nodes-only.k";
+  { std::ofstream(no_shells) << "*KEYWORD\n*NODE\n       1             0.0             0.0             0.0\n*END\n"; }
+  CHECK(title("legend_unknown", shell_quote(no_shells.string()), "--field thickness") == "thickness [model length]");
+  // Text output: the unit line names the source (as check and relax print it).
+  const auto r = run_cli("legend_text", "render " + noisy + " --field thickness --size 160x120 -o " +
+                                            shell_quote((dir / "legend_text.png").string()));
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  CHECK(r.out.find("unit mm (inferred") != std::string::npos);
 }
 
 }  // namespace mw::test
