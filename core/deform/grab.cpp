@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
 #include "core/geodesic/geodesic.h"
@@ -34,6 +35,112 @@ bool region_shell(const Model& m, std::uint32_t s, std::span<const std::uint8_t>
   for (std::uint32_t c : m.shells.nodes[s])
     if (!selection[c]) return false;
   return true;
+}
+
+// The held border's connected components (held nodes joined by region edges between two held
+// nodes, which includes the held boundary edges and their mid-side nodes), largest first, the
+// components beyond kMaxHeldComponents - 1 merged into the last one: each component costs a
+// march. Merging only adds nodes to the full-motion set (a node level with the grab for the
+// merged border may be nearer to one of its parts), so a selection held at many separate spots
+// (scattered locked nodes) may get a plateau between those spots, as the earlier rule had.
+constexpr std::size_t kMaxHeldComponents = 8;
+
+std::vector<std::vector<NodeIndex>> held_components(const geodesic::RegionDistance& region, const Topology& topo,
+                                                    std::span<const std::uint8_t> held) {
+  const std::size_t n = held.size();
+  std::vector<std::uint32_t> parent(n);
+  for (std::uint32_t k = 0; k < n; ++k) parent[k] = k;
+  auto find = [&](std::uint32_t k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  auto join = [&](std::uint32_t a, std::uint32_t b) {
+    if (a == kNoIndex || b == kNoIndex || !held[a] || !held[b]) return;
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  for (const geodesic::RegionDistance::BoundaryEdge& e : region.boundary_edges()) {
+    const std::uint32_t a = region.local_index(e.a), b = region.local_index(e.b);
+    join(a, b);
+    if (e.mid.valid()) join(a, region.local_index(e.mid));
+  }
+  const std::span<const NodeIndex> nodes = region.nodes();
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!held[k]) continue;
+    for (std::uint32_t j : topo.node_edge_neighbours.row(nodes[k].value)) join(k, region.local_index(NodeIndex(j)));
+  }
+  std::vector<std::uint32_t> slot(n, kNoIndex);
+  std::vector<std::vector<NodeIndex>> out;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!held[k]) continue;
+    const std::uint32_t r = find(k);
+    if (slot[r] == kNoIndex) {
+      slot[r] = std::uint32_t(out.size());
+      out.emplace_back();
+    }
+    out[slot[r]].push_back(nodes[k]);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  if (out.size() > kMaxHeldComponents) {
+    std::vector<NodeIndex>& last = out[kMaxHeldComponents - 1];
+    for (std::size_t c = kMaxHeldComponents; c < out.size(); ++c) last.insert(last.end(), out[c].begin(), out[c].end());
+    out.resize(kMaxHeldComponents);
+  }
+  return out;
+}
+
+// The free-end rule's distance field d_F (grab.h): the full-motion set F holds the region nodes
+// of the grab's part that no held component is nearer to than to the grab, d_F the distance
+// from F. A node counts as level with the grab within kLevelTolerance mean edges, for the
+// marching's rounding: a cross-section of a band through the grab is then all in F.
+Result<std::vector<double>> full_motion_distances(const geodesic::RegionDistance& region, const Topology& topo,
+                                                  std::span<const NodeIndex> origin, std::span<const std::uint8_t> held,
+                                                  std::span<const double> d_origin, std::span<const double> d_border,
+                                                  double mean_edge, std::span<const NodeIndex> held_nodes) {
+  constexpr double kLevelTolerance = 1e-3;
+  const std::size_t n = held.size();
+  const std::span<const NodeIndex> nodes = region.nodes();
+  std::vector<std::uint8_t> in_full(n, 0);
+  for (std::size_t k = 0; k < n; ++k) in_full[k] = d_origin[k] < kInf;  // the grab's connected part
+  if (!held_nodes.empty()) {
+    const std::vector<std::vector<NodeIndex>> components = held_components(region, topo, held);
+    std::vector<std::uint32_t> origin_local;
+    for (NodeIndex o : origin) origin_local.push_back(region.local_index(o));
+    const double tol = kLevelTolerance * mean_edge;
+    // Per component: the nodes at least as far from it as the grab. One held component is the
+    // whole border, whose field d_border already is.
+    std::vector<std::vector<std::uint8_t>> not_nearer(components.size());
+    std::vector<std::optional<Error>> errors(components.size());
+    auto one = [&](std::size_t c) {
+      std::vector<double> local;
+      std::span<const double> d;
+      if (components.size() == 1) {
+        d = d_border;
+      } else {
+        Result<std::vector<double>> r = region.distances(components[c]);
+        if (!r) {
+          errors[c] = r.error();
+          return;
+        }
+        local = std::move(*r);
+        d = local;
+      }
+      double level = kInf;
+      for (std::uint32_t o : origin_local) level = std::min(level, d[o]);
+      std::vector<std::uint8_t>& mask = not_nearer[c];
+      mask.resize(n);
+      for (std::size_t k = 0; k < n; ++k) mask[k] = d[k] >= level - tol;
+    };
+    tbb::parallel_for(std::size_t(0), components.size(), one);
+    for (const std::optional<Error>& e : errors)
+      if (e) return *e;
+    for (const std::vector<std::uint8_t>& mask : not_nearer)
+      for (std::size_t k = 0; k < n; ++k) in_full[k] &= mask[k];
+  }
+  std::vector<NodeIndex> sources;
+  for (std::size_t k = 0; k < n; ++k)
+    if (in_full[k]) sources.push_back(nodes[k]);
+  return region.distances(sources);  // never empty: the grab is level with itself
 }
 
 }  // namespace
@@ -207,6 +314,13 @@ Result<PreparedGrab> PreparedGrab::prepare(const Model& model, const Topology& t
   }
   g.grab_point_ = sum * (1.0 / double(g.origin_.size()));
   g.grab_normal_ = normalized(normal);
+
+  if (g.free_end_) {
+    Result<std::vector<double>> d_full = full_motion_distances(*region, topo, g.origin_, g.held_, g.d_origin_,
+                                                               g.d_border_, g.mean_edge_, held_nodes);
+    if (!d_full) return d_full.take_error();
+    g.d_full_ = std::move(*d_full);
+  }
   return g;
 }
 

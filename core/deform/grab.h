@@ -9,6 +9,13 @@
 // edges on the part's free boundary when free ends are on; and every region node that must not
 // move (`fixed`: locked nodes, nodes of rigid parts).
 //
+// Free ends (free_end()): the held border is split into its connected components B_k (held
+// nodes joined by region edges; at most 8, the smallest merged into the 8th). The full-motion
+// set F holds the nodes of the grab's part that are, for every k, at least as far from B_k as
+// the grab is (within 1e-3 mean edges); d_F is the geodesic distance from F. The weights use
+// d_F in place of d_origin (weights.h). Cost: one more march for d_F, plus one per component
+// when there are two or more (the marches of the components run in parallel).
+//
 // Units: deck length unit. A prepared grab refers to nothing: it copies what it needs.
 #pragma once
 
@@ -53,6 +60,9 @@ class PreparedGrab {
   // Whether the free-end rule applies: free ends on, and a boundary edge of the region that
   // d_origin reaches lies on the part's free boundary.
   bool free_end() const { return free_end_; }
+  // The distance equation (1) takes in place of d_origin (weights.h): with free_end() d_F, the
+  // distance from the full-motion set F (0 on F, +inf outside the grab's part), else d_origin.
+  std::span<const double> d_weight() const { return free_end_ ? std::span<const double>(d_full_) : d_origin(); }
   bool free_ends_requested() const { return free_ends_; }
   // The origin nodes and their mean position (the grab point), and the area-weighted unit
   // normal of the region shells around the origin (current positions; zero when degenerate).
@@ -78,7 +88,7 @@ class PreparedGrab {
 
  private:
   std::vector<NodeIndex> nodes_, origin_;
-  std::vector<double> d_origin_, d_border_;
+  std::vector<double> d_origin_, d_border_, d_full_;
   std::vector<std::uint8_t> held_;
   std::vector<Vec3> normals_, positions_;
   std::vector<std::uint32_t> affected_shells_;

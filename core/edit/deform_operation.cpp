@@ -79,7 +79,9 @@ Result<std::vector<double>> deform_weights(const deform::PreparedGrab& grab, con
     one_direction_coordinates(grab, *one_direction, s, end_pos, end_neg);
     deform::compute_weights_1d(params, s, grab.d_border(), end_pos, end_neg, w);
   } else {
-    deform::compute_weights(params, grab.d_origin(), grab.d_border(), grab.free_end(), grab.d_grab(), w);
+    // With free ends the grab's d_weight() is already the distance from the full-motion set:
+    // equation (1) on it is the free-end rule (grab.h).
+    deform::compute_weights(params, grab.d_weight(), grab.d_border(), false, grab.d_grab(), w);
   }
   // Held nodes stay where they are whatever the basis.
   for (std::size_t k = 0; k < w.size(); ++k)
