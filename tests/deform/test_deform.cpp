@@ -122,6 +122,57 @@ TEST_CASE("free end: deselecting the outer row keeps the end fixed; free ends of
   }
 }
 
+TEST_CASE("free ends: a band held at two cuts with free sides peaks at the grab's cross-section, no plateau") {
+  // A 22 x 4 mm strip; the band is columns 1..21 (length 20 mm), held at both cuts (columns 1
+  // and 21, inner edges of the part), its sides on the part's free boundary. Grabbed at 30 %.
+  constexpr int kLength = 22, kCut0 = 1, kCut1 = 21, kGrab = 7;
+  io::Deck deck;
+  deck.model = test::make_grid(kLength, kStripWidth, 1.0, test::MeshKind::kQuad4, test::plane_map());
+  Document doc(std::move(deck));
+  auto node = [&](int i, int j) { return test::grid_node(kLength, i, j); };
+  std::vector<std::uint8_t> sel(doc.model().nodes.size(), 0);
+  for (int j = 0; j <= kStripWidth; ++j)
+    for (int i = kCut0; i <= kCut1; ++i) sel[node(i, j)] = 1;
+  const Positions before = positions(doc);
+  deform::Motion lift{.kind = deform::MotionKind::kTranslate, .vector = {0.0, 0.0, 1.0}};
+  Result<DeformSession> s = DeformSession::begin(doc, {.selection = sel, .grab = NodeIndex(node(kGrab, 2))}, quality::crash_preset());
+  REQUIRE(s.ok());
+  CHECK(s->grab().free_end());
+  REQUIRE(s->set_weights({}).ok());
+  REQUIRE(s->drag(lift).ok());
+  REQUIRE(doc.apply_step(*s->edit(doc)).ok());
+  const Model& m = doc.model();
+  auto w = [&](int i, int j) { return m.nodes.z[node(i, j)] - before.z[node(i, j)]; };
+  for (int j = 0; j <= kStripWidth; ++j) {
+    CAPTURE(j);
+    CHECK(w(kGrab, j) == doctest::Approx(1.0).epsilon(1e-9));  // the whole cross-section moves fully
+    CHECK(same_bits(m.nodes.z[node(kCut0, j)], 0.0));
+    CHECK(same_bits(m.nodes.z[node(kCut1, j)], 0.0));
+    for (int i = kCut0; i < kGrab; ++i) {
+      CAPTURE(i);
+      CHECK(w(i, j) < w(i + 1, j));  // rising from the near cut to the grab
+    }
+    for (int i = kGrab; i < kCut1; ++i) {
+      CAPTURE(i);
+      CHECK(w(i, j) > w(i + 1, j));  // falling from the grab to the far cut: no plateau
+    }
+    // By hand, x = i - 1 from the near cut, d_F = |x - 6|: x / 6 before the grab; beyond it
+    // x / (2 x - 6) up to mid-band, then (20 - x) / 14 to the far cut.
+    CHECK(w(4, j) == doctest::Approx(0.5).epsilon(1e-9));
+    CHECK(w(9, j) == doctest::Approx(0.8).epsilon(1e-9));
+    CHECK(w(11, j) == doctest::Approx(10.0 / 14.0).epsilon(1e-9));
+    CHECK(w(16, j) == doctest::Approx(5.0 / 14.0).epsilon(1e-9));
+  }
+  // Continuity: edge neighbours differ by at most the steepest slope, 1/6 per 1 mm edge.
+  double worst = 0.0;
+  for (int j = 0; j <= kStripWidth; ++j)
+    for (int i = kCut0; i <= kCut1; ++i) {
+      if (i < kCut1) worst = std::max(worst, std::abs(w(i + 1, j) - w(i, j)));
+      if (j < kStripWidth) worst = std::max(worst, std::abs(w(i, j + 1) - w(i, j)));
+    }
+  CHECK(worst <= 1.0 / 6.0 + 1e-9);
+}
+
 TEST_CASE("rotation of a fully free selection is rigid: pairwise distances kept to 1e-9") {
   Document doc = strip_document();
   const std::vector<std::uint8_t> all(doc.model().nodes.size(), 1);
