@@ -176,10 +176,12 @@ int main(int argc, char** argv) {
       const std::vector<std::uint8_t> fixed = rigid_nodes(m, rigid_parts(m));
       const deform::GrabSpec spec{.selection = selection, .fixed = fixed, .origin = {NodeIndex(centre)}};
       std::size_t region_nodes = 0;
+      bool free_end = false;  // whether the free-end rule (its extra marches) is in the prepare figure
       const Timing prepare = measure(o.runs, [&] {
         Result<deform::PreparedGrab> p = deform::PreparedGrab::prepare(m, topo, spec);
         if (!p) std::exit((std::cerr << p.error().to_string() << "\n", 1));
         region_nodes = p->nodes().size();
+        free_end = p->free_end();
       });
       // Of which the geodesic part: the region's build and one distance field.
       std::optional<geodesic::RegionDistance> rd;
@@ -239,7 +241,7 @@ int main(int argc, char** argv) {
       nlohmann::json j = {{"elements", m.shells.size()},
                           {"nodes", m.nodes.size()},
                           {"selection", std::count(selection.begin(), selection.end(), 1)},
-                          {"region_nodes", region_nodes},
+                          {"region_nodes", region_nodes}, {"free_end", free_end},
                           {"affected_shells", report.affected_shells},
                           {"threads", threads},
                           {"prepare_ms", prepare.wall_ms}, {"prepare_cpu_ms", prepare.cpu_ms},
@@ -253,10 +255,10 @@ int main(int argc, char** argv) {
                           {"failed_incremental", inc_failed}, {"failed_full", full_failed}, {"agree", agree}};
       all.push_back(j);
       if (!o.json)
-        std::printf("%8zu elements, %zu region nodes, %zu affected shells, %d thread%s: prepare %.1f ms (cpu %.1f; "
+        std::printf("%8zu elements, %zu region nodes%s, %zu affected shells, %d thread%s: prepare %.1f ms (cpu %.1f; "
                     "geodesic build cpu %.1f, one field cpu %.1f), begin %.1f (cpu %.1f), grab again %.1f (cpu %.1f), weights %.2f (cpu %.2f), drag %.2f ms (cpu %.2f) vs full evaluation "
                     "%.1f (cpu %.1f), commit %.1f (cpu %.1f); failed %zu incremental / %zu full%s\n",
-                    static_cast<std::size_t>(m.shells.size()), region_nodes, report.affected_shells, threads,
+                    static_cast<std::size_t>(m.shells.size()), region_nodes, free_end ? " (free ends)" : "", report.affected_shells, threads,
                     threads == 1 ? "" : "s", prepare.wall_ms, prepare.cpu_ms, geo_build.cpu_ms, geo_field.cpu_ms, begin.wall_ms, begin.cpu_ms, regrab.wall_ms, regrab.cpu_ms, weights.wall_ms,
                     weights.cpu_ms, drag.wall_ms, drag.cpu_ms, full_eval.wall_ms, full_eval.cpu_ms, commit.wall_ms,
                     commit.cpu_ms, inc_failed, full_failed, agree ? "" : "  DISAGREE");
