@@ -55,7 +55,7 @@ class PreparedGrab {
   std::span<const double> d_origin() const { return d_origin_; }  // +inf: unreachable from the origin
   std::span<const double> d_border() const { return d_border_; }  // 0: held; +inf: no held node reachable
   std::span<const std::uint8_t> held() const { return held_; }    // 1: never moves
-  // The smallest d_border over the origin nodes (> 0): the level of the free-end rule.
+  // The smallest d_border over the origin nodes (> 0; +inf with no held node).
   double d_grab() const { return d_grab_; }
   // Whether the free-end rule applies: free ends on, and a boundary edge of the region that
   // d_origin reaches lies on the part's free boundary.

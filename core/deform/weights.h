@@ -2,7 +2,7 @@
 // follows, from its geodesic distances to the grab point and to the selection's held border.
 //
 //   raw    w0 = d_border / (d_origin + d_border)                     (paper, equation (1))
-//   free   w0 = min(1, d_border / d_grab)      with free ends (below), d_grab = d_border at the grab
+//   free   w0 = d_border / (d_F + d_border)  with free ends: equation (1) with d_F (below)
 //   1D     w0 = 1 - s / s_end                  one-directional variant (below)
 //   remap  s  = min(1, w0 / (1 - plateau));    w = basis(s)
 //   damp   w *= damping(d_border)             smoothstep(d_border / width), 1 beyond the width
@@ -14,15 +14,18 @@
 //
 // Free ends (paper: "nodes between the axis of rotation and border segments where the boundary
 // of the car component and of the selection match exactly get the full motion"): when the
-// grab's part of the region has a boundary edge on the part's free boundary, the weight uses
-// the distance to the grab's level set of d_border instead of the distance to the grab point:
-// d_origin is replaced by max(0, d_grab - d_border), its lower bound by the triangle
-// inequality. Equation (1) then becomes min(1, d_border / d_grab): every node at least as far
-// from the held border as the grab gets the full motion (it lies beyond the grab, towards the
-// free end), the rest falls off with the distance to the held border alone. The weight stays
-// continuous, and on a strip held at one end and grabbed at the other it is the linear stretch.
+// grab's part of the region has a boundary edge on the part's free boundary, PreparedGrab
+// (grab.h) builds the full-motion set F, the nodes no connected piece of the held border is
+// nearer to than to the grab, and equation (1) takes d_F, the distance from F, in place of
+// d_origin: w0 = d_border / (d_F + d_border), 1 on F, continuous at its edge. On a strip held
+// at one end F is the part beyond the grab (the linear stretch before it); on a band held at
+// two cuts with free sides it is the grab's cross-section, falling off towards both cuts.
 // Deselecting the outer row makes that row a held border, so the end stays fixed.
-//
+// raw_weight_free_end below is the earlier rule, min(1, d_border / d_grab) (d_origin replaced
+// by its lower bound max(0, d_grab - d_border)): right for one held end, but a band held at two
+// cuts got a plateau between the grab and its mirror. compute_weights keeps it for callers that
+// have no d_F; PreparedGrab's weights no longer use it.
+
 // One-directional variant (paper, Fig. 4(a): "applied only into one direction; in the
 // perpendicular direction the weights are ignored and set to constant 1"): the distances are
 // measured along a direction u only. With s = (p - p_grab) . u / |u| for every region node,
@@ -82,8 +85,8 @@ double damping(const WeightParams& p, double d_border);
 // the grab). Distances >= 0.
 double raw_weight(double d_origin, double d_border);
 
-// The free-end rule: min(1, d_border / d_grab); 0 on the held border, 1 for d_border = +inf.
-// d_grab > 0 (the grab's own d_border).
+// The earlier free-end rule (above): min(1, d_border / d_grab); 0 on the held border, 1 for
+// d_border = +inf. d_grab > 0 (the grab's own d_border).
 double raw_weight_free_end(double d_border, double d_grab);
 
 // The one-directional raw weight of a node at coordinate s along the direction (grab at 0):
@@ -98,7 +101,8 @@ inline double final_weight(const WeightParams& p, double raw, double d_border) {
 }
 
 // Batch: final weights of every region node (spans parallel, `out` caller-sized). With
-// `free_end` the free-end rule with d_grab, else equation (1). The scalar twin of the per-node
+// `free_end` the earlier free-end rule with d_grab, else equation (1) on `d_origin` (the grab's
+// d_weight(): d_F with free ends, grab.h). The scalar twin of the per-node
 // formula above, written for clarity; TBB-parallel for long spans.
 void compute_weights(const WeightParams& p, std::span<const double> d_origin, std::span<const double> d_border,
                      bool free_end, double d_grab, std::span<double> out);
