@@ -91,13 +91,16 @@ std::vector<std::vector<NodeIndex>> held_components(const geodesic::RegionDistan
 
 // The free-end rule's distance field d_F (grab.h): the full-motion set F holds the region nodes
 // of the grab's part that no held component is nearer to than to the grab, d_F the distance
-// from F. A node counts as level with the grab within kLevelTolerance mean edges, for the
-// marching's rounding: a cross-section of a band through the grab is then all in F.
+// from F. A node counts as level with the grab within kLevelTolerance mean edges: on an
+// irregular mesh no node lies exactly on the grab's level of a cut, and a strict test kept only
+// part of the grab's cross-section in F (0.84 at some of its nodes on a band with 0.3-edge
+// jitter, test_deform). A quarter edge takes that row in and no row an edge away; a node up
+// to a quarter edge before the grab towards a held end then moves fully instead of 1 - 1/(4 g).
 Result<std::vector<double>> full_motion_distances(const geodesic::RegionDistance& region, const Topology& topo,
                                                   std::span<const NodeIndex> origin, std::span<const std::uint8_t> held,
                                                   std::span<const double> d_origin, std::span<const double> d_border,
                                                   double mean_edge, std::span<const NodeIndex> held_nodes) {
-  constexpr double kLevelTolerance = 1e-3;
+  constexpr double kLevelTolerance = 0.25;
   const std::size_t n = held.size();
   const std::span<const NodeIndex> nodes = region.nodes();
   std::vector<std::uint8_t> in_full(n, 0);

@@ -173,6 +173,43 @@ TEST_CASE("free ends: a band held at two cuts with free sides peaks at the grab'
   CHECK(worst <= 1.0 / 6.0 + 1e-9);
 }
 
+TEST_CASE("free ends: on an irregular band held at two cuts the grab's cross-section still moves fully") {
+  // The band of the case above, 8 mm wide, its interior nodes (the cuts' inner nodes too)
+  // moved by up to 0.3 mm: no node lies exactly level with the grab, so F takes the nodes
+  // within a quarter edge of the grab's level for each cut.
+  constexpr int kLength = 22, kWidth = 8, kCut0 = 1, kCut1 = 21, kGrab = 7;
+  io::Deck deck;
+  deck.model = test::make_grid(kLength, kWidth, 1.0, test::MeshKind::kQuad4, test::plane_map());
+  test::jitter_interior(deck.model, kLength, kWidth, 0.3, 7);
+  Document doc(std::move(deck));
+  auto node = [&](int i, int j) { return test::grid_node(kLength, i, j); };
+  std::vector<std::uint8_t> sel(doc.model().nodes.size(), 0);
+  for (int j = 0; j <= kWidth; ++j)
+    for (int i = kCut0; i <= kCut1; ++i) sel[node(i, j)] = 1;
+  const Positions before = positions(doc);
+  deform::Motion lift{.kind = deform::MotionKind::kTranslate, .vector = {0.0, 0.0, 1.0}};
+  REQUIRE(doc.apply_step(drag_edit(doc, {.selection = sel, .grab = NodeIndex(node(kGrab, kWidth / 2))}, {}, lift)).ok());
+  const Model& m = doc.model();
+  auto w = [&](int i, int j) { return m.nodes.z[node(i, j)] - before.z[node(i, j)]; };
+  double worst = 0.0;
+  for (int j = 0; j <= kWidth; ++j) {
+    CAPTURE(j);
+    CHECK(w(kGrab, j) == doctest::Approx(1.0).epsilon(1e-9));
+    CHECK(w(kCut0, j) == 0.0);
+    CHECK(w(kCut1, j) == 0.0);
+    for (int i = kCut0; i < kGrab; ++i) {
+      CAPTURE(i);
+      CHECK(w(i, j) < w(i + 1, j));
+    }
+    for (int i = kGrab; i < kCut1; ++i) {
+      CAPTURE(i);
+      CHECK(w(i, j) > w(i + 1, j));
+    }
+    for (int i = kCut0; i < kCut1; ++i) worst = std::max(worst, std::abs(w(i + 1, j) - w(i, j)));
+  }
+  CHECK(worst < 0.3);  // edges up to 1.6 mm at the steepest slope 1/6 per mm, no jump
+}
+
 TEST_CASE("rotation of a fully free selection is rigid: pairwise distances kept to 1e-9") {
   Document doc = strip_document();
   const std::vector<std::uint8_t> all(doc.model().nodes.size(), 1);
