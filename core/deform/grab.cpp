@@ -94,8 +94,8 @@ std::vector<std::vector<NodeIndex>> held_components(const geodesic::RegionDistan
 // from F. A node counts as level with the grab within kLevelTolerance mean edges: on an
 // irregular mesh no node lies exactly on the grab's level of a cut, and a strict test kept only
 // part of the grab's cross-section in F (0.84 at some of its nodes on a band with 0.3-edge
-// jitter, test_deform). A quarter edge takes that row in and no row an edge away; a node up
-// to a quarter edge before the grab towards a held end then moves fully instead of 1 - 1/(4 g).
+// jitter, test_deform). A quarter edge takes that row in and no row an edge away; a node a
+// distance e <= a quarter edge before the grab towards a held end then gets 1, not 1 - e / g.
 Result<std::vector<double>> full_motion_distances(const geodesic::RegionDistance& region, const Topology& topo,
                                                   std::span<const NodeIndex> origin, std::span<const std::uint8_t> held,
                                                   std::span<const double> d_origin, std::span<const double> d_border,

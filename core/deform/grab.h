@@ -12,9 +12,9 @@
 // Free ends (free_end()): the held border is split into its connected components B_k (held
 // nodes joined by region edges; at most 8, the smallest merged into the 8th). The full-motion
 // set F holds the nodes of the grab's part that are, for every k, at least as far from B_k as
-// the grab is (within a quarter of the mean edge, for irregular meshes); d_F is the geodesic distance from F. The weights use
-// d_F in place of d_origin (weights.h). Cost: one more march for d_F, plus one per component
-// when there are two or more (the marches of the components run in parallel).
+// the grab is (within a quarter of the mean edge, for irregular meshes); d_F is the geodesic
+// distance from F, and the weights use it in place of d_origin (weights.h). Cost: one more
+// march for d_F, plus one per component when there are two or more (run in parallel).
 //
 // Units: deck length unit. A prepared grab refers to nothing: it copies what it needs.
 #pragma once
