@@ -210,6 +210,29 @@ TEST_CASE("free ends: on an irregular band held at two cuts the grab's cross-sec
   CHECK(worst < 0.3);  // edges up to 1.6 mm at the steepest slope 1/6 per mm, no jump
 }
 
+TEST_CASE("free ends with a held border in more pieces than handled apart: merged, weights stay in [0, 1]") {
+  // Held at column 5, free end at 20, and 12 lone locked nodes inside: 13 held pieces, the
+  // smallest merged so that at most 8 marches run.
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 5, kStripLength);
+  std::vector<std::uint8_t> lock(doc.model().nodes.size(), 0);
+  for (int i = 8; i <= 18; i += 2)
+    for (int j : {1, 3}) lock[strip_node(i, j).value] = 1;
+  REQUIRE(doc.apply_step(*lock_nodes_edit(doc, lock, true)).ok());
+  const Positions before = positions(doc);
+  deform::Motion lift{.kind = deform::MotionKind::kTranslate, .vector = {0.0, 0.0, 1.0}};
+  REQUIRE(doc.apply_step(drag_edit(doc, {.selection = sel, .grab = strip_node(kStripLength, 2)}, {}, lift)).ok());
+  const Model& m = doc.model();
+  CHECK(m.nodes.z[strip_node(kStripLength, 2).value] == doctest::Approx(1.0).epsilon(1e-12));
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    const double dz = m.nodes.z[i] - before.z[i];
+    CHECK(dz >= 0.0);
+    CHECK(dz <= 1.0);
+    if (lock[i] || !sel[i]) CHECK(same_bits(m.nodes.z[i], before.z[i]));
+  }
+  for (int j = 0; j <= kStripWidth; ++j) CHECK(same_bits(m.nodes.z[strip_node(5, j).value], before.z[strip_node(5, j).value]));
+}
+
 TEST_CASE("rotation of a fully free selection is rigid: pairwise distances kept to 1e-9") {
   Document doc = strip_document();
   const std::vector<std::uint8_t> all(doc.model().nodes.size(), 1);
