@@ -214,6 +214,48 @@ TEST_CASE("a deck scanned in pieces reads as on one thread: cards, warnings, inc
   CHECK(ep.error().column == 17);
 }
 
+TEST_CASE("a plain deck scanned in pieces (the pool becomes the card list) reads as on one thread, lines included") {
+  // About 14 MB of large field with nothing between the pieces: their cards are moved within
+  // the pool and their lines offset, not copied; a late bad field and a late duplicate GRID
+  // must name the same lines as the one-thread read.
+  const int n = 300;
+  const std::string deck = sheet_deck(Form::kLarge, n, n);
+  const std::string out = mw::test::output_dir("nastran_forms_plain").string();
+  mw::test::nastran::spit(out + "/plain.bdf", deck);
+  mw::Result<Deck> par = mw::io::read_deck(out + "/plain.bdf");
+  mw::Result<Deck> one = mw::io::read_deck(out + "/plain.bdf", std::nullopt, serial());
+  REQUIRE_MESSAGE(par.ok(), par.error().to_string());
+  REQUIRE_MESSAGE(one.ok(), one.error().to_string());
+  require_same_read(*par, *one);
+  mw::Result<mw::io::WriteReport> w = mw::io::write_deck(*par, out + "/copy/plain.bdf", {.make_folders = true});
+  REQUIRE_MESSAGE(w.ok(), w.error().to_string());
+  CHECK(mw::test::nastran::slurp(out + "/copy/plain.bdf") == deck);
+
+  std::string bad = deck;
+  const std::size_t at = bad.find("CQUAD4", bad.size() * 7 / 8);
+  bad.replace(at + 16, 8, "    x1.5");
+  const int bad_line = 1 + static_cast<int>(std::count(bad.begin(), bad.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  mw::Result<Deck> ep = read_text(bad, out + "/bad.bdf"), es = read_text(bad, out + "/bad.bdf", serial());
+  REQUIRE_FALSE(ep.ok());
+  REQUIRE_FALSE(es.ok());
+  CHECK(ep.error().to_string() == es.error().to_string());
+  CHECK(ep.error().line == bad_line);
+
+  // The first GRID again just before ENDDATA: both places named, as on one thread.
+  std::string twice = deck;
+  const std::size_t g = twice.find("GRID*");
+  const std::size_t g_end = twice.find("\nGRID*", g + 1) + 1;
+  const std::size_t ins = twice.rfind("ENDDATA");
+  twice.insert(ins, twice.substr(g, g_end - g));
+  const int again_line = 1 + static_cast<int>(std::count(twice.begin(), twice.begin() + static_cast<std::ptrdiff_t>(ins), '\n'));
+  mw::Result<Deck> dp = read_text(twice, out + "/twice.bdf"), ds = read_text(twice, out + "/twice.bdf", serial());
+  REQUIRE_FALSE(dp.ok());
+  REQUIRE_FALSE(ds.ok());
+  CHECK(dp.error().to_string() == ds.error().to_string());
+  CHECK(dp.error().line == again_line);
+  CHECK(dp.error().message.find("defined twice") != std::string::npos);
+}
+
 TEST_CASE("corner thicknesses, offsets and mid-side grids of one shell late in a deck of many") {
   // 80 x 80 quads: four parse blocks of 2048 cards; only shell 5000 (a CQUAD8 with ZOFFS and
   // T1..T4) has the rare fields, which each block keeps rows of only once it meets them.

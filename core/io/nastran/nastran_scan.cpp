@@ -3,6 +3,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
 #include <deque>
@@ -160,15 +163,19 @@ BulkLine bulk_line(std::string_view text, const TextLine& l, CardClassifier clas
 // bytes), advised for huge pages and touched only where written. Per-piece vectors faulted
 // their 4 KiB pages one by one: a third of the reader's page faults on a 1e6-shell deck.
 // A piece with more cards than its window puts the rest in its `spill` vector.
+// When the pieces follow each other with nothing between them (the usual deck), their cards
+// are moved down to the pool's start and the pool becomes the card list (CardBuffer::adopt):
+// no second list of fresh pages.
 struct CardPool {
   struct Free {
-    void operator()(CardSpan* p) const { std::free(p); }
+    void operator()(CardSpan* p) const { ::operator delete(p); }
   };
   std::unique_ptr<CardSpan, Free> data;
-  explicit CardPool(std::size_t n) {
-    // CardSpan is an implicit-lifetime aggregate: malloc'd storage holds it once written.
-    data.reset(static_cast<CardSpan*>(std::malloc(std::max<std::size_t>(1, n) * sizeof(CardSpan))));
-    if (data) advise_huge_pages(data.get(), n * sizeof(CardSpan));
+  std::size_t capacity = 0;
+  explicit CardPool(std::size_t n) : capacity(std::max<std::size_t>(1, n)) {
+    // CardSpan is an implicit-lifetime aggregate: raw storage holds it once written.
+    data.reset(static_cast<CardSpan*>(::operator new(capacity * sizeof(CardSpan), std::nothrow)));
+    if (data) advise_huge_pages(data.get(), capacity * sizeof(CardSpan));
   }
 };
 
@@ -295,6 +302,7 @@ class Scanner {
     std::uint32_t line = 1;
     std::vector<ScanPiece>& pieces = piece_lists_.emplace_back();  // of this file's bulk data, once in bulk data
     std::unique_ptr<CardPool> pool;  // their cards
+    bool in_pool = false;            // the pool became cards_ (adopt_pool)
     std::size_t next_piece = 0;
     while (!ended_) {
       const std::string_view text = files_[fi].view();  // re-read: includes may grow `files_`
@@ -328,13 +336,23 @@ class Scanner {
       if (next_piece < pieces.size() && pieces[next_piece].begin == pos) {
         ScanPiece& p = pieces[next_piece++];
         if (pool) {  // the first piece taken
-          std::size_t total = cards_.size();
-          for (const ScanPiece& q : pieces) total += q.size();
-          cards_.reserve(total);
-          pools_.push_back(std::move(pool));  // the windows live until their cards are copied
+          const std::size_t first = next_piece - 1;
+          bool consecutive = cards_.empty() && pool->data;
+          for (std::size_t k = first; k < pieces.size() && consecutive; ++k)
+            consecutive = pieces[k].spill.empty() && (k + 1 == pieces.size() || pieces[k].stop == pieces[k].end);
+          if (consecutive) {
+            adopt_pool(pieces, first, line, std::move(pool));
+            in_pool = true;
+          } else {
+            std::size_t total = cards_.size();
+            for (const ScanPiece& q : pieces) total += q.size();
+            cards_.reserve(total);
+            pools_.push_back(std::move(pool));  // the windows live until their cards are copied
+          }
         }
-        // Its cards are copied when the scan is done (in parallel, see run()).
-        copies_.push_back(PieceCopy{&p, cards_.extend(p.size()), line});
+        // Its cards are in place already (in_pool) or copied when the scan is done (in
+        // parallel, see run()).
+        if (!in_pool) copies_.push_back(PieceCopy{&p, cards_.extend(p.size()), line});
         pos = p.stop;
         line += p.lines;
         continue;
@@ -404,6 +422,41 @@ class Scanner {
       line += x.skipped;
     }
     return ok_status();
+  }
+
+  // The cards of pieces[first...] (each ending where the next begins, no spill) moved to the
+  // start of their pool in order (a window only moves down, over windows already moved), the
+  // lines of each piece made the file's (from `line`, as the serial scan takes them one after
+  // another), and the pool made cards_ (empty until now).
+  void adopt_pool(std::vector<ScanPiece>& pieces, std::size_t first, std::uint32_t line,
+                  std::unique_ptr<CardPool> pool) {
+    CardSpan* base = pool->data.get();
+    struct Moved {
+      std::size_t at, count;
+      std::uint32_t line;
+    };
+    std::vector<Moved> moved;
+    std::size_t at = 0;
+    for (std::size_t k = first; k < pieces.size(); ++k) {
+      ScanPiece& q = pieces[k];
+      if (q.count) std::memmove(static_cast<void*>(base + at), q.window, q.count * sizeof(CardSpan));
+      moved.push_back({at, q.count, line});
+      at += q.count;
+      line += q.lines;
+      q.window = nullptr;
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, moved.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k < r.end(); ++k)
+                          for (std::size_t i = 0; i < moved[k].count; ++i) base[moved[k].at + i].line += moved[k].line;
+                      });
+    // The windows' pages past the list go back to the system (the list grows into fresh zero
+    // pages there): the pool is kept for as long as the list, through the parse.
+    const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+    const std::uintptr_t from = (reinterpret_cast<std::uintptr_t>(base + at) + page - 1) / page * page;
+    const std::uintptr_t to = reinterpret_cast<std::uintptr_t>(base + pool->capacity) / page * page;
+    if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_DONTNEED);
+    cards_.adopt(pool->data.release(), at, pool->capacity);
   }
 
   void truncation_warning() {
@@ -535,6 +588,13 @@ void CardBuffer::grow(std::size_t at_least) {
   ::operator delete(data_);
   data_ = fresh;
   capacity_ = n;
+}
+
+void CardBuffer::adopt(CardSpan* data, std::size_t size, std::size_t capacity) {
+  ::operator delete(data_);
+  data_ = data;
+  size_ = size;
+  capacity_ = capacity;
 }
 
 std::size_t CardBuffer::extend(std::size_t n) {

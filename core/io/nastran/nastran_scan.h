@@ -57,6 +57,9 @@ class CardBuffer {
   void reserve(std::size_t n) {
     if (n > capacity_) grow(n);
   }
+  // Takes storage from ::operator new holding `size` cards (room for `capacity`); what the
+  // buffer held is dropped.
+  void adopt(CardSpan* data, std::size_t size, std::size_t capacity);
 
  private:
   void grow(std::size_t at_least);
