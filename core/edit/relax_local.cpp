@@ -6,6 +6,7 @@
 #include <bit>
 #include <cassert>
 #include <chrono>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -414,6 +415,93 @@ std::vector<NodeIndex> nodes_moved_by_last_step(const Document& doc) {
   if (!doc.can_undo()) return out;
   for (std::uint32_t i : moved_nodes(doc.history().undo_step().edit)) out.push_back(NodeIndex(i));
   return out;
+}
+
+namespace {
+
+struct Position {
+  double x, y, z;
+};
+
+double distance(const Position& a, const Position& b) { return std::hypot(a.x - b.x, a.y - b.y, a.z - b.z); }
+
+// Corner angle at b between a and c (radians); 0 for a degenerate corner.
+double corner_angle(const Position& a, const Position& b, const Position& c) {
+  const double ux = a.x - b.x, uy = a.y - b.y, uz = a.z - b.z, vx = c.x - b.x, vy = c.y - b.y, vz = c.z - b.z;
+  const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+  return std::atan2(std::hypot(cx, cy, cz), ux * vx + uy * vy + uz * vz);
+}
+
+}  // namespace
+
+DeformedRegion deformed_region(Document& doc, std::span<const NodeIndex> moved, std::span<const double> before_x,
+                               std::span<const double> before_y, std::span<const double> before_z, double tolerance) {
+  DeformedRegion out;
+  const Model& m = doc.model();
+  const std::size_t n = m.nodes.size();
+  const std::size_t count = std::min({moved.size(), before_x.size(), before_y.size(), before_z.size()});
+  // Before-positions of the moved nodes, the first entry of each.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> index;  // node, entry
+  index.reserve(count);
+  for (std::size_t k = 0; k < count; ++k)
+    if (moved[k].value < n) index.emplace_back(moved[k].value, static_cast<std::uint32_t>(k));
+  std::stable_sort(index.begin(), index.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  index.erase(std::unique(index.begin(), index.end(), [](const auto& a, const auto& b) { return a.first == b.first; }), index.end());
+  out.moved = index.size();
+  auto now = [&](std::uint32_t i) { return Position{m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]}; };
+  auto before = [&](std::uint32_t i) {
+    const auto it = std::lower_bound(index.begin(), index.end(), std::pair<std::uint32_t, std::uint32_t>{i, 0});
+    if (it == index.end() || it->first != i) return now(i);
+    return Position{before_x[it->second], before_y[it->second], before_z[it->second]};
+  };
+  for (const auto& [i, k] : index) out.max_displacement = std::max(out.max_displacement, distance(now(i), before(i)));
+  if (index.empty()) return out;
+  const Topology& topo = doc.topology();
+  std::vector<std::uint32_t> shells;
+  for (const auto& entry : index)
+    if (entry.first < topo.node_shells.rows())
+      for (std::uint32_t s : topo.node_shells.row(entry.first)) shells.push_back(s);
+  std::sort(shells.begin(), shells.end());
+  shells.erase(std::unique(shells.begin(), shells.end()), shells.end());
+  std::vector<std::uint32_t> nodes;
+  for (std::uint32_t s : shells) {
+    const auto& q = m.shells.nodes[s];
+    const std::size_t corners = q[3] == q[2] ? 3 : 4;  // a triangle repeats its third node
+    std::array<Position, 4> b{}, a{};
+    for (std::size_t c = 0; c < corners; ++c) b[c] = before(q[c]), a[c] = now(q[c]);
+    double longest = 0;
+    for (std::size_t c = 0; c < corners; ++c) longest = std::max(longest, distance(b[c], b[(c + 1) % corners]));
+    bool changed = false;
+    for (std::size_t c = 0; c < corners && !changed; ++c) {
+      const std::size_t next = (c + 1) % corners, prev = (c + corners - 1) % corners;
+      changed = std::abs(distance(a[c], a[next]) - distance(b[c], b[next])) > tolerance * longest ||
+                std::abs(corner_angle(a[prev], a[c], a[next]) - corner_angle(b[prev], b[c], b[next])) > tolerance;
+    }
+    if (!changed) continue;
+    ++out.shells;
+    for (std::size_t c = 0; c < corners; ++c) nodes.push_back(q[c]);
+    if (!m.shells.midside.empty())
+      for (std::uint32_t j : m.shells.midside[s])
+        if (j < n) nodes.push_back(j);
+  }
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  out.nodes.reserve(nodes.size());
+  for (std::uint32_t i : nodes) out.nodes.push_back(NodeIndex(i));
+  return out;
+}
+
+DeformedRegion deformed_region_of_last_step(Document& doc, double tolerance) {
+  if (!doc.can_undo()) return {};
+  std::vector<NodeIndex> nodes;
+  std::vector<double> x, y, z;
+  for (const Change& c : doc.history().undo_step().edit.changes)
+    if (const auto* mv = std::get_if<MoveNodes>(&c)) {
+      const std::size_t k_end = std::min({mv->nodes.size(), mv->old_x.size(), mv->old_y.size(), mv->old_z.size()});
+      for (std::size_t k = 0; k < k_end; ++k)
+        nodes.push_back(mv->nodes[k]), x.push_back(mv->old_x[k]), y.push_back(mv->old_y[k]), z.push_back(mv->old_z[k]);
+    }
+  return deformed_region(doc, nodes, x, y, z, tolerance);
 }
 
 Result<ApplyReport> fold_into_last_step(Document& doc, Edit e) {

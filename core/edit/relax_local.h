@@ -24,6 +24,7 @@
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "core/base/index.h"
 #include "core/base/result.h"
@@ -96,5 +97,36 @@ Result<ApplyReport> fold_into_last_step(Document& doc, Edit e);
 // Nodes the last applied step moved (ascending), for "the region the deformation moved";
 // empty when there is no step to undo.
 std::vector<NodeIndex> nodes_moved_by_last_step(const Document& doc);
+
+// What a deformation distorted, for relax-local's default region: a relaxation after a push
+// should smooth what the push changed in shape, not every node it moved (a rigidly moved part,
+// or the plateau of a weighted push, has nothing to smooth).
+//
+// Shape tolerance: a shell's shape changed when one of its edges changed length by more than
+// kShapeTolerance times the shell's longest edge before, or one of its corner angles by more
+// than kShapeTolerance radians. 1e-6 is far above the rounding of a rigid motion (about 1e-13
+// relative on crash decks) and far below any deformation worth relaxing.
+constexpr double kShapeTolerance = 1e-6;
+// relax-local after a deformation bounds every node's relaxation move by this factor times
+// the deformation's largest displacement (RelaxParams::move_cap_length).
+constexpr double kDeformMoveFactor = 1.0;
+
+struct DeformedRegion {
+  std::vector<NodeIndex> nodes;  // corner and mid-side nodes of the distorted shells, ascending
+  std::size_t shells = 0;        // shells whose shape changed
+  std::size_t moved = 0;         // nodes that moved (distinct)
+  double max_displacement = 0;   // the largest distance a node moved (deck length unit)
+};
+
+// The shells of the document's model touching the nodes `moved` (model node indices, any order;
+// their positions before the change in before_x/y/z, parallel; a node listed twice keeps its
+// first entry) whose shape differs between those positions and the current ones, by the
+// tolerance above (or `tolerance`). Indices outside the model are skipped.
+DeformedRegion deformed_region(Document& doc, std::span<const NodeIndex> moved, std::span<const double> before_x,
+                               std::span<const double> before_y, std::span<const double> before_z,
+                               double tolerance = kShapeTolerance);
+// The same for the document's last applied step (its moves' old sides; empty when there is no
+// step to undo): the editor's relax on release.
+DeformedRegion deformed_region_of_last_step(Document& doc, double tolerance = kShapeTolerance);
 
 }  // namespace mw::edit

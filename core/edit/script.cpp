@@ -359,12 +359,13 @@ void read_relax(Fields& f, RelaxOp& op) {
 constexpr const char* kLocalSurfaces[] = {"current", "original"};
 
 void read_relax_local(Fields& f, RelaxLocalOp& op) {
-  f.only({"region", "margin", "merge", "surface", "unlock", "preset", "target_size", "crease", "corner", "hierarchical", "seed",
+  f.only({"region", "margin", "merge", "surface", "max_move", "unlock", "preset", "target_size", "crease", "corner", "hierarchical", "seed",
           "max_iter", "tol", "move_cap", "polish_cap", "no_part_borders", "paper_rest_length", "no_polish", "no_guard",
           "allow_new_failures", "ignore_part_wide_failures", "relax_coarse_parts"});
   f.expression("region", op.region, false);
   f.whole("margin", op.margin, 0, kMaxRings);
   f.boolean("merge", op.merge);
+  f.number("max_move", op.max_move, 0.0, 1e12);
   if (const int surface = f.choice("surface", kLocalSurfaces); surface >= 0) op.original_surface = surface == 1;
   op.relax.hierarchical = true;  // the paper's interactive method unless "hierarchical": false
   read_relax_settings(f, op.relax);

@@ -120,7 +120,8 @@ struct RelaxOp {
 };
 
 // relax-local: relaxation after release (relax_local_edit, core/edit/relax_local.h): the nodes
-// of `region` (the selection language; empty: the nodes the previous operation moved) and
+// of `region` (the selection language; empty: the nodes of the shells whose shape the previous
+// operation changed, deformed_region) and
 // `margin` element rings around them, nothing else; the relax settings by relax's names
 // (`select` excepted: the region takes its place), hierarchical unless "hierarchical": false.
 // `merge`: folded into the previous operation's step (deform + relax, one undo step).
@@ -130,6 +131,10 @@ struct RelaxLocalOp {
   int margin = 2;
   bool merge = false;
   bool original_surface = false;  // "surface": "original": the document's surface as opened (default "current")
+  // "max_move" (deck length unit): no node's relaxation move goes further (0: no bound beyond
+  // move_cap's). Not given (< 0): kDeformMoveFactor times the largest displacement of the
+  // previous operation, when it moved nodes; else no bound.
+  double max_move = -1.0;
 };
 
 // deform: a weighted deformation of the selection (docs/edit-scripts.md, core/edit/

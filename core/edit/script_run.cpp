@@ -61,8 +61,10 @@ class Runner {
       r.line = step.line;
       r.quality_before = counts_;
       previous_moved_ = std::move(moved_now_);
+      previous_before_ = std::move(before_now_);
       previous_applied_ = applied_now_;
       moved_now_.clear();
+      before_now_.clear();
       applied_now_ = false;
       Status s = std::visit([&](const auto& op) { return this->step(op, r); }, step.op);
       if (!s) {
@@ -316,9 +318,22 @@ class Runner {
     return rigid;
   }
 
+  // Called before `e` is applied: the moved nodes' current positions are where they were
+  // before it (whichever way it runs, undo included).
   void note_moves(const Edit& e) {
     const std::vector<std::uint32_t> moved = moved_nodes(e);
     moved_now_.insert(moved_now_.end(), moved.begin(), moved.end());
+    const Nodes& nodes = doc_.model().nodes;
+    for (std::uint32_t i : moved)
+      if (i < nodes.size()) before_now_.push_back({i, nodes.x[i], nodes.y[i], nodes.z[i]});
+  }
+
+  // What the previous operation distorted and how far it moved a node (deformed_region).
+  DeformedRegion previous_deformation() {
+    std::vector<NodeIndex> nodes;
+    std::vector<double> x, y, z;
+    for (const Before& b : previous_before_) nodes.push_back(NodeIndex(b.node)), x.push_back(b.x), y.push_back(b.y), z.push_back(b.z);
+    return deformed_region(doc_, nodes, x, y, z);
   }
 
   Status step(const RelaxLocalOp& op, StepReport& r) {
@@ -334,9 +349,19 @@ class Runner {
       if (previous_moved_.empty())
         return make_error(ErrorCode::kInvalidArgument,
                           "field \"region\": not given, and the previous operation moved no node");
+    }
+    // What the previous operation distorted: the default region, and its largest displacement
+    // the default bound of the relaxation's moves.
+    const DeformedRegion deformed = previous_moved_.empty() ? DeformedRegion{} : previous_deformation();
+    if (op.region.empty()) {
+      if (deformed.nodes.empty()) {
+        // Moved rigidly (or every distorted shell's shape within the tolerance): nothing to smooth.
+        r.notes.push_back("the previous operation changed no shell's shape (" + std::to_string(deformed.moved) +
+                          " nodes moved rigidly): nothing to relax");
+        return ok_status();
+      }
       region.assign(m.nodes.size(), 0);
-      for (std::uint32_t i : previous_moved_)
-        if (i < region.size()) region[i] = 1;
+      for (NodeIndex i : deformed.nodes) region[i.value] = 1;
     }
     if (op.merge && !previous_applied_)
       return make_error(ErrorCode::kInvalidArgument,
@@ -353,6 +378,10 @@ class Runner {
     relax::RelaxParams params;
     if (Status st = relax_settings(op.relax, criteria, params); !st) return st;
     params.movable = movable;
+    params.move_cap_length = op.max_move >= 0 ? op.max_move : kDeformMoveFactor * deformed.max_displacement;
+    if (params.move_cap_length > 0)
+      r.notes.push_back("relaxation moves bounded by " + std::to_string(params.move_cap_length) + " (deck length unit)" +
+                        (op.max_move >= 0 ? "" : ": the previous operation's largest displacement"));
     LocalRelaxStats stats;
     Result<Edit> relaxed = relax_local_edit(doc_, region, op.margin, params, &stats, {},
                                             op.original_surface ? LocalSurface::kOriginal : LocalSurface::kCurrent);
@@ -479,6 +508,11 @@ class Runner {
   // Nodes the current and the previous operation moved, and whether each applied a step of its
   // own (relax-local's default region and its merge).
   std::vector<std::uint32_t> moved_now_, previous_moved_;
+  struct Before {
+    std::uint32_t node;
+    double x, y, z;
+  };
+  std::vector<Before> before_now_, previous_before_;  // the moved nodes' positions before each edit
   bool applied_now_ = false, previous_applied_ = false;
 };
 

@@ -277,7 +277,8 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
             dir_count = 8;
           }
           const Vec3 origin = input_position(model, i);
-          const double cap = b.cap.empty() ? INFINITY : b.cap[k] * cap_factor;
+          double cap = b.cap.empty() ? INFINITY : b.cap[k] * cap_factor;
+          if (params.cap_length > 0) cap = std::min(cap, params.cap_length);
           Vec3 best = pos;
           std::uint32_t best_host = host0;
           double best_energy = energy;

@@ -35,6 +35,8 @@ Status validate(const Model& model, const Topology& topo, const RelaxParams& p) 
   if (!(p.min_corner_sine >= 0 && p.min_corner_sine < 1)) return bad("minimum corner sine must lie in [0, 1)");
   if (!(p.move_cap >= 0)) return bad("the move cap must not be negative");
   if (!(p.polish_cap >= 1)) return bad("the polish cap must be at least 1 (times the move cap)");
+  if (!(p.move_cap_length >= 0) || !std::isfinite(p.move_cap_length))
+    return bad("the absolute move cap must be a finite length, not negative");
   if (!(p.rest_anchor >= 0 && p.rest_anchor <= 1)) return bad("the rest-length anchor must lie in [0, 1]");
   if (!p.movable.empty() && p.movable.size() != model.nodes.size())
     return bad("the movable set has " + std::to_string(p.movable.size()) + " entries, the model " +
@@ -230,6 +232,14 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   const SpringSystem sys = build_spring_system(model, topo, features.kind, active);
   Buffers buffers = make_buffers(model, sys);
   if (params.move_cap > 0) buffers.cap = move_caps(sys, surface, topo, params.move_cap);
+  if (params.move_cap_length > 0) {
+    // The absolute cap: the smaller of the two per node (the float may round above it; the
+    // clamp before the guard below makes the bound exact).
+    const float length_cap = static_cast<float>(params.move_cap_length);
+    if (buffers.cap.empty()) buffers.cap.assign(sys.size(), length_cap);
+    else
+      for (float& c : buffers.cap) c = std::min(c, length_cap);
+  }
   const bool anchored = params.rest_length == RestLength::kDirectional && params.rest_anchor > 0;
   if (params.rest_length == RestLength::kDirectional && params.uniform_ratio[1] > 1.0) {
     buffers.spring_weight = spring_weights(sys, uniform_weights(model, sys, params.uniform_ratio[0], params.uniform_ratio[1]));
@@ -291,12 +301,28 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
     stats.converged = true;  // nothing may move
   }
 
+  // The absolute cap from the input position (the springs measured theirs from the surface's
+  // original positions, and in float): a node beyond it goes straight back onto its sphere.
+  // The guard below still judges the result (and only pulls nodes further back).
+  if (params.move_cap_length > 0)
+    for (std::uint32_t i : sys.node) {
+      const Vec3 in{model.nodes.x[i], model.nodes.y[i], model.nodes.z[i]};
+      const Vec3 d = Vec3{buffers.x[i], buffers.y[i], buffers.z[i]} - in;
+      const double len = norm(d);
+      if (len <= params.move_cap_length) continue;
+      // A hair inside, so rounding of the scaled sum cannot land beyond the cap.
+      const Vec3 p = in + d * (params.move_cap_length * (1 - 1e-12) / len);
+      buffers.x[i] = buffers.nx[i] = p.x;
+      buffers.y[i] = buffers.ny[i] = p.y;
+      buffers.z[i] = buffers.nz[i] = p.z;
+    }
   // Also after a cancelled run: the partial positions it returns must not fail a passing shell.
   if ((params.guard || params.polish) && sys.size() > 0) {
     const AcceptanceStats a =
         accept(model, topo, sys, surface, buffers,
                {.polish = params.polish && !stats.cancelled, .guard = params.guard, .project = params.project,
-                .polish_cap = params.polish_cap, .ignore_part_wide_failures = params.guard_ignores_part_wide_failures,
+                .polish_cap = params.polish_cap, .cap_length = params.move_cap_length,
+                .ignore_part_wide_failures = params.guard_ignores_part_wide_failures,
                 .hold_passing = params.guard_holds_passing, .criteria = params.criteria});
     stats.polished_nodes = a.polished_nodes;
     stats.guard_pulled_back = a.pulled_back;

@@ -105,6 +105,14 @@ struct RelaxParams {
   // failing shells, so it may go a little further than the springs, which know no criteria
   // (the benchmark's last new failures at 1e6 had a corner held at 0.5; docs/relaxation.md).
   double polish_cap = kDefaultPolishCap;
+  // Absolute move cap (model length unit; 0 = off): no node's final move from its input
+  // position exceeds it, whatever move_cap and polish_cap allow. Applied with move_cap in the
+  // springs (the smaller of the two), in the polish (the smaller of move_cap * polish_cap and
+  // this), and before the acceptance guard (whose pull-back toward the input only shortens
+  // moves) every node further than this is put back onto the sphere of this radius around its
+  // input position. relax-local after a deformation sets it to the deformation's largest
+  // displacement, so a relaxation smooths what the push distorted rather than reshaping the part.
+  double move_cap_length = 0.0;
   // Acceptance guard: after the run, the nodes of shells that fail the `crash` preset but
   // passed it in the input (criteria that most of a part's shells fail in the input, e.g. the
   // 3 mm minimum edge on a finer mesh, do not count), or that folded, are pulled back toward

@@ -247,10 +247,12 @@ Result<ReleaseReport> DeformTool::release(edit::Document& doc) {
   std::size_t rigid_locked = 0;
   const std::vector<std::uint8_t> movable = nodes_outside_rigid(doc.model(), &rigid_locked);
   if (rigid_locked > 0) params.movable = movable;
-  std::vector<NodeIndex> region;
-  region.reserve(moved.size());
-  for (std::uint32_t i : moved) region.push_back(NodeIndex(i));
-  Result<edit::Edit> relaxed = edit::relax_local_edit(doc, region, panel_.relax_margin, params);
+  // Over the shells the move distorted (a rigid move relaxes nothing), no node further than
+  // the move's largest displacement: smoothing what the drag changed, not reshaping the part.
+  const edit::DeformedRegion deformed = edit::deformed_region_of_last_step(doc);
+  if (deformed.nodes.empty()) return r;
+  params.move_cap_length = edit::kDeformMoveFactor * deformed.max_displacement;
+  Result<edit::Edit> relaxed = edit::relax_local_edit(doc, deformed.nodes, panel_.relax_margin, params);
   if (!relaxed) {
     // The deformation stays applied: the relaxation is a help, its failure no reason to lose the move.
     r.message += (r.message.empty() ? "" : "\n") + std::string("relaxation skipped: ") + relaxed.error().to_string();

@@ -81,9 +81,11 @@ TEST_CASE("relax-local parses with its defaults and the relax settings; mistakes
   CHECK(g.relax.seed == Label{12});
   CHECK(g.relax.hierarchical);  // a seed implies the hierarchical method
   CHECK_FALSE(g.original_surface);
-  auto o = edit::parse_script(ops(R"({"op": "relax-local", "region": "part 3", "surface": "original"})"), "ops.json");
+  CHECK(d.max_move < 0);  // the previous operation's largest displacement
+  auto o = edit::parse_script(ops(R"({"op": "relax-local", "region": "part 3", "surface": "original", "max_move": 2.5})"), "ops.json");
   REQUIRE(o.ok());
   CHECK(std::get<edit::RelaxLocalOp>(o->steps[0].op).original_surface);
+  CHECK(std::get<edit::RelaxLocalOp>(o->steps[0].op).max_move == 2.5);
 
   auto error_of = [](const std::string& list) {
     auto r = edit::parse_script(ops(list), "ops.json");
@@ -97,6 +99,7 @@ TEST_CASE("relax-local parses with its defaults and the relax settings; mistakes
   CHECK(error_of(R"({"op": "relax-local", "region": "part ("})").find("operation 1 (relax-local): field \"region\"") !=
         std::string::npos);
   CHECK(error_of(R"({"op": "relax-local", "tol": 0})").find("field \"tol\"") != std::string::npos);
+  CHECK(error_of(R"({"op": "relax-local", "max_move": -1})").find("field \"max_move\": expected a number") != std::string::npos);
   CHECK(error_of(R"({"op": "relax-local", "surface": "cad"})").find("field \"surface\": expected one of current, original") !=
         std::string::npos);
 }
@@ -220,7 +223,8 @@ TEST_CASE("edit: a crimp deformed and relaxed on release is one undo step; the d
   const nlohmann::json r = nlohmann::json::parse(in);
   CHECK(r["steps"][2]["relax"]["merged"] == true);
   CHECK(r["steps"][2]["nodes_moved"].get<std::size_t>() > 0);
-  // Only nodes within four rings of what the deformation moved differ from the input.
+  // Only nodes within four rings of the deformation's region differ from the input: the nodes
+  // of the shells it distorted, which reach one ring beyond the nodes it moved.
   Result<io::Deck> input = io::read_deck(dir / "sample.k"), after_deform = io::read_deck(dir / "deformed.k"),
                    after_relax = io::read_deck(dir / "relaxed.k");
   REQUIRE(input.ok());
@@ -232,7 +236,7 @@ TEST_CASE("edit: a crimp deformed and relaxed on release is one undo step; the d
     deformed_mask[i] = m0.nodes.x[i] != after_deform->model.nodes.x[i] || m0.nodes.y[i] != after_deform->model.nodes.y[i] ||
                        m0.nodes.z[i] != after_deform->model.nodes.z[i];
   select::NodeMask region(deformed_mask);
-  select::grow(m0, build_topology(m0), region, 4);
+  select::grow(m0, build_topology(m0), region, 1 + 4);
   std::size_t moved = 0, outside = 0;
   for (std::size_t i = 0; i < m0.nodes.size(); ++i) {
     const bool same = m0.nodes.x[i] == after_relax->model.nodes.x[i] && m0.nodes.y[i] == after_relax->model.nodes.y[i] &&
@@ -246,4 +250,101 @@ TEST_CASE("edit: a crimp deformed and relaxed on release is one undo step; the d
   const CliRun undone = run("undone", crimp + R"(, {"op": "relax-local", "margin": 4, "merge": true}, {"op": "undo"})");
   REQUIRE_MESSAGE(undone.status == 0, undone.err);
   CHECK(file_bytes(dir / "undone.k") == file_bytes(dir / "sample.k"));
+}
+
+namespace {
+
+// Largest distance a node lies from its input position, and the nodes that moved at all.
+struct Displacement {
+  double largest = 0;
+  std::size_t moved = 0;
+  double off = 0;  // largest distance from input + t (the translation), over every node
+};
+
+Displacement displacement(const Model& in, const Model& out, const std::array<double, 3>& t = {0, 0, 0},
+                          const std::vector<std::uint8_t>* translated = nullptr) {
+  Displacement d;
+  REQUIRE(in.nodes.size() == out.nodes.size());
+  for (std::size_t i = 0; i < in.nodes.size(); ++i) {
+    const double dx = out.nodes.x[i] - in.nodes.x[i], dy = out.nodes.y[i] - in.nodes.y[i], dz = out.nodes.z[i] - in.nodes.z[i];
+    const double len = std::hypot(dx, dy, dz);
+    d.largest = std::max(d.largest, len);
+    d.moved += len > 0 ? 1 : 0;
+    const bool shifted = translated && (*translated)[i];
+    d.off = std::max(d.off, shifted ? std::hypot(dx - t[0], dy - t[1], dz - t[2]) : len);
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("edit: relax-local after a rigid translate relaxes nothing; after a push no relaxation move exceeds the push") {
+  if (!fs::exists(car6())) {
+    MESSAGE("skipped: car6_crash.k is not in ../shared/models");
+    return;
+  }
+  Result<io::Deck> input = io::read_deck(car6());
+  REQUIRE(input.ok());
+  const Model& in = input->model;
+  // (a) Part 1 and every part it shares nodes with (all but the rigid part 8): no held border, so
+  // the translate is rigid. relax-local (margin 2) used to move 699 nodes by up to 181 mm.
+  {
+    const std::string sel = "part 1 2 3 4 5 6 7";
+    const Edited e = run_edit("relax_local_rigid", ops(R"({"op": "select", "expr": ")" + sel + R"("},
+      {"op": "deform", "motion": "translate", "grab": 300, "vector": [5, 0, 0]}, {"op": "relax-local", "margin": 2})"));
+    INFO(e.run.err);
+    REQUIRE(e.run.status == 0);
+    const nlohmann::json r = report_of(e);
+    CHECK(r["steps"][1]["deform"]["held_nodes"] == 0);
+    CHECK(r["steps"][2]["nodes_moved"] == 0);
+    CHECK(r["steps"][2]["changed"] == false);
+    Result<io::Deck> out = io::read_deck(e.out);
+    REQUIRE(out.ok());
+    auto s = select::select_nodes(sel, in);
+    REQUIRE(s.ok());
+    const std::vector<std::uint8_t> translated = select::NodeMask(std::move(*s)).bytes;
+    const Displacement d = displacement(in, out->model, {5, 0, 0}, &translated);
+    CHECK(d.off < 1e-6);  // every node where the translation put it (the written deck's rounding)
+    CHECK(d.largest == doctest::Approx(5.0).epsilon(1e-9));
+  }
+  // (b) A push of part 1 alone (its border with the other parts held): the relaxation moved 528
+  // nodes by up to 217 mm; now none further than the push's 5 mm, or "max_move".
+  for (const std::pair<std::string, double>& c : std::vector<std::pair<std::string, double>>{{"", 5.0}, {R"(, "max_move": 2)", 2.0}}) {
+    const std::string push = R"({"op": "select", "expr": "part 1"},
+      {"op": "deform", "motion": "translate", "grab": 300, "vector": [5, 0, 0]})";
+    const Edited pushed = run_edit("relax_local_push_only", ops(push));
+    REQUIRE(pushed.run.status == 0);
+    const Edited e = run_edit("relax_local_push", ops(push + R"(, {"op": "relax-local", "margin": 2)" + c.first + "}"));
+    INFO(e.run.err);
+    INFO(c.first);
+    REQUIRE(e.run.status == 0);
+    const nlohmann::json r = report_of(e);
+    CHECK(r["steps"][2]["nodes_moved"].get<std::size_t>() > 0);
+    CHECK(r["steps"][2]["max_displacement"].get<double>() <= c.second);
+    CHECK(r["quality_after"]["newly_failing"] == 0);
+    Result<io::Deck> before = io::read_deck(pushed.out), after = io::read_deck(e.out);
+    REQUIRE(before.ok());
+    REQUIRE(after.ok());
+    CHECK(displacement(before->model, after->model).largest <= c.second + 1e-6);  // + the cards' rounding
+  }
+}
+
+TEST_CASE("edit: a 10 mm push on the dummy wing's part 4, relaxed: no relaxation move beyond 10 mm") {
+  const fs::path deck = model_path("nastran/dummy_wing_metallic.bdf");
+  if (!fs::exists(deck)) {
+    MESSAGE("skipped: dummy_wing_metallic.bdf is not in ../shared/models");
+    return;
+  }
+  const fs::path dir = output_dir("relax_local_wing");
+  std::ofstream(dir / "ops.json", std::ios::binary) << ops(R"({"op": "select", "expr": "part 4"},
+    {"op": "deform", "motion": "normal", "grab": 9007573, "distance": 10}, {"op": "relax-local", "margin": 2})");
+  const CliRun run = run_cli("relax_local_wing_edit", "edit " + q(deck) + " --script " + q(dir / "ops.json") + " -o " +
+                                                         q(dir / "out.bdf") + " --report " + q(dir / "report.json"));
+  INFO(run.err);
+  REQUIRE(run.status <= 1);  // 5-6 shells newly fail here, before the bound as after (left for a later fix)
+  std::ifstream rin(dir / "report.json");
+  const nlohmann::json r = nlohmann::json::parse(rin);
+  CHECK(r["steps"][1]["max_displacement"].get<double>() == doctest::Approx(10.0));
+  CHECK(r["steps"][2]["nodes_moved"].get<std::size_t>() > 0);
+  CHECK(r["steps"][2]["max_displacement"].get<double>() <= 10.0);  // 65.6 mm before the bound
 }

@@ -381,4 +381,66 @@ TEST_CASE("deform + relax folded into one step is recovered from the journal bit
   CHECK(test::same_state(back.model(), deck.model));
 }
 
+TEST_CASE("deformed_region: the shells a step changed in shape, none after a rigid move; move_cap_length bounds every relax move") {
+  edit::Document doc = sample_document();
+  const Model& m = doc.model();
+  // A rigid translation of every node: no shell changes shape, nothing to relax.
+  {
+    std::vector<NodeIndex> all;
+    std::vector<double> x, y, z;
+    for (std::uint32_t i = 0; i < m.nodes.size(); ++i)
+      all.push_back(NodeIndex(i)), x.push_back(m.nodes.x[i] + 5), y.push_back(m.nodes.y[i] - 3), z.push_back(m.nodes.z[i] + 1);
+    auto e = edit::move_nodes_edit(doc, all, x, y, z, "translate");
+    REQUIRE(e.ok());
+    REQUIRE(doc.apply_step(std::move(*e)).ok());
+    const edit::DeformedRegion rigid = edit::deformed_region_of_last_step(doc);
+    CHECK(rigid.moved == m.nodes.size());
+    CHECK(rigid.shells == 0);
+    CHECK(rigid.nodes.empty());
+    CHECK(rigid.max_displacement == doctest::Approx(std::sqrt(35.0)).epsilon(1e-12));
+  }
+  // A bump: its shells (the rim's too, whose unmoved corners are in the region), not beyond.
+  const std::vector<NodeIndex> region = ring_region(doc, middle_node(m), 300);
+  edit::Edit bump = bump_edit(doc, region, 5.0);
+  double largest = 0;
+  for (const edit::Change& c : bump.changes)
+    if (const auto* mv = std::get_if<edit::MoveNodes>(&c))
+      for (std::size_t k = 0; k < mv->nodes.size(); ++k)
+        largest = std::max(largest, std::hypot(mv->new_x[k] - mv->old_x[k], mv->new_y[k] - mv->old_y[k], mv->new_z[k] - mv->old_z[k]));
+  REQUIRE(doc.apply_step(std::move(bump)).ok());
+  const std::vector<NodeIndex> moved = edit::nodes_moved_by_last_step(doc);
+  const edit::DeformedRegion d = edit::deformed_region_of_last_step(doc);
+  CHECK(d.max_displacement == largest);
+  CHECK(d.shells > 0);
+  const Topology& topo = doc.topology();
+  const std::vector<std::uint8_t> near = grown(doc, topo, moved, 1);
+  for (NodeIndex i : d.nodes) CHECK(near[i.value]);
+  // The relaxation without a length cap moves some node further than 0.5; with it, none.
+  relax::RelaxParams params{.method = relax::Method::kHierarchical};
+  auto free_run = edit::relax_local_edit(doc, d.nodes, 2, params);
+  REQUIRE(free_run.ok());
+  auto largest_move = [](const edit::Edit& e) {
+    double most = 0;
+    for (const edit::Change& c : e.changes)
+      if (const auto* mv = std::get_if<edit::MoveNodes>(&c))
+        for (std::size_t k = 0; k < mv->nodes.size(); ++k)
+          most = std::max(most, std::hypot(mv->new_x[k] - mv->old_x[k], mv->new_y[k] - mv->old_y[k], mv->new_z[k] - mv->old_z[k]));
+    return most;
+  };
+  const double free_most = largest_move(*free_run);
+  REQUIRE(free_most > 0.5);
+  for (relax::Method method : {relax::Method::kHierarchical, relax::Method::kFull}) {
+    params.method = method;
+    params.move_cap_length = 0.5;
+    edit::LocalRelaxStats st;
+    auto capped = edit::relax_local_edit(doc, d.nodes, 2, params, &st);
+    REQUIRE(capped.ok());
+    CHECK(!capped->empty());
+    CHECK(largest_move(*capped) <= 0.5);
+    CHECK(st.relax.guard_failures_left == 0);
+  }
+  params.move_cap_length = -1;
+  CHECK_FALSE(edit::relax_local_edit(doc, d.nodes, 2, params).ok());
+}
+
 }  // namespace mw

@@ -19,6 +19,7 @@ struct AcceptanceParams {
   bool guard = true;
   bool project = true;  // RelaxParams::project: moved nodes go back onto the surface or curve
   double polish_cap = kDefaultPolishCap;  // RelaxParams::polish_cap: the polish's cap, times Buffers::cap
+  double cap_length = 0.0;  // RelaxParams::move_cap_length: the polish's cap from the input position at most this (0: off)
   bool ignore_part_wide_failures = false;  // RelaxParams::guard_ignores_part_wide_failures
   bool hold_passing = true;                // RelaxParams::guard_holds_passing
   const quality::Criteria* criteria = nullptr;  // null: the `crash` preset
