@@ -278,7 +278,9 @@ std::vector<std::uint32_t> polish(const Model& model, const Topology& topo, cons
           }
           const Vec3 origin = input_position(model, i);
           double cap = b.cap.empty() ? INFINITY : b.cap[k] * cap_factor;
-          if (params.cap_length > 0) cap = std::min(cap, params.cap_length);
+          // A hair inside the absolute cap, as relax()'s clamp: the distance measured another
+          // way (hypot, not the squared norm) must not come out an ulp beyond it.
+          if (params.cap_length > 0) cap = std::min(cap, params.cap_length * (1 - 1e-12));
           Vec3 best = pos;
           std::uint32_t best_host = host0;
           double best_energy = energy;

@@ -304,14 +304,15 @@ Result<RelaxResult> relax(const Model& model, const Topology& topo, const RelaxP
   // The absolute cap from the input position (the springs measured theirs from the surface's
   // original positions, and in float): a node beyond it goes straight back onto its sphere.
   // The guard below still judges the result (and only pulls nodes further back).
-  if (params.move_cap_length > 0)
+  // A hair inside the cap (the springs' nodes pressed against it lie on it), so that the
+  // distance measured another way (hypot, not the root of the squared norm) stays within it.
+  if (const double inner = params.move_cap_length * (1 - 1e-12); params.move_cap_length > 0)
     for (std::uint32_t i : sys.node) {
       const Vec3 in{model.nodes.x[i], model.nodes.y[i], model.nodes.z[i]};
       const Vec3 d = Vec3{buffers.x[i], buffers.y[i], buffers.z[i]} - in;
       const double len = norm(d);
-      if (len <= params.move_cap_length) continue;
-      // A hair inside, so rounding of the scaled sum cannot land beyond the cap.
-      const Vec3 p = in + d * (params.move_cap_length * (1 - 1e-12) / len);
+      if (len <= inner) continue;
+      const Vec3 p = in + d * (inner / len);
       buffers.x[i] = buffers.nx[i] = p.x;
       buffers.y[i] = buffers.ny[i] = p.y;
       buffers.z[i] = buffers.nz[i] = p.z;

@@ -308,7 +308,7 @@ TEST_CASE("edit: relax-local after a rigid translate relaxes nothing; after a pu
     CHECK(d.largest == doctest::Approx(5.0).epsilon(1e-9));
   }
   // (b) A push of part 1 alone (its border with the other parts held): the relaxation moved 528
-  // nodes by up to 217 mm; now none further than the push's 5 mm, or "max_move".
+  // nodes by up to 190 mm; now none further than the push's 5 mm, or "max_move".
   for (const std::pair<std::string, double>& c : std::vector<std::pair<std::string, double>>{{"", 5.0}, {R"(, "max_move": 2)", 2.0}}) {
     const std::string push = R"({"op": "select", "expr": "part 1"},
       {"op": "deform", "motion": "translate", "grab": 300, "vector": [5, 0, 0]})";
@@ -341,10 +341,11 @@ TEST_CASE("edit: a 10 mm push on the dummy wing's part 4, relaxed: no relaxation
   const CliRun run = run_cli("relax_local_wing_edit", "edit " + q(deck) + " --script " + q(dir / "ops.json") + " -o " +
                                                          q(dir / "out.bdf") + " --report " + q(dir / "report.json"));
   INFO(run.err);
-  REQUIRE(run.status <= 1);  // 5-6 shells newly fail here, before the bound as after (left for a later fix)
+  REQUIRE(run.status == 0);
   std::ifstream rin(dir / "report.json");
   const nlohmann::json r = nlohmann::json::parse(rin);
   CHECK(r["steps"][1]["max_displacement"].get<double>() == doctest::Approx(10.0));
   CHECK(r["steps"][2]["nodes_moved"].get<std::size_t>() > 0);
-  CHECK(r["steps"][2]["max_displacement"].get<double>() <= 10.0);  // 65.6 mm before the bound
+  CHECK(r["steps"][2]["max_displacement"].get<double>() <= 10.0);  // 57 mm before the bound
+  CHECK(r["quality_after"]["newly_failing"] == 0);
 }
