@@ -454,7 +454,8 @@ DeformedRegion deformed_region(Document& doc, std::span<const NodeIndex> moved, 
     if (it == index.end() || it->first != i) return now(i);
     return Position{before_x[it->second], before_y[it->second], before_z[it->second]};
   };
-  for (const auto& [i, k] : index) out.max_displacement = std::max(out.max_displacement, distance(now(i), before(i)));
+  for (const auto& entry : index)
+    out.max_displacement = std::max(out.max_displacement, distance(now(entry.first), before(entry.first)));
   if (index.empty()) return out;
   const Topology& topo = doc.topology();
   std::vector<std::uint32_t> shells;
