@@ -236,12 +236,22 @@ Result<PreparedGrab> PreparedGrab::prepare(const Model& model, const Topology& t
 
   // A rotation's axis row may cross the held border: its held or outside nodes are left out,
   // as long as one remains.
+  // A hinge: the whole axis row on the held border, with free ends (a flange bent about its
+  // fold line). Every node is then at least as far from the border as the axis, so the free-end
+  // rule gives the whole selection the full turn; the held row stays (it lies on the axis).
   std::vector<NodeIndex> origin = spec.origin;
+  bool hinge = false;
   if (origin.size() > 1) {
     std::erase_if(origin, [&](NodeIndex o) {
       const std::uint32_t k = o.value < n_nodes ? region->local_index(o) : kNoIndex;
       return k == kNoIndex || g.held_[k];
     });
+    if (origin.empty() && spec.free_ends && g.free_boundary_edges_ > 0) {
+      for (NodeIndex o : spec.origin)
+        if (o.value < n_nodes && region->local_index(o) != kNoIndex && !(!spec.fixed.empty() && spec.fixed[o.value]))
+          origin.push_back(o);
+      hinge = !origin.empty();
+    }
     if (origin.empty()) origin.push_back(spec.origin.front());  // reported below
   }
   for (NodeIndex o : origin) {
@@ -252,7 +262,7 @@ Result<PreparedGrab> PreparedGrab::prepare(const Model& model, const Topology& t
                         "deform: grab node " + label + " is not on a selected shell (select the shells around it)");
     if (!spec.fixed.empty() && spec.fixed[o.value])
       return make_error(ErrorCode::kInvalidArgument, "deform: grab node " + label + " is locked or on a rigid part");
-    if (g.held_[k])
+    if (g.held_[k] && !hinge)
       return make_error(ErrorCode::kInvalidArgument,
                         "deform: grab node " + label + " lies on the held border of the selection: nothing would move");
   }

@@ -469,6 +469,34 @@ TEST_CASE("free end under rotation: the part beyond the axis turns rigidly, the 
   CHECK(std::abs(m.nodes.z[strip_node(8, 2).value]) > 0.0);
 }
 
+TEST_CASE("a hinge: the axis along the held border with free ends turns the whole selection rigidly") {
+  Document doc = strip_document();
+  const std::vector<std::uint8_t> sel = strip_columns(doc, 4, kStripLength);
+  const Positions before = positions(doc);
+  // The axis along the held column at x = 4 (a flange bent about its fold line).
+  deform::Motion bend{.kind = deform::MotionKind::kRotate,
+                      .axis_point = {4.0, 0.0, 0.0},
+                      .axis_direction = {0.0, 1.0, 0.0},
+                      .angle_deg = 20.0};
+  Result<DeformSession> s = DeformSession::begin(doc, {.selection = sel, .rotation = bend}, quality::crash_preset());
+  REQUIRE(s.ok());
+  CHECK(s->grab().free_end());
+  REQUIRE(s->drag(bend).ok());
+  REQUIRE(doc.apply_step(*s->edit(doc)).ok());
+  const Model& m = doc.model();
+  const double a = 20.0 * std::numbers::pi / 180.0;
+  for (int i = 4; i <= kStripLength; ++i)
+    for (int j = 0; j <= kStripWidth; ++j) {
+      const std::uint32_t k = strip_node(i, j).value;
+      const double r = before.x[k] - 4.0;
+      CHECK(m.nodes.x[k] == doctest::Approx(4.0 + r * std::cos(a)).epsilon(1e-9));
+      CHECK(std::abs(m.nodes.z[k]) == doctest::Approx(r * std::sin(a)).epsilon(1e-9));
+    }
+  for (int j = 0; j <= kStripWidth; ++j) CHECK(same_bits(m.nodes.z[strip_node(4, j).value], before.z[strip_node(4, j).value]));
+  // Without free ends the same axis holds everything: refused, nothing would move.
+  CHECK_FALSE(DeformSession::begin(doc, {.selection = sel, .rotation = bend, .free_ends = false}, quality::crash_preset()).ok());
+}
+
 TEST_CASE("slide on a cylinder: the nodes stay on the original surface") {
   const double radius = 50.0, h = 5.0;
   const int around = 62;  // 2 pi 50 / 5

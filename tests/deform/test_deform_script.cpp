@@ -4,7 +4,9 @@
 // part stays unless unlocked; undo writes the input bytes back.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <fstream>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -235,7 +237,7 @@ TEST_CASE("deform script: the docs' crimp on the generated sample, relaxed after
   CHECK(read_text(dir / "undone.k") == read_text(dir / "sample.k"));
 }
 
-TEST_CASE("deform script: a rotation whose axis row lies on the held border names the axis; a held S8 edge stays straight") {
+TEST_CASE("deform script: a hinge on the held border turns the free half, without free ends it names the axis; a held S8 edge stays straight") {
   // The CalculiX S8 plate (10 x 5, free all round): its left half, x <= 5, selected.
   const fs::path deck = model_path("abaqus/edgeload.inp");
   Result<Document> doc = Document::open(deck);
@@ -259,11 +261,28 @@ TEST_CASE("deform script: a rotation whose axis row lies on the held border name
   };
   const Run hinge = run("hinge", "{\"op\": \"deform\", \"motion\": \"rotate\", \"axis\": {\"point\": [5, 0, 0], "
                                  "\"direction\": [0, 1, 0]}, \"angle\": 10}");
+  // A hinge (the axis along the held border x = 5, free ends on): the whole half turns by the
+  // full 10 degrees, the free edge x = 0 to 5 (1 - cos) and +-5 sin from where it was.
   CAPTURE(hinge.cli.err);
-  CHECK(hinge.cli.status == 2);
-  CHECK(hinge.cli.err.find("operation 2 (deform): field \"axis\": the selected row nearest the axis: node ") != std::string::npos);
-  CHECK(hinge.cli.err.find("held border") != std::string::npos);
-  CHECK_FALSE(fs::exists(hinge.out));
+  REQUIRE((hinge.cli.status == 0 || hinge.cli.status == 1));
+  {
+    Result<Document> turned = Document::open(hinge.out);
+    REQUIRE(turned.ok());
+    const double a = 10.0 * std::numbers::pi / 180.0;
+    for (std::uint32_t i : left_edge) {
+      CAPTURE(m.nodes.label[i]);
+      CHECK(turned->model().nodes.x[i] == doctest::Approx(5.0 - 5.0 * std::cos(a)).epsilon(1e-6));
+      CHECK(std::abs(turned->model().nodes.z[i] - m.nodes.z[i]) == doctest::Approx(5.0 * std::sin(a)).epsilon(1e-6));
+    }
+  }
+  // Without free ends the same axis holds everything: refused, naming the axis.
+  const Run refused = run("hinge_held", "{\"op\": \"deform\", \"motion\": \"rotate\", \"axis\": {\"point\": [5, 0, 0], "
+                                        "\"direction\": [0, 1, 0]}, \"angle\": 10, \"free_ends\": false}");
+  CAPTURE(refused.cli.err);
+  CHECK(refused.cli.status == 2);
+  CHECK(refused.cli.err.find("operation 2 (deform): field \"axis\": the selected row nearest the axis: node ") != std::string::npos);
+  CHECK(refused.cli.err.find("held border") != std::string::npos);
+  CHECK_FALSE(fs::exists(refused.out));
   // Free ends off: the free edge x = 0 holds, its mid-side nodes with its corners.
   const Run held = run("held", "{\"op\": \"deform\", \"motion\": \"rotate\", \"axis\": {\"point\": [2.5, 0, 0], "
                                "\"direction\": [0, 1, 0]}, \"angle\": 10, \"free_ends\": false}");
