@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/support/count_list.h"
 #include "core/deform/grab.h"
 #include "core/edit/deform_operation.h"
 #include "core/edit/document.h"
@@ -80,17 +81,6 @@ Timing measure(int runs, const std::function<void()>& f, const std::function<voi
   return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
-std::vector<std::size_t> parse_list(const char* s) {
-  std::vector<std::size_t> out;
-  for (const char* p = s; *p;) {
-    out.push_back(std::strtoull(p, nullptr, 10));
-    const char* c = std::strchr(p, ',');
-    if (!c) break;
-    p = c + 1;
-  }
-  return out;
-}
-
 // `count` nodes in element rings around the node of the largest part nearest its top middle.
 std::vector<std::uint8_t> make_selection(const Model& m, const Topology& topo, std::size_t count, std::uint32_t& centre) {
   std::vector<std::size_t> per_part(m.parts.size() + 1, 0);
@@ -133,10 +123,10 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--sizes") o.sizes = parse_list(next());
+    if (a == "--sizes") o.sizes = bench::parse_count_list("bench_deform", next());
     else if (a == "--threads") {
       o.threads.clear();
-      for (std::size_t t : parse_list(next())) o.threads.push_back(static_cast<int>(t));
+      for (std::size_t t : bench::parse_count_list("bench_deform", next())) o.threads.push_back(static_cast<int>(t));
     } else if (a == "--region") o.region = std::strtoull(next(), nullptr, 10);
     else if (a == "--runs") o.runs = std::max(1, std::atoi(next()));
     else if (a == "--json") o.json = true;

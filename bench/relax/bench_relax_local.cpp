@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/support/count_list.h"
 #include "core/edit/document.h"
 #include "core/edit/relax_local.h"
 #include "core/features/features.h"
@@ -57,17 +58,6 @@ double cpu_seconds() {
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
-}
-
-std::vector<std::size_t> parse_sizes(const char* s) {
-  std::vector<std::size_t> out;
-  for (const char* p = s; *p;) {
-    out.push_back(std::strtoull(p, nullptr, 10));
-    const char* c = std::strchr(p, ',');
-    if (!c) break;
-    p = c + 1;
-  }
-  return out;
 }
 
 // The region: `count` nodes in element rings around the middle node of the largest part, in
@@ -152,10 +142,10 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--sizes") o.sizes = parse_sizes(next());
+    if (a == "--sizes") o.sizes = bench::parse_count_list("bench_relax_local", next());
     else if (a == "--threads") {
       o.threads.clear();
-      for (std::size_t t : parse_sizes(next())) o.threads.push_back(static_cast<int>(t));
+      for (std::size_t t : bench::parse_count_list("bench_relax_local", next())) o.threads.push_back(static_cast<int>(t));
     } else if (a == "--region") o.region = std::strtoull(next(), nullptr, 10);
     else if (a == "--margin") o.margin = std::atoi(next());
     else if (a == "--runs") o.runs = std::max(1, std::atoi(next()));
