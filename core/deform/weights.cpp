@@ -65,13 +65,6 @@ double raw_weight(double d_origin, double d_border) {
   return d_border / (d_origin + d_border);
 }
 
-double raw_weight_free_end(double d_border, double d_grab) {
-  assert(d_grab > 0.0);
-  if (!(d_border > 0.0)) return 0.0;
-  if (d_border >= d_grab) return 1.0;  // +inf included
-  return d_border / d_grab;
-}
-
 double raw_weight_1d(double s, double s_end_pos, double s_end_neg) {
   const double end = s >= 0.0 ? s_end_pos : s_end_neg;
   if (std::isinf(end)) return 1.0;  // no held node on this side: a free end
@@ -80,12 +73,10 @@ double raw_weight_1d(double s, double s_end_pos, double s_end_neg) {
 }
 
 void compute_weights(const WeightParams& p, std::span<const double> d_origin, std::span<const double> d_border,
-                     bool free_end, double d_grab, std::span<double> out) {
+                     std::span<double> out) {
   assert(d_origin.size() == out.size() && d_border.size() == out.size());
-  assert(!free_end || d_grab > 0.0);
   auto one = [&](std::size_t i) {
-    const double raw = free_end ? raw_weight_free_end(d_border[i], d_grab) : raw_weight(d_origin[i], d_border[i]);
-    out[i] = final_weight(p, raw, d_border[i]);
+    out[i] = final_weight(p, raw_weight(d_origin[i], d_border[i]), d_border[i]);
   };
   if (out.size() < 2 * kParallelGrain) {
     for (std::size_t i = 0; i < out.size(); ++i) one(i);

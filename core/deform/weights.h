@@ -21,10 +21,8 @@
 // at one end F is the part beyond the grab (the linear stretch before it); on a band held at
 // two cuts with free sides it is the grab's cross-section, falling off towards both cuts.
 // Deselecting the outer row makes that row a held border, so the end stays fixed.
-// raw_weight_free_end below is the earlier rule, min(1, d_border / d_grab) (d_origin replaced
-// by its lower bound max(0, d_grab - d_border)): right for one held end, but a band held at two
-// cuts got a plateau between the grab and its mirror. compute_weights keeps it for callers that
-// have no d_F; PreparedGrab's weights no longer use it.
+// (An earlier rule, min(1, d_border / d_grab), was right for one held end but gave a band held
+// at two cuts a plateau between the grab and its mirror.)
 
 // One-directional variant (paper, Fig. 4(a): "applied only into one direction; in the
 // perpendicular direction the weights are ignored and set to constant 1"): the distances are
@@ -85,10 +83,6 @@ double damping(const WeightParams& p, double d_border);
 // the grab). Distances >= 0.
 double raw_weight(double d_origin, double d_border);
 
-// The earlier free-end rule (above): min(1, d_border / d_grab); 0 on the held border, 1 for
-// d_border = +inf. d_grab > 0 (the grab's own d_border).
-double raw_weight_free_end(double d_border, double d_grab);
-
 // The one-directional raw weight of a node at coordinate s along the direction (grab at 0):
 // `s_end_pos` (> 0) and `s_end_neg` (< 0) the held border's extreme coordinates on either side,
 // +inf / -inf when no held node lies there.
@@ -100,12 +94,11 @@ inline double final_weight(const WeightParams& p, double raw, double d_border) {
   return d_border > 0.0 ? remap(p, raw) * damping(p, d_border) : 0.0;
 }
 
-// Batch: final weights of every region node (spans parallel, `out` caller-sized). With
-// `free_end` the earlier free-end rule with d_grab, else equation (1) on `d_origin` (the grab's
-// d_weight(): d_F with free ends, grab.h). The scalar twin of the per-node
+// Batch: final weights of every region node (spans parallel, `out` caller-sized): equation (1)
+// on `d_origin` (the grab's d_weight(): d_F with free ends, grab.h). The scalar twin of the per-node
 // formula above, written for clarity; TBB-parallel for long spans.
 void compute_weights(const WeightParams& p, std::span<const double> d_origin, std::span<const double> d_border,
-                     bool free_end, double d_grab, std::span<double> out);
+                     std::span<double> out);
 
 // Batch, one-directional: `s` the coordinate along the direction per region node.
 void compute_weights_1d(const WeightParams& p, std::span<const double> s, std::span<const double> d_border,

@@ -81,7 +81,7 @@ Result<std::vector<double>> deform_weights(const deform::PreparedGrab& grab, con
   } else {
     // With free ends the grab's d_weight() is already the distance from the full-motion set:
     // equation (1) on it is the free-end rule (grab.h).
-    deform::compute_weights(params, grab.d_weight(), grab.d_border(), false, grab.d_grab(), w);
+    deform::compute_weights(params, grab.d_weight(), grab.d_border(), w);
   }
   // Held nodes stay where they are whatever the basis.
   for (std::size_t k = 0; k < w.size(); ++k)

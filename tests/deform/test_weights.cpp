@@ -25,14 +25,6 @@ TEST_CASE("equation (1): d_border / (d_origin + d_border), 0 on the held border,
   CHECK(raw_weight(kInf, 4.0) == 0.0);           // not reachable from the grab
 }
 
-TEST_CASE("free-end rule: min(1, d_border / d_grab)") {
-  CHECK(raw_weight_free_end(0.0, 8.0) == 0.0);
-  CHECK(raw_weight_free_end(2.0, 8.0) == doctest::Approx(0.25).epsilon(kTol));
-  CHECK(raw_weight_free_end(8.0, 8.0) == 1.0);
-  CHECK(raw_weight_free_end(12.0, 8.0) == 1.0);  // beyond the grab, towards the free end
-  CHECK(raw_weight_free_end(kInf, 8.0) == 1.0);
-}
-
 TEST_CASE("one-directional raw weight: 1 - s / s_end on each side, 1 on a side without a held node") {
   CHECK(raw_weight_1d(0.0, 10.0, -5.0) == 1.0);
   CHECK(raw_weight_1d(2.5, 10.0, -5.0) == doctest::Approx(0.75).epsilon(kTol));
@@ -115,10 +107,8 @@ TEST_CASE("batch weights equal the per-node formula, serial and parallel lengths
       d_b[i] = i % 13 == 0 ? 0.0 : double(i % 89) * 0.21;
       s[i] = double(int(i % 41) - 20);
     }
-    compute_weights(p, d_o, d_b, false, 1.0, w);
+    compute_weights(p, d_o, d_b, w);
     for (std::size_t i = 0; i < n; ++i) REQUIRE(w[i] == final_weight(p, raw_weight(d_o[i], d_b[i]), d_b[i]));
-    compute_weights(p, d_o, d_b, true, 5.0, w);
-    for (std::size_t i = 0; i < n; ++i) REQUIRE(w[i] == final_weight(p, raw_weight_free_end(d_b[i], 5.0), d_b[i]));
     compute_weights_1d(p, s, d_b, 15.0, -kInf, w1);
     for (std::size_t i = 0; i < n; ++i)
       REQUIRE(w1[i] == (d_b[i] > 0 ? final_weight(p, raw_weight_1d(s[i], 15.0, -kInf), d_b[i]) : 0.0));
