@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/edit/history.h"
+#include "core/edit/journal.h"
 #include "core/edit/relax_operation.h"
 #include "core/io/deck_io.h"
 #include "core/io/output_files.h"
@@ -99,10 +100,24 @@ void Editor::request_save(const std::string& target_in) {
                  io::format_name(doc_->doc.deck().source.format) + " (use `meshwright convert` afterwards)";
     return;
   }
+  // The live journal beside the deck holds the unsaved steps: writing the deck over it and then
+  // clearing the journal (Document::save's on_saved) would leave neither.
+  const std::filesystem::path journal = edit::journal_path_for(doc_->path);
+  const std::optional<io::FileId> t = io::file_id(target), read = io::file_id(doc_->path);
+  if (std::filesystem::path(target).lexically_normal() == journal.lexically_normal() ||
+      (t && t == io::file_id(journal))) {
+    ui_.status = "not saved: " + target + " is this document's journal of unsaved steps";
+    return;
+  }
   std::error_code ec;
-  if (std::filesystem::exists(target, ec)) {
+  const std::filesystem::file_status st = std::filesystem::status(target, ec);
+  if (std::filesystem::exists(st)) {
+    // Asking "replace?" about a directory, FIFO or device would be pointless: write_deck refuses them.
+    if (!std::filesystem::is_regular_file(st)) {
+      ui_.status = "not saved: " + target + " exists and is not a regular file";
+      return;
+    }
     pending_save_ = target;
-    const std::optional<io::FileId> t = io::file_id(target), read = io::file_id(doc_->path);
     ui_.status = "replace " + target + (t && t == read ? " (this document's deck)" : "") + "? waiting for the confirmation";
     return;
   }

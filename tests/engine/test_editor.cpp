@@ -262,6 +262,19 @@ TEST_CASE("editor: Ctrl+S asks before replacing the deck read; save as writes an
   REQUIRE_MESSAGE(wrong.rc == 0, wrong.log);
   CHECK_MESSAGE(wrong.log.find("not saved: ") != std::string::npos, wrong.log);
   CHECK(!std::filesystem::exists(dir / "x.inp"));
+  // The document's own journal is refused (the deck written over it, then the journal cleared,
+  // would lose the unsaved steps), and so is a directory, before any "replace?" question.
+  const EditorRun over_journal = run_editor(deck, "--recover no --actions relax,save-as:" + (dir / "rail.k.mwjournal").string() + ",confirm-save",
+                                            dir / "over_journal.png");
+  REQUIRE_MESSAGE(over_journal.rc == 0, over_journal.log);
+  CHECK_MESSAGE(over_journal.log.find("is this document's journal of unsaved steps") != std::string::npos, over_journal.log);
+  CHECK_MESSAGE(over_journal.log.find("saved " + (dir / "rail.k.mwjournal").string()) == std::string::npos, over_journal.log);
+  CHECK(file_bytes(deck) == original);
+  std::filesystem::create_directories(dir / "a_dir.k");
+  const EditorRun to_dir = run_editor(deck, "--recover no --actions save-as:" + (dir / "a_dir.k").string(), dir / "to_dir.png");
+  REQUIRE_MESSAGE(to_dir.rc == 0, to_dir.log);
+  CHECK_MESSAGE(to_dir.log.find("exists and is not a regular file") != std::string::npos, to_dir.log);
+  CHECK(std::filesystem::is_directory(dir / "a_dir.k"));
 
   // Ctrl+S after the confirmation replaces the deck; its journal starts afresh (nothing to recover).
   const EditorRun saved = run_editor(deck, "--recover no --actions relax,save,confirm-save", dir / "saved.png");
