@@ -165,11 +165,11 @@ Result<std::string> InputBudget::read_or_map(const fs::path& path, std::size_t m
     return a.take_error();
   }
   if (f->size >= map_min_bytes) {
-    ::close(fd);
-    Result<std::shared_ptr<MappedText>> m = MappedText::open(path);
-    const std::optional<FileId> now = file_id(path);
-    if (m && (!now || now->device != f->device || now->inode != f->inode || (*m)->view().size() != f->size))
-      return make_error(ErrorCode::kChangedOnDisk, "the file was replaced while it was opened", path.string());
+    // The vetted descriptor is mapped: reopening by name could open whatever the name names by
+    // now (a device, a FIFO) before any check.
+    Result<std::shared_ptr<MappedText>> m = MappedText::adopt(fd, path);
+    if (m && (*m)->view().size() != f->size)
+      return make_error(ErrorCode::kChangedOnDisk, "the file changed size while it was opened", path.string());
     if (m) {
       if (Status le = check_line_ends((*m)->view(), path); !le) return le.take_error();
       mapped = std::move(*m);

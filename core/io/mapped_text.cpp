@@ -157,12 +157,16 @@ std::uint64_t range_hash(std::string_view text, std::uint64_t begin, std::uint64
 }
 
 Result<std::shared_ptr<MappedText>> MappedText::open(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);  // a FIFO must not block us
+  if (fd < 0) return make_error(ErrorCode::kIo, std::string("cannot open: ") + std::strerror(errno), path.string());
+  return adopt(fd, path);
+}
+
+Result<std::shared_ptr<MappedText>> MappedText::adopt(int fd, const std::filesystem::path& path) {
   std::call_once(g_install_once, install_handler);
   std::shared_ptr<MappedText> m(new MappedText());
   m->path_ = path;
-  m->fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);  // a FIFO must not block us
-  if (m->fd_ < 0)
-    return make_error(ErrorCode::kIo, std::string("cannot open: ") + std::strerror(errno), path.string());
+  m->fd_ = fd;
   struct stat st {};
   if (::fstat(m->fd_, &st) != 0 || !S_ISREG(st.st_mode))
     return make_error(ErrorCode::kIo, "not a regular file", path.string());

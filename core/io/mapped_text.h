@@ -36,6 +36,10 @@ class MappedText {
   // Maps the whole file read-only, pages populated. kIo when it cannot be opened or mapped;
   // an empty file gives an empty view. Call seal() once the text has been read.
   static Result<std::shared_ptr<MappedText>> open(const std::filesystem::path& path);
+  // The same for a file already opened and vetted (open_regular_file): takes `fd` (closed by
+  // the object, or on error), so the file mapped is the one vetted, not whatever the name
+  // names by now. `path` only for messages and checks.
+  static Result<std::shared_ptr<MappedText>> adopt(int fd, const std::filesystem::path& path);
   ~MappedText();
   MappedText(const MappedText&) = delete;
   MappedText& operator=(const MappedText&) = delete;
