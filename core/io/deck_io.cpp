@@ -171,9 +171,8 @@ Result<Deck> read_deck(const fs::path& path, std::optional<DeckFormat> format, c
   // A large LS-DYNA file stays in a file mapping (see SourceFile in deck.h); where it cannot
   // be mapped, it is read into memory as any other.
   std::shared_ptr<MappedText> mapped;
-  // Nastran: only large main files (below, the copy costs little, and owned text is simpler).
   const std::size_t map_min = format == DeckFormat::kLsDyna    ? o.map_min_bytes
-                              : format == DeckFormat::kNastran ? std::max(o.map_min_bytes, nastran::kMapMinBytes)
+                              : format == DeckFormat::kNastran ? o.nastran_map_min_bytes
                                                                : SIZE_MAX;
   Result<std::string> text = o.budget->read_or_map(path, map_min, mapped);
   if (!text) return text.take_error();

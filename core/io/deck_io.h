@@ -21,6 +21,9 @@ struct ReadOptions {
   // LS-DYNA files at least this large are read through a file mapping instead of into
   // memory (see SourceFile in deck.h); 0 maps every file, SIZE_MAX none.
   std::size_t map_min_bytes = std::size_t{1} << 20;
+  // The same for Nastran main files (includes are always read into memory): below 16 MiB the
+  // copy costs little and owned text is simpler. 0 maps every main file, SIZE_MAX none.
+  std::size_t nastran_map_min_bytes = std::size_t{16} << 20;
   // Bounds on the files and bytes one deck may read (input_files.h; the README's limits).
   InputLimits limits{};
   // The running count of this deck's files and bytes against `limits`; read_deck and

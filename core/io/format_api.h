@@ -39,8 +39,7 @@ MW_DECLARE_DECK_FORMAT(radioss)
 MW_DECLARE_DECK_FORMAT(nastran)
 namespace mw::io::nastran {
 // Same as read(), the main file's text left in a file mapping (see SourceFile); read_deck maps
-// main files of at least kMapMinBytes.
-inline constexpr std::size_t kMapMinBytes = std::size_t{16} << 20;
+// main files of at least ReadOptions::nastran_map_min_bytes.
 Result<Deck> read_mapped(const std::filesystem::path& path, std::shared_ptr<MappedText> text,
                          const ReadOptions& options);
 }  // namespace mw::io::nastran

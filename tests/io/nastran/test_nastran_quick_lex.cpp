@@ -381,7 +381,7 @@ TEST_CASE("shell corners whose labels do not fit 32 bits read as any others, and
 }
 
 TEST_CASE("a deck read from a file mapping reads and writes back as one read into memory") {
-  // read_deck maps main files of nastran::kMapMinBytes and more; here a small deck is mapped
+  // read_deck maps main files of ReadOptions::nastran_map_min_bytes and more; here a small deck is mapped
   // directly, with its include and comments, to compare the two paths.
   const std::string dir = mw::test::output_dir("nastran_quick_mapped").string();
   mw::test::nastran::spit(dir + "/quick_props.bdf", props_file());
