@@ -41,6 +41,6 @@ if(MW_BUILD_ENGINE)
   # The manipulator and the deformation's drag without ImGui (tests/engine/test_deform_tool.cpp).
   add_library(mw_editor_deform STATIC app/deform_tool.cpp)
   target_link_libraries(mw_editor_deform PUBLIC mw::core PRIVATE mw::warnings)
-  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp common/png_write.cpp)
+  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp common/png_write.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_compare mw_editor_deform mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
 endif()

@@ -64,6 +64,7 @@
 #include "core/quality/evaluator.h"
 #include "editor/app/deform_tool.h"
 #include "editor/app/history_compare.h"
+#include "editor/app/input.h"
 #include "engine/context.h"
 #include "engine/renderer.h"
 #include "engine/swapchain.h"
@@ -212,6 +213,12 @@ class Editor {
   float exact_distance_ = 1.0f, exact_slide_[3] = {1, 0, 0};
   std::string deform_text_ = "click a node (P picks) to place the manipulator";
 
+  // This frame's mouse and keys (editor/app/input.h): read them here, never from GLFW directly.
+  InputFrame input_;
+  GlfwInput glfw_input_;
+  // Fills input_ for the frame (after ImGui_ImplGlfw_NewFrame, before ImGui::NewFrame).
+  void begin_input_frame();
+
   GLFWwindow* window_ = nullptr;
   std::unique_ptr<engine::Context> ctx_;
   std::unique_ptr<engine::Swapchain> swapchain_;
@@ -232,7 +239,7 @@ class Editor {
   bool dirty_field_ = true;
   ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)
   double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;
-  bool dragging_ = false, moved_ = false, left_was_down_ = false;
+  bool dragging_ = false, moved_ = false;
 };
 
 // Opens a deck as a document (errors and the first reader warnings on stderr).

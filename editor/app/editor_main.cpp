@@ -239,6 +239,7 @@ int Editor::run(const Options& o) {
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside the user's files
   ImGui::StyleColorsLight();
+  glfw_input_.attach(window_);  // before ImGui's backend, whose callbacks chain to these
   ImGui_ImplGlfw_InitForVulkan(window_, true);
   const VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16};
   VkDescriptorPoolCreateInfo dp{};
@@ -295,6 +296,7 @@ int Editor::run(const Options& o) {
     }
     ImGui_ImplVulkan_NewFrame();
     ImGui_ImplGlfw_NewFrame();
+    begin_input_frame();  // the frame's mouse and keys, ImGui's too
     ImGui::NewFrame();
     const bool was_dual = ui_.dual;
     draw_panel();

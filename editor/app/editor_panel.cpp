@@ -319,22 +319,22 @@ void Editor::draw_panel() {
   ImGui::End();
 }
 
+void Editor::begin_input_frame() { input_ = glfw_input_.poll(); }
+
 void Editor::handle_input() {
   ImGuiIO& io = ImGui::GetIO();
-  double x = 0, y = 0;
-  glfwGetCursorPos(window_, &x, &y);
+  const InputFrame& in = input_;
+  double x = in.x, y = in.y;
   int fw = 0, fh = 0, ww = 0, wh = 0;
   glfwGetFramebufferSize(window_, &fw, &fh);
   glfwGetWindowSize(window_, &ww, &wh);
   const double sx = ww > 0 ? double(fw) / ww : 1.0, sy = wh > 0 ? double(fh) / wh : 1.0;
   x *= sx, y *= sy;
   if (!io.WantCaptureMouse) {
-    const bool left = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
-    const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
-                       glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
+    const bool left = in.held(kLeft);
+    const bool right = in.held(kRight) || in.held(kMiddle);
     // The manipulator first: a press on its arrow or disk drags it instead of the camera.
-    const bool tool = !dragging_ && deform_input(x, y, left, left && !left_was_down_);
-    left_was_down_ = left;
+    const bool tool = !dragging_ && deform_input(x, y, left, in.pressed[kLeft]);
     if (tool) {
     } else if ((left || right) && !dragging_) {
       dragging_ = true, moved_ = false;
@@ -349,23 +349,23 @@ void Editor::handle_input() {
       if (!moved_) pick(x, y);
       dragging_ = false;
     }
-    if (io.MouseWheel != 0) zoom(camera_, std::pow(1.15, double(io.MouseWheel)));
+    if (in.wheel != 0) zoom(camera_, std::pow(1.15, in.wheel));
   }
   if (!io.WantCaptureKeyboard) {
-    if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) camera_ = fit_view(preset_);
-    if (ImGui::IsKeyPressed(GLFW_KEY_1, false)) camera_ = fit_view(preset_ = ViewPreset::kIso);
-    if (ImGui::IsKeyPressed(GLFW_KEY_2, false)) camera_ = fit_view(preset_ = ViewPreset::kFront);
-    if (ImGui::IsKeyPressed(GLFW_KEY_3, false)) camera_ = fit_view(preset_ = ViewPreset::kTop);
-    if (ImGui::IsKeyPressed(GLFW_KEY_4, false)) camera_ = fit_view(preset_ = ViewPreset::kSide);
-    if (ImGui::IsKeyPressed(GLFW_KEY_P, false)) camera_.perspective = ui_.perspective = !ui_.perspective;
-    if (ImGui::IsKeyPressed(GLFW_KEY_G, false)) ui_.glyphs = !ui_.glyphs;
-    if (ImGui::IsKeyPressed(GLFW_KEY_E, false)) ui_.edges = !ui_.edges;
-    if (ImGui::IsKeyPressed(GLFW_KEY_C, false) && !io.KeyCtrl) toggle_compare();
-    if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) relax_once();
-    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) io.KeyShift ? redo() : undo();
-    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) redo();
-    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) request_save("");
-    if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) deform_requests_.push_back({.kind = DeformRequest::Kind::kCancel});
+    if (in.key_pressed(GLFW_KEY_F)) camera_ = fit_view(preset_);
+    if (in.key_pressed(GLFW_KEY_1)) camera_ = fit_view(preset_ = ViewPreset::kIso);
+    if (in.key_pressed(GLFW_KEY_2)) camera_ = fit_view(preset_ = ViewPreset::kFront);
+    if (in.key_pressed(GLFW_KEY_3)) camera_ = fit_view(preset_ = ViewPreset::kTop);
+    if (in.key_pressed(GLFW_KEY_4)) camera_ = fit_view(preset_ = ViewPreset::kSide);
+    if (in.key_pressed(GLFW_KEY_P)) camera_.perspective = ui_.perspective = !ui_.perspective;
+    if (in.key_pressed(GLFW_KEY_G)) ui_.glyphs = !ui_.glyphs;
+    if (in.key_pressed(GLFW_KEY_E)) ui_.edges = !ui_.edges;
+    if (in.key_pressed(GLFW_KEY_C) && !in.ctrl) toggle_compare();
+    if (in.key_pressed(GLFW_KEY_R) && !in.ctrl) relax_once();
+    if (in.ctrl && in.key_pressed(GLFW_KEY_Z)) in.shift ? redo() : undo();
+    if (in.ctrl && in.key_pressed(GLFW_KEY_Y)) redo();
+    if (in.ctrl && in.key_pressed(GLFW_KEY_S)) request_save("");
+    if (in.key_pressed(GLFW_KEY_ESCAPE)) deform_requests_.push_back({.kind = DeformRequest::Kind::kCancel});
   }
 }
 
