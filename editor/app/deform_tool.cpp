@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -102,6 +104,134 @@ std::optional<Vec3> disk_vector(const ManipulatorFrame& f, const Camera& camera,
   return v - f.normal * dot(v, f.normal);  // in the plane exactly
 }
 
+void fit_ring_to_screen(RingFrame& f, const Camera& camera, int h, double pixels) {
+  const double depth = glm::dot(to_glm(f.center) - camera.eye(), camera.forward);
+  const double per_pixel = camera.perspective ? 2.0 * std::max(depth, camera.near_plane) * std::tan(camera.fov_y * 0.5) / h
+                                              : camera.ortho_height / h;
+  f.radius = std::max(f.radius, pixels * per_pixel);
+}
+
+ScreenRing project_ring(const RingFrame& f, const Camera& camera, int w, int h) {
+  ScreenRing s;
+  const glm::dvec3 c = to_glm(f.center);
+  s.visible = !camera.perspective || glm::dot(c - camera.eye(), camera.forward) > camera.near_plane;
+  s.center = project_to_pixel(camera, c, w, h);
+  s.axis_a = project_to_pixel(camera, to_glm(f.center - f.axis * (2.2 * f.radius)), w, h);
+  s.axis_b = project_to_pixel(camera, to_glm(f.center + f.axis * (2.2 * f.radius)), w, h);
+  for (std::size_t k = 0; k < s.rim.size(); ++k) {
+    const double a = 2 * std::numbers::pi * double(k) / double(s.rim.size());
+    s.rim[k] = project_to_pixel(camera, to_glm(f.center + (f.u * std::cos(a) + f.v * std::sin(a)) * f.radius), w, h);
+  }
+  return s;
+}
+
+namespace {
+
+// The rim point nearest pixel `p`: its angle (radians from u towards v) and its distance (pixels).
+std::pair<double, double> nearest_rim_angle(const ScreenRing& s, glm::dvec2 p) {
+  double best = std::numeric_limits<double>::infinity(), angle = 0;
+  const std::size_t n = s.rim.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    double t = 0;
+    const double d = segment_distance(p, s.rim[k], s.rim[(k + 1) % n], t);
+    if (d < best) best = d, angle = 2 * std::numbers::pi * (double(k) + t) / double(n);
+  }
+  return {angle, best};
+}
+
+double wrap_degrees(double a) {
+  a = std::fmod(a, 360.0);
+  if (a > 180.0) a -= 360.0;
+  if (a <= -180.0) a += 360.0;
+  return a;
+}
+
+}  // namespace
+
+bool hit_ring(const ScreenRing& s, glm::dvec2 p, double tolerance) {
+  return s.visible && nearest_rim_angle(s, p).second <= tolerance;
+}
+
+std::optional<double> arc_angle(const RingFrame& f, const Camera& camera, int w, int h, glm::dvec2 from, glm::dvec2 to) {
+  const Ray ra = pixel_ray(camera, from, w, h), rb = pixel_ray(camera, to, w, h);
+  // Seen within ~15 degrees of edge-on the plane's hits run off to infinity: the rim instead.
+  if (std::abs(dot(ra.direction, f.axis)) > 0.25 && std::abs(dot(rb.direction, f.axis)) > 0.25) {
+    const std::optional<Vec3> a = hit_plane(ra, f.center, f.axis), b = hit_plane(rb, f.center, f.axis);
+    if (a && b) {
+      const Vec3 pa = *a - f.center, pb = *b - f.center;
+      // A pixel at the centre says no direction.
+      if (norm(pa) < 1e-9 * f.radius || norm(pb) < 1e-9 * f.radius) return std::nullopt;
+      return wrap_degrees(std::atan2(dot(cross(pa, pb), f.axis), dot(pa, pb)) * 180.0 / std::numbers::pi);
+    }
+  }
+  const ScreenRing s = project_ring(f, camera, w, h);
+  if (!s.visible) return std::nullopt;
+  const double a = nearest_rim_angle(s, from).first, b = nearest_rim_angle(s, to).first;
+  return wrap_degrees((b - a) * 180.0 / std::numbers::pi);
+}
+
+double unwrap_angle(double previous, double raw) {
+  if (!std::isfinite(previous) || !std::isfinite(raw)) return raw;
+  return raw + 360.0 * std::round((previous - raw) / 360.0);
+}
+
+Result<RotationAxis> resolve_axis(edit::Document& doc, const AxisSpec& spec) {
+  const Model& m = doc.model();
+  auto at = [&](NodeIndex n) { return Vec3{m.nodes.x[n.value], m.nodes.y[n.value], m.nodes.z[n.value]}; };
+  if (!spec.first.valid() || spec.first.value >= m.nodes.size())
+    return make_error(ErrorCode::kInvalidArgument, "rotation axis: pick the axis' first node");
+  RotationAxis a;
+  a.point = at(spec.first);
+  Vec3 d{};
+  switch (spec.direction) {
+    case AxisDirection::kSecondNode:
+      if (!spec.second.valid() || spec.second.value >= m.nodes.size())
+        return make_error(ErrorCode::kInvalidArgument, "rotation axis: pick the axis' second node");
+      d = at(spec.second) - a.point;
+      if (!(norm(d) > 0))
+        return make_error(ErrorCode::kInvalidArgument, "rotation axis: nodes " + std::to_string(m.nodes.label[spec.first.value]) +
+                                                           " and " + std::to_string(m.nodes.label[spec.second.value]) +
+                                                           " lie at one place");
+      break;
+    case AxisDirection::kNormal:
+      d = node_normal(doc, spec.first);
+      if (norm2(d) == 0)
+        return make_error(ErrorCode::kInvalidArgument, "rotation axis: node " + std::to_string(m.nodes.label[spec.first.value]) +
+                                                           " has no normal (on no shell, or only degenerate ones)");
+      break;
+    case AxisDirection::kX: d = {1, 0, 0}; break;
+    case AxisDirection::kY: d = {0, 1, 0}; break;
+    case AxisDirection::kZ: d = {0, 0, 1}; break;
+    case AxisDirection::kTyped:
+      d = spec.typed;
+      if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.z) || !(norm(d) > 0))
+        return make_error(ErrorCode::kInvalidArgument, "rotation axis: the typed direction must be finite and non-zero");
+      break;
+  }
+  a.direction = normalized(d);
+  return a;
+}
+
+std::string describe_axis(const edit::Document& doc, const AxisSpec& spec) {
+  const Model& m = doc.model();
+  auto label = [&](NodeIndex n) {
+    return n.valid() && n.value < m.nodes.size() ? std::to_string(m.nodes.label[n.value]) : std::string("?");
+  };
+  switch (spec.direction) {
+    case AxisDirection::kSecondNode: return "through nodes " + label(spec.first) + " and " + label(spec.second);
+    case AxisDirection::kNormal: return "through node " + label(spec.first) + " along its normal";
+    case AxisDirection::kX: return "through node " + label(spec.first) + " along x";
+    case AxisDirection::kY: return "through node " + label(spec.first) + " along y";
+    case AxisDirection::kZ: return "through node " + label(spec.first) + " along z";
+    case AxisDirection::kTyped: {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, " along (%.4g, %.4g, %.4g)", spec.typed.x, spec.typed.y, spec.typed.z);
+      return "through node " + label(spec.first) + buf;
+    }
+  }
+  return {};
+}
+
 Vec3 node_normal(edit::Document& doc, NodeIndex node) {
   const Model& m = doc.model();
   const Topology& topo = doc.topology();
@@ -168,14 +298,60 @@ std::optional<ManipulatorFrame> DeformTool::frame(edit::Document& doc) const {
   return f;
 }
 
+Status DeformTool::set_axis(edit::Document& doc, const AxisSpec& spec) {
+  if (Result<RotationAxis> a = resolve_axis(doc, spec); !a) return a.error();
+  cancel();
+  axis_spec_ = spec;
+  return ok_status();
+}
+
+std::optional<RingFrame> DeformTool::ring(edit::Document& doc) const {
+  if (!axis_spec_) return std::nullopt;
+  Result<RotationAxis> a = resolve_axis(doc, *axis_spec_);
+  if (!a) return std::nullopt;
+  RingFrame f;
+  f.center = a->point;
+  f.axis = a->direction;
+  const Vec3 seed = std::abs(f.axis.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  f.u = normalized(cross(f.axis, seed));
+  f.v = cross(f.axis, f.u);
+  // Sized to the mesh like the manipulator: four mean distances to the first node's neighbours.
+  const Model& m = doc.model();
+  const Topology& topo = doc.topology();
+  const std::uint32_t i = axis_spec_->first.value;
+  double edge = 0;
+  std::size_t k = 0;
+  if (i < topo.node_shells.rows())
+    for (std::uint32_t e : topo.node_shells.row(i))
+      for (std::uint32_t n : m.shells.nodes[e])
+        if (n != i) edge += norm(Vec3{m.nodes.x[n], m.nodes.y[n], m.nodes.z[n]} - f.center), ++k;
+  f.radius = k > 0 ? 4.0 * edge / double(k) : 1.0;
+  return f;
+}
+
 Status DeformTool::press(edit::Document& doc, Handle handle, const DeformPanel& panel, const quality::Criteria& criteria) {
   cancel();
-  if (!locked_) return make_error(ErrorCode::kInvalidArgument, "manipulator: pick a node first");
   if (handle == Handle::kNone) return make_error(ErrorCode::kInvalidArgument, "manipulator: no handle pressed");
-  region_ = deform_region(doc, *locked_, panel);
   edit::DeformGrabRequest request;
+  if (handle == Handle::kArc) {
+    if (!axis_spec_) return make_error(ErrorCode::kInvalidArgument, "rotation: define the axis first");
+    Result<RotationAxis> axis = resolve_axis(doc, *axis_spec_);
+    if (!axis) return axis.error();
+    drag_axis_ = *axis;
+    region_ = deform_region(doc, axis_spec_->first, panel);
+    // No grab node: the origin of the weights is the selected row along the axis, as for the
+    // script's rotate without "grab" (deform::axis_sources).
+    deform::Motion rotation;
+    rotation.kind = deform::MotionKind::kRotate;
+    rotation.axis_point = drag_axis_.point;
+    rotation.axis_direction = drag_axis_.direction;
+    request.rotation = rotation;
+  } else {
+    if (!locked_) return make_error(ErrorCode::kInvalidArgument, "manipulator: pick a node first");
+    region_ = deform_region(doc, *locked_, panel);
+    request.grab = *locked_;
+  }
   request.selection = region_;
-  request.grab = *locked_;
   request.free_ends = panel.free_ends;
   request.slide = handle == Handle::kDisk;
   // Rigid parts keep their shape, as the script's deform does (DeformSession holds them).
@@ -200,6 +376,11 @@ Status DeformTool::drag(const Vec3& amount) {
   if (handle_ == Handle::kArrow) {
     motion.kind = deform::MotionKind::kNormal;
     motion.distance = amount.x;
+  } else if (handle_ == Handle::kArc) {
+    motion.kind = deform::MotionKind::kRotate;
+    motion.axis_point = drag_axis_.point;
+    motion.axis_direction = drag_axis_.direction;
+    motion.angle_deg = amount.x;
   } else {
     motion.kind = deform::MotionKind::kSlide;
     motion.vector = amount;

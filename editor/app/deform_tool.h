@@ -1,7 +1,11 @@
 // The editor's manipulator (paper, section 3.2 and Fig. 3; issue #16) without a window or
 // ImGui, so tests drive it headless: it locks to a picked node, draws an arrow along the local
 // normal and a disk in the tangent plane, and turns mouse drags on them into DeformSession
-// drags (arrow: MotionKind::kNormal, disk: kSlide) with the deformation panel's weights.
+// drags (arrow: MotionKind::kNormal, disk: kSlide) with the deformation panel's weights. The
+// rotation (paper, Fig. 4(b)) is a third handle: an axis (through two picked nodes, or a node
+// and a direction), a ring drawn around it, and an arc dragged on the ring turning the region
+// by the angle (kRotate; the grab's origin is the selected row along the axis, as the script's
+// rotate without "grab"; free ends as the panel says).
 //
 //   lock(node)      the manipulator sits on the node (its normal from the shells around it)
 //   press(handle)   DeformSession::grab of the selection (the document's node selection, or
@@ -10,6 +14,7 @@
 //   release()       the edit applied through the document as one undo step, and with
 //                   relax_on_release the local relaxation folded into that step
 //   cancel()        Esc: the drag dropped, the document untouched
+//   set_axis(spec)  the rotation axis; press(kArc) / drag({degrees, 0, 0}) / release as above
 //
 // Where the pieces live: the deformation panel (editor_panel.cpp) edits DeformPanel and asks
 // for exact moves; the input code (editor_panel.cpp, handle_input) turns mouse events into
@@ -50,7 +55,64 @@ struct DeformPanel {
   double region_radius = 0;
 };
 
-enum class Handle : std::uint8_t { kNone, kArrow, kDisk };
+enum class Handle : std::uint8_t { kNone, kArrow, kDisk, kArc };
+
+// The rotation axis: through `first`, towards `second` or along a direction (the normal at
+// `first`, a deck axis, or `typed`).
+enum class AxisDirection : std::uint8_t { kSecondNode, kNormal, kX, kY, kZ, kTyped };
+struct AxisSpec {
+  NodeIndex first;
+  NodeIndex second;  // kSecondNode
+  AxisDirection direction = AxisDirection::kNormal;
+  Vec3 typed{0, 0, 1};  // kTyped, deck space, non-zero
+};
+// The axis at the document's current positions: `point` (deck unit) and `direction` (unit).
+struct RotationAxis {
+  Vec3 point, direction;
+};
+// kInvalidArgument naming the problem: a node outside the model, the two nodes at one place,
+// a node on no shell (for its normal), a zero or non-finite typed direction.
+Result<RotationAxis> resolve_axis(edit::Document& doc, const AxisSpec& spec);
+// "through nodes 12 and 40", "through node 12 along its normal", "... along x", ... (labels).
+std::string describe_axis(const edit::Document& doc, const AxisSpec& spec);
+
+// The ring around the axis (deck unit): centred on the axis point, in the plane normal to
+// `axis` spanned by `u` and `v` (u x v = axis), of `radius`.
+struct RingFrame {
+  Vec3 center, axis, u, v;
+  double radius = 1;
+};
+// The ring as drawn, in pixels of a w x h viewport: its rim (rim[k] at the angle 360 k / N
+// degrees from u towards v) and the axis drawn through the centre, `axis_a` to `axis_b` (2.2 radii each way).
+struct ScreenRing {
+  std::array<glm::dvec2, 64> rim{};
+  glm::dvec2 center{}, axis_a{}, axis_b{};
+  bool visible = false;
+};
+// Grows the ring so that its radius is at least `pixels` on screen (as fit_to_screen).
+void fit_ring_to_screen(RingFrame& f, const Camera& camera, int h, double pixels = 70.0);
+ScreenRing project_ring(const RingFrame& f, const Camera& camera, int w, int h);
+// Whether pixel `p` lies within `tolerance` pixels of the rim.
+bool hit_ring(const ScreenRing& s, glm::dvec2 p, double tolerance = 7.0);
+// The angle (degrees, right-handed about f.axis, in (-180, 180]) of the arc the mouse
+// described from `from` to `to` (pixels): between the two rays' hits on the ring's plane, or,
+// with the plane seen nearly edge-on, between the rim points nearest the two pixels. nullopt
+// when neither can say (a pixel on the centre).
+std::optional<double> arc_angle(const RingFrame& f, const Camera& camera, int w, int h, glm::dvec2 from, glm::dvec2 to);
+// `raw` (in (-180, 180]) plus the multiple of 360 nearest `previous`: a drag turning on past
+// half a turn keeps counting instead of jumping to the other sign.
+double unwrap_angle(double previous, double raw);
+
+// The rotation part of the deformation panel (plain data; editor_deform.cpp draws it).
+struct RotatePanel {
+  bool active = false;                                  // the ring replaces the arrow and disk
+  AxisDirection direction = AxisDirection::kSecondNode;
+  float typed[3] = {0, 0, 1};                           // kTyped
+  int picking = 0;          // the next click picks the axis' first node (1) or second node (2)
+  NodeIndex first;          // picked, waiting for the second
+  float exact_angle = 10;   // numeric entry, degrees
+  double drag_angle = 0;    // the arc drag's angle so far (degrees, unwrapped)
+};
 
 // The manipulator in the world (deck unit): at `origin`, the arrow along `normal` of length
 // `size`, the disk of radius `size` / 2 spanned by `u` and `v`.
@@ -106,11 +168,22 @@ class DeformTool {
   // The frame at the locked node's current position (the document may have moved it since).
   std::optional<ManipulatorFrame> frame(edit::Document& doc) const;
 
-  // Grabs for a drag of `handle` (arrow or disk) with `panel`'s settings. Errors of
-  // DeformSession::grab and set_weights (no region, the node held, bad weights); nothing starts.
+  // The rotation axis (errors of resolve_axis; nothing changes on an error). Kept until
+  // clear_axis; resolved again at each press (the document may have moved its nodes).
+  Status set_axis(edit::Document& doc, const AxisSpec& spec);
+  void clear_axis() { axis_spec_.reset(), cancel(); }
+  const std::optional<AxisSpec>& axis_spec() const { return axis_spec_; }
+  // The ring at the axis' current position, sized to the mesh around its first node.
+  std::optional<RingFrame> ring(edit::Document& doc) const;
+  // The axis the current rotation drag turns about (valid while dragging the arc).
+  const RotationAxis& drag_axis() const { return drag_axis_; }
+
+  // Grabs for a drag of `handle` (arrow, disk, or arc: the rotation about the axis, the region
+  // taken around the axis' first node) with `panel`'s settings. Errors of DeformSession::grab
+  // and set_weights (no region, the node held, bad weights, no axis); nothing starts.
   Status press(edit::Document& doc, Handle handle, const DeformPanel& panel, const quality::Criteria& criteria);
   // The preview for `amount`: along the arrow amount.x (deck unit along the normal), on the
-  // disk the vector itself. Ignored unless dragging.
+  // disk the vector itself, on the arc the angle amount.x (degrees). Ignored unless dragging.
   Status drag(const Vec3& amount);
   // Applies the last drag as one step (an empty move applies nothing), then the relaxation.
   Result<ReleaseReport> release(edit::Document& doc);
@@ -137,6 +210,8 @@ class DeformTool {
 
  private:
   std::optional<NodeIndex> locked_;
+  std::optional<AxisSpec> axis_spec_;
+  RotationAxis drag_axis_;
   edit::DeformSession session_;
   Handle handle_ = Handle::kNone;
   bool dragged_ = false;

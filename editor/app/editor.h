@@ -18,6 +18,13 @@
 //   meshwright-editor DECK [--reference DECK] [--recover ask|yes|no] [--actions LIST]
 //                          [--screenshot PNG [--frames N]]
 //
+// --actions (one per frame, for tests and reports; run_action): relax, undo, redo, compare,
+// compare-with:K, goto:K, glyphs, field:state-displacement, save, save-as:PATH, confirm-save,
+// cancel-save; the manipulator: lock:NODE, drag-normal:D, drag-slide:X/Y/Z, release, cancel,
+// move-normal:D, relax-on-release:on|off; the rotation: rotate-axis:N1/N2 (through two nodes,
+// labels), rotate-axis:N/normal|x|y|z or N/DX/DY/DZ (a node and a direction), rotate-drag:DEG
+// (pressed on the ring and dragged, previewed; then release or cancel), rotate-exact:DEG.
+//
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
 // nearest node; the manipulator is placed on that node). Keys: F fit, 1-4 views (iso, front,
 // top, side), P perspective/orthographic, G glyphs, E edges, R relax the model once (the
@@ -30,6 +37,15 @@
 // selected, the nodes within the panel's radius) every frame, with the preview's glyphs; the
 // release is one undo step, the local relaxation folded into it when "relax on release" is on.
 // The panel and the mouse queue DeformRequests; the frame loop carries them out.
+//
+// The rotation tool (paper, Fig. 4(b); the deformation panel's "rotate"): "pick the axis" takes
+// the next click's node as the axis' first node and, for "second node", the next one as its
+// second; otherwise the axis runs along the first node's normal, x, y, z or a typed direction.
+// A ring is drawn around the axis; dragging on it describes an arc whose angle (degrees, right-
+// handed about the axis, shown beside the ring) turns the region (selection or radius, as for
+// the manipulator) with the panel's weights, free ends followed fully when "free ends" is on;
+// previewed like the arrow drag, released as one undo step (relax folded in), Esc cancels;
+// "rotate by [deg]" turns by an exact angle.
 //
 // Saving goes through Document::save (lossless, atomic; the journal restarts only after the
 // rename). Replacing the deck that was read, or any existing file with "Save as", is asked
@@ -112,10 +128,11 @@ struct View {
 // What the deformation panel, the input code and --actions ask of the manipulator; the frame
 // loop carries them out through the document (Editor::apply_deform_requests).
 struct DeformRequest {
-  enum class Kind { kLock, kUnlock, kPress, kDrag, kRelease, kCancel, kExact } kind = Kind::kCancel;
+  enum class Kind { kLock, kUnlock, kPress, kDrag, kRelease, kCancel, kExact, kSetAxis, kClearAxis } kind = Kind::kCancel;
   NodeIndex node = {};           // kLock
   Handle handle = Handle::kNone; // kPress, kExact
-  Vec3 amount{};                 // kDrag, kExact: along the arrow amount.x, on the disk the vector (deck unit)
+  Vec3 amount{};                 // kDrag, kExact: along the arrow amount.x, on the disk the vector (deck unit), on the arc amount.x degrees
+  AxisSpec axis = {};            // kSetAxis
 };
 
 // What to do with a journal found beside the deck at open (--recover).
@@ -201,6 +218,13 @@ class Editor {
   Status sync_preview(View& v);
   void draw_manipulator();
   View& edited_view() { return views_[1].target ? views_[1] : views_[0]; }
+  // The rotation tool (editor_deform.cpp): its panel section, a picked node taken as an axis
+  // node (true when it was), the ring drawn, and its --actions (rotate-...; false: not one).
+  void draw_rotate_panel();
+  bool rotate_pick(NodeIndex node);
+  void draw_ring();
+  bool run_rotate_action(const std::string& action);
+  RotatePanel rotate_panel_;
 
   DeformTool tool_;
   DeformPanel deform_panel_;

@@ -9,7 +9,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/deform/weights.h"
 
@@ -74,12 +78,71 @@ void Editor::draw_deform_panel() {
     deform_requests_.push_back({.kind = DeformRequest::Kind::kExact, .handle = Handle::kDisk,
                                 .amount = {exact_slide_[0], exact_slide_[1], exact_slide_[2]}});
   ImGui::EndDisabled();
+  draw_rotate_panel();
   ImGui::TextWrapped("%s", deform_text_.c_str());
+}
+
+void Editor::draw_rotate_panel() {
+  ImGui::Separator();
+  if (ImGui::Checkbox("rotate (the ring replaces arrow and disk)", &rotate_panel_.active) && tool_.dragging())
+    deform_requests_.push_back({.kind = DeformRequest::Kind::kCancel});
+  if (!rotate_panel_.active) return;
+  const char* dirs[] = {"second node", "normal", "x", "y", "z", "typed"};
+  int dir = static_cast<int>(rotate_panel_.direction);
+  ImGui::SetNextItemWidth(120);
+  if (ImGui::Combo("axis towards", &dir, dirs, 6)) rotate_panel_.direction = AxisDirection(dir), rotate_panel_.picking = 0;
+  if (rotate_panel_.direction == AxisDirection::kTyped) ImGui::InputFloat3("direction##axis", rotate_panel_.typed, "%.4g");
+  ImGui::BeginDisabled(tool_.dragging());
+  if (ImGui::Button(rotate_panel_.picking ? "picking ... (click the model)" : "pick the axis")) {
+    rotate_panel_.picking = 1;
+    pick_locks_manipulator_ = true;  // the click's node arrives as the manipulator's request
+  }
+  ImGui::SameLine();
+  // A typed direction changed after the pick: applied to the same first node.
+  if (tool_.axis_spec() && ImGui::Button("apply direction")) {
+    AxisSpec spec = *tool_.axis_spec();
+    spec.direction = rotate_panel_.direction;
+    spec.typed = {rotate_panel_.typed[0], rotate_panel_.typed[1], rotate_panel_.typed[2]};
+    if (spec.direction != AxisDirection::kSecondNode || spec.second.valid())
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kSetAxis, .axis = spec});
+  }
+  ImGui::EndDisabled();
+  if (tool_.axis_spec()) ImGui::TextWrapped("axis %s", describe_axis(doc_->doc, *tool_.axis_spec()).c_str());
+  else ImGui::TextDisabled(rotate_panel_.direction == AxisDirection::kSecondNode ? "pick two nodes for the axis"
+                                                                                 : "pick the axis node");
+  ImGui::BeginDisabled(!tool_.axis_spec() || tool_.dragging());
+  ImGui::SetNextItemWidth(110);
+  ImGui::InputFloat("##angle", &rotate_panel_.exact_angle, 0, 0, "%.4g");
+  ImGui::SameLine();
+  if (ImGui::Button("rotate by [deg]"))
+    deform_requests_.push_back(
+        {.kind = DeformRequest::Kind::kExact, .handle = Handle::kArc, .amount = {rotate_panel_.exact_angle, 0, 0}});
+  ImGui::EndDisabled();
+}
+
+bool Editor::rotate_pick(NodeIndex node) {
+  if (!rotate_panel_.active || rotate_panel_.picking == 0) return false;
+  const Model& m = doc_->model();
+  if (rotate_panel_.picking == 1 && rotate_panel_.direction == AxisDirection::kSecondNode) {
+    rotate_panel_.first = node;
+    rotate_panel_.picking = 2;
+    deform_text_ = "axis from node " + std::to_string(m.nodes.label[node.value]) + ": pick its second node";
+    return true;
+  }
+  AxisSpec spec;
+  spec.first = rotate_panel_.picking == 2 ? rotate_panel_.first : node;
+  spec.second = node;
+  spec.direction = rotate_panel_.direction;
+  spec.typed = {rotate_panel_.typed[0], rotate_panel_.typed[1], rotate_panel_.typed[2]};
+  rotate_panel_.picking = 0;
+  deform_requests_.push_back({.kind = DeformRequest::Kind::kSetAxis, .axis = spec});
+  return true;
 }
 
 bool Editor::deform_input(double x, double y, bool left, bool pressed_now) {
   View& v = edited_view();
-  if (!v.target || !tool_.locked() || compare_.active()) {
+  const bool ring = rotate_panel_.active && tool_.axis_spec().has_value();
+  if (!v.target || !(ring || (!rotate_panel_.active && tool_.locked())) || compare_.active()) {
     hover_ = Handle::kNone;
     tool_mouse_ = false;
     return false;
@@ -93,11 +156,22 @@ bool Editor::deform_input(double x, double y, bool left, bool pressed_now) {
       return true;
     }
     if (!tool_.dragging()) return true;  // the press was refused: the button is still the tool's
+    const glm::dvec2 from(tool_press_x_, tool_press_y_);
+    if (tool_.handle() == Handle::kArc) {
+      // The ring as it was grabbed; the angle unwrapped so that a drag past half a turn goes on.
+      std::optional<RingFrame> r = tool_.ring(doc_->doc);
+      if (!r) return true;
+      fit_ring_to_screen(*r, camera_, h);
+      if (const std::optional<double> a = arc_angle(*r, camera_, w, h, from, at)) {
+        rotate_panel_.drag_angle = unwrap_angle(rotate_panel_.drag_angle, *a);
+        deform_requests_.push_back({.kind = DeformRequest::Kind::kDrag, .amount = {rotate_panel_.drag_angle, 0, 0}});
+      }
+      return true;
+    }
     // The widget as it was grabbed: the document does not change during the drag.
     std::optional<ManipulatorFrame> f = tool_.frame(doc_->doc);
     if (!f) return true;
     fit_to_screen(*f, camera_, h);
-    const glm::dvec2 from(tool_press_x_, tool_press_y_);
     if (tool_.handle() == Handle::kArrow) {
       if (const std::optional<double> d = arrow_distance(*f, camera_, w, h, from, at))
         deform_requests_.push_back({.kind = DeformRequest::Kind::kDrag, .amount = {*d, 0, 0}});
@@ -108,6 +182,18 @@ bool Editor::deform_input(double x, double y, bool left, bool pressed_now) {
   }
   hover_ = Handle::kNone;
   if (at.x < 0 || at.x >= w || at.y < 0 || at.y >= h) return false;
+  if (ring) {
+    std::optional<RingFrame> r = tool_.ring(doc_->doc);
+    if (!r) return false;
+    fit_ring_to_screen(*r, camera_, h);
+    hover_ = hit_ring(project_ring(*r, camera_, w, h), at) ? Handle::kArc : Handle::kNone;
+    if (!pressed_now || hover_ == Handle::kNone) return false;
+    tool_mouse_ = true;
+    tool_press_x_ = at.x, tool_press_y_ = at.y;
+    rotate_panel_.drag_angle = 0;
+    deform_requests_.push_back({.kind = DeformRequest::Kind::kPress, .handle = Handle::kArc});
+    return true;
+  }
   std::optional<ManipulatorFrame> f = tool_.frame(doc_->doc);
   if (!f) return false;
   fit_to_screen(*f, camera_, h);
@@ -138,16 +224,26 @@ void Editor::apply_deform_requests() {
                  (r->relaxed ? "; relaxed " + std::to_string(r->relaxed_nodes) + " nodes in the same step" : "") +
                  " (Ctrl+Z undoes)";
     if (!r->message.empty()) ui_.status += "\n" + r->message;
-    deform_text_ = "manipulator on node " + std::to_string(d.model().nodes.label[tool_.locked()->value]);
+    if (tool_.locked()) deform_text_ = "manipulator on node " + std::to_string(d.model().nodes.label[tool_.locked()->value]);
+    else if (tool_.axis_spec()) deform_text_ = "rotation axis " + describe_axis(d, *tool_.axis_spec());
   };
   for (const DeformRequest& q : requests) {
     using K = DeformRequest::Kind;
     switch (q.kind) {
       case K::kLock:
         if (tool_.dragging()) break;
+        if (rotate_pick(q.node)) break;  // an axis node, not the manipulator's
         if (Status s = tool_.lock(d, q.node); !s) deform_text_ = s.error().to_string();
         else deform_text_ = "manipulator on node " + std::to_string(d.model().nodes.label[q.node.value]) +
                             ": drag the arrow (along the normal) or the disk (along the surface); Esc cancels";
+        break;
+      case K::kSetAxis:
+        if (tool_.dragging()) break;
+        if (Status s = tool_.set_axis(d, q.axis); !s) deform_text_ = s.error().to_string();
+        else deform_text_ = "rotation axis " + describe_axis(d, q.axis) + ": drag the ring (an arc turns the region); Esc cancels";
+        break;
+      case K::kClearAxis:
+        tool_.clear_axis();
         break;
       case K::kUnlock:
         tool_.unlock();
@@ -159,7 +255,7 @@ void Editor::apply_deform_requests() {
           ui_.status = "cannot deform: " + s.error().to_string();
           break;
         }
-        deform_text_ = std::string("dragging the ") + (q.handle == Handle::kArrow ? "arrow" : "disk") + ": " +
+        deform_text_ = std::string("dragging the ") + (q.handle == Handle::kArrow ? "arrow" : q.handle == Handle::kArc ? "ring" : "disk") + ": " +
                        std::to_string(tool_.session().grab().nodes().size()) + " nodes in the region";
         break;
       case K::kDrag:
@@ -172,6 +268,7 @@ void Editor::apply_deform_requests() {
         {
           char buf[96];
           if (tool_.handle() == Handle::kArrow) std::snprintf(buf, sizeof buf, "preview: %.4g %s along the normal; ", q.amount.x, unit);
+          else if (tool_.handle() == Handle::kArc) std::snprintf(buf, sizeof buf, "preview: rotated %+.4g deg; ", q.amount.x);
           else std::snprintf(buf, sizeof buf, "preview: slide (%.3g, %.3g, %.3g) %s; ", q.amount.x, q.amount.y, q.amount.z, unit);
           deform_text_ = buf + report_line(tool_.session().report(), unit);
         }
@@ -227,6 +324,10 @@ Status Editor::sync_preview(View& v) {
 void Editor::draw_manipulator() {
   View& v = edited_view();
   if (!v.target || !window_ || compare_.active()) return;
+  if (rotate_panel_.active) {
+    draw_ring();
+    return;
+  }
   std::optional<ManipulatorFrame> f = tool_.frame(doc_->doc);
   if (!f) return;
   if (tool_.has_preview()) {  // the widget follows the grabbed node
@@ -268,6 +369,133 @@ void Editor::draw_manipulator() {
     else std::snprintf(buf, sizeof buf, "%.4g %s", norm(m.vector), unit_name(doc_->units.length));
     dl->AddText(ImVec2(t.x + 8, t.y - 8), IM_COL32(20, 20, 30, 255), buf);
   }
+}
+
+}  // namespace mw::editor
+
+namespace mw::editor {
+
+void Editor::draw_ring() {
+  View& v = edited_view();
+  std::optional<RingFrame> r = tool_.ring(doc_->doc);
+  if (!r) return;
+  fit_ring_to_screen(*r, camera_, int(v.target->height()));
+  const ScreenRing s = project_ring(*r, camera_, int(v.target->width()), int(v.target->height()));
+  if (!s.visible) return;
+  int fw = 0, fh = 0, ww = 0, wh = 0;
+  glfwGetFramebufferSize(window_, &fw, &fh);
+  glfwGetWindowSize(window_, &ww, &wh);
+  const float to_window = fw > 0 ? float(ww) / float(fw) : 1.0f;  // ImGui draws in window coordinates
+  auto win = [&](glm::dvec2 p) { return ImVec2(float(p.x + v.x) * to_window, float(p.y) * to_window); };
+  const bool hot = (tool_.dragging() && tool_.handle() == Handle::kArc) || hover_ == Handle::kArc;
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  // The axis, then the ring; while dragging, the swept arc from the press filled.
+  dl->AddLine(win(s.axis_a), win(s.axis_b), IM_COL32(200, 30, 40, 255), 2.0f);
+  std::array<ImVec2, s.rim.size()> rim;
+  for (std::size_t k = 0; k < rim.size(); ++k) rim[k] = win(s.rim[k]);
+  dl->AddPolyline(rim.data(), int(rim.size()), hot ? IM_COL32(255, 140, 0, 255) : IM_COL32(140, 40, 160, 255),
+                  ImDrawFlags_Closed, hot ? 4.0f : 2.5f);
+  dl->AddCircleFilled(win(s.center), 4.0f, IM_COL32(20, 20, 30, 255));
+  if (tool_.has_preview() && tool_.handle() == Handle::kArc) {
+    const double angle = tool_.motion().angle_deg;
+    // The arc from the ring's u direction, as far as the angle turns (capped at a full turn).
+    const int n = std::clamp(int(std::abs(angle) / 5.0) + 2, 2, 73);
+    std::vector<ImVec2> arc;
+    arc.push_back(win(s.center));
+    for (int k = 0; k < n; ++k) {
+      const double a = std::clamp(angle, -360.0, 360.0) * std::numbers::pi / 180 * k / (n - 1);
+      const Vec3 p = r->center + (r->u * std::cos(a) + r->v * std::sin(a)) * r->radius;
+      arc.push_back(win(project_to_pixel(camera_, {p.x, p.y, p.z}, int(v.target->width()), int(v.target->height()))));
+    }
+    for (std::size_t k = 1; k + 1 < arc.size(); ++k)
+      dl->AddTriangleFilled(arc[0], arc[k], arc[k + 1], IM_COL32(255, 160, 40, 90));
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%+.4g deg", angle);
+    const ImVec2 at = rim[0];
+    dl->AddRectFilled(ImVec2(at.x + 6, at.y - 10), ImVec2(at.x + 14 + ImGui::CalcTextSize(buf).x, at.y + 8),
+                      IM_COL32(255, 255, 255, 220), 3.0f);
+    dl->AddText(ImVec2(at.x + 10, at.y - 8), IM_COL32(20, 20, 30, 255), buf);
+  }
+}
+
+bool Editor::run_rotate_action(const std::string& action) {
+  const Model& m = doc_->model();
+  auto node_of = [&](const std::string& k) -> std::optional<NodeIndex> {
+    if (k.empty() || k.size() > 18 || k.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    const auto it = std::find(m.nodes.label.begin(), m.nodes.label.end(), Label(std::stoll(k)));
+    if (it == m.nodes.label.end()) return std::nullopt;
+    return NodeIndex(std::uint32_t(it - m.nodes.label.begin()));
+  };
+  auto number = [](const std::string& t) -> std::optional<double> {
+    char* end = nullptr;
+    const double x = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(x)) return std::nullopt;
+    return x;
+  };
+  if (action.starts_with("rotate-axis:")) {
+    // N1/N2, N/normal|x|y|z, N/DX/DY/DZ (node labels; a typed direction in deck space).
+    std::vector<std::string> parts;
+    const std::string v = action.substr(12);
+    for (std::size_t b = 0; b <= v.size() && parts.size() <= 4;) {
+      const std::size_t e = std::min(v.find('/', b), v.size());
+      parts.push_back(v.substr(b, e - b));
+      b = e + 1;
+    }
+    rotate_panel_.active = true;
+    const std::optional<NodeIndex> first = parts.empty() ? std::nullopt : node_of(parts[0]);
+    AxisSpec spec;
+    if (!first) {
+      ui_.status = "rotate-axis: no node labelled " + (parts.empty() ? std::string() : parts[0]);
+      return true;
+    }
+    spec.first = *first;
+    const std::string dir = parts.size() > 1 ? parts[1] : "";
+    if (parts.size() == 2 && (dir == "normal" || dir == "x" || dir == "y" || dir == "z")) {
+      spec.direction = dir == "normal" ? AxisDirection::kNormal : dir == "x" ? AxisDirection::kX
+                       : dir == "y"    ? AxisDirection::kY      : AxisDirection::kZ;
+    } else if (parts.size() == 2) {
+      const std::optional<NodeIndex> second = node_of(dir);
+      if (!second) {
+        ui_.status = "rotate-axis: no node labelled " + dir + " (or give normal, x, y, z, or DX/DY/DZ)";
+        return true;
+      }
+      spec.second = *second;
+      spec.direction = AxisDirection::kSecondNode;
+    } else if (parts.size() == 4) {
+      const std::optional<double> x = number(parts[1]), y = number(parts[2]), z = number(parts[3]);
+      if (!x || !y || !z) {
+        ui_.status = "rotate-axis: bad direction in " + action;
+        return true;
+      }
+      spec.direction = AxisDirection::kTyped;
+      spec.typed = {*x, *y, *z};
+    } else {
+      ui_.status = "rotate-axis: expected N1/N2, N/normal|x|y|z or N/DX/DY/DZ in " + action;
+      return true;
+    }
+    rotate_panel_.direction = spec.direction;  // the panel shows what the action chose
+    deform_requests_.push_back({.kind = DeformRequest::Kind::kSetAxis, .axis = spec});
+    apply_deform_requests();
+    ui_.status = deform_text_;
+    return true;
+  }
+  if (action.starts_with("rotate-drag:") || action.starts_with("rotate-exact:")) {
+    const std::optional<double> deg = number(action.substr(action.find(':') + 1));
+    if (!deg) {
+      ui_.status = "bad angle in " + action + " (degrees)";
+      return true;
+    }
+    if (action.starts_with("rotate-exact:")) {
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kExact, .handle = Handle::kArc, .amount = {*deg, 0, 0}});
+    } else {
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kPress, .handle = Handle::kArc});
+      deform_requests_.push_back({.kind = DeformRequest::Kind::kDrag, .amount = {*deg, 0, 0}});
+    }
+    apply_deform_requests();
+    if (tool_.has_preview()) ui_.status = deform_text_;
+    return true;
+  }
+  return false;
 }
 
 }  // namespace mw::editor

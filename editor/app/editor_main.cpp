@@ -307,7 +307,8 @@ int Editor::run(const Options& o) {
       std::cerr << "error: unknown action '" << o.actions[std::size_t(frame)]
                 << "' (relax, undo, redo, compare, compare-with:K, goto:K, glyphs, field:state-displacement, save, "
                    "save-as:PATH, confirm-save, cancel-save, lock:NODE, drag-normal:D, drag-slide:X/Y/Z, release, "
-                   "cancel, move-normal:D, relax-on-release:on|off)\n";
+                   "cancel, move-normal:D, relax-on-release:on|off, rotate-axis:N1/N2 or N/normal|x|y|z or N/DX/DY/DZ, "
+                   "rotate-drag:DEG, rotate-exact:DEG)\n";
       rc = 2;
       break;
     }
@@ -402,7 +403,9 @@ int main(int argc, char** argv) {
                  "compare-with:K, goto:K (history row K, 0 = start), glyphs (toggle), field:state-displacement, save, "
                  "save-as:PATH, confirm-save, cancel-save (the answer to the replace question); the manipulator: "
                  "lock:NODE (placed on the node labelled NODE), drag-normal:D / drag-slide:X/Y/Z (pressed and dragged, "
-                 "previewed), release, cancel (Esc), move-normal:D (exact), relax-on-release:on|off");
+                 "previewed), release, cancel (Esc), move-normal:D (exact), relax-on-release:on|off; the rotation: "
+                 "rotate-axis:N1/N2 (two node labels) or N/normal|x|y|z or N/DX/DY/DZ, rotate-drag:DEG (previewed), "
+                 "rotate-exact:DEG");
   app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
   app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);

@@ -56,3 +56,12 @@ if(TARGET meshwright-editor)
                                                                MW_LVP_ICD="${MW_LVP_ICD}")
   set_tests_properties(test_engine_editor_deform PROPERTIES LABELS engine TIMEOUT 300)
 endif()
+# The editor's rotation tool and two views of chosen states end to end (test_editor_rotate.cpp).
+if(TARGET meshwright-editor)
+  mw_add_test(test_engine_editor_rotate test_editor_rotate.cpp)
+  target_link_libraries(test_engine_editor_rotate PRIVATE mw_editor_deform)
+  add_dependencies(test_engine_editor_rotate meshwright-editor)
+  target_compile_definitions(test_engine_editor_rotate PRIVATE MW_EDITOR_PATH="$<TARGET_FILE:meshwright-editor>"
+                                                               MW_LVP_ICD="${MW_LVP_ICD}")
+  set_tests_properties(test_engine_editor_rotate PROPERTIES LABELS engine TIMEOUT 300)
+endif()
