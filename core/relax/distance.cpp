@@ -17,6 +17,7 @@ struct SurfaceDistance::Scene {
   RTCScene scene = nullptr;
   std::vector<Vec3> points;                         // double positions of the used nodes
   std::vector<std::array<std::uint32_t, 3>> tris;   // into points
+  std::vector<std::uint32_t> tri_shell;             // the model shell of each triangle
   Vec3 centre;                                      // float copies are relative to this
 
   ~Scene() {
@@ -31,6 +32,8 @@ struct QueryState {
   const SurfaceDistance::Scene* s;
   Vec3 p;
   double best2;
+  std::uint32_t best_tri = kNoIndex;
+  Vec3 best_point;
 };
 
 bool query_triangle(RTCPointQueryFunctionArguments* args) {
@@ -40,6 +43,8 @@ bool query_triangle(RTCPointQueryFunctionArguments* args) {
   const double d2 = norm2(c - q->p);
   if (d2 >= q->best2) return false;
   q->best2 = d2;
+  q->best_tri = args->primID;
+  q->best_point = c;
   // Shrink the search sphere, rounded up so float rounding never drops a closer triangle.
   args->query->radius = static_cast<float>(std::sqrt(d2) * (1 + 1e-6)) + 1e-6f;
   return true;
@@ -76,6 +81,12 @@ SurfaceDistance& SurfaceDistance::operator=(SurfaceDistance&&) noexcept = defaul
 SurfaceDistance::~SurfaceDistance() = default;
 
 Result<SurfaceDistance> SurfaceDistance::build(const Model& model) {
+  std::vector<std::uint32_t> all(model.shells.size());
+  for (std::size_t e = 0; e < all.size(); ++e) all[e] = static_cast<std::uint32_t>(e);
+  return build(model, all);
+}
+
+Result<SurfaceDistance> SurfaceDistance::build(const Model& model, std::span<const std::uint32_t> shells) {
   auto s = std::make_unique<Scene>();
   // Only the nodes shells use, renumbered densely.
   std::vector<std::uint32_t> remap(model.nodes.size(), kNoIndex);
@@ -86,14 +97,18 @@ Result<SurfaceDistance> SurfaceDistance::build(const Model& model) {
     }
     return remap[i];
   };
-  for (std::size_t e = 0; e < model.shells.size(); ++e) {
+  for (const std::uint32_t e : shells) {
+    assert(e < model.shells.size());
     if (model.shells.flags[e] & kShellDeleted) continue;
     const auto& q = model.shells.nodes[e];
     if (model.shells.is_triangle(e)) {
       s->tris.push_back({use(q[0]), use(q[1]), use(q[2])});
+      s->tri_shell.push_back(e);
     } else {
       s->tris.push_back({use(q[0]), use(q[1]), use(q[3])});
       s->tris.push_back({use(q[2]), use(q[3]), use(q[1])});
+      s->tri_shell.push_back(e);
+      s->tri_shell.push_back(e);
     }
   }
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -136,7 +151,14 @@ Result<SurfaceDistance> SurfaceDistance::build(const Model& model) {
 
 double SurfaceDistance::distance(const Vec3& p, double radius) const {
   if (!(radius > 0) || scene_->tris.empty()) return 0.0;
-  QueryState state{scene_.get(), p, radius * radius * (1 + 1e-9)};
+  return closest(p, radius).distance;
+}
+
+SurfaceDistance::Closest SurfaceDistance::closest(const Vec3& p, double radius) const {
+  Closest out;
+  out.distance = radius > 0 ? radius : 0.0;
+  if (!(radius > 0) || scene_->tris.empty()) return out;
+  QueryState state{scene_.get(), p, radius * radius * (1 + 1e-9), kNoIndex, {}};
   RTCPointQuery q;
   const Vec3 rel = p - scene_->centre;
   q.x = static_cast<float>(rel.x);
@@ -149,7 +171,15 @@ double SurfaceDistance::distance(const Vec3& p, double radius) const {
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(scene_->scene, &q, &ctx, query_triangle, &state);
-  return std::min(std::sqrt(state.best2), radius);
+  out.distance = std::min(std::sqrt(state.best2), radius);
+  if (state.best_tri != kNoIndex) {
+    const auto& t = scene_->tris[state.best_tri];
+    const auto& pts = scene_->points;
+    out.point = state.best_point;
+    out.normal = normalized(cross(pts[t[1]] - pts[t[0]], pts[t[2]] - pts[t[0]]));
+    out.shell = scene_->tri_shell[state.best_tri];
+  }
+  return out;
 }
 
 void SurfaceDistance::distances(std::span<const Vec3> points, std::span<const double> radius,

@@ -22,6 +22,9 @@ class SurfaceDistance {
   // Builds the query structure over the live shells of `model` at its current positions
   // (copied: the model may change afterwards). kInternal when Embree cannot start.
   static Result<SurfaceDistance> build(const Model& model);
+  // The same over a chosen subset of shells only (indices into model.shells; deleted ones are
+  // skipped): the part-distance field measures to some parts of the model, not all.
+  static Result<SurfaceDistance> build(const Model& model, std::span<const std::uint32_t> shells);
 
   SurfaceDistance(SurfaceDistance&&) noexcept;
   SurfaceDistance& operator=(SurfaceDistance&&) noexcept;
@@ -36,6 +39,17 @@ class SurfaceDistance {
   // Distances of many points, each with its own search radius (spans of equal size; out is
   // caller-sized). TBB-parallel.
   void distances(std::span<const Vec3> points, std::span<const double> radius, std::span<double> out) const;
+
+  // The closest point of the surface within `radius`, with the shell it lies on and that
+  // triangle's unit normal (quad halves as above; their normals follow the corner order).
+  // shell == kNoIndex and distance == radius when nothing lies closer. Thread-safe.
+  struct Closest {
+    double distance = 0;
+    Vec3 point;
+    Vec3 normal;
+    std::uint32_t shell = kNoIndex;
+  };
+  Closest closest(const Vec3& p, double radius) const;
 
   struct Scene;  // Embree device and scene plus the double triangles (distance.cpp)
 

@@ -1,0 +1,672 @@
+// Penetration check: shared preparation (thicknesses, offsets, node -> shells), exact tests of
+// one shell pair in double, and the reduction of their hits into the sorted report. The fast
+// path and the reference differ only in which shell pairs they hand to the exact tests, so
+// identical reports prove the fast path's culling (every hit is a function of its primitives
+// alone, never of the pair it was found through).
+#include "core/contact/penetration.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <tuple>
+
+#include "core/contact/detail/geometry.h"
+#include "core/relax/distance.h"
+#include "core/topology/topology.h"
+
+namespace mw::contact {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool live(const Model& m, std::size_t s) { return !(m.shells.flags[s] & kShellDeleted); }
+
+// Distinct corners of shell s (3 for a triangle, else 4; a degenerate quad keeps its repeats:
+// its zero-length edges are skipped by the tests).
+int corner_count(const Model& m, std::size_t s) { return m.shells.is_triangle(s) ? 3 : 4; }
+
+Vec3 node_position(const Model& m, std::uint32_t n) { return {m.nodes.x[n], m.nodes.y[n], m.nodes.z[n]}; }
+
+Vec3 raw_normal(const Model& m, std::size_t s) {
+  const auto& q = m.shells.nodes[s];
+  const Vec3 p0 = node_position(m, q[0]), p1 = node_position(m, q[1]), p2 = node_position(m, q[2]);
+  if (m.shells.is_triangle(s)) return normalized(cross(p1 - p0, p2 - p0));
+  const Vec3 p3 = node_position(m, q[3]);
+  return normalized(cross(p2 - p0, p3 - p1));
+}
+
+Status validate(const Model& m, const PenetrationOptions& o) {
+  for (const auto* list : {&o.parts, &o.against, &o.excluded})
+    for (const PartIndex p : *list)
+      if (!p.valid() || p.value >= m.parts.size())
+        return make_error(ErrorCode::kInvalidArgument,
+                          "part index " + std::to_string(p.value) + " out of range (the model has " +
+                              std::to_string(m.parts.size()) + " parts)",
+                          {}, 0, 0, "penetration");
+  if (o.within_part_rings < 1)
+    return make_error(ErrorCode::kInvalidArgument, "within_part_rings must be at least 1", {}, 0, 0, "penetration");
+  if (!(o.min_depth >= 0) || !std::isfinite(o.min_depth))
+    return make_error(ErrorCode::kInvalidArgument, "min_depth must be finite and >= 0", {}, 0, 0, "penetration");
+  return ok_status();
+}
+
+// Everything the exact tests read, computed once per check.
+struct Prepared {
+  const Model& m;
+  const PenetrationOptions& o;
+  Thicknesses t;
+  std::vector<std::uint8_t> checked, target;  // per part
+  Csr node_shells;                             // live shells of known thickness
+  std::vector<Vec3> shell_shift;               // per shell: offset * normal; empty = no offsets
+  std::vector<Vec3> node_shift;                // per node: mean shift of its shells; empty = none
+  std::vector<std::uint32_t> node_part;        // first checked part of the node, or kNoIndex
+  std::vector<double> shell_reach;             // per shell: max(t(s), t(corners)), for culling
+
+  explicit Prepared(const Model& model, const PenetrationOptions& options) : m(model), o(options) {}
+
+  bool allowed(std::uint32_t p, std::uint32_t q) const { return checked[p] && target[q] && (p != q || o.within_part); }
+  Vec3 node(std::uint32_t n) const { return node_shift.empty() ? node_position(m, n) : node_position(m, n) + node_shift[n]; }
+  Vec3 corner(std::size_t s, int k) const {
+    const Vec3 p = node_position(m, m.shells.nodes[s][static_cast<std::size_t>(k)]);
+    return shell_shift.empty() ? p : p + shell_shift[s];
+  }
+  bool usable(std::size_t s) const { return live(m, s) && std::isfinite(t.shell[s]); }
+};
+
+void prepare(Prepared& p) {
+  const Model& m = p.m;
+  p.t = shell_thicknesses(m);
+  const std::size_t np = m.parts.size(), nn = m.nodes.size(), ns = m.shells.size();
+  std::vector<std::uint8_t> excluded(np, 0), no_thickness(np, 0);
+  for (const PartIndex q : p.o.excluded) excluded[q.value] = 1;
+  for (const PartIndex q : p.t.parts_without_thickness) no_thickness[q.value] = 1;
+  const auto mark = [&](const std::vector<PartIndex>& list) {
+    std::vector<std::uint8_t> on(np, list.empty() ? 1 : 0);
+    for (const PartIndex q : list) on[q.value] = 1;
+    for (std::size_t i = 0; i < np; ++i) on[i] = on[i] && !excluded[i] && !no_thickness[i];
+    return on;
+  };
+  p.checked = mark(p.o.parts);
+  p.target = mark(p.o.against);
+
+  // node -> usable shells (CSR, sorted by construction).
+  p.node_shells.begin.assign(nn + 1, 0);
+  for (std::size_t s = 0; s < ns; ++s) {
+    if (!p.usable(s)) continue;
+    const auto& q = m.shells.nodes[s];
+    for (int k = 0; k < corner_count(m, s); ++k) {
+      // A degenerate quad repeating a corner lists the node once.
+      bool seen = false;
+      for (int j = 0; j < k; ++j) seen = seen || q[static_cast<std::size_t>(j)] == q[static_cast<std::size_t>(k)];
+      if (!seen) ++p.node_shells.begin[q[static_cast<std::size_t>(k)] + 1];
+    }
+  }
+  for (std::size_t n = 0; n < nn; ++n) p.node_shells.begin[n + 1] += p.node_shells.begin[n];
+  p.node_shells.items.resize(p.node_shells.begin[nn]);
+  {
+    std::vector<std::uint32_t> fill(p.node_shells.begin.begin(), p.node_shells.begin.end() - 1);
+    for (std::size_t s = 0; s < ns; ++s) {
+      if (!p.usable(s)) continue;
+      const auto& q = m.shells.nodes[s];
+      for (int k = 0; k < corner_count(m, s); ++k) {
+        bool seen = false;
+        for (int j = 0; j < k; ++j) seen = seen || q[static_cast<std::size_t>(j)] == q[static_cast<std::size_t>(k)];
+        if (!seen) p.node_shells.items[fill[q[static_cast<std::size_t>(k)]]++] = static_cast<std::uint32_t>(s);
+      }
+    }
+  }
+
+  bool any_offset = false;
+  for (std::size_t s = 0; s < m.shells.offset.size() && !any_offset; ++s)
+    any_offset = p.usable(s) && std::isfinite(m.shells.offset[s]) && m.shells.offset[s] != 0;
+  if (any_offset) {
+    p.shell_shift.assign(ns, Vec3{});
+    for (std::size_t s = 0; s < ns; ++s)
+      if (p.usable(s) && std::isfinite(m.shells.offset[s])) p.shell_shift[s] = raw_normal(m, s) * m.shells.offset[s];
+    p.node_shift.assign(nn, Vec3{});
+    for (std::size_t n = 0; n < nn; ++n) {
+      const auto row = p.node_shells.row(n);
+      if (row.empty()) continue;
+      Vec3 sum;
+      for (const std::uint32_t s : row) sum += p.shell_shift[s];
+      p.node_shift[n] = sum * (1.0 / static_cast<double>(row.size()));
+    }
+  }
+
+  p.node_part.assign(nn, kNoIndex);
+  for (std::size_t n = 0; n < nn; ++n)
+    for (const std::uint32_t s : p.node_shells.row(n))
+      if (p.checked[m.shells.part[s]]) {
+        p.node_part[n] = m.shells.part[s];
+        break;
+      }
+
+  p.shell_reach.assign(ns, 0.0);
+  for (std::size_t s = 0; s < ns; ++s) {
+    if (!p.usable(s)) continue;
+    double r = p.t.shell[s];
+    for (int k = 0; k < corner_count(m, s); ++k) r = std::max(r, p.t.node[m.shells.nodes[s][static_cast<std::size_t>(k)]]);
+    p.shell_reach[s] = r;
+  }
+}
+
+bool shell_uses(const Model& m, std::size_t s, std::uint32_t n) {
+  const auto& q = m.shells.nodes[s];
+  return q[0] == n || q[1] == n || q[2] == n || q[3] == n;
+}
+
+// Whether u-v is an edge of shell s (not a quad's diagonal).
+bool shell_has_edge(const Model& m, std::size_t s, std::uint32_t u, std::uint32_t v) {
+  const auto& q = m.shells.nodes[s];
+  const int c = corner_count(m, s);
+  for (int i = 0; i < c; ++i) {
+    const std::uint32_t a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>((i + 1) % c)];
+    if ((a == u && b == v) || (a == v && b == u)) return true;
+  }
+  return false;
+}
+
+// Whether shell b lies within `rings` shell rings of node n (ring 1: shells using n).
+bool in_rings(const Prepared& p, std::uint32_t n, std::size_t b) {
+  // Nodes within rings-1 shell steps of n; b is in the rings when it uses one of them.
+  std::vector<std::uint32_t> frontier{n}, seen{n};
+  for (int r = 1; r < p.o.within_part_rings; ++r) {
+    std::vector<std::uint32_t> next;
+    for (const std::uint32_t v : frontier)
+      for (const std::uint32_t s : p.node_shells.row(v))
+        for (int k = 0; k < corner_count(p.m, s); ++k) {
+          const std::uint32_t w = p.m.shells.nodes[s][static_cast<std::size_t>(k)];
+          if (std::find(seen.begin(), seen.end(), w) == seen.end()) {
+            seen.push_back(w);
+            next.push_back(w);
+          }
+        }
+    frontier = std::move(next);
+  }
+  for (const std::uint32_t w : seen)
+    if (shell_uses(p.m, b, w)) return true;
+  return false;
+}
+
+bool node_in_part(const Prepared& p, std::uint32_t n, std::uint32_t part) {
+  for (const std::uint32_t s : p.node_shells.row(n))
+    if (p.m.shells.part[s] == part) return true;
+  return false;
+}
+
+// Closest point of the (offset) mid-surface of shell s to x.
+Vec3 closest_on_shell(const Prepared& p, std::size_t s, const Vec3& x) {
+  const Vec3 c0 = p.corner(s, 0), c1 = p.corner(s, 1), c2 = p.corner(s, 2);
+  if (p.m.shells.is_triangle(s)) return relax::closest_point_on_triangle(x, c0, c1, c2);
+  const Vec3 c3 = p.corner(s, 3);
+  const Vec3 a = relax::closest_point_on_triangle(x, c0, c1, c3);
+  const Vec3 b = relax::closest_point_on_triangle(x, c2, c3, c1);
+  return norm2(b - x) < norm2(a - x) ? b : a;
+}
+
+struct NodeTest {
+  bool penetrates = false;
+  double depth = 0, distance = 0;
+  Vec3 closest;
+};
+
+// Node n against shell b, as the header defines it (eligibility included).
+NodeTest test_node(const Prepared& p, std::uint32_t n, std::size_t b) {
+  NodeTest r;
+  if (p.node_part[n] == kNoIndex || shell_uses(p.m, b, n)) return r;
+  const std::uint32_t q = p.m.shells.part[b];
+  if (!p.target[q]) return r;
+  if (node_in_part(p, n, q) && (!p.o.within_part || in_rings(p, n, b))) return r;
+  const Vec3 x = p.node(n);
+  r.closest = closest_on_shell(p, b, x);
+  r.distance = norm(x - r.closest);
+  r.depth = (p.t.node[n] + p.t.shell[b]) / 2 - r.distance;
+  r.penetrates = r.depth > 0;
+  return r;
+}
+
+struct NodeHit {
+  std::uint32_t node, shell_part, shell;
+  double depth, distance;
+  Vec3 closest;
+};
+
+struct EdgeHit {
+  std::array<std::uint32_t, 4> key;  // edge (asc), other edge (asc)
+  std::uint32_t shell, other_shell, part, other_part;
+  double depth, distance;
+  Vec3 point, other_point;
+  bool explained;
+};
+
+struct PerforationHit {
+  std::array<std::uint32_t, 3> key;  // edge (asc), shell
+  std::uint32_t edge_shell, edge_part, shell_part;
+  Vec3 point;
+};
+
+struct Hits {
+  std::vector<NodeHit> nodes;
+  std::vector<EdgeHit> edges;
+  std::vector<PerforationHit> perforations;
+  std::size_t pairs = 0;
+};
+
+// Largest thickness of the usable shells using edge (u, v), and whether any is eligible.
+double edge_thickness(const Prepared& p, std::uint32_t u, std::uint32_t v) {
+  double t = 0;
+  for (const std::uint32_t s : p.node_shells.row(u))
+    if (shell_has_edge(p.m, s, u, v)) t = std::max(t, p.t.shell[s]);
+  return t;
+}
+
+// Whether an end node of one edge penetrates a shell using the other (the rule against
+// counting a node penetration again as an edge contact).
+bool edge_pair_explained(const Prepared& p, std::uint32_t u, std::uint32_t v, std::uint32_t x, std::uint32_t y) {
+  const auto penetrates_edge_shells = [&](std::uint32_t n, std::uint32_t a, std::uint32_t b) {
+    for (const std::uint32_t s : p.node_shells.row(a))
+      if (shell_has_edge(p.m, s, a, b) && test_node(p, n, s).penetrates) return true;
+    return false;
+  };
+  return penetrates_edge_shells(u, x, y) || penetrates_edge_shells(v, x, y) || penetrates_edge_shells(x, u, v) ||
+         penetrates_edge_shells(y, u, v);
+}
+
+// (first, second) of an unordered part pair as the report files it.
+std::pair<std::uint32_t, std::uint32_t> canonical(const Prepared& p, std::uint32_t a, std::uint32_t b) {
+  if (a == b) return {a, b};
+  if (p.allowed(a, b) && p.allowed(b, a)) return {std::min(a, b), std::max(a, b)};
+  return p.allowed(a, b) ? std::pair{a, b} : std::pair{b, a};
+}
+
+struct Edge {
+  std::uint32_t u, v;  // u < v
+};
+int shell_edges(const Model& m, std::size_t s, Edge* out) {
+  const auto& q = m.shells.nodes[s];
+  const int c = corner_count(m, s);
+  int k = 0;
+  for (int i = 0; i < c; ++i) {
+    const std::uint32_t a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>((i + 1) % c)];
+    if (a != b) out[k++] = {std::min(a, b), std::max(a, b)};
+  }
+  return k;
+}
+
+// The exact tests of one shell pair (a, b); either order, repeats harmless.
+void test_pair(const Prepared& p, std::uint32_t a, std::uint32_t b, Hits& out) {
+  const Model& m = p.m;
+  const std::uint32_t pa = m.shells.part[a], pb = m.shells.part[b];
+  const bool ab = p.allowed(pa, pb), ba = p.allowed(pb, pa);
+  if (!ab && !ba) return;
+  ++out.pairs;
+  const double min_depth = p.o.min_depth;
+  // Nodes of each shell into the other.
+  const auto nodes_into = [&](std::uint32_t from, std::uint32_t into) {
+    for (int k = 0; k < corner_count(m, from); ++k) {
+      const std::uint32_t n = m.shells.nodes[from][static_cast<std::size_t>(k)];
+      const NodeTest r = test_node(p, n, into);
+      if (r.penetrates && r.depth > min_depth)
+        out.nodes.push_back({n, m.shells.part[into], into, r.depth, r.distance, r.closest});
+    }
+  };
+  nodes_into(a, b);
+  nodes_into(b, a);
+
+  Edge ea[4], eb[4];
+  const int na = shell_edges(m, a, ea), nb = shell_edges(m, b, eb);
+  const bool same_part = pa == pb;
+  const auto ring_blocked = [&](const Edge& e, std::uint32_t shell) {
+    return same_part && (in_rings(p, e.u, shell) || in_rings(p, e.v, shell));
+  };
+
+  if (p.o.edge_to_edge) {
+    for (int i = 0; i < na; ++i)
+      for (int j = 0; j < nb; ++j) {
+        const Edge& e = ea[i];
+        const Edge& f = eb[j];
+        if (e.u == f.u || e.u == f.v || e.v == f.u || e.v == f.v) continue;
+        if (ring_blocked(e, b) || ring_blocked(f, a)) continue;
+        const detail::SegmentClosest c = detail::closest_segment_segment(p.node(e.u), p.node(e.v), p.node(f.u), p.node(f.v));
+        const double te = edge_thickness(p, e.u, e.v), tf = edge_thickness(p, f.u, f.v);
+        const double depth = (te + tf) / 2 - c.distance;
+        if (!(depth > min_depth)) continue;
+        const bool explained = edge_pair_explained(p, e.u, e.v, f.u, f.v);
+        // Orient: the first edge belongs to the report's first part (same part: smaller edge).
+        const auto [first, second] = canonical(p, pa, pb);
+        bool a_first = first == pa && second == pb;
+        if (same_part) a_first = std::tie(e.u, e.v) < std::tie(f.u, f.v);
+        (void)second;
+        if (a_first)
+          out.edges.push_back({{e.u, e.v, f.u, f.v}, a, b, pa, pb, depth, c.distance, c.p, c.q, explained});
+        else
+          out.edges.push_back({{f.u, f.v, e.u, e.v}, b, a, pb, pa, depth, c.distance, c.q, c.p, explained});
+      }
+  }
+
+  // Perforations: edges of each shell through the other.
+  const auto edges_through = [&](const Edge* edges, int count, std::uint32_t edge_shell, std::uint32_t shell) {
+    for (int i = 0; i < count; ++i) {
+      const Edge& e = edges[i];
+      if (shell_uses(m, shell, e.u) || shell_uses(m, shell, e.v) || ring_blocked(e, shell)) continue;
+      const Vec3 x = p.node(e.u), y = p.node(e.v);
+      const Vec3 c0 = p.corner(shell, 0), c1 = p.corner(shell, 1), c2 = p.corner(shell, 2);
+      std::optional<Vec3> hit;
+      if (m.shells.is_triangle(shell)) {
+        hit = detail::segment_crosses_triangle(x, y, c0, c1, c2);
+      } else {
+        const Vec3 c3 = p.corner(shell, 3);
+        hit = detail::segment_crosses_triangle(x, y, c0, c1, c3);
+        if (!hit) hit = detail::segment_crosses_triangle(x, y, c2, c3, c1);
+      }
+      if (hit) out.perforations.push_back({{e.u, e.v, shell}, edge_shell, m.shells.part[edge_shell], m.shells.part[shell], *hit});
+    }
+  };
+  edges_through(ea, na, a, b);
+  edges_through(eb, nb, b, a);
+}
+
+// Sorts and reduces the hits of all threads into the report.
+PenetrationReport reduce(const Prepared& p, std::vector<Hits>& parts) {
+  const Model& m = p.m;
+  PenetrationReport r;
+  std::vector<NodeHit> nodes;
+  std::vector<EdgeHit> edges;
+  std::vector<PerforationHit> perfs;
+  for (Hits& h : parts) {
+    nodes.insert(nodes.end(), h.nodes.begin(), h.nodes.end());
+    edges.insert(edges.end(), h.edges.begin(), h.edges.end());
+    perfs.insert(perfs.end(), h.perforations.begin(), h.perforations.end());
+    r.candidate_pairs += h.pairs;
+  }
+  tbb::parallel_sort(nodes.begin(), nodes.end(), [](const NodeHit& x, const NodeHit& y) {
+    return std::tie(x.node, x.shell_part, y.depth, x.shell) < std::tie(y.node, y.shell_part, x.depth, y.shell);
+  });
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (i > 0 && nodes[i].node == nodes[i - 1].node && nodes[i].shell_part == nodes[i - 1].shell_part) continue;
+    const NodeHit& h = nodes[i];
+    NodePenetration np;
+    np.node = NodeIndex(h.node);
+    np.shell = ShellIndex(h.shell);
+    np.node_part = PartIndex(p.node_part[h.node]);
+    np.shell_part = PartIndex(h.shell_part);
+    np.depth = h.depth;
+    np.distance = h.distance;
+    np.closest = h.closest;
+    const Vec3 x = p.node(h.node);
+    const double thr = h.depth + h.distance;
+    if (h.distance > 1e-12 * thr) {
+      np.push = (x - h.closest) * (1.0 / h.distance);
+    } else {
+      Vec3 n = raw_normal(m, h.shell), own;
+      for (const std::uint32_t s : p.node_shells.row(h.node)) own += raw_normal(m, s);
+      np.push = dot(n, own) < 0 ? n * -1.0 : n;
+    }
+    r.nodes.push_back(np);
+  }
+
+  tbb::parallel_sort(edges.begin(), edges.end(), [](const EdgeHit& x, const EdgeHit& y) {
+    return std::tie(x.key, x.shell, x.other_shell) < std::tie(y.key, y.shell, y.other_shell);
+  });
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    bool explained = false;
+    for (; j < edges.size() && edges[j].key == edges[i].key; ++j) explained = explained || edges[j].explained;
+    const EdgeHit& h = edges[i];  // the lowest shells; depth and distance are the edges' own
+    if (!explained) {
+      EdgeContact c;
+      c.edge = {NodeIndex(h.key[0]), NodeIndex(h.key[1])};
+      c.other_edge = {NodeIndex(h.key[2]), NodeIndex(h.key[3])};
+      c.shell = ShellIndex(h.shell);
+      c.other_shell = ShellIndex(h.other_shell);
+      c.part = PartIndex(h.part);
+      c.other_part = PartIndex(h.other_part);
+      c.depth = h.depth;
+      c.distance = h.distance;
+      c.point = h.point;
+      c.other_point = h.other_point;
+      r.edges.push_back(c);
+    }
+    i = j;
+  }
+
+  tbb::parallel_sort(perfs.begin(), perfs.end(), [](const PerforationHit& x, const PerforationHit& y) {
+    return std::tie(x.key, x.edge_shell) < std::tie(y.key, y.edge_shell);
+  });
+  r.node_perforated.assign(m.nodes.size(), 0);
+  r.shell_perforated.assign(m.shells.size(), 0);
+  for (std::size_t i = 0; i < perfs.size(); ++i) {
+    if (i > 0 && perfs[i].key == perfs[i - 1].key) continue;
+    const PerforationHit& h = perfs[i];
+    Perforation f;
+    f.edge = {NodeIndex(h.key[0]), NodeIndex(h.key[1])};
+    f.edge_shell = ShellIndex(h.edge_shell);
+    f.shell = ShellIndex(h.key[2]);
+    f.edge_part = PartIndex(h.edge_part);
+    f.shell_part = PartIndex(h.shell_part);
+    f.point = h.point;
+    r.perforations.push_back(f);
+    r.node_perforated[h.key[0]] = r.node_perforated[h.key[1]] = 1;
+    for (int k = 0; k < 4; ++k) r.node_perforated[m.shells.nodes[h.key[2]][static_cast<std::size_t>(k)]] = 1;
+    r.shell_perforated[h.key[2]] = r.shell_perforated[h.edge_shell] = 1;
+  }
+
+  // Fields and per pair summaries.
+  r.node_depth.assign(m.nodes.size(), 0.0f);
+  std::vector<PartPairSummary> pairs;
+  const auto summary = [&](std::uint32_t a, std::uint32_t b) -> PartPairSummary& {
+    for (PartPairSummary& s : pairs)
+      if (s.part.value == a && s.other_part.value == b) return s;
+    PartPairSummary s;
+    s.part = PartIndex(a);
+    s.other_part = PartIndex(b);
+    pairs.push_back(s);
+    return pairs.back();
+  };
+  const auto deeper = [&](PartPairSummary& s, double depth, std::uint32_t node, std::uint32_t shell) {
+    if (depth > s.max_depth || (depth == s.max_depth && std::tie(node, shell) < std::tie(s.max_node.value, s.max_shell.value))) {
+      s.max_depth = depth;
+      s.max_node = NodeIndex(node);
+      s.max_shell = ShellIndex(shell);
+    }
+  };
+  for (const NodePenetration& n : r.nodes) {
+    PartPairSummary& s = summary(n.node_part.value, n.shell_part.value);
+    ++s.penetrating_nodes;
+    deeper(s, n.depth, n.node.value, n.shell.value);
+    float& f = r.node_depth[n.node.value];
+    f = std::max(f, static_cast<float>(n.depth));
+  }
+  for (const EdgeContact& e : r.edges) {
+    PartPairSummary& s = summary(e.part.value, e.other_part.value);
+    ++s.edge_contacts;
+    deeper(s, e.depth, e.edge[0].value, e.other_shell.value);
+    for (const NodeIndex n : {e.edge[0], e.edge[1], e.other_edge[0], e.other_edge[1]}) {
+      float& f = r.node_depth[n.value];
+      f = std::max(f, static_cast<float>(e.depth));
+    }
+  }
+  for (const Perforation& f : r.perforations) {
+    const auto [a, b] = canonical(p, f.edge_part.value, f.shell_part.value);
+    ++summary(a, b).perforations;
+  }
+  for (PartPairSummary& s : pairs)
+    if (s.max_node.valid()) {
+      s.max_node_label = m.nodes.label[s.max_node.value];
+      s.max_shell_label = m.shells.label[s.max_shell.value];
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const PartPairSummary& x, const PartPairSummary& y) {
+    return std::tie(x.part, x.other_part) < std::tie(y.part, y.other_part);
+  });
+  r.pairs = std::move(pairs);
+  r.parts_without_thickness = p.t.parts_without_thickness;
+  for (std::size_t n = 0; n < m.nodes.size(); ++n) r.checked_nodes += p.node_part[n] != kNoIndex;
+  return r;
+}
+
+}  // namespace
+
+Thicknesses shell_thicknesses(const Model& m) {
+  Thicknesses t;
+  const std::size_t ns = m.shells.size();
+  t.shell.assign(ns, kNaN);
+  t.node.assign(m.nodes.size(), kNaN);
+  std::vector<std::uint8_t> unknown(m.parts.size(), 0);
+  const bool overrides = m.shells.thickness.size() == ns;
+  for (std::size_t s = 0; s < ns; ++s) {
+    if (!live(m, s)) continue;
+    const std::uint32_t part = m.shells.part[s];
+    const double pt = part < m.parts.size() ? m.parts[part].thickness : kNaN;
+    double sum = 0;
+    bool known = true;
+    const int c = corner_count(m, s);
+    std::array<double, 4> corner{};
+    for (int k = 0; k < c; ++k) {
+      const double e = overrides ? m.shells.thickness[s][static_cast<std::size_t>(k)] : kNaN;
+      const double v = std::isfinite(e) && e > 0 ? e : pt;
+      known = known && std::isfinite(v) && v > 0;
+      corner[static_cast<std::size_t>(k)] = v;
+      sum += v;
+    }
+    if (!known) {
+      if (part < unknown.size()) unknown[part] = 1;
+      continue;
+    }
+    t.shell[s] = sum / c;
+    for (int k = 0; k < c; ++k) {
+      double& tn = t.node[m.shells.nodes[s][static_cast<std::size_t>(k)]];
+      tn = std::isfinite(tn) ? std::max(tn, corner[static_cast<std::size_t>(k)]) : corner[static_cast<std::size_t>(k)];
+    }
+  }
+  // A part without thickness is skipped whole: its shells lose the thickness they may have.
+  bool any = false;
+  for (std::size_t i = 0; i < unknown.size(); ++i)
+    if (unknown[i]) {
+      t.parts_without_thickness.push_back(PartIndex(static_cast<std::uint32_t>(i)));
+      any = true;
+    }
+  if (any) {
+    for (std::size_t s = 0; s < ns; ++s)
+      if (m.shells.part[s] < unknown.size() && unknown[m.shells.part[s]]) t.shell[s] = kNaN;
+    // Node thickness again, from the remaining shells only.
+    std::fill(t.node.begin(), t.node.end(), kNaN);
+    for (std::size_t s = 0; s < ns; ++s) {
+      if (!std::isfinite(t.shell[s])) continue;
+      const double pt = m.parts[m.shells.part[s]].thickness;
+      for (int k = 0; k < corner_count(m, s); ++k) {
+        const double e = overrides ? m.shells.thickness[s][static_cast<std::size_t>(k)] : kNaN;
+        const double v = std::isfinite(e) && e > 0 ? e : pt;
+        double& tn = t.node[m.shells.nodes[s][static_cast<std::size_t>(k)]];
+        tn = std::isfinite(tn) ? std::max(tn, v) : v;
+      }
+    }
+  }
+  return t;
+}
+
+Result<PenetrationReport> check_penetrations_reference(const Model& model, const PenetrationOptions& options) {
+  if (Status st = validate(model, options); !st) return st.take_error();
+  const auto t0 = Clock::now();
+  Prepared p(model, options);
+  prepare(p);
+  std::vector<std::uint32_t> checked_shells, target_shells;
+  double reach = 0;
+  for (std::size_t s = 0; s < model.shells.size(); ++s) {
+    if (!p.usable(s)) continue;
+    const std::uint32_t part = model.shells.part[s];
+    if (p.checked[part]) checked_shells.push_back(static_cast<std::uint32_t>(s));
+    if (p.target[part]) target_shells.push_back(static_cast<std::uint32_t>(s));
+    reach = std::max(reach, p.shell_reach[s]);
+  }
+  // Bounding spheres (centre, radius) of the offset shells; nodes may sit off them by their
+  // own shift, so the sphere holds those too.
+  std::vector<Vec3> centre(model.shells.size());
+  std::vector<double> radius(model.shells.size(), 0.0);
+  for (const auto* list : {&checked_shells, &target_shells})
+    for (const std::uint32_t s : *list) {
+      Vec3 c;
+      const int n = corner_count(model, s);
+      for (int k = 0; k < n; ++k) c += p.corner(s, k);
+      c = c * (1.0 / n);
+      double r = 0;
+      for (int k = 0; k < n; ++k) {
+        r = std::max(r, norm(p.corner(s, k) - c));
+        r = std::max(r, norm(p.node(model.shells.nodes[s][static_cast<std::size_t>(k)]) - c));
+      }
+      centre[s] = c;
+      radius[s] = r;
+    }
+  tbb::enumerable_thread_specific<Hits> hits;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, checked_shells.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    Hits& h = hits.local();
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const std::uint32_t a = checked_shells[i];
+      for (const std::uint32_t b : target_shells) {
+        if (a == b) continue;
+        if (norm(centre[a] - centre[b]) > radius[a] + radius[b] + reach) continue;
+        test_pair(p, a, b, h);
+      }
+    }
+  });
+  std::vector<Hits> all(hits.begin(), hits.end());
+  PenetrationReport r = reduce(p, all);
+  r.check_seconds = seconds_since(t0);
+  return r;
+}
+
+Result<PenetrationReport> check_penetrations(const Model& model, const PenetrationOptions& options) {
+  // First landing: the reference; the BVH path replaces it.
+  return check_penetrations_reference(model, options);
+}
+
+Result<std::vector<float>> part_distance(const Model& model, std::span<const PartIndex> from_parts,
+                                         std::span<const PartIndex> to_parts, double radius) {
+  for (const auto list : {from_parts, to_parts})
+    for (const PartIndex q : list)
+      if (!q.valid() || q.value >= model.parts.size())
+        return make_error(ErrorCode::kInvalidArgument, "part index out of range", {}, 0, 0, "part-distance");
+  if (!(radius > 0) || !std::isfinite(radius))
+    return make_error(ErrorCode::kInvalidArgument, "radius must be finite and > 0", {}, 0, 0, "part-distance");
+  std::vector<std::uint8_t> from(model.parts.size(), 0), to(model.parts.size(), 0);
+  for (const PartIndex q : from_parts) from[q.value] = 1;
+  for (const PartIndex q : to_parts) to[q.value] = 1;
+  std::vector<std::uint32_t> target;
+  std::vector<std::uint8_t> measured(model.nodes.size(), 0);
+  for (std::size_t s = 0; s < model.shells.size(); ++s) {
+    if (!live(model, s)) continue;
+    const std::uint32_t part = model.shells.part[s];
+    if (part >= model.parts.size()) continue;
+    if (to[part]) target.push_back(static_cast<std::uint32_t>(s));
+    if (from[part])
+      for (const std::uint32_t n : model.shells.nodes[s]) measured[n] = 1;
+  }
+  auto scene = relax::SurfaceDistance::build(model, target);
+  if (!scene) return scene.take_error();
+  std::vector<float> out(model.nodes.size(), std::numeric_limits<float>::quiet_NaN());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.nodes.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t n = r.begin(); n != r.end(); ++n) {
+      if (!measured[n]) continue;
+      const Vec3 x = node_position(model, static_cast<std::uint32_t>(n));
+      const relax::SurfaceDistance::Closest c = scene->closest(x, radius);
+      if (c.shell == kNoIndex) {
+        out[n] = static_cast<float>(radius);
+        continue;
+      }
+      const double side = dot(x - c.point, c.normal);
+      out[n] = static_cast<float>(side < 0 ? -c.distance : c.distance);
+    }
+  });
+  return out;
+}
+
+}  // namespace mw::contact
