@@ -41,6 +41,9 @@ if(MW_BUILD_ENGINE)
   # The manipulator and the deformation's drag without ImGui (tests/engine/test_deform_tool.cpp).
   add_library(mw_editor_deform STATIC app/deform_tool.cpp)
   target_link_libraries(mw_editor_deform PUBLIC mw::core PRIVATE mw::warnings)
-  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp common/png_write.cpp)
-  target_link_libraries(meshwright-editor PRIVATE mw_editor_compare mw_editor_deform mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
+  # The worker thread and the quality and relaxation panels (ImGui, no window): tests/editor.
+  add_library(mw_editor_panels STATIC app/worker.cpp app/relax_panel.cpp)
+  target_link_libraries(mw_editor_panels PUBLIC mw::core PkgConfig::IMGUI PRIVATE mw::warnings)
+  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp common/png_write.cpp)
+  target_link_libraries(meshwright-editor PRIVATE mw_editor_panels mw_editor_compare mw_editor_deform mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
 endif()

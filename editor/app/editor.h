@@ -5,9 +5,11 @@
 //
 // Where it lives: this header (the state: documents, views, UI choices); editor_main.cpp (the
 // frame loop, uploads to the views' renderers, main); editor_panel.cpp (the ImGui panel, dialogs,
-// mouse and keys); editor_actions.cpp (what the panel, the keys and --actions request: relax,
-// undo/redo, history and compare, save, the journal at open); history_compare.h (the history
-// panel's and compare view's logic without ImGui, tested headless).
+// mouse and keys); editor_actions.cpp (what the panel, the keys and --actions request: undo/redo,
+// history and compare, save, the journal at open); editor_jobs.cpp (the worker's jobs and the
+// relaxation panel's requests); history_compare.h (the history panel's and compare view's logic
+// without ImGui, tested headless); worker.h, relax_panel.h (tested with ImGui's null backend,
+// tests/editor).
 //
 // The edited deck is an edit::Document (core/edit/document.h): it owns the model and its derived
 // data (topology, features, incremental quality), and every change is an Edit applied through it,
@@ -23,12 +25,13 @@
 // cancel-save; the manipulator: lock:NODE, drag-normal:D, drag-slide:X/Y/Z, release, cancel,
 // move-normal:D, relax-on-release:on|off; the rotation: rotate-axis:N1/N2 (through two nodes,
 // labels), rotate-axis:N/normal|x|y|z or N/DX/DY/DZ (a node and a direction), rotate-drag:DEG
-// (pressed on the ring and dragged, previewed; then release or cancel), rotate-exact:DEG.
+// (pressed on the ring and dragged, previewed; then release or cancel), rotate-exact:DEG; the
+// relaxation panel: relax-panel:..., relax-start, relax-cancel, wait-idle, relax-map:... (below).
 //
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
 // nearest node; the manipulator is placed on that node). Keys: F fit, 1-4 views (iso, front,
-// top, side), P perspective/orthographic, G glyphs, E edges, R relax the model once (the
-// `meshwright relax` defaults), Ctrl+Z undo, Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S
+// top, side), P perspective/orthographic, G glyphs, E edges, R relax (the relaxation panel's
+// settings; defaults as `meshwright relax`), Ctrl+Z undo, Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S
 // save, Esc cancels the manipulator's drag.
 //
 // The manipulator (paper, Fig. 3; editor/app/deform_tool.h for its logic, editor_deform.cpp for
@@ -59,6 +62,21 @@
 // way. While comparing, edits (relax, undo, redo, going to a step) are refused with a message:
 // they would change a state the view does not show. The "displacement (vs chosen state)" field
 // colours each node by its distance between the chosen state and the current one.
+//
+// Long operations run on the worker (editor/app/worker.h; editor_jobs.cpp): a job computes an
+// edit from the document off the UI thread with progress and cancel, and the frame loop applies
+// it through the document once it finished (poll_worker), so a cancelled job leaves the model
+// bit for bit. While a job reads the document every edit is refused with a message naming it.
+// The relaxation panel (editor/app/relax_panel.h): crease angle, full or hierarchical (seed: the
+// picked node, else the worst element), the selected nodes only, iteration limit, progress and
+// cancel; afterwards the colour maps "displacement by the relaxation" and "distance to the
+// surface before it" (computed on the worker) with a range and a legend. --actions steps:
+//   relax                           start with the panel's settings, wait, apply (one step)
+//   relax-start, relax-cancel       start on the worker and return at once; cancel the job
+//   wait-idle                       wait for every job (and follow-ups) and apply it
+//   relax-panel:full|hierarchical   the method; relax-panel:selection:on|off (selected nodes only)
+//   relax-panel:iterations:N, relax-panel:crease:DEG
+//   relax-map:displacement|distance|none   the colour map after a relaxation
 #pragma once
 
 #define GLFW_INCLUDE_NONE
@@ -81,6 +99,8 @@
 #include "editor/app/deform_tool.h"
 #include "editor/app/history_compare.h"
 #include "editor/app/input.h"
+#include "editor/app/relax_panel.h"
+#include "editor/app/worker.h"
 #include "engine/context.h"
 #include "engine/renderer.h"
 #include "engine/swapchain.h"
@@ -138,7 +158,7 @@ struct DeformRequest {
 // What to do with a journal found beside the deck at open (--recover).
 enum class RecoverChoice { kAsk, kYes, kNo };
 
-enum class FieldChoice { kPart, kQuality, kMetric, kDisplacement, kStateDisplacement };
+enum class FieldChoice { kPart, kQuality, kMetric, kDisplacement, kStateDisplacement, kRelaxMap };
 
 struct UiState {
   FieldChoice field = FieldChoice::kPart;
@@ -173,7 +193,18 @@ class Editor {
   void handle_input();
   void pick(double px, double py);
   engine::DrawOptions draw_options() const;
-  void relax_once();
+  // The worker (editor_jobs.cpp): a relaxation with the relaxation panel's settings started on
+  // it (`wait`: until it finished and was applied, for --actions relax), the finished job's edit
+  // applied once per frame, edits refused while a job reads the document.
+  void start_relax(bool wait);
+  void poll_worker();
+  bool job_blocks_editing();
+  // The relaxation panel's section, its colour maps (FieldChoice::kRelaxMap) and --actions steps.
+  void draw_relax_panel();
+  void show_relax_map(RelaxMap map);
+  void relax_map_values(const Shown& shown, std::vector<float>& values) const;
+  std::string relax_map_title() const;
+  bool run_relax_action(const std::string& action);
   void undo();
   void redo();
   // The journal at open, after probe_: with `recover`, a recoverable journal is replayed and
@@ -264,6 +295,10 @@ class Editor {
   ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)
   double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;
   bool dragging_ = false, moved_ = false;
+  RelaxPanel relax_panel_;
+  std::optional<RelaxMaps> relax_maps_;  // the last relaxation's colour maps
+  // Last: destroyed first, so a running job (cancelled and joined) never outlives the documents.
+  Worker worker_;
 };
 
 // Opens a deck as a document (errors and the first reader warnings on stderr).

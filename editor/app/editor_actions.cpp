@@ -27,6 +27,7 @@ namespace mw::editor {
 
 
 bool Editor::editing_blocked() {
+  if (job_blocks_editing()) return true;  // the job reads the document: editing waits (editor_jobs.cpp)
   if (tool_.dragging()) {
     // The drag's session holds the positions it grabbed: another edit now would void its release.
     ui_.status = "finish the manipulator's drag (release) or cancel it (Esc) first";
@@ -141,30 +142,6 @@ void Editor::save_now(std::string target) {
   for (const Diagnostic& w : written->warnings) ui_.status += "\n" + w.to_string();
 }
 
-void Editor::relax_once() {
-  if (editing_blocked()) return;
-  edit::Document& d = doc_->doc;
-  // Rigid parts and bodies keep their shape, as in `meshwright relax` (core/model/rigid.h);
-  // locked nodes (kNodeLocked) are kept by relax itself.
-  std::size_t rigid_locked = 0;
-  const std::vector<std::uint8_t> movable = nodes_outside_rigid(d.model(), &rigid_locked);
-  relax::RelaxParams params;
-  params.features = d.feature_params();  // project onto the document's features and original surface
-  if (rigid_locked > 0) params.movable = movable;
-  relax::RelaxStats stats;
-  Result<edit::Edit> e = edit::relax_edit(d, params, {}, &stats);
-  if (!e) { ui_.status = e.error().to_string(); return; }
-  const std::size_t moved = edit::moved_nodes(*e).size();
-  Result<edit::ApplyReport> applied = d.apply_step(std::move(*e));
-  if (!applied) { ui_.status = applied.error().to_string(); return; }
-  ui_.status = "relaxed: " + std::to_string(moved) + " nodes moved, " + std::to_string(stats.iterations) + " iterations, " +
-               std::to_string(stats.inversions_prevented) + " folding steps refused" +
-               (rigid_locked > 0 ? ", " + std::to_string(rigid_locked) + " nodes of rigid parts locked" : "") +
-               " (Ctrl+Z undoes)";
-  if (!applied->message.empty()) ui_.status += "\n" + applied->message;
-  dirty_field_ = true;
-}
-
 void Editor::undo() {
   if (editing_blocked()) return;
   edit::Document& d = doc_->doc;
@@ -195,7 +172,8 @@ bool Editor::run_action(const std::string& action) {
     if (pos >= rows.size()) return std::nullopt;
     return rows[pos].state;
   };
-  if (action == "relax") relax_once();
+  if (action == "relax") start_relax(true);  // started on the worker, waited for and applied
+  else if (run_relax_action(action)) {}
   else if (action == "undo") undo();
   else if (action == "redo") redo();
   else if (action == "compare") toggle_compare();

@@ -92,6 +92,9 @@ void Editor::field_of(View& v, std::vector<float>& values, engine::FieldLocation
       return;
     }
     for (std::size_t i = 0; i < values.size() && i < (*c)->distance.size(); ++i) values[i] = float((*c)->distance[i]);
+  } else if (ui_.field == FieldChoice::kRelaxMap) {
+    loc = engine::FieldLocation::kNode;
+    relax_map_values(d, values);
   }
 }
 
@@ -160,10 +163,11 @@ engine::DrawOptions Editor::draw_options() const {
   opt.background = {0.93f, 0.94f, 0.96f, 1.0f};
   if (ui_.field != FieldChoice::kPart) {
     opt.field.location = engine::FieldLocation::kShell;
-    if (ui_.field == FieldChoice::kDisplacement || ui_.field == FieldChoice::kStateDisplacement)
+    if (ui_.field == FieldChoice::kDisplacement || ui_.field == FieldChoice::kStateDisplacement ||
+        ui_.field == FieldChoice::kRelaxMap)
       opt.field.location = engine::FieldLocation::kNode;
-    opt.field.range_min = ui_.range[0];
-    opt.field.range_max = ui_.range[1];
+    opt.field.range_min = ui_.field == FieldChoice::kRelaxMap ? relax_panel_.range[0] : ui_.range[0];
+    opt.field.range_max = ui_.field == FieldChoice::kRelaxMap ? relax_panel_.range[1] : ui_.range[1];
     if (ui_.field == FieldChoice::kMetric)
       opt.field.low_is_worse = !quality::metric_info(quality::Metric(ui_.metric)).higher_is_worse;
   }
@@ -192,6 +196,8 @@ Camera Editor::fit_view(ViewPreset preset) const {
 }
 
 Editor::~Editor() {
+  worker_.cancel();  // the job reads the documents destroyed after this
+  worker_.wait();
   if (doc_) doc_->doc.set_observer(nullptr);
 }
 
@@ -308,10 +314,13 @@ int Editor::run(const Options& o) {
                 << "' (relax, undo, redo, compare, compare-with:K, goto:K, glyphs, field:state-displacement, save, "
                    "save-as:PATH, confirm-save, cancel-save, lock:NODE, drag-normal:D, drag-slide:X/Y/Z, release, "
                    "cancel, move-normal:D, relax-on-release:on|off, rotate-axis:N1/N2 or N/normal|x|y|z or N/DX/DY/DZ, "
-                   "rotate-drag:DEG, rotate-exact:DEG)\n";
+                   "rotate-drag:DEG, rotate-exact:DEG, relax-panel:full|hierarchical, relax-panel:selection:on|off, "
+                   "relax-panel:iterations:N, relax-panel:crease:DEG, relax-start, relax-cancel, wait-idle, "
+                   "relax-map:displacement|distance|none)\n";
       rc = 2;
       break;
     }
+    poll_worker();            // a finished job's edit, through the document, once per frame
     apply_deform_requests();  // the manipulator's, through the document, once per frame
     if (was_dual != ui_.dual) camera_ = fit_view(preset_);  // the views' aspect ratio changed
     draw_view_labels();
@@ -405,7 +414,9 @@ int main(int argc, char** argv) {
                  "lock:NODE (placed on the node labelled NODE), drag-normal:D / drag-slide:X/Y/Z (pressed and dragged, "
                  "previewed), release, cancel (Esc), move-normal:D (exact), relax-on-release:on|off; the rotation: "
                  "rotate-axis:N1/N2 (two node labels) or N/normal|x|y|z or N/DX/DY/DZ, rotate-drag:DEG (previewed), "
-                 "rotate-exact:DEG");
+                 "rotate-exact:DEG; the relaxation panel (editor.h): relax-panel:full|hierarchical, relax-panel:selection:on|off, "
+                 "relax-panel:iterations:N, relax-panel:crease:DEG, relax-start, relax-cancel, wait-idle, "
+                 "relax-map:displacement|distance|none");
   app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
   app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);

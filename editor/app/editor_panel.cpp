@@ -82,6 +82,7 @@ void Editor::pick(double px, double py) {
                   : q.status()[e] == quality::ElementStatus::kWarning ? "warning"
                                                                       : "ok");
     ui_.pick_text = buf;
+    if (v.shown == &*doc_ && n != kNoIndex) relax_panel_.picked = NodeIndex(n);  // the hierarchical seed
     if (pick_locks_manipulator_ && v.shown == &*doc_ && n != kNoIndex)
       deform_requests_.push_back({.kind = DeformRequest::Kind::kLock, .node = NodeIndex(n)});
     if (compare_.active() && v.shown == &*doc_) ui_.pick_text += "\n(metrics of the current state, not the compared one)";
@@ -162,7 +163,8 @@ void Editor::draw_history() {
 }
 
 void Editor::draw_field_legend() {
-  if (ui_.field != FieldChoice::kStateDisplacement || !window_) return;
+  const bool relax_map = ui_.field == FieldChoice::kRelaxMap;  // the relaxation panel's maps
+  if ((ui_.field != FieldChoice::kStateDisplacement && !relax_map) || !window_) return;
   const View& edited = views_[1].target ? views_[1] : views_[0];
   if (!edited.target) return;
   int fw = 0, fh = 0, ww = 0, wh = 0;
@@ -172,9 +174,9 @@ void Editor::draw_field_legend() {
   const engine::ColorMap maps[] = {engine::ColorMap::kRainbow, engine::ColorMap::kViridis, engine::ColorMap::kCoolWarm,
                                    engine::ColorMap::kGray};
   const engine::ColorMap map = maps[ui_.color_map];
-  const float lo = ui_.range[0], hi = ui_.range[1];
+  const float lo = relax_map ? relax_panel_.range[0] : ui_.range[0], hi = relax_map ? relax_panel_.range[1] : ui_.range[1];
   ImDrawList* dl = ImGui::GetForegroundDrawList();
-  const std::string title = "displacement from " + state_label(compare_.chosen(doc_->doc)) + " [" +
+  const std::string title = relax_map ? relax_map_title() : "displacement from " + state_label(compare_.chosen(doc_->doc)) + " [" +
                             unit_name(doc_->units.length) + "]";
   const float right = float(edited.x + int(edited.target->width())) * to_window - 16;
   const float bar_w = 18, bar_h = std::min(240.0f, float(edited.target->height()) * to_window * 0.45f);
@@ -259,6 +261,7 @@ void Editor::draw_panel() {
   std::vector<FieldChoice> choices = {FieldChoice::kPart, FieldChoice::kQuality, FieldChoice::kMetric};
   if (ref_) fields.push_back("displacement (vs reference)"), choices.push_back(FieldChoice::kDisplacement);
   fields.push_back("displacement (chosen state)"), choices.push_back(FieldChoice::kStateDisplacement);
+  if (relax_maps_) fields.push_back("relaxation map (panel)"), choices.push_back(FieldChoice::kRelaxMap);
   int f = int(std::find(choices.begin(), choices.end(), ui_.field) - choices.begin());
   if (ImGui::Combo("field", &f, fields.data(), int(fields.size()))) { ui_.field = choices[std::size_t(f)]; dirty_field_ = true; }
   if (ui_.field == FieldChoice::kMetric) {
@@ -286,7 +289,6 @@ void Editor::draw_panel() {
   if (ImGui::Button("top")) camera_ = fit_view(preset_ = ViewPreset::kTop);
   ImGui::SameLine();
   if (ImGui::Button("side")) camera_ = fit_view(preset_ = ViewPreset::kSide);
-  if (ImGui::Button("relax (R)")) relax_once();
   const edit::Document& d = doc_->doc;
   ImGui::BeginDisabled(!d.can_undo());
   if (ImGui::Button("undo (Ctrl+Z)")) undo();
@@ -300,6 +302,7 @@ void Editor::draw_panel() {
   if (journal_) ImGui::TextWrapped("journal: %s", journal_->journal().path().filename().string().c_str());
   draw_history();
   draw_deform_panel();
+  draw_relax_panel();
   ImGui::Separator();
   if (ImGui::Button("save (Ctrl+S)")) request_save("");
   ImGui::SameLine();
@@ -361,7 +364,7 @@ void Editor::handle_input() {
     if (in.key_pressed(GLFW_KEY_G)) ui_.glyphs = !ui_.glyphs;
     if (in.key_pressed(GLFW_KEY_E)) ui_.edges = !ui_.edges;
     if (in.key_pressed(GLFW_KEY_C) && !in.ctrl) toggle_compare();
-    if (in.key_pressed(GLFW_KEY_R) && !in.ctrl) relax_once();
+    if (in.key_pressed(GLFW_KEY_R) && !in.ctrl) start_relax(false);
     if (in.ctrl && in.key_pressed(GLFW_KEY_Z)) in.shift ? redo() : undo();
     if (in.ctrl && in.key_pressed(GLFW_KEY_Y)) redo();
     if (in.ctrl && in.key_pressed(GLFW_KEY_S)) request_save("");

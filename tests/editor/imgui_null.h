@@ -1,0 +1,89 @@
+// Dear ImGui without a renderer or a window, for panel tests (the null backend of ImGui's
+// examples, as a fixture): a context with a display size and a built font atlas; frames are
+// NewFrame, the panel's drawing, Render, and nothing is drawn anywhere. Input is simulated
+// through ImGuiIO (ImGui 1.86 as Debian ships it: io.MousePos / io.MouseDown, no event queue),
+// so a click is what a user's click is: hover on one frame, press on the next, release on the
+// third (a button reports its click on the release).
+//
+//   mw::test::ImGuiNull ui;                      // one per test; destroys the context after
+//   ui.frame([&] { panel.draw(...); });          // one frame
+//   ui.click(probe.find("start")->centre(), [&] { panel.draw(...); });
+//
+// Link PkgConfig::IMGUI (libimgui-dev: pkg-config imgui); no backend sources are needed.
+// Panels note their widgets' rectangles in an editor::ItemProbe (editor/app/item_probe.h).
+#pragma once
+
+#include <imgui.h>
+
+#include <functional>
+
+namespace mw::test {
+
+class ImGuiNull {
+ public:
+  explicit ImGuiNull(float width = 1400, float height = 820) {
+    IMGUI_CHECKVERSION();
+    previous_ = ImGui::GetCurrentContext();
+    context_ = ImGui::CreateContext();
+    ImGui::SetCurrentContext(context_);  // CreateContext makes it current only when none is
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;  // no imgui.ini written by tests
+    io.LogFilename = nullptr;
+    io.DisplaySize = ImVec2(width, height);
+    io.DeltaTime = 1.0f / 60.0f;
+    unsigned char* pixels = nullptr;
+    int w = 0, h = 0;
+    io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);  // builds the atlas; no texture is uploaded
+  }
+  // Several may live at once (each frame makes its own current); the one current before comes back.
+  ~ImGuiNull() {
+    ImGui::DestroyContext(context_);
+    ImGui::SetCurrentContext(previous_);
+  }
+  ImGuiNull(const ImGuiNull&) = delete;
+  ImGuiNull& operator=(const ImGuiNull&) = delete;
+
+  // One frame: NewFrame, draw(), Render.
+  void frame(const std::function<void()>& draw) {
+    ImGui::SetCurrentContext(context_);
+    ImGui::NewFrame();
+    draw();
+    ImGui::Render();
+  }
+  // A frame with the mouse at `at` and the left button as given.
+  void frame_with_mouse(ImVec2 at, bool left_down, const std::function<void()>& draw) {
+    ImGui::SetCurrentContext(context_);
+    ImGuiIO& io = ImGui::GetIO();
+    io.MousePos = at;
+    io.MouseDown[0] = left_down;
+    frame(draw);
+  }
+  // A left click at `at` over three frames (hover, press, release), then one frame without it
+  // (the mouse moved off, as after a real click), so what the click requested is seen once.
+  void click(ImVec2 at, const std::function<void()>& draw) {
+    frame_with_mouse(at, false, draw);
+    frame_with_mouse(at, true, draw);
+    frame_with_mouse(at, false, draw);
+    frame_with_mouse(ImVec2(-1000, -1000), false, draw);
+  }
+  // Text typed into the focused field (after a click on it) and Enter pressed.
+  void type(const char* text, const std::function<void()>& draw) {
+    ImGui::SetCurrentContext(context_);
+    ImGuiIO& io = ImGui::GetIO();
+    io.AddInputCharactersUTF8(text);
+    frame(draw);
+    const int enter = io.KeyMap[ImGuiKey_Enter] >= 0 ? io.KeyMap[ImGuiKey_Enter] : kEnterKey;
+    io.KeyMap[ImGuiKey_Enter] = enter;
+    io.KeysDown[enter] = true;
+    frame(draw);
+    io.KeysDown[enter] = false;
+    frame(draw);
+  }
+
+ private:
+  static constexpr int kEnterKey = 257;  // any free slot of io.KeysDown (GLFW's number for Enter)
+  ImGuiContext* context_ = nullptr;
+  ImGuiContext* previous_ = nullptr;
+};
+
+}  // namespace mw::test
