@@ -44,6 +44,10 @@ if(MW_BUILD_ENGINE)
   # The worker thread and the quality and relaxation panels (ImGui, no window): tests/editor.
   add_library(mw_editor_panels STATIC app/worker.cpp app/relax_panel.cpp)
   target_link_libraries(mw_editor_panels PUBLIC mw::core PkgConfig::IMGUI PRIVATE mw::warnings)
+  # The session script, recent files and the two views' states without ImGui (tests/engine/test_session_script.cpp).
+  add_library(mw_editor_session STATIC app/session_script.cpp app/recent_files.cpp app/views.cpp)
+  target_link_libraries(mw_editor_session PUBLIC mw_editor_deform mw_editor_compare mw::core nlohmann_json::nlohmann_json
+                        PRIVATE mw::warnings)
   add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp common/png_write.cpp)
-  target_link_libraries(meshwright-editor PRIVATE mw_editor_panels mw_editor_compare mw_editor_deform mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
+  target_link_libraries(meshwright-editor PRIVATE mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
 endif()

@@ -410,6 +410,7 @@ Result<ReleaseReport> DeformTool::release(edit::Document& doc) {
   }
   ReleaseReport r;
   r.deform = session_.report();
+  const Handle handle = handle_;
   Result<edit::Edit> e = session_.edit(doc);
   cancel();
   if (!e) return e.error();
@@ -418,6 +419,11 @@ Result<ReleaseReport> DeformTool::release(edit::Document& doc) {
   Result<edit::ApplyReport> applied = doc.apply_step(std::move(*e));
   if (!applied) return applied.error();
   r.message = applied->message;
+  r.recipe.applied = true;
+  r.recipe.region = region_;
+  if (handle != Handle::kArc) r.recipe.grab = locked_;
+  r.recipe.motion = motion_;
+  r.recipe.panel = panel_;
   if (!panel_.relax_on_release || moved.empty()) return r;
   // The paper's interactive relaxation: hierarchical, seeded at the worst shell the move made,
   // over the moved nodes and a margin, on the deformed shape (LocalSurface::kCurrent).

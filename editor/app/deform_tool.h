@@ -150,8 +150,18 @@ std::optional<double> arrow_distance(const ManipulatorFrame& f, const Camera& ca
 std::optional<Vec3> disk_vector(const ManipulatorFrame& f, const Camera& camera, int w, int h, glm::dvec2 from,
                                 glm::dvec2 to);
 
+// What a release applied, for the session's script (editor/app/session_script.h).
+struct DeformRecipe {
+  bool applied = false;              // a step was made (the relaxation folded into it when `relaxed`)
+  std::vector<std::uint8_t> region;  // the press's region, one byte per node
+  std::optional<NodeIndex> grab;     // arrow, disk: the locked node; ring: none (the axis row)
+  deform::Motion motion;
+  DeformPanel panel;
+};
+
 // What release() did, for the status line and tests.
 struct ReleaseReport {
+  DeformRecipe recipe;
   edit::DeformReport deform;    // the preview's report of the applied drag
   std::size_t relaxed_nodes = 0;  // nodes the folded relaxation moved (0 when off or none)
   bool relaxed = false;

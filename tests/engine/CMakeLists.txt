@@ -65,3 +65,8 @@ if(TARGET meshwright-editor)
                                                                MW_LVP_ICD="${MW_LVP_ICD}")
   set_tests_properties(test_engine_editor_rotate PROPERTIES LABELS engine TIMEOUT 300)
 endif()
+# The editor's session script replayed by meshwright edit's runner (editor/app/session_script.h).
+if(TARGET mw_editor_session)
+  mw_add_test(test_editor_session test_session_script.cpp)
+  target_link_libraries(test_editor_session PRIVATE mw_editor_session)
+endif()

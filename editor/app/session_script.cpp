@@ -1,0 +1,192 @@
+// The session's steps as an edit script. See session_script.h.
+#include "editor/app/session_script.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <system_error>
+
+#include "core/deform/weights.h"
+#include "core/edit/history.h"
+#include "core/edit/journal.h"
+#include "core/edit/relax_operation.h"
+#include "core/io/output_files.h"
+#include "core/model/rigid.h"
+
+namespace mw::editor {
+namespace {
+
+using nlohmann::json;
+
+json vec(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
+
+// The document's feature settings as relax's fields (crease, corner, no_part_borders).
+void feature_fields(const edit::Document& doc, json& op) {
+  const features::FeatureParams& f = doc.feature_params();
+  op["crease"] = f.crease_angle_deg;
+  op["corner"] = f.corner_angle_deg;
+  if (!f.part_borders) op["no_part_borders"] = true;
+}
+
+}  // namespace
+
+void SessionRecorder::start(const edit::Document& doc) {
+  start_state_ = doc.history().current_state();
+  started_ = true;
+  ops_.clear();
+}
+
+void SessionRecorder::record(const edit::Document& doc, std::vector<std::string> ops) {
+  if (!doc.can_undo()) return;
+  ops_[doc.history().undo_step().id] = std::move(ops);
+}
+
+const std::vector<std::string>* SessionRecorder::ops_of(std::uint64_t step_id) const {
+  const auto it = ops_.find(step_id);
+  return it == ops_.end() ? nullptr : &it->second;
+}
+
+SessionExport session_script(const edit::Document& doc, const SessionRecorder& recorder) {
+  SessionExport out;
+  const edit::History& h = doc.history();
+  // From the recorder's start (normally the deck as opened) to the current state.
+  std::size_t first = 0;
+  if (const std::optional<std::size_t> pos = h.state_position(recorder.start_state())) {
+    first = *pos;
+  } else {
+    out.missing.push_back("the steps before the oldest kept one (dropped from the history): the script starts later "
+                          "than the deck as opened");
+  }
+  json ops = json::array();
+  for (std::size_t k = first; k < h.cursor(); ++k) {
+    const edit::HistoryStep& step = h.steps()[k];
+    const std::vector<std::string>* recorded = recorder.ops_of(step.id);
+    if (!recorded) {
+      out.missing.push_back("step " + std::to_string(k + 1) + " (" + step.edit.description +
+                            "): no script operation for this kind of step");
+      continue;
+    }
+    for (const std::string& text : *recorded) ops.push_back(json::parse(text));
+    out.operations += recorded->size();
+    ++out.steps;
+  }
+  json script;
+  script["version"] = 1;
+  script["preset"] = "crash";
+  const std::vector<io::SourceFile>& files = doc.deck().source.files;
+  script["comment"] = "meshwright-editor session: " + std::to_string(out.steps) + " steps of " +
+                      (files.empty() ? std::string("the model") : files.front().path.filename().string()) +
+                      " (replay on the deck as opened)";
+  script["operations"] = std::move(ops);
+  out.text = script.dump(1) + "\n";
+  return out;
+}
+
+Status write_session_script(const edit::Document& doc, const std::filesystem::path& path, const std::string& text) {
+  if (path.empty()) return make_error(ErrorCode::kInvalidArgument, "session script: no file name given");
+  const std::optional<io::FileId> target = io::file_id(path);
+  io::WritePolicy policy;
+  for (const io::SourceFile& f : doc.deck().source.files) {
+    if (const std::optional<io::FileId> id = io::file_id(f.path)) policy.inputs.push_back(*id);
+    const std::filesystem::path journal = edit::journal_path_for(f.path);
+    if (path.lexically_normal() == journal.lexically_normal() || (target && target == io::file_id(journal)))
+      return make_error(ErrorCode::kInvalidArgument, "session script: " + path.string() + " is the document's journal");
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    return make_error(ErrorCode::kInvalidArgument, "session script: " + path.string() + " is a directory");
+  return io::write_output_file(path, text, policy);
+}
+
+std::optional<std::string> node_label_expression(const Model& model, std::span<const std::uint8_t> mask) {
+  std::vector<Label> labels;
+  for (std::size_t i = 0; i < mask.size() && i < model.nodes.size(); ++i)
+    if (mask[i]) labels.push_back(model.nodes.label[i]);
+  if (labels.empty()) return "none";
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  if (labels.front() <= 0) return std::nullopt;  // "-5" would read as a range
+  std::string out;
+  for (std::size_t b = 0; b < labels.size();) {
+    std::size_t e = b;
+    while (e + 1 < labels.size() && labels[e + 1] == labels[e] + 1) ++e;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(labels[b]);
+    if (e > b) out += "-" + std::to_string(labels[e]);
+    b = e + 1;
+  }
+  return out;
+}
+
+std::vector<std::string> release_ops(const edit::Document& doc, const ReleaseReport& r) {
+  if (!r.recipe.applied) return {};
+  const DeformRecipe& c = r.recipe;
+  const Model& m = doc.model();
+  json op;
+  op["op"] = "deform";
+  const std::optional<std::string> region = node_label_expression(m, c.region);
+  if (!region) return {};  // no expression names it: the step is reported as not scriptable
+  op["select"] = *region;
+  op["motion"] = std::string(deform::motion_name(c.motion.kind));
+  if (c.grab && c.grab->value < m.nodes.size()) op["grab"] = m.nodes.label[c.grab->value];
+  switch (c.motion.kind) {
+    case deform::MotionKind::kTranslate:
+    case deform::MotionKind::kSlide: op["vector"] = vec(c.motion.vector); break;
+    case deform::MotionKind::kNormal: op["distance"] = c.motion.distance; break;
+    case deform::MotionKind::kRotate:
+      op["axis"] = {{"point", vec(c.motion.axis_point)}, {"direction", vec(c.motion.axis_direction)}};
+      op["angle"] = c.motion.angle_deg;
+      break;
+  }
+  const deform::WeightParams& w = c.panel.weights;
+  op["basis"] = std::string(deform::basis_name(w.basis));
+  op["plateau"] = w.plateau;
+  op["sigma"] = w.sigma;
+  op["damping"] = w.damping_width;
+  op["free_ends"] = c.panel.free_ends;
+  if (c.panel.one_directional) op["one_direction"] = vec(c.panel.direction);
+  std::vector<std::string> ops = {op.dump()};
+  if (r.relaxed) {
+    json relax;
+    relax["op"] = "relax-local";
+    relax["merge"] = true;
+    relax["margin"] = c.panel.relax_margin;
+    feature_fields(doc, relax);
+    ops.push_back(relax.dump());
+  }
+  return ops;
+}
+
+std::string relax_all_op(const edit::Document& doc) {
+  json op;
+  op["op"] = "relax";
+  op["select"] = "all";
+  feature_fields(doc, op);
+  return op.dump();
+}
+
+std::string select_op_json(const std::string& expression, const std::string& mode, const std::string& target) {
+  json op;
+  op["op"] = "select";
+  op["expr"] = expression;
+  if (mode != "replace") op["mode"] = mode;
+  if (target != "nodes") op["target"] = target;
+  return op.dump();
+}
+
+Result<edit::Edit> relax_all_edit(edit::Document& doc, const quality::Criteria& criteria, relax::RelaxStats* stats,
+                                  std::size_t* rigid_locked) {
+  // Rigid parts and bodies keep their shape, as in `meshwright relax` (core/model/rigid.h);
+  // locked nodes (kNodeLocked) are kept by relax itself.
+  std::size_t locked = 0;
+  const std::vector<std::uint8_t> movable = nodes_outside_rigid(doc.model(), &locked);
+  if (rigid_locked) *rigid_locked = locked;
+  relax::RelaxParams params;
+  params.features = doc.feature_params();  // project onto the document's features and original surface
+  params.criteria = &criteria;             // the deck's unit, as the script's relax judges
+  if (locked > 0) params.movable = movable;
+  return edit::relax_edit(doc, params, {}, stats);
+}
+
+}  // namespace mw::editor
