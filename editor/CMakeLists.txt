@@ -14,8 +14,11 @@ add_executable(meshwright
 target_link_libraries(meshwright PRIVATE mw::core CLI11::CLI11 nlohmann_json::nlohmann_json mw::warnings)
 # `render` needs the engine; without it (sanitizer builds of the core) the command is left out.
 if(MW_BUILD_ENGINE)
+  # The scalar fields render and the editor colour by (values, unit, range, legend title).
+  add_library(mw_fields STATIC common/fields.cpp)
+  target_link_libraries(mw_fields PUBLIC mw::engine PRIVATE mw::warnings)
   target_sources(meshwright PRIVATE cli/cmd_render.cpp common/png_write.cpp)
-  target_link_libraries(meshwright PRIVATE mw::engine)  # render: engine + stb (header-only, /usr/include/stb)
+  target_link_libraries(meshwright PRIVATE mw_fields mw::engine)  # render: engine + stb (header-only, /usr/include/stb)
   target_compile_definitions(meshwright PRIVATE MW_HAVE_ENGINE=1)
 endif()
 
@@ -50,4 +53,5 @@ if(MW_BUILD_ENGINE)
                         PRIVATE mw::warnings)
   add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp common/png_write.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
+  target_link_libraries(meshwright-editor PRIVATE mw_fields)  # editor/common/fields.h
 endif()

@@ -77,6 +77,11 @@
 //   relax-panel:full|hierarchical   the method; relax-panel:selection:on|off (selected nodes only)
 //   relax-panel:iterations:N, relax-panel:crease:DEG
 //   relax-map:displacement|distance|none   the colour map after a relaxation
+//
+// Fields (editor/common/fields.h, shared with `meshwright render`: values, unit, default range,
+// title): part, quality, a metric, thickness (undefined grey where unknown), displacement (vs
+// the reference deck or the chosen state), distance (to the reference deck's surface, else to
+// the deck as opened). --actions field:thickness, field:distance choose the last two.
 #pragma once
 
 #define GLFW_INCLUDE_NONE
@@ -101,6 +106,7 @@
 #include "editor/app/input.h"
 #include "editor/app/relax_panel.h"
 #include "editor/app/worker.h"
+#include "editor/common/fields.h"
 #include "engine/context.h"
 #include "engine/renderer.h"
 #include "engine/swapchain.h"
@@ -158,7 +164,8 @@ struct DeformRequest {
 // What to do with a journal found beside the deck at open (--recover).
 enum class RecoverChoice { kAsk, kYes, kNo };
 
-enum class FieldChoice { kPart, kQuality, kMetric, kDisplacement, kStateDisplacement, kRelaxMap };
+// The field menu; the values, unit, range and title come from editor/common/fields.h.
+enum class FieldChoice { kPart, kQuality, kMetric, kThickness, kDisplacement, kStateDisplacement, kDistance, kRelaxMap };
 
 struct UiState {
   FieldChoice field = FieldChoice::kPart;
@@ -188,7 +195,7 @@ class Editor {
   Status make_views(std::uint32_t w, std::uint32_t h);
   // Brings the view's renderer up to date with its document (see View).
   Status upload(View& v);
-  void field_of(View& v, std::vector<float>& values, engine::FieldLocation& loc);
+  fields::ScalarField field_of(View& v);
   void draw_panel();
   void handle_input();
   void pick(double px, double py);
@@ -291,6 +298,7 @@ class Editor {
   View views_[2];
   Camera camera_;
   UiState ui_;
+  engine::FieldDisplay field_shown_;  // the edited deck's field as last uploaded (location, threshold)
   bool dirty_field_ = true;
   ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)
   double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;

@@ -239,6 +239,10 @@ bool Editor::run_action(const std::string& action) {
     ui_.field = FieldChoice::kStateDisplacement;
     dirty_field_ = true;
     ui_.status = "field: displacement from " + state_label(compare_.chosen(doc_->doc));
+  } else if (action == "field:thickness" || action == "field:distance") {  // editor/common/fields.h
+    ui_.field = action == "field:thickness" ? FieldChoice::kThickness : FieldChoice::kDistance;
+    dirty_field_ = true;
+    ui_.status = action;
   } else if (action.starts_with("goto:") || action.starts_with("compare-with:")) {
     const bool go = action.starts_with("goto:");
     const std::optional<std::uint64_t> state = row_state(go ? "goto:" : "compare-with:");

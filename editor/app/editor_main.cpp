@@ -67,35 +67,44 @@ Status Editor::make_views(std::uint32_t w, std::uint32_t h) {
   return ok_status();
 }
 
-void Editor::field_of(View& v, std::vector<float>& values, engine::FieldLocation& loc) {
+fields::ScalarField Editor::field_of(View& v) {
   Shown& d = *v.shown;
   const Model& m = d.model();
-  values.clear();
-  loc = engine::FieldLocation::kNone;
-  if (ui_.field == FieldChoice::kQuality) {
-    loc = engine::FieldLocation::kShell;
-    for (auto s : d.quality().status()) values.push_back(float(s));
-  } else if (ui_.field == FieldChoice::kMetric) {
-    loc = engine::FieldLocation::kShell;
-    const quality::FloatMetricArrays& metrics = d.quality().metrics();
-    for (std::size_t e = 0; e < m.shells.size(); ++e) values.push_back(float(metrics.value(quality::Metric(ui_.metric), e)));
-  } else if (ui_.field == FieldChoice::kDisplacement && ref_) {
-    loc = engine::FieldLocation::kNode;
-    for (double moved : displacement_by_label(m, ref_->model()).value) values.push_back(float(moved));
-  } else if (ui_.field == FieldChoice::kStateDisplacement) {
-    loc = engine::FieldLocation::kNode;
-    values.assign(m.nodes.size(), 0.0f);  // the reference view: its deck has no such history
-    if (&d != &*doc_) return;
-    Result<const StateCompare*> c = compare_.comparison(d.doc);
-    if (!c) {
+  switch (ui_.field) {
+    case FieldChoice::kPart: break;
+    case FieldChoice::kQuality: return fields::quality_field(d.quality(), d.criteria.name);
+    case FieldChoice::kMetric: return fields::metric_field(d.quality(), quality::Metric(ui_.metric), d.units);
+    case FieldChoice::kThickness: return fields::thickness_field(m, d.units);
+    case FieldChoice::kDisplacement:
+      if (ref_) return fields::displacement_field(m, ref_->model(), d.units);
+      break;
+    case FieldChoice::kStateDisplacement: {
+      if (&d != &*doc_) return fields::displacement_field(m.nodes.size(), {}, d.units);  // the reference has no history
+      Result<const StateCompare*> c = compare_.comparison(d.doc);
+      if (c) return fields::displacement_field(m.nodes.size(), (*c)->distance, d.units);
       ui_.status = "displacement field: " + c.error().to_string();
-      return;
+      return fields::displacement_field(m.nodes.size(), {}, d.units);
     }
-    for (std::size_t i = 0; i < values.size() && i < (*c)->distance.size(); ++i) values[i] = float((*c)->distance[i]);
-  } else if (ui_.field == FieldChoice::kRelaxMap) {
-    loc = engine::FieldLocation::kNode;
-    relax_map_values(d, values);
+    case FieldChoice::kDistance: {
+      // To the reference deck when there is one, else to the deck as opened (the history's base).
+      Result<fields::ScalarField> f = ref_ ? fields::distance_field(m, ref_->model(), d.units)
+                                           : fields::distance_field(d.doc, d.doc.history().base_state(), "opened deck", d.units);
+      if (f) return std::move(*f);
+      ui_.status = "distance field: " + f.error().to_string();
+      break;
+    }
+    case FieldChoice::kRelaxMap: {
+      // Computed on the worker after a relaxation (editor_jobs.cpp); ranged by the relax panel.
+      fields::ScalarField f;
+      f.kind = relax_panel_.shown == RelaxMap::kDistance ? fields::FieldKind::kDistance : fields::FieldKind::kDisplacement;
+      f.location = engine::FieldLocation::kNode;
+      relax_map_values(d, f.values);
+      f.title = relax_map_title();
+      f.lo = relax_panel_.range[0], f.hi = relax_panel_.range[1];
+      return f;
+    }
   }
+  return {};
 }
 
 Status Editor::upload(View& v) {
@@ -130,25 +139,17 @@ Status Editor::upload(View& v) {
   v.uploaded = &d;
   v.positions = now.positions;
   v.topology = now.topology;
-  std::vector<float> values;
-  engine::FieldLocation loc;
-  field_of(v, values, loc);
-  if (loc != engine::FieldLocation::kNone) {
-    if (ui_.auto_range && &v == &views_[0]) {
-      const engine::ValueRange r = engine::finite_range(values);
-      ui_.range[0] = r.lo, ui_.range[1] = r.hi;
-      if (ui_.field == FieldChoice::kQuality) ui_.range[0] = 0, ui_.range[1] = 2;
-      if (ui_.field == FieldChoice::kStateDisplacement) {  // from zero, over the edited deck's values
-        Result<const StateCompare*> c = compare_.comparison(doc_->doc);
-        ui_.range[0] = 0;
-        ui_.range[1] = c && (*c)->max_distance > 0 ? float((*c)->max_distance) : 1.0f;
-      }
-    }
-    if (Status s = v.renderer->set_field(values); !s) return s;
+  fields::ScalarField f = field_of(v);
+  if (f.location != engine::FieldLocation::kNone) {
+    if (ui_.auto_range && &d == &*doc_) ui_.range[0] = f.lo, ui_.range[1] = f.hi;  // the edited deck's values
     const engine::ColorMap maps[] = {engine::ColorMap::kRainbow, engine::ColorMap::kViridis,
                                      engine::ColorMap::kCoolWarm, engine::ColorMap::kGray};
-    const engine::ColorMap map = ui_.field == FieldChoice::kQuality ? engine::ColorMap::kTraffic : maps[ui_.color_map];
-    if (Status s = v.renderer->set_color_map(map); !s) return s;
+    fields::prepare_display(f, {.map = f.map_fixed ? std::nullopt : std::optional(maps[ui_.color_map])});
+    if (&d == &*doc_) field_shown_ = fields::field_display(f);  // its threshold hides the undefined values
+    if (Status s = v.renderer->set_field(f.values); !s) return s;
+    if (Status s = v.renderer->set_color_map(f.map); !s) return s;
+  } else if (&d == &*doc_) {
+    field_shown_ = {};
   }
   return ok_status();
 }
@@ -162,14 +163,9 @@ engine::DrawOptions Editor::draw_options() const {
   if (!ui_.lod) opt.lod_pixels = 0;
   opt.background = {0.93f, 0.94f, 0.96f, 1.0f};
   if (ui_.field != FieldChoice::kPart) {
-    opt.field.location = engine::FieldLocation::kShell;
-    if (ui_.field == FieldChoice::kDisplacement || ui_.field == FieldChoice::kStateDisplacement ||
-        ui_.field == FieldChoice::kRelaxMap)
-      opt.field.location = engine::FieldLocation::kNode;
+    opt.field = field_shown_;
     opt.field.range_min = ui_.field == FieldChoice::kRelaxMap ? relax_panel_.range[0] : ui_.range[0];
     opt.field.range_max = ui_.field == FieldChoice::kRelaxMap ? relax_panel_.range[1] : ui_.range[1];
-    if (ui_.field == FieldChoice::kMetric)
-      opt.field.low_is_worse = !quality::metric_info(quality::Metric(ui_.metric)).higher_is_worse;
   }
   return opt;
 }

@@ -259,8 +259,10 @@ void Editor::draw_panel() {
   // The reference's displacement is offered only with a reference deck.
   std::vector<const char*> fields = {"part colours", "quality status", "quality metric"};
   std::vector<FieldChoice> choices = {FieldChoice::kPart, FieldChoice::kQuality, FieldChoice::kMetric};
+  fields.push_back("thickness"), choices.push_back(FieldChoice::kThickness);
   if (ref_) fields.push_back("displacement (vs reference)"), choices.push_back(FieldChoice::kDisplacement);
   fields.push_back("displacement (chosen state)"), choices.push_back(FieldChoice::kStateDisplacement);
+  fields.push_back(ref_ ? "distance to reference" : "distance to opened deck"), choices.push_back(FieldChoice::kDistance);
   if (relax_maps_) fields.push_back("relaxation map (panel)"), choices.push_back(FieldChoice::kRelaxMap);
   int f = int(std::find(choices.begin(), choices.end(), ui_.field) - choices.begin());
   if (ImGui::Combo("field", &f, fields.data(), int(fields.size()))) { ui_.field = choices[std::size_t(f)]; dirty_field_ = true; }

@@ -14,17 +14,16 @@
 #include "core/edit/document.h"
 #include "core/features/features.h"
 #include "core/io/text_fields.h"
-#include "core/model/compare.h"
 #include "core/model/units.h"
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/quality/metrics.h"
-#include "core/relax/distance.h"
 #include "core/select/selection.h"
 #include "core/topology/topology.h"
 #include "editor/cli/cli_checks.h"
 #include "editor/cli/cli_common.h"
 #include "editor/cli/cli_json.h"
+#include "editor/common/fields.h"
 #include "editor/common/png_write.h"
 #include "core/camera/camera.h"
 #include "core/camera/image_size.h"
@@ -57,62 +56,6 @@ struct RenderArgs {
   float lod_pixels = engine::DrawOptions{}.lod_pixels;
 };
 
-// A scalar field ready for the renderer, with what its legend says.
-struct Field {
-  engine::FieldLocation location = engine::FieldLocation::kNone;
-  std::vector<float> values;
-  std::string title;
-  engine::ColorMap map = engine::ColorMap::kRainbow;
-  float lo = 0, hi = 1, threshold = -std::numeric_limits<float>::infinity();
-  bool range_given = false;  // the field's own default range (else min..max of the values)
-  bool low_is_worse = false;  // a far view (level of detail) shows the smallest values
-};
-
-// A length field's legend unit: the deck's (" [mm]"), marked when only inferred from the
-// element sizes (" [mm, inferred]"), "model length" when nothing says which.
-std::string length_label(const DeckUnits& units, const char* power = "") {
-  if (units.source == UnitSource::kNone) return std::string(" [model length") + power + "]";
-  std::string label = std::string(" [") + unit_name(units.length) + power;
-  if (units.source == UnitSource::kInferred) label += ", inferred";
-  return label + "]";
-}
-
-std::string unit_label(const char* unit, const DeckUnits& units) {
-  const std::string u = unit;
-  if (u == "deg") return " [deg]";
-  if (u == "length") return length_label(units);
-  if (u == "length^2") return length_label(units, "^2");
-  if (u == "s") return " [s]";
-  return "";
-}
-
-// Displacement and distance need the deck before the edit: nodes are matched by label.
-bool reference_fields(const Model& m, const Model& ref, const std::string& field, const DeckUnits& units, Field& f) {
-  f.location = engine::FieldLocation::kNode;
-  f.values.assign(m.nodes.size(), 0.0f);
-  if (field == "displacement") {
-    const Displacements d = displacement_by_label(m, ref);
-    for (std::size_t i = 0; i < d.value.size(); ++i) f.values[i] = float(d.value[i]);
-    if (d.unmatched)
-      std::cerr << "warning: " << d.unmatched << " nodes have no label in the reference deck (shown as 0)\n";
-    f.title = "displacement" + length_label(units);
-    return true;
-  }
-  // Exact point-to-surface distance to the reference shells (Embree closest-point queries).
-  auto surface = relax::SurfaceDistance::build(ref);
-  if (!surface) { print_error(surface.error()); return false; }
-  const auto box = ref.bounding_box();
-  const double diag = std::sqrt(std::pow(box.max[0] - box.min[0], 2) + std::pow(box.max[1] - box.min[1], 2) +
-                                std::pow(box.max[2] - box.min[2], 2));
-  std::vector<mw::Vec3> pts(m.nodes.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = {m.nodes.x[i], m.nodes.y[i], m.nodes.z[i]};
-  std::vector<double> radius(pts.size(), diag > 0 ? diag : 1.0), d(pts.size());
-  surface->distances(pts, radius, d);
-  for (std::size_t i = 0; i < d.size(); ++i) f.values[i] = float(d[i]);
-  f.title = "distance to reference" + length_label(units);
-  return true;
-}
-
 // One legend row as JSON: what the picture's key says, for scripts.
 nlohmann::ordered_json legend_entry_json(const engine::LegendEntry& e) {
   nlohmann::ordered_json j;
@@ -135,16 +78,12 @@ int run_render(const RenderArgs& a) {
     std::cerr << "meshwright: error: --view must be iso, front, top or side\n";
     return kExitBadInput;
   }
-  std::optional<quality::Metric> metric;
-  for (int k = 0; k < quality::kMetricCount; ++k)
-    if (a.field == quality::metric_info(quality::Metric(k)).key) metric = quality::Metric(k);
-  const bool needs_reference = a.field == "distance" || a.field == "displacement";
-  if (a.field != "part" && a.field != "quality" && a.field != "thickness" && !metric && !needs_reference) {
-    std::cerr << "meshwright: error: --field must be part, quality, thickness, distance, displacement or a metric (";
-    for (int k = 0; k < quality::kMetricCount; ++k) std::cerr << (k ? ", " : "") << quality::metric_info(quality::Metric(k)).key;
-    std::cerr << "), got '" << a.field << "'\n";
+  const std::optional<fields::FieldName> field = fields::parse_field_name(a.field);
+  if (!field) {
+    std::cerr << "meshwright: error: --field must be " << fields::field_names_help() << ", got '" << a.field << "'\n";
     return kExitBadInput;
   }
+  const bool needs_reference = fields::needs_reference(field->kind);
   if (needs_reference && a.reference.empty()) {
     std::cerr << "meshwright: error: --field " << a.field << " needs --reference DECK (the deck before the edit)\n";
     return kExitBadInput;
@@ -160,7 +99,7 @@ int run_render(const RenderArgs& a) {
     return kExitBadInput;
   }
   std::optional<quality::Criteria> criteria;
-  if (a.glyphs || a.field == "quality" || metric) {
+  if (a.glyphs || fields::needs_quality(field->kind)) {
     criteria = criteria_from_args(a.preset, a.criteria_file, a.target_size);
     if (!criteria) return kExitBadInput;
   }
@@ -216,60 +155,24 @@ int run_render(const RenderArgs& a) {
   const quality::QualityEvaluator no_quality;  // no criteria asked for: nothing judged
   const quality::QualityEvaluator& quality = criteria ? doc->quality(*criteria) : no_quality;
 
-  Field f;
-  if (metric || a.field == "quality" || a.field == "thickness") {
-    f.location = engine::FieldLocation::kShell;
-    f.values.resize(model.shells.size());
-    for (std::size_t e = 0; e < model.shells.size(); ++e) {
-      double v = 0;
-      if (metric) {
-        v = quality.metrics().value(*metric, e);
-      } else if (a.field == "quality") {
-        v = double(quality.status()[e]);
-      } else {
-        const auto& t = model.shells.thickness;
-        v = e < t.size() && std::isfinite(t[e][0]) ? 0.25 * (t[e][0] + t[e][1] + t[e][2] + t[e][3]) : std::nan("");
-        if (!std::isfinite(v)) {
-          const std::uint32_t p = model.shells.part[e];
-          v = p < model.parts.size() ? model.parts[p].thickness : std::nan("");
-        }
-      }
-      f.values[e] = float(v);
-    }
-    if (metric) {
-      const auto& info = quality::metric_info(*metric);
-      f.title = std::string(info.key) + unit_label(info.unit, units);
-      f.low_is_worse = !info.higher_is_worse;
-    } else if (a.field == "quality") {
-      f.title = "quality: 0 ok, 1 warning, 2 failure (" + criteria->name + ")";
-      f.map = engine::ColorMap::kTraffic;
-      f.lo = 0, f.hi = 2, f.range_given = true;
-    } else {
-      f.title = "thickness" + length_label(units);
-    }
-  } else if (needs_reference) {
-    if (!reference_fields(model, ref->model, a.field, units, f)) return kExitBadInput;
-  }
-  if (f.location != engine::FieldLocation::kNone && !f.range_given) {
-    const engine::ValueRange r = engine::finite_range(f.values);
-    f.lo = r.lo, f.hi = r.hi;
-  }
-  if (a.paper_range && a.field == "distance") {  // the paper's threshold and gradient (section 4.2)
-    f.lo = 0.05f;
-    f.hi = 1.0f;
-    f.threshold = 0.05f;
-  }
-  if (!a.range.empty()) f.lo = float(a.range[0]), f.hi = float(a.range[1]);
+  Result<fields::ScalarField> computed = fields::compute_field(
+      *field, {.model = &model, .quality = &quality, .criteria_name = criteria ? criteria->name : std::string(),
+               .reference = ref ? &ref->model : nullptr, .units = units});
+  if (!computed) { print_error(computed.error()); return kExitBadInput; }
+  fields::ScalarField& f = *computed;
+  for (const std::string& warning : f.warnings) std::cerr << "warning: " << warning << "\n";
+  fields::DisplayChoice choice;
+  choice.paper_range = a.paper_range;
+  if (!a.range.empty()) choice.range = {{float(a.range[0]), float(a.range[1])}};
   if (std::isfinite(a.threshold)) {
     if (!std::isfinite(float(a.threshold))) {  // the renderer holds it in single precision
       print_error(make_error(ErrorCode::kInvalidArgument, "--threshold is beyond single precision (|value| < 3.4e38)"));
       return kExitBadInput;
     }
-    f.threshold = float(a.threshold);
+    choice.threshold = float(a.threshold);
   }
-  if (cmap) f.map = *cmap;
-  // Undefined values (unknown thickness) in their own grey, not as the top colour.
-  const std::size_t undefined = engine::mark_undefined(f.values, f.threshold);
+  choice.map = cmap;
+  fields::prepare_display(f, choice);
 
   auto ctx = engine::Context::create();
   if (!ctx) { print_error(ctx.error()); return kExitBadInput; }
@@ -298,23 +201,8 @@ int run_render(const RenderArgs& a) {
     if (s && !selected.empty()) s = (*renderer)->set_selected_nodes(selected);
     // The legend is laid out first, so the model is framed in the space it leaves; the view is
     // fitted to the nodes' projected bounds there.
-    engine::Legend legend;
-    if (f.location == engine::FieldLocation::kNone) {
-      legend.gradient = false;
-      legend.keys.push_back(engine::part_key(model));
-    } else if (a.field == "quality") {
-      legend.title = "quality (" + criteria->name + "), shells";
-      legend.gradient = false;
-      legend.map = f.map;
-      legend.classes = engine::quality_classes(quality.status(), f.map);
-    } else {
-      legend = {.title = f.title, .range_min = f.lo, .range_max = f.hi, .map = f.map, .threshold = f.threshold,
-                .ticks = f.map == engine::ColorMap::kTraffic ? 3 : 5};
-    }
-    if (undefined > 0)
-      legend.classes.push_back({engine::kUndefinedColor, a.field == "thickness" ? "no thickness" : "undefined",
-                                static_cast<long long>(undefined)});
-    if (undefined > 0 && undefined == f.values.size()) legend.gradient = false;  // no value to scale
+    engine::Legend legend = fields::field_legend(f);
+    if (f.location == engine::FieldLocation::kNone) legend.keys.push_back(engine::part_key(model));
     if (a.glyphs) legend.keys.push_back(engine::glyph_key(quality.failed(), quality.warned()));
     legend.keys.push_back(engine::edge_key(features.edge_bits, a.crease));
     const engine::LegendLayout legend_layout = a.no_legend ? engine::LegendLayout{} : engine::layout_legend(legend, w, h);
@@ -328,8 +216,7 @@ int run_render(const RenderArgs& a) {
     opt.edges = !a.no_edges;
     opt.lod_pixels = a.lod_pixels;
     opt.glyphs = a.glyphs;
-    opt.field = {f.location, f.lo, f.hi, f.threshold};
-    opt.field.low_is_worse = f.low_is_worse;
+    opt.field = fields::field_display(f);
     if (s) s = (*renderer)->draw((*target)->view(), cam, opt);
     if (!s) { print_error(s.error()); rc = kExitBadInput; }
     if (rc == kExitOk) {

@@ -21,6 +21,12 @@ set_tests_properties(test_engine_lod PROPERTIES LABELS engine ENVIRONMENT "VK_IC
 mw_add_test(test_engine_others test_render_others.cpp)
 target_link_libraries(test_engine_others PRIVATE mw::engine)
 set_tests_properties(test_engine_others PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")
+# The scalar fields shared by render and the editor (editor/common/fields.h).
+if(TARGET mw_fields)
+  mw_add_test(test_fields test_fields.cpp)
+  target_link_libraries(test_fields PRIVATE mw_fields)
+  set_tests_properties(test_fields PROPERTIES LABELS engine)
+endif()
 mw_add_test(test_engine_pictures test_pictures.cpp)
 target_link_libraries(test_engine_pictures PRIVATE mw::engine)
 set_tests_properties(test_engine_pictures PROPERTIES LABELS engine ENVIRONMENT "VK_ICD_FILENAMES=${MW_LVP_ICD}")
