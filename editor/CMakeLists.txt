@@ -44,6 +44,9 @@ if(MW_BUILD_ENGINE)
   # The manipulator and the deformation's drag without ImGui (tests/engine/test_deform_tool.cpp).
   add_library(mw_editor_deform STATIC app/deform_tool.cpp)
   target_link_libraries(mw_editor_deform PUBLIC mw::core PRIVATE mw::warnings)
+  # The selection tools and the part tree without ImGui (tests/engine/test_selection_tool.cpp).
+  add_library(mw_editor_select STATIC app/selection_tool.cpp app/part_tree.cpp)
+  target_link_libraries(mw_editor_select PUBLIC mw::engine PRIVATE mw::warnings)
   # The worker thread and the quality and relaxation panels (ImGui, no window): tests/editor.
   add_library(mw_editor_panels STATIC app/worker.cpp app/relax_panel.cpp)
   target_link_libraries(mw_editor_panels PUBLIC mw::core PkgConfig::IMGUI PRIVATE mw::warnings)
@@ -54,4 +57,6 @@ if(MW_BUILD_ENGINE)
   add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp common/png_write.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
   target_link_libraries(meshwright-editor PRIVATE mw_fields)  # editor/common/fields.h
+  target_sources(meshwright-editor PRIVATE app/editor_select.cpp)  # the selection tools and part tree
+  target_link_libraries(meshwright-editor PRIVATE mw_editor_select)
 endif()

@@ -290,13 +290,23 @@ Status Renderer::upload_topology(const Model& model, const Topology& topology,
     for (std::uint32_t e : topology.boundary_edges) cls[e] = MW_EDGE_FREE;
     for (std::uint32_t e : topology.non_manifold_edges) cls[e] = MW_EDGE_NON_MANIFOLD;
   }
-  std::size_t nf = 0;
-  for (std::uint8_t c : cls) nf += c != 0;
+  // Edges only hidden parts' shells use are not drawn (kHiddenEdge; the topology has no deleted shells).
+  constexpr std::uint8_t kHiddenEdge = 0xFF;
+  if (!part_visible_.empty() && topology.edge_shells.rows() == ne) {
+    for (std::size_t e = 0; e < ne; ++e) {
+      bool shown = false;
+      for (std::uint32_t s : topology.edge_shells.row(e))
+        shown = shown || (s < model.shells.part.size() && part_shown(model.shells.part[s]));
+      if (!shown) cls[e] = kHiddenEdge;
+    }
+  }
+  std::size_t nf = 0, nh = 0;
+  for (std::uint8_t c : cls) nf += c != 0 && c != kHiddenEdge, nh += c == kHiddenEdge;
   auto mk = [&](Buffer& b, std::size_t bytes, VkBufferUsageFlags extra = 0) { return make_storage(b, bytes, extra); };
   if (Status s = mk(positions_, nn * 3 * sizeof(float)); !s) return s;
   if (Status s = mk(tri_index_, ns * MW_VERTS_PER_SHELL_FILL * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT); !s)
     return s;
-  if (Status s = mk(edge_nodes_, (ne - nf) * 2 * sizeof(std::uint32_t)); !s) return s;
+  if (Status s = mk(edge_nodes_, (ne - nf - nh) * 2 * sizeof(std::uint32_t)); !s) return s;
   if (Status s = mk(feature_edges_, nf * 4 * sizeof(std::uint32_t)); !s) return s;
   if (Status s = mk(shell_part_, ns * sizeof(std::uint32_t)); !s) return s;
   if (Status s = mk(part_color_, (model.parts.size() + 1) * 4 * sizeof(float)); !s) return s;
@@ -305,19 +315,20 @@ Status Renderer::upload_topology(const Model& model, const Topology& topology,
   auto* part = static_cast<std::uint32_t*>(shell_part_.mapped);
   for (std::size_t e = 0; e < ns; ++e) {
     const auto& n = model.shells.nodes[e];
-    const bool deleted = model.shells.flags.size() == ns && (model.shells.flags[e] & kShellDeleted);
-    // A deleted shell collapses to node n0: zero-area triangles draw nothing.
+    const std::uint32_t p = e < model.shells.part.size() ? model.shells.part[e] : 0;
+    part[e] = p < model.parts.size() ? p : static_cast<std::uint32_t>(model.parts.size());
+    // A deleted shell, or one of a hidden part, collapses to node n0: zero-area triangles draw nothing.
+    const bool deleted = (model.shells.flags.size() == ns && (model.shells.flags[e] & kShellDeleted)) || !part_shown(part[e]);
     const std::array<std::uint32_t, 4> m = deleted ? std::array<std::uint32_t, 4>{n[0], n[0], n[0], n[0]} : n;
     const std::uint32_t t[6] = {m[0], m[1], m[2], m[0], m[2], m[3]};  // tria: 2nd is degenerate
     std::memcpy(tri + 6 * e, t, sizeof(t));
-    const std::uint32_t p = e < model.shells.part.size() ? model.shells.part[e] : 0;
-    part[e] = p < model.parts.size() ? p : static_cast<std::uint32_t>(model.parts.size());
   }
   auto* plain = static_cast<std::uint32_t*>(edge_nodes_.mapped);
   auto* emph = static_cast<std::uint32_t*>(feature_edges_.mapped);
   std::size_t ip = 0, ie = 0;
   for (std::size_t e = 0; e < ne; ++e) {
     const auto& en = topology.edge_nodes[e];
+    if (cls[e] == kHiddenEdge) continue;
     if (cls[e] == 0) {
       plain[2 * ip] = en[0];
       plain[2 * ip + 1] = en[1];
@@ -396,7 +407,8 @@ void Renderer::write_descriptors() {
 Status Renderer::update(const Model& model, const Topology& topology, std::span<const std::uint8_t> edge_bits) {
   const Versions& v = model.versions();
   bool new_topology = false;
-  if (model_ != &model || v.topology != uploaded_.topology) {
+  if (model_ != &model || v.topology != uploaded_.topology || parts_changed_) {
+    parts_changed_ = false;
     if (Status s = upload_topology(model, topology, edge_bits); !s) return s;
     uploaded_.positions = 0;
     new_topology = true;
@@ -793,12 +805,31 @@ Result<std::vector<std::uint8_t>> Renderer::read_color_map() const {
   return out;
 }
 
+void Renderer::set_part_visibility(std::span<const std::uint8_t> visible) {
+  // All shown is kept as empty, so that the common case costs no lookups at upload.
+  const bool all = std::all_of(visible.begin(), visible.end(), [](std::uint8_t b) { return b != 0; });
+  std::vector<std::uint8_t> want = all ? std::vector<std::uint8_t>{} : std::vector<std::uint8_t>(visible.begin(), visible.end());
+  if (want == part_visible_) return;
+  part_visible_ = std::move(want);
+  parts_changed_ = true;
+}
+
 Status Renderer::set_quality(std::span<const std::uint32_t> failed, std::span<const std::uint32_t> warned,
                              std::span<const std::uint8_t> shape) {
   assert(model_ != nullptr && failed.size() == model_->shells.size() && warned.size() == failed.size());
   assert(shape.empty() || shape.size() == failed.size());
   vkDeviceWaitIdle(ctx_.device());
   const std::size_t ns = failed.size();
+  // Hidden parts show no glyphs (nor level-of-detail markers): their masks are taken as clear.
+  std::vector<std::uint32_t> shown_failed, shown_warned;
+  if (!part_visible_.empty()) {
+    shown_failed.assign(failed.begin(), failed.end());
+    shown_warned.assign(warned.begin(), warned.end());
+    for (std::size_t e = 0; e < ns && e < model_->shells.part.size(); ++e)
+      if (!part_shown(model_->shells.part[e])) shown_failed[e] = shown_warned[e] = 0;
+    failed = shown_failed;
+    warned = shown_warned;
+  }
   std::size_t glyph_count = 0;
   for (std::size_t e = 0; e < ns; ++e) glyph_count += std::size_t(std::popcount(failed[e] | warned[e]));
   const VkBufferUsageFlags su = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;

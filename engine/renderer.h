@@ -146,6 +146,13 @@ class Renderer {
                      std::span<const std::uint8_t> shape = {});
   // Removes the glyphs.
   void clear_quality() { has_flags_ = false; }
+  // Per-part visibility (the editor's part tree): one byte per part of the model given to
+  // update(), 0 = hidden; empty (the default) = every part shown. A hidden part's shells are
+  // drawn as nothing, as deleted ones (fill, ID image, level of detail), its edges that no shown
+  // shell uses are left out and so are its glyphs. Takes effect at the next update(), which
+  // then uploads the topology again (a show / hide is rare; frames pay nothing for it); give
+  // the quality again (set_quality) and the selection after that update, as after any topology upload.
+  void set_part_visibility(std::span<const std::uint8_t> visible);
   // The selected nodes (indices into the model of update()), drawn as small white octahedra;
   // those hidden behind the surface are drawn see-through, so the whole selection is seen.
   Status set_selected_nodes(std::span<const std::uint32_t> nodes);
@@ -209,6 +216,10 @@ class Renderer {
   VkPipeline nodes_hidden_ = VK_NULL_HANDLE, nodes_visible_ = VK_NULL_HANDLE;
   Buffer selected_;
   std::uint32_t selected_count_ = 0;
+  std::vector<std::uint8_t> part_visible_;  // set_part_visibility(); empty = all shown
+  bool parts_changed_ = false;              // the next update() uploads the topology again
+  // Whether part index `p` is shown (parts past the mask, and the "no part" index, are).
+  bool part_shown(std::uint32_t p) const { return p >= part_visible_.size() || part_visible_[p] != 0; }
   Buffer shell_quality_, glyphs_, glyph_draw_;
   bool has_flags_ = false;
   Buffer positions_, tri_index_, edge_nodes_, feature_edges_, shell_part_, part_color_;

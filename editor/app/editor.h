@@ -102,6 +102,7 @@
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "editor/app/deform_tool.h"
+#include "editor/app/editor_select.h"
 #include "editor/app/history_compare.h"
 #include "editor/app/input.h"
 #include "editor/app/relax_panel.h"
@@ -263,6 +264,20 @@ class Editor {
   void draw_ring();
   bool run_rotate_action(const std::string& action);
   RotatePanel rotate_panel_;
+  // The selection tools and the part tree (editor_select.cpp; logic in selection_tool.h and
+  // part_tree.h): panel sections, the mouse on the lasso / box / feature click (true when it
+  // took the mouse: no orbit), L / B / Esc / Delete, the requests applied once per frame, the
+  // selection and shown parts brought into the renderers, the lasso outline, --actions' steps.
+  void draw_select_panel();
+  void draw_part_tree();
+  bool select_input(double x, double y, bool left, bool pressed_now);
+  std::optional<ShellIndex> shell_under(double px, double py);
+  void select_keys();
+  void apply_select_requests();
+  Status sync_selection();
+  void draw_selection_overlay();
+  bool run_select_action(const std::string& action);
+  SelectUi select_;
 
   DeformTool tool_;
   DeformPanel deform_panel_;

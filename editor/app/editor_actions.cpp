@@ -249,7 +249,7 @@ bool Editor::run_action(const std::string& action) {
     if (!state) ui_.status = "no such history row: " + action;
     else if (go) go_to_step(*state);
     else choose_compare_state(*state);
-  } else {
+  } else if (!run_select_action(action)) {
     return false;
   }
   std::cout << action << ": " << ui_.status << "\n" << quality_line() << "\n";

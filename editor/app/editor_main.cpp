@@ -312,21 +312,24 @@ int Editor::run(const Options& o) {
                    "cancel, move-normal:D, relax-on-release:on|off, rotate-axis:N1/N2 or N/normal|x|y|z or N/DX/DY/DZ, "
                    "rotate-drag:DEG, rotate-exact:DEG, relax-panel:full|hierarchical, relax-panel:selection:on|off, "
                    "relax-panel:iterations:N, relax-panel:crease:DEG, relax-start, relax-cancel, wait-idle, "
-                   "relax-map:displacement|distance|none)\n";
+                   "relax-map:displacement|distance|none, select-*, part-*: see editor.h)\n";
       rc = 2;
       break;
     }
     poll_worker();            // a finished job's edit, through the document, once per frame
     apply_deform_requests();  // the manipulator's, through the document, once per frame
+    apply_select_requests();  // the selection tools' and the part tree's
     if (was_dual != ui_.dual) camera_ = fit_view(preset_);  // the views' aspect ratio changed
     draw_view_labels();
     draw_field_legend();
     draw_manipulator();
+    draw_selection_overlay();
     ImGui::Render();
     if (dirty_field_ || was_dual != ui_.dual) {
       if (Status s = make_views(swapchain_->width(), swapchain_->height()); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
       dirty_field_ = false;
     }
+    if (Status s = sync_selection(); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
     if (Status s = sync_preview(edited_view()); !s) { std::cerr << s.error().to_string() << "\n"; rc = 2; break; }
     BoundingBox depth_box = doc_->model().bounding_box();
     if (const StateCompare* c = compare_.shown(doc_->doc); c && !c->box.empty) {  // the compared state may reach further
@@ -412,7 +415,11 @@ int main(int argc, char** argv) {
                  "rotate-axis:N1/N2 (two node labels) or N/normal|x|y|z or N/DX/DY/DZ, rotate-drag:DEG (previewed), "
                  "rotate-exact:DEG; the relaxation panel (editor.h): relax-panel:full|hierarchical, relax-panel:selection:on|off, "
                  "relax-panel:iterations:N, relax-panel:crease:DEG, relax-start, relax-cancel, wait-idle, "
-                 "relax-map:displacement|distance|none");
+                 "relax-map:displacement|distance|none; the selection (editor.h): select-expr:EXPR, select-lasso:X/Y;X/Y;..., "
+                 "select-box:X/Y;X/Y, select-feature:SHELL/ANGLE, select-with:none|shift|ctrl|shift+ctrl, "
+                 "select-mode:nodes|elements, select-visible-only:on|off, select-clear, select-invert, select-grow[:N], "
+                 "select-shrink[:N], select-delete; the part tree: part-show:LABEL, part-hide:LABEL, part-isolate:LABEL, "
+                 "part-show-all");
   app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
   app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);

@@ -305,6 +305,7 @@ void Editor::draw_panel() {
   draw_history();
   draw_deform_panel();
   draw_relax_panel();
+  draw_select_panel();
   ImGui::Separator();
   if (ImGui::Button("save (Ctrl+S)")) request_save("");
   ImGui::SameLine();
@@ -339,7 +340,8 @@ void Editor::handle_input() {
     const bool left = in.held(kLeft);
     const bool right = in.held(kRight) || in.held(kMiddle);
     // The manipulator first: a press on its arrow or disk drags it instead of the camera.
-    const bool tool = !dragging_ && deform_input(x, y, left, in.pressed[kLeft]);
+    const bool tool = !dragging_ && (deform_input(x, y, left, in.pressed[kLeft]) ||
+                                     select_input(x, y, left, in.pressed[kLeft]));
     if (tool) {
     } else if ((left || right) && !dragging_) {
       dragging_ = true, moved_ = false;
@@ -371,6 +373,7 @@ void Editor::handle_input() {
     if (in.ctrl && in.key_pressed(GLFW_KEY_Y)) redo();
     if (in.ctrl && in.key_pressed(GLFW_KEY_S)) request_save("");
     if (in.key_pressed(GLFW_KEY_ESCAPE)) deform_requests_.push_back({.kind = DeformRequest::Kind::kCancel});
+    select_keys();
   }
 }
 

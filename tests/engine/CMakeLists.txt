@@ -76,3 +76,10 @@ if(TARGET mw_editor_session)
   mw_add_test(test_editor_session test_session_script.cpp)
   target_link_libraries(test_editor_session PRIVATE mw_editor_session)
 endif()
+# The editor's selection tools and part tree without a window (editor/app/selection_tool.h,
+# part_tree.h); an editor run under Xvfb doing a lasso and a part isolate.
+if(TARGET mw_editor_select)
+  mw_add_test(test_editor_selection_tool test_selection_tool.cpp)
+  target_link_libraries(test_editor_selection_tool PRIVATE mw_editor_select)
+  set_tests_properties(test_editor_selection_tool PROPERTIES LABELS engine)
+endif()
