@@ -26,13 +26,15 @@
 // move-normal:D, relax-on-release:on|off; the rotation: rotate-axis:N1/N2 (through two nodes,
 // labels), rotate-axis:N/normal|x|y|z or N/DX/DY/DZ (a node and a direction), rotate-drag:DEG
 // (pressed on the ring and dragged, previewed; then release or cancel), rotate-exact:DEG; the
-// relaxation panel: relax-panel:..., relax-start, relax-cancel, wait-idle, relax-map:... (below).
+// relaxation panel: relax-panel:..., relax-start, relax-cancel, wait-idle, relax-map:... (below);
+// the selection and the part tree: select-*, part-* (see Selection below).
 //
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
 // nearest node; the manipulator is placed on that node). Keys: F fit, 1-4 views (iso, front,
 // top, side), P perspective/orthographic, G glyphs, E edges, R relax (the relaxation panel's
 // settings; defaults as `meshwright relax`), Ctrl+Z undo, Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S
-// save, Esc cancels the manipulator's drag.
+// save, Esc cancels the manipulator's drag and a lasso or box in progress, L lasso tool, B box
+// tool, Delete deletes the selection's shells (see Selection below).
 //
 // The manipulator (paper, Fig. 3; editor/app/deform_tool.h for its logic, editor_deform.cpp for
 // its panel, mouse handling and drawing): an arrow along the node's normal and a disk in its
@@ -49,6 +51,38 @@
 // the manipulator) with the panel's weights, free ends followed fully when "free ends" is on;
 // previewed like the arrow drag, released as one undo step (relax folded in), Esc cancels;
 // "rotate by [deg]" turns by an exact angle.
+//
+// Selection (editor/app/selection_tool.h for the logic, editor_select.cpp for the panel, mouse
+// and drawing): the tool mode keys L (lasso) and B (box) switch a left drag from orbit to
+// drawing a lasso (a polyline over the view, closed automatically) or a box; the same key again,
+// or "orbit" in the panel, goes back. Shift at the release adds, Ctrl subtracts, both
+// intersect; Esc cancels a lasso or box in progress. "feature" in the panel makes a click
+// select the feature region of the clicked shell at the panel's crease angle. The expression
+// box (selection.h's language) applies on Enter, Up / Down walk its history, and the count of
+// what it names follows the typing (a parse error shown inline). Clear, invert, grow and
+// shrink (by element rings); node or element mode; "visible only" takes only nodes not hidden
+// behind the surface. Delete deletes the selected shells (element mode) or the shells whose
+// nodes are all selected (node mode): kShellDeleted, an edit like any other. Every change is
+// one selection edit through the document (undo, redo, journal); the selected nodes (element
+// mode: the selected shells' nodes) are drawn as octahedra, see-through where hidden.
+// The part tree (editor/app/part_tree.h): one row per part (label, title, live shells,
+// thickness in the deck unit, material, colour); its checkbox shows or hides the part, a
+// double-click isolates it. Hidden parts are not drawn (Renderer::set_part_visibility) and the
+// lasso and box skip their nodes; visibility is a view state, not an edit.
+//
+// --actions steps of the selection (view pixels of the edited view, x right, y down; a step
+// runs at once, as the mouse would have done it):
+//   select-expr:EXPR          the expression box (no ',' inside: --actions splits on it; use
+//                             "or" or "|" instead)
+//   select-lasso:X/Y;X/Y;...  a lasso pressed at the first point, dragged through the others
+//   select-box:X/Y;X/Y        a box from corner to corner
+//   select-feature:SHELL/ANGLE  the feature region of the shell labelled SHELL (ANGLE degrees;
+//                             without /ANGLE the panel's)
+//   select-with:none|shift|ctrl|shift+ctrl  the modifiers the following select steps are
+//                             released with (replace, add, subtract, intersect)
+//   select-mode:nodes|elements, select-visible-only:on|off
+//   select-clear, select-invert, select-grow[:N], select-shrink[:N], select-delete
+//   part-show:LABEL, part-hide:LABEL, part-isolate:LABEL, part-show-all
 //
 // Saving goes through Document::save (lossless, atomic; the journal restarts only after the
 // rename). Replacing the deck that was read, or any existing file with "Save as", is asked
