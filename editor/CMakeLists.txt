@@ -50,12 +50,17 @@ if(MW_BUILD_ENGINE)
   # The worker thread and the quality and relaxation panels (ImGui, no window): tests/editor.
   add_library(mw_editor_panels STATIC app/worker.cpp app/relax_panel.cpp)
   target_link_libraries(mw_editor_panels PUBLIC mw::core PkgConfig::IMGUI PRIVATE mw::warnings)
+  # The input replay's format, schedule, recorder and frame log without a window
+  # (tests/engine/test_replay_format.cpp; docs/editor-replay.md).
+  add_library(mw_editor_replay STATIC app/replay.cpp app/input_keys.cpp)
+  target_link_libraries(mw_editor_replay PUBLIC mw::core glfw PRIVATE mw::warnings)  # glfw: its key codes (header)
   # The session script, recent files and the two views' states without ImGui (tests/engine/test_session_script.cpp).
   add_library(mw_editor_session STATIC app/session_script.cpp app/recent_files.cpp app/views.cpp)
   target_link_libraries(mw_editor_session PUBLIC mw_editor_deform mw_editor_compare mw::core nlohmann_json::nlohmann_json
                         PRIVATE mw::warnings)
-  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp common/png_write.cpp)
-  target_link_libraries(meshwright-editor PRIVATE mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
+  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp
+                 app/editor_replay.cpp common/png_write.cpp)
+  target_link_libraries(meshwright-editor PRIVATE mw_editor_replay mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
   target_link_libraries(meshwright-editor PRIVATE mw_fields)  # editor/common/fields.h
   target_sources(meshwright-editor PRIVATE app/editor_select.cpp)  # the selection tools and part tree
   target_link_libraries(meshwright-editor PRIVATE mw_editor_select)

@@ -142,6 +142,7 @@
 #include "editor/app/relax_panel.h"
 #include "editor/app/worker.h"
 #include "editor/common/fields.h"
+#include "editor/app/replay.h"
 #include "engine/context.h"
 #include "engine/renderer.h"
 #include "engine/swapchain.h"
@@ -222,6 +223,9 @@ class Editor {
     RecoverChoice recover = RecoverChoice::kAsk;
     // Steps run one per frame before the screenshot (tests, reports): relax, undo, redo.
     std::vector<std::string> actions;
+    // The input replay to play, the file to record the user's events to, the frame-time log
+    // (editor_replay.cpp, docs/editor-replay.md). With a replay, --screenshot is taken at its quit.
+    std::string replay, record, frame_log;
   };
   int run(const Options& o);
   ~Editor();
@@ -327,8 +331,27 @@ class Editor {
   // This frame's mouse and keys (editor/app/input.h): read them here, never from GLFW directly.
   InputFrame input_;
   GlfwInput glfw_input_;
-  // Fills input_ for the frame (after ImGui_ImplGlfw_NewFrame, before ImGui::NewFrame).
+  // Fills input_ for the frame (after ImGui_ImplGlfw_NewFrame, before ImGui::NewFrame): from
+  // GLFW, or the replay's events due (given to ImGui too); records them with --record.
   void begin_input_frame();
+  // The replay (editor_replay.cpp): read at start (errors name file:line), its positions
+  // resolved through the camera, its "action" lines run after the input (false: an unknown
+  // one), its screenshots and quit after the frame is drawn (false: leave the loop), and the
+  // recording and frame log written at exit.
+  Status start_replay(const Options& o);
+  Result<ReplayPlayer::Resolved> replay_position(const ReplayPosition& p);
+  bool run_replay_steps();
+  // --actions replay-select:EXPR: the node selection replaced by a selection expression, one
+  // undo step (tests and benchmarks that need a selection without drawing a lasso).
+  void replay_select(const std::string& expression);
+  bool replay_wants_shot() const;
+  bool end_replay_frame(bool drawn, const std::vector<std::uint8_t>& shot, int& rc);
+  void finish_replay();
+  // A worker operation runs or is queued (the replay's wait-idle waits for false).
+  bool worker_busy() const;
+  ReplayRun replay_;
+  bool replay_failed_ = false;
+  std::string screenshot_at_quit_;  // --screenshot with a replay
 
   GLFWwindow* window_ = nullptr;
   std::unique_ptr<engine::Context> ctx_;

@@ -59,6 +59,7 @@ void Editor::draw_deform_panel() {
   ImGui::Checkbox("free ends", &deform_panel_.free_ends);
   ImGui::SameLine();
   ImGui::Checkbox("relax on release", &deform_panel_.relax_on_release);
+  note_widget("relax on release");  // replays click widgets by name (input.h)
   float radius = float(deform_panel_.region_radius);
   if (ImGui::InputFloat(("radius [" + unit + "]").c_str(), &radius, 0, 0, "%.3g"))
     deform_panel_.region_radius = std::max(0.0f, radius);

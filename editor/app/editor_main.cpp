@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -200,7 +201,10 @@ Editor::~Editor() {
 int Editor::run(const Options& o) {
   const std::string& deck = o.deck;
   const std::string& screenshot = o.screenshot;
-  const int frames = o.frames;
+  // With a replay, the replay decides when to quit (and --screenshot is taken then).
+  const int frames = o.replay.empty() ? o.frames : std::numeric_limits<int>::max();
+  if (Status s = start_replay(o); !s) { std::cerr << "error: " << s.error().to_string() << "\n"; return 2; }
+  if (!o.replay.empty()) screenshot_at_quit_ = screenshot;
   doc_ = load(deck);
   if (!doc_) return 2;
   if (!o.reference.empty()) {
@@ -317,6 +321,7 @@ int Editor::run(const Options& o) {
       break;
     }
     poll_worker();            // a finished job's edit, through the document, once per frame
+    if (!run_replay_steps()) { rc = 2; break; }  // the replay's "action" lines
     apply_deform_requests();  // the manipulator's, through the document, once per frame
     apply_select_requests();  // the selection tools' and the part tree's
     if (was_dual != ui_.dual) camera_ = fit_view(preset_);  // the views' aspect ratio changed
@@ -342,7 +347,8 @@ int Editor::run(const Options& o) {
     fit_depth(camera_, depth_box);
     const engine::DrawOptions opt = draw_options();
     // The screenshot waits for the actions, each on its own frame.
-    const bool shoot = !screenshot.empty() && frame + 1 >= std::max<int>(frames, int(o.actions.size()) + 1);
+    const bool shoot_once = !screenshot.empty() && frame + 1 >= std::max<int>(frames, int(o.actions.size()) + 1);
+    const bool shoot = shoot_once || replay_wants_shot();
     std::vector<std::uint8_t> shot;
     auto ok = swapchain_->frame(
         [&](const engine::Swapchain::FrameContext& f) {
@@ -370,7 +376,8 @@ int Editor::run(const Options& o) {
         shoot ? &shot : nullptr);
     if (!ok) { std::cerr << ok.error().to_string() << "\n"; rc = 2; break; }
     if (!*ok) rebuild = true;
-    if (shoot && *ok) {
+    if (!end_replay_frame(*ok, shot, rc)) break;  // the replay's screenshots, quit, frame log
+    if (shoot_once && *ok) {
       std::string error;
       if (!write_png_atomic(screenshot, swapchain_->width(), swapchain_->height(), shot, error)) {
         std::cerr << "error: " << error << "\n";
@@ -381,6 +388,7 @@ int Editor::run(const Options& o) {
       break;
     }
   }
+  finish_replay();  // --record and --frame-log written
   vkDeviceWaitIdle(ctx_->device());
   ImGui_ImplVulkan_Shutdown();
   ImGui_ImplGlfw_Shutdown();
@@ -420,6 +428,10 @@ int main(int argc, char** argv) {
                  "select-mode:nodes|elements, select-visible-only:on|off, select-clear, select-invert, select-grow[:N], "
                  "select-shrink[:N], select-delete; the part tree: part-show:LABEL, part-hide:LABEL, part-isolate:LABEL, "
                  "part-show-all");
+  app.add_option("--replay", o.replay, "Play an input replay (mouse and key events; docs/editor-replay.md)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--record", o.record, "Record the session's mouse and key events as a replay, written at exit");
+  app.add_option("--frame-log", o.frame_log, "Write a frame-time log at exit (per frame: start and duration in ms, events)");
   app.add_option("--screenshot", o.screenshot, "Save the window as PNG after --frames frames and quit (tests, reports)");
   app.add_option("--frames", o.frames, "Frames before the screenshot (at least one more than the actions)")->default_val(3);
   CLI11_PARSE(app, argc, argv);

@@ -100,8 +100,10 @@ void Editor::draw_save_question() {
   ImGui::Text("%s exists%s.", pending_save_->c_str(), t && t == read ? " (this document's deck)" : "");
   ImGui::TextUnformatted("Replace it with the current state?");
   if (ImGui::Button("Replace")) save_now(*pending_save_);
+  note_widget("Replace");  // replays click widgets by these names (input.h)
   ImGui::SameLine();
   if (ImGui::Button("Cancel")) pending_save_.reset(), ui_.status = "not saved";
+  note_widget("Cancel");
   if (!pending_save_) ImGui::CloseCurrentPopup();
   ImGui::EndPopup();
 }
@@ -308,6 +310,7 @@ void Editor::draw_panel() {
   draw_select_panel();
   ImGui::Separator();
   if (ImGui::Button("save (Ctrl+S)")) request_save("");
+  note_widget("save");
   ImGui::SameLine();
   ImGui::TextDisabled(d.modified() ? "unsaved changes" : "saved");
   ImGui::SetNextItemWidth(200);
@@ -324,8 +327,6 @@ void Editor::draw_panel() {
                      "arrow or disk, Esc cancels); F fit, 1-4 views");
   ImGui::End();
 }
-
-void Editor::begin_input_frame() { input_ = glfw_input_.poll(); }
 
 void Editor::handle_input() {
   ImGuiIO& io = ImGui::GetIO();

@@ -6,6 +6,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include <map>
 #include <string>
 #include <string_view>
 
@@ -19,23 +20,13 @@ int mods_of(int glfw_mods) {
          (glfw_mods & GLFW_MOD_ALT ? kModAlt : 0);
 }
 
-struct NamedKey {
-  std::string_view name;
-  int key;
-};
-constexpr NamedKey kNamedKeys[] = {
-    {"escape", GLFW_KEY_ESCAPE}, {"enter", GLFW_KEY_ENTER},       {"tab", GLFW_KEY_TAB},
-    {"backspace", GLFW_KEY_BACKSPACE}, {"delete", GLFW_KEY_DELETE}, {"space", GLFW_KEY_SPACE},
-    {"left", GLFW_KEY_LEFT},     {"right", GLFW_KEY_RIGHT},       {"up", GLFW_KEY_UP},
-    {"down", GLFW_KEY_DOWN},     {"home", GLFW_KEY_HOME},         {"end", GLFW_KEY_END},
-    {"pageup", GLFW_KEY_PAGE_UP}, {"pagedown", GLFW_KEY_PAGE_DOWN}, {"insert", GLFW_KEY_INSERT},
-    {"minus", GLFW_KEY_MINUS},   {"equal", GLFW_KEY_EQUAL},
-};
-
 // The keys ImGui's 1.86 GLFW backend tracks in io.KeysDown (its key codes are GLFW's).
 constexpr int kImguiKeys = 512;
 // Keys a replayed frame put down, released at the next replayed frame.
 std::vector<int> g_replayed_down;
+// The noted widgets by name (bounded: names are the code's literals).
+std::map<std::string, WidgetRect, std::less<>> g_widgets;
+std::string g_scroll_to;
 
 }  // namespace
 
@@ -104,6 +95,26 @@ void feed_imgui(const InputFrame& f) {
   for (char32_t c : f.text) io.AddInputCharacter(unsigned(c));
 }
 
+void note_widget(const char* name) {
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  // Visible means wholly inside the window's clipping rectangle: a half-hidden button could
+  // take the click on its hidden half.
+  const ImVec2 c0 = ImGui::GetWindowDrawList()->GetClipRectMin(), c1 = ImGui::GetWindowDrawList()->GetClipRectMax();
+  const bool visible = ImGui::IsItemVisible() && a.x >= c0.x && a.y >= c0.y && b.x <= c1.x && b.y <= c1.y;
+  g_widgets[name] = {a.x, a.y, b.x, b.y, visible, ImGui::GetFrameCount()};
+  if (!visible && g_scroll_to == name) {
+    ImGui::SetScrollHereY(0.5f);
+    g_scroll_to.clear();
+  }
+}
+
+void scroll_to_widget(const std::string& name) { g_scroll_to = name; }
+
+const WidgetRect* find_widget(const std::string& name) {
+  const auto it = g_widgets.find(name);
+  return it == g_widgets.end() ? nullptr : &it->second;
+}
+
 const char* button_name(int button) {
   switch (button) {
     case kLeft: return "left";
@@ -111,27 +122,6 @@ const char* button_name(int button) {
     case kMiddle: return "middle";
     default: return nullptr;
   }
-}
-
-int key_from_name(const std::string& name) {
-  if (name.size() == 1 && name[0] >= 'a' && name[0] <= 'z') return GLFW_KEY_A + (name[0] - 'a');
-  if (name.size() == 1 && name[0] >= '0' && name[0] <= '9') return GLFW_KEY_0 + (name[0] - '0');
-  if (name.size() >= 2 && name.size() <= 3 && name[0] == 'f' && name.find_first_not_of("0123456789", 1) == std::string::npos) {
-    const int n = std::stoi(name.substr(1));
-    if (n >= 1 && n <= 12) return GLFW_KEY_F1 + (n - 1);
-  }
-  for (const NamedKey& k : kNamedKeys)
-    if (k.name == name) return k.key;
-  return -1;
-}
-
-std::string key_name(int key) {
-  if (key >= GLFW_KEY_A && key <= GLFW_KEY_Z) return std::string(1, char('a' + (key - GLFW_KEY_A)));
-  if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) return std::string(1, char('0' + (key - GLFW_KEY_0)));
-  if (key >= GLFW_KEY_F1 && key <= GLFW_KEY_F12) return "f" + std::to_string(key - GLFW_KEY_F1 + 1);
-  for (const NamedKey& k : kNamedKeys)
-    if (k.key == key) return std::string(k.name);
-  return {};
 }
 
 }  // namespace mw::editor

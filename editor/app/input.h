@@ -92,6 +92,20 @@ class GlfwInput {
 // typed text. Keys pressed in the previous replayed frame are released first.
 void feed_imgui(const InputFrame& f);
 
+// Widgets a replay can click by name (`click left widget "relax on release"`): call
+// note_widget("relax on release") right after the ImGui item. find_widget gives its rectangle as
+// last drawn (window pixels), and whether it was visible (not scrolled away or clipped).
+struct WidgetRect {
+  float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool visible = false;
+  int frame = -1;  // ImGui's frame count when it was noted
+};
+void note_widget(const char* name);
+const WidgetRect* find_widget(const std::string& name);
+// The next note_widget(name) of a widget out of view scrolls its window to it (ImGui's
+// SetScrollHereY), as a user would before clicking it.
+void scroll_to_widget(const std::string& name);
+
 // "left", "right", "middle"; nullptr for another index.
 const char* button_name(int button);
 // A GLFW key by the name the replay format uses ("a".."z", "0".."9", "f1".."f12", "escape",
