@@ -115,13 +115,4 @@ const WidgetRect* find_widget(const std::string& name) {
   return it == g_widgets.end() ? nullptr : &it->second;
 }
 
-const char* button_name(int button) {
-  switch (button) {
-    case kLeft: return "left";
-    case kRight: return "right";
-    case kMiddle: return "middle";
-    default: return nullptr;
-  }
-}
-
 }  // namespace mw::editor

@@ -26,6 +26,15 @@ constexpr NamedKey kNamedKeys[] = {
 
 }  // namespace
 
+const char* button_name(int button) {
+  switch (button) {
+    case kLeft: return "left";
+    case kRight: return "right";
+    case kMiddle: return "middle";
+    default: return nullptr;
+  }
+}
+
 int key_from_name(const std::string& name) {
   if (name.size() == 1 && name[0] >= 'a' && name[0] <= 'z') return GLFW_KEY_A + (name[0] - 'a');
   if (name.size() == 1 && name[0] >= '0' && name[0] <= '9') return GLFW_KEY_0 + (name[0] - '0');

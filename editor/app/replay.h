@@ -39,7 +39,7 @@
 namespace mw::editor {
 
 inline constexpr std::size_t kMaxReplayBytes = 16u << 20;
-inline constexpr std::size_t kMaxEvents = 1'000'000;
+inline constexpr std::size_t kMaxEvents = 200'000;  // some 40 MB parsed; an hour of recorded moves
 inline constexpr std::size_t kMaxLineBytes = 4096;
 inline constexpr std::size_t kMaxDragSteps = 10'000;
 inline constexpr double kMaxCoordinate = 1e6;    // pixels, either sign

@@ -90,3 +90,9 @@ if(TARGET meshwright-editor)
                                                                MW_LVP_ICD="${MW_LVP_ICD}")
   set_tests_properties(test_engine_editor_select PROPERTIES LABELS engine TIMEOUT 300)
 endif()
+# The editor's input replay: its format and schedule headless, and the editor played by a
+# replay under xvfb (lasso or selection, arrow drag, relax, undo, save; screenshots vs baselines).
+if(TARGET mw_editor_replay)
+  mw_add_test(test_editor_replay_format test_replay_format.cpp)
+  target_link_libraries(test_editor_replay_format PRIVATE mw_editor_replay)
+endif()
