@@ -9,9 +9,10 @@ add_executable(meshwright
   cli/cmd_check.cpp
   cli/cmd_relax.cpp
   cli/cmd_edit.cpp
+  cli/cmd_penetration.cpp
   cli/written_guard.cpp
 )
-target_link_libraries(meshwright PRIVATE mw::core CLI11::CLI11 nlohmann_json::nlohmann_json mw::warnings)
+target_link_libraries(meshwright PRIVATE mw::core mw::contact CLI11::CLI11 nlohmann_json::nlohmann_json mw::warnings)
 # `render` needs the engine; without it (sanitizer builds of the core) the command is left out.
 if(MW_BUILD_ENGINE)
   # The scalar fields render and the editor colour by (values, unit, range, legend title).

@@ -27,9 +27,10 @@ namespace {
 
 using Json = nlohmann::json;
 
-constexpr const char* kOperationNames[] = {"select", "grow",   "shrink", "invert",      "set",  "lock",
-                                           "unlock", "relax",  "deform", "relax-local", "undo", "redo"};
-constexpr const char* kPlannedNames[] = {"fix_penetrations", "repair"};
+constexpr const char* kOperationNames[] = {"select", "grow",        "shrink", "invert",           "set",
+                                           "lock",   "unlock",      "relax",  "deform",           "relax-local",
+                                           "undo",   "redo",        "fix_penetrations"};
+constexpr const char* kPlannedNames[] = {"repair"};
 
 // Thrown by the parse callback (nesting, duplicate keys) and caught in parse_json below.
 struct ShapeError {
@@ -444,7 +445,30 @@ void read_deform(Fields& f, DeformOp& op) {
   }
 }
 
+void read_fix_penetrations(Fields& f, FixPenetrationsOp& op) {
+  f.only({"parts", "against", "exclude", "lock", "unlock", "min_depth", "margin", "fraction", "falloff", "max_iterations",
+          "allow_worse", "within_part", "edge_to_edge"});
+  f.expression("parts", op.parts, false);
+  f.expression("against", op.against, false);
+  f.expression("exclude", op.exclude, false);
+  f.expression("lock", op.lock, false);
+  f.expression("unlock", op.unlock, false);
+  f.number("min_depth", op.min_depth, 0.0, 1e12);
+  f.number("margin", op.margin, 0.0, 1e12);
+  f.number("fraction", op.fraction, 0.0, 1.0, true);
+  f.number("falloff", op.falloff, 0.0, 1e12);
+  f.whole("max_iterations", op.max_iterations, 0, 10000);
+  f.boolean("allow_worse", op.allow_worse);
+  f.boolean("within_part", op.within_part);
+  f.boolean("edge_to_edge", op.edge_to_edge);
+}
+
 std::optional<Operation> read_operation(Fields& f, const std::string& name) {
+  if (name == "fix_penetrations") {
+    FixPenetrationsOp op;
+    read_fix_penetrations(f, op);
+    return op;
+  }
   if (name == "deform") {
     DeformOp op;
     read_deform(f, op);

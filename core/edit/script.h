@@ -153,13 +153,29 @@ struct DeformOp {
   std::optional<std::array<double, 3>> one_direction;
 };
 
+// fix_penetrations: the automatic removal of penetrations and perforations (core/contact/
+// penetration_fix.h), as `meshwright penetration --fix` does, by the same settings. Parts by
+// the selection language (the parts all of whose nodes an expression names); empty = all.
+struct FixPenetrationsOp {
+  std::string parts, against, exclude;  // whose nodes / whose shells / never checked
+  std::string lock, unlock;             // held nodes besides the locked and rigid ones / rigid nodes that may move
+  double min_depth = 0.0;               // the tolerance (deck length unit)
+  double margin = -1.0;                 // clearance (deck length unit); < 0: 2 % of the contact distance
+  double fraction = 1.0;                // share of the depth removed per iteration, (0, 1]
+  double falloff = 0.0;                 // fall-off radius (deck length unit); 0: 3 mean edges
+  int max_iterations = 10;
+  bool allow_worse = false;             // let shells that passed fail (folds are still held back)
+  bool within_part = false, edge_to_edge = true;
+};
+
 // undo / redo: `steps` steps of the document's history.
 struct UndoOp {
   int steps = 1;
   bool redo = false;
 };
 
-using Operation = std::variant<SelectOp, GrowOp, InvertOp, SetOp, LockOp, RelaxOp, DeformOp, RelaxLocalOp, UndoOp>;
+using Operation =
+    std::variant<SelectOp, GrowOp, InvertOp, SetOp, LockOp, RelaxOp, DeformOp, RelaxLocalOp, FixPenetrationsOp, UndoOp>;
 
 struct ScriptStep {
   int index = 0;      // 1-based, as errors and the report count
@@ -177,7 +193,7 @@ struct Script {
 };
 
 // The operation names a script may use, in the order the docs list them, and those planned
-// (parsed as names, rejected as "not yet available").
+// (parsed as names, rejected as "not yet available": "repair").
 std::span<const char* const> operation_names();
 std::span<const char* const> planned_operation_names();
 
@@ -216,6 +232,17 @@ struct QualityCounts {
   std::size_t failed = 0, warned = 0;  // shells failing a criterion / warned and not failing
 };
 
+// What a fix_penetrations step found and left (counts of the check before and after).
+struct PenetrationFixSummary {
+  std::size_t nodes_before = 0, edges_before = 0, perforations_before = 0;
+  std::size_t nodes_after = 0, edges_after = 0, perforations_after = 0;
+  double max_depth_before = 0.0, max_depth_after = 0.0;  // deck length unit
+  int iterations = 0;
+  std::string stop;  // "clean", "no progress", "iteration limit"
+  std::size_t locked_both_sides = 0, would_fail = 0, iteration_limit = 0;  // what is left, by reason
+  std::size_t guard_pulled_back = 0, newly_failing = 0;
+};
+
 // What one step did, for the report.
 struct StepReport {
   int index = 0;
@@ -233,13 +260,14 @@ struct StepReport {
   std::size_t region_nodes = 0, margin_nodes = 0;  // relax-local: the region, and region + margin
   bool merged = false;                              // relax-local with merge: folded into the step before
   std::optional<DeformReport> deform;  // a deform step: what its drag did (deform_operation.h)
+  std::optional<PenetrationFixSummary> penetration;  // a fix_penetrations step
   std::vector<std::string> notes;  // history drops, nodes held because they are locked, ...
 };
 
 struct ScriptRun {
   QualityCounts quality_before, quality_after;  // before the first step, after the last
   std::vector<StepReport> steps;
-  bool new_failures_allowed = false;  // a relax step said allow_new_failures
+  bool new_failures_allowed = false;  // a relax step said allow_new_failures, or a fix_penetrations step allow_worse
 };
 
 // Runs every step of `script` on `doc` through the document's edits (the editor's path), judging

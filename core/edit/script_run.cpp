@@ -3,7 +3,9 @@
 // apply_step, as the editor's commands are: nothing here writes model arrays.
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
+#include "core/contact/penetration_fix.h"
 #include "core/edit/relax_local.h"
 #include "core/edit/deform_operation.h"
 #include "core/edit/relax_operation.h"
@@ -480,6 +482,84 @@ class Runner {
     r.deform = session->report();
     Result<Edit> e = session->edit(doc_);
     if (!e) return e.error();
+    return apply(std::move(*e), r);
+  }
+
+  // Parts an expression names (every node of their shells), or all parts for an empty one.
+  Result<std::vector<contact::PartIndex>> expression_parts(const std::string& text, const char* field) {
+    if (text.empty()) return std::vector<contact::PartIndex>{};
+    Result<std::vector<std::uint8_t>> nodes = expression_nodes(text, field);
+    if (!nodes) return nodes.error();
+    std::vector<contact::PartIndex> parts = contact::parts_of_nodes(doc_.model(), *nodes);
+    if (parts.empty())
+      return make_error(ErrorCode::kInvalidArgument, "\"" + text + "\" names no whole part (a part is named when every node of its shells is)",
+                        {}, 0, 0, std::string("field \"") + field + "\"");
+    return parts;
+  }
+
+  // The check and the fix of core/contact: one MoveNodes step, as `meshwright penetration --fix`.
+  Status step(const FixPenetrationsOp& op, StepReport& r) {
+    contact::FixParams params;
+    for (auto [text, field, out] : {std::tuple{&op.parts, "parts", &params.check.parts},
+                                    std::tuple{&op.against, "against", &params.check.against},
+                                    std::tuple{&op.exclude, "exclude", &params.check.excluded}}) {
+      Result<std::vector<contact::PartIndex>> parts = expression_parts(*text, field);
+      if (!parts) return parts.error();
+      *out = std::move(*parts);
+    }
+    params.check.min_depth = op.min_depth;
+    params.check.within_part = op.within_part;
+    params.check.edge_to_edge = op.edge_to_edge;
+    std::vector<std::uint8_t> lock, unlock;
+    if (!op.lock.empty()) {
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.lock, "lock");
+      if (!e) return e.error();
+      lock = std::move(*e);
+      params.lock = lock;
+    }
+    if (!op.unlock.empty()) {
+      Result<std::vector<std::uint8_t>> e = expression_nodes(op.unlock, "unlock");
+      if (!e) return e.error();
+      unlock = std::move(*e);
+      params.unlock = unlock;
+    }
+    params.margin = op.margin;
+    params.fraction = op.fraction;
+    params.falloff = op.falloff;
+    params.max_iterations = op.max_iterations;
+    params.allow_worse = op.allow_worse;
+    params.criteria = &criteria_;
+    contact::FixResult fixed;
+    Result<Edit> e = contact::fix_penetrations_edit(doc_, params, &fixed);
+    if (!e) return e.error();
+    PenetrationFixSummary sum;
+    auto max_depth = [](const contact::PenetrationReport& p) {
+      double d = 0.0;
+      for (const contact::PartPairSummary& s : p.pairs) d = std::max(d, s.max_depth);
+      return d;
+    };
+    sum.nodes_before = fixed.before.nodes.size(), sum.edges_before = fixed.before.edges.size();
+    sum.perforations_before = fixed.before.perforations.size();
+    sum.nodes_after = fixed.after.nodes.size(), sum.edges_after = fixed.after.edges.size();
+    sum.perforations_after = fixed.after.perforations.size();
+    sum.max_depth_before = max_depth(fixed.before), sum.max_depth_after = max_depth(fixed.after);
+    sum.iterations = fixed.stats.iterations;
+    sum.stop = std::string(contact::fix_stop_name(fixed.stats.stop));
+    sum.locked_both_sides = fixed.remaining_by_reason[std::size_t(contact::RemainReason::kLockedBothSides)];
+    sum.would_fail = fixed.remaining_by_reason[std::size_t(contact::RemainReason::kWouldFail)];
+    sum.iteration_limit = fixed.remaining_by_reason[std::size_t(contact::RemainReason::kIterationLimit)];
+    sum.guard_pulled_back = fixed.stats.guard_pulled_back;
+    sum.newly_failing = fixed.stats.newly_failing;
+    r.penetration = sum;
+    if (fixed.stats.rigid_held) r.notes.push_back(std::to_string(fixed.stats.rigid_held) + " nodes of rigid parts held (move them with \"unlock\")");
+    if (!fixed.before.parts_without_thickness.empty())
+      r.notes.push_back(std::to_string(fixed.before.parts_without_thickness.size()) + " parts without a thickness not checked");
+    const std::size_t left = sum.nodes_after + sum.edges_after + sum.perforations_after;
+    if (left > 0)
+      r.notes.push_back(std::to_string(left) + " penetrations and perforations left (" + std::to_string(sum.locked_both_sides) +
+                        " locked on both sides, " + std::to_string(sum.would_fail) + " would make elements fail, " +
+                        std::to_string(sum.iteration_limit) + " at the iteration limit)");
+    new_failures_allowed_ = new_failures_allowed_ || op.allow_worse;
     return apply(std::move(*e), r);
   }
 

@@ -98,5 +98,6 @@ Command add_check_command(CLI::App& root);
 Command add_relax_command(CLI::App& root);
 Command add_render_command(CLI::App& root);
 Command add_edit_command(CLI::App& root);
+Command add_penetration_command(CLI::App& root);
 
 }  // namespace mw::cli

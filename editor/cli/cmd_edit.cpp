@@ -89,6 +89,19 @@ nlohmann::ordered_json step_json(const edit::StepReport& r) {
                    {"newly_passing", d.newly_passing},   {"failing_after", d.failing_after},
                    {"free_end", d.free_end},             {"worst", worst}};
   }
+  if (r.penetration) {
+    const edit::PenetrationFixSummary& p = *r.penetration;
+    j["penetration"] = {{"before", {{"penetrating_nodes", p.nodes_before}, {"edge_contacts", p.edges_before},
+                                    {"perforations", p.perforations_before}, {"max_depth", p.max_depth_before}}},
+                        {"after", {{"penetrating_nodes", p.nodes_after}, {"edge_contacts", p.edges_after},
+                                   {"perforations", p.perforations_after}, {"max_depth", p.max_depth_after}}},
+                        {"iterations", p.iterations},
+                        {"stop", p.stop},
+                        {"remaining", {{"locked_both_sides", p.locked_both_sides}, {"would_fail", p.would_fail},
+                                       {"iteration_limit", p.iteration_limit}}},
+                        {"guard_pulled_back", p.guard_pulled_back},
+                        {"newly_failing", p.newly_failing}};
+  }
   if (!r.notes.empty()) j["notes"] = r.notes;
   return j;
 }
@@ -107,6 +120,11 @@ std::string step_line(const edit::StepReport& r, const char* unit) {
   if (r.deform)
     s << "; of its " << r.deform->affected_shells << " shells " << r.deform->newly_failing << " newly failing, "
       << r.deform->newly_passing << " newly passing";
+  if (r.penetration)
+    s << "; penetrating nodes " << r.penetration->nodes_before << " -> " << r.penetration->nodes_after << ", perforations "
+      << r.penetration->perforations_before << " -> " << r.penetration->perforations_after << ", max depth "
+      << r.penetration->max_depth_before << " -> " << r.penetration->max_depth_after << " " << unit << " ("
+      << r.penetration->iterations << " iterations, " << r.penetration->stop << ")";
   if (r.relax)
     s << "; " << r.relax->iterations << (r.relax->converged ? " iterations, converged" : " iterations, NOT converged");
   if (r.op == "relax-local")
@@ -210,6 +228,7 @@ int run_edit(const EditArgs& a) {
   const bool guarded = std::any_of(script->steps.begin(), script->steps.end(), [](const edit::ScriptStep& st) {
     if (const auto* r = std::get_if<edit::RelaxOp>(&st.op)) return !r->no_guard;
     if (const auto* r = std::get_if<edit::RelaxLocalOp>(&st.op)) return !r->relax.no_guard;
+    if (const auto* r = std::get_if<edit::FixPenetrationsOp>(&st.op)) return !r->allow_worse;
     return false;
   });
   if (guarded && !run->new_failures_allowed && input_model.nodes.size() == doc.model().nodes.size()) {

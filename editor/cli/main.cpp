@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
       mw::cli::add_check_command(app),
       mw::cli::add_relax_command(app),
       mw::cli::add_edit_command(app),
+      mw::cli::add_penetration_command(app),
 #if MW_HAVE_ENGINE
       mw::cli::add_render_command(app),
 #endif
