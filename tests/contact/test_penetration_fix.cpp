@@ -121,14 +121,15 @@ TEST_CASE("fix: two plates at a known overlap are separated, both moving half, a
     CHECK(newly_failing(m, after) == 0);
     // Both plates are free: each takes half the push, plate 20 up, plate 10 down under it.
     const std::vector<std::uint8_t> upper = part_nodes(m, 1);
-    double upper_min = 1e9, lower_max = -1e9;
+    double upper_min = 1e9, lower_max = -1e9;  // plate 10: under plate 20 (x, y in [20, 40])
     for (std::size_t i = 0; i < m.nodes.size(); ++i) {
       if (upper[i]) upper_min = std::min(upper_min, after.nodes.z[i]);
-      else lower_max = std::max(lower_max, after.nodes.z[i]);
+      else if (m.nodes.x[i] >= 20 && m.nodes.x[i] <= 40 && m.nodes.y[i] >= 20 && m.nodes.y[i] <= 40)
+        lower_max = std::max(lower_max, after.nodes.z[i]);
     }
     const double depth = 1.6 - gap;
     CHECK(upper_min > gap + 0.4 * depth);
-    CHECK(lower_max <= 0.0);
+    CHECK(lower_max < -0.4 * depth);
     CHECK(upper_min - lower_max >= 1.6);
     // The fall-off is smooth: nodes beyond its radius from plate 20's shadow stay bit for bit.
     CHECK(same_bits(after.nodes.z[0], 0.0));
@@ -188,7 +189,8 @@ TEST_CASE("fix: a perforating plate goes back to its side") {
   const PenetrationReport before = check(m, o);
   REQUIRE(before.perforations.size() > 0);
   FixParams p;
-  p.lock = part_nodes(m, a);  // plate 10 stays: the side decision alone brings plate 20 back
+  const std::vector<std::uint8_t> lower = part_nodes(m, a);
+  p.lock = lower;  // plate 10 stays: the side decision alone brings plate 20 back
   const FixResult r = fix(m, p);
   CHECK(r.stats.perforation_iterations >= 1);
   CHECK(r.after.perforations.empty());
@@ -210,7 +212,7 @@ TEST_CASE("fix: as an edit of the document, applied and undone bit for bit") {
   Result<edit::Edit> e = fix_penetrations_edit(doc, {}, &r);
   REQUIRE(e.ok());
   REQUIRE_FALSE(e->empty());
-  CHECK(e->description == "fix penetrations");
+  CHECK(e->description.rfind("fix penetrations", 0) == 0);
   REQUIRE(doc.apply_step(std::move(*e)).ok());
   CHECK(found(check(doc.model())) == 0);
   REQUIRE(doc.undo().ok());
@@ -276,7 +278,8 @@ TEST_CASE("fix: the iteration limit and a guard that holds the push back are rep
   const std::uint32_t first = add_plate(bump, b, 4, 4, 5.0, 20, 20, 3.0);
   bump.nodes.z[first + 12] = 0.5;  // the middle node of plate 20, 1.1 deep
   FixParams q;
-  q.lock = part_nodes(bump, a);
+  const std::vector<std::uint8_t> lower = part_nodes(bump, a);
+  q.lock = lower;
   q.falloff = 1.0;
   q.margin = 40.0;  // an absurd clearance: 40 mm up over one 5 mm cell folds the shells around it
   const FixResult h = fix(bump, q);

@@ -142,8 +142,39 @@ TEST_CASE("script errors: an operation that is not an object, has no op, or an u
   check_error("{\"op\": 7}", {"operation 1: field \"op\": expected a string"});
   check_error("{\"op\": \"undo\"}, {\"op\": \"selct\", \"expr\": \"all\"}",
               {"operation 2 (selct): field \"op\": unknown operation \"selct\" (did you mean \"select\"?)"});
-  for (const char* planned : {"fix_penetrations", "repair"})
-    check_error(std::string("{\"op\": \"") + planned + "\"}", {"operation 1 (", planned, "not yet available"});
+  check_error("{\"op\": \"repair\"}", {"operation 1 (repair)", "not yet available"});
+}
+
+TEST_CASE("fix_penetrations: its fields parse, with ranges and expressions checked") {
+  Result<Script> s = parse_script(ops("{\"op\": \"fix_penetrations\", \"parts\": \"part 2\", \"against\": \"part 1\", "
+                                      "\"lock\": \"part 3\", \"min_depth\": 0.05, \"margin\": 0.02, \"max_iterations\": 4, "
+                                      "\"allow_worse\": true}"),
+                                  "ops.json");
+  REQUIRE(s.ok());
+  REQUIRE(s->steps.size() == 1);
+  const auto* op = std::get_if<FixPenetrationsOp>(&s->steps[0].op);
+  REQUIRE(op != nullptr);
+  CHECK(op->parts == "part 2");
+  CHECK(op->against == "part 1");
+  CHECK(op->lock == "part 3");
+  CHECK(op->min_depth == 0.05);
+  CHECK(op->margin == 0.02);
+  CHECK(op->max_iterations == 4);
+  CHECK(op->allow_worse);
+  // Defaults: everything against everything, the default margin and ten iterations.
+  Result<Script> d = parse_script(ops("{\"op\": \"fix_penetrations\"}"), "ops.json");
+  REQUIRE(d.ok());
+  const auto* dop = std::get_if<FixPenetrationsOp>(&d->steps[0].op);
+  REQUIRE(dop != nullptr);
+  CHECK(dop->parts.empty());
+  CHECK(dop->margin < 0);
+  CHECK(dop->max_iterations == 10);
+  CHECK_FALSE(dop->allow_worse);
+  check_error("{\"op\": \"fix_penetrations\", \"min_depth\": -1}", {"operation 1 (fix_penetrations): field \"min_depth\""});
+  check_error("{\"op\": \"fix_penetrations\", \"max_iterations\": 1e9}", {"field \"max_iterations\""});
+  check_error("{\"op\": \"fix_penetrations\", \"parts\": \"part (\"}", {"field \"parts\": "});
+  check_error("{\"op\": \"fix_penetrations\", \"margn\": 0.1}", {"unknown field", "did you mean \"margin\""});
+  check_error("{\"op\": \"fix_penetrations\", \"allow_worse\": 1}", {"field \"allow_worse\": expected true or false"});
 }
 
 TEST_CASE("script errors: select") {
