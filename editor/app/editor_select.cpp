@@ -317,12 +317,24 @@ void Editor::draw_part_tree() {
       std::snprintf(text, sizeof text, "%lld %s", (long long)r.label, r.title.substr(0, 40).c_str());
       ImGui::Selectable(text, false, 0, ImVec2(std::max(40.0f, ImGui::GetContentRegionAvail().x - 70), 0));
       if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("part %lld \"%s\"\n%zu shells, thickness %s %s\nmaterial %s%s%s\ndouble-click: isolate",
+        ImGui::SetTooltip("part %lld \"%s\"\n%zu shells, thickness %s %s\nmaterial %s%s%s\ndouble-click: isolate; right click: more",
                           (long long)r.label, r.title.c_str(), r.shells, thickness_text(r).c_str(), unit_name(doc_->units.length),
                           r.material == kNoLabel ? "-" : std::to_string(r.material).c_str(), r.material_name.empty() ? "" : " ",
                           r.material_name.c_str());
       if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left))
         select_.part_requests.push_back({.kind = PartRequest::Kind::kIsolate, .part = r.index});
+      if (ImGui::BeginPopupContextItem("##part")) {  // right click
+        if (ImGui::MenuItem("isolate")) select_.part_requests.push_back({.kind = PartRequest::Kind::kIsolate, .part = r.index});
+        if (ImGui::MenuItem(shown ? "hide" : "show"))
+          select_.part_requests.push_back({.kind = shown ? PartRequest::Kind::kHide : PartRequest::Kind::kShow, .part = r.index});
+        if (ImGui::MenuItem("show all")) select_.part_requests.push_back({.kind = PartRequest::Kind::kShowAll});
+        if (ImGui::MenuItem("select it (Shift: add)")) {
+          select_.requests.push_back({.kind = SelectRequest::Kind::kExpression,
+                                      .mode = input_.shift ? edit::SelectMode::kAdd : edit::SelectMode::kReplace,
+                                      .expression = "part " + std::to_string(r.label)});
+        }
+        ImGui::EndPopup();
+      }
       ImGui::SameLine();
       ImGui::Text("%zu", r.shells);
       ImGui::SameLine();

@@ -13,6 +13,8 @@
 #include "core/select/lasso.h"
 #include "core/select/selection.h"
 #include "core/select/sets.h"
+#include "core/select/visibility.h"
+#include "core/topology/topology.h"
 
 namespace mw::editor {
 
@@ -68,10 +70,32 @@ Result<std::vector<std::uint8_t>> polygon_nodes(edit::Document& doc, std::span<c
   const Model& m = doc.model();
   // Candidates: the nodes of shown live shells, then, with visible only, those not hidden.
   std::vector<std::uint8_t> candidates = select::nodes_of_shells(m, shown_shells(m, c.part_visible)).bytes;
-  if (c.visible_only) {
+  const bool parts_hidden = std::any_of(c.part_visible.begin(), c.part_visible.end(), [](std::uint8_t b) { return b == 0; });
+  if (c.visible_only && !parts_hidden) {
     Result<std::vector<std::uint8_t>> vis = doc.visible_nodes(c.camera, c.width, c.height, candidates, c.ids);
     if (!vis) return vis.take_error();
     candidates = std::move(*vis);
+  } else if (c.visible_only) {
+    // Hidden parts hide nothing: the rays and the ID image are of a scene of the shown parts
+    // only (a copy of the model with the hidden parts' shells taken as deleted; built per use,
+    // an occasional cost of about a topology build).
+    if (c.width < 1 || c.height < 1 || c.width > 65536 || c.height > 65536 ||
+        std::uint64_t(c.width) * std::uint64_t(c.height) > (std::uint64_t{1} << 26))
+      return make_error(ErrorCode::kInvalidArgument, "visible only: a viewport of " + std::to_string(c.width) + " x " +
+                                                         std::to_string(c.height) + " pixels", {}, 0, 0, "select");
+    Model shown_model = m;
+    const select::ShellMask shown = shown_shells(m, c.part_visible);
+    for (std::size_t e = 0; e < shown.bytes.size(); ++e)
+      if (!shown.bytes[e]) shown_model.shells.flags[e] |= kShellDeleted;
+    shown_model.touch_topology();
+    const Topology topo = build_topology(shown_model);
+    Result<select::VisibilityScene> scene = select::VisibilityScene::build(shown_model);
+    if (!scene) return scene.take_error();
+    const select::View view{c.camera, std::uint32_t(c.width), std::uint32_t(c.height)};
+    std::vector<std::uint32_t> ids(std::size_t(c.width) * std::size_t(c.height));
+    std::vector<float> depth(ids.size());
+    scene->render_ids(view, ids, depth);
+    candidates = select::visible_nodes(*scene, shown_model, topo, view, ids, depth, candidates);
   }
   select::LassoOptions lo;
   lo.scope = select::NodeScope::kAll;  // the candidates already hold only used nodes

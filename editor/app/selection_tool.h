@@ -15,7 +15,8 @@
 //   the region's shells.
 // - A lasso or box takes only nodes of shown parts (the part tree's hidden parts are not
 //   selected through the view); with "visible only", only nodes not hidden behind the surface
-//   (Document::visible_nodes: Embree rays, or the renderer's exact ID image when given). The
+//   (Document::visible_nodes: Embree rays, or the renderer's exact ID image when given; with
+//   parts hidden, rays and IDs of a scene of the shown parts only, so hidden parts hide nothing). The
 //   lasso's result is also kept as the named set "lasso" (the last visible-only result as
 //   "visible"), so expressions can say "lasso except part 3"; both in the same undo step.
 // - Grow and shrink go by element rings (select::grow / shrink through the document's edits).

@@ -174,6 +174,37 @@ TEST_CASE("selection tool: visible only takes the lasso's nodes the document say
   CHECK(select::mask_count(want) > 0);
 }
 
+TEST_CASE("selection tool: visible only with a part hidden: the hidden part hides nothing") {
+  edit::Document d = generated(generate::Preset::kSample);
+  SelectContext c = front_view(d);
+  c.camera = fit_camera(d.model().bounding_box(), ViewPreset::kIso, double(kW) / kH, true);
+  c.visible_only = true;
+  PartVisibility parts;
+  parts.reset(3);
+  parts.set_shown(0, false);  // the rail, over the closing plate
+  c.part_visible = parts.mask();
+  SelectRequest r;
+  r.kind = SelectRequest::Kind::kBox;
+  r.polygon = box_polygon({0, 0}, {kW, kH});
+  apply(d, r, c);
+  // The reference: the same view of a document whose rail is deleted.
+  io::Deck deck;
+  deck.model = d.model();
+  for (std::size_t s = 0; s < deck.model.shells.size(); ++s)
+    if (deck.model.shells.part[s] == 0) deck.model.shells.flags[s] |= kShellDeleted;
+  edit::Document without(std::move(deck));
+  Result<std::vector<std::uint8_t>> vis = without.visible_nodes(c.camera, kW, kH);
+  REQUIRE(vis.ok());
+  CHECK(bits(d.node_selection()) == bits(*vis));
+  // The rail did hide some of the plate's nodes: without the part tree they would be left out.
+  Result<std::vector<std::uint8_t>> all = d.visible_nodes(c.camera, kW, kH);
+  REQUIRE(all.ok());
+  std::size_t uncovered = 0;
+  for (std::size_t n = 0; n < vis->size(); ++n) uncovered += (*vis)[n] && !(*all)[n];
+  MESSAGE(uncovered << " nodes visible only with the rail hidden");
+  CHECK(uncovered > 0);
+}
+
 TEST_CASE("selection tool: a box selects the nodes projected inside it; a click or Esc selects nothing") {
   edit::Document d = generated(generate::Preset::kRail);
   const SelectContext c = front_view(d);
