@@ -83,6 +83,7 @@
 //   select-mode:nodes|elements, select-visible-only:on|off
 //   select-clear, select-invert, select-grow[:N], select-shrink[:N], select-delete
 //   part-show:LABEL, part-hide:LABEL, part-isolate:LABEL, part-show-all
+//   select-report             prints the selection's size and the last undo step (tests, replays)
 //
 // Saving goes through Document::save (lossless, atomic; the journal restarts only after the
 // rename). Replacing the deck that was read, or any existing file with "Save as", is asked

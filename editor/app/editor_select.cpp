@@ -425,6 +425,13 @@ bool Editor::run_select_action(const std::string& action) {
       select_.parts.reset(doc_->model().parts.size());
       select_.part_requests.push_back({.kind = k, .part = *p});
     }
+  } else if (action == "select-report") {
+    // For tests and replays: the selection now and the step that made it.
+    const edit::Document& d = doc_->doc;
+    ui_.status = "selection: " + std::to_string(select::mask_count(d.node_selection())) + " nodes, " +
+                 std::to_string(select::mask_count(d.shell_selection())) + " shells; last step: " +
+                 (d.can_undo() ? d.history().undo_step().edit.description : std::string("none"));
+    return true;
   } else if (action == "part-show-all") {
     select_.part_requests.push_back({.kind = PartRequest::Kind::kShowAll});
   } else {

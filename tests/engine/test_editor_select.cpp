@@ -1,10 +1,12 @@
 // The editor's selection tools and part tree end to end, under Xvfb with lavapipe: a lasso and
 // a part isolate run as --actions steps on the generated sample (rail, closing plate, pillar),
 // the screenshots checked by pixels: the selected nodes' octahedra are there, the isolated
-// view has none of the hidden pillar's pixels left.
+// view has none of the hidden pillar's pixels left; and the same drawn with the replayed mouse
+// (--replay: L, a drag, a Ctrl box, Esc), the lasso outline seen while dragging.
 #include "tests/engine/editor_session.h"
 
 #include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <string>
 
@@ -86,4 +88,67 @@ TEST_CASE("editor: a lasso selects nodes drawn as octahedra; isolating a part re
   CHECK(c.green < 50);
   CHECK(c.blue > 5000);
   CHECK(c.octahedra > a.octahedra + 1000);
+}
+
+namespace {
+
+// The node counts of the "select-report: selection: N nodes" lines, in order.
+std::vector<std::size_t> reported_counts(const std::string& log) {
+  std::vector<std::size_t> counts;
+  const std::string key = "select-report: selection: ";
+  for (std::size_t at = log.find(key); at != std::string::npos; at = log.find(key, at + 1))
+    counts.push_back(std::stoul(log.substr(at + key.size(), 12)));
+  return counts;
+}
+
+}  // namespace
+
+TEST_CASE("editor: a lasso drawn with the replayed mouse (L), a Ctrl box subtracting, Esc cancelling a lasso") {
+  if (!test::have_xvfb()) return;
+  const auto deck = sample_deck("editor_select_replay");
+  const auto dir = deck.parent_path();
+  const auto mid = dir / "mid.png", end = dir / "end.png";
+  const auto replay = dir / "lasso.replay";
+  {
+    std::ofstream f(replay);
+    f << "f3 key l\n"
+         "+1 press left view 560 560\n"
+         "move view 610 550\nmove view 660 540\nmove view 670 590\nmove view 680 640\nmove view 630 650\n"
+         "move view 580 660\n"
+         "screenshot \"" << mid.string() << "\"\n"
+         "+1 release left view 575 610\n"
+         "+2 action select-report\n"
+         "+1 key b\n+1 mods ctrl\n"
+         "drag left view 590 570 to view 640 620 steps 5\n"
+         "+1 mods none\n+1 action select-report\n"
+         "+1 key l\npress left view 100 100\nmove view 300 100\nmove view 300 300\nkey escape\nrelease left view 100 300\n"
+         "+2 action select-report\n"
+         "+1 action part-isolate:1\n"
+         "+2 quit\n";
+  }
+  const test::EditorRun run = test::run_editor(deck, "--replay '" + replay.string() + "'", end);
+  REQUIRE_MESSAGE(run.rc == 0, run.log);
+  CHECK(run.log.find("lasso (replace): select nodes") != std::string::npos);
+  CHECK(run.log.find("box (subtract): remove from selection nodes") != std::string::npos);
+  CHECK(run.log.find("lasso cancelled") != std::string::npos);
+  const std::vector<std::size_t> n = reported_counts(run.log);
+  REQUIRE(n.size() == 3);
+  MESSAGE("lasso " << n[0] << " nodes, after the Ctrl box " << n[1] << ", after the cancelled lasso " << n[2]);
+  CHECK(n[0] > 500);
+  CHECK(n[1] < n[0]);
+  CHECK(n[1] > 0);
+  CHECK(n[2] == n[1]);  // Esc: nothing selected
+  // While dragging, the lasso is drawn over the view: its light yellow line.
+  const test::Image im = test::load_png(mid);
+  std::size_t yellow = 0;
+  for (int y = 0; y < im.h; ++y)
+    for (int x = test::kEditorPanel + 2; x < im.w; ++x) {
+      const unsigned char* p = im.at(x, y);
+      yellow += p[0] > 230 && p[1] > 200 && p[2] < 110;
+    }
+  MESSAGE(yellow << " lasso outline pixels");
+  CHECK(yellow > 300);
+  const Counts c = count(test::load_png(end));
+  CHECK(c.green < 50);
+  CHECK(c.octahedra > 3000);
 }
