@@ -1,4 +1,5 @@
 # Benchmarks: plain executables that print throughput and medians (--json for machines).
+add_subdirectory(contact)
 add_subdirectory(deform)
 add_subdirectory(edit)
 add_subdirectory(geodesic)

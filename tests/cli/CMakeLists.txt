@@ -19,3 +19,5 @@ mw_add_test(test_cli_edit test_cli_edit.cpp)
 target_compile_definitions(test_cli_edit PRIVATE MW_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 # `meshwright edit`'s relax-local operation (issue 15): parse, errors, end to end with merge.
 mw_add_test(test_cli_relax_local test_cli_relax_local.cpp)
+# `meshwright penetration` (issue 17): check exit codes, table, report, --fix -o, usage errors, real decks, the script op.
+mw_add_test(test_cli_penetration test_cli_penetration.cpp)
