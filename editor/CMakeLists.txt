@@ -17,7 +17,7 @@ target_link_libraries(meshwright PRIVATE mw::core mw::contact CLI11::CLI11 nlohm
 if(MW_BUILD_ENGINE)
   # The scalar fields render and the editor colour by (values, unit, range, legend title).
   add_library(mw_fields STATIC common/fields.cpp)
-  target_link_libraries(mw_fields PUBLIC mw::engine PRIVATE mw::warnings)
+  target_link_libraries(mw_fields PUBLIC mw::engine mw::contact PRIVATE mw::warnings)
   target_sources(meshwright PRIVATE cli/cmd_render.cpp common/png_write.cpp)
   target_link_libraries(meshwright PRIVATE mw_fields mw::engine)  # render: engine + stb (header-only, /usr/include/stb)
   target_compile_definitions(meshwright PRIVATE MW_HAVE_ENGINE=1)

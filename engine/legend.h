@@ -95,6 +95,9 @@ std::array<std::uint8_t, 4> map_color(ColorMap map, double v, double lo, double 
 // The grey that shells without a value (unknown thickness) are drawn in: the renderer's colour
 // for values below the field threshold (shaders/shell.frag), unlit.
 inline constexpr std::array<std::uint8_t, 4> kUndefinedColor{209, 209, 214, 255};
+// The alerting pattern's bright stripe (FieldDisplay::alert_marked, shaders/shared.h
+// MW_ALERT_RGB_A): the legend's swatch for perforated regions.
+inline constexpr std::array<std::uint8_t, 4> kAlertColor{255, 0, 217, 255};
 
 // Legend rows for the three element states (passed, warning, failed: values 0, 1, 2 through
 // `map` over 0 .. 2) with the number of shells in each; the counts sum to status.size().

@@ -542,6 +542,7 @@ void Renderer::fill_push(DrawPush& pc, const TargetView& t, const Camera& camera
                                                                 : MW_FIELD_NONE;
   if (opt.field.hide_below) pc.field_kind |= MW_FIELD_HIDE_BELOW;
   if (opt.field.low_is_worse) pc.field_kind |= MW_FIELD_LOW_WORSE;
+  if (opt.field.alert_marked) pc.field_kind |= MW_FIELD_ALERT_MARKED;
   pc.threshold = opt.field.threshold;
   std::uint32_t rgba = 0;
   for (int i = 0; i < 4; ++i)

@@ -45,6 +45,10 @@ struct FieldDisplay {
   // Whether smaller values are worse (minimum angle, Jacobian, time step): a level of detail
   // then shows each cluster's smallest value instead of its largest.
   bool low_is_worse = false;
+  // Values of 1e29 and more (MW_ALERT_MIN_VALUE: a marked node's stand-in) are drawn in the
+  // alerting pattern (magenta and black stripes, shaders/shared.h MW_ALERT_*) instead of the
+  // map's top colour, whatever the range: perforated regions.
+  bool alert_marked = false;
 };
 
 struct DrawOptions {

@@ -64,6 +64,13 @@ using uint = unsigned int;
 #define MW_FIELD_LOW_WORSE 0x400u   // flag: a level of detail shows its clusters' smallest values, not largest
 #define MW_FIELD_NAMED_TRIS 0x800u  // flag: the fill's triangles name their shell (lod_tri_shell), over the
                                     // nodes themselves (Renderer::draw_exact)
+#define MW_FIELD_ALERT_MARKED 0x1000u  // flag: values of MW_ALERT_MIN_VALUE and more drawn in the
+                                       // alerting pattern (FieldDisplay::alert_marked; perforations)
+#define MW_ALERT_MIN_VALUE 1e29         // the marked stand-in is 1e38 (editor/common/fields.h): across a
+                                        // shell from a marked node nearly all of it stays above this
+#define MW_ALERT_RGB_A 1.0, 0.0, 0.85   // the pattern's stripes: magenta (engine/legend.h kAlertColor)
+#define MW_ALERT_RGB_B 0.16, 0.0, 0.14  // and near black
+#define MW_ALERT_STRIPE_PIXELS 4.0      // stripe width along the screen diagonal
 
 // Vertices each shell contributes to the fill draw (indexed); each interior edge to the edge draw.
 #define MW_VERTS_PER_SHELL_FILL 6

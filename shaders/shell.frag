@@ -40,6 +40,13 @@ void main() {
     if (v < pc.threshold) {
       if ((pc.field_kind & MW_FIELD_HIDE_BELOW) != 0u) discard;
       base = vec3(0.82, 0.82, 0.84);  // transparent colour map: the plain surface
+    } else if ((pc.field_kind & MW_FIELD_ALERT_MARKED) != 0u && v >= MW_ALERT_MIN_VALUE) {
+      // The paper's "alerting texture": diagonal stripes in screen space, unlit, so the region
+      // reads at any light and is told from every colour of the map.
+      bool stripe = (int(floor((gl_FragCoord.x + gl_FragCoord.y) / MW_ALERT_STRIPE_PIXELS)) & 1) == 0;
+      out_color = vec4(stripe ? vec3(MW_ALERT_RGB_A) : vec3(MW_ALERT_RGB_B), 1.0);
+      out_id = in_shell + 1u;
+      return;
     } else {
       float t = clamp((v - pc.light_dir.w) / max(pc.view_dir.w - pc.light_dir.w, 1e-30), 0.0, 1.0);
       float n = float(MW_COLORMAP_TEXELS);

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/edit/document.h"
@@ -48,6 +49,8 @@ bool write_png_atomic(const std::string& path, std::uint32_t w, std::uint32_t h,
 struct RenderArgs {
   std::string deck, format, view, size = "1024x768", field = "part", ids, out, reference, colormap,
       preset, criteria_file, select, json;
+  std::string parts, to, against;  // part-distance (--parts --to), penetration (--parts --against)
+  double min_depth = 0;
   std::vector<double> range;
   double threshold = std::numeric_limits<double>::quiet_NaN();
   double target_size = 0.0, crease = 15.0;
@@ -84,6 +87,25 @@ int run_render(const RenderArgs& a) {
     return kExitBadInput;
   }
   const bool needs_reference = fields::needs_reference(field->kind);
+  const bool part_distance = field->kind == fields::FieldKind::kPartDistance;
+  const bool penetration = field->kind == fields::FieldKind::kPenetration;
+  if (part_distance && (a.parts.empty() || a.to.empty())) {
+    std::cerr << "meshwright: error: --field part-distance needs --parts EXPR (whose nodes) and --to EXPR (the surface "
+                 "of which parts), e.g. --parts \"part 3\" --to \"part 1\"\n";
+    return kExitBadInput;
+  }
+  if (!a.parts.empty() && !part_distance && !penetration) {
+    std::cerr << "meshwright: error: --parts is for --field part-distance or penetration\n";
+    return kExitBadInput;
+  }
+  if (!a.to.empty() && !part_distance) {
+    std::cerr << "meshwright: error: --to is for --field part-distance\n";
+    return kExitBadInput;
+  }
+  if ((!a.against.empty() || a.min_depth != 0) && !penetration) {
+    std::cerr << "meshwright: error: --against and --min-depth are for --field penetration\n";
+    return kExitBadInput;
+  }
   if (needs_reference && a.reference.empty()) {
     std::cerr << "meshwright: error: --field " << a.field << " needs --reference DECK (the deck before the edit)\n";
     return kExitBadInput;
@@ -155,12 +177,30 @@ int run_render(const RenderArgs& a) {
   const quality::QualityEvaluator no_quality;  // no criteria asked for: nothing judged
   const quality::QualityEvaluator& quality = criteria ? doc->quality(*criteria) : no_quality;
 
-  Result<fields::ScalarField> computed = fields::compute_field(
-      *field, {.model = &model, .quality = &quality, .criteria_name = criteria ? criteria->name : std::string(),
-               .reference = ref ? &ref->model : nullptr, .units = units});
+  fields::FieldInputs inputs{.model = &model, .quality = &quality, .criteria_name = criteria ? criteria->name : std::string(),
+                             .reference = ref ? &ref->model : nullptr, .units = units};
+  // Parts by selection expressions ("part 3", a title); for the penetration empty = all parts.
+  for (const auto& [option, expr, out] : {std::tuple{"--parts", &a.parts, &inputs.from_parts},
+                                          std::tuple{"--to", &a.to, &inputs.to_parts},
+                                          std::tuple{"--against", &a.against, &inputs.penetration.against}}) {
+    if (expr->empty()) continue;
+    Result<std::vector<contact::PartIndex>> named = fields::parts_named(model, *expr);
+    if (!named) {
+      Error e = named.error();
+      e.message = std::string(option) + " " + io::quote_excerpt(*expr, 60) + ": " + e.message;
+      print_error(e);
+      return kExitBadInput;
+    }
+    *out = std::move(*named);
+  }
+  inputs.to_name = io::quote_excerpt(a.to, 40);
+  inputs.penetration.parts = inputs.from_parts;
+  inputs.penetration.min_depth = a.min_depth;
+  Result<fields::ScalarField> computed = fields::compute_field(*field, inputs);
   if (!computed) { print_error(computed.error()); return kExitBadInput; }
   fields::ScalarField& f = *computed;
   for (const std::string& warning : f.warnings) std::cerr << "warning: " << warning << "\n";
+  if (!f.summary.empty()) std::cout << a.field << ": " << f.summary << "\n";
   fields::DisplayChoice choice;
   choice.paper_range = a.paper_range;
   if (!a.range.empty()) choice.range = {{float(a.range[0]), float(a.range[1])}};
@@ -266,6 +306,7 @@ int run_render(const RenderArgs& a) {
       j["units"] = units_json(units, criteria ? criteria->defaults.target_size : 0.0);
       j["field"] = a.field;
       if (f.location != engine::FieldLocation::kNone && legend.gradient) j["range"] = {f.lo, f.hi};
+      if (!f.summary.empty()) j["summary"] = f.summary;
       j["shells"] = model.shells.size();
       if (a.glyphs) j["glyphs"] = (*renderer)->last_glyph_count();
       const OtherGeometry& g = (*renderer)->others().geometry();
@@ -313,9 +354,22 @@ Command add_render_command(CLI::App& root) {
                         std::to_string(kMaxImagePixels / (1024 * 1024)) + " Mpixel")
       ->default_val("1024x768");
   c.app->add_option("--field", args->field,
-                    "Colouring: part, quality, thickness, distance, displacement, or a quality metric "
+                    "Colouring: part, quality, thickness, distance, displacement, part-distance (signed, of --parts "
+                    "to --to, coolwarm), penetration (depth per node, perforations striped), or a quality metric "
                     "(warpage, aspect_ratio, min_angle, ...)")
       ->default_val("part");
+  c.app->add_option("--parts", args->parts,
+                    "For --field part-distance: whose nodes are measured; for penetration: whose nodes and edges are "
+                    "checked (default all). A selection expression naming whole parts, e.g. \"part 3\"")
+      ->check(non_empty());
+  c.app->add_option("--to", args->to, "For --field part-distance: the parts whose surface is measured to (expression)")
+      ->check(non_empty());
+  c.app->add_option("--against", args->against,
+                    "For --field penetration: the parts checked against (expression; default all)")
+      ->check(non_empty());
+  c.app->add_option("--min-depth", args->min_depth,
+                    "For --field penetration: only depths above this, deck length unit (default 0)")
+      ->check(finite_in(0.0, std::numeric_limits<double>::max()));
   c.app->add_option("--reference", args->reference, "Deck before the edit, for --field distance|displacement")
       ->check(non_empty());
   c.app->add_flag("--paper-range", args->paper_range,

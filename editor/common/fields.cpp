@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 
 #include "core/model/compare.h"
 #include "core/relax/distance.h"
+#include "core/select/selection.h"
 
 namespace mw::fields {
 
@@ -15,13 +17,15 @@ std::optional<FieldName> parse_field_name(std::string_view name) {
   if (name == "thickness") return FieldName{FieldKind::kThickness};
   if (name == "displacement") return FieldName{FieldKind::kDisplacement};
   if (name == "distance") return FieldName{FieldKind::kDistance};
+  if (name == "part-distance") return FieldName{FieldKind::kPartDistance};
+  if (name == "penetration") return FieldName{FieldKind::kPenetration};
   for (int k = 0; k < quality::kMetricCount; ++k)
     if (name == quality::metric_info(quality::Metric(k)).key) return FieldName{FieldKind::kMetric, quality::Metric(k)};
   return std::nullopt;
 }
 
 std::string field_names_help() {
-  std::string s = "part, quality, thickness, distance, displacement or a metric (";
+  std::string s = "part, quality, thickness, distance, displacement, part-distance, penetration or a metric (";
   for (int k = 0; k < quality::kMetricCount; ++k) s += std::string(k ? ", " : "") + quality::metric_info(quality::Metric(k)).key;
   return s + ")";
 }
@@ -34,7 +38,9 @@ engine::FieldLocation location_of(FieldKind kind) {
   switch (kind) {
     case FieldKind::kPart: return engine::FieldLocation::kNone;
     case FieldKind::kDisplacement:
-    case FieldKind::kDistance: return engine::FieldLocation::kNode;
+    case FieldKind::kDistance:
+    case FieldKind::kPartDistance:
+    case FieldKind::kPenetration: return engine::FieldLocation::kNode;
     default: return engine::FieldLocation::kShell;
   }
 }
@@ -175,6 +181,104 @@ Result<ScalarField> distance_field(const edit::Document& doc, std::uint64_t stat
   return f;
 }
 
+Result<ScalarField> part_distance_field(const Model& model, std::span<const contact::PartIndex> from,
+                                        std::span<const contact::PartIndex> to, const std::string& to_name,
+                                        const DeckUnits& units) {
+  ScalarField f = titled(FieldKind::kPartDistance, engine::FieldLocation::kNode, "signed distance to " + to_name,
+                         length_label(units));
+  f.undefined_label = "not measured (other parts)";
+  const BoundingBox box = model.bounding_box();
+  const double diag = std::sqrt(std::pow(box.max[0] - box.min[0], 2) + std::pow(box.max[1] - box.min[1], 2) +
+                                std::pow(box.max[2] - box.min[2], 2));
+  // Within the whole model's diagonal every node finds the target: no "+radius" stand-ins.
+  Result<std::vector<float>> d = contact::part_distance(model, from, to, diag > 0 ? 2 * diag : 1.0);
+  if (!d) return d.take_error();
+  f.values = std::move(*d);
+  f.map = engine::ColorMap::kCoolWarm;
+  float largest = 0;
+  for (float v : f.values)
+    if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+  f.lo = largest > 0 ? -largest : -1.0f;
+  f.hi = -f.lo;
+  return f;
+}
+
+ScalarField penetration_field(const Model& model, const contact::PenetrationReport& report, const DeckUnits& units) {
+  ScalarField f = titled(FieldKind::kPenetration, engine::FieldLocation::kNode, "penetration depth", length_label(units));
+  f.values.assign(model.nodes.size(), 0.0f);
+  for (std::size_t i = 0; i < f.values.size() && i < report.node_depth.size(); ++i) f.values[i] = report.node_depth[i];
+  float deepest = 0;
+  for (float v : f.values) deepest = std::max(deepest, v);
+  // Nodes only of parts the check skipped (no thickness): not checked, not "no penetration".
+  if (!report.parts_without_thickness.empty()) {
+    std::vector<std::uint8_t> skipped(model.parts.size(), 0), checked(model.nodes.size(), 0), unchecked(model.nodes.size(), 0);
+    for (contact::PartIndex p : report.parts_without_thickness)
+      if (p.value < skipped.size()) skipped[p.value] = 1;
+    for (std::size_t s = 0; s < model.shells.size(); ++s) {
+      if (model.shells.flags[s] & kShellDeleted) continue;
+      const std::uint32_t p = model.shells.part[s];
+      std::vector<std::uint8_t>& mark = p < skipped.size() && skipped[p] ? unchecked : checked;
+      for (std::uint32_t n : model.shells.nodes[s])
+        if (n < mark.size()) mark[n] = 1;
+    }
+    for (std::size_t i = 0; i < f.values.size(); ++i)
+      if (unchecked[i] && !checked[i]) f.values[i] = std::nanf("");
+    f.undefined_label = "no thickness, not checked";
+  }
+  f.alert_marked = true;
+  f.alert_label = "perforated";
+  for (std::size_t i = 0; i < f.values.size() && i < report.node_perforated.size(); ++i)
+    if (report.node_perforated[i]) f.values[i] = kPerforatedValue, ++f.alert_count;
+  f.lo = 0;
+  f.hi = deepest > 0 ? deepest : 1.0f;
+  // Nodes without penetration are drawn plain; the smallest positive depth is coloured.
+  f.threshold = std::numeric_limits<float>::min();
+  std::size_t penetrating = 0;
+  for (float v : report.node_depth) penetrating += v > 0;
+  char deepest_text[32];
+  std::snprintf(deepest_text, sizeof deepest_text, "%.4g", double(deepest));
+  f.summary = std::to_string(penetrating) + " nodes penetrate (deepest " + deepest_text + f.unit + "), " +
+              std::to_string(report.perforations.size()) + " perforations (" + std::to_string(f.alert_count) +
+              " nodes marked), " + std::to_string(report.pairs.size()) + " part pairs";
+  if (!report.parts_without_thickness.empty())
+    f.summary += ", " + std::to_string(report.parts_without_thickness.size()) + " parts without thickness not checked";
+  return f;
+}
+
+Result<ScalarField> penetration_field(const Model& model, const contact::PenetrationOptions& options,
+                                      const DeckUnits& units) {
+  Result<contact::PenetrationReport> report = contact::check_penetrations(model, options);
+  if (!report) return report.take_error();
+  return penetration_field(model, *report, units);
+}
+
+Result<std::vector<contact::PartIndex>> parts_named(const Model& model, std::string_view expression) {
+  Result<std::vector<std::uint8_t>> mask = select::select_nodes(expression, model);
+  if (!mask) return mask.take_error();
+  // A part is named when every node of its live shells is selected, so "part 3" does not pull
+  // in the neighbours that share a flange node with it.
+  const std::size_t parts = model.parts.size();
+  std::vector<std::uint8_t> has(parts, 0), outside(parts, 0);
+  const Shells& sh = model.shells;
+  const bool midside = sh.midside.size() == sh.size();
+  for (std::size_t s = 0; s < sh.size(); ++s) {
+    if ((sh.flags[s] & kShellDeleted) || sh.part[s] >= parts) continue;
+    has[sh.part[s]] = 1;
+    bool all = true;
+    for (std::uint32_t n : sh.nodes[s]) all = all && n < mask->size() && (*mask)[n];
+    if (midside)
+      for (std::uint32_t n : sh.midside[s]) all = all && (n >= mask->size() || (*mask)[n]);
+    if (!all) outside[sh.part[s]] = 1;
+  }
+  std::vector<contact::PartIndex> out;
+  for (std::size_t p = 0; p < parts; ++p)
+    if (has[p] && !outside[p]) out.push_back(contact::PartIndex(static_cast<std::uint32_t>(p)));
+  if (out.empty())
+    return make_error(ErrorCode::kReference, "names no whole part (a part is named when every node of its shells is; "
+                                             "e.g. \"part 3\", \"part \\\"RAIL\\\"\")");
+  return out;
+}
+
 Result<ScalarField> compute_field(const FieldName& name, const FieldInputs& in) {
   assert(in.model);
   const Model& m = *in.model;
@@ -185,6 +289,8 @@ Result<ScalarField> compute_field(const FieldName& name, const FieldInputs& in) 
     case FieldKind::kThickness: return thickness_field(m, in.units);
     case FieldKind::kDisplacement: assert(in.reference); return displacement_field(m, *in.reference, in.units);
     case FieldKind::kDistance: assert(in.reference); return distance_field(m, *in.reference, in.units);
+    case FieldKind::kPartDistance: return part_distance_field(m, in.from_parts, in.to_parts, in.to_name, in.units);
+    case FieldKind::kPenetration: return penetration_field(m, in.penetration, in.units);
   }
   return make_error(ErrorCode::kInvalidArgument, "unknown field");
 }
@@ -204,11 +310,20 @@ void prepare_display(ScalarField& f, const DisplayChoice& choice) {
   }
   // Undefined values (unknown thickness) in their own grey, not as the top colour.
   f.undefined = engine::mark_undefined(f.values, f.threshold);
+  if (f.undefined > 0 && f.location == engine::FieldLocation::kNode) {
+    // Node values are interpolated across each shell: -FLT_MAX there overflows to -inf and NaN
+    // (drawn as the map's colours). A stand-in the interpolation keeps finite, and a threshold
+    // just above it, so a shell of undefined nodes is the undefined grey.
+    for (float& v : f.values)
+      if (v == engine::kUndefinedFieldValue) v = kUndefinedNodeValue;
+    f.threshold = std::max(f.threshold, kUndefinedNodeValue / 10);
+  }
 }
 
 engine::FieldDisplay field_display(const ScalarField& f) {
   engine::FieldDisplay d{f.location, f.lo, f.hi, f.threshold};
   d.low_is_worse = f.low_is_worse;
+  d.alert_marked = f.alert_marked;
   return d;
 }
 
@@ -225,6 +340,8 @@ engine::Legend field_legend(const ScalarField& f) {
     legend = {.title = f.title, .range_min = f.lo, .range_max = f.hi, .map = f.map, .threshold = f.threshold,
               .ticks = f.map == engine::ColorMap::kTraffic ? 3 : 5};
   }
+  if (f.alert_marked)  // said even when there is none: the reader knows what was looked for
+    legend.classes.push_back({engine::kAlertColor, f.alert_label + ", striped", static_cast<long long>(f.alert_count)});
   if (f.undefined > 0)
     legend.classes.push_back({engine::kUndefinedColor, f.undefined_label, static_cast<long long>(f.undefined)});
   if (f.undefined > 0 && f.undefined == f.values.size()) legend.gradient = false;  // no value to scale

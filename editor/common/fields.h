@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/base/result.h"
+#include "core/contact/penetration.h"
 #include "core/edit/document.h"
 #include "core/model/model.h"
 #include "core/model/units.h"
@@ -39,6 +40,8 @@ enum class FieldKind {
   kThickness,     // per shell: mean corner thickness, else the part's; NaN when neither is known
   kDisplacement,  // per node: distance moved against a reference (deck by label, or a history state)
   kDistance,      // per node: distance to a reference surface (Embree closest point)
+  kPartDistance,  // per node of some parts: signed distance to the surface of others (issue 17)
+  kPenetration,   // per node: thickness-aware penetration depth; perforated regions marked
 };
 
 struct FieldName {
@@ -46,7 +49,8 @@ struct FieldName {
   quality::Metric metric = quality::Metric::kWarpage;  // kMetric only
 };
 
-// "part", "quality", "thickness", "displacement", "distance" or a metric key ("warpage", ...).
+// "part", "quality", "thickness", "displacement", "distance", "part-distance", "penetration" or a
+// metric key ("warpage", ...).
 std::optional<FieldName> parse_field_name(std::string_view name);
 // The accepted names for an error message: "part, quality, thickness, distance, displacement or
 // a metric (warpage, ...)".
@@ -70,12 +74,27 @@ struct ScalarField {
   float lo = 0, hi = 1;          // the default range: the values' finite range, or the field's own
   float threshold = -std::numeric_limits<float>::infinity();  // below: not coloured
   bool low_is_worse = false;     // a far view (level of detail) shows the smallest values
+  // Values of kPerforatedValue are drawn in the alerting pattern (FieldDisplay::alert_marked),
+  // with this legend row and count (penetration: the perforated nodes).
+  bool alert_marked = false;
+  std::string alert_label = {};
+  std::size_t alert_count = 0;
   // Discrete rows under the title (quality's three states with counts) instead of a bar.
   std::vector<engine::LegendEntry> classes;
   std::string undefined_label = "undefined";  // the legend row of NaN values
   std::size_t undefined = 0;                  // NaN values, counted by prepare_display
   std::vector<std::string> warnings;          // e.g. nodes without a label in the reference
+  std::string summary;                        // one line on what was found (penetration), or empty
 };
+
+// The value a perforated node gets in the penetration field: drawn in the alerting pattern
+// (at least MW_ALERT_MIN_VALUE, 1e29, whatever the range; so large that across a shell from a
+// marked node nearly every pixel stays above that), and ignored by the default range
+// (engine::finite_range skips values of 1e29 and more).
+inline constexpr float kPerforatedValue = 1e38f;
+// An undefined value of a node field after prepare_display (a shell field's is
+// engine::kUndefinedFieldValue): small enough that interpolating it across a shell stays finite.
+inline constexpr float kUndefinedNodeValue = -1e30f;
 
 // A length field's unit as the legend shows it: " [mm]", " [mm, inferred]" when only inferred
 // from the element sizes, " [model length]" when nothing says which. `power` e.g. "^2".
@@ -103,13 +122,39 @@ Result<ScalarField> distance_field(const Model& model, const Model& reference, c
 Result<ScalarField> distance_field(const edit::Document& doc, std::uint64_t state, const std::string& state_name,
                                    const DeckUnits& units);
 
+// Per node of `from`'s shells: the signed distance to the surface of `to`'s shells (positive
+// on the side the closest shell's normal points to; contact::part_distance), searched within
+// the model's bounding-box diagonal; NaN elsewhere ("not measured"). Shown through the
+// diverging coolwarm map over a range symmetric about 0 (the largest |distance|), so the
+// sides read apart; set a tighter range for flanges (a few mm). `to_name` names the target in
+// the title ("part 2"). Errors of part_distance (a part out of range, Embree).
+Result<ScalarField> part_distance_field(const Model& model, std::span<const contact::PartIndex> from,
+                                        std::span<const contact::PartIndex> to, const std::string& to_name,
+                                        const DeckUnits& units);
+// Per node: the penetration depth of `report` (contact::check_penetrations; 0 where none,
+// which is drawn plain), perforated nodes as kPerforatedValue in the alerting pattern, nodes
+// only of parts without thickness undefined ("no thickness, not checked"). Range 0 .. the
+// deepest penetration; the summary line counts nodes, perforations and the deepest.
+ScalarField penetration_field(const Model& model, const contact::PenetrationReport& report, const DeckUnits& units);
+// The check and the field in one (errors of check_penetrations).
+Result<ScalarField> penetration_field(const Model& model, const contact::PenetrationOptions& options,
+                                      const DeckUnits& units);
+
+// Parts named by a selection expression (core/select/selection.h): the parts with live shells
+// every node of which the expression selects ("part 3", "part \"RAIL\"", "all"), ascending.
+// Errors: the expression's (parse, unknown label), or kReference when it names no whole part.
+Result<std::vector<contact::PartIndex>> parts_named(const Model& model, std::string_view expression);
+
 // Everything a field can be computed from; pointers the field needs must be set (asserted).
 struct FieldInputs {
   const Model* model = nullptr;
   const quality::QualityEvaluator* quality = nullptr;  // quality, metrics
-  std::string criteria_name;                           // quality
+  std::string criteria_name = {};                      // quality
   const Model* reference = nullptr;                    // displacement, distance
-  DeckUnits units;
+  DeckUnits units = {};
+  std::vector<contact::PartIndex> from_parts = {}, to_parts = {};  // part-distance
+  std::string to_name = {};                                        // part-distance: the target as the user named it
+  contact::PenetrationOptions penetration = {};                    // penetration
 };
 // The field `name` of `in.model`; kPart gives a field with location kNone.
 Result<ScalarField> compute_field(const FieldName& name, const FieldInputs& in);

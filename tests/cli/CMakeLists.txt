@@ -7,6 +7,10 @@ if(MW_BUILD_ENGINE)
   mw_add_test(test_cli_render test_cli_render.cpp)
   set_tests_properties(test_cli_render PROPERTIES LABELS engine
                        ENVIRONMENT "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json")
+  # --field penetration and part-distance on the generated overlap sample (issue 17).
+  mw_add_test(test_cli_render_contact test_cli_render_contact.cpp)
+  set_tests_properties(test_cli_render_contact PROPERTIES LABELS engine
+                       ENVIRONMENT "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json")
 endif()
 # Hostile values, Latin-1 titles in JSON, selection limits, allocation failures (issue 12).
 mw_add_test(test_cli_hostile test_cli_hostile.cpp)

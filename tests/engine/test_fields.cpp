@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "core/edit/document.h"
 #include "core/generate/generate.h"
@@ -169,6 +170,106 @@ TEST_CASE("fields: displacement between history states from zero, distance to th
   const ScalarField still = displacement_field(4, {}, inferred_mm());
   CHECK(still.values == std::vector<float>(4, 0.0f));
   CHECK(still.hi == 1.0f);
+}
+
+// The generated overlap sample: the closing plate (part 2, t 1.2) under the rail's flanges
+// (part 1, t 1.5), mid-surfaces 1.15 apart: it penetrates them by 0.2 mm.
+Model overlap() {
+  generate::Options o;
+  o.preset = generate::Preset::kOverlap;
+  auto g = generate::generate(o);
+  REQUIRE(g.ok());
+  REQUIRE(g->penetration == 0.2);
+  return std::move(g->model);
+}
+
+// Lifts the plate's nodes with x in [x0, x1] by dz: through the flanges (perforations).
+void lift_plate(Model& m, double x0, double x1, double dz) {
+  for (std::size_t s = 0; s < m.shells.size(); ++s) {
+    if (m.shells.part[s] != 1) continue;
+    for (std::uint32_t n : m.shells.nodes[s])
+      if (m.nodes.x[n] >= x0 && m.nodes.x[n] <= x1 && m.nodes.z[n] < -1.0) m.nodes.z[n] += dz;  // once per node
+  }
+}
+
+TEST_CASE("fields: penetration depth of the overlap sample is the planted 0.2 mm; no perforation") {
+  const Model m = overlap();
+  ScalarField f = *penetration_field(m, contact::PenetrationOptions{}, inferred_mm());
+  CHECK(f.kind == FieldKind::kPenetration);
+  CHECK(f.location == engine::FieldLocation::kNode);
+  CHECK(f.title == "penetration depth [mm, inferred]");
+  REQUIRE(f.values.size() == m.nodes.size());
+  std::size_t at_depth = 0, rail = 0, plate = 0;
+  std::vector<std::uint8_t> of_part(m.nodes.size(), 0);
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    for (std::uint32_t n : m.shells.nodes[s]) of_part[n] |= std::uint8_t(1u << m.shells.part[s]);
+  for (std::size_t i = 0; i < f.values.size(); ++i) {
+    CHECK(f.values[i] >= 0.0f);
+    CHECK(f.values[i] <= 0.2f + 1e-6f);
+    if (std::abs(f.values[i] - 0.2f) < 1e-5f) ++at_depth, rail += of_part[i] == 1, plate += of_part[i] == 2;
+  }
+  MESSAGE("nodes at the planted depth: " << rail << " of the rail, " << plate << " of the plate");
+  CHECK(rail > 100);   // the flanges over the plate
+  CHECK(plate > 100);  // and the plate under them
+  CHECK(f.hi == doctest::Approx(0.2).epsilon(1e-6));
+  CHECK(f.lo == 0.0f);
+  CHECK(f.alert_marked);
+  CHECK(f.alert_count == 0);
+  CHECK(f.summary.find("0 perforations") != std::string::npos);
+  prepare_display(f);
+  const engine::Legend legend = field_legend(f);
+  CHECK(legend.gradient);
+  REQUIRE(legend.classes.size() == 1);  // "perforated, striped: 0": said even when there is none
+  CHECK(legend.classes[0].count == 0);
+  CHECK(field_display(f).alert_marked);
+  // A minimum depth above the planted one: nothing left.
+  contact::PenetrationOptions deeper;
+  deeper.min_depth = 0.25;
+  const ScalarField none = *penetration_field(m, deeper, inferred_mm());
+  for (float v : none.values) CHECK(v == 0.0f);
+}
+
+TEST_CASE("fields: a plate lifted through the flanges is marked perforated, above any range") {
+  Model m = overlap();
+  lift_plate(m, 100, 140, 2.5);
+  ScalarField f = *penetration_field(m, contact::PenetrationOptions{}, inferred_mm());
+  CHECK(f.alert_count > 0);
+  std::size_t marked = 0;
+  for (float v : f.values) marked += v == kPerforatedValue;
+  CHECK(marked == f.alert_count);
+  CHECK(f.hi < 2.0f);  // the stand-ins are not in the default range
+  CHECK(f.summary.find(" 0 perforations") == std::string::npos);
+  prepare_display(f, {.range = std::pair{0.0f, 0.1f}});
+  for (float v : f.values) CHECK((v == kPerforatedValue || v <= 2.0f));  // a user range changes no value
+}
+
+TEST_CASE("fields: part-distance of the plate to the rail is signed, 1.15 under the flanges, NaN elsewhere") {
+  const Model m = overlap();
+  const Result<std::vector<contact::PartIndex>> plate = parts_named(m, "part 2"), rail = parts_named(m, "part 1");
+  REQUIRE(plate.ok());
+  REQUIRE(rail.ok());
+  REQUIRE(plate->size() == 1);
+  CHECK((*plate)[0].value == 1u);
+  ScalarField f = *part_distance_field(m, *plate, *rail, "part 1", inferred_mm());
+  CHECK(f.title == "signed distance to part 1 [mm, inferred]");
+  CHECK(f.map == engine::ColorMap::kCoolWarm);
+  CHECK(f.lo == -f.hi);  // symmetric about 0: the diverging map's middle is "touching"
+  std::size_t flange = 0, undefined = 0;
+  for (std::size_t i = 0; i < f.values.size(); ++i) {
+    if (std::isnan(f.values[i])) { ++undefined; continue; }
+    if (std::abs(std::abs(f.values[i]) - 1.15f) < 1e-4f) ++flange;
+  }
+  CHECK(flange > 100);
+  prepare_display(f, {.range = std::pair{-2.0f, 2.0f}});
+  CHECK(f.undefined == undefined);  // the rail's own nodes: not measured
+  CHECK(f.undefined > 1000);
+  for (float v : f.values) CHECK(std::isfinite(v));  // a node field's stand-in stays finite
+  CHECK(f.threshold > kUndefinedNodeValue);
+  CHECK(f.threshold < -1e20f);
+  // Expressions that name no whole part, or nothing at all, are errors.
+  CHECK(!parts_named(m, "1-5").ok());
+  CHECK(!parts_named(m, "part 99").ok());
+  CHECK(parts_named(m, "all")->size() == 2);
 }
 
 }  // namespace
