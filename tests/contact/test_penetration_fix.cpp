@@ -203,6 +203,34 @@ TEST_CASE("fix: a perforating plate goes back to its side") {
   CHECK(newly_failing(m, after) == 0);
 }
 
+TEST_CASE("fix: a perforation with both plates free ends clean on the same sides") {
+  Model m;
+  const std::uint32_t a = add_part(m, 10, 1.2), b = add_part(m, 20, 2.0);
+  add_plate(m, a, 12, 12, 5.0, 0, 0, 0);
+  const std::uint32_t first = add_plate(m, b, 6, 6, 5.0, 15, 15, 1.0);
+  m.nodes.z[first + 3 * 7 + 3] = -0.8;  // one node of plate 20 through plate 10
+  const FixResult r = fix(m);
+  CHECK(r.stats.perforation_iterations >= 1);
+  CHECK(found(r.after) == 0);
+  const Model after = moved(m, r);
+  CHECK(found(check(after)) == 0);
+  // Plate 20 stays above plate 10 everywhere: the dented node is back above the node below it.
+  const std::uint32_t below = static_cast<std::uint32_t>(6 * 13 + 6);  // plate 10's node at (30, 30)
+  CHECK(after.nodes.z[first + 3 * 7 + 3] - after.nodes.z[below] >= 1.6 - 1e-9);
+  CHECK(newly_failing(m, after) == 0);
+}
+
+TEST_CASE("fix: a smaller fraction takes more iterations and ends the same way") {
+  const Model m = two_plates(0.2);
+  FixParams p;
+  p.fraction = 0.3;
+  p.max_iterations = 40;
+  const FixResult r = fix(m, p);
+  CHECK(r.stats.stop == FixStop::kClean);
+  CHECK(r.stats.iterations > fix(m).stats.iterations);
+  CHECK(found(check(moved(m, r))) == 0);
+}
+
 TEST_CASE("fix: as an edit of the document, applied and undone bit for bit") {
   io::Deck deck;
   deck.model = two_plates(0.5);
