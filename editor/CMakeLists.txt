@@ -60,7 +60,7 @@ if(MW_BUILD_ENGINE)
   target_link_libraries(mw_editor_session PUBLIC mw_editor_deform mw_editor_compare mw::core nlohmann_json::nlohmann_json
                         PRIVATE mw::warnings)
   add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp
-                 app/editor_replay.cpp common/png_write.cpp)
+                 app/editor_replay.cpp app/editor_shell.cpp common/png_write.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_replay mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
   target_link_libraries(meshwright-editor PRIVATE mw_fields)  # editor/common/fields.h
   target_sources(meshwright-editor PRIVATE app/editor_select.cpp)  # the selection tools and part tree

@@ -1,7 +1,8 @@
 // meshwright-editor: the windowed editor (GLFW + Vulkan + Dear ImGui). The scene is drawn by the
 // engine's Renderer into offscreen targets exactly as `meshwright render` draws headless; the
-// window blits them and draws the ImGui panels on top. Two synchronized views show the
-// reference deck and the edited one side by side (the paper's multi-view mode).
+// window blits them and draws the ImGui panels on top. Two synchronized views show any two
+// states side by side (the paper's multi-view mode): the reference deck, the start, a step of
+// the history, the current state.
 //
 // Where it lives: this header (the state: documents, views, UI choices); editor_main.cpp (the
 // frame loop, uploads to the views' renderers, main); editor_panel.cpp (the ImGui panel, dialogs,
@@ -9,7 +10,9 @@
 // history and compare, save, the journal at open); editor_jobs.cpp (the worker's jobs and the
 // relaxation panel's requests); history_compare.h (the history panel's and compare view's logic
 // without ImGui, tested headless); worker.h, relax_panel.h (tested with ImGui's null backend,
-// tests/editor).
+// tests/editor); editor_shell.cpp (status bar, open dialog, recent files, the unsaved question,
+// the session script, the two views' states; their logic in session_script.h, recent_files.h,
+// views.h, tested headless).
 //
 // The edited deck is an edit::Document (core/edit/document.h): it owns the model and its derived
 // data (topology, features, incremental quality), and every change is an Edit applied through it,
@@ -28,13 +31,32 @@
 // (pressed on the ring and dragged, previewed; then release or cancel), rotate-exact:DEG; the
 // relaxation panel: relax-panel:..., relax-start, relax-cancel, wait-idle, relax-map:... (below);
 // the selection and the part tree: select-*, part-* (see Selection below).
+// the shell: open:PATH (the unsaved question first when there are unsaved steps), quit (the
+// same; without unsaved steps the editor ends at once, before any screenshot),
+// leave-answer:save|discard|cancel (the question's buttons; discard deletes the steps' journal),
+// save-script:PATH (the session's steps as a `meshwright edit` script; refused, naming them,
+// when steps have no script operation), save-script-partial:PATH (written without those),
+// view-state:LEFT/RIGHT (two views; each current, start, reference or a history row K).
 //
 // Mouse: left drag orbit, right or middle drag pan, wheel zoom, left click pick (element and
 // nearest node; the manipulator is placed on that node). Keys: F fit, 1-4 views (iso, front,
 // top, side), P perspective/orthographic, G glyphs, E edges, R relax (the relaxation panel's
 // settings; defaults as `meshwright relax`), Ctrl+Z undo, Ctrl+Y or Ctrl+Shift+Z redo, C compare, Ctrl+S
 // save, Esc cancels the manipulator's drag and a lasso or box in progress, L lasso tool, B box
-// tool, Delete deletes the selection's shells (see Selection below).
+// tool, Delete deletes the selection's shells (see Selection below), Ctrl+O open (the open
+// dialog), Ctrl+Q quit (the window's close button likewise: with unsaved steps, asked first:
+// save, discard, cancel).
+//
+// The shell (editor_shell.cpp): the status bar below the side panel (nodes, shells, selected
+// nodes, frame time, the running operation: the worker's job and its progress, or the drag);
+// the File section: open (a path entry with the folder's listing; decks by their extension),
+// recent files ($XDG_CONFIG_HOME/meshwright/recent, bounded; --screenshot runs leave it alone),
+// "save steps as script" (session_script.h: each tool records the script operations of the
+// steps it makes; a step nobody recorded, e.g. recovered from a journal, is named in the dialog
+// and the script is only written without it when asked), quit. Two views: each view's state
+// chosen from the reference, the history (start, step k) or current, labelled over the view,
+// one camera fitted to a half's aspect ratio over both states; glyphs only on the current
+// state; edits wait while the right view shows another state.
 //
 // The manipulator (paper, Fig. 3; editor/app/deform_tool.h for its logic, editor_deform.cpp for
 // its panel, mouse handling and drawing): an arrow along the node's normal and a disk in its
@@ -138,6 +160,7 @@
 #include "core/quality/evaluator.h"
 #include "editor/app/deform_tool.h"
 #include "editor/app/editor_select.h"
+#include "editor/app/editor_shell.h"
 #include "editor/app/history_compare.h"
 #include "editor/app/input.h"
 #include "editor/app/relax_panel.h"
@@ -317,6 +340,33 @@ class Editor {
   void draw_selection_overlay();
   bool run_select_action(const std::string& action);
   SelectUi select_;
+  // The application shell (editor_shell.cpp): status bar, open dialog and recent files, the
+  // unsaved-changes question, the session script, the two views' states; keys Ctrl+O, Ctrl+Q.
+  void draw_status_bar();
+  float status_bar_height() const;  // below the side panel (pixels, ImGui's)
+  void draw_shell_panel();
+  void draw_shell_dialogs();
+  void shell_keys();
+  bool run_shell_action(const std::string& action);
+  // The frame loop's end condition: the window closed or Ctrl+Q, after the unsaved question.
+  bool quit_requested();
+  void request_leave(ShellState::Leave what, const std::string& open_path = {});
+  // Replaces the edited document by the deck at `path` (the journal question asked as at start).
+  void open_deck(const std::string& path);
+  // Once a deck is open (at start or by open_deck): the session's start, the recent list.
+  void after_open();
+  // A step just applied by a tool: its script operations for the session script.
+  void record_step(std::vector<std::string> ops) { session_.record(doc_->doc, std::move(ops)); }
+  // The two views: the deck view i of n shows, what its renderer shows instead of the model's
+  // positions, its draw options, its label; edits wait while the right view is not current.
+  Shown* view_shown(int i, int nviews);
+  const StateCompare* view_override(View& v);
+  engine::DrawOptions view_draw_options(const View& v, engine::DrawOptions opt);
+  std::string view_label(int i) const;
+  bool views_block_editing();
+  void extend_depth_box(BoundingBox& box) const;
+  ShellState shell_;
+  SessionRecorder session_;
 
   DeformTool tool_;
   DeformPanel deform_panel_;

@@ -28,6 +28,7 @@ namespace mw::editor {
 
 bool Editor::editing_blocked() {
   if (job_blocks_editing()) return true;  // the job reads the document: editing waits (editor_jobs.cpp)
+  if (views_block_editing()) return true;  // the right view shows another state (editor_shell.cpp)
   if (tool_.dragging()) {
     // The drag's session holds the positions it grabbed: another edit now would void its release.
     ui_.status = "finish the manipulator's drag (release) or cancel it (Esc) first";
@@ -235,6 +236,7 @@ bool Editor::run_action(const std::string& action) {
   }
   else if (run_rotate_action(action)) {}
   else if (action.starts_with("replay-select:") && action.size() > 14) replay_select(action.substr(14));
+  else if (run_shell_action(action)) {}
   else if (action == "glyphs") ui_.glyphs = !ui_.glyphs, ui_.status = ui_.glyphs ? "glyphs on" : "glyphs off";
   else if (action == "field:state-displacement") {
     ui_.field = FieldChoice::kStateDisplacement;

@@ -43,7 +43,7 @@ std::optional<Shown> load(const std::string& path) {
 }
 
 Status Editor::make_views(std::uint32_t w, std::uint32_t h) {
-  const int nviews = ui_.dual && ref_ ? 2 : 1;
+  const int nviews = ui_.dual ? 2 : 1;
   const std::uint32_t vw = std::max<std::uint32_t>(16, (w > kPanelWidth ? w - kPanelWidth : 16) / nviews);
   for (int i = 0; i < 2; ++i) {
     View& v = views_[i];
@@ -51,7 +51,7 @@ Status Editor::make_views(std::uint32_t w, std::uint32_t h) {
       v.target.reset();
       continue;
     }
-    v.shown = nviews == 2 && i == 0 ? &*ref_ : &*doc_;
+    v.shown = view_shown(i, nviews);  // the state each view shows: editor_shell.cpp
     v.x = kPanelWidth + i * int(vw);
     if (!v.target || v.target->width() != vw || v.target->height() != h) {
       auto t = engine::OffscreenTarget::create(*ctx_, scene_pass_, vw, std::max<std::uint32_t>(h, 16));
@@ -124,10 +124,11 @@ Status Editor::upload(View& v) {
       return s;
     }
   }
-  // Compare: the chosen state's positions where they differ, or the model's again.
-  // (Not during the manipulator's drag: compare is off then, and the preview is the override.)
-  if (&d == &*doc_ && !tool_.has_preview()) {
-    if (Status s = show_in_renderer(*v.renderer, compare_.shown(d.doc), v.compare_shown); !s) return s;
+  // Compare, or the view's chosen history state: its positions where they differ, or the
+  // model's again. (Not in the edited view during the manipulator's drag: the preview is the
+  // override there.)
+  if (&d == &*doc_ && (&v != &edited_view() || !tool_.has_preview())) {
+    if (Status s = show_in_renderer(*v.renderer, view_override(v), v.compare_shown); !s) return s;
   }
   // The glyphs follow the quality results, updated over the moved nodes' shells only.
   const quality::QualityEvaluator& q = d.quality();
@@ -172,7 +173,7 @@ engine::DrawOptions Editor::draw_options() const {
 }
 
 double Editor::view_aspect(int fb_w, int fb_h) const {
-  const int nviews = ui_.dual && ref_ ? 2 : 1;
+  const int nviews = ui_.dual ? 2 : 1;
   const double w = std::max(16, (fb_w > kPanelWidth ? fb_w - kPanelWidth : 16) / nviews);
   return w / std::max(fb_h, 16);
 }
@@ -181,14 +182,7 @@ Camera Editor::fit_view(ViewPreset preset) const {
   int fw = 1, fh = 1;
   if (window_) glfwGetFramebufferSize(window_, &fw, &fh);
   BoundingBox box = doc_->model().bounding_box();
-  if (ui_.dual && ref_) {
-    const BoundingBox r = ref_->model().bounding_box();
-    for (int a = 0; a < 3 && !r.empty; ++a) {
-      box.min[a] = box.empty ? r.min[a] : std::min(box.min[a], r.min[a]);
-      box.max[a] = box.empty ? r.max[a] : std::max(box.max[a], r.max[a]);
-    }
-    box.empty = box.empty && r.empty;
-  }
+  extend_depth_box(box);  // with two views, the states both show (the reference, a history state)
   return fit_camera(box, preset, view_aspect(fw, fh), ui_.perspective);
 }
 
@@ -212,6 +206,8 @@ int Editor::run(const Options& o) {
     if (!ref_) return 2;
     ui_.dual = true;
   }
+  shell_.remember_recent = o.screenshot.empty();  // tests and reports leave the recent list alone
+  after_open();  // before the journal's recovery: recovered steps are steps of the session
   if (!glfwInit()) {
     std::cerr << "error: cannot open a window (no display? run under xvfb-run, or use `meshwright render`)\n";
     return 2;
@@ -291,7 +287,7 @@ int Editor::run(const Options& o) {
   std::cout << "opened: " << quality_line() << "\n";
   int rc = 0;
   bool rebuild = true;
-  for (int frame = 0; !glfwWindowShouldClose(window_); ++frame) {
+  for (int frame = 0; !quit_requested(); ++frame) {
     glfwPollEvents();
     glfwGetFramebufferSize(window_, &fw, &fh);
     if (fw == 0 || fh == 0) { glfwWaitEvents(); continue; }
@@ -306,6 +302,8 @@ int Editor::run(const Options& o) {
     ImGui::NewFrame();
     const bool was_dual = ui_.dual;
     draw_panel();
+    draw_status_bar();
+    draw_shell_dialogs();
     draw_recovery_question();
     draw_save_question();
     handle_input();
@@ -316,7 +314,8 @@ int Editor::run(const Options& o) {
                    "cancel, move-normal:D, relax-on-release:on|off, rotate-axis:N1/N2 or N/normal|x|y|z or N/DX/DY/DZ, "
                    "rotate-drag:DEG, rotate-exact:DEG, relax-panel:full|hierarchical, relax-panel:selection:on|off, "
                    "relax-panel:iterations:N, relax-panel:crease:DEG, relax-start, relax-cancel, wait-idle, "
-                   "relax-map:displacement|distance|none, select-*, part-*: see editor.h)\n";
+                   "relax-map:displacement|distance|none, select-*, part-*, open:PATH, quit, leave-answer:save|discard|cancel, "
+                   "save-script:PATH, save-script-partial:PATH, view-state:LEFT/RIGHT: see editor.h)\n";
       rc = 2;
       break;
     }
@@ -344,6 +343,7 @@ int Editor::run(const Options& o) {
       }
       depth_box.empty = false;
     }
+    extend_depth_box(depth_box);
     fit_depth(camera_, depth_box);
     const engine::DrawOptions opt = draw_options();
     // The screenshot waits for the actions, each on its own frame.
@@ -354,7 +354,7 @@ int Editor::run(const Options& o) {
         [&](const engine::Swapchain::FrameContext& f) {
           for (View& v : views_) {
             if (!v.target) continue;
-            v.renderer->record(f.cmd, v.target->view(), camera_, opt);
+            v.renderer->record(f.cmd, v.target->view(), camera_, view_draw_options(v, opt));
             VkImageBlit blit{};
             blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
             blit.srcOffsets[1] = {int(v.target->width()), int(v.target->height()), 1};

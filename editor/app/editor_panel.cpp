@@ -25,18 +25,15 @@ namespace mw::editor {
 
 
 void Editor::draw_view_labels() const {
-  if (!(ui_.dual && ref_) || !window_) return;
+  if (!ui_.dual || !window_) return;
   int fw = 0, fh = 0, ww = 0, wh = 0;
   glfwGetFramebufferSize(window_, &fw, &fh);
   glfwGetWindowSize(window_, &ww, &wh);
   const double to_window = fw > 0 ? double(ww) / fw : 1.0;  // ImGui draws in window coordinates
   const int vw = std::max(16, (fw > kPanelWidth ? fw - kPanelWidth : 16) / 2);
   ImDrawList* dl = ImGui::GetForegroundDrawList();
-  const char* labels[2] = {"reference", "edited"};
-  const std::string files[2] = {std::filesystem::path(ref_->path).filename().string(),
-                                std::filesystem::path(doc_->path).filename().string()};
   for (int i = 0; i < 2; ++i) {
-    const std::string text = std::string(labels[i]) + "   " + files[i];
+    const std::string text = view_label(i);  // "reference   a.k", "step 2 (...)   b.k", "current   b.k
     const ImVec2 at(float((kPanelWidth + i * vw) * to_window + 10), 8.0f);
     const ImVec2 size = ImGui::CalcTextSize(text.c_str());
     dl->AddRectFilled(ImVec2(at.x - 6, at.y - 3), ImVec2(at.x + size.x + 6, at.y + size.y + 3), IM_COL32(255, 255, 255, 220), 4.0f);
@@ -231,7 +228,7 @@ void Editor::draw_recovery_question() {
 
 void Editor::draw_panel() {
   ImGui::SetNextWindowPos(ImVec2(0, 0));
-  ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), ImGui::GetIO().DisplaySize.y));
+  ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), ImGui::GetIO().DisplaySize.y - status_bar_height()));
   ImGui::Begin("Meshwright", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   const Model& m = doc_->model();
   ImGui::TextWrapped("%s", doc_->path.c_str());
@@ -284,7 +281,6 @@ void Editor::draw_panel() {
   ImGui::Checkbox("element edges (E)", &ui_.edges);
   ImGui::Checkbox("feature lines, free edges", &ui_.features);
   ImGui::Checkbox("level of detail in far views", &ui_.lod);
-  if (ref_ && ImGui::Checkbox("two views: reference | edited", &ui_.dual)) dirty_field_ = true;
   if (ImGui::Checkbox("perspective (P)", &ui_.perspective)) camera_.perspective = ui_.perspective;
   if (ImGui::Button("iso")) camera_ = fit_view(preset_ = ViewPreset::kIso);
   ImGui::SameLine();
@@ -304,6 +300,7 @@ void Editor::draw_panel() {
   ImGui::SameLine();
   ImGui::Text("%zu / %zu steps", d.history().undo_count(), d.history().undo_count() + d.history().redo_count());
   if (journal_) ImGui::TextWrapped("journal: %s", journal_->journal().path().filename().string().c_str());
+  draw_shell_panel();  // file (open, recent, session script, quit) and the two views
   draw_history();
   draw_deform_panel();
   draw_relax_panel();
@@ -360,6 +357,7 @@ void Editor::handle_input() {
     if (in.wheel != 0) zoom(camera_, std::pow(1.15, in.wheel));
   }
   if (!io.WantCaptureKeyboard) {
+    shell_keys();  // Ctrl+O, Ctrl+Q
     if (in.key_pressed(GLFW_KEY_F)) camera_ = fit_view(preset_);
     if (in.key_pressed(GLFW_KEY_1)) camera_ = fit_view(preset_ = ViewPreset::kIso);
     if (in.key_pressed(GLFW_KEY_2)) camera_ = fit_view(preset_ = ViewPreset::kFront);

@@ -11,6 +11,7 @@
 #include "core/edit/history.h"
 #include "core/edit/journal.h"
 #include "core/edit/relax_operation.h"
+#include "core/edit/script.h"
 #include "core/io/output_files.h"
 #include "core/model/rigid.h"
 
@@ -71,15 +72,15 @@ SessionExport session_script(const edit::Document& doc, const SessionRecorder& r
     out.operations += recorded->size();
     ++out.steps;
   }
-  json script;
-  script["version"] = 1;
-  script["preset"] = "crash";
+  // One operation a line: the file reads (and diffs) as the list of steps it is.
   const std::vector<io::SourceFile>& files = doc.deck().source.files;
-  script["comment"] = "meshwright-editor session: " + std::to_string(out.steps) + " steps of " +
-                      (files.empty() ? std::string("the model") : files.front().path.filename().string()) +
-                      " (replay on the deck as opened)";
-  script["operations"] = std::move(ops);
-  out.text = script.dump(1) + "\n";
+  const std::string comment = "meshwright-editor session: " + std::to_string(out.steps) + " steps of " +
+                              (files.empty() ? std::string("the model") : files.front().path.filename().string()) +
+                              " (replay on the deck as opened)";
+  out.text = "{\n  \"version\": 1,\n  \"preset\": \"crash\",\n  \"comment\": " + json(comment).dump() +
+             ",\n  \"operations\": [";
+  for (std::size_t i = 0; i < ops.size(); ++i) out.text += (i ? ",\n    " : "\n    ") + ops[i].dump();
+  out.text += ops.empty() ? "]\n}\n" : "\n  ]\n}\n";
   return out;
 }
 
@@ -158,11 +159,32 @@ std::vector<std::string> release_ops(const edit::Document& doc, const ReleaseRep
   return ops;
 }
 
-std::string relax_all_op(const edit::Document& doc) {
+std::optional<std::string> relax_op_json(const edit::Document& doc, const relax::RelaxParams& params, bool selection_only,
+                                         std::string* why) {
+  // What relax's fields cannot say is refused rather than written differently.
+  const relax::RelaxParams defaults = edit::relax_params(edit::RelaxOp{});
+  auto refuse = [&](const char* what) -> std::optional<std::string> {
+    if (why) *why = what;
+    return std::nullopt;
+  };
+  if (params.features.in_line_turn_deg != defaults.features.in_line_turn_deg) return refuse("an in-line angle relax has no field for");
+  if (!params.project) return refuse("relaxation without projection (no relax field)");
+  if (params.rest_length != defaults.rest_length || params.polish != defaults.polish || params.guard != defaults.guard ||
+      params.tolerance != defaults.tolerance || params.move_cap != defaults.move_cap ||
+      params.polish_cap != defaults.polish_cap || params.move_cap_length != defaults.move_cap_length ||
+      params.guard_holds_passing != defaults.guard_holds_passing ||
+      params.guard_ignores_part_wide_failures != defaults.guard_ignores_part_wide_failures ||
+      params.relax_coarse_parts != defaults.relax_coarse_parts)
+    return refuse("relaxation settings other than relax's defaults");
   json op;
   op["op"] = "relax";
-  op["select"] = "all";
-  feature_fields(doc, op);
+  op["select"] = selection_only ? "selected" : "all";
+  op["crease"] = params.features.crease_angle_deg;
+  op["corner"] = params.features.corner_angle_deg;
+  if (!params.features.part_borders) op["no_part_borders"] = true;
+  if (params.method == relax::Method::kHierarchical) op["hierarchical"] = true;
+  if (params.seed != kNoIndex && params.seed < doc.model().nodes.size()) op["seed"] = doc.model().nodes.label[params.seed];
+  op["max_iter"] = params.max_iterations;
   return op.dump();
 }
 
@@ -173,20 +195,6 @@ std::string select_op_json(const std::string& expression, const std::string& mod
   if (mode != "replace") op["mode"] = mode;
   if (target != "nodes") op["target"] = target;
   return op.dump();
-}
-
-Result<edit::Edit> relax_all_edit(edit::Document& doc, const quality::Criteria& criteria, relax::RelaxStats* stats,
-                                  std::size_t* rigid_locked) {
-  // Rigid parts and bodies keep their shape, as in `meshwright relax` (core/model/rigid.h);
-  // locked nodes (kNodeLocked) are kept by relax itself.
-  std::size_t locked = 0;
-  const std::vector<std::uint8_t> movable = nodes_outside_rigid(doc.model(), &locked);
-  if (rigid_locked) *rigid_locked = locked;
-  relax::RelaxParams params;
-  params.features = doc.feature_params();  // project onto the document's features and original surface
-  params.criteria = &criteria;             // the deck's unit, as the script's relax judges
-  if (locked > 0) params.movable = movable;
-  return edit::relax_edit(doc, params, {}, stats);
 }
 
 }  // namespace mw::editor

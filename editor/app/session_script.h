@@ -14,7 +14,8 @@
 //   manipulator release (arrow, disk, ring)  deform {select: the region's node labels, grab,
 //                                            motion, weights, free_ends}, and with relax on
 //                                            release relax-local {merge: true, margin}
-//   R (relax the model)                      relax {select: "all", crease, corner}
+//   relaxation panel, R                      relax {select: "all" or "selected", crease, corner,
+//                                            hierarchical, seed, max_iter}
 //   selection tools (other helpers)          select / grow / invert ... through select_op_json
 //                                            and record() (their ops; see the builders below)
 // Units: the deck's length unit (as the script's), angles in degrees. No ImGui; tested headless
@@ -72,8 +73,11 @@ Status write_session_script(const edit::Document& doc, const std::filesystem::pa
 // The manipulator's release: deform (+ relax-local merged when it relaxed). Empty when the
 // release made no step.
 std::vector<std::string> release_ops(const edit::Document& doc, const ReleaseReport& r);
-// The R key's relaxation (relax_all_edit): relax over every node with the document's features.
-std::string relax_all_op(const edit::Document& doc);
+// A relaxation (the relaxation panel's, R): relax with `params`' features (crease, corner, part
+// borders), method, seed and iteration limit, over the selected nodes (`selection_only`) or all.
+// nullopt, with `why`, for settings no relax field states (another in-line angle, projection off).
+std::optional<std::string> relax_op_json(const edit::Document& doc, const relax::RelaxParams& params, bool selection_only,
+                                         std::string* why = nullptr);
 // A select op with an expression (the selection language, core/select/selection.h); mode
 // "replace", "add", "subtract", "intersect"; target "nodes" or "shells".
 std::string select_op_json(const std::string& expression, const std::string& mode = "replace",
@@ -81,11 +85,5 @@ std::string select_op_json(const std::string& expression, const std::string& mod
 // "12-40, 57, 90-93": the labels of the non-zero entries of `mask` (one byte per node), runs of
 // consecutive labels as ranges. nullopt when a label is negative or zero (no range syntax for it).
 std::optional<std::string> node_label_expression(const Model& model, std::span<const std::uint8_t> mask);
-
-// The R key's whole-model relaxation as an edit (the `meshwright relax` defaults, the document's
-// features, rigid parts held; `rigid_locked` counts their nodes): the editor and its script op
-// share it, so the op replays what R did.
-Result<edit::Edit> relax_all_edit(edit::Document& doc, const quality::Criteria& criteria, relax::RelaxStats* stats,
-                                  std::size_t* rigid_locked);
 
 }  // namespace mw::editor

@@ -74,7 +74,7 @@ endif()
 # The editor's session script replayed by meshwright edit's runner (editor/app/session_script.h).
 if(TARGET mw_editor_session)
   mw_add_test(test_editor_session test_session_script.cpp)
-  target_link_libraries(test_editor_session PRIVATE mw_editor_session)
+  target_link_libraries(test_editor_session PRIVATE mw_editor_session mw_editor_panels)
 endif()
 # The editor's selection tools and part tree without a window (editor/app/selection_tool.h,
 # part_tree.h); an editor run under Xvfb doing a lasso and a part isolate.

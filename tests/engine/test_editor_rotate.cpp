@@ -2,8 +2,11 @@
 // the editor takes a rotation axis through a node of a generated rail along x
 // (--actions rotate-axis:N/x), drags the ring (rotate-drag:DEG: the preview drawn, the model
 // unchanged), cancels (Esc: the view as before) or releases and saves: the saved deck holds
-// exactly DeformTool's rotation for the same parameters, computed here without a window.
-// Skipped (with a message) where xvfb-run is not installed.
+// exactly DeformTool's rotation for the same parameters, computed here without a window. Then
+// the two views of chosen states (view-state:start/current), the session's steps saved as a
+// script that replays (run_script, as `meshwright edit`) to the deck the editor saved, bit for
+// bit, and quitting with unsaved changes asked first. Skipped (with a message) where xvfb-run is
+// not installed.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -13,6 +16,7 @@
 #include <string>
 
 #include "core/edit/document.h"
+#include "core/edit/script.h"
 #include "core/model/units.h"
 #include "core/quality/criteria.h"
 #include "editor/app/deform_tool.h"
@@ -115,6 +119,83 @@ TEST_CASE("editor: the rotation's ring drag previews, Esc leaves the view as bef
     CHECK(same_bits(g->model().nodes.y, want->model().nodes.y));
     CHECK(same_bits(g->model().nodes.z, want->model().nodes.z));
   }
+}
+
+TEST_CASE("editor: two views of chosen states; the session script replays to the saved deck; quit asks first") {
+  if (!test::have_xvfb()) return;
+  const auto deck = test::rail_deck("editor_views");
+  const auto dir = deck.parent_path();
+  const auto script = dir / "session.json", out = dir / "edited.k";
+  std::filesystem::remove(script);
+  std::filesystem::remove(out);
+  // A rotation by the ring with relax on release (deform + relax-local in one step), an exact
+  // one without, then start | current side by side.
+  const std::string actions = std::string("--recover no --actions rotate-axis:") + kNode +
+                              "/x,rotate-drag:25,release,relax-on-release:off,rotate-axis:" + kNode +
+                              "/0/1/1,rotate-exact:-12,view-state:start/current,save-script:" + script.string() +
+                              ",save-as:" + out.string();
+  const EditorRun run = run_editor(deck, actions, dir / "views.png");
+  REQUIRE_MESSAGE(run.rc == 0, run.log);
+  CHECK_MESSAGE(run.log.find("view-state:start/current: views: start | current") != std::string::npos, run.log);
+  CHECK_MESSAGE(run.log.find("script written: " + script.string() + " (2 steps, 3 operations)") != std::string::npos, run.log);
+  CHECK_MESSAGE(run.log.find("saved " + out.string()) != std::string::npos, run.log);
+
+  // Both halves draw the rail; they differ (the start has no rotation and no glyphs).
+  const Image im = load_png(dir / "views.png");
+  const int half = (im.w - test::kEditorPanel) / 2;
+  const unsigned char* bg = im.at(test::kEditorPanel + 5, im.h / 2);
+  const std::size_t left = test::pixels_unlike(im, bg, test::kEditorPanel, test::kEditorPanel + half, 30, im.h - 40);
+  const std::size_t right = test::pixels_unlike(im, bg, test::kEditorPanel + half, im.w, 30, im.h - 40);
+  MESSAGE("model pixels: left " << left << ", right " << right);
+  CHECK(left > 20000);
+  CHECK(right > 20000);
+  std::size_t differing = 0;
+  for (int y = 30; y < im.h - 40; ++y)
+    for (int x = 0; x < half; ++x)
+      differing += test::unlike(im.at(test::kEditorPanel + x, y), im.at(test::kEditorPanel + half + x, y));
+  CHECK(differing > 5000);
+
+  // The script, run on the deck as opened through meshwright edit's runner, saved through the
+  // same writer: the editor's deck bit for bit.
+  Result<edit::Script> s = edit::load_script(script);
+  REQUIRE_MESSAGE(s.ok(), (s.ok() ? std::string() : s.error().to_string()));
+  Result<edit::Document> replay = edit::Document::open(deck);
+  REQUIRE(replay.ok());
+  REQUIRE(edit::validate_script(*s, replay->model()).ok());
+  std::optional<quality::Criteria> criteria =
+      edit::script_criteria(s->preset, s->target_size, resolve_length_unit(replay->model(), s->unit));
+  REQUIRE(criteria.has_value());
+  Result<edit::ScriptRun> ran = edit::run_script(*replay, *s, *criteria);
+  REQUIRE_MESSAGE(ran.ok(), (ran.ok() ? std::string() : ran.error().to_string()));
+  const auto replayed = dir / "replayed.k";
+  std::filesystem::remove(replayed);
+  REQUIRE(replay->save(replayed).ok());
+  Result<edit::Document> a = edit::Document::open(out), b = edit::Document::open(replayed);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  CHECK(same_bits(a->model().nodes.x, b->model().nodes.x));
+  CHECK(same_bits(a->model().nodes.y, b->model().nodes.y));
+  CHECK(same_bits(a->model().nodes.z, b->model().nodes.z));
+
+  // Quit with unsaved changes: asked (the window stays, the screenshot is taken); discarded: the
+  // editor ends at once, the journal of the discarded steps deleted. Without changes: at once.
+  const auto journal = dir / "rail.k.mwjournal";
+  const EditorRun asked = run_editor(deck, "--recover no --actions rotate-axis:" + std::string(kNode) + "/x,rotate-exact:10,quit",
+                                     dir / "quit_asked.png");
+  REQUIRE_MESSAGE(asked.rc == 0, asked.log);
+  CHECK_MESSAGE(asked.log.find("quit: unsaved changes: save, discard or cancel before quitting") != std::string::npos, asked.log);
+  CHECK(std::filesystem::exists(dir / "quit_asked.png"));
+  CHECK(std::filesystem::exists(journal));
+  const EditorRun discarded = run_editor(
+      deck, "--recover no --actions rotate-axis:" + std::string(kNode) + "/x,rotate-exact:10,quit,leave-answer:discard",
+      dir / "quit_discarded.png");
+  REQUIRE_MESSAGE(discarded.rc == 0, discarded.log);
+  CHECK_MESSAGE(discarded.log.find("leave-answer:discard: unsaved steps discarded") != std::string::npos, discarded.log);
+  CHECK_FALSE(std::filesystem::exists(dir / "quit_discarded.png"));
+  CHECK_FALSE(std::filesystem::exists(journal));
+  const EditorRun clean = run_editor(deck, "--recover no --actions quit", dir / "quit_clean.png");
+  REQUIRE_MESSAGE(clean.rc == 0, clean.log);
+  CHECK_FALSE(std::filesystem::exists(dir / "quit_clean.png"));
 }
 
 }  // namespace mw

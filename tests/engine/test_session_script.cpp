@@ -1,6 +1,7 @@
 // The editor's session script (editor/app/session_script.h), recent files and open dialog
 // listing (recent_files.h) and the two views' states (views.h), without a window: the steps made
-// by the manipulator (arrow with relax on release, ring rotation, exact rotation) and R are
+// by the manipulator (arrow with relax on release, ring rotation, exact rotation) and the
+// relaxation panel (R) are
 // written as a `meshwright edit` script; running it (core/edit/script.h, run_script) on the
 // deck as opened gives the same model bit for bit. Undone steps are left out; a step with no
 // script operation is named, never dropped silently; hostile targets are refused.
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "core/edit/document.h"
+#include "core/edit/relax_operation.h"
 #include "core/edit/script.h"
 #include "core/generate/generate.h"
 #include "core/io/deck_io.h"
@@ -22,6 +24,7 @@
 #include "core/quality/criteria.h"
 #include "editor/app/deform_tool.h"
 #include "editor/app/recent_files.h"
+#include "editor/app/relax_panel.h"
 #include "editor/app/session_script.h"
 #include "editor/app/views.h"
 
@@ -116,12 +119,27 @@ TEST_CASE("session script: the manipulator's and R's steps replay through meshwr
   REQUIRE(r.ok());
   recorder.record(doc, release_ops(doc, *r));
 
-  // 5. R: the whole model relaxed.
+  // 5. The relaxation panel (and R): hierarchical from a picked seed, another crease angle, an
+  // iteration limit, as relax_setup prepares it for the worker.
+  RelaxSettings settings;
+  settings.method = relax::Method::kHierarchical;
+  settings.crease_angle_deg = 22.5;
+  settings.max_iterations = 60;
+  Result<RelaxSetup> setup = relax_setup(doc, settings, node_labelled(doc.model(), 2990));
+  REQUIRE(setup.ok());
+  const std::optional<std::string> relax_op = relax_op_json(doc, setup->params, settings.selection_only);
+  REQUIRE(relax_op.has_value());
   relax::RelaxStats stats;
-  Result<edit::Edit> relaxed = relax_all_edit(doc, criteria, &stats, nullptr);
+  Result<edit::Edit> relaxed = edit::relax_edit(doc, setup->params, {}, &stats);
   REQUIRE(relaxed.ok());
   REQUIRE(doc.apply_step(std::move(*relaxed)).ok());
-  recorder.record(doc, {relax_all_op(doc)});
+  recorder.record(doc, {*relax_op});
+  // Settings relax has no field for are refused, not written differently.
+  relax::RelaxParams unprojected = setup->params;
+  unprojected.project = false;
+  std::string why;
+  CHECK_FALSE(relax_op_json(doc, unprojected, false, &why).has_value());
+  CHECK_FALSE(why.empty());
 
   const SessionExport exported = session_script(doc, recorder);
   CHECK(exported.missing.empty());
