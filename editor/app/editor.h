@@ -30,7 +30,7 @@
 // labels), rotate-axis:N/normal|x|y|z or N/DX/DY/DZ (a node and a direction), rotate-drag:DEG
 // (pressed on the ring and dragged, previewed; then release or cancel), rotate-exact:DEG; the
 // relaxation panel: relax-panel:..., relax-start, relax-cancel, wait-idle, relax-map:... (below);
-// the selection and the part tree: select-*, part-* (see Selection below).
+// the selection and the part tree: select-*, part-* (see Selection below);
 // the shell: open:PATH (the unsaved question first when there are unsaved steps), quit (the
 // same; without unsaved steps the editor ends at once, before any screenshot),
 // leave-answer:save|discard|cancel (the question's buttons; discard deletes the steps' journal),
