@@ -392,9 +392,9 @@ class Editor {
   Status start_replay(const Options& o);
   Result<ReplayPlayer::Resolved> replay_position(const ReplayPosition& p);
   bool run_replay_steps();
-  // --actions replay-select:EXPR: the node selection replaced by a selection expression, one
-  // undo step (tests and benchmarks that need a selection without drawing a lasso).
-  void replay_select(const std::string& expression);
+  // --actions replay-dump-selection:PATH: the selected nodes' labels, one a line (index order),
+  // written atomically: what a test needs to recompute an edit of a lasso's selection headless.
+  void replay_dump_selection(const std::string& path);
   bool replay_wants_shot() const;
   bool end_replay_frame(bool drawn, const std::vector<std::uint8_t>& shot, int& rc);
   void finish_replay();

@@ -235,7 +235,7 @@ bool Editor::run_action(const std::string& action) {
     ui_.status = std::string("relax on release ") + (deform_panel_.relax_on_release ? "on" : "off");
   }
   else if (run_rotate_action(action)) {}
-  else if (action.starts_with("replay-select:") && action.size() > 14) replay_select(action.substr(14));
+  else if (action.starts_with("replay-dump-selection:") && action.size() > 22) replay_dump_selection(action.substr(22));
   else if (run_shell_action(action)) {}
   else if (action == "glyphs") ui_.glyphs = !ui_.glyphs, ui_.status = ui_.glyphs ? "glyphs on" : "glyphs off";
   else if (action == "field:state-displacement") {

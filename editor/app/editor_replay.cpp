@@ -13,7 +13,6 @@
 #include <string>
 
 #include "core/io/file_io.h"
-#include "core/select/selection.h"
 #include "editor/app/editor.h"
 #include "editor/common/png_write.h"
 
@@ -151,18 +150,15 @@ bool Editor::run_replay_steps() {
   return true;
 }
 
-void Editor::replay_select(const std::string& expression) {
-  if (editing_blocked()) return;
-  edit::Document& d = doc_->doc;
-  Result<std::vector<std::uint8_t>> mask = select::select_nodes(expression, d.model(), d.sources());
-  if (!mask) { ui_.status = "selection: " + mask.error().to_string(); return; }
-  Result<edit::Edit> e = edit::select_nodes_edit(d, *mask, edit::SelectMode::kReplace);
-  if (!e) { ui_.status = "selection: " + e.error().to_string(); return; }
+void Editor::replay_dump_selection(const std::string& path) {
+  const Model& m = doc_->model();
+  const std::vector<std::uint8_t> selected = doc_->doc.node_selection();
+  std::string text;
   std::size_t n = 0;
-  for (std::uint8_t b : *mask) n += b != 0;
-  if (Result<edit::ApplyReport> r = d.apply_step(std::move(*e)); !r) { ui_.status = r.error().to_string(); return; }
-  ui_.status = "selected " + std::to_string(n) + " nodes: " + expression;
-  dirty_field_ = true;
+  for (std::size_t i = 0; i < selected.size() && i < m.nodes.size(); ++i)
+    if (selected[i]) text += std::to_string(m.nodes.label[i]) + "\n", ++n;
+  if (Status s = io::write_file_atomically(path, text); !s) ui_.status = "selection not written: " + s.error().to_string();
+  else ui_.status = std::to_string(n) + " selected node labels -> " + path;
 }
 
 bool Editor::replay_wants_shot() const { return !replay_.screenshots.empty() || (replay_.quit && !screenshot_at_quit_.empty()); }
