@@ -62,7 +62,7 @@ TEST_CASE("replay format: events, times and expansions") {
       "text \"a\\\"b \xc3\xa9\"\n"
       "screenshot \"out dir/a.png\"\n"
       "wait-idle 5\n"
-      "action \"replay-select:part 1, 2\"\n"
+      "action \"select-expr:part 1, 2\"\n"
       "quit\n");
   using K = ReplayEvent::Kind;
   // move; click = move, press, release; drag 3 steps = move, press, 3 moves, release; 8 more.
@@ -86,7 +86,7 @@ TEST_CASE("replay format: events, times and expansions") {
   CHECK(s.events[13].text == U"a\"b \u00e9");
   CHECK(s.events[14].arg == "out dir/a.png");
   CHECK(s.events[15].timeout_s == 5);
-  CHECK(s.events[16].arg == "replay-select:part 1, 2");
+  CHECK(s.events[16].arg == "select-expr:part 1, 2");
   CHECK(s.events[17].kind == K::kQuit);
   CHECK(s.events[17].line == 13);
   REQUIRE(s.drags.size() == 1);
