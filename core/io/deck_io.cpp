@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 
 #include "core/io/export_format.h"
 #include "core/io/format_api.h"
@@ -336,8 +337,11 @@ namespace {
 // nothing; after a failure the rest is dropped and the error waits for export_deck.
 class StagedFileStream final : public TextStream {
  public:
-  StagedFileStream(OutputBatch& batch, const fs::path& path) : batch_(batch), path_(path) {}
+  using Clock = std::chrono::steady_clock;
+  StagedFileStream(OutputBatch& batch, const fs::path& path, ExportTimings* timings)
+      : batch_(batch), path_(path), timings_(timings) {}
   void write(std::string& text) override {
+    const Clock::time_point t0 = timings_ ? Clock::now() : Clock::time_point{};
     if (!opened_ && !failed()) {
       opened_ = true;
       if (Status s = batch_.open_stage(path_); !s) error_ = s.take_error();
@@ -345,7 +349,16 @@ class StagedFileStream final : public TextStream {
     if (!failed())
       if (Status s = batch_.append(text); !s) error_ = s.take_error();
     text.clear();
+    if (timings_) {
+      const double begin = seconds(t0), end = seconds(Clock::now());
+      if (timings_->pieces++ == 0) timings_->first_text = begin;
+      else timings_->longest_gap = std::max(timings_->longest_gap, begin - timings_->last_text);
+      timings_->last_text = end;
+      timings_->in_write += end - begin;
+    }
   }
+  // Seconds since the export began (for ExportTimings).
+  double seconds(Clock::time_point t) const { return std::chrono::duration<double>(t - start_).count(); }
   bool failed() const override { return error_.has_value(); }
   // After the exporter: the rest of the text, the sync; the first error met.
   Status finish(std::string_view rest) {
@@ -362,6 +375,8 @@ class StagedFileStream final : public TextStream {
  private:
   OutputBatch& batch_;
   const fs::path& path_;
+  ExportTimings* timings_;
+  const Clock::time_point start_ = Clock::now();
   bool opened_ = false;
   std::optional<Error> error_;
 };
@@ -374,7 +389,8 @@ Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs:
   // The text goes to the file while it is made (the write overlaps the formatting); the batch
   // replaces the target only at commit, so a failed export leaves it as it was.
   OutputBatch batch(policy);
-  StagedFileStream stream(batch, path);
+  if (options.timings) *options.timings = {};
+  StagedFileStream stream(batch, path, options.timings);
   Result<std::string> text = make_error(ErrorCode::kInternal, "unknown format");
   switch (format) {
     case DeckFormat::kLsDyna: text = lsdyna::export_text(model, options, report, &stream); break;
@@ -401,7 +417,9 @@ Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs:
                                    " parts have no shells and are not exported (only shells and their parts are): "
                                    "parts " + labels + (dropped > 10 ? ", ..." : "")});
   if (Status w = stream.finish(*text); !w) return w.take_error();
+  if (options.timings) options.timings->synced = stream.seconds(StagedFileStream::Clock::now());
   if (Status c = batch.commit(); !c) return c.take_error();
+  if (options.timings) options.timings->committed = stream.seconds(StagedFileStream::Clock::now());
   report.files_written.push_back(path);
   return report;
 }

@@ -81,6 +81,15 @@ WritePolicy with_deck_inputs(const DeckSource& src, WritePolicy policy);
 // saved deck from these).
 std::vector<std::filesystem::path> deck_output_paths(const DeckSource& src, const std::filesystem::path& main_path);
 
+// Seconds from export_deck's start: text handed to the staged file first and last, the sync,
+// the rename; the time spent handing text on (the serial write), and the longest pause between
+// two pieces (serial work between the pipelines, or a stall).
+struct ExportTimings {
+  double first_text = 0, last_text = 0, synced = 0, committed = 0;
+  double in_write = 0, longest_gap = 0;
+  std::size_t pieces = 0;
+};
+
 struct ExportOptions {
   std::string title = "Meshwright export";
   // Text appended to the exported deck before its end (e.g. an analysis step for tests).
@@ -88,6 +97,8 @@ struct ExportOptions {
   // true: nodes and shells through the plain one-card-at-a-time formatter on this thread, the
   // reference the block-parallel fast path must match byte for byte (tests, bench_io).
   bool reference_formatting = false;
+  // When set, export_deck records where its wall time went (bench_export prints it).
+  ExportTimings* timings = nullptr;
 };
 
 // Writes `model` as a fresh deck of another format (conversion). Only what the model holds is
