@@ -10,6 +10,8 @@ mw_add_test(test_safe_io test_safe_io.cpp)
 # byte-identical to the plain formatter (issue 13).
 mw_add_test(test_export_materials test_export_materials.cpp)
 mw_add_test(test_export_identity test_export_identity.cpp)
+# Fresh exports of every format against golden hashes of the bytes and the exact errors (issue 13).
+mw_add_test(test_export_golden test_export_golden.cpp)
 mw_add_test(test_format_fast test_format_fast.cpp)  # format_real_fit against its reference, millions of values
 # Nastran small / large / free field forms of one mesh and the block-parallel scan (issue 13).
 mw_add_test(test_nastran_forms test_nastran_forms.cpp)
