@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "core/io/export_format.h"
+#include "core/io/export_materials.h"
 #include "core/io/format_api.h"
 #include "core/io/output_files.h"
 #include "core/io/text_fields.h"
@@ -401,10 +402,7 @@ Result<WriteReport> export_deck(const Model& model, DeckFormat format, const fs:
   if (!text) return text.take_error();
   // The export writes parts through their shells: a part without any (solids, beams, a
   // dummy's rigid bodies) is not in the output, and the user hears of it.
-  std::vector<std::uint8_t> has_shells(model.parts.size(), 0);
-  for (std::size_t s = 0; s < model.shells.size(); ++s)
-    if (!(model.shells.flags[s] & kShellDeleted) && model.shells.part[s] < has_shells.size())
-      has_shells[model.shells.part[s]] = 1;
+  const std::vector<std::uint8_t> has_shells = parts_with_shells(model);
   std::size_t dropped = 0;
   std::string labels;
   for (std::size_t p = 0; p < model.parts.size(); ++p) {

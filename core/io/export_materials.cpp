@@ -1,8 +1,11 @@
 #include "core/io/export_materials.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
+
+#include "core/io/export_format.h"
 
 namespace mw::io {
 
@@ -50,9 +53,21 @@ std::string abaqus_material_name(Label id) {
 }
 
 std::vector<std::uint8_t> parts_with_shells(const Model& model) {
-  std::vector<std::uint8_t> has(model.parts.size(), 0);
-  for (std::size_t e = 0; e < model.shells.size(); ++e)
-    if (!(model.shells.flags[e] & kShellDeleted) && model.shells.part[e] < has.size()) has[model.shells.part[e]] = 1;
+  // On all cores: each part's flag is set once (read first, so the cores do not trade its
+  // cache line back and forth for every shell).
+  const std::size_t parts = model.parts.size();
+  std::vector<std::atomic<std::uint8_t>> seen(parts);
+  const Shells& sh = model.shells;
+  reduce_rows(sh.size(), 0, [&](std::size_t e0, std::size_t e1, int) {
+    for (std::size_t e = e0; e < e1; ++e) {
+      const std::uint32_t p = sh.part[e];
+      if (!(sh.flags[e] & kShellDeleted) && p < parts && seen[p].load(std::memory_order_relaxed) == 0)
+        seen[p].store(1, std::memory_order_relaxed);
+    }
+    return 0;
+  }, [](int, int) { return 0; });
+  std::vector<std::uint8_t> has(parts, 0);
+  for (std::size_t p = 0; p < parts; ++p) has[p] = seen[p].load(std::memory_order_relaxed);
   return has;
 }
 

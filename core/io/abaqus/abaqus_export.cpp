@@ -108,9 +108,10 @@ namespace {
 // The materials of the parts the export writes (parts with live shells, plus the shells
 // naming no part): what export_text writes and export_material_names reports.
 ExportMaterialPlan plan_materials(const Model& model, Diagnostics& warnings) {
-  bool orphan = false;
-  for (std::size_t e = 0; e < model.shells.size() && !orphan; ++e)
-    orphan = !(model.shells.flags[e] & kShellDeleted) && model.shells.part[e] >= model.parts.size();
+  const Shells& sh = model.shells;
+  const bool orphan = first_row(sh.size(), [&](std::size_t e) {
+                        return !(sh.flags[e] & kShellDeleted) && sh.part[e] >= model.parts.size();
+                      }) < sh.size();
   return plan_export_materials(model, parts_with_shells(model), orphan, "Abaqus", false, warnings);
 }
 
@@ -156,10 +157,7 @@ std::vector<std::string> export_material_names(const Model& model) {
 }
 
 std::vector<std::string> export_elset_names(const Model& model) {
-  std::vector<std::uint8_t> live(model.parts.size(), 0);
-  for (std::size_t e = 0; e < model.shells.size(); ++e)
-    if (!(model.shells.flags[e] & kShellDeleted) && model.shells.part[e] < model.parts.size())
-      live[model.shells.part[e]] = 1;
+  const std::vector<std::uint8_t> live = parts_with_shells(model);
   std::set<std::string> used{kAllNodesSet, kAllShellsSet, "MW_UNASSIGNED"};
   std::vector<std::string> names(model.parts.size());
   for (std::size_t p = 0; p < model.parts.size(); ++p)
@@ -174,45 +172,56 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   auto warn = [&](std::string keyword, std::string msg) {
     report.warnings.push_back({Severity::kWarning, "", 0, 0, std::move(keyword), std::move(msg)});
   };
-  // Labels: Meshwright-made entities (kNoLabel) get labels above the largest one.
-  std::vector<Label> node_label(nodes.label);
-  Label max_node = 0;
-  for (Label l : node_label) max_node = std::max(max_node, l);
-  for (Label& l : node_label)
-    if (l == kNoLabel) l = ++max_node;
-  std::vector<Label> shell_label(shells.label);
-  Label max_shell = 0;
-  for (Label l : shell_label) max_shell = std::max(max_shell, l);
+  // Labels: Meshwright-made entities (kNoLabel) get labels above the largest one (deleted
+  // shells too, as they always did: the numbers of the others stay).
+  Label max_node = max_label(nodes.size(), 0, [&](std::size_t i) { return nodes.label[i]; });
+  const ExportLabels node_label =
+      ExportLabels::number(nodes.label, max_node, [&](std::size_t i) { return nodes.label[i] == kNoLabel; });
+  Label max_shell = max_label(shells.size(), 0, [&](std::size_t e) { return shells.label[e]; });
   for (Label l : model.others.label) max_shell = std::max(max_shell, l);
-  for (Label& l : shell_label)
-    if (l == kNoLabel) l = ++max_shell;
-  for (std::size_t i = 0; i < node_label.size(); ++i) {
+  const ExportLabels shell_label =
+      ExportLabels::number(shells.label, max_shell, [&](std::size_t e) { return shells.label[e] == kNoLabel; });
+  const std::size_t bad_node = first_row(nodes.size(), [&](std::size_t i) {
+    return !valid_label(node_label[i]) || !std::isfinite(nodes.x[i]) || !std::isfinite(nodes.y[i]) ||
+           !std::isfinite(nodes.z[i]);
+  });
+  if (bad_node < nodes.size()) {
+    const std::size_t i = bad_node;
     if (!valid_label(node_label[i]))
       return make_error(ErrorCode::kUnsupported, "node label " + std::to_string(node_label[i]) +
                                                      " cannot be written: Abaqus labels are positive 32-bit integers");
-    if (!std::isfinite(nodes.x[i]) || !std::isfinite(nodes.y[i]) || !std::isfinite(nodes.z[i]))
-      return make_error(ErrorCode::kInvalidArgument,
-                        "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number (" +
-                            non_finite_axes(std::array<double, 3>{nodes.x[i], nodes.y[i], nodes.z[i]}.data()) + ")");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number (" +
+                          non_finite_axes(std::array<double, 3>{nodes.x[i], nodes.y[i], nodes.z[i]}.data()) + ")");
   }
   LabelMap map;
-  map.build(node_label);
+  map.build(node_label.span());
   if (!map.duplicates().empty())
     return make_error(ErrorCode::kDuplicate, "node label " + std::to_string(map.duplicates().front().first) +
                                                  " is used twice");
-  std::vector<Label> live_labels;
-  for (std::size_t e = 0; e < shells.size(); ++e) {
-    if (shells.flags[e] & kShellDeleted) continue;
+  const auto live = [&](std::size_t e) { return !(shells.flags[e] & kShellDeleted); };
+  const std::size_t bad_shell = first_row(shells.size(), [&](std::size_t e) {
+    return live(e) && (!valid_label(shell_label[e]) ||
+                       std::any_of(shells.nodes[e].begin(), shells.nodes[e].end(),
+                                   [&](std::uint32_t n) { return n >= nodes.size(); }));
+  });
+  if (bad_shell < shells.size()) {
+    const std::size_t e = bad_shell;
     if (!valid_label(shell_label[e]))
       return make_error(ErrorCode::kUnsupported, "shell label " + std::to_string(shell_label[e]) +
                                                      " cannot be written: Abaqus labels are positive 32-bit integers");
-    for (std::uint32_t n : shells.nodes[e])
-      if (n >= nodes.size())
-        return make_error(ErrorCode::kInvalidArgument,
-                          "shell " + std::to_string(shell_label[e]) + " names a node index beyond the nodes");
-    live_labels.push_back(shell_label[e]);
+    return make_error(ErrorCode::kInvalidArgument,
+                      "shell " + std::to_string(shell_label[e]) + " names a node index beyond the nodes");
   }
-  map.build(live_labels);
+  // The live shells' labels must differ: all of them as they are when none is deleted.
+  std::vector<Label> live_labels;
+  if (count_rows(shells.size(), [&](std::size_t e) { return !live(e); }) > 0) {
+    for (std::size_t e = 0; e < shells.size(); ++e)
+      if (live(e)) live_labels.push_back(shell_label[e]);
+    map.build(live_labels);
+  } else {
+    map.build(shell_label.span());
+  }
   if (!map.duplicates().empty())
     return make_error(ErrorCode::kDuplicate, "shell label " + std::to_string(map.duplicates().front().first) +
                                                  " is used twice");
@@ -235,37 +244,57 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     append_node_line(text, node_label[i], nodes.x[i], nodes.y[i], nodes.z[i]);
   }, !options.reference_formatting, stream);
 
-  // Shells grouped by part, quads then triangles.
+  // Shells grouped by part, quads then triangles (a counting sort; key 2 g + 1: triangles).
   const std::size_t groups = model.parts.size() + 1;  // last: shells naming no part
-  std::vector<std::vector<std::uint32_t>> quads(groups), trias(groups);
-  std::size_t midside_dropped = 0, own_thickness = 0, offsets = 0;
-  for (std::size_t e = 0; e < shells.size(); ++e) {
-    if (shells.flags[e] & kShellDeleted) continue;
+  const GroupedItems by_group = group_items(shells.size(), 2 * groups, [&](std::size_t e) {
+    if (!live(e)) return kSkipItem;
     const std::size_t g = shells.part[e] < model.parts.size() ? shells.part[e] : model.parts.size();
-    (shells.is_triangle(e) ? trias : quads)[g].push_back(static_cast<std::uint32_t>(e));
-    if (is_second_order(shells.type[e])) ++midside_dropped;
-    if (!shells.thickness.empty() && e < shells.thickness.size() && !std::isnan(shells.thickness[e][0])) ++own_thickness;
-    if (e < shells.offset.size() && std::isfinite(shells.offset[e])) ++offsets;
-  }
+    return 2 * g + (shells.is_triangle(e) ? 1 : 0);
+  });
+  const auto group_size = [&](std::size_t g) { return by_group.begin[2 * g + 2] - by_group.begin[2 * g]; };
+  struct ShellCounts {
+    std::size_t midside_dropped = 0, own_thickness = 0, offsets = 0;
+  };
+  const ShellCounts counts = reduce_rows(
+      shells.size(), ShellCounts{},
+      [&](std::size_t e0, std::size_t e1, ShellCounts c) {
+        for (std::size_t e = e0; e < e1; ++e) {
+          if (!live(e)) continue;
+          if (is_second_order(shells.type[e])) ++c.midside_dropped;
+          if (!shells.thickness.empty() && e < shells.thickness.size() && !std::isnan(shells.thickness[e][0]))
+            ++c.own_thickness;
+          if (e < shells.offset.size() && std::isfinite(shells.offset[e])) ++c.offsets;
+        }
+        return c;
+      },
+      [](ShellCounts a, const ShellCounts& b) {
+        a.midside_dropped += b.midside_dropped;
+        a.own_thickness += b.own_thickness;
+        a.offsets += b.offsets;
+        return a;
+      });
+  const std::size_t midside_dropped = counts.midside_dropped, own_thickness = counts.own_thickness,
+                    offsets = counts.offsets;
   // One text group per element set and kind, so the lines of all parts format in blocks
   // together (a part holds a few thousand shells).
   std::vector<std::string> written_sets;
   std::vector<TextGroup> element_groups;
-  std::vector<const std::vector<std::uint32_t>*> group_list;
+  std::vector<std::size_t> group_start;  // the group's first position in by_group
   std::vector<int> group_corners;
   for (std::size_t g = 0; g < groups; ++g) {
     const std::string& name = g < model.parts.size() ? elset[g] : orphan_set;
     for (int tri = 0; tri < 2; ++tri) {
-      const auto& list = tri ? trias[g] : quads[g];
-      if (list.empty()) continue;
-      element_groups.push_back({std::string("*ELEMENT, TYPE=") + (tri ? "S3" : "S4") + ", ELSET=" + name + "\n", list.size()});
-      group_list.push_back(&list);
+      const std::size_t key = 2 * g + static_cast<std::size_t>(tri);
+      const std::size_t count = by_group.begin[key + 1] - by_group.begin[key];
+      if (count == 0) continue;
+      element_groups.push_back({std::string("*ELEMENT, TYPE=") + (tri ? "S3" : "S4") + ", ELSET=" + name + "\n", count});
+      group_start.push_back(by_group.begin[key]);
       group_corners.push_back(tri ? 3 : 4);
     }
-    if (!quads[g].empty() || !trias[g].empty()) written_sets.push_back(name);
+    if (group_size(g) > 0) written_sets.push_back(name);
   }
   append_groups_in_blocks(out, element_groups, 48, [&](std::string& text, std::size_t g, std::size_t j) {
-    const std::uint32_t e = (*group_list[g])[j];
+    const std::size_t e = by_group.at(group_start[g] + j);
     Label corners[4];
     for (int k = 0; k < 4; ++k) corners[k] = node_label[shells.nodes[e][static_cast<std::size_t>(k)]];
     append_element_line(text, shell_label[e], corners, group_corners[g]);
@@ -277,7 +306,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   }
   std::vector<std::string> no_thickness;
   for (std::size_t g = 0; g < groups; ++g) {
-    if (quads[g].empty() && trias[g].empty()) continue;
+    if (group_size(g) == 0) continue;
     const Part* p = g < model.parts.size() ? &model.parts[g] : nullptr;
     double t = p ? p->thickness : std::numeric_limits<double>::quiet_NaN();
     if (!std::isfinite(t) || t <= 0) {
@@ -321,8 +350,8 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
     warn("*SHELL SECTION", std::to_string(no_thickness.size()) + " part(s) have no known thickness; written as " +
                                shortest_real(kDefaultThickness) + ": " + list);
   }
-  if (!quads.back().empty() || !trias.back().empty())
-    warn("*ELEMENT", std::to_string(quads.back().size() + trias.back().size()) +
+  if (group_size(groups - 1) > 0)
+    warn("*ELEMENT", std::to_string(group_size(groups - 1)) +
                          " shell(s) name no part; written to element set " + orphan_set);
   if (midside_dropped > 0)
     warn("*ELEMENT", std::to_string(midside_dropped) +

@@ -84,20 +84,23 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   out += card_text(options.title, 80);
   out += eol;
 
-  // Labels: the model's own, new ones above the maximum where an entity has none.
-  Label max_part = 0, max_node = 0, max_shell = 0;
+  // Labels: the model's own, new ones above the maximum where an entity has none (kNoLabel is
+  // below every label, so a plain max passes over it).
+  Label max_part = 0;
   for (const Part& p : model.parts) max_part = max_of(max_part, p.label);
-  for (Label l : model.nodes.label) max_node = max_of(max_node, l);
-  for (Label l : model.shells.label) max_shell = max_of(max_shell, l);
+  const std::vector<Label>& own_node = model.nodes.label;
+  const std::vector<Label>& own_shell = model.shells.label;
+  Label max_node = max_label(own_node.size(), 0, [&](std::size_t i) { return own_node[i]; });
+  Label max_shell = max_label(own_shell.size(), 0, [&](std::size_t e) { return own_shell[e]; });
   // Every part is written (as before: a part of only other elements keeps its *PART), and
   // with it its material.
   const std::vector<std::uint8_t> written(model.parts.size(), 1);
   const ExportMaterialPlan plan = plan_export_materials(model, written, false, "LS-DYNA", true, report.warnings);
-  std::vector<Label> part_label(model.parts.size()), node_label(model.nodes.size());
+  std::vector<Label> part_label(model.parts.size());
   for (std::size_t p = 0; p < model.parts.size(); ++p)
     part_label[p] = model.parts[p].label == kNoLabel ? ++max_part : model.parts[p].label;
-  for (std::size_t i = 0; i < model.nodes.size(); ++i)
-    node_label[i] = model.nodes.label[i] == kNoLabel ? ++max_node : model.nodes.label[i];
+  const ExportLabels node_label =
+      ExportLabels::number(own_node, max_node, [&](std::size_t i) { return own_node[i] == kNoLabel; });
 
   // Sections: the part's own section id when every part sharing it has the same
   // thickness, otherwise a fresh id; parts of unknown thickness get none.
@@ -164,18 +167,19 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
                                std::to_string(no_thickness) + " parts have no known thickness; they are written without a section"});
 
   // Nodes.
-  CardFormat node_fmt = CardFormat::kStandard;
-  for (Label l : node_label)
-    if (!label_fits(l, 8)) node_fmt = CardFormat::kLong;
+  const CardFormat node_fmt =
+      first_row(node_label.size(), [&](std::size_t i) { return !label_fits(node_label[i], 8); }) < node_label.size()
+          ? CardFormat::kLong
+          : CardFormat::kStandard;
   if (!model.nodes.label.empty()) {
     out += "*NODE";
     out += format_suffix(node_fmt, CardFormat::kStandard);
     out += eol;
     out += node_comment(node_fmt, eol);
-    std::size_t nonfinite = 0;
     const Nodes& nd = model.nodes;
-    for (std::size_t i = 0; i < nd.size(); ++i)
-      nonfinite += !std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]);
+    const std::size_t nonfinite = count_rows(nd.size(), [&](std::size_t i) {
+      return !std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]);
+    });
     append_in_blocks(out, nd.size(), 64, [&](std::string& text, std::size_t i) {
       append_node_card(text, node_label[i], nd.x[i], nd.y[i], nd.z[i], node_fmt, eol);
     }, !options.reference_formatting, stream);
@@ -186,25 +190,43 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
 
   // Shells.
   const Shells& sh = model.shells;
-  bool thick = false, off = false;
-  std::size_t live = 0, second_order = 0;
-  CardFormat shell_fmt = CardFormat::kStandard;
-  std::vector<Label> eid(sh.size());
-  for (std::size_t e = 0; e < sh.size(); ++e) {
-    if (sh.flags[e] & kShellDeleted) continue;
-    ++live;
-    eid[e] = sh.label[e] == kNoLabel ? ++max_shell : sh.label[e];
-    if (!sh.thickness.empty())
-      for (double t : sh.thickness[e]) thick = thick || std::isfinite(t);
-    if (!sh.offset.empty()) off = off || std::isfinite(sh.offset[e]);
-    if (!sh.midside.empty() && std::any_of(sh.midside[e].begin(), sh.midside[e].end(),
-                                           [](std::uint32_t n) { return n != kNoIndex; }))
-      ++second_order;
-    const std::uint32_t p = sh.part[e];
-    bool fits = label_fits(eid[e], 8) && (p >= part_label.size() || label_fits(part_label[p], 8));
-    for (std::uint32_t n : sh.nodes[e]) fits = fits && label_fits(node_label[n], 8);
-    if (!fits) shell_fmt = CardFormat::kLong;
-  }
+  // Live shells without a label are numbered above the largest (deleted ones are not written).
+  const ExportLabels eid = ExportLabels::number(
+      own_shell, max_shell, [&](std::size_t e) { return !(sh.flags[e] & kShellDeleted) && own_shell[e] == kNoLabel; });
+  struct ShellScan {
+    std::size_t live = 0, second_order = 0;
+    bool thick = false, off = false, fits = true;
+  };
+  const ShellScan scan = reduce_rows(
+      sh.size(), ShellScan{},
+      [&](std::size_t e0, std::size_t e1, ShellScan s) {
+        for (std::size_t e = e0; e < e1; ++e) {
+          if (sh.flags[e] & kShellDeleted) continue;
+          ++s.live;
+          if (!sh.thickness.empty())
+            for (double t : sh.thickness[e]) s.thick = s.thick || std::isfinite(t);
+          if (!sh.offset.empty()) s.off = s.off || std::isfinite(sh.offset[e]);
+          if (!sh.midside.empty() && std::any_of(sh.midside[e].begin(), sh.midside[e].end(),
+                                                 [](std::uint32_t n) { return n != kNoIndex; }))
+            ++s.second_order;
+          const std::uint32_t p = sh.part[e];
+          bool fits = label_fits(eid[e], 8) && (p >= part_label.size() || label_fits(part_label[p], 8));
+          for (std::uint32_t n : sh.nodes[e]) fits = fits && label_fits(node_label[n], 8);
+          s.fits = s.fits && fits;
+        }
+        return s;
+      },
+      [](ShellScan a, const ShellScan& b) {
+        a.live += b.live;
+        a.second_order += b.second_order;
+        a.thick = a.thick || b.thick;
+        a.off = a.off || b.off;
+        a.fits = a.fits && b.fits;
+        return a;
+      });
+  const bool thick = scan.thick, off = scan.off;
+  const std::size_t live = scan.live, second_order = scan.second_order;
+  const CardFormat shell_fmt = scan.fits ? CardFormat::kStandard : CardFormat::kLong;
   if (live > 0) {
     out += "*ELEMENT_SHELL";
     if (thick) out += "_THICKNESS";

@@ -94,25 +94,28 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   out += "BEGIN BULK" + eol;
 
   // Labels for entities made in Meshwright (kNoLabel): above the largest in use.
-  std::vector<Label> node_label = model.nodes.label;
-  Label mx = 0;
-  for (Label l : node_label) mx = std::max(mx, l);
-  for (Label& l : node_label)
-    if (l == kNoLabel) l = mx = next_above(mx);
+  // (The maxima start at 0, so each fresh label is the one before plus one.)
+  const std::vector<Label>& own_node = model.nodes.label;
+  Label mx = max_label(own_node.size(), 0, [&](std::size_t i) { return own_node[i]; });
+  const ExportLabels node_label =
+      ExportLabels::number(own_node, mx, [&](std::size_t i) { return own_node[i] == kNoLabel; });
   std::vector<Label> part_label(model.parts.size());
   mx = 0;
   for (const Part& p : model.parts) mx = std::max(mx, p.label);
   for (std::size_t i = 0; i < model.parts.size(); ++i)
     part_label[i] = model.parts[i].label == kNoLabel ? (mx = next_above(mx)) : model.parts[i].label;
-  Label max_shell = 0;
-  for (Label l : model.shells.label) max_shell = std::max(max_shell, l);
+  const std::vector<Label>& own_shell = model.shells.label;
+  Label max_shell = max_label(own_shell.size(), 0, [&](std::size_t e) { return own_shell[e]; });
 
-  for (std::size_t i = 0; i < model.nodes.size(); ++i) {
+  const std::size_t nonfinite = first_row(model.nodes.size(), [&](std::size_t i) {
+    return !std::isfinite(model.nodes.x[i]) || !std::isfinite(model.nodes.y[i]) || !std::isfinite(model.nodes.z[i]);
+  });
+  if (nonfinite < model.nodes.size()) {
+    const std::size_t i = nonfinite;
     const double p[3] = {model.nodes.x[i], model.nodes.y[i], model.nodes.z[i]};
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-      return make_error(ErrorCode::kInvalidArgument,
-                        "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number (" +
-                            non_finite_axes(p) + ")");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "node " + std::to_string(node_label[i]) + " has a coordinate that is not a finite number (" +
+                          non_finite_axes(p) + ")");
   }
   if (options.reference_formatting) {
     for (std::size_t i = 0; i < model.nodes.size(); ++i)
@@ -128,16 +131,19 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
 
   // Shells: labels and checks first (in order), then the cards in blocks.
   const Shells& sh = model.shells;
-  std::vector<Label> eid(sh.size(), 0);
-  for (std::size_t e = 0; e < sh.size(); ++e) {
-    if (sh.flags[e] & kShellDeleted) continue;
-    if (sh.part[e] >= model.parts.size())
-      return make_error(ErrorCode::kInvalidArgument, "shell " + std::to_string(sh.label[e]) + " has no part");
-    eid[e] = sh.label[e] == kNoLabel ? (max_shell = next_above(max_shell)) : sh.label[e];
-    for (std::uint32_t n : sh.nodes[e])
-      if (n >= model.nodes.size())
-        return make_error(ErrorCode::kInvalidArgument,
-                          "shell " + std::to_string(eid[e]) + " names a node that does not exist");
+  const auto live = [&](std::size_t e) { return !(sh.flags[e] & kShellDeleted); };
+  const ExportLabels eid =
+      ExportLabels::number(own_shell, max_shell, [&](std::size_t e) { return live(e) && own_shell[e] == kNoLabel; });
+  const std::size_t bad = first_row(sh.size(), [&](std::size_t e) {
+    return live(e) && (sh.part[e] >= model.parts.size() ||
+                       std::any_of(sh.nodes[e].begin(), sh.nodes[e].end(),
+                                   [&](std::uint32_t n) { return n >= model.nodes.size(); }));
+  });
+  if (bad < sh.size()) {
+    if (sh.part[bad] >= model.parts.size())
+      return make_error(ErrorCode::kInvalidArgument, "shell " + std::to_string(sh.label[bad]) + " has no part");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "shell " + std::to_string(eid[bad]) + " names a node that does not exist");
   }
   const auto shell_values = [&](std::size_t e) {
     ShellValues v;

@@ -21,18 +21,16 @@ namespace {
 
 constexpr Label kMaxId = 9'999'999'999;
 
-// Labels to write: the model's where valid, else numbered above the largest valid one.
-Result<std::vector<Label>> labels_for(const std::vector<Label>& in, Label floor, const char* what) {
-  Label mx = floor;
-  for (Label l : in)
-    if (l != kNoLabel && l > 0) mx = std::max(mx, l);
-  std::vector<Label> out(in.size());
-  for (std::size_t i = 0; i < in.size(); ++i) {
-    out[i] = (in[i] != kNoLabel && in[i] > 0) ? in[i] : ++mx;
-    if (out[i] > kMaxId)
-      return make_error(ErrorCode::kUnsupported, std::string(what) + " label " + std::to_string(out[i]) +
-                                                     " does not fit the 10-column id field of Radioss");
-  }
+// Labels to write: the model's where valid (positive), else numbered above the largest valid
+// one; the first that does not fit 10 columns is an error.
+Result<ExportLabels> labels_for(const std::vector<Label>& in, Label floor, const char* what) {
+  const auto fresh = [&](std::size_t i) { return !(in[i] != kNoLabel && in[i] > 0); };
+  Label mx = max_label(in.size(), floor, [&](std::size_t i) { return fresh(i) ? floor : in[i]; });
+  ExportLabels out = ExportLabels::number(in, mx, fresh);
+  const std::size_t wide = first_row(out.size(), [&](std::size_t i) { return out[i] > kMaxId; });
+  if (wide < out.size())
+    return make_error(ErrorCode::kUnsupported, std::string(what) + " label " + std::to_string(out[wide]) +
+                                                   " does not fit the 10-column id field of Radioss");
   return out;
 }
 
@@ -111,44 +109,65 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
                                 TextStream* stream) {
   const Nodes& nd = model.nodes;
   const Shells& sh = model.shells;
-  Result<std::vector<Label>> node_labels = labels_for(nd.label, 0, "node");
+  Result<ExportLabels> node_labels = labels_for(nd.label, 0, "node");
   if (!node_labels) return node_labels.take_error();
   Label other_max = 0;
   for (Label l : model.others.label)
     if (l != kNoLabel) other_max = std::max(other_max, l);
-  Result<std::vector<Label>> shell_labels = labels_for(sh.label, other_max, "shell");
+  Result<ExportLabels> shell_labels = labels_for(sh.label, other_max, "shell");
   if (!shell_labels) return shell_labels.take_error();
   std::vector<Label> part_in(model.parts.size());
   for (std::size_t p = 0; p < model.parts.size(); ++p) part_in[p] = model.parts[p].label;
-  Result<std::vector<Label>> part_labels = labels_for(part_in, 0, "part");
+  Result<ExportLabels> part_labels = labels_for(part_in, 0, "part");
   if (!part_labels) return part_labels.take_error();
 
+  // The first live shell without a valid part or naming a node beyond the arrays is an error.
+  const auto live = [&](std::size_t e) { return !(sh.flags[e] & kShellDeleted); };
+  const auto bad_nodes = [&](std::size_t e) {
+    return std::any_of(sh.nodes[e].begin(), sh.nodes[e].end(), [&](std::uint32_t n) { return n >= nd.size(); });
+  };
+  const std::size_t bad = first_row(sh.size(), [&](std::size_t e) {
+    return live(e) && (sh.part[e] >= model.parts.size() || bad_nodes(e));
+  });
+  if (bad < sh.size())
+    return make_error(ErrorCode::kInvalidArgument,
+                      "shell " + std::to_string((*shell_labels)[bad]) +
+                          (sh.part[bad] >= model.parts.size() ? " has no valid part"
+                                                              : " names a node index beyond the node arrays"));
   // Which parts hold shells, and which only other elements (those are not exported).
-  std::vector<std::uint8_t> has_shells(model.parts.size(), 0), has_others(model.parts.size(), 0);
-  std::size_t second_order = 0, offsets = 0, averaged_thickness = 0;
-  for (std::size_t e = 0; e < sh.size(); ++e) {
-    if (sh.flags[e] & kShellDeleted) continue;
-    if (sh.part[e] >= model.parts.size())
-      return make_error(ErrorCode::kInvalidArgument,
-                        "shell " + std::to_string((*shell_labels)[e]) + " has no valid part");
-    for (std::uint32_t n : sh.nodes[e])
-      if (n >= nd.size())
-        return make_error(ErrorCode::kInvalidArgument, "shell " + std::to_string((*shell_labels)[e]) +
-                                                           " names a node index beyond the node arrays");
-    has_shells[sh.part[e]] = 1;
-    if (is_second_order(sh.type[e])) ++second_order;
-    if (e < sh.offset.size() && std::isfinite(sh.offset[e])) ++offsets;
-    if (e < sh.thickness.size()) {
-      const auto& t = sh.thickness[e];
-      const int corners = sh.is_triangle(e) ? 3 : 4;
-      for (int k = 1; k < corners; ++k)
-        if (!(t[static_cast<std::size_t>(k)] == t[0]) &&
-            !(std::isnan(t[static_cast<std::size_t>(k)]) && std::isnan(t[0]))) {
-          ++averaged_thickness;
-          break;
+  const std::vector<std::uint8_t> has_shells = parts_with_shells(model);
+  std::vector<std::uint8_t> has_others(model.parts.size(), 0);
+  struct ShellCounts {
+    std::size_t second_order = 0, offsets = 0, averaged_thickness = 0;
+  };
+  const ShellCounts counts = reduce_rows(
+      sh.size(), ShellCounts{},
+      [&](std::size_t e0, std::size_t e1, ShellCounts c) {
+        for (std::size_t e = e0; e < e1; ++e) {
+          if (!live(e)) continue;
+          if (is_second_order(sh.type[e])) ++c.second_order;
+          if (e < sh.offset.size() && std::isfinite(sh.offset[e])) ++c.offsets;
+          if (e < sh.thickness.size()) {
+            const auto& t = sh.thickness[e];
+            const int corners = sh.is_triangle(e) ? 3 : 4;
+            for (int k = 1; k < corners; ++k)
+              if (!(t[static_cast<std::size_t>(k)] == t[0]) &&
+                  !(std::isnan(t[static_cast<std::size_t>(k)]) && std::isnan(t[0]))) {
+                ++c.averaged_thickness;
+                break;
+              }
+          }
         }
-    }
-  }
+        return c;
+      },
+      [](ShellCounts a, const ShellCounts& b) {
+        a.second_order += b.second_order;
+        a.offsets += b.offsets;
+        a.averaged_thickness += b.averaged_thickness;
+        return a;
+      });
+  const std::size_t second_order = counts.second_order, offsets = counts.offsets,
+                    averaged_thickness = counts.averaged_thickness;
   for (std::uint32_t p : model.others.part)
     if (p < model.parts.size()) has_others[p] = 1;
   // Parts holding only other elements are not written (export_deck names them).
@@ -212,10 +231,12 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   out += "                  Mg                  mm                   s\n";
 
   out += "/NODE\n";
-  for (std::size_t i = 0; i < nd.size(); ++i)
-    if (!std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]))
-      return make_error(ErrorCode::kInvalidArgument,
-                        "node " + std::to_string((*node_labels)[i]) + " has a non-finite coordinate");
+  const std::size_t nonfinite = first_row(nd.size(), [&](std::size_t i) {
+    return !std::isfinite(nd.x[i]) || !std::isfinite(nd.y[i]) || !std::isfinite(nd.z[i]);
+  });
+  if (nonfinite < nd.size())
+    return make_error(ErrorCode::kInvalidArgument,
+                      "node " + std::to_string((*node_labels)[nonfinite]) + " has a non-finite coordinate");
   // Each card is formatted in place at the end of its block's text (columns from `base`).
   append_in_blocks(out, nd.size(), 72, [&](std::string& text, std::size_t i) {
     CardLine line;
@@ -227,16 +248,10 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   }, !options.reference_formatting, stream);
 
   // Shells grouped per part, quads before triangles, in model order (a counting sort).
-  std::vector<std::size_t> bucket_begin(model.parts.size() * 2 + 1, 0);
-  for (std::size_t e = 0; e < sh.size(); ++e)
-    if (!(sh.flags[e] & kShellDeleted)) ++bucket_begin[sh.part[e] * 2 + (sh.is_triangle(e) ? 1 : 0) + 1];
-  for (std::size_t k = 1; k < bucket_begin.size(); ++k) bucket_begin[k] += bucket_begin[k - 1];
-  std::vector<std::size_t> order(bucket_begin.back());
-  {
-    std::vector<std::size_t> fill(bucket_begin.begin(), bucket_begin.end() - 1);
-    for (std::size_t e = 0; e < sh.size(); ++e)
-      if (!(sh.flags[e] & kShellDeleted)) order[fill[sh.part[e] * 2 + (sh.is_triangle(e) ? 1 : 0)]++] = e;
-  }
+  const GroupedItems by_part = group_items(sh.size(), model.parts.size() * 2, [&](std::size_t e) {
+    return live(e) ? std::size_t{sh.part[e]} * 2 + (sh.is_triangle(e) ? 1 : 0) : kSkipItem;
+  });
+  const std::vector<std::size_t>& bucket_begin = by_part.begin;
 
   // Each part's cards, then its shells: one group per part and element kind, so the shell
   // cards of all parts are formatted in blocks together (parts hold a few thousand each).
@@ -308,7 +323,7 @@ Result<std::string> export_text(const Model& model, const ExportOptions& options
   }
   append_groups_in_blocks(out, groups, 64, [&](std::string& text, std::size_t g, std::size_t j) {
     const bool tria = group_tria[g] != 0;
-    const std::size_t e = order[group_first[g] + j];
+    const std::size_t e = by_part.at(group_first[g] + j);
     CardLine line;
     line.put_int(0, kIntWidth, (*shell_labels)[e]);
     for (int k = 0; k < (tria ? 3 : 4); ++k)
