@@ -49,7 +49,7 @@ if(MW_BUILD_ENGINE)
   add_library(mw_editor_select STATIC app/selection_tool.cpp app/part_tree.cpp)
   target_link_libraries(mw_editor_select PUBLIC mw::engine PRIVATE mw::warnings)
   # The worker thread and the quality and relaxation panels (ImGui, no window): tests/editor.
-  add_library(mw_editor_panels STATIC app/worker.cpp app/relax_panel.cpp)
+  add_library(mw_editor_panels STATIC app/worker.cpp app/relax_panel.cpp app/quality_panel.cpp)
   target_link_libraries(mw_editor_panels PUBLIC mw::core PkgConfig::IMGUI PRIVATE mw::warnings)
   # The input replay's format, schedule, recorder and frame log without a window
   # (tests/engine/test_replay_format.cpp; docs/editor-replay.md).
@@ -59,7 +59,7 @@ if(MW_BUILD_ENGINE)
   add_library(mw_editor_session STATIC app/session_script.cpp app/recent_files.cpp app/views.cpp)
   target_link_libraries(mw_editor_session PUBLIC mw_editor_deform mw_editor_compare mw::core nlohmann_json::nlohmann_json
                         PRIVATE mw::warnings)
-  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp
+  add_executable(meshwright-editor app/editor_main.cpp app/editor_panel.cpp app/editor_actions.cpp app/editor_deform.cpp app/input.cpp app/editor_jobs.cpp app/editor_quality.cpp
                  app/editor_replay.cpp app/editor_shell.cpp common/png_write.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_replay mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
   target_link_libraries(meshwright-editor PRIVATE mw_fields)  # editor/common/fields.h

@@ -131,6 +131,8 @@
 //   relax                           start with the panel's settings, wait, apply (one step)
 //   relax-start, relax-cancel       start on the worker and return at once; cancel the job
 //   wait-idle                       wait for every job (and follow-ups) and apply it
+//   jobs-hold:on|off                keep a finished job unapplied, as if it still ran (scripts that
+//                                   cancel or try edits meanwhile, whatever the machine's speed)
 //   relax-panel:full|hierarchical   the method; relax-panel:selection:on|off (selected nodes only)
 //   relax-panel:iterations:N, relax-panel:crease:DEG
 //   relax-map:displacement|distance|none   the colour map after a relaxation
@@ -139,6 +141,18 @@
 // title): part, quality, a metric, thickness (undefined grey where unknown), displacement (vs
 // the reference deck or the chosen state), distance (to the reference deck's surface, else to
 // the deck as opened). --actions field:thickness, field:distance choose the last two.
+//
+// The quality panel (editor/app/quality_panel.h; editor_quality.cpp): the criteria (preset or
+// criteria file), editable thresholds of the default set (a change re-evaluates), failed and
+// warned shells per criterion, a histogram per judged metric with its thresholds marked, the
+// worst elements (a click fits the view to the shell's neighbourhood, keeping its direction,
+// and picks it: pick text and hierarchical seed), glyphs on/off. --actions steps:
+//   quality-preset:crash|crash-openradioss, quality-file:PATH
+//   quality-threshold:NAME=VALUE    NAME a criteria-file key, optionally .warning or .failure
+//                                   (default), e.g. quality-threshold:warpage.warning=8
+//   fly-worst:K                     fly to the K-th worst element (1 = the worst)
+//   quality-glyphs:on|off
+//   show-panel:quality|relax        scroll the side panel to that section (screenshots)
 #pragma once
 
 #define GLFW_INCLUDE_NONE
@@ -163,6 +177,7 @@
 #include "editor/app/editor_shell.h"
 #include "editor/app/history_compare.h"
 #include "editor/app/input.h"
+#include "editor/app/quality_panel.h"
 #include "editor/app/relax_panel.h"
 #include "editor/app/worker.h"
 #include "editor/common/fields.h"
@@ -275,6 +290,11 @@ class Editor {
   void relax_map_values(const Shown& shown, std::vector<float>& values) const;
   std::string relax_map_title() const;
   bool run_relax_action(const std::string& action);
+  // The quality panel's section, its requests (editor_quality.cpp) and --actions steps.
+  void draw_quality_panel();
+  void set_criteria(quality::Criteria criteria);
+  void fly_to_shell(ShellIndex shell);
+  bool run_quality_action(const std::string& action);
   void undo();
   void redo();
   // The journal at open, after probe_: with `recover`, a recoverable journal is replayed and
@@ -427,8 +447,10 @@ class Editor {
   double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;
   bool dragging_ = false, moved_ = false;
   RelaxPanel relax_panel_;
+  QualityPanel quality_panel_;
   std::optional<RelaxMaps> relax_maps_;  // the last relaxation's colour maps
   // Last: destroyed first, so a running job (cancelled and joined) never outlives the documents.
+  bool hold_jobs_ = false;  // --actions jobs-hold:on: finished jobs wait unapplied (scripted cancels)
   Worker worker_;
 };
 

@@ -107,7 +107,7 @@ void Editor::start_relax(bool wait) {
 }
 
 void Editor::poll_worker() {
-  if (doc_) worker_.poll(&doc_->doc);
+  if (doc_ && !hold_jobs_) worker_.poll(&doc_->doc);
 }
 
 void Editor::show_relax_map(RelaxMap map) {
@@ -171,10 +171,17 @@ bool Editor::run_relax_action(const std::string& action) {
   } else if (action == "relax-start") {
     start_relax(false);
   } else if (action == "relax-cancel") {
-    if (!worker_.busy()) ui_.status = "no operation to cancel";
+    const std::optional<JobProgress> p = worker_.progress();
+    ui_.status = p ? "cancelling " + p->name : "no operation to cancel";
     worker_.cancel();
+  } else if (action == "jobs-hold:on" || action == "jobs-hold:off") {
+    // Scripts only: a finished job is kept unapplied, as if still running, so that a script can
+    // cancel it or try edits meanwhile whatever the machine's speed.
+    hold_jobs_ = action.ends_with(":on");
+    ui_.status = hold_jobs_ ? "finished jobs are held (not applied)" : "finished jobs are applied";
   } else if (action == "wait-idle") {
     // Every job to its end, the follow-ups (the distance map after a relaxation) included.
+    hold_jobs_ = false;
     for (int k = 0; k < 8 && worker_.busy(); ++k) {
       worker_.wait();
       poll_worker();

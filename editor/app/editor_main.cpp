@@ -314,7 +314,7 @@ int Editor::run(const Options& o) {
                    "cancel, move-normal:D, relax-on-release:on|off, rotate-axis:N1/N2 or N/normal|x|y|z or N/DX/DY/DZ, "
                    "rotate-drag:DEG, rotate-exact:DEG, relax-panel:full|hierarchical, relax-panel:selection:on|off, "
                    "relax-panel:iterations:N, relax-panel:crease:DEG, relax-start, relax-cancel, wait-idle, "
-                   "relax-map:displacement|distance|none, select-*, part-*, open:PATH, quit, leave-answer:save|discard|cancel, "
+                   "relax-map:displacement|distance|none, quality-*, fly-worst:K, show-panel:*, jobs-hold:on|off, select-*, part-*, open:PATH, quit, leave-answer:save|discard|cancel, "
                    "save-script:PATH, save-script-partial:PATH, view-state:LEFT/RIGHT: see editor.h)\n";
       rc = 2;
       break;
@@ -427,7 +427,8 @@ int main(int argc, char** argv) {
                  "select-box:X/Y;X/Y, select-feature:SHELL/ANGLE, select-with:none|shift|ctrl|shift+ctrl, "
                  "select-mode:nodes|elements, select-visible-only:on|off, select-clear, select-invert, select-grow[:N], "
                  "select-shrink[:N], select-delete; the part tree: part-show:LABEL, part-hide:LABEL, part-isolate:LABEL, "
-                 "part-show-all");
+                 "part-show-all; the quality panel: quality-preset:NAME, quality-file:PATH, quality-threshold:NAME=VALUE, "
+                 "fly-worst:K, quality-glyphs:on|off, show-panel:quality|relax");
   app.add_option("--replay", o.replay, "Play an input replay (mouse and key events; docs/editor-replay.md)")
       ->check(CLI::ExistingFile);
   app.add_option("--record", o.record, "Record the session's mouse and key events as a replay, written at exit");

@@ -305,6 +305,7 @@ void Editor::draw_panel() {
   draw_deform_panel();
   draw_relax_panel();
   draw_select_panel();
+  draw_quality_panel();
   ImGui::Separator();
   if (ImGui::Button("save (Ctrl+S)")) request_save("");
   note_widget("save");

@@ -111,6 +111,7 @@ Worker::Function distance_job(Model before, std::vector<double> ax, std::vector<
 }
 
 void RelaxPanel::draw(const std::optional<JobProgress>& job, const RelaxMaps* maps, const char* unit) {
+  if (std::exchange(scroll_into_view, false)) ImGui::SetScrollHereY(0.0f);
   if (!ImGui::CollapsingHeader("Relaxation", ImGuiTreeNodeFlags_DefaultOpen)) return;
   ImGui::PushID("relax panel");
   int method = settings.method == relax::Method::kHierarchical ? 1 : 0;

@@ -74,6 +74,7 @@ class RelaxPanel {
   RelaxMap shown = RelaxMap::kNone;
   float range[2] = {0, 1};  // the map's colour range (deck length unit)
   ItemProbe* probe = nullptr;
+  bool scroll_into_view = false;  // the next draw scrolls the side panel to this section (show-panel:relax)
 
   // The panel's section. `job`: the worker's progress when it runs a job (any job: the start
   // button is off meanwhile, the cancel button cancels it); `maps`: the last relaxation's

@@ -72,7 +72,10 @@ bool Worker::start(std::string name, Function job, Finished finished, bool reads
       o.message = std::string("internal error: ") + e.what();
     }
     // A job that finished although asked to stop is dropped all the same: the user said no.
-    if (ctx->cancelled() && o.state == JobOutcome::State::kDone) o.state = JobOutcome::State::kCancelled;
+    if (ctx->cancelled() && o.state == JobOutcome::State::kDone) {
+      o.state = JobOutcome::State::kCancelled;
+      o.message = name_ + " cancelled: nothing was changed";
+    }
     if (o.state != JobOutcome::State::kDone) o.edit.reset();
     std::lock_guard<std::mutex> lock(mutex_);
     outcome_ = std::move(o);
@@ -120,6 +123,7 @@ std::optional<JobOutcome> Worker::poll(edit::Document* doc) {
   // Cancelled after it finished but before its edit was applied: dropped all the same.
   if (context_->cancelled() && o->state == JobOutcome::State::kDone) {
     o->state = JobOutcome::State::kCancelled;
+    o->message = name_ + " cancelled: nothing was changed";
     o->edit.reset();
   }
   if (o->state == JobOutcome::State::kDone && o->edit) {

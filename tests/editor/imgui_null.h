@@ -7,9 +7,11 @@
 //
 //   mw::test::ImGuiNull ui;                      // one per test; destroys the context after
 //   ui.frame([&] { panel.draw(...); });          // one frame
+//   ui.settle(draw);                             // a few: tables size their columns
 //   ui.click(probe.find("start")->centre(), [&] { panel.draw(...); });
 //
-// Link PkgConfig::IMGUI (libimgui-dev: pkg-config imgui); no backend sources are needed.
+// ImGui hovers only within the display (window rectangles are clipped to it): make it as tall as
+// the panel's window when its lower widgets are clicked. Link PkgConfig::IMGUI (libimgui-dev: pkg-config imgui); no backend sources are needed.
 // Panels note their widgets' rectangles in an editor::ItemProbe (editor/app/item_probe.h).
 #pragma once
 
@@ -49,6 +51,11 @@ class ImGuiNull {
     ImGui::NewFrame();
     draw();
     ImGui::Render();
+  }
+  // Tables and auto-sized widgets take their widths from the frames before: a few frames before
+  // reading an item's rectangle (ItemProbe), so the click lands where the widget stays.
+  void settle(const std::function<void()>& draw, int frames = 3) {
+    for (int k = 0; k < frames; ++k) frame(draw);
   }
   // A frame with the mouse at `at` and the left button as given.
   void frame_with_mouse(ImVec2 at, bool left_down, const std::function<void()>& draw) {

@@ -47,7 +47,7 @@ struct Harness {
   }
   std::function<void()> drawer() { return [this] { draw(); }; }
   void click(const char* item) {
-    ui.frame(drawer());
+    ui.settle(drawer());
     const std::optional<ItemRect> r = probe.find(item);
     REQUIRE_MESSAGE(r, item);
     ui.click(r->centre(), drawer());
