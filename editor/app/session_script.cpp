@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <system_error>
+#include <variant>
 
 #include "core/deform/weights.h"
 #include "core/edit/history.h"
@@ -28,6 +29,50 @@ void feature_fields(const edit::Document& doc, json& op) {
   op["crease"] = f.crease_angle_deg;
   op["corner"] = f.corner_angle_deg;
   if (!f.part_borders) op["no_part_borders"] = true;
+}
+
+// For a step whose changes are node flags only (selection, lock bits; named sets left aside:
+// they do not change the model's nodes or shells), the ops giving the same flags: the
+// selection after it by labels, the locks it added and removed. Empty when the step changes
+// anything else, or a label cannot be written.
+std::vector<std::string> flag_ops(const Model& model, const edit::Edit& e, std::span<const std::uint8_t> flags_after) {
+  bool selection = false;
+  std::vector<std::uint8_t> locked(model.nodes.size(), 0), unlocked(model.nodes.size(), 0);
+  bool any_lock = false, any_unlock = false;
+  for (const edit::Change& c : e.changes) {
+    if (std::holds_alternative<edit::SetNamedSet>(c)) continue;
+    const auto* f = std::get_if<edit::SetNodeFlags>(&c);
+    if (!f) return {};
+    for (std::size_t i = 0; i < f->nodes.size(); ++i) {
+      const std::uint8_t changed = f->old_flags[i] ^ f->new_flags[i];
+      if (changed & ~std::uint8_t(kNodeSelected | kNodeLocked)) return {};
+      selection = selection || (changed & kNodeSelected);
+      if (changed & kNodeLocked) {
+        const std::uint32_t n = f->nodes[i].value;
+        if (n >= model.nodes.size()) return {};
+        if (f->new_flags[i] & kNodeLocked) locked[n] = 1, any_lock = true;
+        else unlocked[n] = 1, any_unlock = true;
+      }
+    }
+  }
+  std::vector<std::string> ops;
+  if (selection) {
+    std::vector<std::uint8_t> mask(flags_after.size());
+    for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = (flags_after[i] & kNodeSelected) ? 1 : 0;
+    const std::optional<std::string> expr = node_label_expression(model, mask);
+    if (!expr) return {};
+    ops.push_back(select_op_json(*expr));
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    if (!(pass == 0 ? any_lock : any_unlock)) continue;
+    const std::optional<std::string> expr = node_label_expression(model, pass == 0 ? locked : unlocked);
+    if (!expr) return {};
+    json op;
+    op["op"] = pass == 0 ? "lock" : "unlock";
+    op["expr"] = *expr;
+    ops.push_back(op.dump());
+  }
+  return ops;
 }
 
 }  // namespace
@@ -59,10 +104,27 @@ SessionExport session_script(const edit::Document& doc, const SessionRecorder& r
     out.missing.push_back("the steps before the oldest kept one (dropped from the history): the script starts later "
                           "than the deck as opened");
   }
+  // Steps nobody recorded that only change node selection or lock flags map to select / lock
+  // ops from the flags after them: walking back from the current flags through the steps'
+  // old flags gives each step's result (O(nodes) per such step).
+  const Model& model = doc.model();
+  std::vector<std::vector<std::string>> derived(h.cursor());
+  {
+    std::vector<std::uint8_t> flags = model.nodes.flags;
+    for (std::size_t k = h.cursor(); k-- > first;) {
+      const edit::HistoryStep& step = h.steps()[k];
+      if (!recorder.ops_of(step.id)) derived[k] = flag_ops(model, step.edit, flags);
+      for (auto c = step.edit.changes.rbegin(); c != step.edit.changes.rend(); ++c)
+        if (const auto* f = std::get_if<edit::SetNodeFlags>(&*c))
+          for (std::size_t i = 0; i < f->nodes.size(); ++i)
+            if (f->nodes[i].value < flags.size()) flags[f->nodes[i].value] = f->old_flags[i];
+    }
+  }
   json ops = json::array();
   for (std::size_t k = first; k < h.cursor(); ++k) {
     const edit::HistoryStep& step = h.steps()[k];
     const std::vector<std::string>* recorded = recorder.ops_of(step.id);
+    if (!recorded && !derived[k].empty()) recorded = &derived[k];
     if (!recorded) {
       out.missing.push_back("step " + std::to_string(k + 1) + " (" + step.edit.description +
                             "): no script operation for this kind of step");

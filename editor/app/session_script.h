@@ -16,8 +16,12 @@
 //                                            release relax-local {merge: true, margin}
 //   relaxation panel, R                      relax {select: "all" or "selected", crease, corner,
 //                                            hierarchical, seed, max_iter}
-//   selection tools (other helpers)          select / grow / invert ... through select_op_json
-//                                            and record() (their ops; see the builders below)
+//   a step of node flags only, unrecorded   select {expr: the node selection after it, by
+//   (the selection tools, lock)              labels}, lock / unlock {expr: the nodes it locked,
+//                                            unlocked}: derived from the history at writing
+//                                            (the named sets lasso / visible are not remade)
+//   anything else unrecorded                 named in `missing` (shell selection, deletion,
+//                                            recovered moves, penetration fixes, ...)
 // Units: the deck's length unit (as the script's), angles in degrees. No ImGui; tested headless
 // (tests/edit_script/test_session_script.cpp).
 #pragma once

@@ -119,13 +119,26 @@ TEST_CASE("session script: the manipulator's and R's steps replay through meshwr
   REQUIRE(r.ok());
   recorder.record(doc, release_ops(doc, *r));
 
-  // 5. The relaxation panel (and R): hierarchical from a picked seed, another crease angle, an
-  // iteration limit, as relax_setup prepares it for the worker.
+  // 5. Selection and lock steps nobody recorded (the selection tools'): derived from the flags.
+  std::vector<std::uint8_t> sel(doc.model().nodes.size(), 0), lock(doc.model().nodes.size(), 0);
+  for (std::size_t i = 2000; i < 3600; ++i) sel[i] = 1;
+  for (std::size_t i = 2000; i < 2100; ++i) lock[i] = 1;
+  for (std::size_t i = 3000; i < 3050; ++i) sel[i] = 0;  // a hole: two ranges
+  Result<edit::Edit> step = edit::select_nodes_edit(doc, sel, edit::SelectMode::kReplace);
+  REQUIRE(step.ok());
+  REQUIRE(doc.apply_step(std::move(*step)).ok());
+  Result<edit::Edit> locking = edit::lock_nodes_edit(doc, lock, true);
+  REQUIRE(locking.ok());
+  REQUIRE(doc.apply_step(std::move(*locking)).ok());
+
+  // 6. The relaxation panel (and R): hierarchical from a picked seed, another crease angle, an
+  // iteration limit, the selected nodes only, as relax_setup prepares it for the worker.
   RelaxSettings settings;
+  settings.selection_only = true;
   settings.method = relax::Method::kHierarchical;
   settings.crease_angle_deg = 22.5;
   settings.max_iterations = 60;
-  Result<RelaxSetup> setup = relax_setup(doc, settings, node_labelled(doc.model(), 2990));
+  Result<RelaxSetup> setup = relax_setup(doc, settings, node_labelled(doc.model(), 3100));
   REQUIRE(setup.ok());
   const std::optional<std::string> relax_op = relax_op_json(doc, setup->params, settings.selection_only);
   REQUIRE(relax_op.has_value());
@@ -143,8 +156,8 @@ TEST_CASE("session script: the manipulator's and R's steps replay through meshwr
 
   const SessionExport exported = session_script(doc, recorder);
   CHECK(exported.missing.empty());
-  CHECK(exported.steps == 4);
-  CHECK(exported.operations == 6);  // deform + relax-local, deform, deform + relax-local, relax
+  CHECK(exported.steps == 6);
+  CHECK(exported.operations == 8);  // deform + relax-local, deform, deform + relax-local, select, lock, relax
   const auto script_path = deck.parent_path() / "session.json";
   std::filesystem::remove(script_path);
   REQUIRE(write_session_script(doc, script_path, exported.text).ok());
@@ -166,7 +179,8 @@ TEST_CASE("session script: the manipulator's and R's steps replay through meshwr
   CHECK(same_bits(a.y, b.y));
   CHECK(same_bits(a.z, b.z));
   CHECK(a.flags == b.flags);
-  CHECK(replay->history().undo_count() == 4);  // the relax-local steps merged, as in the editor
+  CHECK(replay->history().undo_count() == 6);  // the relax-local steps merged, as in the editor
+  CHECK(stats.iterations > 0);
 }
 
 TEST_CASE("session script: a step without a script operation is named; hostile targets are refused") {
@@ -178,7 +192,11 @@ TEST_CASE("session script: a step without a script operation is named; hostile t
   recorder.start(doc);
   std::vector<std::uint8_t> mask(doc.model().nodes.size(), 0);
   mask[3] = mask[4] = mask[5] = mask[9] = 1;
-  Result<edit::Edit> sel = edit::select_nodes_edit(doc, mask, edit::SelectMode::kReplace);
+  // A shell selection: no op gives exactly these shells (select's shells target takes the
+  // shells all of whose nodes an expression names).
+  std::vector<std::uint8_t> shells(doc.model().shells.size(), 0);
+  shells[7] = 1;
+  Result<edit::Edit> sel = edit::select_shells_edit(doc, shells, edit::SelectMode::kReplace);
   REQUIRE(sel.ok());
   const std::string description = sel->description;
   REQUIRE(doc.apply_step(std::move(*sel)).ok());  // not recorded
@@ -186,6 +204,32 @@ TEST_CASE("session script: a step without a script operation is named; hostile t
   REQUIRE(e.missing.size() == 1);
   CHECK(e.missing[0] == "step 1 (" + description + "): no script operation for this kind of step");
   CHECK(e.steps == 0);
+  // Clearing the node selection (after selecting some) maps to select "none", which runs.
+  {
+    Result<edit::Document> other = edit::Document::open(deck);
+    REQUIRE(other.ok());
+    SessionRecorder rec;
+    rec.start(*other);
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::uint8_t> m(other->model().nodes.size(), pass == 0 ? 1 : 0);
+      Result<edit::Edit> st = edit::select_nodes_edit(*other, m, edit::SelectMode::kReplace);
+      REQUIRE(st.ok());
+      REQUIRE(other->apply_step(std::move(*st)).ok());
+    }
+    const SessionExport cleared = session_script(*other, rec);
+    CHECK(cleared.missing.empty());
+    CHECK(cleared.text.find(R"({"expr":"none","op":"select"})") != std::string::npos);
+    Result<edit::Script> sc = edit::parse_script(cleared.text, "cleared.json");
+    REQUIRE(sc.ok());
+    Result<edit::Document> again = edit::Document::open(deck);
+    REQUIRE(again.ok());
+    const std::string why = edit::validate_script(*sc, again->model()).ok() ? std::string() : "invalid";
+    CHECK(why.empty());
+    Result<edit::ScriptRun> ran = edit::run_script(*again, *sc, criteria_of(again->model()));
+    const std::string error = ran.ok() ? std::string() : ran.error().to_string();
+    CHECK_MESSAGE(ran.ok(), error);
+    CHECK(again->model().nodes.flags == other->model().nodes.flags);
+  }
   // The labels as an expression, runs as ranges.
   CHECK(node_label_expression(doc.model(), mask) ==
         std::to_string(doc.model().nodes.label[3]) + "-" + std::to_string(doc.model().nodes.label[5]) + ", " +
