@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <tuple>
+#include <unordered_map>
 
 #include "core/contact/detail/geometry.h"
 #include "core/relax/distance.h"
@@ -70,6 +71,7 @@ struct Prepared {
   std::vector<Vec3> shell_shift;               // per shell: offset * normal; empty = no offsets
   std::vector<Vec3> node_shift;                // per node: mean shift of its shells; empty = none
   std::vector<std::uint32_t> node_part;        // first checked part of the node, or kNoIndex
+  std::vector<std::uint32_t> node_owner;       // its lowest-index shell of that part
   std::vector<double> shell_reach;             // per shell: max(t(s), t(corners)), for culling
 
   explicit Prepared(const Model& model, const PenetrationOptions& options) : m(model), o(options) {}
@@ -144,10 +146,12 @@ void prepare(Prepared& p) {
   }
 
   p.node_part.assign(nn, kNoIndex);
+  p.node_owner.assign(nn, kNoIndex);
   for (std::size_t n = 0; n < nn; ++n)
     for (const std::uint32_t s : p.node_shells.row(n))
       if (p.checked[m.shells.part[s]]) {
         p.node_part[n] = m.shells.part[s];
+        p.node_owner[n] = s;
         break;
       }
 
@@ -178,23 +182,27 @@ bool shell_has_edge(const Model& m, std::size_t s, std::uint32_t u, std::uint32_
 
 // Whether shell b lies within `rings` shell rings of node n (ring 1: shells using n).
 bool in_rings(const Prepared& p, std::uint32_t n, std::size_t b) {
+  if (shell_uses(p.m, b, n)) return true;
   // Nodes within rings-1 shell steps of n; b is in the rings when it uses one of them.
-  std::vector<std::uint32_t> frontier{n}, seen{n};
+  // Thread-local buffers: this runs for every same-part hit.
+  thread_local std::vector<std::uint32_t> seen;
+  seen.clear();
+  seen.push_back(n);
+  std::size_t begin = 0;
   for (int r = 1; r < p.o.within_part_rings; ++r) {
-    std::vector<std::uint32_t> next;
-    for (const std::uint32_t v : frontier)
-      for (const std::uint32_t s : p.node_shells.row(v))
+    const std::size_t end = seen.size();
+    for (std::size_t i = begin; i < end; ++i)
+      for (const std::uint32_t s : p.node_shells.row(seen[i])) {
+        if (s == b) return true;
         for (int k = 0; k < corner_count(p.m, s); ++k) {
           const std::uint32_t w = p.m.shells.nodes[s][static_cast<std::size_t>(k)];
-          if (std::find(seen.begin(), seen.end(), w) == seen.end()) {
-            seen.push_back(w);
-            next.push_back(w);
-          }
+          if (std::find(seen.begin(), seen.end(), w) == seen.end()) seen.push_back(w);
         }
-    frontier = std::move(next);
+      }
+    begin = end;
   }
-  for (const std::uint32_t w : seen)
-    if (shell_uses(p.m, b, w)) return true;
+  for (std::size_t i = begin; i < seen.size(); ++i)
+    if (shell_uses(p.m, b, seen[i])) return true;
   return false;
 }
 
@@ -226,12 +234,15 @@ NodeTest test_node(const Prepared& p, std::uint32_t n, std::size_t b) {
   if (p.node_part[n] == kNoIndex || shell_uses(p.m, b, n)) return r;
   const std::uint32_t q = p.m.shells.part[b];
   if (!p.target[q]) return r;
-  if (node_in_part(p, n, q) && (!p.o.within_part || in_rings(p, n, b))) return r;
+  const bool own_part = node_in_part(p, n, q);
+  if (own_part && !p.o.within_part) return r;
   const Vec3 x = p.node(n);
   r.closest = closest_on_shell(p, b, x);
   r.distance = norm(x - r.closest);
   r.depth = (p.t.node[n] + p.t.shell[b]) / 2 - r.distance;
   r.penetrates = r.depth > 0;
+  // The ring walk only for what would count (neighbours are close by construction).
+  if (r.penetrates && own_part && in_rings(p, n, b)) r = NodeTest{};
   return r;
 }
 
@@ -255,19 +266,38 @@ struct PerforationHit {
   Vec3 point;
 };
 
+// Per thread. Node hits are kept per (node, shell part), the deepest only, so memory stays
+// bounded by the report's size even where a thickness dwarfs the mesh (every node then
+// penetrates every shell of a part). Edge contacts and perforations stop at max_records.
 struct Hits {
-  std::vector<NodeHit> nodes;
+  std::unordered_map<std::uint64_t, NodeHit> nodes;
   std::vector<EdgeHit> edges;
   std::vector<PerforationHit> perforations;
   std::size_t pairs = 0;
+  bool truncated = false;
+
+  void add_node(const NodeHit& h, std::size_t part_count) {
+    const std::uint64_t key = std::uint64_t{h.node} * part_count + h.shell_part;
+    const auto [it, inserted] = nodes.try_emplace(key, h);
+    if (!inserted && (h.depth > it->second.depth || (h.depth == it->second.depth && h.shell < it->second.shell)))
+      it->second = h;
+  }
 };
 
-// Largest thickness of the usable shells using edge (u, v), and whether any is eligible.
-double edge_thickness(const Prepared& p, std::uint32_t u, std::uint32_t v) {
-  double t = 0;
+// The usable shells using edge (u, v): their largest thickness and the lowest index (the
+// edge's owner: each edge test runs from its owner only, so a hit is found once per pair).
+struct EdgeInfo {
+  double thickness = 0;
+  std::uint32_t owner = kNoIndex;
+};
+EdgeInfo edge_info(const Prepared& p, std::uint32_t u, std::uint32_t v) {
+  EdgeInfo e;
   for (const std::uint32_t s : p.node_shells.row(u))
-    if (shell_has_edge(p.m, s, u, v)) t = std::max(t, p.t.shell[s]);
-  return t;
+    if (shell_has_edge(p.m, s, u, v)) {
+      e.thickness = std::max(e.thickness, p.t.shell[s]);
+      e.owner = std::min(e.owner, s);
+    }
+  return e;
 }
 
 // Whether an end node of one edge penetrates a shell using the other (the rule against
@@ -303,7 +333,9 @@ int shell_edges(const Model& m, std::size_t s, Edge* out) {
   return k;
 }
 
-// The exact tests of one shell pair (a, b); either order, repeats harmless.
+// The exact tests of one shell pair (a, b); either order, repeats harmless. Each node, edge
+// and (edge, shell) test runs only from the owner shell of the node or edge, so a primitive
+// pair is tested once however many shell pairs share it.
 void test_pair(const Prepared& p, std::uint32_t a, std::uint32_t b, Hits& out) {
   const Model& m = p.m;
   const std::uint32_t pa = m.shells.part[a], pb = m.shells.part[b];
@@ -315,42 +347,65 @@ void test_pair(const Prepared& p, std::uint32_t a, std::uint32_t b, Hits& out) {
   const auto nodes_into = [&](std::uint32_t from, std::uint32_t into) {
     for (int k = 0; k < corner_count(m, from); ++k) {
       const std::uint32_t n = m.shells.nodes[from][static_cast<std::size_t>(k)];
+      if (p.node_owner[n] != from) continue;
       const NodeTest r = test_node(p, n, into);
       if (r.penetrates && r.depth > min_depth)
-        out.nodes.push_back({n, m.shells.part[into], into, r.depth, r.distance, r.closest});
+        out.add_node({n, m.shells.part[into], into, r.depth, r.distance, r.closest}, m.parts.size());
     }
   };
   nodes_into(a, b);
   nodes_into(b, a);
 
   Edge ea[4], eb[4];
-  const int na = shell_edges(m, a, ea), nb = shell_edges(m, b, eb);
+  int na = shell_edges(m, a, ea), nb = shell_edges(m, b, eb);
+  EdgeInfo ia[4], ib[4];
+  // Keep only the edges this shell owns.
+  const auto owned = [&](Edge* edges, EdgeInfo* info, int count, std::uint32_t shell) {
+    int k = 0;
+    for (int i = 0; i < count; ++i) {
+      const EdgeInfo e = edge_info(p, edges[i].u, edges[i].v);
+      if (e.owner != shell) continue;
+      edges[k] = edges[i];
+      info[k++] = e;
+    }
+    return k;
+  };
+  na = owned(ea, ia, na, a);
+  nb = owned(eb, ib, nb, b);
+  if (na == 0 && nb == 0) return;
   const bool same_part = pa == pb;
   const auto ring_blocked = [&](const Edge& e, std::uint32_t shell) {
     return same_part && (in_rings(p, e.u, shell) || in_rings(p, e.v, shell));
   };
 
   if (p.o.edge_to_edge) {
+    const double bound = (p.shell_reach[a] + p.shell_reach[b]) / 2;
     for (int i = 0; i < na; ++i)
       for (int j = 0; j < nb; ++j) {
         const Edge& e = ea[i];
         const Edge& f = eb[j];
         if (e.u == f.u || e.u == f.v || e.v == f.u || e.v == f.v) continue;
-        if (ring_blocked(e, b) || ring_blocked(f, a)) continue;
-        const detail::SegmentClosest c = detail::closest_segment_segment(p.node(e.u), p.node(e.v), p.node(f.u), p.node(f.v));
-        const double te = edge_thickness(p, e.u, e.v), tf = edge_thickness(p, f.u, f.v);
-        const double depth = (te + tf) / 2 - c.distance;
+        // Orient first: the first edge belongs to the report's first part (same part: the
+        // smaller edge), and the distance is computed in that order whichever shell pair
+        // found it, so the fast path and the reference round alike.
+        const std::uint32_t first = canonical(p, pa, pb).first;
+        const bool a_first = same_part ? std::tie(e.u, e.v) < std::tie(f.u, f.v) : first == pa;
+        const Edge& e1 = a_first ? e : f;
+        const Edge& e2 = a_first ? f : e;
+        const detail::SegmentClosest c = detail::closest_segment_segment(p.node(e1.u), p.node(e1.v), p.node(e2.u), p.node(e2.v));
+        if (!(c.distance < bound)) continue;
+        const double depth = (ia[i].thickness + ib[j].thickness) / 2 - c.distance;
         if (!(depth > min_depth)) continue;
-        const bool explained = edge_pair_explained(p, e.u, e.v, f.u, f.v);
-        // Orient: the first edge belongs to the report's first part (same part: smaller edge).
-        const auto [first, second] = canonical(p, pa, pb);
-        bool a_first = first == pa && second == pb;
-        if (same_part) a_first = std::tie(e.u, e.v) < std::tie(f.u, f.v);
-        (void)second;
+        if (ring_blocked(e, b) || ring_blocked(f, a)) continue;
+        if (edge_pair_explained(p, e1.u, e1.v, e2.u, e2.v)) continue;  // owners: each pair comes once
+        if (out.edges.size() >= p.o.max_records) {
+          out.truncated = true;
+          continue;
+        }
         if (a_first)
-          out.edges.push_back({{e.u, e.v, f.u, f.v}, a, b, pa, pb, depth, c.distance, c.p, c.q, explained});
+          out.edges.push_back({{e.u, e.v, f.u, f.v}, a, b, pa, pb, depth, c.distance, c.p, c.q, false});
         else
-          out.edges.push_back({{f.u, f.v, e.u, e.v}, b, a, pb, pa, depth, c.distance, c.q, c.p, explained});
+          out.edges.push_back({{f.u, f.v, e.u, e.v}, b, a, pb, pa, depth, c.distance, c.p, c.q, false});
       }
   }
 
@@ -358,7 +413,7 @@ void test_pair(const Prepared& p, std::uint32_t a, std::uint32_t b, Hits& out) {
   const auto edges_through = [&](const Edge* edges, int count, std::uint32_t edge_shell, std::uint32_t shell) {
     for (int i = 0; i < count; ++i) {
       const Edge& e = edges[i];
-      if (shell_uses(m, shell, e.u) || shell_uses(m, shell, e.v) || ring_blocked(e, shell)) continue;
+      if (shell_uses(m, shell, e.u) || shell_uses(m, shell, e.v)) continue;
       const Vec3 x = p.node(e.u), y = p.node(e.v);
       const Vec3 c0 = p.corner(shell, 0), c1 = p.corner(shell, 1), c2 = p.corner(shell, 2);
       std::optional<Vec3> hit;
@@ -369,7 +424,9 @@ void test_pair(const Prepared& p, std::uint32_t a, std::uint32_t b, Hits& out) {
         hit = detail::segment_crosses_triangle(x, y, c0, c1, c3);
         if (!hit) hit = detail::segment_crosses_triangle(x, y, c2, c3, c1);
       }
-      if (hit) out.perforations.push_back({{e.u, e.v, shell}, edge_shell, m.shells.part[edge_shell], m.shells.part[shell], *hit});
+      if (hit && !ring_blocked(e, shell) && out.perforations.size() >= p.o.max_records) out.truncated = true;
+      else if (hit && !ring_blocked(e, shell))
+        out.perforations.push_back({{e.u, e.v, shell}, edge_shell, m.shells.part[edge_shell], m.shells.part[shell], *hit});
     }
   };
   edges_through(ea, na, a, b);
@@ -384,7 +441,8 @@ PenetrationReport reduce(const Prepared& p, std::vector<Hits>& parts) {
   std::vector<EdgeHit> edges;
   std::vector<PerforationHit> perfs;
   for (Hits& h : parts) {
-    nodes.insert(nodes.end(), h.nodes.begin(), h.nodes.end());
+    for (const auto& kv : h.nodes) nodes.push_back(kv.second);
+    r.truncated = r.truncated || h.truncated;
     edges.insert(edges.end(), h.edges.begin(), h.edges.end());
     perfs.insert(perfs.end(), h.perforations.begin(), h.perforations.end());
     r.candidate_pairs += h.pairs;
@@ -624,9 +682,151 @@ Result<PenetrationReport> check_penetrations_reference(const Model& model, const
   return r;
 }
 
+namespace {
+
+// One Embree scene per part over its usable shells, as user geometry whose boxes are the
+// shell's (offset) corners and its nodes' shifted positions grown by shell_reach / 2: two
+// shells can hold a hit only when their boxes meet, since every threshold is at most the sum
+// of the two half reaches. Float boxes relative to the model's centre, rounded outwards.
+struct PartScenes {
+  RTCDevice device = nullptr;
+  std::vector<RTCScene> scene;                        // per part; nullptr = not in the check
+  std::vector<std::vector<std::uint32_t>> shells;     // per part: its shells, by primID
+  std::vector<std::vector<RTCBounds>> boxes;          // per part: by primID
+  std::vector<std::array<double, 6>> part_box;        // per part: lo, hi (double)
+
+  PartScenes() = default;
+  PartScenes(const PartScenes&) = delete;
+  PartScenes& operator=(const PartScenes&) = delete;
+  ~PartScenes() {
+    for (RTCScene s : scene)
+      if (s) rtcReleaseScene(s);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+void box_bounds(const RTCBoundsFunctionArguments* args) {
+  const auto* boxes = static_cast<const std::vector<RTCBounds>*>(args->geometryUserPtr);
+  *args->bounds_o = (*boxes)[args->primID];
+}
+
+float down(double v) { return std::nextafter(static_cast<float>(v), -std::numeric_limits<float>::infinity()); }
+float up(double v) { return std::nextafter(static_cast<float>(v), std::numeric_limits<float>::infinity()); }
+
+Status build_scenes(const Prepared& p, PartScenes& ps) {
+  const Model& m = p.m;
+  const std::size_t np = m.parts.size();
+  ps.scene.assign(np, nullptr);
+  ps.shells.assign(np, {});
+  ps.boxes.assign(np, {});
+  ps.part_box.assign(np, {1e300, 1e300, 1e300, -1e300, -1e300, -1e300});
+  for (std::size_t s = 0; s < m.shells.size(); ++s) {
+    if (!p.usable(s)) continue;
+    const std::uint32_t part = m.shells.part[s];
+    if (p.checked[part] || p.target[part]) ps.shells[part].push_back(static_cast<std::uint32_t>(s));
+  }
+  const BoundingBox bb = m.bounding_box();
+  const Vec3 centre{(bb.min[0] + bb.max[0]) / 2, (bb.min[1] + bb.max[1]) / 2, (bb.min[2] + bb.max[2]) / 2};
+  ps.device = rtcNewDevice(nullptr);
+  if (!ps.device) return make_error(ErrorCode::kInternal, "Embree device could not be created", {}, 0, 0, "penetration");
+  std::vector<std::uint8_t> failed(np, 0);
+  tbb::parallel_for(std::size_t{0}, np, [&](std::size_t part) {
+    const std::vector<std::uint32_t>& list = ps.shells[part];
+    if (list.empty()) return;
+    std::vector<RTCBounds>& boxes = ps.boxes[part];
+    boxes.resize(list.size());
+    std::array<double, 6> pb{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const std::uint32_t s = list[i];
+        Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+        const auto grow = [&](const Vec3& x) {
+          lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+          hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+        };
+        for (int k = 0; k < corner_count(m, s); ++k) {
+          grow(p.corner(s, k));
+          grow(p.node(m.shells.nodes[s][static_cast<std::size_t>(k)]));
+        }
+        const double h = p.shell_reach[s] / 2;
+        const Vec3 a = lo - centre - Vec3{h, h, h}, b = hi - centre + Vec3{h, h, h};
+        boxes[i] = {down(a.x), down(a.y), down(a.z), 0.0f, up(b.x), up(b.y), up(b.z), 0.0f};
+      }
+    });
+    for (const RTCBounds& b : boxes) {
+      pb = {std::min<double>(pb[0], b.lower_x), std::min<double>(pb[1], b.lower_y), std::min<double>(pb[2], b.lower_z),
+            std::max<double>(pb[3], b.upper_x), std::max<double>(pb[4], b.upper_y), std::max<double>(pb[5], b.upper_z)};
+    }
+    ps.part_box[part] = pb;
+    RTCScene scene = rtcNewScene(ps.device);
+    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
+    RTCGeometry g = rtcNewGeometry(ps.device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(list.size()));
+    rtcSetGeometryUserData(g, &boxes);
+    rtcSetGeometryBoundsFunction(g, box_bounds, nullptr);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(scene);
+    ps.scene[part] = scene;
+  });
+  if (rtcGetDeviceError(ps.device) != RTC_ERROR_NONE)
+    return make_error(ErrorCode::kInternal, "Embree failed to build the penetration scenes", {}, 0, 0, "penetration");
+  return ok_status();
+}
+
+struct CollideContext {
+  const Prepared* p;
+  const std::vector<std::uint32_t>* shells0;
+  const std::vector<std::uint32_t>* shells1;
+  tbb::enumerable_thread_specific<Hits>* hits;
+};
+
+void on_collide(void* user, RTCCollision* collisions, unsigned count) {
+  auto* c = static_cast<CollideContext*>(user);
+  Hits& h = c->hits->local();
+  for (unsigned i = 0; i < count; ++i) {
+    const std::uint32_t a = (*c->shells0)[collisions[i].primID0], b = (*c->shells1)[collisions[i].primID1];
+    if (a != b) test_pair(*c->p, a, b, h);
+  }
+}
+
+}  // namespace
+
 Result<PenetrationReport> check_penetrations(const Model& model, const PenetrationOptions& options) {
-  // First landing: the reference; the BVH path replaces it.
-  return check_penetrations_reference(model, options);
+  if (Status st = validate(model, options); !st) return st.take_error();
+  const auto t0 = Clock::now();
+  Prepared p(model, options);
+  prepare(p);
+  PartScenes ps;
+  if (Status st = build_scenes(p, ps); !st) return st.take_error();
+  const double build_seconds = seconds_since(t0);
+  const auto t1 = Clock::now();
+
+  // Part pairs that can hold a hit: one checked against the other, boxes meeting.
+  const std::size_t np = model.parts.size();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (std::uint32_t i = 0; i < np; ++i) {
+    if (!ps.scene[i]) continue;
+    for (std::uint32_t j = i; j < np; ++j) {
+      if (!ps.scene[j] || !(p.allowed(i, j) || p.allowed(j, i))) continue;
+      const auto& a = ps.part_box[i];
+      const auto& b = ps.part_box[j];
+      if (a[0] > b[3] || b[0] > a[3] || a[1] > b[4] || b[1] > a[4] || a[2] > b[5] || b[2] > a[5]) continue;
+      pairs.emplace_back(i, j);
+    }
+  }
+  tbb::enumerable_thread_specific<Hits> hits;
+  tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t k) {
+    const auto [i, j] = pairs[k];
+    CollideContext c{&p, &ps.shells[i], &ps.shells[j], &hits};
+    rtcCollide(ps.scene[i], ps.scene[j], on_collide, &c);
+  });
+  std::vector<Hits> all(hits.begin(), hits.end());
+  PenetrationReport r = reduce(p, all);
+  r.build_seconds = build_seconds;
+  r.check_seconds = seconds_since(t1);
+  return r;
 }
 
 Result<std::vector<float>> part_distance(const Model& model, std::span<const PartIndex> from_parts,

@@ -32,7 +32,7 @@
 //   its node-penetration distance of a shell using e_Q, or (only when Q's nodes are checked
 //   against P) an end node of e_Q is within it of a shell using e_P. What remains are the
 //   crossing edges that no node sees (two strips edge over edge). One record per unordered
-//   edge pair: the deepest.
+//   edge pair. An edge belongs to the part of its owner, the lowest-index shell using it.
 // - Perforation: the mid-surfaces cross: an edge of one shell passes through the other shell
 //   (its end points strictly on opposite sides of a triangle's plane and the crossing point
 //   in the closed triangle), for both shells of a pair. One record per (edge, shell). The
@@ -73,6 +73,9 @@ struct PenetrationOptions {
   int within_part_rings = 2;        // shell rings round a node that within_part never counts (>= 1)
   double min_depth = 0;             // only depths above this are reported (length unit)
   bool edge_to_edge = true;         // also edge-to-edge contacts
+  // Bound on edge contacts and on perforations each thread collects (memory stays bounded on
+  // nonsense input such as a thickness larger than the model); beyond it `truncated` is set.
+  std::size_t max_records = 10'000'000;
 };
 
 // One penetrating node against the deepest shell of one part.
@@ -92,7 +95,7 @@ struct NodePenetration {
 struct EdgeContact {
   std::array<NodeIndex, 2> edge;        // the edge of the first part, node indices ascending
   std::array<NodeIndex, 2> other_edge;  // the edge of the second part
-  ShellIndex shell, other_shell;        // the deepest shells using each edge
+  ShellIndex shell, other_shell;        // each edge's owner: the lowest-index shell using it
   PartIndex part, other_part;
   double depth = 0;     // (t(e) + t(e')) / 2 - distance, > 0
   double distance = 0;  // segment-segment distance of the (offset) edges
@@ -101,7 +104,7 @@ struct EdgeContact {
 
 struct Perforation {
   std::array<NodeIndex, 2> edge;  // the crossing edge, node indices ascending
-  ShellIndex edge_shell;          // the lowest-index shell of that edge in the pair
+  ShellIndex edge_shell;          // the edge's owner: the lowest-index shell using it
   ShellIndex shell;               // the shell it passes through
   PartIndex edge_part, shell_part;
   Vec3 point;  // where the edge crosses the shell's (offset) mid-surface
@@ -131,15 +134,18 @@ struct PenetrationReport {
   std::vector<float> node_depth;
   std::vector<std::uint8_t> node_perforated;   // per model node: 1 = in a perforated region
   std::vector<std::uint8_t> shell_perforated;  // per model shell: 1 = crosses or is crossed
+  bool truncated = false;            // max_records was reached: edges/perforations incomplete
   std::size_t checked_nodes = 0;     // nodes of the checked parts
   std::size_t candidate_pairs = 0;   // shell pairs the narrow phase tested
   double build_seconds = 0;          // search structures (fast path; 0 for the reference)
   double check_seconds = 0;          // the queries and the result
 };
 
-// The check, fast path: a bounding-volume hierarchy per part (Embree, boxes grown by half
-// the thickness), candidate shell pairs by collision of part pairs whose boxes meet,
-// TBB-parallel exact tests in double. Errors: kInvalidArgument for a part index out of
+// The check, fast path: a bounding-volume hierarchy per part (Embree user geometry, each
+// shell's box grown by half its largest thickness), candidate shell pairs from rtcCollide of
+// the part pairs whose boxes meet, TBB-parallel exact tests in double. Cost: the scenes, plus
+// the shell pairs closer than their thicknesses (on nonsense input where a thickness dwarfs
+// the mesh, every pair: quadratic, though memory stays bounded). Errors: kInvalidArgument for a part index out of
 // range or within_part_rings < 1; kInternal when Embree fails.
 Result<PenetrationReport> check_penetrations(const Model& model, const PenetrationOptions& options);
 
