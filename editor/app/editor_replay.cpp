@@ -4,6 +4,7 @@
 // frame-time log (--frame-log FILE). The format: docs/editor-replay.md; the logic without a
 // window: replay.h. See editor.h.
 #include <imgui.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -22,6 +23,14 @@ namespace {
 // The process's start, as near as static initialisation gets: the frame log's time origin, so
 // that "load to first frame" counts reading the deck and opening the window.
 const std::chrono::steady_clock::time_point g_process_start = std::chrono::steady_clock::now();
+
+// The process's CPU time (user + system, every thread), ms.
+double cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (double(u.ru_utime.tv_sec) + double(u.ru_stime.tv_sec)) * 1e3 +
+         (double(u.ru_utime.tv_usec) + double(u.ru_stime.tv_usec)) * 1e-3;
+}
 
 double ms_since_start() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - g_process_start).count();
@@ -105,6 +114,7 @@ Result<ReplayPlayer::Resolved> Editor::replay_position(const ReplayPosition& p) 
 
 void Editor::begin_input_frame() {
   replay_.frame_start_ms = ms_since_start();
+  replay_.frame_start_cpu_ms = cpu_ms();
   InputFrame live = glfw_input_.poll();
   replay_.actions.clear(), replay_.screenshots.clear(), replay_.lines.clear(), replay_.marks.clear();
   if (replay_.player && !replay_.player->finished()) {
@@ -216,7 +226,9 @@ bool Editor::end_replay_frame(bool drawn, const std::vector<std::uint8_t>& shot,
     }
   }
   if (replay_.quit) marks.push_back("quit");
-  if (replay_.log) replay_.log->frame(ImGui::GetFrameCount() - 1, replay_.frame_start_ms, end_ms - replay_.frame_start_ms, marks);
+  if (replay_.log)
+    replay_.log->frame(ImGui::GetFrameCount() - 1, replay_.frame_start_ms, end_ms - replay_.frame_start_ms,
+                       cpu_ms() - replay_.frame_start_cpu_ms, marks);
   if (replay_failed_) rc = 2;
   return !replay_.quit;
 }

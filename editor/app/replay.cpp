@@ -652,11 +652,12 @@ void ReplayRecorder::frame(const InputFrame& f, double ms) {
   }
 }
 
-void FrameLog::frame(std::int64_t frame, double start_ms, double duration_ms, const std::vector<std::string>& marks) {
+void FrameLog::frame(std::int64_t frame, double start_ms, double duration_ms, double cpu_ms,
+                     const std::vector<std::string>& marks) {
   // A day of frames at 60 Hz is some 5e6 lines: beyond that only a count.
   if (++frames_ > 10'000'000) return;
-  char b[96];
-  std::snprintf(b, sizeof b, "frame %lld %.3f %.3f", static_cast<long long>(frame), start_ms, duration_ms);
+  char b[128];
+  std::snprintf(b, sizeof b, "frame %lld %.3f %.3f %.3f", static_cast<long long>(frame), start_ms, duration_ms, cpu_ms);
   text_ += b;
   for (const std::string& m : marks) text_ += " " + m;
   text_ += "\n";

@@ -163,17 +163,18 @@ class ReplayRecorder {
   double x_ = -1e300, y_ = -1e300;
 };
 
-// The --frame-log: one line per frame, "frame F start_ms duration_ms [marks]", start since the
-// process started, marks naming what happened in the frame (events played, the drag preview,
-// the model updated). Kept in memory, written at exit.
+// The --frame-log: one line per frame, "frame F start_ms duration_ms cpu_ms [marks]", start
+// since the process started, cpu_ms the process's CPU time in the frame (all threads, lavapipe's
+// too: what the frame costs whatever else the machine runs), marks naming what happened in the
+// frame (events played, the drag preview, the model updated). Kept in memory, written at exit.
 class FrameLog {
  public:
-  void frame(std::int64_t frame, double start_ms, double duration_ms, const std::vector<std::string>& marks);
+  void frame(std::int64_t frame, double start_ms, double duration_ms, double cpu_ms, const std::vector<std::string>& marks);
   void note(const std::string& comment);
   const std::string& text() const { return text_; }
 
  private:
-  std::string text_ = "# meshwright-editor frame log: frame start_ms duration_ms marks (docs/editor-replay.md)\n";
+  std::string text_ = "# meshwright-editor frame log: frame start_ms duration_ms cpu_ms marks (docs/editor-replay.md)\n";
   std::size_t frames_ = 0;
 };
 
@@ -186,7 +187,7 @@ struct ReplayRun {
   std::vector<std::string> actions, screenshots;  // this frame's, from the player
   std::vector<int> lines;                         // this frame's played lines
   bool quit = false;
-  double frame_start_ms = 0, record_start_ms = -1;
+  double frame_start_ms = 0, frame_start_cpu_ms = 0, record_start_ms = -1;
   std::string last_status, last_tool_text;        // printed when they change
   std::uint64_t model_positions = 0, model_topology = 0;
   bool had_preview = false;
