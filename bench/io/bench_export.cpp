@@ -1,10 +1,12 @@
 // bench_export: the fresh-deck export (io::export_deck, what every cross-format convert does)
 // on one generated assembly, per format, with the thread count and the load average:
 // - fmt: <format>::export_text into a stream that drops the text: the formatting alone;
-// - deck: the whole export_deck (text streamed to the staged file, synced, renamed), and where
-//   its wall time went (ExportTimings): serial preparation up to the first bytes written, the
-//   formatting, the serial write of those bytes (the pipeline's in-order stage), the longest
-//   pause between two pieces, the sync after the last piece, the rename;
+// - deck: the whole export_deck to a new file (text streamed to the staged file, synced,
+//   named), and where its wall time went (ExportTimings): serial preparation up to the first
+//   bytes written, the formatting, the serial write of those bytes (the pipeline's in-order
+//   stage), the longest pause between two pieces, the sync after the last piece, the rename;
+// - replace: export_deck over the deck of the run before: the rename then drops a 100 MB file
+//   too, which costs as much as a quarter of the export on an ext4 mounted with "discard";
 // - floors on this machine: the same bytes through the same OutputBatch (write, sync, rename:
 //   no formatting), and the same numbers (node labels and x, y, z shortest, shell labels)
 //   through std::to_chars on the same threads, with no card layout and no output.
@@ -199,10 +201,10 @@ int main(int argc, char** argv) {
   if (getloadavg(load, 3) < 0) load[0] = load[1] = load[2] = -1;
   std::printf("bench_export: %zu nodes, %zu shells, %d threads, median (best) of %d runs, load %.2f %.2f %.2f\n",
               model.nodes.size(), model.shells.size(), n_threads, repeat, load[0], load[1], load[2]);
-  std::printf("%-8s %6s | %9s %6s | %14s %6s | %6s %6s %6s %6s %6s %6s | %9s\n", "format", "MB", "fmt MB/s", "cpu s",
-              "deck MB/s", "cpu s", "prep", "text", "write", "gap", "sync", "rename", "floor w");
+  std::printf("%-8s %6s | %9s %6s | %14s %6s | %6s %6s %6s %6s %6s %6s | %8s %8s\n", "format", "MB", "fmt MB/s", "cpu s",
+              "deck MB/s", "cpu s", "prep", "text", "write", "gap", "sync", "rename", "replace", "floor w");
   for (DeckFormat f : formats) {
-    Runs fmt, deck, floor_write;
+    Runs fmt, deck, replace, floor_write;
     std::vector<double> prep, text, write, gap, sync, rename;
     std::size_t bytes = 0;
     for (int r = 0; r < repeat; ++r) {
@@ -224,6 +226,7 @@ int main(int argc, char** argv) {
       mw::io::ExportTimings tm;
       mw::io::ExportOptions options;
       options.timings = &tm;
+      fs::remove(path);  // a new file: replacing one is timed apart, below
       malloc_trim(0);
       const auto t0 = Clock::now();
       const double c0 = cpu_seconds();
@@ -240,6 +243,16 @@ int main(int argc, char** argv) {
       sync.push_back(tm.synced - tm.last_text);
       rename.push_back(tm.committed - tm.synced);
     }
+    for (int r = 0; r < repeat; ++r) {
+      // Over the deck of the run before: the rename then also drops the old file (its cached
+      // pages and blocks, and with ext4's "discard" the trim waits in the directory's sync).
+      malloc_trim(0);
+      const auto t0 = Clock::now();
+      const double c0 = cpu_seconds();
+      mw::Result<mw::io::WriteReport> w = mw::io::export_deck(model, f, path);
+      replace.add(since(t0), cpu_seconds() - c0);
+      if (!w) return 1;
+    }
     {
       // The floor of the write: the same bytes, already made, through the same OutputBatch.
       mw::io::WriteReport report;
@@ -247,6 +260,7 @@ int main(int argc, char** argv) {
       if (!whole) return 1;
       const fs::path floor_path = dir / (std::string("floor_") + name_of(f) + extension_of(f));
       for (int r = 0; r < repeat; ++r) {
+        fs::remove(floor_path);
         const auto t0 = Clock::now();
         const double c0 = cpu_seconds();
         if (mw::Status s = mw::io::write_output_file(floor_path, *whole); !s) {
@@ -258,10 +272,10 @@ int main(int argc, char** argv) {
       fs::remove(floor_path);
     }
     const double mb = static_cast<double>(bytes) / 1e6;
-    std::printf("%-8s %6.1f | %9.0f %6.3f | %6.0f (%5.0f) %6.3f | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f | %9.0f\n",
+    std::printf("%-8s %6.1f | %9.0f %6.3f | %6.0f (%5.0f) %6.3f | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f | %8.0f %8.0f\n",
                 name_of(f), mb, mb / median(fmt.wall), median(fmt.cpu), mb / median(deck.wall), mb / best(deck.wall),
                 median(deck.cpu), median(prep), median(text), median(write), median(gap), median(sync), median(rename),
-                mb / median(floor_write.wall));
+                mb / median(replace.wall), mb / median(floor_write.wall));
     std::fflush(stdout);
   }
   {
@@ -281,8 +295,9 @@ int main(int argc, char** argv) {
   std::printf("(MB/s: 10^6 bytes per wall second, median (best); fmt: export_text into a stream that drops the text;\n"
               " deck: export_deck with the synced file, its phases in seconds (medians): prep = serial work up to the\n"
               " first bytes written, text = first to last bytes handed on, write = time inside those writes, gap =\n"
-              " longest pause between two, sync = fsync after the last, rename = commit; floor w: the same bytes\n"
-              " written through the same OutputBatch; load at the end %.2f %.2f %.2f)\n",
+              " longest pause between two, sync = fsync after the last, rename = commit; deck writes a new file,\n"
+              " replace: export_deck over the deck of the run before (median MB/s); floor w: the same bytes written\n"
+              " to a new file through the same OutputBatch; load at the end %.2f %.2f %.2f)\n",
               load[0], load[1], load[2]);
   if (keep_dir.empty()) fs::remove_all(dir);
   else std::printf("decks kept in %s\n", dir.string().c_str());
