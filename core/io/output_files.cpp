@@ -9,9 +9,12 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <mutex>
+#include <thread>
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -167,6 +170,76 @@ Status write_all(int fd, std::span<const std::string_view> chunks, const fs::pat
   return ok_status();
 }
 
+// ---- the data of a long streamed stage synced while it is written --------------------------
+// A disk behind a cache (a virtual machine's, a RAID controller's) holds what the page cache
+// handed it until a sync: one fsync at the end then waited for the whole file, 40 ms per
+// 100 MB here while nothing else could happen. This thread fdatasyncs what is written so far
+// whenever append() asks, so the fsync before the rename finds little left. A hint only: the
+// fsync in finish_stage() still runs, and an error any of these syncs met is its error.
+class BackgroundDataSync {
+ public:
+  explicit BackgroundDataSync(int fd) : fd_(fd) {}
+  ~BackgroundDataSync() { (void)finish(); }
+  BackgroundDataSync(const BackgroundDataSync&) = delete;
+  BackgroundDataSync& operator=(const BackgroundDataSync&) = delete;
+
+  // Starts the thread; false where none can be had (then the final fsync does it all).
+  bool start() {
+    try {
+      thread_ = std::thread([this] { run(); });
+    } catch (...) {  // std::system_error: no thread for a hint
+      return false;
+    }
+    return true;
+  }
+  // Asks for an fdatasync of the bytes written so far; never waits.
+  void request() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      pending_ = true;
+    }
+    wake_.notify_one();
+  }
+  // Ends the thread after the sync under way (a pending one is left to the final fsync) and
+  // returns the errno of the first sync that failed, 0 when none did. The descriptor may be
+  // closed once this returned.
+  int finish() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    if (thread_.joinable()) thread_.join();
+    return error_;
+  }
+
+ private:
+  void run() {
+    // Cleanup signals go to the threads that hold the table, never to this one.
+    sigset_t all;
+    sigfillset(&all);
+    ::pthread_sigmask(SIG_BLOCK, &all, nullptr);
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [this] { return pending_ || stop_; });
+      if (stop_) return;
+      pending_ = false;
+      lock.unlock();
+      const int rc = ::fdatasync(fd_);
+      const int err = rc != 0 ? errno : 0;
+      lock.lock();
+      if (err != 0 && error_ == 0) error_ = err;
+    }
+  }
+
+  const int fd_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool pending_ = false, stop_ = false;
+  int error_ = 0;
+  std::thread thread_;
+};
+
 }  // namespace
 
 std::optional<FileId> file_id(const fs::path& path) {
@@ -188,7 +261,9 @@ struct OutputBatch::Staged {
   // the bytes written have been handed to the disk.
   bool had_target = false;
   struct stat old {};
-  std::uint64_t written = 0, handed_to_disk = 0;
+  std::uint64_t written = 0, handed_to_disk = 0, synced_asked = 0;
+  // A long streamed stage's data synced while it is written; stopped before `fd` is closed.
+  std::unique_ptr<BackgroundDataSync> data_sync;
 };
 
 OutputBatch::OutputBatch(WritePolicy policy) : policy_(std::move(policy)) {}
@@ -200,6 +275,7 @@ OutputBatch::~OutputBatch() {
 void OutputBatch::discard() {
   const TableSection held;
   for (Staged& s : staged_) {
+    s.data_sync.reset();  // its thread ends before the descriptor it syncs is closed
     if (s.fd >= 0) ::close(s.fd);
     s.fd = -1;
     if (!s.temp.empty()) ::unlink(s.temp.c_str());
@@ -298,6 +374,7 @@ Status OutputBatch::open_stage(const fs::path& target) {
 // Closes and removes the streamed stage's temporary; its error is kept for later calls.
 Status OutputBatch::drop_streamed(Error e) {
   Staged& s = staged_.back();
+  s.data_sync.reset();
   {
     const TableSection held;
     if (s.fd >= 0) ::close(s.fd);
@@ -330,6 +407,17 @@ Status OutputBatch::append(std::string_view text) {
 #endif
     s.handed_to_disk += len;
   }
+  // Every 16 MiB more, the data so far synced on the stage's own thread (started with the
+  // first such request; small files never start one).
+  constexpr std::uint64_t kSyncEvery = std::uint64_t{16} << 20;
+  if (s.written - s.synced_asked >= kSyncEvery) {
+    s.synced_asked = s.written;
+    if (!s.data_sync) {
+      auto sync = std::make_unique<BackgroundDataSync>(s.fd);
+      if (sync->start()) s.data_sync = std::move(sync);
+    }
+    if (s.data_sync) s.data_sync->request();
+  }
   return ok_status();
 }
 
@@ -339,6 +427,11 @@ Status OutputBatch::finish_stage() {
     return make_error(ErrorCode::kInternal, "finish_stage() without open_stage()");
   }
   Staged& s = staged_.back();
+  if (s.data_sync) {
+    const int err = s.data_sync->finish();
+    s.data_sync.reset();
+    if (err != 0) return drop_streamed(io_error("fsync failed", err, s.target));
+  }
   if (s.had_target) {
     // The new file takes the old one's permissions (and owner, where allowed; root may).
     if (::fchmod(s.fd, s.old.st_mode & 07777) != 0)

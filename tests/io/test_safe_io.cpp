@@ -333,6 +333,52 @@ TEST_CASE("a multi-file write is all or none: a failure leaves every target as i
   CHECK(leftovers(root) == 0);
 }
 
+TEST_CASE("a long streamed stage, synced while it is written, holds its bytes; dropped or failed it leaves nothing") {
+  // Past 16 MiB a streamed stage's data is synced on a thread of its own (output_files.cpp,
+  // BackgroundDataSync); the file must still be exactly the bytes appended, and a stage that
+  // is dropped or fails with that thread running must leave the target and no temporary.
+  const fs::path root = test::output_dir("safe_long_stream");
+  const fs::path target = root / "long.txt";
+  const auto piece = [](int k) { return std::string(std::size_t{1} << 20, static_cast<char>('a' + k % 26)); };
+  {
+    io::OutputBatch batch;
+    REQUIRE(batch.open_stage(target).ok());
+    for (int k = 0; k < 48; ++k) REQUIRE(batch.append(piece(k)).ok());
+    REQUIRE(batch.finish_stage().ok());
+    REQUIRE(batch.commit().ok());
+  }
+  std::string want;
+  for (int k = 0; k < 48; ++k) want += piece(k);
+  CHECK(get(target) == want);
+  put(target, "OLD");
+  {
+    io::OutputBatch batch;  // destroyed with the stage open: nothing replaced
+    REQUIRE(batch.open_stage(target).ok());
+    for (int k = 0; k < 40; ++k) REQUIRE(batch.append(piece(k)).ok());
+  }
+  CHECK(get(target) == "OLD");
+  CHECK(leftovers(root) == 0);
+  // A full disk at 24 MiB, after the first background sync (RLIMIT_FSIZE in a child).
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    ::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim{24u << 20, 24u << 20};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    io::OutputBatch batch;
+    if (!batch.open_stage(target).ok()) ::_exit(2);
+    bool failed = false;
+    for (int k = 0; k < 40 && !failed; ++k) failed = !batch.append(piece(k)).ok();
+    ::_exit(failed && !batch.finish_stage().ok() ? 3 : 4);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 3);
+  CHECK(get(target) == "OLD");
+  CHECK(leftovers(root) == 0);
+}
+
 TEST_CASE("temporaries are unpredictable and exclusive: a planted link cannot redirect an output") {
   const fs::path root = test::output_dir("safe_planted");
   put(root / "victim.txt", "SENTINEL");
