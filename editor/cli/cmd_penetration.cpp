@@ -165,7 +165,8 @@ nlohmann::ordered_json found_json(const Model& m, const contact::PenetrationRepo
                             {"point", {p.point.x, p.point.y, p.point.z}}});
   }
   j["perforation_list"] = std::move(perforations);
-  j["truncated"] = r.nodes.size() > kJsonRecords || r.perforations.size() > kJsonRecords;
+  // Lists cut at kJsonRecords here, or the check's own record bound reached (PenetrationReport::truncated).
+  j["truncated"] = r.nodes.size() > kJsonRecords || r.perforations.size() > kJsonRecords || r.truncated;
   return j;
 }
 

@@ -67,6 +67,7 @@ TEST_CASE("penetration: the check alone prints a table per part pair, exits 1 an
   CHECK(j["criteria"]["after"].is_null());
   CHECK(j["statistics"].contains("check_seconds"));
   CHECK(j["parts_without_thickness"].empty());
+  CHECK(j["found"]["truncated"] == false);
 
   // One direction only: the plate's nodes against the rail.
   const CliRun one = run_cli("penetration_check_one", "penetration " + q(sample()) + " --parts 'part 2' --against 'part 1'");
