@@ -73,6 +73,11 @@ struct Prepared {
   std::vector<std::uint32_t> node_part;        // first checked part of the node, or kNoIndex
   std::vector<std::uint32_t> node_owner;       // its lowest-index shell of that part
   std::vector<double> shell_reach;             // per shell: max(t(s), t(corners)), for culling
+  std::vector<std::uint32_t> node_single_part; // the one part of all its shells; kNoIndex = several
+  // Per shell: bit k = it owns its edge k (corner k to k+1), and that edge's thickest shell
+  // (its thickness is the edge's), so the pair tests never walk node rows for edges.
+  std::vector<std::uint8_t> owned_edges;
+  std::vector<std::array<std::uint32_t, 4>> edge_thickest;
 
   explicit Prepared(const Model& model, const PenetrationOptions& options) : m(model), o(options) {}
 
@@ -84,6 +89,22 @@ struct Prepared {
   }
   bool usable(std::size_t s) const { return live(m, s) && std::isfinite(t.shell[s]); }
 };
+
+bool shell_uses(const Model& m, std::size_t s, std::uint32_t n) {
+  const auto& q = m.shells.nodes[s];
+  return q[0] == n || q[1] == n || q[2] == n || q[3] == n;
+}
+
+// Whether u-v is an edge of shell s (not a quad's diagonal).
+bool shell_has_edge(const Model& m, std::size_t s, std::uint32_t u, std::uint32_t v) {
+  const auto& q = m.shells.nodes[s];
+  const int c = corner_count(m, s);
+  for (int i = 0; i < c; ++i) {
+    const std::uint32_t a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>((i + 1) % c)];
+    if ((a == u && b == v) || (a == v && b == u)) return true;
+  }
+  return false;
+}
 
 void prepare(Prepared& p) {
   const Model& m = p.m;
@@ -162,22 +183,41 @@ void prepare(Prepared& p) {
     for (int k = 0; k < corner_count(m, s); ++k) r = std::max(r, p.t.node[m.shells.nodes[s][static_cast<std::size_t>(k)]]);
     p.shell_reach[s] = r;
   }
-}
 
-bool shell_uses(const Model& m, std::size_t s, std::uint32_t n) {
-  const auto& q = m.shells.nodes[s];
-  return q[0] == n || q[1] == n || q[2] == n || q[3] == n;
-}
-
-// Whether u-v is an edge of shell s (not a quad's diagonal).
-bool shell_has_edge(const Model& m, std::size_t s, std::uint32_t u, std::uint32_t v) {
-  const auto& q = m.shells.nodes[s];
-  const int c = corner_count(m, s);
-  for (int i = 0; i < c; ++i) {
-    const std::uint32_t a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>((i + 1) % c)];
-    if ((a == u && b == v) || (a == v && b == u)) return true;
-  }
-  return false;
+  p.node_single_part.assign(nn, kNoIndex);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nn, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t n = r.begin(); n != r.end(); ++n) {
+      const auto row = p.node_shells.row(n);
+      if (row.empty()) continue;
+      const std::uint32_t first = m.shells.part[row[0]];
+      bool single = true;
+      for (const std::uint32_t s : row) single = single && m.shells.part[s] == first;
+      if (single) p.node_single_part[n] = first;
+    }
+  });
+  p.owned_edges.assign(ns, 0);
+  p.edge_thickest.assign(ns, {kNoIndex, kNoIndex, kNoIndex, kNoIndex});
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ns, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t s = r.begin(); s != r.end(); ++s) {
+      if (!p.usable(s)) continue;
+      const auto& q = m.shells.nodes[s];
+      const int c = corner_count(m, s);
+      for (int i = 0; i < c; ++i) {
+        const std::uint32_t u = q[static_cast<std::size_t>(i)], v = q[static_cast<std::size_t>((i + 1) % c)];
+        if (u == v) continue;  // a degenerate quad's zero-length edge
+        std::uint32_t owner = kNoIndex, thickest = kNoIndex;
+        for (const std::uint32_t o : p.node_shells.row(u))
+          if (shell_has_edge(m, o, u, v)) {
+            owner = std::min(owner, o);
+            if (thickest == kNoIndex || p.t.shell[o] > p.t.shell[thickest]) thickest = o;
+          }
+        if (owner == s) {
+          p.owned_edges[s] |= static_cast<std::uint8_t>(1u << i);
+          p.edge_thickest[s][static_cast<std::size_t>(i)] = thickest;
+        }
+      }
+    }
+  });
 }
 
 // Whether shell b lies within `rings` shell rings of node n (ring 1: shells using n).
@@ -207,6 +247,7 @@ bool in_rings(const Prepared& p, std::uint32_t n, std::size_t b) {
 }
 
 bool node_in_part(const Prepared& p, std::uint32_t n, std::uint32_t part) {
+  if (p.node_single_part[n] != kNoIndex) return p.node_single_part[n] == part;
   for (const std::uint32_t s : p.node_shells.row(n))
     if (p.m.shells.part[s] == part) return true;
   return false;
@@ -290,15 +331,6 @@ struct EdgeInfo {
   double thickness = 0;
   std::uint32_t owner = kNoIndex;
 };
-EdgeInfo edge_info(const Prepared& p, std::uint32_t u, std::uint32_t v) {
-  EdgeInfo e;
-  for (const std::uint32_t s : p.node_shells.row(u))
-    if (shell_has_edge(p.m, s, u, v)) {
-      e.thickness = std::max(e.thickness, p.t.shell[s]);
-      e.owner = std::min(e.owner, s);
-    }
-  return e;
-}
 
 // Whether an end node of one edge penetrates a shell using the other (the rule against
 // counting a node penetration again as an edge contact).
@@ -322,17 +354,6 @@ std::pair<std::uint32_t, std::uint32_t> canonical(const Prepared& p, std::uint32
 struct Edge {
   std::uint32_t u, v;  // u < v
 };
-int shell_edges(const Model& m, std::size_t s, Edge* out) {
-  const auto& q = m.shells.nodes[s];
-  const int c = corner_count(m, s);
-  int k = 0;
-  for (int i = 0; i < c; ++i) {
-    const std::uint32_t a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>((i + 1) % c)];
-    if (a != b) out[k++] = {std::min(a, b), std::max(a, b)};
-  }
-  return k;
-}
-
 // The exact tests of one shell pair (a, b); either order, repeats harmless. Each node, edge
 // and (edge, shell) test runs only from the owner shell of the node or edge, so a primitive
 // pair is tested once however many shell pairs share it.
@@ -357,21 +378,21 @@ void test_pair(const Prepared& p, std::uint32_t a, std::uint32_t b, Hits& out) {
   nodes_into(b, a);
 
   Edge ea[4], eb[4];
-  int na = shell_edges(m, a, ea), nb = shell_edges(m, b, eb);
   EdgeInfo ia[4], ib[4];
-  // Keep only the edges this shell owns.
-  const auto owned = [&](Edge* edges, EdgeInfo* info, int count, std::uint32_t shell) {
+  // Only the edges each shell owns.
+  const auto owned = [&](Edge* edges, EdgeInfo* info, std::uint32_t shell) {
     int k = 0;
-    for (int i = 0; i < count; ++i) {
-      const EdgeInfo e = edge_info(p, edges[i].u, edges[i].v);
-      if (e.owner != shell) continue;
-      edges[k] = edges[i];
-      info[k++] = e;
+    const auto& q = m.shells.nodes[shell];
+    const int c = corner_count(m, shell);
+    for (int i = 0; i < c; ++i) {
+      if (!(p.owned_edges[shell] & (1u << i))) continue;
+      const std::uint32_t x = q[static_cast<std::size_t>(i)], y = q[static_cast<std::size_t>((i + 1) % c)];
+      edges[k] = {std::min(x, y), std::max(x, y)};
+      info[k++] = {p.t.shell[p.edge_thickest[shell][static_cast<std::size_t>(i)]], shell};
     }
     return k;
   };
-  na = owned(ea, ia, na, a);
-  nb = owned(eb, ib, nb, b);
+  const int na = owned(ea, ia, a), nb = owned(eb, ib, b);
   if (na == 0 && nb == 0) return;
   const bool same_part = pa == pb;
   const auto ring_blocked = [&](const Edge& e, std::uint32_t shell) {
@@ -779,6 +800,8 @@ struct CollideContext {
   const Prepared* p;
   const std::vector<std::uint32_t>* shells0;
   const std::vector<std::uint32_t>* shells1;
+  const std::vector<RTCBounds>* boxes0;
+  const std::vector<RTCBounds>* boxes1;
   tbb::enumerable_thread_specific<Hits>* hits;
 };
 
@@ -786,6 +809,12 @@ void on_collide(void* user, RTCCollision* collisions, unsigned count) {
   auto* c = static_cast<CollideContext*>(user);
   Hits& h = c->hits->local();
   for (unsigned i = 0; i < count; ++i) {
+    // Embree reports leaf pairs whose nodes meet; the primitives' own boxes cull most.
+    const RTCBounds& x = (*c->boxes0)[collisions[i].primID0];
+    const RTCBounds& y = (*c->boxes1)[collisions[i].primID1];
+    if (x.lower_x > y.upper_x || y.lower_x > x.upper_x || x.lower_y > y.upper_y || y.lower_y > x.upper_y ||
+        x.lower_z > y.upper_z || y.lower_z > x.upper_z)
+      continue;
     const std::uint32_t a = (*c->shells0)[collisions[i].primID0], b = (*c->shells1)[collisions[i].primID1];
     if (a != b) test_pair(*c->p, a, b, h);
   }
@@ -819,7 +848,7 @@ Result<PenetrationReport> check_penetrations(const Model& model, const Penetrati
   tbb::enumerable_thread_specific<Hits> hits;
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t k) {
     const auto [i, j] = pairs[k];
-    CollideContext c{&p, &ps.shells[i], &ps.shells[j], &hits};
+    CollideContext c{&p, &ps.shells[i], &ps.shells[j], &ps.boxes[i], &ps.boxes[j], &hits};
     rtcCollide(ps.scene[i], ps.scene[j], on_collide, &c);
   });
   std::vector<Hits> all(hits.begin(), hits.end());
