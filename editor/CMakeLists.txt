@@ -63,6 +63,11 @@ if(MW_BUILD_ENGINE)
                  app/editor_replay.cpp app/editor_shell.cpp common/png_write.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_replay mw_editor_panels mw_editor_compare mw_editor_deform mw_editor_session mw::engine mw_imgui_backends CLI11::CLI11 mw::warnings)
   target_link_libraries(meshwright-editor PRIVATE mw_fields)  # editor/common/fields.h
+  # The penetration panel without a window (tests/editor/test_penetration_panel.cpp) and its glue.
+  add_library(mw_editor_penetration STATIC app/penetration_panel.cpp)
+  target_link_libraries(mw_editor_penetration PUBLIC mw_editor_panels mw_fields mw::contact PkgConfig::IMGUI PRIVATE mw::warnings)
+  target_sources(meshwright-editor PRIVATE app/editor_penetration.cpp)
+  target_link_libraries(meshwright-editor PRIVATE mw_editor_penetration)
   target_sources(meshwright-editor PRIVATE app/editor_select.cpp)  # the selection tools and part tree
   target_link_libraries(meshwright-editor PRIVATE mw_editor_select)
 endif()

@@ -136,6 +136,14 @@
 //   relax-panel:full|hierarchical   the method; relax-panel:selection:on|off (selected nodes only)
 //   relax-panel:iterations:N, relax-panel:crease:DEG
 //   relax-map:displacement|distance|none   the colour map after a relaxation
+// The penetration panel (editor/app/penetration_panel.h; editor_penetration.cpp): parts, against
+// and exclude as selection expressions, minimum depth; check and fix on the worker with progress
+// and cancel (the fix one undo step, the list then from the fix's own check of its result); the
+// list per part pair and worst node, a click flies the view there; the depth map
+// (FieldChoice::kPenetration, perforations striped). --actions steps:
+//   pen-parts:EXPR, pen-against:EXPR   the boxes
+//   pen-check, pen-fix                 start on the worker (wait-idle waits and applies)
+//   pen-fly:K                          fly to worst-node row K;  pen-map:off
 //
 // Fields (editor/common/fields.h, shared with `meshwright render`: values, unit, default range,
 // title): part, quality, a metric, thickness (undefined grey where unknown), displacement (vs
@@ -180,6 +188,7 @@
 #include "editor/app/quality_panel.h"
 #include "editor/app/relax_panel.h"
 #include "editor/app/worker.h"
+#include "editor/app/penetration_panel.h"
 #include "editor/common/fields.h"
 #include "editor/app/replay.h"
 #include "engine/context.h"
@@ -240,7 +249,8 @@ struct DeformRequest {
 enum class RecoverChoice { kAsk, kYes, kNo };
 
 // The field menu; the values, unit, range and title come from editor/common/fields.h.
-enum class FieldChoice { kPart, kQuality, kMetric, kThickness, kDisplacement, kStateDisplacement, kDistance, kRelaxMap };
+enum class FieldChoice { kPart, kQuality, kMetric, kThickness, kDisplacement, kStateDisplacement, kDistance, kRelaxMap,
+                         kPenetration };
 
 struct UiState {
   FieldChoice field = FieldChoice::kPart;
@@ -295,6 +305,14 @@ class Editor {
   void set_criteria(quality::Criteria criteria);
   void fly_to_shell(ShellIndex shell);
   bool run_quality_action(const std::string& action);
+  // The penetration panel (editor_penetration.cpp): check and fix on the worker, the depth map
+  // of the last check (FieldChoice::kPenetration), a listed node flown to, --actions pen-*.
+  void draw_penetration_panel();
+  void start_penetration_check();
+  void start_penetration_fix();
+  void fly_to_node(NodeIndex node);
+  fields::ScalarField penetration_field_of(const Shown& shown) const;
+  bool run_penetration_action(const std::string& action);
   void undo();
   void redo();
   // The journal at open, after probe_: with `recover`, a recoverable journal is replayed and
@@ -441,6 +459,9 @@ class Editor {
   View views_[2];
   Camera camera_;
   UiState ui_;
+  PenetrationPanel penetration_panel_;
+  std::shared_ptr<const contact::PenetrationReport> penetration_report_;  // the last check, at penetration_state_
+  std::uint64_t penetration_state_ = 0;
   engine::FieldDisplay field_shown_;  // the edited deck's field as last uploaded (location, threshold)
   bool dirty_field_ = true;
   ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)

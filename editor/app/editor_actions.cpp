@@ -176,6 +176,7 @@ bool Editor::run_action(const std::string& action) {
   if (action == "relax") start_relax(true);  // started on the worker, waited for and applied
   else if (run_relax_action(action)) {}
   else if (run_quality_action(action)) {}
+  else if (run_penetration_action(action)) {}
   else if (action == "undo") undo();
   else if (action == "redo") redo();
   else if (action == "compare") toggle_compare();

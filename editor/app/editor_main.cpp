@@ -94,6 +94,7 @@ fields::ScalarField Editor::field_of(View& v) {
       ui_.status = "distance field: " + f.error().to_string();
       break;
     }
+    case FieldChoice::kPenetration: return penetration_field_of(d);
     case FieldChoice::kRelaxMap: {
       // Computed on the worker after a relaxation (editor_jobs.cpp); ranged by the relax panel.
       fields::ScalarField f;

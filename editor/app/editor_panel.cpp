@@ -263,6 +263,7 @@ void Editor::draw_panel() {
   fields.push_back("displacement (chosen state)"), choices.push_back(FieldChoice::kStateDisplacement);
   fields.push_back(ref_ ? "distance to reference" : "distance to opened deck"), choices.push_back(FieldChoice::kDistance);
   if (relax_maps_) fields.push_back("relaxation map (panel)"), choices.push_back(FieldChoice::kRelaxMap);
+  if (penetration_report_) fields.push_back("penetration depth (panel)"), choices.push_back(FieldChoice::kPenetration);
   int f = int(std::find(choices.begin(), choices.end(), ui_.field) - choices.begin());
   if (ImGui::Combo("field", &f, fields.data(), int(fields.size()))) { ui_.field = choices[std::size_t(f)]; dirty_field_ = true; }
   if (ui_.field == FieldChoice::kMetric) {
@@ -304,6 +305,7 @@ void Editor::draw_panel() {
   draw_history();
   draw_deform_panel();
   draw_relax_panel();
+  draw_penetration_panel();
   draw_select_panel();
   draw_quality_panel();
   ImGui::Separator();

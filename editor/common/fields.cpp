@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/model/compare.h"
+#include "core/contact/penetration_fix.h"
 #include "core/relax/distance.h"
 #include "core/select/selection.h"
 
@@ -256,23 +257,8 @@ Result<std::vector<contact::PartIndex>> parts_named(const Model& model, std::str
   Result<std::vector<std::uint8_t>> mask = select::select_nodes(expression, model);
   if (!mask) return mask.take_error();
   // A part is named when every node of its live shells is selected, so "part 3" does not pull
-  // in the neighbours that share a flange node with it.
-  const std::size_t parts = model.parts.size();
-  std::vector<std::uint8_t> has(parts, 0), outside(parts, 0);
-  const Shells& sh = model.shells;
-  const bool midside = sh.midside.size() == sh.size();
-  for (std::size_t s = 0; s < sh.size(); ++s) {
-    if ((sh.flags[s] & kShellDeleted) || sh.part[s] >= parts) continue;
-    has[sh.part[s]] = 1;
-    bool all = true;
-    for (std::uint32_t n : sh.nodes[s]) all = all && n < mask->size() && (*mask)[n];
-    if (midside)
-      for (std::uint32_t n : sh.midside[s]) all = all && (n >= mask->size() || (*mask)[n]);
-    if (!all) outside[sh.part[s]] = 1;
-  }
-  std::vector<contact::PartIndex> out;
-  for (std::size_t p = 0; p < parts; ++p)
-    if (has[p] && !outside[p]) out.push_back(contact::PartIndex(static_cast<std::uint32_t>(p)));
+  // in the neighbours that share a flange node with it (as `meshwright penetration` names them).
+  std::vector<contact::PartIndex> out = contact::parts_of_nodes(model, *mask);
   if (out.empty())
     return make_error(ErrorCode::kReference, "names no whole part (a part is named when every node of its shells is; "
                                              "e.g. \"part 3\", \"part \\\"RAIL\\\"\")");

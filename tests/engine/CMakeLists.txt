@@ -104,3 +104,11 @@ if(TARGET meshwright-editor AND TARGET mw_editor_replay)
                              MW_LVP_ICD="${MW_LVP_ICD}" MW_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines")
   set_tests_properties(test_engine_editor_replay PROPERTIES LABELS engine TIMEOUT 300)
 endif()
+# The editor's penetration panel end to end under xvfb (editor/app/penetration_panel.h).
+if(TARGET meshwright-editor)
+  mw_add_test(test_engine_editor_penetration test_editor_penetration.cpp)
+  add_dependencies(test_engine_editor_penetration meshwright-editor)
+  target_compile_definitions(test_engine_editor_penetration PRIVATE MW_EDITOR_PATH="$<TARGET_FILE:meshwright-editor>"
+                                                                    MW_LVP_ICD="${MW_LVP_ICD}")
+  set_tests_properties(test_engine_editor_penetration PROPERTIES LABELS engine TIMEOUT 300)
+endif()
