@@ -22,8 +22,8 @@
 // - Node penetration: node n (part P) penetrates shell s (part Q) when Q != P (or
 //   within_part), s does not use n, and dist(n, mid-surface of s) < (t(n) + t(s)) / 2;
 //   depth = (t(n) + t(s)) / 2 - dist. A node belongs to every part whose live shells use
-//   it; shells of any of them are "its own part". It is reported under its first part (the
-//   part of its lowest-index live shell). One record per (node, shell part): the deepest
+//   it; shells of any of them are "its own part". It is reported under its first checked
+//   part (the part of its lowest-index live shell among the checked parts). One record per (node, shell part): the deepest
 //   shell of that part (ties: the lowest shell index).
 // - Edge-to-edge contact: a shell edge of P and one of Q (no shared node) whose
 //   segment-segment distance is < (t(e_P) + t(e_Q)) / 2, with t(e) the largest thickness of
@@ -129,8 +129,8 @@ struct PenetrationReport {
   std::vector<Perforation> perforations;   // sorted by (edge, shell)
   std::vector<PartPairSummary> pairs;      // sorted by (part, other part)
   std::vector<PartIndex> parts_without_thickness;  // skipped; sorted
-  // Per model node: the largest depth of its node penetrations and of the edge contacts of
-  // its edges, 0 where none (float: a colour-map field).
+  // Per model node: the largest depth of its node penetrations and of the edge contacts whose
+  // edges (either side) end at it, 0 where none (float: a colour-map field).
   std::vector<float> node_depth;
   std::vector<std::uint8_t> node_perforated;   // per model node: 1 = in a perforated region
   std::vector<std::uint8_t> shell_perforated;  // per model shell: 1 = crosses or is crossed
