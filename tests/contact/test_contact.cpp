@@ -2,6 +2,8 @@
 // fast path against the brute-force reference.
 #include <doctest/doctest.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 
 #include "core/contact/detail/geometry.h"
@@ -421,4 +423,33 @@ TEST_CASE("part_distance: signed along the target's normal, over the target part
   CHECK((*near)[m.nodes.size() - 1] == 2.5f);  // c at 3 > radius: the radius
   CHECK_FALSE(part_distance(m, part_list({7}), to, 1.0).ok());
   CHECK_FALSE(part_distance(m, from, to, 0.0).ok());
+}
+
+TEST_CASE("one thread or many, deleted shells skipped, bad options refused") {
+  Model m;
+  const std::uint32_t a = add_part(m, 1, 1.0), b = add_part(m, 2, 1.0);
+  add_plate(m, a, 20, 20, 5.0, 0, 0, 0);
+  add_plate(m, b, 8, 8, 5.0, 12.5, 12.5, 0.8);
+  for (std::size_t n = 0; n < m.nodes.size(); n += 7) m.nodes.z[n] += 0.05 * static_cast<double>(n % 5);
+  const PenetrationReport many = check(m);
+  PenetrationReport one;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = check(m);
+  }
+  require_same(many, one);
+  CHECK_FALSE(many.nodes.empty());
+  // Deleting b's shells leaves nothing to find.
+  for (std::size_t s = 0; s < m.shells.size(); ++s)
+    if (m.shells.part[s] == b) m.shells.flags[s] |= kShellDeleted;
+  CHECK(check(m).nodes.empty());
+  PenetrationOptions bad;
+  bad.parts = part_list({5});
+  CHECK(check_penetrations(m, bad).error().code == ErrorCode::kInvalidArgument);
+  PenetrationOptions rings;
+  rings.within_part_rings = 0;
+  CHECK_FALSE(check_penetrations(m, rings).ok());
+  PenetrationOptions depth;
+  depth.min_depth = -1;
+  CHECK_FALSE(check_penetrations_reference(m, depth).ok());
 }
