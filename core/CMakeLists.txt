@@ -43,9 +43,4 @@ add_subdirectory(select)
 add_subdirectory(edit)
 add_subdirectory(geodesic)
 target_link_libraries(mw_core PUBLIC mw::geodesic)
-add_subdirectory(contact)  # mw_contact links mw_core (not the other way round)
-# The automatic fix (core/contact/penetration_fix.h) is part of mw_contact, and an edit-script
-# operation too: mw_core's script runner calls it, so the two static libraries need each other
-# (CMake links such a cycle of static libraries by repeating them on the link line).
-target_sources(mw_contact PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/contact/penetration_fix.cpp)
-target_link_libraries(mw_core PUBLIC mw_contact)
+add_subdirectory(contact)

@@ -12,12 +12,12 @@ add_executable(meshwright
   cli/cmd_penetration.cpp
   cli/written_guard.cpp
 )
-target_link_libraries(meshwright PRIVATE mw::core mw::contact CLI11::CLI11 nlohmann_json::nlohmann_json mw::warnings)
+target_link_libraries(meshwright PRIVATE mw::core CLI11::CLI11 nlohmann_json::nlohmann_json mw::warnings)
 # `render` needs the engine; without it (sanitizer builds of the core) the command is left out.
 if(MW_BUILD_ENGINE)
   # The scalar fields render and the editor colour by (values, unit, range, legend title).
   add_library(mw_fields STATIC common/fields.cpp)
-  target_link_libraries(mw_fields PUBLIC mw::engine mw::contact PRIVATE mw::warnings)
+  target_link_libraries(mw_fields PUBLIC mw::engine PRIVATE mw::warnings)
   target_sources(meshwright PRIVATE cli/cmd_render.cpp common/png_write.cpp)
   target_link_libraries(meshwright PRIVATE mw_fields mw::engine)  # render: engine + stb (header-only, /usr/include/stb)
   target_compile_definitions(meshwright PRIVATE MW_HAVE_ENGINE=1)
@@ -65,7 +65,7 @@ if(MW_BUILD_ENGINE)
   target_link_libraries(meshwright-editor PRIVATE mw_fields)  # editor/common/fields.h
   # The penetration panel without a window (tests/editor/test_penetration_panel.cpp) and its glue.
   add_library(mw_editor_penetration STATIC app/penetration_panel.cpp)
-  target_link_libraries(mw_editor_penetration PUBLIC mw_editor_panels mw_fields mw::contact PkgConfig::IMGUI PRIVATE mw::warnings)
+  target_link_libraries(mw_editor_penetration PUBLIC mw_editor_panels mw_fields PkgConfig::IMGUI PRIVATE mw::warnings)
   target_sources(meshwright-editor PRIVATE app/editor_penetration.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_penetration)
   target_sources(meshwright-editor PRIVATE app/editor_select.cpp)  # the selection tools and part tree
