@@ -393,8 +393,12 @@ class Editor {
   void open_deck(const std::string& path);
   // Once a deck is open (at start or by open_deck): the session's start, the recent list.
   void after_open();
-  // A step just applied by a tool: its script operations for the session script.
-  void record_step(std::vector<std::string> ops) { session_.record(doc_->doc, std::move(ops)); }
+  // A step just applied by a tool: its script operations for the session script. `judged_by`:
+  // the criteria its relaxation judged with (nullptr: relax's own default, the crash preset in
+  // mm); a script judges with the crash preset in the deck's unit, so another one (a criteria
+  // file, edited thresholds, a deck not in mm) makes the step one without an exact script op.
+  void record_step(std::vector<std::string> ops, const quality::Criteria* judged_by);
+  bool script_judges_alike(const quality::Criteria* judged_by) const;
   // The two views: the deck view i of n shows, what its renderer shows instead of the model's
   // positions, its draw options, its label; edits wait while the right view is not current.
   Shown* view_shown(int i, int nviews);

@@ -217,7 +217,7 @@ void Editor::apply_deform_requests() {
       ui_.status = "deformation not applied: " + r.error().to_string();
       return;
     }
-    record_step(release_ops(d, *r));  // the session script's deform (+ relax-local)
+    if (r->recipe.applied) record_step(release_ops(d, *r), &doc_->criteria);  // the session script's deform (+ relax-local)
     if (r->deform.nodes_moved == 0) {
       ui_.status = "nothing moved";
       return;

@@ -41,7 +41,8 @@ void Editor::start_relax(bool wait) {
   // The session script's relax op (editor_shell.cpp): known now, recorded once the step is applied.
   // (nullopt for settings no relax field states: the step is then named as not scriptable.)
   std::optional<std::string> script_op = relax_op_json(d, setup->params, relax_panel_.settings.selection_only);
-  auto finished = [this, rigid_locked, before, script_op](JobOutcome& o) {
+  const bool judged_alike = script_judges_alike(setup->params.criteria);
+  auto finished = [this, rigid_locked, before, script_op, judged_alike](JobOutcome& o) {
     if (o.state == JobOutcome::State::kCancelled) {
       ui_.status = o.message.empty() ? "relaxation cancelled: the model is unchanged" : o.message;
       return;
@@ -61,7 +62,8 @@ void Editor::start_relax(bool wait) {
     if (const std::size_t nl = o.message.find('\n'); nl != std::string::npos) ui_.status += o.message.substr(nl);
     dirty_field_ = true;
     if (!o.applied) return;
-    if (script_op) record_step({*script_op});
+    if (script_op && judged_alike) record_step({*script_op}, nullptr);
+    else session_.refuse(doc, script_op ? "the relaxation judged with criteria a script cannot name" : "relaxation settings no relax field states");
     // The colour maps of this relaxation: its displacement now, the distances on the worker.
     RelaxMaps maps;
     maps.before_state = before;

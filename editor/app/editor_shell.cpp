@@ -94,8 +94,32 @@ void Editor::extend_depth_box(BoundingBox& box) const {
 
 // --- Opening, recent files, leaving ----------------------------------------------------------
 
+bool Editor::script_judges_alike(const quality::Criteria* judged_by) const {
+  return quality::criteria_to_json(judged_by ? *judged_by : quality::crash_preset()) == shell_.script_criteria_json;
+}
+
+void Editor::record_step(std::vector<std::string> ops, const quality::Criteria* judged_by) {
+  const bool relaxes = std::any_of(ops.begin(), ops.end(), [](const std::string& op) {
+    return op.find("\"op\":\"relax") != std::string::npos;
+  });
+  if (ops.empty()) {
+    session_.refuse(doc_->doc, "no script operation names this region (node labels of 0 or below)");
+  } else if (relaxes && !script_judges_alike(judged_by)) {
+    session_.refuse(doc_->doc, "its relaxation judged with criteria a script cannot name (\"" +
+                                   (judged_by ? judged_by->name : std::string("crash, mm")) +
+                                   "\"; a script's preset is scaled to the deck's unit)");
+  } else {
+    session_.record(doc_->doc, std::move(ops));
+  }
+}
+
 void Editor::after_open() {
   session_.start(doc_->doc);
+  {
+    quality::Criteria c = quality::crash_preset();  // what edit::script_criteria gives for "crash"
+    quality::scale_lengths(c, 1.0 / mm_per_unit(doc_->units.length));
+    shell_.script_criteria_json = quality::criteria_to_json(c);
+  }
   shell_.view_state[0] = ref_ ? ViewState{ViewState::Kind::kReference, 0}
                               : ViewState{ViewState::Kind::kHistory, doc_->doc.history().base_state()};
   shell_.view_state[1] = {};

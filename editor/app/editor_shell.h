@@ -42,6 +42,8 @@ struct ShellState {
   char script_path[1024] = {};
   bool script_partial = false;  // write even though steps have no script operation
   std::optional<SessionExport> script_preview;
+  // The criteria a script judges with for this deck (the crash preset in its unit), as JSON.
+  std::string script_criteria_json;
   // The two views: what each shows (left, right) and their history states' positions.
   ViewState view_state[2] = {{ViewState::Kind::kReference, 0}, {}};
   mutable StateView state_view[2];  // caches: filled by const queries (the camera fit)

@@ -85,7 +85,19 @@ void SessionRecorder::start(const edit::Document& doc) {
 
 void SessionRecorder::record(const edit::Document& doc, std::vector<std::string> ops) {
   if (!doc.can_undo()) return;
+  refusals_.erase(doc.history().undo_step().id);
   ops_[doc.history().undo_step().id] = std::move(ops);
+}
+
+void SessionRecorder::refuse(const edit::Document& doc, std::string reason) {
+  if (!doc.can_undo()) return;
+  ops_.erase(doc.history().undo_step().id);
+  refusals_[doc.history().undo_step().id] = std::move(reason);
+}
+
+const std::string* SessionRecorder::refusal_of(std::uint64_t step_id) const {
+  const auto it = refusals_.find(step_id);
+  return it == refusals_.end() ? nullptr : &it->second;
 }
 
 const std::vector<std::string>* SessionRecorder::ops_of(std::uint64_t step_id) const {
@@ -113,7 +125,7 @@ SessionExport session_script(const edit::Document& doc, const SessionRecorder& r
     std::vector<std::uint8_t> flags = model.nodes.flags;
     for (std::size_t k = h.cursor(); k-- > first;) {
       const edit::HistoryStep& step = h.steps()[k];
-      if (!recorder.ops_of(step.id)) derived[k] = flag_ops(model, step.edit, flags);
+      if (!recorder.ops_of(step.id) && !recorder.refusal_of(step.id)) derived[k] = flag_ops(model, step.edit, flags);
       for (auto c = step.edit.changes.rbegin(); c != step.edit.changes.rend(); ++c)
         if (const auto* f = std::get_if<edit::SetNodeFlags>(&*c))
           for (std::size_t i = 0; i < f->nodes.size(); ++i)
@@ -126,8 +138,9 @@ SessionExport session_script(const edit::Document& doc, const SessionRecorder& r
     const std::vector<std::string>* recorded = recorder.ops_of(step.id);
     if (!recorded && !derived[k].empty()) recorded = &derived[k];
     if (!recorded) {
+      const std::string* why = recorder.refusal_of(step.id);
       out.missing.push_back("step " + std::to_string(k + 1) + " (" + step.edit.description +
-                            "): no script operation for this kind of step");
+                            "): " + (why ? *why : std::string("no script operation for this kind of step")));
       continue;
     }
     for (const std::string& text : *recorded) ops.push_back(json::parse(text));

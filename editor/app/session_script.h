@@ -48,6 +48,9 @@ class SessionRecorder {
   // The operations (each one JSON object's text, as the builders below make them) of the step
   // the document just applied (its History::undo_step()). Ignored when there is no step.
   void record(const edit::Document& doc, std::vector<std::string> ops);
+  // The step just applied has no exact script operation, and why (named in `missing`).
+  void refuse(const edit::Document& doc, std::string reason);
+  const std::string* refusal_of(std::uint64_t step_id) const;
   const std::vector<std::string>* ops_of(std::uint64_t step_id) const;
   std::uint64_t start_state() const { return start_state_; }
 
@@ -55,6 +58,7 @@ class SessionRecorder {
   std::uint64_t start_state_ = 0;
   bool started_ = false;
   std::map<std::uint64_t, std::vector<std::string>> ops_;
+  std::map<std::uint64_t, std::string> refusals_;
 };
 
 struct SessionExport {

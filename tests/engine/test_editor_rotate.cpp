@@ -177,6 +177,23 @@ TEST_CASE("editor: two views of chosen states; the session script replays to the
   CHECK(same_bits(a->model().nodes.y, b->model().nodes.y));
   CHECK(same_bits(a->model().nodes.z, b->model().nodes.z));
 
+  // Open another deck (Ctrl+O's path): at once without unsaved steps, asked first with them.
+  const auto other = dir / "other.k";
+  std::filesystem::copy_file(deck, other, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::remove(dir / "other.k.mwjournal");
+  const EditorRun opened = run_editor(deck, "--recover no --actions open:" + other.string(), dir / "opened.png");
+  REQUIRE_MESSAGE(opened.rc == 0, opened.log);
+  CHECK_MESSAGE(opened.log.find("open:" + other.string() + ": opened " + other.string()) != std::string::npos, opened.log);
+  const EditorRun open_asked = run_editor(
+      deck, "--recover no --actions rotate-axis:" + std::string(kNode) + "/x,rotate-exact:10,open:" + other.string() +
+                ",leave-answer:cancel",
+      dir / "open_asked.png");
+  REQUIRE_MESSAGE(open_asked.rc == 0, open_asked.log);
+  CHECK_MESSAGE(open_asked.log.find("unsaved changes: save, discard or cancel before opening " + other.string()) !=
+                    std::string::npos,
+                open_asked.log);
+  CHECK_MESSAGE(open_asked.log.find("leave-answer:cancel: stayed") != std::string::npos, open_asked.log);
+
   // Quit with unsaved changes: asked (the window stays, the screenshot is taken); discarded: the
   // editor ends at once, the journal of the discarded steps deleted. Without changes: at once.
   const auto journal = dir / "rail.k.mwjournal";
