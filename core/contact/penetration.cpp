@@ -744,10 +744,25 @@ Status build_scenes(const Prepared& p, PartScenes& ps) {
   for (std::size_t s = 0; s < m.shells.size(); ++s) {
     if (!p.usable(s)) continue;
     const std::uint32_t part = m.shells.part[s];
-    if (p.checked[part] || p.target[part]) ps.shells[part].push_back(static_cast<std::uint32_t>(s));
+    if (!(p.checked[part] || p.target[part])) continue;
+    // Boxes hold the finite points only (a test with a non-finite point finds nothing, as
+    // in the reference, since every comparison with NaN fails); a shell with none stays out.
+    bool any_finite = false;
+    for (int k = 0; k < corner_count(m, s); ++k) {
+      const Vec3 c = p.corner(s, k), n = p.node(m.shells.nodes[s][static_cast<std::size_t>(k)]);
+      any_finite = any_finite || std::isfinite(c.x + c.y + c.z) || std::isfinite(n.x + n.y + n.z);
+    }
+    if (any_finite) ps.shells[part].push_back(static_cast<std::uint32_t>(s));
   }
-  const BoundingBox bb = m.bounding_box();
-  const Vec3 centre{(bb.min[0] + bb.max[0]) / 2, (bb.min[1] + bb.max[1]) / 2, (bb.min[2] + bb.max[2]) / 2};
+  // Float boxes are relative to the centre of the finite node positions.
+  Vec3 all_lo{1e300, 1e300, 1e300}, all_hi{-1e300, -1e300, -1e300};
+  for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+    const Vec3 x = node_position(m, static_cast<std::uint32_t>(n));
+    if (!std::isfinite(x.x + x.y + x.z)) continue;
+    all_lo = {std::min(all_lo.x, x.x), std::min(all_lo.y, x.y), std::min(all_lo.z, x.z)};
+    all_hi = {std::max(all_hi.x, x.x), std::max(all_hi.y, x.y), std::max(all_hi.z, x.z)};
+  }
+  const Vec3 centre = all_lo.x <= all_hi.x ? (all_lo + all_hi) * 0.5 : Vec3{};
   ps.device = rtcNewDevice(nullptr);
   if (!ps.device) return make_error(ErrorCode::kInternal, "Embree device could not be created", {}, 0, 0, "penetration");
   std::vector<std::uint8_t> failed(np, 0);
@@ -762,6 +777,7 @@ Status build_scenes(const Prepared& p, PartScenes& ps) {
         const std::uint32_t s = list[i];
         Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
         const auto grow = [&](const Vec3& x) {
+          if (!std::isfinite(x.x + x.y + x.z)) return;
           lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
           hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
         };

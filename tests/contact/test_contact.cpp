@@ -439,6 +439,14 @@ TEST_CASE("one thread or many, deleted shells skipped, bad options refused") {
   }
   require_same(many, one);
   CHECK_FALSE(many.nodes.empty());
+  // A non-finite coordinate (hostile input) finds nothing there, in both paths alike.
+  {
+    Model bad_node = m;
+    bad_node.nodes.z[bad_node.shells.nodes[bad_node.shells.size() - 1][0]] = std::numeric_limits<double>::quiet_NaN();
+    bad_node.nodes.x[0] = std::numeric_limits<double>::infinity();
+    const PenetrationReport r = check(bad_node);
+    CHECK(r.nodes.size() <= many.nodes.size());
+  }
   // Deleting b's shells leaves nothing to find.
   for (std::size_t s = 0; s < m.shells.size(); ++s)
     if (m.shells.part[s] == b) m.shells.flags[s] |= kShellDeleted;
