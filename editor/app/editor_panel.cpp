@@ -239,7 +239,7 @@ void Editor::draw_panel() {
     ImGui::TextWrapped("%zu solids, %zu beams/springs, %zu masses drawn (not judged)", g.solids, g.lines, g.points);
   }
   const auto& total = doc_->quality().total();
-  ImGui::TextWrapped("crash criteria (unit %s %s, target size %g): %u shells failed, %u warned",
+  ImGui::TextWrapped("%s criteria (unit %s %s, target size %g): %u shells failed, %u warned", doc_->criteria.name.c_str(),
                      unit_name(doc_->units.length), unit_source_name(doc_->units.source),
                      doc_->criteria.defaults.target_size, unsigned(total.failed), unsigned(total.warned));
   // What the reader noticed (missing sections, truncated files, unread keywords): kept in view,
