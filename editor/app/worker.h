@@ -11,6 +11,15 @@
 // the UI thread before start(). A job must not call the non-const Document methods that refresh
 // derived data (they would race with the UI thread's reads).
 //
+// Adding a job (repair, the penetration fix): prepare on the UI thread what the operation needs
+// from the document (Document::topology(), features(), ...: the non-const refreshes), then
+//   worker.start("fix penetrations", [doc = &doc, ...](JobContext& ctx) {
+//     JobOutcome o;                    // compute from *doc (const), poll ctx.cancelled(),
+//     o.edit = ...;                    // ctx.set_progress(f, "text"); return the edit
+//     return o;
+//   }, [](JobOutcome& o) { ... });     // on the UI thread after the edit was applied (or not)
+// relax_job below is the model.
+//
 // Progress is a fraction 0..1 and a text, set by the job (JobContext::set_progress) and read by
 // the UI each frame; cancel is an atomic flag the job polls, shaped like relax::RelaxControl so
 // relax() and friends take it directly (JobContext::relax_control).
