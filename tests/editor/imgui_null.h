@@ -73,22 +73,29 @@ class ImGuiNull {
     frame_with_mouse(at, false, draw);
     frame_with_mouse(ImVec2(-1000, -1000), false, draw);
   }
-  // Text typed into the focused field (after a click on it) and Enter pressed.
+  // Text typed into the focused field (after a click on it) and Enter pressed. A field that
+  // selects all on activation is replaced by the text; "" leaves it as it is (press Backspace).
   void type(const char* text, const std::function<void()>& draw) {
     ImGui::SetCurrentContext(context_);
+    ImGui::GetIO().AddInputCharactersUTF8(text);
+    frame(draw);
+    press(ImGuiKey_Enter, draw);
+  }
+  // One of ImGui's named keys (ImGuiKey_Enter, ImGuiKey_Backspace, ImGuiKey_Escape, ...) pressed
+  // for a frame and released on the next. ImGui 1.86 reads them through io.KeyMap into
+  // io.KeysDown; an unmapped key gets a slot of its own (kFirstKeySlot + key).
+  void press(ImGuiKey_ key, const std::function<void()>& draw) {
+    ImGui::SetCurrentContext(context_);
     ImGuiIO& io = ImGui::GetIO();
-    io.AddInputCharactersUTF8(text);
+    if (io.KeyMap[key] < 0) io.KeyMap[key] = kFirstKeySlot + int(key);
+    io.KeysDown[io.KeyMap[key]] = true;
     frame(draw);
-    const int enter = io.KeyMap[ImGuiKey_Enter] >= 0 ? io.KeyMap[ImGuiKey_Enter] : kEnterKey;
-    io.KeyMap[ImGuiKey_Enter] = enter;
-    io.KeysDown[enter] = true;
-    frame(draw);
-    io.KeysDown[enter] = false;
+    io.KeysDown[io.KeyMap[key]] = false;
     frame(draw);
   }
 
  private:
-  static constexpr int kEnterKey = 257;  // any free slot of io.KeysDown (GLFW's number for Enter)
+  static constexpr int kFirstKeySlot = 400;  // io.KeysDown has 512 slots; the editor's GLFW keys lie below 350
   ImGuiContext* context_ = nullptr;
   ImGuiContext* previous_ = nullptr;
 };

@@ -19,7 +19,8 @@ TEST_CASE("editor window: relax on the worker, cancel, edits refused meanwhile; 
   const EditorRun opened = run_editor(deck, "--recover no", dir / "opened.png");
   REQUIRE_MESSAGE(opened.rc == 0, opened.log);
   const EditorRun r = run_editor(
-      deck, "--recover no --actions quality-threshold:skew=36,jobs-hold:on,relax-start,undo,relax-cancel,wait-idle,fly-worst:1",
+      deck, "--recover no --actions quality-threshold:skew=36,jobs-hold:on,relax-start,undo,relax-cancel,wait-idle,fly-worst:1,"
+      "quality-threshold:skwe=3,fly-worst:0,relax-panel:crease:abc,quality-file:/nonexistent.json",
       dir / "cancelled.png");
   REQUIRE_MESSAGE(r.rc == 0, r.log);
   CHECK_MESSAGE(r.log.find("relax-start: relaxation started") != std::string::npos, r.log);
@@ -28,7 +29,12 @@ TEST_CASE("editor window: relax on the worker, cancel, edits refused meanwhile; 
   CHECK_MESSAGE(r.log.find("wait-idle: relaxation cancelled") != std::string::npos, r.log);
   CHECK_MESSAGE(r.log.find("fly-worst:1: flew to shell") != std::string::npos, r.log);
   const std::vector<std::string> q = r.quality();
-  REQUIRE(q.size() == 8);
+  REQUIRE(q.size() == 12);
+  // Bad steps: a message each, nothing changed.
+  CHECK_MESSAGE(r.log.find("quality-threshold:skwe=3: threshold 'skwe=3': no criterion named 'skwe'") != std::string::npos, r.log);
+  CHECK_MESSAGE(r.log.find("fly-worst:0: no worst element 0") != std::string::npos, r.log);
+  CHECK_MESSAGE(r.log.find("relax-panel:crease:abc: bad number") != std::string::npos, r.log);
+  CHECK_MESSAGE(r.log.find("quality-file:/nonexistent.json: ") != std::string::npos, r.log);
   // The threshold edit, as a direct evaluation of the deck with skew failing above 36 deg.
   Result<io::Deck> d = io::read_deck(deck);
   REQUIRE(d.ok());

@@ -79,6 +79,17 @@ TEST_CASE("quality panel: a threshold typed into the table changes the counts as
   CHECK(after.criteria[std::size_t(Criterion::kSkew)].failures == direct.criteria[std::size_t(Criterion::kSkew)].failures);
   CHECK(after.criteria[std::size_t(Criterion::kSkew)].failures > skew_fail_before);
   CHECK(after.failed >= before.failed);
+  // Emptied, the warning level is unset: no shell warns for skew any more.
+  h.ui.click(h.item("skew.warning").centre(), h.drawer());
+  h.ui.press(ImGuiKey_Backspace, h.drawer());
+  h.ui.press(ImGuiKey_Enter, h.drawer());
+  CHECK(std::isnan(h.criteria.defaults[Criterion::kSkew].warning));
+  CHECK(h.doc.quality(h.criteria).total().criteria[std::size_t(Criterion::kSkew)].warnings == 0);
+  // Not a number: refused with a message, the criteria as they were.
+  h.ui.click(h.item("skew.failure").centre(), h.drawer());
+  h.ui.type("1e", h.drawer());
+  CHECK(h.criteria.defaults[Criterion::kSkew].failure == 36.0);
+  CHECK(h.panel.message().find("skew") != std::string::npos);
   // The model was only judged, never changed.
   CHECK(h.doc.history().undo_count() == 0);
 }
