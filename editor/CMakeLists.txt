@@ -48,6 +48,9 @@ if(MW_BUILD_ENGINE)
   # The selection tools and the part tree without ImGui (tests/engine/test_selection_tool.cpp).
   add_library(mw_editor_select STATIC app/selection_tool.cpp app/part_tree.cpp)
   target_link_libraries(mw_editor_select PUBLIC mw::engine PRIVATE mw::warnings)
+  # Their panel sections (ImGui, no window): tests/editor/test_select_panel.cpp.
+  add_library(mw_editor_select_panel STATIC app/select_panel.cpp)
+  target_link_libraries(mw_editor_select_panel PUBLIC mw_editor_select PkgConfig::IMGUI PRIVATE mw::warnings)
   # The worker thread and the quality and relaxation panels (ImGui, no window): tests/editor.
   add_library(mw_editor_panels STATIC app/worker.cpp app/relax_panel.cpp app/quality_panel.cpp)
   target_link_libraries(mw_editor_panels PUBLIC mw::core PkgConfig::IMGUI PRIVATE mw::warnings)
@@ -69,5 +72,5 @@ if(MW_BUILD_ENGINE)
   target_sources(meshwright-editor PRIVATE app/editor_penetration.cpp)
   target_link_libraries(meshwright-editor PRIVATE mw_editor_penetration)
   target_sources(meshwright-editor PRIVATE app/editor_select.cpp)  # the selection tools and part tree
-  target_link_libraries(meshwright-editor PRIVATE mw_editor_select)
+  target_link_libraries(meshwright-editor PRIVATE mw_editor_select mw_editor_select_panel)
 endif()

@@ -369,7 +369,6 @@ class Editor {
   // took the mouse: no orbit), L / B / Esc / Delete, the requests applied once per frame, the
   // selection and shown parts brought into the renderers, the lasso outline, --actions' steps.
   void draw_select_panel();
-  void draw_part_tree();
   bool select_input(double x, double y, bool left, bool pressed_now);
   std::optional<ShellIndex> shell_under(double px, double py);
   void select_keys();

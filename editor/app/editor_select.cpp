@@ -1,8 +1,8 @@
-// The editor's selection tools and part tree (ImGui side): the panel sections, the lasso and box
-// under the mouse and their outline over the view, the feature click, the keys, --actions'
-// select-* and part-* steps, and once per frame the requests applied through the document and
-// the selection and part visibility brought into the renderers. The logic is selection_tool.h
-// and part_tree.h; see editor.h for the keys.
+// The editor's selection tools and part tree, ImGui side (the panel sections are
+// select_panel.cpp): the lasso and box under the mouse and their outline over the view, the
+// feature click, the keys, --actions' select-* and part-* steps, and once per frame the
+// requests applied through the document and the selection and part visibility brought into
+// the renderers. The logic is selection_tool.h and part_tree.h; see editor.h for the keys.
 #include <imgui.h>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 
 #include "core/select/sets.h"
 #include "editor/app/editor.h"
+#include "editor/app/select_panel.h"
 #include "engine/pick.h"
 
 namespace mw::editor {
@@ -212,137 +213,8 @@ void Editor::draw_selection_overlay() {
 }
 
 void Editor::draw_select_panel() {
-  if (!ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  edit::Document& d = doc_->doc;
-  int target = int(select_.target);
-  ImGui::RadioButton("nodes", &target, 0);
-  ImGui::SameLine();
-  ImGui::RadioButton("elements", &target, 1);
-  select_.target = SelectTarget(target);
-  int tool = int(select_.tool.tool);
-  ImGui::RadioButton("orbit", &tool, 0);
-  ImGui::SameLine();
-  ImGui::RadioButton("lasso (L)", &tool, 1);
-  ImGui::SameLine();
-  ImGui::RadioButton("box (B)", &tool, 2);
-  ImGui::SameLine();
-  ImGui::RadioButton("feature", &tool, 3);
-  if (tool != int(select_.tool.tool)) select_.tool.cancel(), select_.tool.tool = DragTool(tool);
-  ImGui::Checkbox("visible only", &select_.visible_only);
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(110);
-  ImGui::SliderFloat("crease", &select_.crease_deg, 1.0f, 179.0f, "%.0f deg");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("feature region: the crease angle that stops the growth");
-  // The expression box: Enter applies, Up / Down walk the history, the count follows the text.
-  auto history = [](ImGuiInputTextCallbackData* data) -> int {
-    auto* ui = static_cast<SelectUi*>(data->UserData);
-    std::optional<std::string> text = data->EventKey == ImGuiKey_UpArrow ? ui->history.older(data->Buf) : ui->history.newer();
-    if (text) {
-      data->DeleteChars(0, data->BufTextLen);
-      data->InsertChars(0, text->c_str());
-    }
-    return 0;
-  };
-  ImGui::SetNextItemWidth(-60);
-  const bool enter = ImGui::InputTextWithHint("##expr", "1000-1500 | part 3 except lasso", select_.expression,
-                                              sizeof select_.expression,
-                                              ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_CallbackHistory,
-                                              history, &select_);
-  ImGui::SameLine();
-  const bool run = ImGui::Button("select");
-  if ((enter || run) && select_.expression[0] != 0) {
-    SelectRequest r;
-    r.kind = SelectRequest::Kind::kExpression;
-    r.expression = select_.expression;
-    r.mode = select_mode_from_modifiers(input_.shift, input_.ctrl);
-    select_.requests.push_back(std::move(r));
-  }
-  const std::uint64_t stamp = d.versions().selection;
-  if (select_.live_text != select_.expression || select_.live_stamp != stamp || select_.live_target != select_.target) {
-    select_.live_text = select_.expression, select_.live_stamp = stamp, select_.live_target = select_.target;
-    select_.live = count_expression(d, select_.live_text, select_.target);
-  }
-  if (select_.live.ok) {
-    if (select_.target == SelectTarget::kElements) ImGui::Text("%zu nodes, %zu shells", select_.live.nodes, select_.live.shells);
-    else ImGui::Text("%zu nodes", select_.live.nodes);
-  } else if (select_.expression[0] != 0) {
-    ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(190, 30, 30, 255));
-    ImGui::TextWrapped("%s", select_.live.error.c_str());
-    ImGui::PopStyleColor();
-  }
-  auto push = [&](SelectRequest::Kind k) { select_.requests.push_back({.kind = k, .rings = select_.rings}); };
-  if (ImGui::Button("clear")) push(SelectRequest::Kind::kClear);
-  ImGui::SameLine();
-  if (ImGui::Button("invert")) push(SelectRequest::Kind::kInvert);
-  ImGui::SameLine();
-  if (ImGui::Button("grow")) push(SelectRequest::Kind::kGrow);
-  ImGui::SameLine();
-  if (ImGui::Button("shrink")) push(SelectRequest::Kind::kShrink);
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(60);
-  ImGui::InputInt("rings", &select_.rings, 0);
-  select_.rings = std::clamp(select_.rings, 1, 100);
-  if (ImGui::Button("delete selected elements (Del)")) push(SelectRequest::Kind::kDeleteElements);
-  ImGui::Text("%zu nodes, %zu shells selected", select::mask_count(d.node_selection()), select::mask_count(d.shell_selection()));
-  draw_part_tree();
-}
-
-void Editor::draw_part_tree() {
-  const Model& m = doc_->model();
-  if (select_.rows_of != &*doc_ || select_.rows_topology != m.versions().topology)
-    select_.rows = part_rows(m), select_.rows_topology = m.versions().topology, select_.rows_of = &*doc_;
-  select_.parts.reset(m.parts.size());
-  const std::string title = "Parts (" + std::to_string(select_.parts.shown_count()) + " of " + std::to_string(m.parts.size()) +
-                            " shown)###parts";
-  if (!ImGui::CollapsingHeader(title.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) return;
-  if (ImGui::Button("show all")) select_.part_requests.push_back({.kind = PartRequest::Kind::kShowAll});
-  ImGui::SameLine();
-  ImGui::TextDisabled("thickness [%s]", unit_name(doc_->units.length));
-  const float line = ImGui::GetFrameHeightWithSpacing();
-  ImGui::BeginChild("parts", ImVec2(0, std::min(220.0f, line * float(select_.rows.size() + 1) + 12)), true);
-  ImGuiListClipper clipper;  // decks carry thousands of parts
-  clipper.Begin(int(select_.rows.size()));
-  while (clipper.Step()) {
-    for (int i = clipper.DisplayStart; i < clipper.DisplayEnd; ++i) {
-      const PartRow& r = select_.rows[std::size_t(i)];
-      ImGui::PushID(i);
-      bool shown = select_.parts.shown(r.index);
-      if (ImGui::Checkbox("##shown", &shown))
-        select_.part_requests.push_back({.kind = shown ? PartRequest::Kind::kShow : PartRequest::Kind::kHide, .part = r.index});
-      ImGui::SameLine();
-      ImGui::ColorButton("##colour", ImVec4(r.color[0], r.color[1], r.color[2], 1.0f), ImGuiColorEditFlags_NoTooltip,
-                         ImVec2(14, 14));
-      ImGui::SameLine();
-      char text[160];
-      std::snprintf(text, sizeof text, "%lld %s", (long long)r.label, r.title.substr(0, 40).c_str());
-      ImGui::Selectable(text, false, 0, ImVec2(std::max(40.0f, ImGui::GetContentRegionAvail().x - 70), 0));
-      if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("part %lld \"%s\"\n%zu shells, thickness %s %s\nmaterial %s%s%s\ndouble-click: isolate; right click: more",
-                          (long long)r.label, r.title.c_str(), r.shells, thickness_text(r).c_str(), unit_name(doc_->units.length),
-                          r.material == kNoLabel ? "-" : std::to_string(r.material).c_str(), r.material_name.empty() ? "" : " ",
-                          r.material_name.c_str());
-      if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left))
-        select_.part_requests.push_back({.kind = PartRequest::Kind::kIsolate, .part = r.index});
-      if (ImGui::BeginPopupContextItem("##part")) {  // right click
-        if (ImGui::MenuItem("isolate")) select_.part_requests.push_back({.kind = PartRequest::Kind::kIsolate, .part = r.index});
-        if (ImGui::MenuItem(shown ? "hide" : "show"))
-          select_.part_requests.push_back({.kind = shown ? PartRequest::Kind::kHide : PartRequest::Kind::kShow, .part = r.index});
-        if (ImGui::MenuItem("show all")) select_.part_requests.push_back({.kind = PartRequest::Kind::kShowAll});
-        if (ImGui::MenuItem("select it (Shift: add)")) {
-          select_.requests.push_back({.kind = SelectRequest::Kind::kExpression,
-                                      .mode = input_.shift ? edit::SelectMode::kAdd : edit::SelectMode::kReplace,
-                                      .expression = "part " + std::to_string(r.label)});
-        }
-        ImGui::EndPopup();
-      }
-      ImGui::SameLine();
-      ImGui::Text("%zu", r.shells);
-      ImGui::SameLine();
-      ImGui::TextDisabled("%s", thickness_text(r).c_str());
-      ImGui::PopID();
-    }
-  }
-  ImGui::EndChild();
+  draw_selection_section(select_, doc_->doc, input_.shift, input_.ctrl, nullptr);
+  draw_part_tree_section(select_, doc_->model(), unit_name(doc_->units.length), input_.shift, nullptr);
 }
 
 bool Editor::run_select_action(const std::string& action) {

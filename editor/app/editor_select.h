@@ -1,5 +1,6 @@
-// The editor's selection tools and part tree state (editor_select.cpp draws them and applies
-// their requests; the logic is selection_tool.h and part_tree.h, tested headless).
+// The editor's selection tools and part tree state (select_panel.cpp draws their panel sections,
+// editor_select.cpp the rest and applies their requests; the logic is selection_tool.h and
+// part_tree.h, tested headless).
 #pragma once
 
 #include <array>
@@ -35,7 +36,7 @@ struct SelectUi {
   PartVisibility parts;
   std::vector<PartRow> rows;   // the part tree's rows as of rows_topology
   std::uint64_t rows_topology = 0;
-  const Shown* rows_of = nullptr;
+  const Model* rows_of = nullptr;
   std::vector<PartRequest> part_requests;
 
   // What each view's renderer was given: the parts shown and the selection drawn.
