@@ -21,7 +21,16 @@
 // Document::nodes_moved_since) and the glyphs of the incrementally updated quality.
 //
 //   meshwright-editor DECK [--reference DECK] [--recover ask|yes|no] [--actions LIST]
-//                          [--screenshot PNG [--frames N]]
+//                          [--screenshot PNG [--frames N]] [--replay FILE] [--record FILE]
+//                          [--frame-log FILE]
+//
+// Input (editor/app/input.h): every frame's mouse and keys are one InputFrame, input_, filled
+// from GLFW or from an input replay (--replay, docs/editor-replay.md; editor_replay.cpp), which
+// ImGui sees too; handle_input, deform_input, the selection and rotation tools read input_ only.
+// --record writes the user's events as a replay, --frame-log the per-frame times and marks
+// (bench/editor/replay_perf.sh). A replay's "action STEP" lines run --actions steps; with a
+// replay, --screenshot is taken at its quit. replay-dump-selection:PATH (an --actions step)
+// writes the selected nodes' labels, one a line, for tests that recompute an edit headless.
 //
 // --actions (one per frame, for tests and reports; run_action): relax, undo, redo, compare,
 // compare-with:K, goto:K, glyphs, field:state-displacement, save, save-as:PATH, confirm-save,
