@@ -10,7 +10,8 @@
 // - floors on this machine: the same bytes through the same OutputBatch (write, sync, rename:
 //   no formatting), and the same numbers (node labels and x, y, z shortest, shell labels)
 //   through std::to_chars on the same threads, with no card layout and no output.
-// Medians (and best) of --repeat runs; MB/s are 10^6 bytes per wall second; CPU seconds are
+// "ready" estimates deck MB/s on an idle machine: the wall less the main thread's wait on the
+// run queue (/proc/thread-self/schedstat). Medians (and best) of --repeat runs; MB/s are 10^6 bytes per wall second; CPU seconds are
 // all threads'. --keep-dir keeps each format's deck, so two builds' outputs can be compared
 // with cmp.
 #include <malloc.h>
@@ -45,6 +46,17 @@ double cpu_seconds() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Seconds this thread has waited on the run queue (runnable, not running), from the kernel's
+// schedstat; 0 where it cannot be read.
+double runqueue_wait_seconds() {
+  std::FILE* f = std::fopen("/proc/thread-self/schedstat", "r");
+  if (f == nullptr) return 0;
+  unsigned long long run = 0, wait = 0;
+  const int got = std::fscanf(f, "%llu %llu", &run, &wait);
+  std::fclose(f);
+  return got == 2 ? static_cast<double>(wait) * 1e-9 : 0;
 }
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -201,10 +213,12 @@ int main(int argc, char** argv) {
   if (getloadavg(load, 3) < 0) load[0] = load[1] = load[2] = -1;
   std::printf("bench_export: %zu nodes, %zu shells, %d threads, median (best) of %d runs, load %.2f %.2f %.2f\n",
               model.nodes.size(), model.shells.size(), n_threads, repeat, load[0], load[1], load[2]);
-  std::printf("%-8s %6s | %9s %6s | %14s %6s | %6s %6s %6s %6s %6s %6s | %8s %8s\n", "format", "MB", "fmt MB/s", "cpu s",
-              "deck MB/s", "cpu s", "prep", "text", "write", "gap", "sync", "rename", "replace", "floor w");
+  std::printf("%-8s %6s | %9s %6s | %14s %6s %6s | %6s %6s %6s %6s %6s %6s | %8s %8s\n", "format", "MB", "fmt MB/s",
+              "cpu s", "deck MB/s", "ready", "cpu s", "prep", "text", "write", "gap", "sync", "rename", "replace",
+              "floor w");
   for (DeckFormat f : formats) {
     Runs fmt, deck, replace, floor_write;
+    std::vector<double> ready;  // deck wall less the main thread's run-queue wait
     std::vector<double> prep, text, write, gap, sync, rename;
     std::size_t bytes = 0;
     for (int r = 0; r < repeat; ++r) {
@@ -229,9 +243,10 @@ int main(int argc, char** argv) {
       fs::remove(path);  // a new file: replacing one is timed apart, below
       malloc_trim(0);
       const auto t0 = Clock::now();
-      const double c0 = cpu_seconds();
+      const double c0 = cpu_seconds(), q0 = runqueue_wait_seconds();
       mw::Result<mw::io::WriteReport> w = mw::io::export_deck(model, f, path, options);
       deck.add(since(t0), cpu_seconds() - c0);
+      ready.push_back(deck.wall.back() - (runqueue_wait_seconds() - q0));
       if (!w) {
         std::fprintf(stderr, "%s export_deck: %s\n", name_of(f), w.error().to_string().c_str());
         return 1;
@@ -272,9 +287,9 @@ int main(int argc, char** argv) {
       fs::remove(floor_path);
     }
     const double mb = static_cast<double>(bytes) / 1e6;
-    std::printf("%-8s %6.1f | %9.0f %6.3f | %6.0f (%5.0f) %6.3f | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f | %8.0f %8.0f\n",
+    std::printf("%-8s %6.1f | %9.0f %6.3f | %6.0f (%5.0f) %6.0f %6.3f | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f | %8.0f %8.0f\n",
                 name_of(f), mb, mb / median(fmt.wall), median(fmt.cpu), mb / median(deck.wall), mb / best(deck.wall),
-                median(deck.cpu), median(prep), median(text), median(write), median(gap), median(sync), median(rename),
+                mb / median(ready), median(deck.cpu), median(prep), median(text), median(write), median(gap), median(sync), median(rename),
                 mb / median(replace.wall), mb / median(floor_write.wall));
     std::fflush(stdout);
   }
@@ -295,7 +310,9 @@ int main(int argc, char** argv) {
   std::printf("(MB/s: 10^6 bytes per wall second, median (best); fmt: export_text into a stream that drops the text;\n"
               " deck: export_deck with the synced file, its phases in seconds (medians): prep = serial work up to the\n"
               " first bytes written, text = first to last bytes handed on, write = time inside those writes, gap =\n"
-              " longest pause between two, sync = fsync after the last, rename = commit; deck writes a new file,\n"
+              " longest pause between two, sync = fsync after the last, rename = commit; ready: deck MB/s of the\n"
+              " wall less the main thread's run-queue wait (an estimate for an idle machine when other work shares\n"
+              " the cores; the other TBB thread's waits stay in); deck writes a new file,\n"
               " replace: export_deck over the deck of the run before (median MB/s); floor w: the same bytes written\n"
               " to a new file through the same OutputBatch; load at the end %.2f %.2f %.2f)\n",
               load[0], load[1], load[2]);
