@@ -166,14 +166,26 @@ inline char* put_right(char* p, const char* s, std::size_t n, int width) {
 
 inline char* put_label(char* p, Label v, int width) {
   if (v >= 0 && width >= 1 && width <= 18 && label_fits(v, width)) {
-    // Digits written backwards from the field's end, blanks before them: no copy.
+    // Digits written backwards from the field's end, two at a time from a table (half the
+    // dependent divisions), blanks before them: no copy.
+    static constexpr char kPairs[] =
+        "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+        "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+        "8081828384858687888990919293949596979899";
     char* end = p + width;
     std::memset(p, ' ', 32);  // as put_right: the card buffer has room
     auto u = static_cast<std::uint64_t>(v);
-    do {
-      *--end = static_cast<char>('0' + u % 10);
-      u /= 10;
-    } while (u != 0);
+    while (u >= 100) {
+      end -= 2;
+      std::memcpy(end, kPairs + 2 * (u % 100), 2);
+      u /= 100;
+    }
+    if (u >= 10) {
+      end -= 2;
+      std::memcpy(end, kPairs + 2 * u, 2);
+    } else {
+      *--end = static_cast<char>('0' + u);
+    }
     return p + width;
   }
   char buf[24];
