@@ -4,8 +4,8 @@
 // apply(document, edit) returns that inverse, and applying it restores the model bit for bit
 // (positions, flags, topology, named sets).
 //
-// Operations (relax today; deform, penetration fix, repair later) read the document and return
-// an Edit; they never write the model themselves. The journal (journal.h) writes Edits to disk
+// Operations (relax, deform, the penetration fix in core/contact/penetration_fix.h; repair
+// later) read the document and return an Edit; they never write the model themselves. The journal (journal.h) writes Edits to disk
 // in the same shape.
 //
 // Memory per moved node: a 4-byte index and the old and new positions (2 x 3 doubles), 52

@@ -75,6 +75,13 @@ std::string part_text(const Model& m, contact::PartIndex p) {
   return std::to_string(m.parts[p.value].label) + " " + io::quote_excerpt(m.parts[p.value].title, 24);
 }
 
+// A table cell of `width`: a longer text (a long part title's excerpt) keeps two spaces
+// before the next column instead of running into it.
+std::string column(std::string text, std::size_t width) {
+  if (text.size() >= width) text += "  ";
+  return text;
+}
+
 double max_depth(const contact::PenetrationReport& r) {
   double d = 0.0;
   for (const contact::PartPairSummary& s : r.pairs) d = std::max(d, s.max_depth);
@@ -98,8 +105,8 @@ void print_pairs(std::ostream& out, const Model& m, const contact::PenetrationRe
       where << "node " << s.max_node_label << " in shell " << s.max_shell_label;
     else if (s.perforations > 0)
       where << "perforated";
-    out << "  " << std::left << std::setw(32) << part_text(m, s.part) << std::setw(32) << part_text(m, s.other_part)
-        << std::right << std::setw(8) << s.penetrating_nodes << std::setw(8) << s.edge_contacts << std::setw(8)
+    out << "  " << std::left << std::setw(32) << column(part_text(m, s.part), 32) << std::setw(32)
+        << column(part_text(m, s.other_part), 32) << std::right << std::setw(8) << s.penetrating_nodes << std::setw(8) << s.edge_contacts << std::setw(8)
         << s.perforations << std::setw(14) << s.max_depth << "  " << where.str() << "\n";
   }
 }
@@ -183,12 +190,14 @@ const char* kind_name(contact::RemainKind k) {
   return "node";
 }
 
-int run_penetration(const PenetrationArgs& a, bool fix_options_given) {
+// `fix_option_given`: the first option given that only the fix uses ("--lock"), empty when none.
+int run_penetration(const PenetrationArgs& a, const std::string& fix_option_given) {
   reserve_stdout_for_json(a.report);
   if (a.fix && a.output.empty()) return usage("--fix needs -o OUT (the fixed deck)");
   if (!a.fix && !a.output.empty()) return usage("-o is the fixed deck: give --fix as well (without it the command only checks)");
-  if (!a.fix && fix_options_given)
-    return usage("--margin, --fraction, --falloff, --max-iterations and --allow-worse only go with --fix");
+  // --lock and --unlock say what the fix may move; a check alone would ignore them silently.
+  if (!a.fix && !fix_option_given.empty())
+    return usage(fix_option_given + " only goes with --fix (without --fix the command only checks and moves nothing)");
   if (!distinct_outputs({{"-o", a.output}, {"--report", json_to_stdout(a.report) ? std::string() : a.report}}))
     return kExitBadInput;
 
@@ -461,10 +470,10 @@ Command add_penetration_command(CLI::App& root) {
                     "The fixed deck (with --fix): the deck's own format is written losslessly; another extension "
                     "exports")
       ->check(non_empty());
-  c.app->add_option("--lock", args->lock, "With --fix: hold these nodes where they are (rigid parts are held anyway)")
-      ->check(non_empty());
-  c.app->add_option("--unlock", args->unlock, "With --fix: nodes of rigid parts that may move")->check(non_empty());
   std::vector<CLI::Option*> fix_only = {
+      c.app->add_option("--lock", args->lock, "With --fix: hold these nodes where they are (rigid parts are held anyway)")
+          ->check(non_empty()),
+      c.app->add_option("--unlock", args->unlock, "With --fix: nodes of rigid parts that may move")->check(non_empty()),
       c.app->add_option("--margin", args->margin,
                         "Clearance beyond the contact distance (t + t') / 2, deck length unit (default 2 % of it)")
           ->check(finite_in(0.0, 1e12)),
@@ -491,8 +500,9 @@ Command add_penetration_command(CLI::App& root) {
   add_input_options(c.app);
   add_output_options(c.app);
   c.run = [args, fix_only] {
-    bool given = false;
-    for (CLI::Option* o : fix_only) given = given || o->count() > 0;
+    std::string given;
+    for (CLI::Option* o : fix_only)
+      if (given.empty() && o->count() > 0) given = o->get_name();
     return run_penetration(*args, given);
   };
   return c;

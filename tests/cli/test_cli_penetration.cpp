@@ -144,7 +144,9 @@ TEST_CASE("penetration: usage errors exit 2 and write nothing") {
   const std::vector<Case> cases = {
       {"fix_no_output", "--fix", "--fix needs -o"},
       {"output_no_fix", "-o " + q(out), "give --fix as well"},
-      {"margin_no_fix", "--margin 0.1", "only go with --fix"},
+      {"margin_no_fix", "--margin 0.1", "--margin only goes with --fix"},
+      {"lock_no_fix", "--lock 'part 1'", "--lock only goes with --fix"},
+      {"unlock_no_fix", "--unlock 'part 1'", "--unlock only goes with --fix"},
       {"unknown_part", "--parts 'part 99'", "--parts"},
       {"no_whole_part", "--parts 'node 1'", "names no whole part"},
       {"bad_expression", "--against 'part ('", "--against"},

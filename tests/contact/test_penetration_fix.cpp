@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "core/contact/penetration.h"
 #include "core/contact/penetration_fix.h"
@@ -343,4 +344,95 @@ TEST_CASE("parts_of_nodes: a part is named when every node of its shells is") {
   mask[m.shells.nodes[m.shells.size() - 1][0]] = 0;
   CHECK(parts_of_nodes(m, mask).empty());
   CHECK(parts_of_nodes(m, std::vector<std::uint8_t>(m.nodes.size(), 1)).size() == 2);
+}
+
+TEST_CASE("fix: an edge-to-edge contact that no node sees is opened, both strips moving apart") {
+  // Two perpendicular vertical strips (t 1.0 each) whose edges cross 0.5 apart: the contact
+  // distance is 1.0, no node is within it of the other strip, so only the edge pair is found.
+  Model m;
+  const std::uint32_t a = add_part(m, 1, 1.0), b = add_part(m, 2, 1.0);
+  for (int k = 0; k <= 1; ++k)
+    for (int i = 0; i <= 4; ++i) m.nodes.add(static_cast<Label>(100 + k * 5 + i), 5.0 * i, 0, -5.0 + 5 * k);
+  for (int i = 0; i < 4; ++i) {
+    const auto i0 = static_cast<std::uint32_t>(i);
+    m.shells.add(static_cast<Label>(10 + i), a, {i0, i0 + 1, i0 + 6, i0 + 5}, ShellType::kQuad4);
+  }
+  const auto first = static_cast<std::uint32_t>(m.nodes.size());
+  for (int k = 0; k <= 1; ++k)
+    for (int j = 0; j <= 5; ++j) m.nodes.add(static_cast<Label>(200 + k * 6 + j), 12.5, -12.5 + 5 * j, 0.5 + 5 * k);
+  for (int j = 0; j < 5; ++j) {
+    const std::uint32_t j0 = first + static_cast<std::uint32_t>(j);
+    m.shells.add(static_cast<Label>(20 + j), b, {j0, j0 + 1, j0 + 7, j0 + 6}, ShellType::kQuad4);
+  }
+  const PenetrationReport before = check(m);
+  REQUIRE(before.nodes.empty());
+  REQUIRE(before.edges.size() == 1);
+  const FixResult r = fix(m);
+  CHECK(r.stats.stop == FixStop::kClean);
+  CHECK(found(r.after) == 0);
+  CHECK(r.stats.pushed_nodes == 4);  // the two edges' end nodes
+  const Model after = moved(m, r);
+  CHECK(found(check(after)) == 0);
+  CHECK(newly_failing(m, after) == 0);
+  // Strip a's top edge went down and strip b's bottom edge up: the gap between them is at
+  // least the contact distance where they cross.
+  const EdgeContact& e = before.edges[0];
+  const double down = std::max(after.nodes.z[e.edge[0].value], after.nodes.z[e.edge[1].value]);
+  const double up = std::min(after.nodes.z[e.other_edge[0].value], after.nodes.z[e.other_edge[1].value]);
+  CHECK(down < 0.0);
+  CHECK(up > 0.5);
+  CHECK(up - down >= 1.0);
+
+  // Strip a locked: strip b takes the whole push and a stays bit for bit.
+  FixParams p;
+  const std::vector<std::uint8_t> lock_a = part_nodes(m, a);
+  p.lock = lock_a;
+  const FixResult l = fix(m, p);
+  CHECK(found(l.after) == 0);
+  const Model locked = moved(m, l);
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    if (lock_a[i]) CHECK(same_bits(locked.nodes.z[i], m.nodes.z[i]));
+  CHECK(std::min(locked.nodes.z[e.other_edge[0].value], locked.nodes.z[e.other_edge[1].value]) >= 1.0);
+}
+
+TEST_CASE("fix: mid-side nodes of second-order shells follow their edges and are not checked themselves") {
+  // Plate 20 as 8-node quads (CQUAD8 / S8R) 0.5 over plate 10 (contact distance 1.6), each
+  // mid-side node at its edge's middle. The check judges the corners' flat shells, so the
+  // mid-side nodes add no records; after the fix every mid-side node is still at its edge's
+  // middle (it moved with the mean of its corners) and nothing is left.
+  Model m = two_plates(0.5);
+  const std::size_t lower_shells = 12 * 12;
+  m.shells.midside.assign(m.shells.size(), {kNoIndex, kNoIndex, kNoIndex, kNoIndex});
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+  for (std::size_t s = lower_shells; s < m.shells.size(); ++s) {
+    m.shells.type[s] = ShellType::kQuad8;
+    for (int e = 0; e < 4; ++e) {
+      std::uint32_t u = m.shells.nodes[s][e], v = m.shells.nodes[s][(e + 1) % 4];
+      if (u > v) std::swap(u, v);
+      auto [it, fresh] = mid.try_emplace({u, v}, 0u);
+      if (fresh)
+        it->second = m.nodes.add(static_cast<Label>(m.nodes.size() + 1), 0.5 * (m.nodes.x[u] + m.nodes.x[v]),
+                                 0.5 * (m.nodes.y[u] + m.nodes.y[v]), 0.5 * (m.nodes.z[u] + m.nodes.z[v]));
+      m.shells.midside[s][e] = it->second;
+    }
+  }
+  const Model first_order = two_plates(0.5);
+  const PenetrationReport before = check(m);
+  CHECK(before.nodes.size() == check(first_order).nodes.size());
+  CHECK(before.checked_nodes == check(first_order).checked_nodes);
+  const FixResult r = fix(m);
+  CHECK(r.stats.stop == FixStop::kClean);
+  CHECK(found(r.after) == 0);
+  const Model after = moved(m, r);
+  CHECK(found(check(after)) == 0);
+  CHECK(newly_failing(m, after) == 0);
+  std::size_t mids_moved = 0;
+  for (const auto& [edge, n] : mid) {
+    const std::uint32_t u = edge.first, v = edge.second;
+    CHECK(std::abs(after.nodes.x[n] - 0.5 * (after.nodes.x[u] + after.nodes.x[v])) < 1e-9);
+    CHECK(std::abs(after.nodes.y[n] - 0.5 * (after.nodes.y[u] + after.nodes.y[v])) < 1e-9);
+    CHECK(std::abs(after.nodes.z[n] - 0.5 * (after.nodes.z[u] + after.nodes.z[v])) < 1e-9);
+    mids_moved += !same_bits(after.nodes.z[n], m.nodes.z[n]);
+  }
+  CHECK(mids_moved == mid.size());  // the whole plate 20 went up, its mid-side nodes with it
 }
