@@ -6,6 +6,7 @@
 // (core/contact/penetration_fix.h) through the document, the deck written as `relax` writes it.
 // Exit 0 when nothing is (left) found, 1 when penetrations or perforations remain (or the fix
 // made a shell fail that passed), 2 for bad input or usage.
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -86,6 +87,41 @@ double max_depth(const contact::PenetrationReport& r) {
   double d = 0.0;
   for (const contact::PartPairSummary& s : r.pairs) d = std::max(d, s.max_depth);
   return d;
+}
+
+// Parts whose thickness is larger than the part itself (the diagonal of its live shells'
+// bounding box): almost always a thickness in another unit than the coordinates (0.1 read as
+// metres on a 60 mm plate). The check takes the thickness as given, so every node of such a
+// part "penetrates" everything within that distance (depths larger than the part, and a check
+// that compares nearly every shell pair: minutes instead of a second). Said on stderr before
+// the check, so the user knows why the result is absurd or slow; never corrected here.
+void warn_implausible_thickness(const Model& m, const char* unit) {
+  const contact::Thicknesses t = contact::shell_thicknesses(m);
+  const std::size_t parts = m.parts.size();
+  std::vector<Vec3> lo(parts, Vec3{1e300, 1e300, 1e300}), hi(parts, Vec3{-1e300, -1e300, -1e300});
+  std::vector<double> thickest(parts, 0.0);
+  for (std::size_t s = 0; s < m.shells.size(); ++s) {
+    const std::uint32_t p = m.shells.part[s];
+    if (p >= parts || (m.shells.flags[s] & kShellDeleted) || s >= t.shell.size() || !std::isfinite(t.shell[s])) continue;
+    thickest[p] = std::max(thickest[p], t.shell[s]);
+    for (std::uint32_t n : m.shells.nodes[s]) {
+      lo[p] = {std::min(lo[p].x, m.nodes.x[n]), std::min(lo[p].y, m.nodes.y[n]), std::min(lo[p].z, m.nodes.z[n])};
+      hi[p] = {std::max(hi[p].x, m.nodes.x[n]), std::max(hi[p].y, m.nodes.y[n]), std::max(hi[p].z, m.nodes.z[n])};
+    }
+  }
+  std::size_t said = 0, more = 0;
+  for (std::size_t p = 0; p < parts; ++p) {
+    if (!(thickest[p] > 0)) continue;
+    const double diagonal = norm(hi[p] - lo[p]);
+    if (thickest[p] <= diagonal) continue;
+    if (said++ < 5)
+      std::cerr << "warning: part " << part_text(m, contact::PartIndex(static_cast<std::uint32_t>(p))) << ": thickness "
+                << thickest[p] << " " << unit << " is larger than the part itself (bounding box diagonal " << diagonal << " "
+                << unit << "); is the thickness in the deck's length unit? The check takes it as given\n";
+    else
+      ++more;
+  }
+  if (more > 0) std::cerr << "warning: " << more << " more parts with a thickness larger than the part\n";
 }
 
 std::size_t found(const contact::PenetrationReport& r) { return r.nodes.size() + r.edges.size() + r.perforations.size(); }
@@ -255,6 +291,7 @@ int run_penetration(const PenetrationArgs& a, const std::string& fix_option_give
 
   std::cout << a.deck << "\n" << units_line(units, criteria->defaults.target_size) << "\n";
   std::cout << "lengths (thickness, depth, distance) in " << unit << "; min depth " << a.min_depth << " " << unit << "\n";
+  warn_implausible_thickness(model, unit);
   const quality::QualityEvaluator& q0 = doc->quality(*criteria);
   const std::size_t failed_before = q0.total().failed, warned_before = q0.total().warned;
 
@@ -358,7 +395,9 @@ int run_penetration(const PenetrationArgs& a, const std::string& fix_option_give
               << after.perforations.size() << " perforations; max depth " << max_depth(after) << " " << unit << "\n";
     if (found(after) > 0) {
       print_pairs(std::cout, doc->model(), after, unit);
-      std::cout << "  left: " << fixed.remaining_by_reason[0] << " locked on both sides, " << fixed.remaining_by_reason[1]
+      // The reasons are the fix's own, before the written-deck guard put nodes back.
+      std::cout << "  left" << (judged->restored > 0 ? " (as the fix ended, before the rounding guard put nodes back)" : "")
+                << ": " << fixed.remaining_by_reason[0] << " locked on both sides, " << fixed.remaining_by_reason[1]
                 << " would make elements fail, " << fixed.remaining_by_reason[2] << " at the iteration limit\n";
       for (std::size_t k = 0; k < fixed.remaining.size() && k < a.where; ++k) {
         const contact::RemainingItem& r = fixed.remaining[k];

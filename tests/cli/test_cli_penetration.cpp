@@ -222,3 +222,30 @@ TEST_CASE("edit: the fix_penetrations operation fixes the sample as one step") {
   const CliRun again = run_cli("penetration_edit_again", "penetration " + q(out));
   CHECK(again.status == 0);
 }
+
+TEST_CASE("penetration: a thickness larger than its part is named on stderr before the check") {
+  // Two 2 x 2 mm plates 1 mm apart, each with a 100 mm thickness (a deck that mixes units):
+  // the check takes it as given, so each penetrates the other, and the warning says why.
+  const fs::path dir = output_dir("penetration_thick");
+  const fs::path deck = dir / "thick.k";
+  {
+    std::ofstream out(deck);
+    out << "*KEYWORD\n*PART\nplate a\n         1         1         1\n*SECTION_SHELL\n         1\n"
+           "     100.0     100.0     100.0     100.0\n*PART\nplate b\n         2         2         1\n*SECTION_SHELL\n"
+           "         2\n       1.0       1.0       1.0       1.0\n*NODE\n"
+           "       1             0.0             0.0             0.0\n"
+           "       2             2.0             0.0             0.0\n"
+           "       3             2.0             2.0             0.0\n"
+           "       4             0.0             2.0             0.0\n"
+           "       5             0.0             0.0             1.0\n"
+           "       6             2.0             0.0             1.0\n"
+           "       7             2.0             2.0             1.0\n"
+           "       8             0.0             2.0             1.0\n"
+           "*ELEMENT_SHELL\n       1       1       1       2       3       4\n       2       2       5       6       7       8\n*END\n";
+  }
+  const CliRun r = run_cli("penetration_thick_run", "penetration " + q(deck));
+  INFO(r.err);
+  CHECK(r.status == 1);
+  CHECK(r.err.find("warning: part 1 'plate a': thickness 100 mm is larger than the part itself") != std::string::npos);
+  CHECK(r.err.find("part 2 'plate b'") == std::string::npos);  // 1 mm on a 2.8 mm plate is plausible
+}
