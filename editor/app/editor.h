@@ -474,7 +474,8 @@ class Editor {
   PenetrationPanel penetration_panel_;
   std::shared_ptr<const contact::PenetrationReport> penetration_report_;  // the last check, at penetration_state_
   std::uint64_t penetration_state_ = 0;
-  engine::FieldDisplay field_shown_;  // the edited deck's field as last uploaded (location, threshold)
+  engine::FieldDisplay field_shown_;
+  engine::Legend field_legend_;  // the edited deck's field legend (fields::field_legend), for draw_field_legend  // the edited deck's field as last uploaded (location, threshold)
   bool dirty_field_ = true;
   ViewPreset preset_ = ViewPreset::kIso;  // the last view preset chosen (refit when the views split)
   double press_x_ = 0, press_y_ = 0, last_x_ = 0, last_y_ = 0;

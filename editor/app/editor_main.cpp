@@ -148,7 +148,7 @@ Status Editor::upload(View& v) {
     const engine::ColorMap maps[] = {engine::ColorMap::kRainbow, engine::ColorMap::kViridis,
                                      engine::ColorMap::kCoolWarm, engine::ColorMap::kGray};
     fields::prepare_display(f, {.map = f.map_fixed ? std::nullopt : std::optional(maps[ui_.color_map])});
-    if (&d == &*doc_) field_shown_ = fields::field_display(f);  // its threshold hides the undefined values
+    if (&d == &*doc_) field_shown_ = fields::field_display(f), field_legend_ = fields::field_legend(f);
     if (Status s = v.renderer->set_field(f.values); !s) return s;
     if (Status s = v.renderer->set_color_map(f.map); !s) return s;
   } else if (&d == &*doc_) {

@@ -163,7 +163,11 @@ void Editor::draw_history() {
 
 void Editor::draw_field_legend() {
   const bool relax_map = ui_.field == FieldChoice::kRelaxMap;  // the relaxation panel's maps
-  if ((ui_.field != FieldChoice::kStateDisplacement && !relax_map) || !window_) return;
+  // Other continuous fields: the title and rows of editor/common/fields.h (quality is discrete).
+  const bool module_field = ui_.field != FieldChoice::kStateDisplacement && !relax_map &&
+                            ui_.field != FieldChoice::kPart && ui_.field != FieldChoice::kQuality &&
+                            field_shown_.location != engine::FieldLocation::kNone;
+  if ((ui_.field != FieldChoice::kStateDisplacement && !relax_map && !module_field) || !window_) return;
   const View& edited = views_[1].target ? views_[1] : views_[0];
   if (!edited.target) return;
   int fw = 0, fh = 0, ww = 0, wh = 0;
@@ -175,8 +179,10 @@ void Editor::draw_field_legend() {
   const engine::ColorMap map = maps[ui_.color_map];
   const float lo = relax_map ? relax_panel_.range[0] : ui_.range[0], hi = relax_map ? relax_panel_.range[1] : ui_.range[1];
   ImDrawList* dl = ImGui::GetForegroundDrawList();
-  const std::string title = relax_map ? relax_map_title() : "displacement from " + state_label(compare_.chosen(doc_->doc)) + " [" +
-                            unit_name(doc_->units.length) + "]";
+  const std::string title = module_field ? field_legend_.title
+                            : relax_map ? relax_map_title()
+                                        : "displacement from " + state_label(compare_.chosen(doc_->doc)) + " [" +
+                                              unit_name(doc_->units.length) + "]";
   const float right = float(edited.x + int(edited.target->width())) * to_window - 16;
   const float bar_w = 18, bar_h = std::min(240.0f, float(edited.target->height()) * to_window * 0.45f);
   const ImVec2 size = ImGui::CalcTextSize(title.c_str());
@@ -200,6 +206,17 @@ void Editor::draw_field_legend() {
     const std::string text = engine::legend_label(hi - (double(hi) - lo) * k / (kTicks - 1));
     dl->AddLine(ImVec2(x0 + bar_w, y), ImVec2(x0 + bar_w + 5, y), IM_COL32(60, 60, 70, 255));
     dl->AddText(ImVec2(x0 + bar_w + 8, y - size.y * 0.5f), IM_COL32(20, 20, 30, 255), text.c_str());
+  }
+  if (!module_field) return;
+  // The module's rows (perforated, undefined) with their counts, above the box.
+  float ry = y0 - 8;
+  for (const engine::LegendEntry& e : field_legend_.classes) {
+    const std::string row = e.label + ": " + std::to_string(e.count);
+    ry -= size.y + 4;
+    dl->AddRectFilled(ImVec2(x0 - 8, ry - 2), ImVec2(right + 8, ry + size.y + 2), IM_COL32(255, 255, 255, 225));
+    dl->AddRectFilled(ImVec2(x0, ry + 2), ImVec2(x0 + size.y - 4, ry + size.y - 2),
+                      IM_COL32(e.color[0], e.color[1], e.color[2], 255));
+    dl->AddText(ImVec2(x0 + size.y + 2, ry), IM_COL32(20, 20, 30, 255), row.c_str());
   }
 }
 
