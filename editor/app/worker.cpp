@@ -18,21 +18,21 @@ void JobContext::set_progress(double fraction, std::string text) {
   if (!text.empty()) text_ = std::move(text);
 }
 
-relax::RelaxControl JobContext::relax_control(std::string what, int max_iterations, double tolerance) {
+relax::RelaxControl JobContext::relax_control(int max_iterations, double tolerance) {
   struct State {
     double first_move = 0;
   };
   auto state = std::make_shared<State>();
   relax::RelaxControl c;
   c.cancel = &cancel_;
-  c.progress = [this, state, what = std::move(what), max_iterations, tolerance](int iteration, double max_move) {
+  c.progress = [this, state, max_iterations, tolerance](int iteration, double max_move) {
     double f = max_iterations > 0 ? double(iteration) / max_iterations : 0.0;
     if (state->first_move <= 0 && max_move > 0) state->first_move = max_move;
     // The full method's largest move shrinks about geometrically toward the tolerance.
     if (state->first_move > tolerance && max_move > 0 && tolerance > 0)
       f = std::max(f, std::log(state->first_move / std::max(max_move, tolerance)) / std::log(state->first_move / tolerance));
     char buf[160];
-    std::snprintf(buf, sizeof buf, "%s: iteration %d, largest move %.3g", what.c_str(), iteration, max_move);
+    std::snprintf(buf, sizeof buf, "iteration %d, largest move %.3g", iteration, max_move);  // the job's name says what
     set_progress(0.95 * f, buf);  // the rest: polish, guard and the edit
   };
   return c;
@@ -170,7 +170,7 @@ Worker::Function relax_job(edit::Document& doc, const relax::RelaxParams& params
     params.movable = *movable;
     const char* what = params.method == relax::Method::kHierarchical ? "hierarchical relaxation" : "relaxation";
     JobOutcome o;
-    const relax::RelaxControl control = ctx.relax_control(what, params.max_iterations, params.tolerance);
+    const relax::RelaxControl control = ctx.relax_control(params.max_iterations, params.tolerance);
     Result<relax::RelaxResult> r = relax::relax(d->model(), topo, params, control, prepared);
     if (!r) {
       o.state = JobOutcome::State::kFailed;

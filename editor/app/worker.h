@@ -69,7 +69,7 @@ class JobContext {
   // relax()'s hooks: the flag above, and progress from the iteration count against
   // `max_iterations` and, for the full method, the largest move against `tolerance` (converging
   // geometrically: log(first / now) over log(first / tolerance)), whichever is further.
-  relax::RelaxControl relax_control(std::string what, int max_iterations, double tolerance);
+  relax::RelaxControl relax_control(int max_iterations, double tolerance);
 
  private:
   friend class Worker;

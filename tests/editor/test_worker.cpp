@@ -51,6 +51,10 @@ TEST_CASE("relax job: the edit relax_edit returns, applied once by poll") {
   CHECK_FALSE(w.start("another", [](JobContext&) { return JobOutcome{}; }));  // one at a time
   w.wait();
   CHECK(doc.history().undo_count() == 0);  // computed, not applied yet
+  const std::optional<JobProgress> p = w.progress();  // still shown until poll() takes it
+  REQUIRE(p);
+  CHECK(p->name == "relax");
+  CHECK(p->fraction == 1.0);
   std::optional<JobOutcome> o = w.poll(&doc);
   REQUIRE(o);
   CHECK(o->state == JobOutcome::State::kDone);
