@@ -11,6 +11,8 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -454,6 +456,8 @@ void test_pair(const Prepared& p, std::uint32_t a, std::uint32_t b, Hits& out) {
   edges_through(eb, nb, b, a);
 }
 
+std::vector<std::string> thickness_warnings(const Prepared& p);
+
 // Sorts and reduces the hits of all threads into the report.
 PenetrationReport reduce(const Prepared& p, std::vector<Hits>& parts) {
   const Model& m = p.m;
@@ -699,6 +703,7 @@ Result<PenetrationReport> check_penetrations_reference(const Model& model, const
   });
   std::vector<Hits> all(hits.begin(), hits.end());
   PenetrationReport r = reduce(p, all);
+  r.warnings = thickness_warnings(p);
   r.check_seconds = seconds_since(t0);
   return r;
 }
@@ -812,28 +817,73 @@ Status build_scenes(const Prepared& p, PartScenes& ps) {
   return ok_status();
 }
 
-struct CollideContext {
+// One shell's box against a part's scene: an Embree point query with the sphere round the
+// box, so each query can be cut short when the work budget is spent (rtcCollide cannot).
+struct BoxQuery {
   const Prepared* p;
-  const std::vector<std::uint32_t>* shells0;
-  const std::vector<std::uint32_t>* shells1;
-  const std::vector<RTCBounds>* boxes0;
-  const std::vector<RTCBounds>* boxes1;
-  tbb::enumerable_thread_specific<Hits>* hits;
+  const std::vector<std::uint32_t>* shells;  // of the queried part, by primID
+  const std::vector<RTCBounds>* boxes;
+  RTCBounds box;
+  std::uint32_t shell;
+  bool same_part;
+  Hits* hits;
+  std::size_t tested = 0;
+  std::size_t budget;
+  std::atomic<bool>* over;
 };
 
-void on_collide(void* user, RTCCollision* collisions, unsigned count) {
-  auto* c = static_cast<CollideContext*>(user);
-  Hits& h = c->hits->local();
-  for (unsigned i = 0; i < count; ++i) {
-    // Embree reports leaf pairs whose nodes meet; the primitives' own boxes cull most.
-    const RTCBounds& x = (*c->boxes0)[collisions[i].primID0];
-    const RTCBounds& y = (*c->boxes1)[collisions[i].primID1];
-    if (x.lower_x > y.upper_x || y.lower_x > x.upper_x || x.lower_y > y.upper_y || y.lower_y > x.upper_y ||
-        x.lower_z > y.upper_z || y.lower_z > x.upper_z)
-      continue;
-    const std::uint32_t a = (*c->shells0)[collisions[i].primID0], b = (*c->shells1)[collisions[i].primID1];
-    if (a != b) test_pair(*c->p, a, b, h);
+bool on_box_query(RTCPointQueryFunctionArguments* args) {
+  auto* c = static_cast<BoxQuery*>(args->userPtr);
+  if (c->over->load(std::memory_order_relaxed)) {
+    args->query->radius = 0;  // nothing more will be tested: shrink the search to a point
+    return true;
   }
+  const RTCBounds& x = c->box;
+  const RTCBounds& y = (*c->boxes)[args->primID];
+  if (x.lower_x > y.upper_x || y.lower_x > x.upper_x || x.lower_y > y.upper_y || y.lower_y > x.upper_y ||
+      x.lower_z > y.upper_z || y.lower_z > x.upper_z)
+    return false;
+  const std::uint32_t b = (*c->shells)[args->primID];
+  if (b == c->shell || (c->same_part && b < c->shell)) return false;  // each unordered pair once
+  test_pair(*c->p, c->shell, b, *c->hits);
+  if (++c->tested > c->budget) c->over->store(true, std::memory_order_relaxed);
+  return false;
+}
+
+// Median edge length of each part (edges 0-1 and 1-2 of its usable shells: enough to judge
+// the element size) against its largest thickness: a thickness many elements wide is almost
+// always a wrong thickness or length unit, and makes the check test many pairs per shell.
+std::vector<std::string> thickness_warnings(const Prepared& p) {
+  const Model& m = p.m;
+  const std::size_t np = m.parts.size();
+  std::vector<std::vector<double>> lengths(np);
+  std::vector<double> thickest(np, 0.0);
+  for (std::size_t s = 0; s < m.shells.size(); ++s) {
+    if (!p.usable(s)) continue;
+    const std::uint32_t part = m.shells.part[s];
+    if (!(p.checked[part] || p.target[part])) continue;
+    const auto& q = m.shells.nodes[s];
+    for (int k = 0; k < 2; ++k) {
+      const double l = norm(node_position(m, q[static_cast<std::size_t>(k + 1)]) - node_position(m, q[static_cast<std::size_t>(k)]));
+      if (std::isfinite(l) && l > 0) lengths[part].push_back(l);
+    }
+    thickest[part] = std::max(thickest[part], p.t.shell[s]);
+  }
+  std::vector<std::string> out;
+  for (std::size_t part = 0; part < np; ++part) {
+    std::vector<double>& l = lengths[part];
+    if (l.empty()) continue;
+    std::nth_element(l.begin(), l.begin() + static_cast<std::ptrdiff_t>(l.size() / 2), l.end());
+    const double median = l[l.size() / 2];
+    if (!(thickest[part] > 10 * median)) continue;
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "part %lld '%s': thickness %g is larger than 10x its median edge length %g; the thickness or the "
+                  "length unit is probably wrong",
+                  static_cast<long long>(m.parts[part].label), m.parts[part].title.c_str(), thickest[part], median);
+    out.emplace_back(text);
+  }
+  return out;
 }
 
 }  // namespace
@@ -861,14 +911,54 @@ Result<PenetrationReport> check_penetrations(const Model& model, const Penetrati
       pairs.emplace_back(i, j);
     }
   }
+  std::size_t usable = 0;
+  for (const auto& list : ps.shells) usable += list.size();
+  const std::size_t budget =
+      options.max_candidate_pairs ? options.max_candidate_pairs : 200 * usable + 1'000'000;
+  std::vector<std::string> warnings = thickness_warnings(p);
+  std::atomic<bool> over{false};
+  std::atomic<std::size_t> tested{0};
   tbb::enumerable_thread_specific<Hits> hits;
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t k) {
     const auto [i, j] = pairs[k];
-    CollideContext c{&p, &ps.shells[i], &ps.shells[j], &ps.boxes[i], &ps.boxes[j], &hits};
-    rtcCollide(ps.scene[i], ps.scene[j], on_collide, &c);
+    const std::vector<std::uint32_t>& from = ps.shells[i];
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, from.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+      Hits& h = hits.local();
+      for (std::size_t a = r.begin(); a != r.end() && !over.load(std::memory_order_relaxed); ++a) {
+        const RTCBounds& box = ps.boxes[i][a];
+        BoxQuery c{&p, &ps.shells[j], &ps.boxes[j], box, from[a], i == j, &h, 0, budget, &over};
+        const double cx = (double{box.lower_x} + box.upper_x) / 2, cy = (double{box.lower_y} + box.upper_y) / 2,
+                     cz = (double{box.lower_z} + box.upper_z) / 2;
+        const double dx = double{box.upper_x} - box.lower_x, dy = double{box.upper_y} - box.lower_y,
+                     dz = double{box.upper_z} - box.lower_z;
+        RTCPointQuery q;
+        q.x = static_cast<float>(cx);
+        q.y = static_cast<float>(cy);
+        q.z = static_cast<float>(cz);
+        q.time = 0;
+        // The sphere holds the whole box, rounded up for the float centre.
+        q.radius = up(std::sqrt(dx * dx + dy * dy + dz * dz) * 0.5 * (1 + 1e-6) +
+                      1e-6 * (std::abs(cx) + std::abs(cy) + std::abs(cz)) + 1e-30);
+        RTCPointQueryContext ctx;
+        rtcInitPointQueryContext(&ctx);
+        rtcPointQuery(ps.scene[j], &q, &ctx, on_box_query, &c);
+        if (tested.fetch_add(c.tested, std::memory_order_relaxed) + c.tested > budget)
+          over.store(true, std::memory_order_relaxed);
+      }
+    });
   });
+  if (over.load()) {
+    std::string cause = warnings.empty() ? "the thicknesses are large against the element sizes" : warnings.front();
+    return make_error(ErrorCode::kInvalidArgument,
+                      "penetration check stopped after " + std::to_string(budget) +
+                          " candidate shell pairs (the work budget, " +
+                          (options.max_candidate_pairs ? std::string("max_candidate_pairs") : std::string("200 per shell")) +
+                          "): " + cause,
+                      {}, 0, 0, "penetration");
+  }
   std::vector<Hits> all(hits.begin(), hits.end());
   PenetrationReport r = reduce(p, all);
+  r.warnings = std::move(warnings);
   r.build_seconds = build_seconds;
   r.check_seconds = seconds_since(t1);
   return r;

@@ -53,6 +53,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "core/base/index.h"
@@ -76,6 +77,11 @@ struct PenetrationOptions {
   // Bound on edge contacts and on perforations each thread collects (memory stays bounded on
   // nonsense input such as a thickness larger than the model); beyond it `truncated` is set.
   std::size_t max_records = 10'000'000;
+  // Work budget of the fast path: shell pairs handed to the exact tests. 0 = automatic,
+  // 200 per usable shell plus 1e6 (real decks test ~10-30). Beyond it the check stops with
+  // kInvalidArgument naming the likely cause (a thickness or length unit off by orders), so a
+  // hostile deck never runs for hours.
+  std::size_t max_candidate_pairs = 0;
 };
 
 // One penetrating node against the deepest shell of one part.
@@ -129,6 +135,10 @@ struct PenetrationReport {
   std::vector<Perforation> perforations;   // sorted by (edge, shell)
   std::vector<PartPairSummary> pairs;      // sorted by (part, other part)
   std::vector<PartIndex> parts_without_thickness;  // skipped; sorted
+  // Suspicious input found up front, one line each, in part order: a part whose thickness is
+  // larger than 10x its median edge length (the thickness or the length unit is probably wrong;
+  // the check then tests many shell pairs per shell).
+  std::vector<std::string> warnings;
   // Per model node: the largest depth of its node penetrations and of the edge contacts whose
   // edges (either side) end at it, 0 where none (float: a colour-map field).
   std::vector<float> node_depth;
@@ -142,11 +152,12 @@ struct PenetrationReport {
 };
 
 // The check, fast path: a bounding-volume hierarchy per part (Embree user geometry, each
-// shell's box grown by half its largest thickness), candidate shell pairs from rtcCollide of
-// the part pairs whose boxes meet, TBB-parallel exact tests in double. Cost: the scenes, plus
+// shell's box grown by half its largest thickness), candidate shell pairs from a box query of
+// each shell into the parts whose boxes meet its part's, TBB-parallel exact tests in double. Cost: the scenes, plus
 // the shell pairs closer than their thicknesses (on nonsense input where a thickness dwarfs
-// the mesh, every pair: quadratic, though memory stays bounded). Errors: kInvalidArgument for a part index out of
-// range or within_part_rings < 1; kInternal when Embree fails.
+// the mesh, every pair: quadratic, though memory stays bounded; the work budget
+// max_candidate_pairs stops it with an error first). Errors: kInvalidArgument for a part index out of
+// range or within_part_rings < 1, or the work budget exceeded; kInternal when Embree fails.
 Result<PenetrationReport> check_penetrations(const Model& model, const PenetrationOptions& options);
 
 // The same result by brute force over all shell pairs (a bounding-sphere reject, then the

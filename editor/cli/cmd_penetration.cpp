@@ -318,6 +318,7 @@ int run_penetration(const PenetrationArgs& a, const std::string& fix_option_give
               << r->perforations.size() << " perforations; max depth " << max_depth(*r) << " " << unit << "\n";
     print_pairs(std::cout, model, *r, unit);
     print_perforations(std::cout, model, *r, a.where);
+    for (const std::string& w : r->warnings) std::cout << "  warning: " << w << "\n";
     if (!r->parts_without_thickness.empty()) {
       std::cout << "  not checked, no thickness (section, property or element values):";
       for (std::size_t k = 0; k < r->parts_without_thickness.size(); ++k)
@@ -334,6 +335,7 @@ int run_penetration(const PenetrationArgs& a, const std::string& fix_option_give
     nlohmann::ordered_json without = nlohmann::ordered_json::array();
     for (contact::PartIndex p : r->parts_without_thickness) without.push_back(part_json(model, p));
     j["parts_without_thickness"] = std::move(without);
+    j["warnings"] = r->warnings;
     status = found(*r) > 0 ? kExitProblem : kExitOk;
   } else {
     const Model before = model;

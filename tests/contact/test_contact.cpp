@@ -461,3 +461,58 @@ TEST_CASE("one thread or many, deleted shells skipped, bad options refused") {
   depth.min_depth = -1;
   CHECK_FALSE(check_penetrations_reference(m, depth).ok());
 }
+
+namespace {
+
+// Two 12 x 12 plates of 1 mm cells, 0.5 apart, with a thickness 20x the element size: every
+// node penetrates the other plate, every shell box meets ~hundreds of the other's.
+Model thick_plates(double thickness) {
+  Model m;
+  const std::uint32_t a = add_part(m, 1, thickness), b = add_part(m, 2, thickness);
+  add_plate(m, a, 12, 12, 1.0, 0, 0, 0);
+  add_plate(m, b, 12, 12, 1.0, 0.3, 0.2, 0.5);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("a thickness 20x the element size: fast path equals the reference, and the report warns") {
+  const Model m = thick_plates(20.0);
+  const PenetrationReport r = check(m);
+  CHECK(r.nodes.size() == 2 * 13 * 13);  // each node against the other plate's deepest shell
+  REQUIRE(r.warnings.size() == 2);
+  CHECK(r.warnings[0] ==
+        "part 1 'part 1': thickness 20 is larger than 10x its median edge length 1; the thickness or the length unit "
+        "is probably wrong");
+  auto ref = check_penetrations_reference(m, {});
+  REQUIRE(ref.ok());
+  CHECK(ref->warnings == r.warnings);
+  // A sane thickness warns of nothing.
+  CHECK(check(thick_plates(0.8)).warnings.empty());
+}
+
+TEST_CASE("the work budget stops a check that would test too many shell pairs, naming the cause") {
+  const Model m = thick_plates(20.0);
+  PenetrationOptions o;
+  o.max_candidate_pairs = 100;  // the model has ~20000 candidate pairs
+  auto r = check_penetrations(m, o);
+  REQUIRE_FALSE(r.ok());
+  CHECK(r.error().code == ErrorCode::kInvalidArgument);
+  const std::string message = r.error().message;
+  CAPTURE(message);
+  CHECK(message.find("work budget") != std::string::npos);
+  CHECK(message.find("part 1 'part 1': thickness 20 is larger than 10x its median edge length 1") != std::string::npos);
+  o.max_candidate_pairs = 1'000'000;
+  CHECK(check_penetrations(m, o).ok());
+}
+
+TEST_CASE("the battery pack deck (thickness 0.1 on 0.0006 edges): stopped by the work budget in seconds, cause named") {
+  auto d = io::read_deck(test::model_path("nastran/battery_pack.bdf"));
+  REQUIRE(d.ok());
+  auto r = check_penetrations(d->model, {});
+  REQUIRE_FALSE(r.ok());
+  const std::string message = r.error().message;
+  CAPTURE(message);
+  CHECK(message.find("work budget, 200 per shell") != std::string::npos);
+  CHECK(message.find("'Battery.00': thickness 0.1 is larger than 10x its median edge length") != std::string::npos);
+}
