@@ -62,6 +62,30 @@ void add_int_line(std::string& out, std::initializer_list<Label> values) {
 class CardLine {
  public:
   void put_int(std::size_t col, std::size_t width, Label value) {
+    if (size_ == col && width == kIntWidth && value >= 0 && value <= 9'999'999'999) {
+      // The next 10-column field (ids and labels, most of the deck): digits written backwards
+      // from its end two at a time, blanks before them, no copy.
+      static constexpr char kPairs[] =
+          "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+          "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+          "8081828384858687888990919293949596979899";
+      std::memset(text_ + col, ' ', kIntWidth);
+      char* end = text_ + col + kIntWidth;
+      auto u = static_cast<std::uint64_t>(value);
+      while (u >= 100) {
+        end -= 2;
+        std::memcpy(end, kPairs + 2 * (u % 100), 2);
+        u /= 100;
+      }
+      if (u >= 10) {
+        end -= 2;
+        std::memcpy(end, kPairs + 2 * u, 2);
+      } else {
+        *--end = static_cast<char>('0' + u);
+      }
+      size_ = col + kIntWidth;
+      return;
+    }
     char buf[32];
     const auto r = std::to_chars(buf, buf + sizeof buf, value);
     const std::size_t n = static_cast<std::size_t>(r.ptr - buf);
