@@ -125,6 +125,7 @@ class Fixer {
     st.failed_before = quality_.total().failed, st.warned_before = quality_.total().warned;
     st.margin = p_.margin >= 0 ? p_.margin : 0.0;
 
+    PenetrationReport best_report;
     for (int iteration = 0;; ++iteration) {
       const Clock::time_point tc = Clock::now();
       Result<PenetrationReport> checked = check_penetrations(work_, p_.check);
@@ -134,6 +135,12 @@ class Fixer {
       if (iteration == 0) out.before = report;
       const std::size_t left = report.nodes.size() + report.edges.size() + report.perforations.size();
       if (control.progress) control.progress(iteration, left);
+      // The best state so far (the input counts): what the fix falls back to (before
+      // this iteration pushes).
+      if (iteration == 0 || better(report, best_report)) {
+        best_x_ = work_.nodes.x, best_y_ = work_.nodes.y, best_z_ = work_.nodes.z;
+        best_report = report;
+      }
       bool stop = false;
       if (left == 0) st.stop = FixStop::kClean, stop = true;
       else if (control.cancel && control.cancel->load()) st.stop = FixStop::kCancelled, stop = true;
@@ -157,7 +164,13 @@ class Fixer {
         }
       }
       if (stop) {
-        out.after = std::move(report);
+        if (st.stop != FixStop::kCancelled && better(best_report, report)) {
+          keep_best();
+          st.stop = FixStop::kKeptBest;
+          out.after = std::move(best_report);
+        } else {
+          out.after = std::move(report);
+        }
         break;
       }
     }
@@ -167,6 +180,23 @@ class Fixer {
   }
 
  private:
+  // Fewer perforations, or as many and fewer penetrations and edge contacts.
+  static bool better(const PenetrationReport& a, const PenetrationReport& b) {
+    const std::size_t ea = a.nodes.size() + a.edges.size(), eb = b.nodes.size() + b.edges.size();
+    return a.perforations.size() < b.perforations.size() || (a.perforations.size() == b.perforations.size() && ea < eb);
+  }
+
+  // Puts work_ back to the best state's positions and brings the quality evaluation along.
+  void keep_best() {
+    std::vector<std::uint32_t> changed;
+    for (std::size_t i = 0; i < work_.nodes.size(); ++i)
+      if (work_.nodes.x[i] != best_x_[i] || work_.nodes.y[i] != best_y_[i] || work_.nodes.z[i] != best_z_[i]) {
+        work_.nodes.x[i] = best_x_[i], work_.nodes.y[i] = best_y_[i], work_.nodes.z[i] = best_z_[i];
+        changed.push_back(static_cast<std::uint32_t>(i));
+      }
+    if (!changed.empty()) quality_.update(work_, topo_, changed);
+  }
+
   // Held nodes: locked flags, the caller's lock, rigid parts and bodies unless unlocked.
   void hold(FixStats& st) {
     const std::size_t n = input_.nodes.size();
@@ -559,6 +589,7 @@ class Fixer {
   std::vector<std::uint8_t> guard_pulled_, touched_, pushed_ever_;  // per node
   std::vector<std::uint32_t> field_nodes_;
   std::vector<Vec3> field_step_;
+  std::vector<double> best_x_, best_y_, best_z_;  // positions of the best check so far
 };
 
 }  // namespace
@@ -569,6 +600,7 @@ std::string_view fix_stop_name(FixStop s) {
     case FixStop::kNoProgress: return "no progress";
     case FixStop::kIterationLimit: return "iteration limit";
     case FixStop::kCancelled: return "cancelled";
+    case FixStop::kKeptBest: return "kept the best state";
   }
   return "clean";
 }

@@ -50,8 +50,10 @@
 //
 // Stopping: when the check finds nothing above min_depth (FixParams::check.min_depth, the
 // tolerance; perforations always count), when an iteration moves no node (every push held:
-// locked or held back by the guard), at max_iterations, or when cancelled. What remains is
-// listed with its reason.
+// locked or held back by the guard), at max_iterations, or when cancelled. Except when
+// cancelled, the result is the best state any check saw (fewest perforations, then fewest
+// penetrations and edge contacts; the input counts): a fix whose pushes made new crossings
+// goes back to it (FixStop::kKeptBest). What remains is listed with its reason.
 //
 // Units: the model's length unit throughout (depths, margin, falloff, displacements).
 // Threads: the check, the quality evaluation and the geodesic march use TBB; the result does
@@ -120,8 +122,13 @@ enum class FixStop : std::uint8_t {
   kNoProgress,      // an iteration moved no node: every push is locked or held back by the guard
   kIterationLimit,  // max_iterations reached with something left
   kCancelled,
+  // At the iteration limit or without progress, the last check found more than an earlier one
+  // (more perforations, or as many and more penetrations and edge contacts: pushes out of one
+  // crossing made others, as on decks whose stiffeners cross the skin by design); the
+  // positions of the best check are kept, so the fix never ends worse than it found the model.
+  kKeptBest,
 };
-std::string_view fix_stop_name(FixStop s);  // "clean", "no progress", "iteration limit", "cancelled"
+std::string_view fix_stop_name(FixStop s);  // "clean", "no progress", "iteration limit", "cancelled", "kept the best state"
 
 // Why something is left after the fix.
 enum class RemainReason : std::uint8_t {

@@ -16,6 +16,8 @@
 #include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "core/topology/topology.h"
+#include "core/io/deck_io.h"
+#include "tests/support/test_paths.h"
 
 using namespace mw;
 using namespace mw::contact;
@@ -435,4 +437,24 @@ TEST_CASE("fix: mid-side nodes of second-order shells follow their edges and are
     mids_moved += !same_bits(after.nodes.z[n], m.nodes.z[n]);
   }
   CHECK(mids_moved == mid.size());  // the whole plate 20 went up, its mid-side nodes with it
+}
+
+TEST_CASE("fix: never ends worse than it found a real deck (W1000BOstat: stiffeners cross the skin by design)") {
+  // Pushing one crossing back makes others there; after 10 iterations the last state has more
+  // perforations than the input, so the fix keeps the best state it saw (here the input).
+  auto d = io::read_deck(test::model_path("nastran/W1000BOstat.dat"));
+  REQUIRE(d.ok());
+  const Model& m = d->model;
+  const FixResult r = fix(m);
+  REQUIRE(r.before.perforations.size() > 0);
+  CHECK(r.after.perforations.size() <= r.before.perforations.size());
+  CHECK(r.stats.stop == FixStop::kKeptBest);
+  CHECK(fix_stop_name(r.stats.stop) == "kept the best state");
+  // The result is what it says: an independent check of the returned positions.
+  const PenetrationReport again = check(moved(m, r));
+  CHECK(again.perforations.size() == r.after.perforations.size());
+  CHECK(again.nodes.size() == r.after.nodes.size());
+  CHECK(again.edges.size() == r.after.edges.size());
+  CHECK(r.stats.newly_failing == 0);
+  CHECK(r.remaining.size() == found(r.after));
 }
