@@ -386,7 +386,21 @@ int run_penetration(const PenetrationArgs& a, const std::string& fix_option_give
               << contact::fix_stop_name(s.stop) << "; pushed " << s.pushed_nodes << " nodes, moved " << s.nodes_moved
               << " (max displacement " << s.max_displacement << " " << unit << ", fall-off radius " << s.falloff << " "
               << unit << ", margin " << s.margin << " " << unit << ")\n";
-    if (s.rigid_held > 0) std::cout << "  held " << s.rigid_held << " nodes of rigid parts (move them with --unlock EXPR)\n";
+    if (s.rigid_held > 0) {
+      std::cout << "  held " << s.rigid_held << " nodes of rigid parts (move them with --unlock EXPR)\n";
+      // Which parts, and why the deck makes them rigid: the engineer checks that a wall or
+      // dummy and not a deformable part was held.
+      const std::vector<std::string> why = rigid_reasons(before);
+      std::size_t named = 0, rigid = 0;
+      for (std::size_t p = 0; p < why.size(); ++p) {
+        if (why[p].empty()) continue;
+        if (rigid++ < a.where)
+          std::cout << "    rigid part " << part_text(before, contact::PartIndex(static_cast<std::uint32_t>(p))) << ": "
+                    << why[p] << "\n",
+              ++named;
+      }
+      if (rigid > named) std::cout << "    ... and " << rigid - named << " more rigid parts\n";
+    }
     if (held_locked > 0) std::cout << "  held " << held_locked << " nodes (--lock)\n";
     std::cout << "  the quality guard held back " << s.guard_pulled_back << " nodes"
               << (judged->restored > 0 ? ", and put back " + std::to_string(judged->restored) +

@@ -197,6 +197,12 @@ TEST_CASE("penetration: real multi-part decks are checked and fixed without a cr
     const nlohmann::json fj = read_json(fixed_report);
     CHECK(fj["criteria"]["after"]["newly_failing"].get<int>() == 0);
     CHECK(fj["after"]["penetrating_nodes"].get<int>() <= fj["before"]["penetrating_nodes"].get<int>());
+    // Rigid parts are held by default and named with the reason (car6: the pole and ground).
+    if (name == "car6_crash") {
+      CHECK(f.out.find("nodes of rigid parts") != std::string::npos);
+      CHECK(f.out.find("    rigid part ") != std::string::npos);
+      CHECK(f.out.find("*MAT_RIGID") != std::string::npos);
+    }
   }
 }
 
