@@ -36,6 +36,10 @@ void Editor::start_relax(bool wait) {
     worker_.wait();
     poll_worker();
   }
+  // Judged by the document's criteria (the crash preset scaled to the deck's unit, or what the
+  // quality panel chose), as `meshwright relax` judges by its scaled preset: relax's own default
+  // is the preset in mm, wrong for a deck in metres or inches.
+  setup->params.criteria = &doc_->criteria;
   const std::size_t rigid_locked = setup->rigid_locked;
   const std::uint64_t before = d.history().current_state();
   // The session script's relax op (editor_shell.cpp): known now, recorded once the step is applied.

@@ -165,9 +165,13 @@ Worker::Function relax_job(edit::Document& doc, const relax::RelaxParams& params
     prepared.surface = &doc.original_surface();
   }
   auto movable = std::make_shared<std::vector<std::uint8_t>>(params_in.movable.begin(), params_in.movable.end());
+  // The criteria are copied too: the caller's (the quality panel's) may change while the job runs.
+  std::shared_ptr<const quality::Criteria> criteria;
+  if (params_in.criteria) criteria = std::make_shared<const quality::Criteria>(*params_in.criteria);
   const edit::Document* d = &doc;
-  return [d, &topo, prepared, movable, params = params_in](JobContext& ctx) mutable {
+  return [d, &topo, prepared, movable, criteria, params = params_in](JobContext& ctx) mutable {
     params.movable = *movable;
+    params.criteria = criteria.get();
     const char* what = params.method == relax::Method::kHierarchical ? "hierarchical relaxation" : "relaxation";
     JobOutcome o;
     const relax::RelaxControl control = ctx.relax_control(params.max_iterations, params.tolerance);

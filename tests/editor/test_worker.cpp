@@ -11,6 +11,7 @@
 
 #include "core/edit/relax_operation.h"
 #include "core/io/deck_io.h"
+#include "core/quality/criteria.h"
 #include "core/quality/evaluator.h"
 #include "editor/app/item_probe.h"
 #include "editor/app/worker.h"
@@ -69,6 +70,41 @@ TEST_CASE("relax job: the edit relax_edit returns, applied once by poll") {
   CHECK(same(got.new_y, want.new_y));
   CHECK(same(got.new_z, want.new_z));
   CHECK_FALSE(w.poll(&doc));  // taken once
+}
+
+TEST_CASE("relax job: judged by the criteria given, copied when the job starts") {
+  // The editor passes the document's criteria (scaled to the deck's unit); the quality panel may
+  // change them while the job runs, so the job must judge by the copy taken at its start.
+  edit::Document direct = test::noisy_rail();
+  edit::Document doc = test::noisy_rail();
+  quality::Criteria strict = quality::crash_preset();
+  quality::scale_lengths(strict, 2.0);  // a different guard than relax's default
+  relax::RelaxParams params;
+  params.features = doc.feature_params();
+  params.criteria = &strict;
+  Result<edit::Edit> expected = edit::relax_edit(direct, params);
+  REQUIRE(expected.ok());
+  relax::RelaxParams defaults;
+  defaults.features = doc.feature_params();
+  Result<edit::Edit> unscaled = edit::relax_edit(direct, defaults);
+  REQUIRE(unscaled.ok());
+  CHECK_FALSE(same(only_move(*expected).new_x, only_move(*unscaled).new_x));  // the criteria matter here
+
+  auto changing = std::make_unique<quality::Criteria>(strict);
+  params.criteria = changing.get();
+  Worker w;
+  REQUIRE(w.start("relax", relax_job(doc, params)));
+  changing.reset();  // the caller's criteria are gone before the job reads them
+  w.wait();
+  std::optional<JobOutcome> o = w.poll(&doc);
+  REQUIRE(o);
+  REQUIRE(o->applied);
+  const edit::MoveNodes& got = only_move(doc.history().undo_step().edit);
+  const edit::MoveNodes& want = only_move(*expected);
+  CHECK(got.nodes == want.nodes);
+  CHECK(same(got.new_x, want.new_x));
+  CHECK(same(got.new_y, want.new_y));
+  CHECK(same(got.new_z, want.new_z));
 }
 
 TEST_CASE("relax job cancelled: the model bit for bit, no step") {
