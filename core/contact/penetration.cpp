@@ -950,7 +950,7 @@ Result<PenetrationReport> check_penetrations(const Model& model, const Penetrati
   if (over.load()) {
     std::string cause = warnings.empty() ? "the thicknesses are large against the element sizes" : warnings.front();
     return make_error(ErrorCode::kInvalidArgument,
-                      "penetration check stopped after " + std::to_string(budget) +
+                      "check stopped after " + std::to_string(budget) +
                           " candidate shell pairs (the work budget, " +
                           (options.max_candidate_pairs ? std::string("max_candidate_pairs") : std::string("200 per shell")) +
                           "): " + cause,
