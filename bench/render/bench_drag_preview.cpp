@@ -5,7 +5,10 @@
 // masks, one draw), and the release (one undo step without relaxation, the document's quality
 // updated, the renderer's moved nodes and glyphs uploaded). Median of the drag steps.
 //
-// Usage: bench_drag_preview [--elements N] [--size WxH] [--steps K]
+// --selected N also selects the N nodes nearest the grab (Renderer::set_selected_nodes), as the
+// editor does for a region picked with the selection tool, so their markers are drawn each frame.
+//
+// Usage: bench_drag_preview [--elements N] [--size WxH] [--steps K] [--selected N]
 #include <tbb/info.h>
 
 #include <algorithm>
@@ -43,12 +46,14 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   double elements = 1e6;
   unsigned w = 1070, h = 820, steps = 9;  // the editor's view beside its panel
+  std::size_t selected = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--elements") && i + 1 < argc) elements = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--size") && i + 1 < argc) std::sscanf(argv[++i], "%ux%u", &w, &h);
     else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps = unsigned(std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--selected") && i + 1 < argc) selected = std::size_t(std::atoll(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: bench_drag_preview [--elements N] [--size WxH] [--steps K]\n");
+      std::fprintf(stderr, "usage: bench_drag_preview [--elements N] [--size WxH] [--steps K] [--selected N]\n");
       return 2;
     }
   }
@@ -86,6 +91,16 @@ int main(int argc, char** argv) {
   auto r = engine::Renderer::create(**ctx, *pass);
   if (!t || !r) return 2;
   if (!(*r)->update(m, doc.topology(), doc.features().edge_bits)) return 2;
+  if (selected > 0) {
+    std::vector<std::uint32_t> order(m.nodes.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = std::uint32_t(i);
+    selected = std::min(selected, order.size());
+    std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(selected - 1), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return d2[a] < d2[b]; });
+    order.resize(selected);
+    std::sort(order.begin(), order.end());
+    if (!(*r)->set_selected_nodes(order)) return 2;
+  }
   {
     const quality::QualityEvaluator& q = doc.quality(criteria);
     if (!(*r)->set_quality(q.failed(), q.warned(), q.metrics().shape)) return 2;
@@ -136,8 +151,9 @@ int main(int argc, char** argv) {
   if (!(*r)->set_quality(q.failed(), q.warned(), q.metrics().shape)) return 2;
   if (!(*r)->draw((*t)->view(), cam, opt)) return 2;
   const double release_ms = ms_since(a);
-  std::printf("device %s, %ux%u, CPU threads %d; %zu shells, %zu nodes, region %zu nodes, %zu moved\n",
+  std::printf("device %s, %ux%u, CPU threads %d; %zu shells, %zu nodes, %zu selected, region %zu nodes, %zu moved\n",
               (*ctx)->device_name().c_str(), w, h, tbb::info::default_concurrency(), m.shells.size(), m.nodes.size(),
+              selected,
               tool.region().empty() ? std::size_t(0) : std::size_t(std::count(tool.region().begin(), tool.region().end(), 1)),
               rel->deform.nodes_moved);
   std::printf("press (grab + weights + position copy) %.1f ms\n", press_ms);
