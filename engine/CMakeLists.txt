@@ -29,6 +29,8 @@ mw_add_shader(glyph.frag kGlyphFrag)
 mw_add_shader(glyphs.comp kGlyphsComp)
 mw_add_shader(nodes.vert kNodesVert)
 mw_add_shader(nodes.frag kNodesFrag)
+mw_add_shader(nodes_point.vert kNodesPointVert)
+mw_add_shader(nodes_point.frag kNodesPointFrag)
 # Solids, beams, springs and masses (renderer_others.cpp; their edges reuse edge.vert/edge.frag).
 mw_add_shader(others_face.vert kOthersFaceVert)
 mw_add_shader(others_face.frag kOthersFaceFrag)

@@ -120,6 +120,9 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options) 
   VkPhysicalDeviceFeatures want{};
   want.independentBlend = VK_TRUE;  // the edge pass blends colour but never touches the ID attachment
   want.geometryShader = VK_TRUE;    // gl_PrimitiveID in the fill's fragment shader (shell of a pixel)
+  // Point sprites over one pixel for large node selections (Renderer); without it they stay octahedra.
+  want.largePoints = have.largePoints;
+  c->large_points_ = have.largePoints == VK_TRUE;
 
   const float prio = 1.0f;
   VkDeviceQueueCreateInfo qci{};

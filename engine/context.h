@@ -43,6 +43,8 @@ class Context {
   VkCommandPool command_pool() const { return pool_; }
   const std::string& device_name() const { return device_name_; }
   float timestamp_period_ns() const { return timestamp_period_; }
+  // Whether the largePoints feature is enabled (point sprites wider than one pixel).
+  bool large_points() const { return large_points_; }
 
   // Index of a memory type allowed by `type_bits` with all of `props`, or UINT32_MAX.
   std::uint32_t find_memory_type(std::uint32_t type_bits, VkMemoryPropertyFlags props) const;
@@ -66,6 +68,7 @@ class Context {
   VkFence fence_ = VK_NULL_HANDLE;
   std::string device_name_;
   float timestamp_period_ = 1.0f;
+  bool large_points_ = false;
   VkPhysicalDeviceMemoryProperties mem_props_{};
 };
 

@@ -20,6 +20,8 @@
 #include "glyphs.comp.h"
 #include "nodes.frag.h"
 #include "nodes.vert.h"
+#include "nodes_point.frag.h"
+#include "nodes_point.vert.h"
 #include "shell.frag.h"
 #include "shell.vert.h"
 
@@ -59,6 +61,11 @@ Result<VkShaderModule> make_module(VkDevice dev, const std::uint32_t* code, std:
 Result<std::unique_ptr<Renderer>> Renderer::create(const Context& ctx, VkRenderPass pass) {
   std::unique_ptr<Renderer> r(new Renderer(ctx));
   r->pass_ = pass;
+  if (ctx.large_points()) {
+    VkPhysicalDeviceProperties props;
+    vkGetPhysicalDeviceProperties(ctx.physical_device(), &props);
+    r->max_point_size_ = props.limits.pointSizeRange[1];
+  }
   if (Status s = r->build_pipelines(pass); !s) return s.take_error();
   if (Status s = r->create_color_map_image(); !s) return s.take_error();
   Result<std::unique_ptr<OthersLayer>> others = OthersLayer::create(ctx, pass);
@@ -143,14 +150,18 @@ Status Renderer::build_pipelines(VkRenderPass pass) {
   Result<VkShaderModule> gc = make_module(dev, kGlyphsComp, sizeof(kGlyphsComp));
   Result<VkShaderModule> nv = make_module(dev, kNodesVert, sizeof(kNodesVert));
   Result<VkShaderModule> nf = make_module(dev, kNodesFrag, sizeof(kNodesFrag));
-  for (Result<VkShaderModule>* m : {&vs, &fs, &ev, &es, &lv, &lf, &gv, &gf, &gc, &nv, &nf})
+  Result<VkShaderModule> pv = make_module(dev, kNodesPointVert, sizeof(kNodesPointVert));
+  Result<VkShaderModule> pf = make_module(dev, kNodesPointFrag, sizeof(kNodesPointFrag));
+  for (Result<VkShaderModule>* m : {&vs, &fs, &ev, &es, &lv, &lf, &gv, &gf, &gc, &nv, &nf, &pv, &pf})
     if (!*m) return m->take_error();
 
   // kind: 0 fill (triangles, depth write, ID write, pushed back), 1 interior edges (lines,
   // blended), 2 emphasised edges and 3 glyphs (triangles over the surface, no depth or ID write),
-  // 4 selected nodes behind the surface (depth GREATER, blended), 5 selected nodes in front.
+  // 4 selected nodes behind the surface (depth GREATER, blended), 5 selected nodes in front;
+  // 6 and 7 the same as point sprites (large selections).
   auto make = [&](int kind, VkShaderModule vert, VkShaderModule frag, VkPipeline* out) -> Status {
-    const bool fill = kind == 0, lines = kind == 1, hidden = kind == 4, front_nodes = kind == 5;
+    const bool fill = kind == 0, lines = kind == 1, hidden = kind == 4 || kind == 6,
+               front_nodes = kind == 5 || kind == 7, points = kind >= 6;
     VkPipelineShaderStageCreateInfo st[2]{};
     st[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert,
              "main", nullptr};
@@ -160,7 +171,9 @@ Status Renderer::build_pipelines(VkRenderPass pass) {
     vi.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO;
     VkPipelineInputAssemblyStateCreateInfo ia{};
     ia.sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO;
-    ia.topology = lines ? VK_PRIMITIVE_TOPOLOGY_LINE_LIST : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    ia.topology = lines    ? VK_PRIMITIVE_TOPOLOGY_LINE_LIST
+                  : points ? VK_PRIMITIVE_TOPOLOGY_POINT_LIST
+                           : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
     VkPipelineViewportStateCreateInfo vp{};
     vp.sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO;
     vp.viewportCount = 1;
@@ -228,6 +241,8 @@ Status Renderer::build_pipelines(VkRenderPass pass) {
   if (s2) s2 = make(3, *gv, *gf, &glyph_);
   if (s2) s2 = make(4, *nv, *nf, &nodes_hidden_);
   if (s2) s2 = make(5, *nv, *nf, &nodes_visible_);
+  if (s2) s2 = make(6, *pv, *pf, &node_points_hidden_);
+  if (s2) s2 = make(7, *pv, *pf, &node_points_visible_);
   if (s2) {
     VkComputePipelineCreateInfo cp{};
     cp.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
@@ -237,7 +252,8 @@ Status Renderer::build_pipelines(VkRenderPass pass) {
     const VkResult vr = vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cp, nullptr, &glyph_comp_);
     if (vr != VK_SUCCESS) s2 = vk_error("vkCreateComputePipelines", __FILE__, __LINE__, vr);
   }
-  for (VkShaderModule m : {*vs, *fs, *ev, *es, *lv, *lf, *gv, *gf, *gc, *nv, *nf}) vkDestroyShaderModule(dev, m, nullptr);
+  for (VkShaderModule m : {*vs, *fs, *ev, *es, *lv, *lf, *gv, *gf, *gc, *nv, *nf, *pv, *pf})
+    vkDestroyShaderModule(dev, m, nullptr);
   return s2;
 }
 
@@ -251,6 +267,8 @@ Renderer::~Renderer() {
   if (glyph_) vkDestroyPipeline(dev, glyph_, nullptr);
   if (nodes_hidden_) vkDestroyPipeline(dev, nodes_hidden_, nullptr);
   if (nodes_visible_) vkDestroyPipeline(dev, nodes_visible_, nullptr);
+  if (node_points_hidden_) vkDestroyPipeline(dev, node_points_hidden_, nullptr);
+  if (node_points_visible_) vkDestroyPipeline(dev, node_points_visible_, nullptr);
   if (feature_) vkDestroyPipeline(dev, feature_, nullptr);
   if (glyph_comp_) vkDestroyPipeline(dev, glyph_comp_, nullptr);
   if (queries_) vkDestroyQueryPool(dev, queries_, nullptr);
@@ -679,13 +697,18 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
   if (draw_any && opt.selection && selected_count_ > 0) {
     pc.mode = MW_MODE_NODES;
     pc.light_dir.z = opt.node_radius_pixels;
-    const std::uint32_t counts = selected_count_ * MW_VERTS_PER_OCTAHEDRON;
+    // Many selected nodes: one point sprite each instead of a 24-vertex octahedron (issue #16:
+    // 50,000 octahedra cost more than the rest of the frame). Small selections keep the
+    // octahedra, so their pictures stay as they were.
+    const bool sprites = selected_count_ >= kNodeSpriteThreshold && max_point_size_ > 1.0f;
+    if (sprites) pc.light_dir.z = std::min(opt.node_radius_pixels, 0.5f * max_point_size_);
+    const std::uint32_t counts = sprites ? selected_count_ : selected_count_ * MW_VERTS_PER_OCTAHEDRON;
     pc.edge_rgba = 0x59u << 24;  // behind the surface: 35 % opaque
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, nodes_hidden_);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, sprites ? node_points_hidden_ : nodes_hidden_);
     vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
     vkCmdDraw(cmd, counts, 1, 0, 0);
     pc.edge_rgba = 0xFFu << 24;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, nodes_visible_);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, sprites ? node_points_visible_ : nodes_visible_);
     vkCmdPushConstants(cmd, layout_, kPushStages, 0, sizeof(pc), &pc);
     vkCmdDraw(cmd, counts, 1, 0, 0);
   }

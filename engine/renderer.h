@@ -160,6 +160,9 @@ class Renderer {
   // The selected nodes (indices into the model of update()), drawn as small white octahedra;
   // those hidden behind the surface are drawn see-through, so the whole selection is seen.
   Status set_selected_nodes(std::span<const std::uint32_t> nodes);
+  // From this many selected nodes on, each is drawn as one point sprite (a shaded diamond, the
+  // octahedron seen from the camera) instead of an octahedron: cheap enough to drag 50,000.
+  static constexpr std::uint32_t kNodeSpriteThreshold = 4096;
   // Glyphs drawn by the last frame (read from the indirect draw count the compute pass wrote);
   // under a level of detail, the cluster markers the compute pass wrote.
   std::uint32_t last_glyph_count() const;
@@ -218,6 +221,8 @@ class Renderer {
   VkPipeline glyph_comp_ = VK_NULL_HANDLE;
   VkPipeline feature_ = VK_NULL_HANDLE;
   VkPipeline nodes_hidden_ = VK_NULL_HANDLE, nodes_visible_ = VK_NULL_HANDLE;
+  VkPipeline node_points_hidden_ = VK_NULL_HANDLE, node_points_visible_ = VK_NULL_HANDLE;
+  float max_point_size_ = 1.0f;  // pixels; 1 without the largePoints feature (no sprites then)
   Buffer selected_;
   std::uint32_t selected_count_ = 0;
   std::vector<std::uint8_t> part_visible_;  // set_part_visibility(); empty = all shown
