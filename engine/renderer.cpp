@@ -700,7 +700,7 @@ void Renderer::record(VkCommandBuffer cmd, const TargetView& t, const Camera& ca
     // Many selected nodes: one point sprite each instead of a 24-vertex octahedron (issue #16:
     // 50,000 octahedra cost more than the rest of the frame). Small selections keep the
     // octahedra, so their pictures stay as they were.
-    const bool sprites = selected_count_ >= kNodeSpriteThreshold && max_point_size_ > 1.0f;
+    const bool sprites = selected_count_ >= opt.node_sprite_threshold && max_point_size_ > 1.0f;
     if (sprites) pc.light_dir.z = std::min(opt.node_radius_pixels, 0.5f * max_point_size_);
     const std::uint32_t counts = sprites ? selected_count_ : selected_count_ * MW_VERTS_PER_OCTAHEDRON;
     pc.edge_rgba = 0x59u << 24;  // behind the surface: 35 % opaque

@@ -74,6 +74,10 @@ struct DrawOptions {
   float marker_radius_pixels = 2.5f;
   bool selection = true;            // the selected nodes (set_selected_nodes) as white octahedra
   float node_radius_pixels = 4.0f;
+  // From this many selected nodes on, each is drawn as one point sprite (a shaded diamond, the
+  // octahedron seen from the camera) instead of a 24-vertex octahedron: cheap enough to drag
+  // 50,000 (issue #16). Needs the device's largePoints; the radius is clamped to its point sizes.
+  std::uint32_t node_sprite_threshold = 4096;
   std::array<float, 4> background{1.0f, 1.0f, 1.0f, 1.0f};
   std::array<float, 4> edge_color{0.08f, 0.08f, 0.1f, 1.0f};
 };
@@ -160,9 +164,6 @@ class Renderer {
   // The selected nodes (indices into the model of update()), drawn as small white octahedra;
   // those hidden behind the surface are drawn see-through, so the whole selection is seen.
   Status set_selected_nodes(std::span<const std::uint32_t> nodes);
-  // From this many selected nodes on, each is drawn as one point sprite (a shaded diamond, the
-  // octahedron seen from the camera) instead of an octahedron: cheap enough to drag 50,000.
-  static constexpr std::uint32_t kNodeSpriteThreshold = 4096;
   // Glyphs drawn by the last frame (read from the indirect draw count the compute pass wrote);
   // under a level of detail, the cluster markers the compute pass wrote.
   std::uint32_t last_glyph_count() const;
