@@ -157,7 +157,11 @@
 // Fields (editor/common/fields.h, shared with `meshwright render`: values, unit, default range,
 // title): part, quality, a metric, thickness (undefined grey where unknown), displacement (vs
 // the reference deck or the chosen state), distance (to the reference deck's surface, else to
-// the deck as opened). --actions field:thickness, field:distance choose the last two.
+// the deck as opened), distance between parts (issue 17: the nodes of the "from parts" box's
+// parts coloured by their signed distance to the surface of the "to parts" box's, along the
+// target's normal, coolwarm, in the deck unit; flanges read best with a range of a few mm).
+// --actions field:thickness, field:distance, field:part-distance:FROM;TO (selection
+// expressions naming whole parts) choose them; field-range:LO/HI sets a fixed colour range.
 //
 // The quality panel (editor/app/quality_panel.h; editor_quality.cpp): the criteria (preset or
 // criteria file), editable thresholds of the default set (a change re-evaluates), failed and
@@ -259,7 +263,7 @@ enum class RecoverChoice { kAsk, kYes, kNo };
 
 // The field menu; the values, unit, range and title come from editor/common/fields.h.
 enum class FieldChoice { kPart, kQuality, kMetric, kThickness, kDisplacement, kStateDisplacement, kDistance, kRelaxMap,
-                         kPenetration };
+                         kPenetration, kPartDistance };
 
 struct UiState {
   FieldChoice field = FieldChoice::kPart;
@@ -267,6 +271,9 @@ struct UiState {
   int color_map = 0;
   float range[2] = {0, 1};
   bool auto_range = true;
+  // The part-distance field (issue 17): the nodes of `distance_from`'s parts coloured by their
+  // signed distance to the surface of `distance_to`'s (selection expressions naming whole parts).
+  char distance_from[256] = "all", distance_to[256] = "all";
   bool glyphs = true, edges = true, features = true, dual = false, perspective = true;
   bool lod = true;  // level of detail where shells are a few pixels (engine/lod.h)
   std::string pick_text = "click an element to pick it";

@@ -248,6 +248,29 @@ bool Editor::run_action(const std::string& action) {
     ui_.field = action == "field:thickness" ? FieldChoice::kThickness : FieldChoice::kDistance;
     dirty_field_ = true;
     ui_.status = action;
+  } else if (action.starts_with("field:part-distance:")) {  // FROM;TO, selection expressions
+    const std::string spec = action.substr(20);
+    const std::size_t semi = spec.find(';');
+    if (semi == std::string::npos || semi >= sizeof ui_.distance_from || spec.size() - semi - 1 >= sizeof ui_.distance_to) {
+      ui_.status = "field:part-distance: give FROM;TO (selection expressions, each under 256 characters)";
+    } else {
+      std::snprintf(ui_.distance_from, sizeof ui_.distance_from, "%s", spec.substr(0, semi).c_str());
+      std::snprintf(ui_.distance_to, sizeof ui_.distance_to, "%s", spec.substr(semi + 1).c_str());
+      ui_.field = FieldChoice::kPartDistance;
+      ui_.color_map = 2;  // coolwarm: the two sides of the target read apart
+      dirty_field_ = true;
+      ui_.status = "field: distance from " + spec.substr(0, semi) + " to " + spec.substr(semi + 1);
+    }
+  } else if (action.starts_with("field-range:")) {  // LO/HI: a fixed colour range (auto range off)
+    float lo = 0, hi = 0;
+    char tail = 0;
+    if (std::sscanf(action.c_str() + 12, "%f/%f%c", &lo, &hi, &tail) != 2 || !std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
+      ui_.status = "field-range: give LO/HI, finite, LO < HI";
+    } else {
+      ui_.auto_range = false, ui_.range[0] = lo, ui_.range[1] = hi;
+      dirty_field_ = true;
+      ui_.status = "field range " + action.substr(12);
+    }
   } else if (action.starts_with("goto:") || action.starts_with("compare-with:")) {
     const bool go = action.starts_with("goto:");
     const std::optional<std::uint64_t> state = row_state(go ? "goto:" : "compare-with:");

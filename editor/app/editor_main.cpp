@@ -95,6 +95,19 @@ fields::ScalarField Editor::field_of(View& v) {
       break;
     }
     case FieldChoice::kPenetration: return penetration_field_of(d);
+    case FieldChoice::kPartDistance: {
+      Result<std::vector<contact::PartIndex>> from = fields::parts_named(m, ui_.distance_from);
+      Result<std::vector<contact::PartIndex>> to = fields::parts_named(m, ui_.distance_to);
+      if (!from || !to) {
+        ui_.status = std::string("part distance: ") + (from ? "to" : "from") + " \"" +
+                     (from ? ui_.distance_to : ui_.distance_from) + "\" " + (from ? to : from).error().to_string();
+        break;
+      }
+      Result<fields::ScalarField> f = fields::part_distance_field(m, *from, *to, ui_.distance_to, d.units);
+      if (f) return std::move(*f);
+      ui_.status = "part distance: " + f.error().to_string();
+      break;
+    }
     case FieldChoice::kRelaxMap: {
       // Computed on the worker after a relaxation (editor_jobs.cpp); ranged by the relax panel.
       fields::ScalarField f;

@@ -281,12 +281,18 @@ void Editor::draw_panel() {
   fields.push_back(ref_ ? "distance to reference" : "distance to opened deck"), choices.push_back(FieldChoice::kDistance);
   if (relax_maps_) fields.push_back("relaxation map (panel)"), choices.push_back(FieldChoice::kRelaxMap);
   if (penetration_report_) fields.push_back("penetration depth (panel)"), choices.push_back(FieldChoice::kPenetration);
+  fields.push_back("distance between parts"), choices.push_back(FieldChoice::kPartDistance);
   int f = int(std::find(choices.begin(), choices.end(), ui_.field) - choices.begin());
   if (ImGui::Combo("field", &f, fields.data(), int(fields.size()))) { ui_.field = choices[std::size_t(f)]; dirty_field_ = true; }
   if (ui_.field == FieldChoice::kMetric) {
     std::vector<const char*> names;
     for (int k = 0; k < quality::kMetricCount; ++k) names.push_back(quality::metric_info(quality::Metric(k)).key);
     if (ImGui::Combo("metric", &ui_.metric, names.data(), int(names.size()))) dirty_field_ = true;
+  }
+  if (ui_.field == FieldChoice::kPartDistance) {  // signed, along the target's normal; Enter recomputes
+    const ImGuiInputTextFlags enter = ImGuiInputTextFlags_EnterReturnsTrue;
+    if (ImGui::InputText("from parts", ui_.distance_from, sizeof ui_.distance_from, enter)) dirty_field_ = true;
+    if (ImGui::InputText("to parts", ui_.distance_to, sizeof ui_.distance_to, enter)) dirty_field_ = true;
   }
   if (ui_.field != FieldChoice::kPart && ui_.field != FieldChoice::kQuality) {
     const char* maps[] = {"rainbow", "viridis", "coolwarm", "gray"};

@@ -72,5 +72,30 @@ TEST_CASE("editor: the penetration panel checks, shows the depth, flies to the w
   CHECK_MESSAGE(undo.log.find("penetrations: 1840 nodes in 2 part pairs, deepest 0.2 mm") != std::string::npos, undo.log);
 }
 
+TEST_CASE("editor: the distance between parts, signed, with a fixed range") {
+  if (!have_xvfb()) return;
+  const auto deck = overlap_deck();
+  const auto dir = deck.parent_path();
+  // The plate (part 2) against the rail (part 1): its middle lies far from the rail's flanges,
+  // beyond the 2 mm of the range, so it takes the map's top colour (coolwarm's red).
+  const EditorRun plate = run_editor(deck, "--recover no --actions 'field:part-distance:part 2;part 1,field-range:-2/2'",
+                                     dir / "part_distance.png");
+  REQUIRE_MESSAGE(plate.rc == 0, plate.log);
+  CHECK_MESSAGE(plate.log.find("field: distance from part 2 to part 1") != std::string::npos, plate.log);
+  const std::size_t red = deepest_pixels(load_png(dir / "part_distance.png"));
+  // Against the part colours, where the top colour's pixels are the quality glyphs' round the holes.
+  const EditorRun parts = run_editor(deck, "--recover no", dir / "part_colours.png");
+  REQUIRE_MESSAGE(parts.rc == 0, parts.log);
+  const std::size_t glyphs = deepest_pixels(load_png(dir / "part_colours.png"));
+  MESSAGE("top-colour pixels of the plate's distance: " << red << ", of the part colours: " << glyphs);
+  CHECK(red > glyphs + 1000);
+  // Malformed steps are refused with a message and change nothing.
+  const EditorRun none = run_editor(deck, "--recover no --actions 'field:part-distance:part 2,field-range:2/-2'",
+                                    dir / "part_distance_bad.png");
+  REQUIRE_MESSAGE(none.rc == 0, none.log);
+  CHECK_MESSAGE(none.log.find("give FROM;TO") != std::string::npos, none.log);
+  CHECK_MESSAGE(none.log.find("field-range: give LO/HI") != std::string::npos, none.log);
+}
+
 }  // namespace
 }  // namespace mw::test
