@@ -920,7 +920,8 @@ Result<PenetrationReport> check_penetrations(const Model& model, const Penetrati
   std::atomic<std::size_t> tested{0};
   tbb::enumerable_thread_specific<Hits> hits;
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t k) {
-    const auto [i, j] = pairs[k];
+    // Not a structured binding: clang 14 cannot capture one in the lambda below.
+    const std::size_t i = pairs[k].first, j = pairs[k].second;
     const std::vector<std::uint32_t>& from = ps.shells[i];
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, from.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
       Hits& h = hits.local();
