@@ -50,8 +50,9 @@ bool parse_real(std::string_view field, double& out, bool allow_implicit_exponen
   // Fast path: plain decimal or e/E exponent.
   if (real_from_chars(s.data(), s.data() + s.size(), out)) return true;
   // Slow path: rewrite D exponents and Nastran implicit exponents into a small buffer.
+  // Each character becomes at most two (an implicit exponent's 'e' before a sign): 64 -> 128.
   if (s.size() > 64) return false;
-  char buf[80];
+  char buf[2 * 64];
   std::size_t n = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     char c = s[i];

@@ -197,3 +197,14 @@ TEST_CASE("format_real_fit gives the same text as its plain twin") {
   }
   CHECK(mismatches == 0);
 }
+
+TEST_CASE("parse_real: a field of signs only (every one an implicit exponent) stays in bounds") {
+  // Found by fuzz_nastran: 64 signs made 128 characters in an 80-character buffer.
+  std::string signs;
+  for (int i = 0; i < 64; ++i) signs += i % 2 ? '-' : '+';
+  double v = 0;
+  CHECK_FALSE(mw::io::parse_real("1" + signs.substr(1), v, true));
+  CHECK_FALSE(mw::io::parse_real(signs, v, true));
+  CHECK(mw::io::parse_real("1.5-3", v, true));
+  CHECK(v == doctest::Approx(1.5e-3));
+}
