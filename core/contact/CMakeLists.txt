@@ -4,5 +4,6 @@
 # code, so a library of its own would depend on mw_core and mw_core on it.
 target_sources(mw_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/penetration.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/part_distance.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/penetration_fix.cpp
 )

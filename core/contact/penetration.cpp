@@ -965,44 +965,4 @@ Result<PenetrationReport> check_penetrations(const Model& model, const Penetrati
   return r;
 }
 
-Result<std::vector<float>> part_distance(const Model& model, std::span<const PartIndex> from_parts,
-                                         std::span<const PartIndex> to_parts, double radius) {
-  for (const auto list : {from_parts, to_parts})
-    for (const PartIndex q : list)
-      if (!q.valid() || q.value >= model.parts.size())
-        return make_error(ErrorCode::kInvalidArgument, "part index out of range", {}, 0, 0, "part-distance");
-  if (!(radius > 0) || !std::isfinite(radius))
-    return make_error(ErrorCode::kInvalidArgument, "radius must be finite and > 0", {}, 0, 0, "part-distance");
-  std::vector<std::uint8_t> from(model.parts.size(), 0), to(model.parts.size(), 0);
-  for (const PartIndex q : from_parts) from[q.value] = 1;
-  for (const PartIndex q : to_parts) to[q.value] = 1;
-  std::vector<std::uint32_t> target;
-  std::vector<std::uint8_t> measured(model.nodes.size(), 0);
-  for (std::size_t s = 0; s < model.shells.size(); ++s) {
-    if (!live(model, s)) continue;
-    const std::uint32_t part = model.shells.part[s];
-    if (part >= model.parts.size()) continue;
-    if (to[part]) target.push_back(static_cast<std::uint32_t>(s));
-    if (from[part])
-      for (const std::uint32_t n : model.shells.nodes[s]) measured[n] = 1;
-  }
-  auto scene = relax::SurfaceDistance::build(model, target);
-  if (!scene) return scene.take_error();
-  std::vector<float> out(model.nodes.size(), std::numeric_limits<float>::quiet_NaN());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.nodes.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t n = r.begin(); n != r.end(); ++n) {
-      if (!measured[n]) continue;
-      const Vec3 x = node_position(model, static_cast<std::uint32_t>(n));
-      const relax::SurfaceDistance::Closest c = scene->closest(x, radius);
-      if (c.shell == kNoIndex) {
-        out[n] = static_cast<float>(radius);
-        continue;
-      }
-      const double side = dot(x - c.point, c.normal);
-      out[n] = static_cast<float>(side < 0 ? -c.distance : c.distance);
-    }
-  });
-  return out;
-}
-
 }  // namespace mw::contact
