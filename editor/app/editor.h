@@ -458,6 +458,7 @@ class Editor {
   // A worker operation runs or is queued (the replay's wait-idle waits for false).
   bool worker_busy() const;
   ReplayRun replay_;
+  std::string replay_path_;  // the --replay file: an input, never an output
   bool replay_failed_ = false;
   std::string screenshot_at_quit_;  // --screenshot with a replay
 

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/io/file_io.h"
+#include "core/io/output_files.h"
 #include "editor/app/editor.h"
 #include "editor/common/png_write.h"
 
@@ -44,6 +45,7 @@ Error position_error(const std::string& what) { return make_error(ErrorCode::kIn
 bool Editor::worker_busy() const { return worker_.busy(); }
 
 Status Editor::start_replay(const Options& o) {
+  replay_path_ = o.replay;
   if (!o.replay.empty()) {
     Result<ReplayScript> s = load_replay(o.replay);
     if (!s) return s.take_error();
@@ -234,8 +236,16 @@ bool Editor::end_replay_frame(bool drawn, const std::vector<std::uint8_t>& shot,
 }
 
 void Editor::finish_replay() {
-  auto write = [](const std::string& path, const std::string& text, const char* what) {
-    if (Status s = io::write_file_atomically(path, text); !s) std::cerr << "error: " << what << ": " << s.error().to_string() << "\n";
+  // Through the output policy, never over a file this run read: `--frame-log rail.k` or
+  // `--record` naming the deck, an include or the replay itself is refused, not replaced.
+  io::WritePolicy policy;
+  if (doc_)
+    for (const io::SourceFile& f : doc_->doc.deck().source.files)
+      if (const std::optional<io::FileId> id = io::file_id(f.path)) policy.inputs.push_back(*id);
+  if (!replay_path_.empty())
+    if (const std::optional<io::FileId> id = io::file_id(replay_path_)) policy.inputs.push_back(*id);
+  auto write = [&policy](const std::string& path, const std::string& text, const char* what) {
+    if (Status s = io::write_output_file(path, text, policy); !s) std::cerr << "error: " << what << ": " << s.error().to_string() << "\n";
     else std::cout << what << " -> " << path << "\n";
   };
   if (replay_.recorder) write(replay_.record_path, replay_.recorder->text(), "recording");
